@@ -133,6 +133,13 @@ pub struct Kernel<'a> {
     avx2: bool,
 }
 
+/// [`cpu_has_avx2`], detected once.
+#[inline(always)]
+pub fn cpu_has_avx2_cached() -> bool {
+    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVX2.get_or_init(cpu_has_avx2)
+}
+
 /// Whether this CPU runs the AVX2 + FMA builds of the hot loops.
 pub fn cpu_has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]

@@ -221,18 +221,37 @@ impl FastHist {
             let u = ((x - lo) * scale + 1.0).max(0.0).min(top + 1.0);
             *k = small_int(u);
         }
-        let mut chunks = slots.chunks_exact(4);
-        for c in &mut chunks {
-            // Slots are at most top + 1, so the mask changes nothing (it drops the bounds check).
-            const M: usize = HIST_CAP - 1;
-            self.counts[(4 * c[0] as usize) & M] += 1;
-            self.counts[(4 * c[1] as usize + 1) & M] += 1;
-            self.counts[(4 * c[2] as usize + 2) & M] += 1;
-            self.counts[(4 * c[3] as usize + 3) & M] += 1;
+        // Neighbouring theta1 mostly share a bin: count runs of equal slots (one update per
+        // run, found from a bit mask of the places where the slot changes).
+        let n = xs.len();
+        if n == 0 {
+            return;
         }
-        for (l, &k) in chunks.remainder().iter().enumerate() {
-            self.counts[(4 * k as usize + l) & (HIST_CAP - 1)] += 1;
+        let last = slots[n - 1];
+        slots.resize(n + 2 * RUN_PAD, last);
+        let words = n.div_ceil(64);
+        let mut masks = [0u64; 64];
+        let mut start = 0usize;
+        let mut w0 = 0;
+        while w0 < words {
+            let nw = (words - w0).min(masks.len());
+            change_masks(&slots[64 * w0..], &mut masks[..nw]);
+            for (w, &m) in masks[..nw].iter().enumerate() {
+                let mut m = m;
+                let at = 64 * (w0 + w);
+                while m != 0 {
+                    // The slot changes between at + b and at + b + 1 (the padding never does).
+                    let end = at + m.trailing_zeros() as usize + 1;
+                    let k = slots[end - 1] as usize;
+                    self.counts[(4 * k) & (HIST_CAP - 1)] += (end - start) as u64;
+                    start = end;
+                    m &= m - 1;
+                }
+            }
+            w0 += nw;
         }
+        self.counts[(4 * last as usize) & (HIST_CAP - 1)] += (n - start) as u64;
+        slots.truncate(n);
     }
 
     fn into_histogram(self, mut h: Histogram) -> Histogram {
@@ -244,6 +263,49 @@ impl FastHist {
         }
         h.over += sum(nb + 1);
         h
+    }
+}
+
+/// Padding past the slots, by their last value, so that [`change_masks`] may read past the end.
+const RUN_PAD: usize = 64;
+
+/// Bit b of `out[w]`: whether `slots[64 w + b] != slots[64 w + b + 1]`; `slots` must hold
+/// `64 out.len() + 1` values.
+#[inline(always)]
+fn change_masks(slots: &[u32], out: &mut [u64]) {
+    #[cfg(target_arch = "x86_64")]
+    if super::kernel::cpu_has_avx2_cached() {
+        // SAFETY: AVX2 is present (checked above).
+        unsafe { change_masks_avx2(slots, out) };
+        return;
+    }
+    for (w, o) in out.iter_mut().enumerate() {
+        let s = &slots[64 * w..64 * w + 65];
+        let mut m = 0u64;
+        for b in 0..64 {
+            m |= ((s[b] != s[b + 1]) as u64) << b;
+        }
+        *o = m;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn change_masks_avx2(slots: &[u32], out: &mut [u64]) {
+    use std::arch::x86_64::*;
+    assert!(slots.len() > 64 * out.len());
+    let p = slots.as_ptr();
+    for (w, o) in out.iter_mut().enumerate() {
+        let mut m = 0u64;
+        for g in 0..8 {
+            let q = 64 * w + 8 * g;
+            // SAFETY: q + 9 <= 64 w + 65 <= slots.len() (asserted).
+            let a = _mm256_loadu_si256(p.add(q) as *const __m256i);
+            let b = _mm256_loadu_si256(p.add(q + 1) as *const __m256i);
+            let eq = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))) as u32;
+            m |= ((!eq & 0xFF) as u64) << (8 * g);
+        }
+        *o = m;
     }
 }
 
@@ -291,35 +353,110 @@ pub struct FrontPoint {
     pub index: u64,
 }
 
-/// `a` dominates `b` (ties broken by the smaller index).
-fn dominates(a: &FrontPoint, b: &FrontPoint) -> bool {
-    a.rx_n <= b.rx_n
-        && a.margin_m >= b.margin_m
-        && (a.rx_n < b.rx_n || a.margin_m > b.margin_m || a.index < b.index)
+/// Columns of the Pareto front: the R_x axis `[0, FRONT_COLUMNS * step)` is cut into this many
+/// columns (the last one also takes everything above), and the front keeps at most one pose
+/// per column.
+pub const FRONT_COLUMNS: usize = 4096;
+
+/// The column of a total rolling resistance.
+#[inline(always)]
+fn column_of(rx_n: f64, inv_step: f64) -> usize {
+    ((rx_n * inv_step) as usize).min(FRONT_COLUMNS - 1)
 }
 
-/// The front, kept sorted by rx (and so by margin, both strictly increasing).
-#[derive(Debug, Clone, Default)]
+/// The better representative of a column: larger margin, then smaller R_x, then smaller pose
+/// index (a total order, so the choice does not depend on the order of the work).
+#[inline(always)]
+fn better(q: &FrontPoint, r: &FrontPoint) -> bool {
+    q.margin_m > r.margin_m
+        || (q.margin_m == r.margin_m
+            && (q.rx_n < r.rx_n || (q.rx_n == r.rx_n && q.index < r.index)))
+}
+
+const NO_POINT: FrontPoint = FrontPoint {
+    rx_n: f64::INFINITY,
+    margin_m: f64::NEG_INFINITY,
+    index: u64::MAX,
+};
+
+/// The front of column representatives: ascending columns, each kept only if its margin is
+/// above every kept one before it (a representative of a lower column has a smaller R_x, so
+/// one with no more margin is dominated).
+fn front_of_columns<'p>(reps: impl Iterator<Item = &'p FrontPoint>) -> Vec<FrontPoint> {
+    let mut out: Vec<FrontPoint> = Vec::new();
+    for r in reps {
+        if r.index == u64::MAX {
+            continue;
+        }
+        if out.last().is_none_or(|l| r.margin_m > l.margin_m) {
+            out.push(*r);
+        }
+    }
+    out
+}
+
+/// The column front (an epsilon-Pareto archive in R_x) of any set of points.
+pub fn column_front(points: &[FrontPoint], rx_step_n: f64) -> Vec<FrontPoint> {
+    let inv = 1.0 / rx_step_n;
+    let mut cols: std::collections::BTreeMap<usize, FrontPoint> = Default::default();
+    for p in points {
+        let c = column_of(p.rx_n, inv);
+        let e = cols.entry(c).or_insert(NO_POINT);
+        if better(p, e) {
+            *e = *p;
+        }
+    }
+    front_of_columns(cols.values())
+}
+
+/// The hot form of the column front.
+#[derive(Debug, Clone)]
 struct Front {
-    points: Vec<FrontPoint>,
+    inv_step: f64,
+    /// Best pose of each column.
+    rep: Vec<FrontPoint>,
+    /// Largest representative margin of the columns below (non-decreasing).
+    below: Vec<f64>,
+    /// `max(below[c], rep[c].margin_m)`: a pose of column c with less margin changes nothing.
+    gate: Vec<f64>,
 }
 
 impl Front {
-    fn insert(&mut self, q: FrontPoint) -> bool {
-        let mut pos = self.points.partition_point(|p| p.rx_n <= q.rx_n);
-        if pos > 0 && dominates(&self.points[pos - 1], &q) {
-            return false;
+    fn new(rx_step_n: f64) -> Front {
+        Front {
+            inv_step: 1.0 / rx_step_n,
+            rep: vec![NO_POINT; FRONT_COLUMNS],
+            below: vec![f64::NEG_INFINITY; FRONT_COLUMNS],
+            gate: vec![f64::NEG_INFINITY; FRONT_COLUMNS],
         }
-        while pos > 0 && dominates(&q, &self.points[pos - 1]) {
-            self.points.remove(pos - 1);
-            pos -= 1;
+    }
+
+    #[inline(always)]
+    fn insert(&mut self, q: FrontPoint) {
+        let c = column_of(q.rx_n, self.inv_step);
+        // A pose dominated by a lower column's representative is never on the front, and
+        // one with less margin than its column's representative never represents it.
+        if !(q.margin_m >= self.gate[c]) || !better(&q, &self.rep[c]) {
+            return;
         }
-        let mut end = pos;
-        while end < self.points.len() && dominates(&q, &self.points[end]) {
-            end += 1;
+        let m = q.margin_m;
+        self.rep[c] = q;
+        if self.gate[c] < m {
+            self.gate[c] = m;
         }
-        self.points.splice(pos..end, [q]);
-        true
+        for k in c + 1..FRONT_COLUMNS {
+            if self.below[k] >= m {
+                break;
+            }
+            self.below[k] = m;
+            if self.gate[k] < m {
+                self.gate[k] = m;
+            }
+        }
+    }
+
+    fn points(&self) -> Vec<FrontPoint> {
+        front_of_columns(self.rep.iter())
     }
 }
 
@@ -385,6 +522,9 @@ pub struct Accum {
     pub hist_margin: Histogram,
     pub hist_rx: Histogram,
     pub hist_load: [Histogram; 4],
+    /// The Pareto front of total R_x against margin, one pose at most per R_x column of this
+    /// width (see [`column_front`]).
+    pub front_rx_step_n: f64,
     pub front: Vec<FrontPoint>,
     pub worst_margin: Map2,
     pub slice_margin: Map2,
@@ -392,8 +532,6 @@ pub struct Accum {
     pub rollover_map: CountMap2,
     pub slice: SliceSpec,
 }
-
-const STAIR_BINS: usize = 4096;
 
 /// Per-thread hot state.
 pub struct ThreadAcc {
@@ -414,8 +552,7 @@ pub struct ThreadAcc {
     /// Hot forms of: margin, rx, the four loads.
     fast: [FastHist; 6],
     front: Front,
-    stair: Vec<f64>,
-    stair_scale: f64,
+    front_rx_step_n: f64,
     worst: Vec<f64>,
     slice_margin: Vec<f64>,
     slice_rx: Vec<f64>,
@@ -554,9 +691,8 @@ impl ThreadAcc {
             hist_rx: hr,
             hist_load: hl,
             fast,
-            front: Front::default(),
-            stair: vec![f64::NEG_INFINITY; STAIR_BINS],
-            stair_scale: STAIR_BINS as f64 / layout.rx_hi,
+            front: Front::new(layout.rx_hi / FRONT_COLUMNS as f64),
+            front_rx_step_n: layout.rx_hi / FRONT_COLUMNS as f64,
             worst: vec![f64::INFINITY; n1 * n3],
             slice_margin: vec![f64::NAN; n1 * n3],
             slice_rx: vec![f64::NAN; n1 * n3],
@@ -588,25 +724,11 @@ impl ThreadAcc {
 
     #[inline(always)]
     fn front_candidate(&mut self, rx: f64, margin: f64, index: u64) {
-        let k = ((rx * self.stair_scale) as usize).min(STAIR_BINS - 1);
-        // Some earlier pose has R_x <= the bin's lower edge <= rx and a larger margin.
-        if margin < self.stair[k] {
-            return;
-        }
-        let q = FrontPoint {
+        self.front.insert(FrontPoint {
             rx_n: rx,
             margin_m: margin,
             index,
-        };
-        if self.front.insert(q) {
-            // Bins whose lower edge is at or above rx now know of a margin this large.
-            let first = ((rx * self.stair_scale).ceil() as usize).min(STAIR_BINS);
-            for s in &mut self.stair[first..] {
-                if *s < margin {
-                    *s = margin;
-                }
-            }
-        }
+        });
     }
 
     /// Folds one outer tuple's results in.
@@ -690,26 +812,34 @@ impl ThreadAcc {
         self.c[6] += slip;
         self.c[7] += skid;
         self.c[8] += fine;
-        // Pareto: first the poses that pass the staircase as it stands (branch-free, into a
-        // list), then those in pose order through `front_candidate`, which checks again against
-        // the staircase as raised by the earlier ones. The staircase only rises, so this admits
-        // exactly the poses a one-by-one pass would.
-        let mut cand = std::mem::take(&mut self.cand);
-        cand.resize(n1 + 1, 0);
-        let mut nc = 0usize;
-        {
-            let (stair, scale) = (&self.stair[..STAIR_BINS], self.stair_scale);
-            for j in 0..n1 {
-                let k = small_int((rx[j] * scale).max(0.0).min((STAIR_BINS - 1) as f64)) as usize;
-                cand[nc] = j as u32;
-                nc += (margin[j] >= stair[k & (STAIR_BINS - 1)]) as usize;
+        // Pareto: `below` does not decrease with R_x, so when the lane's largest margin is
+        // under `below` at the lane's least R_x no pose of it can enter the front (the common
+        // case once the front has formed). Otherwise first the poses that pass the gate as it
+        // stands (branch-free, into a list), then those in pose order through `insert`, which
+        // checks again against the gate as raised by the earlier ones (the gate only rises,
+        // so this admits exactly the poses a one-by-one pass would).
+        let lane_rx_min = lanes_min(rx);
+        let lane_margin_max = lanes_max(margin);
+        let c_min = column_of(lane_rx_min, self.front.inv_step);
+        if lane_margin_max >= self.front.below[c_min] {
+            let mut cand = std::mem::take(&mut self.cand);
+            cand.resize(n1 + 1, 0);
+            let mut nc = 0usize;
+            {
+                let (gate, inv) = (&self.front.gate[..FRONT_COLUMNS], self.front.inv_step);
+                for j in 0..n1 {
+                    let k = small_int((rx[j] * inv).max(0.0).min((FRONT_COLUMNS - 1) as f64))
+                        as usize;
+                    cand[nc] = j as u32;
+                    nc += (margin[j] >= gate[k & (FRONT_COLUMNS - 1)]) as usize;
+                }
             }
+            for &j in &cand[..nc] {
+                let j = j as usize;
+                self.front_candidate(rx[j], margin[j], base + j as u64);
+            }
+            self.cand = cand;
         }
-        for &j in &cand[..nc] {
-            let j = j as usize;
-            self.front_candidate(rx[j], margin[j], base + j as u64);
-        }
-        self.cand = cand;
         let cell = i3 + self.n3 * ie;
         self.eval[cell] += n1 as u64;
     }
@@ -850,7 +980,8 @@ impl ThreadAcc {
                     fast[5].clone().into_histogram(d),
                 ]
             },
-            front: self.front.points,
+            front_rx_step_n: self.front_rx_step_n,
+            front: self.front.points(),
             worst_margin: map(
                 "worst stability margin (m)",
                 "min over the other variables".into(),
@@ -900,7 +1031,10 @@ fn merge_cells(a: &mut [Option<f64>], b: &[Option<f64>], pick: fn(f64, f64) -> f
 impl Accum {
     /// Merges `o` into `self`.
     pub fn merge(&mut self, o: &Accum) -> Result<(), MergeError> {
-        if self.grid_fingerprint != o.grid_fingerprint || self.slice != o.slice {
+        if self.grid_fingerprint != o.grid_fingerprint
+            || self.slice != o.slice
+            || self.front_rx_step_n.to_bits() != o.front_rx_step_n.to_bits()
+        {
             return Err(MergeError::DifferentGrids {
                 a: self.grid_fingerprint.clone(),
                 b: o.grid_fingerprint.clone(),
@@ -943,13 +1077,9 @@ impl Accum {
         self.rx_sum_mn += o.rx_sum_mn;
         self.hist_margin.merge(&o.hist_margin);
         self.hist_rx.merge(&o.hist_rx);
-        let mut front = Front {
-            points: std::mem::take(&mut self.front),
-        };
-        for p in &o.front {
-            front.insert(*p);
-        }
-        self.front = front.points;
+        let mut both = std::mem::take(&mut self.front);
+        both.extend_from_slice(&o.front);
+        self.front = column_front(&both, self.front_rx_step_n);
         merge_cells(
             &mut self.worst_margin.cells,
             &o.worst_margin.cells,
@@ -996,9 +1126,25 @@ pub fn shard_name(shard: Shard) -> String {
 mod tests {
     use super::*;
 
+    fn mk(&(r, m, i): &(f64, f64, u64)) -> FrontPoint {
+        FrontPoint {
+            rx_n: r,
+            margin_m: m,
+            index: i,
+        }
+    }
+
+    fn hot_front(pts: &[FrontPoint], step: f64) -> Vec<FrontPoint> {
+        let mut f = Front::new(step);
+        for p in pts {
+            f.insert(*p);
+        }
+        f.points()
+    }
+
     #[test]
     fn front_keeps_only_non_dominated_points_whatever_the_order() {
-        let pts = [
+        let pts: Vec<FrontPoint> = [
             (5.0, 0.1, 0),
             (4.0, 0.2, 1),
             (6.0, 0.5, 2),
@@ -1006,22 +1152,85 @@ mod tests {
             (7.0, 0.4, 4),
             (3.0, 0.05, 5),
             (6.0, 0.5, 6),
-        ];
-        let mk = |&(r, m, i): &(f64, f64, u64)| FrontPoint {
-            rx_n: r,
-            margin_m: m,
-            index: i,
-        };
-        let mut a = Front::default();
-        for p in &pts {
-            a.insert(mk(p));
-        }
-        let mut b = Front::default();
-        for p in pts.iter().rev() {
-            b.insert(mk(p));
-        }
-        let idx: Vec<u64> = a.points.iter().map(|p| p.index).collect();
+        ]
+        .iter()
+        .map(mk)
+        .collect();
+        // Columns narrower than any gap between the points: the exact front.
+        let step = 1e-3;
+        let a = hot_front(&pts, step);
+        let rev: Vec<FrontPoint> = pts.iter().rev().copied().collect();
+        let b = hot_front(&rev, step);
+        let idx: Vec<u64> = a.iter().map(|p| p.index).collect();
         assert_eq!(idx, vec![5, 1, 2]);
-        assert_eq!(a.points, b.points);
+        assert_eq!(a, b);
+        assert_eq!(column_front(&pts, step), a);
+    }
+
+    /// Random points with many ties and near-ties, split and merged in any order: the same
+    /// front, which epsilon-dominates the exact front and holds no dominated point.
+    #[test]
+    fn column_front_is_order_free_bounded_and_covers_the_exact_front() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let step = 0.05;
+        let pts: Vec<FrontPoint> = (0..4000u64)
+            .map(|i| {
+                // A curved trade-off with noise, rounded so that ties occur.
+                let u = rnd();
+                let rx = ((10.0 * u + rnd()) * 100.0).round() / 100.0;
+                let m = ((u.sqrt() - 0.3 * rnd()) * 100.0).round() / 100.0;
+                FrontPoint {
+                    rx_n: rx,
+                    margin_m: m,
+                    index: i,
+                }
+            })
+            .collect();
+        let whole = hot_front(&pts, step);
+        assert!(whole.len() > 5 && whole.len() <= FRONT_COLUMNS);
+        // Split in three, merged in reverse order through column_front.
+        let parts: Vec<Vec<FrontPoint>> = pts.chunks(1500).map(|c| hot_front(c, step)).collect();
+        let mut merged = parts[2].clone();
+        merged.extend_from_slice(&parts[1]);
+        merged = column_front(&merged, step);
+        merged.extend_from_slice(&parts[0]);
+        merged = column_front(&merged, step);
+        assert_eq!(merged, whole);
+        // No point of the result dominates another; all are input points.
+        for (k, p) in whole.iter().enumerate() {
+            assert!(pts.contains(p));
+            for (l, q) in whole.iter().enumerate() {
+                if k != l {
+                    assert!(!(p.rx_n <= q.rx_n && p.margin_m >= q.margin_m), "{p:?} {q:?}");
+                }
+            }
+        }
+        // Every exact Pareto point is within one column of R_x of a front point with at least
+        // its margin.
+        let exact: Vec<&FrontPoint> = pts
+            .iter()
+            .filter(|q| {
+                !pts.iter().any(|p| {
+                    p.rx_n <= q.rx_n
+                        && p.margin_m >= q.margin_m
+                        && (p.rx_n < q.rx_n || p.margin_m > q.margin_m)
+                })
+            })
+            .collect();
+        assert!(!exact.is_empty());
+        for q in exact {
+            assert!(
+                whole
+                    .iter()
+                    .any(|p| p.margin_m >= q.margin_m && p.rx_n < q.rx_n + step),
+                "{q:?} not covered"
+            );
+        }
     }
 }

@@ -86,7 +86,33 @@ pub struct TireTable {
     /// evaluated together in one two-lane vector (no gathers, no shuffles).
     main_pair: Box<[Pairs; MAIN_SLOTS]>,
     main_kind: Box<[u32; MAIN_SLOTS]>,
+    /// The main pieces transposed for the AVX-512 lookup: `lane_coef[m][k]` is coefficient m
+    /// (R_x c0..c3, then A c0..c3) of piece k, and `lane_kind[k]` is 0 for a cubic piece, -1
+    /// otherwise; padded by [`WINDOW`] so that any 16-piece window starting at a slot is in
+    /// bounds.
+    lane_coef: Box<[[f64; LANE_SLOTS]; 8]>,
+    lane_kind: Box<[i64; LANE_SLOTS]>,
+    /// Whether this CPU runs the AVX-512 lookup.
+    avx512: bool,
     pub stats: TableStats,
+}
+
+/// Pieces one AVX-512 permute selects from (two registers of eight).
+const WINDOW: usize = 16;
+const LANE_SLOTS: usize = MAIN_SLOTS + WINDOW;
+
+/// Whether this CPU runs the AVX-512 builds of the hot loops (AVX-512 F with BMI2).
+pub fn cpu_has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("bmi2")
+            && std::env::var_os("BOOMSIM_NO_AVX512").is_none()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// One piece's coefficients `[R_x c_m, A c_m]` for m = 0..4, on one 64-byte line.
@@ -264,6 +290,9 @@ impl TireTable {
             kind: Vec::new(),
             main_pair: Box::new([Pairs([[0.0; 2]; 4]); MAIN_SLOTS]),
             main_kind: Box::new([KIND_EXACT; MAIN_SLOTS]),
+            lane_coef: Box::new([[0.0; LANE_SLOTS]; 8]),
+            lane_kind: Box::new([-1; LANE_SLOTS]),
+            avx512: cpu_has_avx512(),
             stats: TableStats::default(),
         };
         let builder = Builder { table: &table };
@@ -334,6 +363,10 @@ impl TireTable {
         for k in 0..OCTAVES * SUB {
             self.main_pair[k] = Pairs(std::array::from_fn(|m| [coef[k][m], coef[k][4 + m]]));
             self.main_kind[k] = kind[k];
+            for m in 0..8 {
+                self.lane_coef[m][k] = coef[k][m];
+            }
+            self.lane_kind[k] = if kind[k] == KIND_CUBIC { 0 } else { -1 };
         }
         self.coef = coef;
         self.kind = kind;
@@ -345,6 +378,141 @@ impl TireTable {
     /// every `ok[j]` is true (then no load needs [`Self::response`]).
     #[inline(always)]
     pub fn lookup_main(
+        &self,
+        loads: &[f64],
+        rx: &mut [f64],
+        area: &mut [f64],
+        ok: &mut [bool],
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx512 {
+            // SAFETY: the CPU was checked for AVX-512 F and BMI2 when the table was built.
+            return unsafe { self.lookup_main_avx512(loads, rx, area, ok) };
+        }
+        self.lookup_main_portable(loads, rx, area, ok)
+    }
+
+    /// One load through the main pieces only: `(R_x, A, ok)`, the values meaningless unless ok.
+    #[inline(always)]
+    fn main_one(&self, load_n: f64) -> (f64, f64, bool) {
+        let bits = (load_n * self.inv_w_hi).to_bits();
+        let octave = 1022u64.wrapping_sub(bits >> 52);
+        let inside = octave < OCTAVES as u64;
+        let mantissa = bits & ((1u64 << 52) - 1);
+        let k = (octave * SUB as u64 + (mantissa >> FRAC_BITS)) & (MAIN_SLOTS as u64 - 1);
+        let k = if inside { k as usize } else { OUTSIDE_SLOT as usize };
+        let (r, a) = eval_pair(&self.main_pair[k].0, frac_of(mantissa));
+        (r, a, self.main_kind[k] == KIND_CUBIC)
+    }
+
+    /// [`Self::lookup_main`] eight loads at a time: the piece and position of each load from
+    /// its bits as in the scalar code, then, where the eight pieces lie in a window of 16
+    /// (nearly always: neighbouring theta1 give neighbouring loads), every coefficient picked
+    /// from the window by one two-register permute and both cubics evaluated in eight lanes,
+    /// with the same multiplies and adds in the same order as [`eval_newton`] (bit-identical).
+    /// Other groups, and the last `n % 8` loads, go one by one.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,bmi2,avx2,fma")]
+    unsafe fn lookup_main_avx512(
+        &self,
+        loads: &[f64],
+        rx: &mut [f64],
+        area: &mut [f64],
+        ok: &mut [bool],
+    ) -> bool {
+        use std::arch::x86_64::*;
+        let n = loads.len().min(rx.len()).min(area.len()).min(ok.len());
+        let inv = _mm512_set1_pd(self.inv_w_hi);
+        let c1022 = _mm512_set1_epi64(1022);
+        let mask52 = _mm512_set1_epi64((1i64 << 52) - 1);
+        let fracmask = _mm512_set1_epi64((1i64 << FRAC_BITS) - 1);
+        let one_bits = _mm512_set1_epi64(0x3FF0_0000_0000_0000);
+        let one = _mm512_set1_pd(1.0);
+        let octaves = _mm512_set1_epi64(OCTAVES as i64);
+        let outside = _mm512_set1_epi64(OUTSIDE_SLOT as i64);
+        let window = _mm512_set1_epi64(WINDOW as i64);
+        let zero = _mm512_setzero_si512();
+        let mut all = true;
+        let mut j = 0;
+        while j + 8 <= n {
+            // SAFETY (all pointer reads and writes below): j + 8 <= n, and every window start
+            // `base` is at most OUTSIDE_SLOT, so `base + WINDOW <= LANE_SLOTS`.
+            let l = _mm512_loadu_pd(loads.as_ptr().add(j));
+            let bits = _mm512_castpd_si512(_mm512_mul_pd(l, inv));
+            let octave = _mm512_sub_epi64(c1022, _mm512_srli_epi64::<52>(bits));
+            let inside = _mm512_cmplt_epu64_mask(octave, octaves);
+            let mant = _mm512_and_si512(bits, mask52);
+            let k = _mm512_add_epi64(
+                _mm512_slli_epi64::<SUB_BITS>(octave),
+                _mm512_srli_epi64::<FRAC_BITS>(mant),
+            );
+            let k = _mm512_mask_blend_epi64(inside, outside, k);
+            let t = _mm512_sub_pd(
+                _mm512_castsi512_pd(_mm512_or_si512(
+                    one_bits,
+                    _mm512_slli_epi64::<SUB_BITS>(_mm512_and_si512(mant, fracmask)),
+                )),
+                one,
+            );
+            // A window of 16 pieces around the first load's.
+            let k0 = _mm_cvtsi128_si64(_mm512_castsi512_si128(k));
+            let base = (k0 - 7).max(0);
+            let d = _mm512_sub_epi64(k, _mm512_set1_epi64(base));
+            let in_window = _mm512_cmplt_epu64_mask(d, window);
+            if in_window == 0xFF {
+                let b = base as usize;
+                let pick = |m: usize| {
+                    let row = self.lane_coef[m].as_ptr().add(b);
+                    _mm512_permutex2var_pd(_mm512_loadu_pd(row), d, _mm512_loadu_pd(row.add(8)))
+                };
+                let kinds = {
+                    let row = self.lane_kind.as_ptr().add(b);
+                    _mm512_permutex2var_epi64(
+                        _mm512_loadu_si512(row as *const _),
+                        d,
+                        _mm512_loadu_si512(row.add(8) as *const _),
+                    )
+                };
+                let cubic = _mm512_cmpeq_epi64_mask(kinds, zero);
+                let t2 = _mm512_mul_pd(t, t);
+                let r = _mm512_add_pd(
+                    _mm512_add_pd(pick(0), _mm512_mul_pd(pick(1), t)),
+                    _mm512_mul_pd(t2, _mm512_add_pd(pick(2), _mm512_mul_pd(pick(3), t))),
+                );
+                let a = _mm512_add_pd(
+                    _mm512_add_pd(pick(4), _mm512_mul_pd(pick(5), t)),
+                    _mm512_mul_pd(t2, _mm512_add_pd(pick(6), _mm512_mul_pd(pick(7), t))),
+                );
+                _mm512_storeu_pd(rx.as_mut_ptr().add(j), r);
+                _mm512_storeu_pd(area.as_mut_ptr().add(j), a);
+                // One byte (0 or 1) per load.
+                let bytes = _pdep_u64(cubic as u64, 0x0101_0101_0101_0101);
+                (ok.as_mut_ptr().add(j) as *mut u64).write_unaligned(bytes);
+                all &= cubic == 0xFF;
+            } else {
+                for q in j..j + 8 {
+                    let (r, a, o) = self.main_one(loads[q]);
+                    rx[q] = r;
+                    area[q] = a;
+                    ok[q] = o;
+                    all &= o;
+                }
+            }
+            j += 8;
+        }
+        for q in j..n {
+            let (r, a, o) = self.main_one(loads[q]);
+            rx[q] = r;
+            area[q] = a;
+            ok[q] = o;
+            all &= o;
+        }
+        all
+    }
+
+    /// [`Self::lookup_main`] without AVX-512.
+    #[inline(always)]
+    fn lookup_main_portable(
         &self,
         loads: &[f64],
         rx: &mut [f64],
