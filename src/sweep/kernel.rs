@@ -131,6 +131,26 @@ pub struct Kernel<'a> {
     fixed_moment: Option<(DVec2, DVec3, f64)>,
     /// Whether the AVX2 build of the hot loop can run here.
     avx2: bool,
+    /// Whether the AVX-512 build of the hot loop can run here.
+    avx512: bool,
+}
+
+/// Whether this CPU runs the AVX-512 builds of the hot loops (F, DQ, VL, with BMI2, AVX2 and
+/// FMA); `BOOMSIM_NO_AVX512` in the environment turns them off.
+pub fn cpu_has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        cpu_has_avx2()
+            && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("bmi2")
+            && std::env::var_os("BOOMSIM_NO_AVX512").is_none()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// [`cpu_has_avx2`], detected once.
@@ -287,6 +307,7 @@ impl<'a> Kernel<'a> {
             link_deps,
             fixed_moment,
             avx2: cpu_has_avx2(),
+            avx512: cpu_has_avx512(),
         })
     }
 
@@ -449,10 +470,22 @@ impl<'a> Kernel<'a> {
     /// Evaluates every theta1 of one outer tuple into `s.buf`.
     pub fn outer<'s>(&self, outer_index: u64, s: &'s mut Scratch) -> &'s OuterBuf {
         #[cfg(target_arch = "x86_64")]
+        if self.avx512 {
+            // SAFETY: the CPU was checked for AVX-512 F/DQ/VL, AVX2 and FMA.
+            return unsafe { self.outer_avx512(outer_index, s) };
+        }
+        #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: the CPU was checked for AVX2 and FMA when the kernel was built.
             return unsafe { self.outer_avx2(outer_index, s) };
         }
+        self.outer_impl(outer_index, s)
+    }
+
+    /// The same code compiled for AVX-512 (wider vectors; bit-identical for the same reason).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,avx2,fma")]
+    unsafe fn outer_avx512<'s>(&self, outer_index: u64, s: &'s mut Scratch) -> &'s OuterBuf {
         self.outer_impl(outer_index, s)
     }
 
@@ -517,17 +550,21 @@ impl<'a> Kernel<'a> {
                     ev(&r[3], c, sn),
                 );
                 // Stored clamped at zero, as the tire pass uses them (the slow path below
-                // overwrites the poses it takes, clamped the same way).
-                l0[j] = a0.max(0.0);
-                l1[j] = a1.max(0.0);
-                l2[j] = a2.max(0.0);
-                l3[j] = a3.max(0.0);
-                let m = ev(&e[0], c, sn)
-                    .min(ev(&e[1], c, sn))
-                    .min(ev(&e[2], c, sn))
-                    .min(ev(&e[3], c, sn));
+                // overwrites the poses it takes, clamped the same way). Compare-and-select
+                // rather than f64::max/min, so that each is one vector instruction (the values
+                // are finite: no NaN to treat).
+                let pos = |a: f64| if a > 0.0 { a } else { 0.0 };
+                let lo = |a: f64, b: f64| if b < a { b } else { a };
+                l0[j] = pos(a0);
+                l1[j] = pos(a1);
+                l2[j] = pos(a2);
+                l3[j] = pos(a3);
+                let m = lo(
+                    lo(ev(&e[0], c, sn), ev(&e[1], c, sn)),
+                    lo(ev(&e[2], c, sn), ev(&e[3], c, sn)),
+                );
                 margin[j] = m;
-                let lmin = a0.min(a1).min(a2).min(a3);
+                let lmin = lo(lo(a0, a1), lo(a2, a3));
                 let sl = (m < 0.0) | (lmin < -tol);
                 slow[j] = sl;
                 any_slow |= sl;

@@ -142,29 +142,6 @@ fn lanes_max(xs: &[f64]) -> f64 {
         .fold(f64::NEG_INFINITY, |a, b| if b > a { b } else { a })
 }
 
-/// Outer tuples arrive in increasing pose order, so on a tie the earlier pose stays.
-#[inline(always)]
-fn slice_min(e: &mut Ext, xs: &[f64], base: u64) {
-    let m = lanes_min(xs);
-    if m < e.value {
-        if let Some(j) = xs.iter().position(|&x| x == m) {
-            e.value = m;
-            e.index = base + j as u64;
-        }
-    }
-}
-
-#[inline(always)]
-fn slice_max(e: &mut Ext, xs: &[f64], base: u64) {
-    let m = lanes_max(xs);
-    if m > e.value {
-        if let Some(j) = xs.iter().position(|&x| x == m) {
-            e.value = m;
-            e.index = base + j as u64;
-        }
-    }
-}
-
 /// A histogram's hot form: slot 0 under, 1..=bins the bins, bins+1 over, four interleaved
 /// copies so that runs of equal bins (neighbouring theta1) do not wait on each other's stores.
 #[derive(Debug, Clone)]
@@ -208,22 +185,25 @@ impl FastHist {
         self.counts[(4 * k + (lane & 3)) & (HIST_CAP - 1)] += 1;
     }
 
-    /// Slots first (a loop that vectorises), then the counts.
+    /// The slot of `x` as [`Self::slot_of`] finds it, in a form that vectorises (the integer read
+    /// from the bits of floor(u) + 2^52 rather than a saturating cast).
     // max/min, not clamp: a NaN must land in a slot, not index out of range.
     #[allow(clippy::manual_clamp)]
     #[inline(always)]
-    fn add_slice(&mut self, xs: &[f64], slots: &mut Vec<u32>) {
-        let (lo, scale, top) = (self.lo, self.scale, self.top);
-        slots.resize(xs.len(), 0);
-        for (k, &x) in slots.iter_mut().zip(xs) {
-            // max/min rather than clamp (no NaN assertions), and the integer read from the bits
-            // of floor(u) + 2^52 rather than a saturating cast: the loop vectorises.
-            let u = ((x - lo) * scale + 1.0).max(0.0).min(top + 1.0);
-            *k = small_int(u);
-        }
+    fn slot_vec(&self, x: f64) -> u32 {
+        small_int(
+            ((x - self.lo) * self.scale + 1.0)
+                .max(0.0)
+                .min(self.top + 1.0),
+        )
+    }
+
+    /// Counts the first `n` slots of `slots` (which it pads and truncates back to `n`).
+    #[inline(always)]
+    fn add_runs(&mut self, slots: &mut Vec<u32>, n: usize) {
         // Neighbouring theta1 mostly share a bin: count runs of equal slots (one update per
         // run, found from a bit mask of the places where the slot changes).
-        let n = xs.len();
+        slots.truncate(n);
         if n == 0 {
             return;
         }
@@ -306,6 +286,168 @@ unsafe fn change_masks_avx2(slots: &[u32], out: &mut [u64]) {
             m |= ((!eq & 0xFF) as u64) << (8 * g);
         }
         *o = m;
+    }
+}
+
+/// What one pass over a clean lane gives: minima of margin, R_x, the four loads, the
+/// longitudinal and lateral margins; maxima of the first six; the R_x sum in mN; the slip,
+/// skid and stable-and-mobile counts.
+struct LaneStats {
+    min: [f64; 8],
+    max: [f64; 6],
+    milli: u64,
+    slip: u64,
+    skid: u64,
+    fine: u64,
+}
+
+/// [`LaneStats`] of the columns `[margin, rx, load 0..4, lon, lat]`, writing each of the six
+/// histograms' slots into `slots` and lowering the worst-margin row, in separate passes that
+/// vectorise.
+#[inline(always)]
+fn lane_stats(
+    fast: &[FastHist; 6],
+    cols: &[&[f64]; 8],
+    slots: &mut [Vec<u32>; 6],
+    worst: &mut [f64],
+) -> LaneStats {
+    let min = std::array::from_fn(|q| lanes_min(cols[q]));
+    let max = std::array::from_fn(|q| lanes_max(cols[q]));
+    for ((h, row), xs) in fast.iter().zip(slots.iter_mut()).zip(cols) {
+        for (k, &x) in row.iter_mut().zip(xs.iter()) {
+            *k = h.slot_vec(x);
+        }
+    }
+    for (a, &m) in worst.iter_mut().zip(cols[0]) {
+        *a = a.min(m);
+    }
+    let milli_sum: u64 = cols[1].iter().map(|&r| milli(r)).sum();
+    let (mut slip, mut skid, mut fine) = (0u64, 0u64, 0u64);
+    for (&lo, &la) in cols[6].iter().zip(cols[7]) {
+        let (a, b) = (lo < 1.0, la < 1.0);
+        slip += a as u64;
+        skid += b as u64;
+        fine += (!a && !b) as u64;
+    }
+    LaneStats {
+        min,
+        max,
+        milli: milli_sum,
+        slip,
+        skid,
+        fine,
+    }
+}
+
+/// [`lane_stats`] in one pass, eight poses per AVX-512 vector, with the same results: the
+/// minima and maxima are exact whatever the grouping, and each slot, worst-margin cell, mN
+/// value and count is computed by the same operations as the scalar code.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,avx2,fma")]
+unsafe fn lane_stats_avx512(
+    fast: &[FastHist; 6],
+    cols: &[&[f64]; 8],
+    slots: &mut [Vec<u32>; 6],
+    worst: &mut [f64],
+) -> LaneStats {
+    use std::arch::x86_64::*;
+    let n = cols
+        .iter()
+        .map(|c| c.len())
+        .min()
+        .unwrap_or(0)
+        .min(worst.len());
+    let n = slots.iter().map(|s| s.len()).fold(n, usize::min);
+    let full = n - n % 8;
+    let inf = _mm512_set1_pd(f64::INFINITY);
+    let ninf = _mm512_set1_pd(f64::NEG_INFINITY);
+    let zero = _mm512_setzero_pd();
+    let one = _mm512_set1_pd(1.0);
+    let lo: [__m512d; 6] = std::array::from_fn(|q| _mm512_set1_pd(fast[q].lo));
+    let scale: [__m512d; 6] = std::array::from_fn(|q| _mm512_set1_pd(fast[q].scale));
+    let top1: [__m512d; 6] = std::array::from_fn(|q| _mm512_set1_pd(fast[q].top + 1.0));
+    let two52 = _mm512_set1_pd(TWO_52);
+    let two52_bits = _mm512_set1_epi64(TWO_52.to_bits() as i64);
+    let thousand = _mm512_set1_pd(1e3);
+    let half = _mm512_set1_pd(0.5);
+    let milli_top = _mm512_set1_pd(TWO_52 - 1.0);
+    let mut mn = [inf; 8];
+    let mut mx = [ninf; 6];
+    let mut msum = _mm512_setzero_si512();
+    let (mut slip, mut skid, mut fine) = (0u64, 0u64, 0u64);
+    let mut j = 0;
+    while j < full {
+        // SAFETY (loads and stores): j + 8 <= n <= every column's, row's and worst's length.
+        let v: [__m512d; 8] = std::array::from_fn(|q| _mm512_loadu_pd(cols[q].as_ptr().add(j)));
+        for q in 0..8 {
+            // min(v, acc): acc where v is NaN, as `if v < acc { v } else { acc }`.
+            mn[q] = _mm512_min_pd(v[q], mn[q]);
+        }
+        for q in 0..6 {
+            mx[q] = _mm512_max_pd(v[q], mx[q]);
+            // ((x - lo) * scale + 1).max(0).min(top + 1), floored: the scalar slot_vec.
+            let u = _mm512_add_pd(_mm512_mul_pd(_mm512_sub_pd(v[q], lo[q]), scale[q]), one);
+            let u = _mm512_min_pd(_mm512_max_pd(u, zero), top1[q]);
+            let k = _mm512_cvttpd_epu32(u);
+            _mm256_storeu_si256(slots[q].as_mut_ptr().add(j) as *mut __m256i, k);
+        }
+        let w = _mm512_loadu_pd(worst.as_ptr().add(j));
+        // worst.min(m): worst where m is NaN.
+        _mm512_storeu_pd(worst.as_mut_ptr().add(j), _mm512_min_pd(v[0], w));
+        let u = _mm512_add_pd(_mm512_mul_pd(v[1], thousand), half);
+        let u = _mm512_min_pd(_mm512_max_pd(u, zero), milli_top);
+        let f = _mm512_add_pd(_mm512_roundscale_pd::<0x09>(u), two52);
+        msum = _mm512_add_epi64(msum, _mm512_sub_epi64(_mm512_castpd_si512(f), two52_bits));
+        let a = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(v[6], one);
+        let b = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(v[7], one);
+        slip += a.count_ones() as u64;
+        skid += b.count_ones() as u64;
+        fine += (!(a | b)).count_ones() as u64;
+        j += 8;
+    }
+    let mut lmn = [f64::INFINITY; 8];
+    let mut lmx = [f64::NEG_INFINITY; 6];
+    for q in 0..8 {
+        let mut t = [0.0f64; 8];
+        _mm512_storeu_pd(t.as_mut_ptr(), mn[q]);
+        lmn[q] = t
+            .iter()
+            .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
+    }
+    for q in 0..6 {
+        let mut t = [0.0f64; 8];
+        _mm512_storeu_pd(t.as_mut_ptr(), mx[q]);
+        lmx[q] = t
+            .iter()
+            .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a });
+    }
+    let mut ms = [0u64; 8];
+    _mm512_storeu_si512(ms.as_mut_ptr() as *mut _, msum);
+    let mut milli_sum: u64 = ms.iter().sum();
+    for j in full..n {
+        for q in 0..8 {
+            let x = cols[q][j];
+            lmn[q] = if x < lmn[q] { x } else { lmn[q] };
+        }
+        for q in 0..6 {
+            let x = cols[q][j];
+            lmx[q] = if x > lmx[q] { x } else { lmx[q] };
+            slots[q][j] = fast[q].slot_vec(x);
+        }
+        worst[j] = worst[j].min(cols[0][j]);
+        milli_sum += milli(cols[1][j]);
+        let (a, b) = (cols[6][j] < 1.0, cols[7][j] < 1.0);
+        slip += a as u64;
+        skid += b as u64;
+        fine += (!a && !b) as u64;
+    }
+    LaneStats {
+        min: lmn,
+        max: lmx,
+        milli: milli_sum,
+        slip,
+        skid,
+        fine,
     }
 }
 
@@ -567,7 +709,9 @@ pub struct ThreadAcc {
     slice_fixed: Vec<(usize, u32)>,
     idx: Vec<u32>,
     avx2: bool,
-    slots: Vec<u32>,
+    avx512: bool,
+    /// Histogram slots of one lane, per histogram (the fused pass of `add_clean`).
+    slot_rows: [Vec<u32>; 6],
     /// Pareto candidates of one outer tuple (theta1 indices).
     cand: Vec<u32>,
 }
@@ -706,7 +850,8 @@ impl ThreadAcc {
             slice_fixed,
             idx: vec![0; grid.outer.len()],
             avx2: super::kernel::cpu_has_avx2(),
-            slots: Vec::with_capacity(n1),
+            avx512: super::kernel::cpu_has_avx512(),
+            slot_rows: std::array::from_fn(|_| Vec::with_capacity(n1 + 2 * RUN_PAD)),
             cand: Vec::with_capacity(n1 + 1),
         }
     }
@@ -744,6 +889,12 @@ impl ThreadAcc {
         let clean = buf.status[..n1].iter().all(|&s| s == 0) && !buf.rollover[..n1].contains(&true);
         if clean {
             #[cfg(target_arch = "x86_64")]
+            if self.avx512 {
+                // SAFETY: the CPU was checked for AVX-512 when the accumulator was made.
+                unsafe { self.add_clean_avx512(buf, i3, ie, in_slice) };
+                return;
+            }
+            #[cfg(target_arch = "x86_64")]
             if self.avx2 {
                 // SAFETY: the CPU was checked for AVX2 and FMA when the accumulator was made.
                 unsafe { self.add_clean_avx2(buf, i3, ie, in_slice) };
@@ -753,6 +904,12 @@ impl ThreadAcc {
         } else {
             self.add_each(buf, i3, ie, in_slice);
         }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,avx2,fma")]
+    unsafe fn add_clean_avx512(&mut self, buf: &OuterBuf, i3: usize, ie: usize, in_slice: bool) {
+        self.add_clean(buf, i3, ie, in_slice)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -770,56 +927,74 @@ impl ThreadAcc {
         let base = buf.outer_index * n1 as u64;
         let margin = &buf.margin_m[..n1];
         let rx = &buf.rx_n[..n1];
+        let (lon, lat) = (&buf.longitudinal[..n1], &buf.lateral[..n1]);
+        let [l0, l1, l2, l3] = &buf.load_n;
+        let ld = [&l0[..n1], &l1[..n1], &l2[..n1], &l3[..n1]];
         self.c[0] += n1 as u64;
         self.c[2] += n1 as u64;
         self.c[5] += buf.contact[..n1].iter().filter(|&&c| c != 0b1111).count() as u64;
-        let mut slots = std::mem::take(&mut self.slots);
-        self.fast[0].add_slice(margin, &mut slots);
-        self.fast[1].add_slice(rx, &mut slots);
-        slice_min(&mut self.mmin, margin, base);
-        slice_max(&mut self.mmax, margin, base);
-        slice_min(&mut self.rmin, rx, base);
-        slice_max(&mut self.rmax, rx, base);
+        let mut slots = std::mem::take(&mut self.slot_rows);
+        for row in slots.iter_mut() {
+            row.resize(n1, 0);
+        }
+        let cols: [&[f64]; 8] = [margin, rx, ld[0], ld[1], ld[2], ld[3], lon, lat];
+        let worst = &mut self.worst[i3 * n1..(i3 + 1) * n1];
+        #[cfg(target_arch = "x86_64")]
+        let st = if self.avx512 {
+            // SAFETY: the CPU was checked for AVX-512 when the accumulator was made.
+            unsafe { lane_stats_avx512(&self.fast, &cols, &mut slots, worst) }
+        } else {
+            lane_stats(&self.fast, &cols, &mut slots, worst)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let st = lane_stats(&self.fast, &cols, &mut slots, worst);
+        let (lane_min, lane_max) = (st.min, st.max);
+        // Outer tuples arrive in increasing pose order, so on a tie the earlier pose stays.
+        let lower = |e: &mut Ext, m: f64, xs: &[f64]| {
+            if m < e.value {
+                if let Some(j) = xs.iter().position(|&x| x == m) {
+                    e.value = m;
+                    e.index = base + j as u64;
+                }
+            }
+        };
+        let raise = |e: &mut Ext, m: f64, xs: &[f64]| {
+            if m > e.value {
+                if let Some(j) = xs.iter().position(|&x| x == m) {
+                    e.value = m;
+                    e.index = base + j as u64;
+                }
+            }
+        };
+        lower(&mut self.mmin, lane_min[0], cols[0]);
+        raise(&mut self.mmax, lane_max[0], cols[0]);
+        lower(&mut self.rmin, lane_min[1], cols[1]);
+        raise(&mut self.rmax, lane_max[1], cols[1]);
         for w in 0..4 {
-            let l = &buf.load_n[w][..n1];
-            slice_min(&mut self.wmin[w], l, base);
-            slice_max(&mut self.wmax[w], l, base);
-            self.fast[2 + w].add_slice(l, &mut slots);
+            lower(&mut self.wmin[w], lane_min[2 + w], cols[2 + w]);
+            raise(&mut self.wmax[w], lane_max[2 + w], cols[2 + w]);
         }
-        self.slots = slots;
-        let row = &mut self.worst[i3 * n1..(i3 + 1) * n1];
-        for (a, &m) in row.iter_mut().zip(margin) {
-            *a = a.min(m);
+        lower(&mut self.lmin, lane_min[6], cols[6]);
+        lower(&mut self.latmin, lane_min[7], cols[7]);
+        for (h, row) in self.fast.iter_mut().zip(slots.iter_mut()) {
+            h.add_runs(row, n1);
         }
+        self.slot_rows = slots;
         if in_slice {
             self.slice_margin[i3 * n1..(i3 + 1) * n1].copy_from_slice(margin);
             self.slice_rx[i3 * n1..(i3 + 1) * n1].copy_from_slice(rx);
         }
-        let sum: u64 = rx.iter().map(|&r| milli(r)).sum();
-        self.rx_sum_mn += sum as u128;
-        let (lon, lat) = (&buf.longitudinal[..n1], &buf.lateral[..n1]);
-        slice_min(&mut self.lmin, lon, base);
-        slice_min(&mut self.latmin, lat, base);
-        let mut slip = 0u64;
-        let mut skid = 0u64;
-        let mut fine = 0u64;
-        for j in 0..n1 {
-            let (a, b) = (lon[j] < 1.0, lat[j] < 1.0);
-            slip += a as u64;
-            skid += b as u64;
-            fine += (!a && !b) as u64;
-        }
-        self.c[6] += slip;
-        self.c[7] += skid;
-        self.c[8] += fine;
+        self.rx_sum_mn += st.milli as u128;
+        self.c[6] += st.slip;
+        self.c[7] += st.skid;
+        self.c[8] += st.fine;
         // Pareto: `below` does not decrease with R_x, so when the lane's largest margin is
         // under `below` at the lane's least R_x no pose of it can enter the front (the common
         // case once the front has formed). Otherwise first the poses that pass the gate as it
         // stands (branch-free, into a list), then those in pose order through `insert`, which
         // checks again against the gate as raised by the earlier ones (the gate only rises,
         // so this admits exactly the poses a one-by-one pass would).
-        let lane_rx_min = lanes_min(rx);
-        let lane_margin_max = lanes_max(margin);
+        let (lane_rx_min, lane_margin_max) = (lane_min[1], lane_max[0]);
         let c_min = column_of(lane_rx_min, self.front.inv_step);
         if lane_margin_max >= self.front.below[c_min] {
             let mut cand = std::mem::take(&mut self.cand);
@@ -828,8 +1003,8 @@ impl ThreadAcc {
             {
                 let (gate, inv) = (&self.front.gate[..FRONT_COLUMNS], self.front.inv_step);
                 for j in 0..n1 {
-                    let k = small_int((rx[j] * inv).max(0.0).min((FRONT_COLUMNS - 1) as f64))
-                        as usize;
+                    let k =
+                        small_int((rx[j] * inv).max(0.0).min((FRONT_COLUMNS - 1) as f64)) as usize;
                     cand[nc] = j as u32;
                     nc += (margin[j] >= gate[k & (FRONT_COLUMNS - 1)]) as usize;
                 }
@@ -1207,7 +1382,10 @@ mod tests {
             assert!(pts.contains(p));
             for (l, q) in whole.iter().enumerate() {
                 if k != l {
-                    assert!(!(p.rx_n <= q.rx_n && p.margin_m >= q.margin_m), "{p:?} {q:?}");
+                    assert!(
+                        !(p.rx_n <= q.rx_n && p.margin_m >= q.margin_m),
+                        "{p:?} {q:?}"
+                    );
                 }
             }
         }
@@ -1231,6 +1409,70 @@ mod tests {
                     .any(|p| p.margin_m >= q.margin_m && p.rx_n < q.rx_n + step),
                 "{q:?} not covered"
             );
+        }
+    }
+
+    /// The one-pass AVX-512 lane reduction gives the separate passes' results bit for bit:
+    /// minima and maxima (with ties and NaN mobility margins), slots (under and overflow
+    /// included), the worst-margin row, the R_x sum in mN and the counts.
+    #[test]
+    fn avx512_lane_stats_equal_the_separate_passes() {
+        if !crate::sweep::kernel::cpu_has_avx512() {
+            eprintln!("no AVX-512 on this CPU: the separate passes are the only ones here");
+            return;
+        }
+        let mut rng = crate::sweep::fixture::Rng(5);
+        let hists: [FastHist; 6] = std::array::from_fn(|q| {
+            FastHist::new(&Histogram::new(
+                "x",
+                -1.0 + q as f64,
+                2.0 + 3.0 * q as f64,
+                HIST_BINS,
+            ))
+        });
+        for case in 0..30 {
+            let n = 1 + (rng.next_f64() * 420.0) as usize;
+            let cols: Vec<Vec<f64>> = (0..8)
+                .map(|q| {
+                    (0..n)
+                        .map(|_| {
+                            let x = (rng.next_f64() * 24.0 - 4.0).round() / 4.0 * (q + 1) as f64;
+                            // NaN mobility margins (no demand) now and then.
+                            if q >= 6 && rng.next_f64() < 0.1 {
+                                f64::NAN
+                            } else {
+                                x
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let c: [&[f64]; 8] = std::array::from_fn(|q| &cols[q][..]);
+            let worst0: Vec<f64> = (0..n).map(|_| rng.next_f64() * 3.0 - 1.0).collect();
+            let run = |avx: bool| {
+                let mut slots: [Vec<u32>; 6] = std::array::from_fn(|_| vec![0; n]);
+                let mut worst = worst0.clone();
+                let st = if avx {
+                    // SAFETY: AVX-512 is present (checked above).
+                    unsafe { lane_stats_avx512(&hists, &c, &mut slots, &mut worst) }
+                } else {
+                    lane_stats(&hists, &c, &mut slots, &mut worst)
+                };
+                (st, slots, worst)
+            };
+            let (a, sa, wa) = run(true);
+            let (p, sp, wp) = run(false);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.min), bits(&p.min), "case {case}");
+            assert_eq!(bits(&a.max), bits(&p.max), "case {case}");
+            assert_eq!(
+                (a.milli, a.slip, a.skid, a.fine),
+                (p.milli, p.slip, p.skid, p.fine),
+                "case {case}"
+            );
+            assert_eq!(sa, sp, "case {case}");
+            assert_eq!(bits(&wa), bits(&wp), "case {case}");
+            assert!(p.slip + p.fine <= n as u64 && p.skid + p.fine <= n as u64);
         }
     }
 }

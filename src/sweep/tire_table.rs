@@ -101,20 +101,6 @@ pub struct TireTable {
 const WINDOW: usize = 16;
 const LANE_SLOTS: usize = MAIN_SLOTS + WINDOW;
 
-/// Whether this CPU runs the AVX-512 builds of the hot loops (AVX-512 F with BMI2).
-pub fn cpu_has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("bmi2")
-            && std::env::var_os("BOOMSIM_NO_AVX512").is_none()
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 /// One piece's coefficients `[R_x c_m, A c_m]` for m = 0..4, on one 64-byte line.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
@@ -292,7 +278,7 @@ impl TireTable {
             main_kind: Box::new([KIND_EXACT; MAIN_SLOTS]),
             lane_coef: Box::new([[0.0; LANE_SLOTS]; 8]),
             lane_kind: Box::new([-1; LANE_SLOTS]),
-            avx512: cpu_has_avx512(),
+            avx512: super::kernel::cpu_has_avx512(),
             stats: TableStats::default(),
         };
         let builder = Builder { table: &table };
@@ -399,8 +385,15 @@ impl TireTable {
         let octave = 1022u64.wrapping_sub(bits >> 52);
         let inside = octave < OCTAVES as u64;
         let mantissa = bits & ((1u64 << 52) - 1);
-        let k = (octave * SUB as u64 + (mantissa >> FRAC_BITS)) & (MAIN_SLOTS as u64 - 1);
-        let k = if inside { k as usize } else { OUTSIDE_SLOT as usize };
+        let k = octave
+            .wrapping_mul(SUB as u64)
+            .wrapping_add(mantissa >> FRAC_BITS)
+            & (MAIN_SLOTS as u64 - 1);
+        let k = if inside {
+            k as usize
+        } else {
+            OUTSIDE_SLOT as usize
+        };
         let (r, a) = eval_pair(&self.main_pair[k].0, frac_of(mantissa));
         (r, a, self.main_kind[k] == KIND_CUBIC)
     }
@@ -535,7 +528,10 @@ impl TireTable {
                 let octave = 1022u64.wrapping_sub(bits >> 52);
                 let inside = octave < OCTAVES as u64;
                 let mantissa = bits & ((1u64 << 52) - 1);
-                let k = (octave * SUB as u64 + (mantissa >> FRAC_BITS)) & (MAIN_SLOTS as u64 - 1);
+                let k = octave
+                    .wrapping_mul(SUB as u64)
+                    .wrapping_add(mantissa >> FRAC_BITS)
+                    & (MAIN_SLOTS as u64 - 1);
                 ks[j] = if inside { k as u32 } else { OUTSIDE_SLOT };
                 ts[j] = frac_of(mantissa);
             }
@@ -703,5 +699,58 @@ mod tests {
         assert!(worst < 1e-6, "worst relative error {worst:e}");
         let t = TireTable::build(&m.tires[0], &m.soil, &m.options, m.ground_clearance_m, 60e3);
         assert!(t.stats.deepest_split > 0, "{:?}", t.stats);
+    }
+
+    /// The AVX-512 batch lookup gives the portable one's values bit for bit, on smooth
+    /// sinusoidal lanes (the sweep's case: windows nearly always hit) and on random loads,
+    /// zeros, split pieces and loads out of range (where the groups go one by one).
+    #[test]
+    fn avx512_lookup_equals_the_portable_one() {
+        if !crate::sweep::kernel::cpu_has_avx512() {
+            eprintln!("no AVX-512 on this CPU: the portable lookup is the only one here");
+            return;
+        }
+        let mut m = fixture::reference_like_machine();
+        m.options.entry_arc = crate::physics::EntryArcModel::Exact;
+        m.tires[1].mode = crate::physics::ModeSetting::Auto;
+        let mut rng = fixture::Rng(99);
+        for tire in &m.tires {
+            let t = TireTable::build(tire, &m.soil, &m.options, m.ground_clearance_m, 60e3);
+            for case in 0..40 {
+                let n = 1 + (rng.next_f64() * 500.0) as usize;
+                let (a, b) = (60e3 * rng.next_f64(), 30e3 * rng.next_f64());
+                let loads: Vec<f64> = (0..n)
+                    .map(|j| match case % 4 {
+                        // Whole lanes of a sinusoid, clamped at zero as the kernel stores them.
+                        0 | 1 => (a + b * (j as f64 * 0.017).cos()).max(0.0),
+                        2 => 60e3 * 10f64.powf(-13.0 * rng.next_f64()),
+                        _ => [0.0, 60e3, 1e6, 1e-300, 30e3][j % 5] * rng.next_f64().round(),
+                    })
+                    .collect();
+                let mut out = |avx: bool| {
+                    let (mut rx, mut area, mut ok) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
+                    let all = if avx {
+                        // SAFETY: AVX-512 is present (checked above).
+                        unsafe { t.lookup_main_avx512(&loads, &mut rx, &mut area, &mut ok) }
+                    } else {
+                        t.lookup_main_portable(&loads, &mut rx, &mut area, &mut ok)
+                    };
+                    (all, rx, area, ok)
+                };
+                let (all_a, rx_a, area_a, ok_a) = out(true);
+                let (all_p, rx_p, area_p, ok_p) = out(false);
+                assert_eq!(all_a, all_p, "case {case}");
+                assert_eq!(ok_a, ok_p, "case {case}");
+                for j in (0..n).filter(|&j| ok_p[j]) {
+                    assert_eq!(
+                        rx_a[j].to_bits(),
+                        rx_p[j].to_bits(),
+                        "case {case} load {}",
+                        loads[j]
+                    );
+                    assert_eq!(area_a[j].to_bits(), area_p[j].to_bits(), "case {case}");
+                }
+            }
+        }
     }
 }
