@@ -727,7 +727,7 @@ mod tests {
                         _ => [0.0, 60e3, 1e6, 1e-300, 30e3][j % 5] * rng.next_f64().round(),
                     })
                     .collect();
-                let mut out = |avx: bool| {
+                let out = |avx: bool| {
                     let (mut rx, mut area, mut ok) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
                     let all = if avx {
                         // SAFETY: AVX-512 is present (checked above).
