@@ -426,10 +426,15 @@ impl TireTable {
         let window = _mm512_set1_epi64(WINDOW as i64);
         let zero = _mm512_setzero_si512();
         let mut all = true;
+        // The window's start and its 16 pieces' coefficients and kinds (none yet: a start
+        // no slot difference reaches).
+        let mut cur_base: i64 = -(1 << 40);
+        let mut win = [(_mm512_setzero_pd(), _mm512_setzero_pd()); 8];
+        let mut win_kind = (zero, zero);
         let mut j = 0;
         while j + 8 <= n {
             // SAFETY (all pointer reads and writes below): j + 8 <= n, and every window start
-            // `base` is at most OUTSIDE_SLOT, so `base + WINDOW <= LANE_SLOTS`.
+            // is at most OUTSIDE_SLOT, so `start + WINDOW <= LANE_SLOTS`.
             let l = _mm512_loadu_pd(loads.as_ptr().add(j));
             let bits = _mm512_castpd_si512(_mm512_mul_pd(l, inv));
             let octave = _mm512_sub_epi64(c1022, _mm512_srli_epi64::<52>(bits));
@@ -447,25 +452,30 @@ impl TireTable {
                 )),
                 one,
             );
-            // A window of 16 pieces around the first load's.
-            let k0 = _mm_cvtsi128_si64(_mm512_castsi512_si128(k));
-            let base = (k0 - 7).max(0);
-            let d = _mm512_sub_epi64(k, _mm512_set1_epi64(base));
-            let in_window = _mm512_cmplt_epu64_mask(d, window);
-            if in_window == 0xFF {
-                let b = base as usize;
-                let pick = |m: usize| {
+            // A window of 16 pieces, kept in registers from group to group while the loads
+            // stay inside it (neighbouring theta1: a lane moves through a few windows), and
+            // re-centred on the group's first load when they leave it.
+            let mut d = _mm512_sub_epi64(k, _mm512_set1_epi64(cur_base));
+            let mut in_window = _mm512_cmplt_epu64_mask(d, window);
+            if in_window != 0xFF {
+                let k0 = _mm_cvtsi128_si64(_mm512_castsi512_si128(k));
+                cur_base = (k0 - 7).max(0);
+                let b = cur_base as usize;
+                for (m, w) in win.iter_mut().enumerate() {
                     let row = self.lane_coef[m].as_ptr().add(b);
-                    _mm512_permutex2var_pd(_mm512_loadu_pd(row), d, _mm512_loadu_pd(row.add(8)))
-                };
-                let kinds = {
-                    let row = self.lane_kind.as_ptr().add(b);
-                    _mm512_permutex2var_epi64(
-                        _mm512_loadu_si512(row as *const _),
-                        d,
-                        _mm512_loadu_si512(row.add(8) as *const _),
-                    )
-                };
+                    *w = (_mm512_loadu_pd(row), _mm512_loadu_pd(row.add(8)));
+                }
+                let row = self.lane_kind.as_ptr().add(b);
+                win_kind = (
+                    _mm512_loadu_si512(row as *const _),
+                    _mm512_loadu_si512(row.add(8) as *const _),
+                );
+                d = _mm512_sub_epi64(k, _mm512_set1_epi64(cur_base));
+                in_window = _mm512_cmplt_epu64_mask(d, window);
+            }
+            if in_window == 0xFF {
+                let pick = |m: usize| _mm512_permutex2var_pd(win[m].0, d, win[m].1);
+                let kinds = _mm512_permutex2var_epi64(win_kind.0, d, win_kind.1);
                 let cubic = _mm512_cmpeq_epi64_mask(kinds, zero);
                 let t2 = _mm512_mul_pd(t, t);
                 let r = _mm512_add_pd(
