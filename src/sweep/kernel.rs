@@ -59,6 +59,8 @@ pub enum Status {
 #[derive(Debug, Clone, Default)]
 pub struct OuterBuf {
     pub outer_index: u64,
+    /// Every pose evaluated (none interfering or failed) and none rolling over.
+    pub clean: bool,
     pub status: Vec<u8>,
     pub rollover: Vec<bool>,
     /// Bit i: wheel i in contact.
@@ -526,6 +528,8 @@ impl<'a> Kernel<'a> {
                 };
                 store_direct(buf, j, inter, d);
             }
+            buf.clean = buf.status[..n1].iter().all(|&st| st == STATUS_OK)
+                && !buf.rollover[..n1].contains(&true);
             return buf;
         }
         let w = self.normal_n;
@@ -574,6 +578,9 @@ impl<'a> Kernel<'a> {
         // path, only where a wheel lifts or the truck tips.
         buf.contact[..n1].fill(0b1111);
         buf.rollover[..n1].fill(false);
+        let any_interfering = buf.mask.iter().any(|&w| w != 0);
+        let mut any_roll = false;
+        let mut any_failed = false;
         for (w, chunk) in buf.status[..n1].chunks_mut(WORD).enumerate() {
             let m = buf.mask[w];
             for (b, st) in chunk.iter_mut().enumerate() {
@@ -592,6 +599,7 @@ impl<'a> Kernel<'a> {
             }
             buf.contact[j] = cset;
             buf.rollover[j] = roll;
+            any_roll |= roll;
         }
         // Pass 3: tires, wheel by wheel: a branch-free batch lookup, then the few loads it
         // cannot answer through the full lookup (or the exact solve).
@@ -619,11 +627,13 @@ impl<'a> Kernel<'a> {
                         areaw[j] = 0.0;
                         if buf.status[j] == STATUS_OK {
                             buf.status[j] = STATUS_FAILED;
+                            any_failed = true;
                         }
                     }
                 }
             }
         }
+        buf.clean = !(any_interfering || any_roll || any_failed);
         // Pass 4, one pass: the sums over the wheels (from zero, in wheel order, as four
         // accumulating passes would add them) and the mobility margins.
         let (cohesion, tan_phi) = (self.cohesion_pa, self.tan_phi);

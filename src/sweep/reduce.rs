@@ -208,8 +208,12 @@ impl FastHist {
             return;
         }
         let last = slots[n - 1];
-        slots.resize(n + 2 * RUN_PAD, last);
         let words = n.div_ceil(64);
+        // change_masks reads one slot past the last whole word: pad with the last value.
+        let padded = 64 * words + 1;
+        slots.resize(padded, 0);
+        slots[n..padded].fill(last);
+        let counts = &mut *self.counts;
         let mut masks = [0u64; 64];
         let mut start = 0usize;
         let mut w0 = 0;
@@ -222,15 +226,15 @@ impl FastHist {
                 while m != 0 {
                     // The slot changes between at + b and at + b + 1 (the padding never does).
                     let end = at + m.trailing_zeros() as usize + 1;
-                    let k = slots[end - 1] as usize;
-                    self.counts[(4 * k) & (HIST_CAP - 1)] += (end - start) as u64;
+                    let k = slots[(end - 1).min(padded - 1)] as usize;
+                    counts[(4 * k) & (HIST_CAP - 1)] += (end - start) as u64;
                     start = end;
                     m &= m - 1;
                 }
             }
             w0 += nw;
         }
-        self.counts[(4 * last as usize) & (HIST_CAP - 1)] += (n - start) as u64;
+        counts[(4 * last as usize) & (HIST_CAP - 1)] += (n - start) as u64;
         slots.truncate(n);
     }
 
@@ -245,9 +249,6 @@ impl FastHist {
         h
     }
 }
-
-/// Padding past the slots, by their last value, so that [`change_masks`] may read past the end.
-const RUN_PAD: usize = 64;
 
 /// Bit b of `out[w]`: whether `slots[64 w + b] != slots[64 w + b + 1]`; `slots` must hold
 /// `64 out.len() + 1` values.
@@ -851,7 +852,7 @@ impl ThreadAcc {
             idx: vec![0; grid.outer.len()],
             avx2: super::kernel::cpu_has_avx2(),
             avx512: super::kernel::cpu_has_avx512(),
-            slot_rows: std::array::from_fn(|_| Vec::with_capacity(n1 + 2 * RUN_PAD)),
+            slot_rows: std::array::from_fn(|_| Vec::with_capacity(n1 + 65)),
             cand: Vec::with_capacity(n1 + 1),
         }
     }
@@ -878,7 +879,6 @@ impl ThreadAcc {
 
     /// Folds one outer tuple's results in.
     pub fn add(&mut self, grid: &PoseGrid, buf: &OuterBuf) {
-        let n1 = self.n1;
         for &(p, c) in &buf.pair_hits {
             self.pair_hits[p] += c as u64;
         }
@@ -886,7 +886,7 @@ impl ThreadAcc {
         let i3 = self.idx[self.t3_axis] as usize;
         let ie = self.idx[self.ext_axis] as usize;
         let in_slice = self.slice_fixed.iter().all(|&(a, i)| self.idx[a] == i);
-        let clean = buf.status[..n1].iter().all(|&s| s == 0) && !buf.rollover[..n1].contains(&true);
+        let clean = buf.clean;
         if clean {
             #[cfg(target_arch = "x86_64")]
             if self.avx512 {
