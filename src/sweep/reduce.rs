@@ -988,15 +988,22 @@ impl ThreadAcc {
         self.c[6] += st.slip;
         self.c[7] += st.skid;
         self.c[8] += st.fine;
-        // Pareto: `below` does not decrease with R_x, so when the lane's largest margin is
-        // under `below` at the lane's least R_x no pose of it can enter the front (the common
-        // case once the front has formed). Otherwise first the poses that pass the gate as it
-        // stands (branch-free, into a list), then those in pose order through `insert`, which
-        // checks again against the gate as raised by the earlier ones (the gate only rises,
-        // so this admits exactly the poses a one-by-one pass would).
-        let (lane_rx_min, lane_margin_max) = (lane_min[1], lane_max[0]);
-        let c_min = column_of(lane_rx_min, self.front.inv_step);
-        if lane_margin_max >= self.front.below[c_min] {
+        // Pareto: a pose of column c can change the front only with a margin of at least
+        // gate[c], so when the lane's largest margin is under every gate of the columns its
+        // R_x spans, no pose of it can (the common case once the front has formed). Otherwise
+        // first the poses that pass the gate as it stands (branch-free, into a list), then
+        // those in pose order through `insert`, which checks again against the gate as raised
+        // by the earlier ones (gates only rise, so this admits exactly the poses a one-by-one
+        // pass would).
+        let (lane_rx_min, lane_rx_max, lane_margin_max) = (lane_min[1], lane_max[1], lane_max[0]);
+        let (c_min, c_max) = (
+            column_of(lane_rx_min, self.front.inv_step),
+            column_of(lane_rx_max, self.front.inv_step),
+        );
+        let gate_min = self.front.gate[c_min..=c_max.max(c_min)]
+            .iter()
+            .fold(f64::INFINITY, |a, &g| if g < a { g } else { a });
+        if lane_margin_max >= gate_min {
             let mut cand = std::mem::take(&mut self.cand);
             cand.resize(n1 + 1, 0);
             let mut nc = 0usize;
