@@ -3,10 +3,19 @@
 use boomsim::physics::Ground;
 use boomsim::sweep::fixture::{pose_deg, reference_like_machine};
 use boomsim::sweep::grid::{GridSpec, Shard};
+use boomsim::sweep::reduce::{MAP_MAX_X, MAP_MAX_Y};
 use boomsim::sweep::report::{summary, ShardFile};
 use boomsim::sweep::run::{sweep, SweepOptions};
 
 fn run(machine: &boomsim::physics::Machine, shard: Shard) -> ShardFile {
+    run_maps(machine, shard, (MAP_MAX_X, MAP_MAX_Y))
+}
+
+fn run_maps(
+    machine: &boomsim::physics::Machine,
+    shard: Shard,
+    map_max: (usize, usize),
+) -> ShardFile {
     let out = sweep(
         machine,
         &pose_deg(0.0, 15.0, 0.0, 0.0, 3.683),
@@ -17,6 +26,7 @@ fn run(machine: &boomsim::physics::Machine, shard: Shard) -> ShardFile {
             },
             shard,
             progress: false,
+            map_max,
         },
     )
     .unwrap();
@@ -27,12 +37,7 @@ fn run(machine: &boomsim::physics::Machine, shard: Shard) -> ShardFile {
 fn shards_merge_to_the_unsharded_result() {
     // A side slope and a heavy bucket, so that rollover, lift-off and interference all occur
     // and every reduction has something to merge.
-    let mut m = reference_like_machine();
-    m.ground = Ground {
-        side_tilt_rad: 8f64.to_radians(),
-        inclination_rad: 3f64.to_radians(),
-    };
-    m.boom.payload_kg = 700.0;
+    let m = side_slope_machine();
     let whole = run(&m, Shard::WHOLE);
     let a = &whole.accum;
     assert!(
@@ -91,4 +96,94 @@ fn overlapping_or_foreign_shards_are_refused() {
     assert!(b.merge(&other).is_err(), "shards of another scenario");
     // One half alone is a partial result.
     assert!(!summary(&a, vec![]).complete);
+}
+
+fn side_slope_machine() -> boomsim::physics::Machine {
+    let mut m = reference_like_machine();
+    m.ground = Ground {
+        side_tilt_rad: 8f64.to_radians(),
+        inclination_rad: 3f64.to_radians(),
+    };
+    m.boom.payload_kg = 700.0;
+    m
+}
+
+/// Maps coarser than the grid (several grid values a cell): each binned cell is the reduction
+/// of the full-resolution cells it holds (least margin, largest R_x, summed counts), and shards
+/// still merge to the unsharded result.
+#[test]
+fn binned_maps_reduce_the_full_maps_and_merge() {
+    let m = side_slope_machine();
+    let full = run(&m, Shard::WHOLE).accum;
+    let (mx, my) = (5, 3);
+    let binned = run_maps(&m, Shard::WHOLE, (mx, my)).accum;
+    let fm = &full.worst_margin;
+    let bm = &binned.worst_margin;
+    assert!(bm.nx <= mx && bm.ny <= my && bm.x_bins.factor > 1 && bm.y_bins.factor > 1);
+    assert_eq!((fm.x_bins.factor, fm.y_bins.factor), (1, 1));
+    type Pick = fn(f64, f64) -> f64;
+    let maps: [(
+        &boomsim::sweep::reduce::Map2,
+        &boomsim::sweep::reduce::Map2,
+        Pick,
+    ); 3] = [
+        (fm, bm, f64::min),
+        (&full.slice_margin, &binned.slice_margin, f64::min),
+        (&full.slice_rx, &binned.slice_rx, f64::max),
+    ];
+    let mut cells_checked = 0;
+    for (f, b, pick) in maps {
+        for cy in 0..b.ny {
+            for cx in 0..b.nx {
+                let mut want: Option<f64> = None;
+                for y in b.y_bins.range(cy) {
+                    for x in b.x_bins.range(cx) {
+                        if let Some(v) = f.cells[x + f.nx * y] {
+                            want = Some(want.map_or(v, |w| pick(w, v)));
+                        }
+                    }
+                }
+                assert_eq!(
+                    b.cells[cx + b.nx * cy],
+                    want,
+                    "{} cell {cx},{cy}",
+                    b.quantity
+                );
+                cells_checked += want.is_some() as usize;
+            }
+        }
+    }
+    assert!(cells_checked > 10);
+    let (fr, br) = (&full.rollover_map, &binned.rollover_map);
+    let mut rolled = 0;
+    for cy in 0..br.ny {
+        for cx in 0..br.nx {
+            let sum = |v: &Vec<u64>| {
+                br.y_bins
+                    .range(cy)
+                    .flat_map(|y| br.x_bins.range(cx).map(move |x| x + fr.nx * y))
+                    .map(|i| v[i])
+                    .sum::<u64>()
+            };
+            assert_eq!(br.rollover[cx + br.nx * cy], sum(&fr.rollover));
+            assert_eq!(br.evaluated[cx + br.nx * cy], sum(&fr.evaluated));
+            rolled += br.rollover[cx + br.nx * cy];
+        }
+    }
+    assert_eq!(rolled, full.poses_rollover);
+    // Everything else is the same as at full resolution.
+    assert_eq!(binned.hist_margin, full.hist_margin);
+    assert_eq!(binned.front, full.front);
+    let mut parts: Vec<ShardFile> = (0..3)
+        .rev()
+        .map(|i| {
+            let f = run_maps(&m, Shard::new(i, 3).unwrap(), (mx, my));
+            serde_json::from_str(&f.to_json()).unwrap()
+        })
+        .collect();
+    let mut merged = parts.remove(0);
+    for p in &parts {
+        merged.merge(p).unwrap();
+    }
+    assert_eq!(merged.accum, binned);
 }

@@ -95,6 +95,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         grid: args.grid.spec(),
         shard,
         progress: std::io::stderr().is_terminal(),
+        ..Default::default()
     };
     let out =
         sweep(&sc.machine, &sc.pose, opts).with_context(|| format!("sweeping `{}`", sc.name))?;

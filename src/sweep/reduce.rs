@@ -303,8 +303,8 @@ struct LaneStats {
 }
 
 /// [`LaneStats`] of the columns `[margin, rx, load 0..4, lon, lat]`, writing each of the six
-/// histograms' slots into `slots` and lowering the worst-margin row, in separate passes that
-/// vectorise.
+/// histograms' slots into `slots` and lowering the worst-margin row (unless it is empty), in
+/// separate passes that vectorise.
 #[inline(always)]
 fn lane_stats(
     fast: &[FastHist; 6],
@@ -352,13 +352,11 @@ unsafe fn lane_stats_avx512(
     worst: &mut [f64],
 ) -> LaneStats {
     use std::arch::x86_64::*;
-    let n = cols
-        .iter()
-        .map(|c| c.len())
-        .min()
-        .unwrap_or(0)
-        .min(worst.len());
+    let n = cols.iter().map(|c| c.len()).min().unwrap_or(0);
     let n = slots.iter().map(|s| s.len()).fold(n, usize::min);
+    // An empty worst row: the caller lowers it itself (binned theta1).
+    let do_worst = !worst.is_empty();
+    assert!(!do_worst || worst.len() >= n);
     let full = n - n % 8;
     let inf = _mm512_set1_pd(f64::INFINITY);
     let ninf = _mm512_set1_pd(f64::NEG_INFINITY);
@@ -392,9 +390,11 @@ unsafe fn lane_stats_avx512(
             let k = _mm512_cvttpd_epu32(u);
             _mm256_storeu_si256(slots[q].as_mut_ptr().add(j) as *mut __m256i, k);
         }
-        let w = _mm512_loadu_pd(worst.as_ptr().add(j));
-        // worst.min(m): worst where m is NaN.
-        _mm512_storeu_pd(worst.as_mut_ptr().add(j), _mm512_min_pd(v[0], w));
+        if do_worst {
+            let w = _mm512_loadu_pd(worst.as_ptr().add(j));
+            // worst.min(m): worst where m is NaN.
+            _mm512_storeu_pd(worst.as_mut_ptr().add(j), _mm512_min_pd(v[0], w));
+        }
         let u = _mm512_add_pd(_mm512_mul_pd(v[1], thousand), half);
         let u = _mm512_min_pd(_mm512_max_pd(u, zero), milli_top);
         let f = _mm512_add_pd(_mm512_roundscale_pd::<0x09>(u), two52);
@@ -435,7 +435,9 @@ unsafe fn lane_stats_avx512(
             lmx[q] = if x > lmx[q] { x } else { lmx[q] };
             slots[q][j] = fast[q].slot_vec(x);
         }
-        worst[j] = worst[j].min(cols[0][j]);
+        if do_worst {
+            worst[j] = worst[j].min(cols[0][j]);
+        }
         milli_sum += milli(cols[1][j]);
         let (a, b) = (cols[6][j] < 1.0, cols[7][j] < 1.0);
         slip += a as u64;
@@ -603,15 +605,55 @@ impl Front {
     }
 }
 
+/// Most heat-map cells along theta1 (x) and along theta3 or ext (y): a finer grid puts
+/// `factor` consecutive grid values in one cell, so the maps' memory does not grow with the grid.
+pub const MAP_MAX_X: usize = 512;
+pub const MAP_MAX_Y: usize = 256;
+
+/// How a grid axis of `n` values maps onto map cells: `factor` consecutive values per cell
+/// (the last cell may hold fewer), `factor` the least that keeps the cells within `max`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Binning {
+    pub n: usize,
+    pub factor: usize,
+    pub cells: usize,
+}
+
+impl Binning {
+    pub fn new(n: usize, max: usize) -> Binning {
+        let factor = n.div_ceil(max.max(1)).max(1);
+        Binning {
+            n,
+            factor,
+            cells: n.div_ceil(factor),
+        }
+    }
+
+    #[inline(always)]
+    pub fn cell(&self, i: usize) -> usize {
+        i / self.factor
+    }
+
+    /// Grid indices of cell `c`.
+    pub fn range(&self, c: usize) -> std::ops::Range<usize> {
+        c * self.factor..((c + 1) * self.factor).min(self.n)
+    }
+}
+
 /// A 2-D map over two grid axes (row-major, `x` fastest); `None` where no pose counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Map2 {
     pub quantity: String,
     pub x_var: PoseVar,
     pub y_var: PoseVar,
+    /// Cells along x and y.
     pub nx: usize,
     pub ny: usize,
-    /// What the other variables are: a reduction ("min over ...") or a slice ("at ...").
+    pub x_bins: Binning,
+    pub y_bins: Binning,
+    /// What the other variables are: a reduction ("min over ...") or a slice ("at ...");
+    /// where a cell holds several grid values, the margin maps keep the least and the R_x map
+    /// the largest of them.
     pub over: String,
     pub cells: Vec<Option<f64>>,
 }
@@ -623,6 +665,8 @@ pub struct CountMap2 {
     pub y_var: PoseVar,
     pub nx: usize,
     pub ny: usize,
+    pub x_bins: Binning,
+    pub y_bins: Binning,
     pub rollover: Vec<u64>,
     pub evaluated: Vec<u64>,
 }
@@ -706,7 +750,10 @@ pub struct ThreadAcc {
     t3_axis: usize,
     ext_axis: usize,
     n1: usize,
-    n3: usize,
+    /// Map binning: theta1, theta3, ext.
+    b1: Binning,
+    b3: Binning,
+    be: Binning,
     slice_fixed: Vec<(usize, u32)>,
     idx: Vec<u32>,
     avx2: bool,
@@ -725,6 +772,8 @@ pub struct Layout {
     pub rx_hi: f64,
     pub load_hi: f64,
     pub slice: SliceSpec,
+    /// Most map cells along x and y (default [`MAP_MAX_X`], [`MAP_MAX_Y`]).
+    pub map_max: (usize, usize),
 }
 
 pub const HIST_BINS: usize = 200;
@@ -760,6 +809,7 @@ impl Layout {
             rx_hi: if rx_hi > 0.0 { rx_hi } else { 1.0 },
             load_hi: kernel.normal_n,
             slice: SliceSpec { fixed },
+            map_max: (MAP_MAX_X, MAP_MAX_Y),
         }
     }
 }
@@ -814,6 +864,11 @@ impl ThreadAcc {
         let (t3_axis, a3) = grid.outer_axis(PoseVar::Theta3).expect("theta3 axis");
         let (ext_axis, ae) = grid.outer_axis(PoseVar::Ext).expect("ext axis");
         let (n1, n3, ne) = (grid.n_theta1(), a3.values.len(), ae.values.len());
+        let (b1, b3, be) = (
+            Binning::new(n1, layout.map_max.0),
+            Binning::new(n3, layout.map_max.1),
+            Binning::new(ne, layout.map_max.1),
+        );
         let slice_fixed = layout
             .slice
             .fixed
@@ -838,16 +893,18 @@ impl ThreadAcc {
             fast,
             front: Front::new(layout.rx_hi / FRONT_COLUMNS as f64),
             front_rx_step_n: layout.rx_hi / FRONT_COLUMNS as f64,
-            worst: vec![f64::INFINITY; n1 * n3],
-            slice_margin: vec![f64::NAN; n1 * n3],
-            slice_rx: vec![f64::NAN; n1 * n3],
-            roll: vec![0; n3 * ne],
-            eval: vec![0; n3 * ne],
+            worst: vec![f64::INFINITY; b1.cells * b3.cells],
+            slice_margin: vec![f64::NAN; b1.cells * b3.cells],
+            slice_rx: vec![f64::NAN; b1.cells * b3.cells],
+            roll: vec![0; b3.cells * be.cells],
+            eval: vec![0; b3.cells * be.cells],
             covered: Vec::new(),
             t3_axis,
             ext_axis,
             n1,
-            n3,
+            b1,
+            b3,
+            be,
             slice_fixed,
             idx: vec![0; grid.outer.len()],
             avx2: super::kernel::cpu_has_avx2(),
@@ -938,7 +995,14 @@ impl ThreadAcc {
             row.resize(n1, 0);
         }
         let cols: [&[f64]; 8] = [margin, rx, ld[0], ld[1], ld[2], ld[3], lon, lat];
-        let worst = &mut self.worst[i3 * n1..(i3 + 1) * n1];
+        let (cx, row) = (self.b1.cells, self.b3.cell(i3));
+        // One cell per theta1 (the worst-margin row is lowered in the pass), or binned after.
+        let direct = self.b1.factor == 1;
+        let worst: &mut [f64] = if direct {
+            &mut self.worst[row * cx..(row + 1) * cx]
+        } else {
+            &mut []
+        };
         #[cfg(target_arch = "x86_64")]
         let st = if self.avx512 {
             // SAFETY: the CPU was checked for AVX-512 when the accumulator was made.
@@ -948,21 +1012,27 @@ impl ThreadAcc {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let st = lane_stats(&self.fast, &cols, &mut slots, worst);
+        if !direct {
+            let worst = &mut self.worst[row * cx..(row + 1) * cx];
+            for (j, &m) in margin.iter().enumerate() {
+                let a = &mut worst[self.b1.cell(j)];
+                *a = a.min(m);
+            }
+        }
         let (lane_min, lane_max) = (st.min, st.max);
-        // Outer tuples arrive in increasing pose order, so on a tie the earlier pose stays.
+        // On a tie the smaller pose index wins (a worker's chunks come in increasing order,
+        // but the rule does not depend on it).
         let lower = |e: &mut Ext, m: f64, xs: &[f64]| {
-            if m < e.value {
+            if m < e.value || (m == e.value && base < e.index) {
                 if let Some(j) = xs.iter().position(|&x| x == m) {
-                    e.value = m;
-                    e.index = base + j as u64;
+                    e.min(m, base + j as u64);
                 }
             }
         };
         let raise = |e: &mut Ext, m: f64, xs: &[f64]| {
-            if m > e.value {
+            if m > e.value || (m == e.value && base < e.index) {
                 if let Some(j) = xs.iter().position(|&x| x == m) {
-                    e.value = m;
-                    e.index = base + j as u64;
+                    e.max(m, base + j as u64);
                 }
             }
         };
@@ -981,8 +1051,9 @@ impl ThreadAcc {
         }
         self.slot_rows = slots;
         if in_slice {
-            self.slice_margin[i3 * n1..(i3 + 1) * n1].copy_from_slice(margin);
-            self.slice_rx[i3 * n1..(i3 + 1) * n1].copy_from_slice(rx);
+            for (j, (&m, &r)) in margin.iter().zip(rx).enumerate() {
+                self.slice_cell(row * cx + self.b1.cell(j), m, r);
+            }
         }
         self.rx_sum_mn += st.milli as u128;
         self.c[6] += st.slip;
@@ -1022,8 +1093,17 @@ impl ThreadAcc {
             }
             self.cand = cand;
         }
-        let cell = i3 + self.n3 * ie;
+        let cell = self.b3.cell(i3) + self.b3.cells * self.be.cell(ie);
         self.eval[cell] += n1 as u64;
+    }
+
+    /// A slice cell takes the least margin and the largest R_x of its poses (one pose, unless
+    /// the cell holds several grid values).
+    #[inline(always)]
+    fn slice_cell(&mut self, cell: usize, margin: f64, rx: f64) {
+        let (m, r) = (&mut self.slice_margin[cell], &mut self.slice_rx[cell]);
+        *m = if m.is_nan() { margin } else { m.min(margin) };
+        *r = if r.is_nan() { rx } else { r.max(rx) };
     }
 
     /// Pose by pose, for outer tuples with interference, failures or rollover.
@@ -1051,13 +1131,12 @@ impl ThreadAcc {
             self.fast[0].add(margin, j);
             self.mmin.min(margin, index);
             self.mmax.max(margin, index);
-            let cell = i3 * n1 + j;
+            let cell = self.b3.cell(i3) * self.b1.cells + self.b1.cell(j);
             if margin < self.worst[cell] {
                 self.worst[cell] = margin;
             }
             if in_slice {
-                self.slice_margin[cell] = margin;
-                self.slice_rx[cell] = rx;
+                self.slice_cell(cell, margin, rx);
             }
             if buf.rollover[j] {
                 self.c[4] += 1;
@@ -1091,7 +1170,7 @@ impl ThreadAcc {
             self.c[8] += (lon_ok && lat_ok) as u64;
             self.front_candidate(rx, margin, index);
         }
-        let cell = i3 + self.n3 * ie;
+        let cell = self.b3.cell(i3) + self.b3.cells * self.be.cell(ie);
         self.roll[cell] += roll;
         self.eval[cell] += eval;
     }
@@ -1099,10 +1178,6 @@ impl ThreadAcc {
     /// The mergeable form.
     pub fn finish(self, grid: &PoseGrid, layout: &Layout) -> Accum {
         let fast = self.fast.clone();
-        let (a3, ae) = (
-            &grid.outer[self.t3_axis].values,
-            &grid.outer[self.ext_axis].values,
-        );
         let opt = |v: Vec<f64>, inf: bool| -> Vec<Option<f64>> {
             v.into_iter()
                 .map(|x| (!(x.is_nan() || (inf && x.is_infinite()))).then_some(x))
@@ -1124,8 +1199,10 @@ impl ThreadAcc {
             quantity: q.into(),
             x_var: PoseVar::Theta1,
             y_var: PoseVar::Theta3,
-            nx: self.n1,
-            ny: a3.len(),
+            nx: self.b1.cells,
+            ny: self.b3.cells,
+            x_bins: self.b1,
+            y_bins: self.b3,
             over,
             cells,
         };
@@ -1182,8 +1259,10 @@ impl ThreadAcc {
             rollover_map: CountMap2 {
                 x_var: PoseVar::Theta3,
                 y_var: PoseVar::Ext,
-                nx: a3.len(),
-                ny: ae.len(),
+                nx: self.b3.cells,
+                ny: self.be.cells,
+                x_bins: self.b3,
+                y_bins: self.be,
                 rollover: self.roll,
                 evaluated: self.eval,
             },
@@ -1273,7 +1352,7 @@ impl Accum {
             &o.slice_margin.cells,
             f64::min,
         );
-        merge_cells(&mut self.slice_rx.cells, &o.slice_rx.cells, f64::min);
+        merge_cells(&mut self.slice_rx.cells, &o.slice_rx.cells, f64::max);
         for (a, b) in self
             .rollover_map
             .rollover

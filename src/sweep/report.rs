@@ -309,17 +309,19 @@ pub fn summary(f: &ShardFile, files: Vec<String>) -> Summary {
         .outer_axis(PoseVar::Theta3)
         .map(|x| x.1.values.clone())
         .unwrap_or_default();
+    // One row per map cell of theta3 (one theta3 value each unless the grid is finer than the
+    // map), the extension the last cell free of rollover reaches.
     let rollover_free = (0..m.nx)
-        .map(|i3| {
+        .map(|c3| {
             let mut best = None;
-            for ie in 0..m.ny {
-                if m.rollover[i3 + m.nx * ie] > 0 {
+            for ce in 0..m.ny {
+                if m.rollover[c3 + m.nx * ce] > 0 {
                     break;
                 }
-                best = Some(ext_values[ie]);
+                best = Some(ext_values[m.y_bins.range(ce).end - 1]);
             }
             RolloverFreeRow {
-                theta3_deg: t3_values[i3].to_degrees(),
+                theta3_deg: t3_values[m.x_bins.range(c3).start].to_degrees(),
                 max_ext_m: best,
             }
         })
@@ -589,7 +591,8 @@ pub fn heatmap_png(
 }
 
 fn map_png(m: &Map2, grid: &PoseGrid, unit: &str) -> Result<Vec<u8>, ReportError> {
-    let axis = |v: PoseVar| -> Vec<f64> {
+    // Cell centres: the grid value itself, or the middle of the values a cell holds.
+    let axis = |v: PoseVar, bins: &super::reduce::Binning| -> Vec<f64> {
         let vals = if v == PoseVar::Theta1 {
             grid.theta1.values.clone()
         } else {
@@ -597,7 +600,12 @@ fn map_png(m: &Map2, grid: &PoseGrid, unit: &str) -> Result<Vec<u8>, ReportError
                 .map(|a| a.1.values.clone())
                 .unwrap_or_default()
         };
-        vals.into_iter().map(|x| user(v, x)).collect()
+        (0..bins.cells)
+            .map(|c| {
+                let r = bins.range(c);
+                user(v, 0.5 * (vals[r.start] + vals[r.end - 1]))
+            })
+            .collect()
     };
     let label = |v: PoseVar| match v {
         PoseVar::Ext => "ext (m)".to_string(),
@@ -608,8 +616,8 @@ fn map_png(m: &Map2, grid: &PoseGrid, unit: &str) -> Result<Vec<u8>, ReportError
         &label(m.x_var),
         &label(m.y_var),
         unit,
-        &axis(m.x_var),
-        &axis(m.y_var),
+        &axis(m.x_var, &m.x_bins),
+        &axis(m.y_var, &m.y_bins),
         &m.cells,
     )
 }

@@ -1,18 +1,21 @@
-//! The parallel driver: builds the kernel once, splits the shard's outer tuples into chunks
-//! for rayon, folds each chunk into a [`ThreadAcc`] and merges the results.
+//! The parallel driver: builds the kernel once, runs one worker per rayon thread, each taking
+//! chunks of the shard's outer tuples in turn and folding them into its own [`ThreadAcc`], and
+//! merges the workers' results.
 //!
 //! Memory: per worker one [`OuterBuf`](super::kernel::OuterBuf) (a few arrays of n_theta1) and
-//! one accumulator (histograms, the Pareto front and maps of n_theta1 x n_theta3); nothing grows
-//! with the number of poses.
+//! one accumulator (histograms, the Pareto front of at most
+//! [`FRONT_COLUMNS`](super::reduce::FRONT_COLUMNS) poses and heat maps of at most
+//! [`MAP_MAX_X`](super::reduce::MAP_MAX_X) x [`MAP_MAX_Y`](super::reduce::MAP_MAX_Y) cells);
+//! nothing grows with the number of poses.
 
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::grid::{GridError, GridSpec, PoseGrid, Shard};
 use super::kernel::{Kernel, KernelError};
-use super::reduce::{Accum, Layout, MergeError, ThreadAcc};
+use super::reduce::{Accum, Layout, MergeError, ThreadAcc, MAP_MAX_X, MAP_MAX_Y};
 use super::tire_table::TableStats;
 use crate::physics::{Machine, Pose};
 
@@ -32,6 +35,8 @@ pub struct SweepOptions {
     pub shard: Shard,
     /// Show a progress bar on stderr (drawn only on a terminal).
     pub progress: bool,
+    /// Most heat-map cells along x (theta1) and y (theta3, ext); finer grids are binned.
+    pub map_max: (usize, usize),
 }
 
 impl Default for SweepOptions {
@@ -40,6 +45,7 @@ impl Default for SweepOptions {
             grid: GridSpec::default(),
             shard: Shard::WHOLE,
             progress: false,
+            map_max: (MAP_MAX_X, MAP_MAX_Y),
         }
     }
 }
@@ -78,6 +84,9 @@ fn progress_bar(len: u64, show: bool) -> ProgressBar {
     pb
 }
 
+/// Outer tuples per chunk of work (at most).
+const CHUNK_OUTER: u64 = 64;
+
 /// Sweeps the shard. `slice_at` fixes the heat-map slices (the scenario's pose).
 pub fn sweep(
     machine: &Machine,
@@ -87,48 +96,48 @@ pub fn sweep(
     let t0 = Instant::now();
     let grid = PoseGrid::new(machine, opts.grid)?;
     let kernel = Kernel::new(machine, &grid)?;
-    let layout = Layout::new(&kernel, slice_at);
+    let mut layout = Layout::new(&kernel, slice_at);
+    layout.map_max = opts.map_max;
     let setup_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let (start, end) = opts.shard.outer_range(grid.n_outer());
     let pb = progress_bar(end - start, opts.progress);
     let threads = rayon::current_num_threads();
-    // Chunks of whole outer tuples: enough for load balance, few enough that each chunk's
-    // interference cache and accumulator pay for themselves.
+    // Small chunks of whole outer tuples, handed out in order from a counter to one worker
+    // per thread, each with one accumulator for the whole sweep: the number of accumulators
+    // (and so the memory) does not grow with the grid, and the load balances itself.
     let n = end - start;
-    let chunks = (threads as u64 * 16).clamp(1, n.max(1));
-    let bounds: Vec<(u64, u64)> = (0..chunks)
-        .map(|c| (start + n * c / chunks, start + n * (c + 1) / chunks))
-        .filter(|(a, b)| b > a)
-        .collect();
-    // Merged as they finish (never all held at once): merging is exact and order-free.
-    let merged: Option<Result<Accum, MergeError>> = bounds
-        .par_iter()
-        .map(|&(a, b)| {
-            let mut acc = ThreadAcc::new(&grid, &layout);
-            let mut scratch = kernel.scratch();
+    let chunk = CHUNK_OUTER.min(n.div_ceil(threads as u64 * 4).max(1));
+    let n_chunks = n.div_ceil(chunk);
+    let next = AtomicU64::new(0);
+    let accs: Vec<Accum> = rayon::broadcast(|_| {
+        let mut acc = ThreadAcc::new(&grid, &layout);
+        let mut scratch = kernel.scratch();
+        loop {
+            let c = next.fetch_add(1, Ordering::Relaxed);
+            if c >= n_chunks {
+                break;
+            }
+            let (a, b) = (start + c * chunk, (start + (c + 1) * chunk).min(end));
             for o in a..b {
                 let buf = kernel.outer(o, &mut scratch);
                 acc.add(&grid, buf);
-                pb.inc(1);
             }
+            pb.inc(b - a);
             acc.cover(a, b);
-            Ok(acc.finish(&grid, &layout))
-        })
-        .reduce_with(|x, y| {
-            let mut x = x?;
-            x.merge(&y?)?;
-            Ok(x)
-        });
-    pb.finish_and_clear();
-    let accum = match merged {
-        Some(r) => r?,
-        None => {
-            let mut empty = ThreadAcc::new(&grid, &layout);
-            empty.cover(start, start);
-            empty.finish(&grid, &layout)
         }
-    };
+        acc.finish(&grid, &layout)
+    });
+    pb.finish_and_clear();
+    // Merging is exact and order-free.
+    let mut accs = accs.into_iter();
+    let mut accum = accs.next().expect("rayon runs at least one thread");
+    for a in accs {
+        accum.merge(&a)?;
+    }
+    if accum.covered.is_empty() {
+        accum.covered.push((start, start));
+    }
     let interference = &kernel.interference;
     let pair_names = (0..interference.n_pairs())
         .map(|i| interference.pair_name(i))
