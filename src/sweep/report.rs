@@ -496,6 +496,17 @@ pub fn heatmap_png(
     ys: &[f64],
     cells: &[Option<f64>],
 ) -> Result<Vec<u8>, ReportError> {
+    if xs.is_empty() || ys.is_empty() || cells.len() != xs.len() * ys.len() {
+        return Err(ReportError::Draw {
+            what: title.into(),
+            msg: format!(
+                "{} cells for a {} x {} map (a shard file of another version?)",
+                cells.len(),
+                xs.len(),
+                ys.len()
+            ),
+        });
+    }
     register_fonts();
     let (w, h) = (1000u32, 640u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
@@ -590,23 +601,27 @@ pub fn heatmap_png(
     Ok(png)
 }
 
-fn map_png(m: &Map2, grid: &PoseGrid, unit: &str) -> Result<Vec<u8>, ReportError> {
-    // Cell centres: the grid value itself, or the middle of the values a cell holds.
-    let axis = |v: PoseVar, bins: &super::reduce::Binning| -> Vec<f64> {
-        let vals = if v == PoseVar::Theta1 {
-            grid.theta1.values.clone()
-        } else {
-            grid.outer_axis(v)
-                .map(|a| a.1.values.clone())
-                .unwrap_or_default()
-        };
-        (0..bins.cells)
-            .map(|c| {
-                let r = bins.range(c);
-                user(v, 0.5 * (vals[r.start] + vals[r.end - 1]))
-            })
-            .collect()
+/// Map cell centres along `v` in user units: the grid value itself, or the middle of the
+/// values a cell holds.
+fn cell_centres(grid: &PoseGrid, v: PoseVar, bins: &super::reduce::Binning) -> Vec<f64> {
+    let vals = if v == PoseVar::Theta1 {
+        grid.theta1.values.clone()
+    } else {
+        grid.outer_axis(v)
+            .map(|a| a.1.values.clone())
+            .unwrap_or_default()
     };
+    (0..bins.cells)
+        .filter_map(|c| {
+            let r = bins.range(c);
+            let (a, b) = (vals.get(r.start)?, vals.get(r.end.checked_sub(1)?)?);
+            Some(user(v, 0.5 * (a + b)))
+        })
+        .collect()
+}
+
+fn map_png(m: &Map2, grid: &PoseGrid, unit: &str) -> Result<Vec<u8>, ReportError> {
+    let axis = |v: PoseVar, bins: &super::reduce::Binning| cell_centres(grid, v, bins);
     let label = |v: PoseVar| match v {
         PoseVar::Ext => "ext (m)".to_string(),
         v => format!("{} (deg)", &v.field_name()[..6]),
@@ -658,14 +673,8 @@ pub fn write_outputs(
         .zip(&r.evaluated)
         .map(|(&k, &n)| (n > 0).then(|| k as f64 / n as f64))
         .collect();
-    let t3: Vec<f64> = grid
-        .outer_axis(PoseVar::Theta3)
-        .map(|x| x.1.values.iter().map(|v| v.to_degrees()).collect())
-        .unwrap_or_default();
-    let ext: Vec<f64> = grid
-        .outer_axis(PoseVar::Ext)
-        .map(|x| x.1.values.clone())
-        .unwrap_or_default();
+    let t3: Vec<f64> = cell_centres(&grid, PoseVar::Theta3, &r.x_bins);
+    let ext: Vec<f64> = cell_centres(&grid, PoseVar::Ext, &r.y_bins);
     put(
         "rollover_fraction_theta3_ext.png",
         &heatmap_png(
