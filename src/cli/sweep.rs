@@ -213,8 +213,8 @@ fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {
         println!("stability margin: {:.3} .. {:.3} m", lo.value, hi.value);
     }
     println!(
-        "Pareto front (R_x vs margin): {} poses",
-        s.pareto_front_points
+        "Pareto front (R_x vs margin): {} poses (one per {:.2} N column of R_x at most)",
+        s.pareto_front_points, s.pareto_front_rx_step_n
     );
     for p in &s.interference_pairs {
         println!("  interference {} / {}: {} poses", p.a, p.b, p.poses);

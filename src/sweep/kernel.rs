@@ -12,6 +12,9 @@
 //! - Interference is found for all theta1 at once ([`Interference::link_theta1_masks`]), and
 //!   for each link only when a variable upstream of it changes.
 //!
+//! The hot loops are compiled for the portable target, for AVX2 + FMA and for AVX-512, and the
+//! build is chosen at run time ([`cpu_has_avx2`], [`cpu_has_avx512`]); all give the same bits.
+//!
 //! Rare poses take the exact slow path of `physics::solve_pose`: a wheel lifts (three-wheel
 //! sets, tried in the same order as `statics::solve_exact`), the weight point leaves the support
 //! polygon (rollover: the tipping-edge loads of `solve_pose`), or a load falls where the tire

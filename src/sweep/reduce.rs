@@ -1,7 +1,9 @@
-//! Streaming results of a sweep: nothing is stored per pose. Every result is a min, a max, a
-//! count, an exact integer sum or a set (the Pareto front) with deterministic tie-breaking
-//! (the smaller pose index wins), so shards merge to exactly the unsharded result whatever the
-//! order of the work.
+//! Streaming results of a sweep: nothing is stored per pose, and nothing grows with the number
+//! of poses (the front holds at most [`FRONT_COLUMNS`] poses, the heat maps at most
+//! [`MAP_MAX_X`] x [`MAP_MAX_Y`] cells). Every result is a min, a max, a count, an exact integer
+//! sum, a per-cell reduction or a set (the column Pareto front) with deterministic
+//! tie-breaking (the smaller pose index wins), so shards merge to exactly the unsharded result
+//! whatever the order of the work.
 //!
 //! [`Accum`] is the mergeable, serialisable state (a shard file holds one); [`ThreadAcc`] is its
 //! hot, per-thread form.

@@ -275,6 +275,9 @@ pub struct Summary {
     pub interference_pairs_excluded: Vec<PairName>,
     pub rollover_free: Vec<RolloverFreeRow>,
     pub pareto_front_points: usize,
+    /// Width of the front's R_x columns: the front keeps one pose per column at most, and
+    /// covers every pose of the exact front within this much R_x.
+    pub pareto_front_rx_step_n: f64,
     pub histograms: Vec<super::reduce::Histogram>,
     pub tire_tables: Vec<TableStats>,
     pub files: Vec<String>,
@@ -396,6 +399,7 @@ pub fn summary(f: &ShardFile, files: Vec<String>) -> Summary {
         interference_pairs_excluded: f.excluded_pairs.clone(),
         rollover_free,
         pareto_front_points: a.front.len(),
+        pareto_front_rx_step_n: a.front_rx_step_n,
         histograms: hist,
         tire_tables: f.table_stats.clone(),
         files,

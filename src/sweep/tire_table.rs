@@ -13,6 +13,12 @@
 //! in the piece), with no search. On each piece the table holds the cubic through the exact
 //! values at 0, 1/3, 2/3 and 1 of the piece (monomial coefficients, evaluated by Estrin's scheme).
 //!
+//! The batch lookup of a theta1 lane ([`TireTable::lookup_main`]) takes, on a CPU with
+//! AVX-512, eight loads at a time and picks their pieces' coefficients by permutes from a
+//! window of 16 neighbouring pieces kept in registers (the table is also stored transposed for
+//! it); elsewhere it evaluates each load's two cubics in one SSE2 vector. Both give the scalar
+//! evaluation's values bit for bit.
+//!
 //! Error control: every piece is checked against the exact solve at 1/6, 1/2 and 5/6; a piece
 //! whose relative error there exceeds [`ACCEPT_REL`] (R_x or A) is split in two, recursively, so
 //! kinks (the kc divisor switching between width and length) and jumps (an `auto` mode change)
