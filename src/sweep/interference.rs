@@ -12,7 +12,7 @@
 //! intersecting); cylinders are parry cylinders of radius min(half width, half depth) turned
 //! onto the box's z axis.
 //!
-//! Bulk test over theta1 ([`Interference::theta1_masks`]), valid when the first link turns
+//! Bulk test over theta1 ([`Interference::link_theta1_masks`]), valid when the first link turns
 //! about the truck's upward vertical through the mount (the reference layout; otherwise every pose is
 //! tested directly): turning about the vertical keeps each point's height and distance from the
 //! axis and adds theta1 to its bearing. Each link is covered by a few bounding spheres; a sphere
@@ -218,7 +218,7 @@ impl Interference {
         self.axis_xy
     }
 
-    /// Whether the bulk theta1 test applies (else [`Self::theta1_masks`] tests every pose).
+    /// Whether the bulk theta1 test applies (else [`Self::link_theta1_masks`] tests every pose).
     pub fn has_bulk_theta1(&self) -> bool {
         self.axis_xy.is_some()
     }
