@@ -94,8 +94,46 @@ fn overlapping_or_foreign_shards_are_refused() {
     other.scenario_toml = "another scenario".into();
     let mut b = a.clone();
     assert!(b.merge(&other).is_err(), "shards of another scenario");
+    // Shards whose histograms were binned differently do not merge.
+    let mut c = a.clone();
+    let mut shifted = run(&m, Shard::new(1, 2).unwrap());
+    shifted.accum.hist_rx.lo += 1.0;
+    assert!(
+        c.merge(&shifted).is_err(),
+        "shards with other histogram ranges"
+    );
     // One half alone is a partial result.
     assert!(!summary(&a, vec![]).complete);
+}
+
+/// The histogram ranges come from a coarse probe of the poses, not from the a-priori bounds:
+/// the values spread over many bins, almost none fall outside, and every counted pose is in
+/// exactly one bin.
+#[test]
+fn histogram_ranges_fit_the_poses() {
+    let a = run(&side_slope_machine(), Shard::WHOLE).accum;
+    let in_equilibrium = a.poses_evaluated - a.poses_failed - a.poses_rollover;
+    let mut hists = vec![(&a.hist_rx, in_equilibrium)];
+    hists.extend(a.hist_load.iter().map(|h| (h, in_equilibrium)));
+    hists.push((&a.hist_margin, a.poses_evaluated - a.poses_failed));
+    for (h, n) in hists {
+        let total: u64 = h.counts.iter().sum::<u64>() + h.under + h.over;
+        assert_eq!(total, n, "{}", h.quantity);
+        let used = h.counts.iter().filter(|&&c| c > 0).count();
+        assert!(
+            used >= h.counts.len() / 4,
+            "{}: {used} bins used",
+            h.quantity
+        );
+        assert!(
+            (h.under + h.over) * 100 <= n,
+            "{}: {} outside",
+            h.quantity,
+            h.under + h.over
+        );
+    }
+    // Tighter than the a-priori R_x bound (one tire under the whole weight).
+    assert!(a.hist_rx.hi - a.hist_rx.lo < 0.5 * a.front_rx_step_n * 4096.0);
 }
 
 fn side_slope_machine() -> boomsim::physics::Machine {

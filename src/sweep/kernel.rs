@@ -197,6 +197,22 @@ pub enum KernelError {
 
 impl<'a> Kernel<'a> {
     pub fn new(machine: &'a Machine, grid: &'a PoseGrid) -> Result<Kernel<'a>, KernelError> {
+        Self::build(machine, grid, None)
+    }
+
+    /// The same machine on another grid, with this kernel's tire tables (no rebuild).
+    pub fn on_grid<'b>(&self, grid: &'b PoseGrid) -> Result<Kernel<'b>, KernelError>
+    where
+        'a: 'b,
+    {
+        Kernel::build(self.machine, grid, Some(self.tables.clone()))
+    }
+
+    fn build(
+        machine: &'a Machine,
+        grid: &'a PoseGrid,
+        tables: Option<Vec<TireTable>>,
+    ) -> Result<Kernel<'a>, KernelError> {
         let sup = supports(machine);
         let contacts = contact_points(machine);
         let hull = support_polygon(&contacts);
@@ -239,16 +255,21 @@ impl<'a> Kernel<'a> {
         // Mass, and so the weight and its in-plane parts, do not depend on the pose.
         let (_, masses) = posed_masses(machine, &grid.pose(0, 0));
         let load = weight_load(&masses, &machine.ground);
-        let mut tables: Vec<TireTable> = Vec::with_capacity(machine.tires.len());
-        for t in &machine.tires {
-            tables.push(TireTable::build(
-                t,
-                &machine.soil,
-                &machine.options,
-                machine.ground_clearance_m,
-                load.normal_n,
-            ));
-        }
+        let tables: Vec<TireTable> = tables.unwrap_or_else(|| {
+            machine
+                .tires
+                .iter()
+                .map(|t| {
+                    TireTable::build(
+                        t,
+                        &machine.soil,
+                        &machine.options,
+                        machine.ground_clearance_m,
+                        load.normal_n,
+                    )
+                })
+                .collect()
+        });
         let link_vars = Interference::link_vars(machine);
         let link_deps = link_vars
             .iter()

@@ -203,6 +203,8 @@ impl FastHist {
     /// Counts the first `n` slots of `slots` (which it pads and truncates back to `n`).
     #[inline(always)]
     fn add_runs(&mut self, slots: &mut Vec<u32>, n: usize) {
+        // Above this many bin changes in 64 poses, counting them one by one is cheaper.
+        const SCATTER_ABOVE: u32 = 12;
         // Neighbouring theta1 mostly share a bin: count runs of equal slots (one update per
         // run, found from a bit mask of the places where the slot changes).
         slots.truncate(n);
@@ -225,6 +227,20 @@ impl FastHist {
             for (w, &m) in masks[..nw].iter().enumerate() {
                 let mut m = m;
                 let at = 64 * (w0 + w);
+                if m.count_ones() > SCATTER_ABOVE && at + 64 <= n {
+                    // Many short runs: count the word's poses one by one (four interleaved
+                    // copies, so that neighbours do not wait on each other's stores), after
+                    // closing the run that reaches into it.
+                    if at > start {
+                        counts[(4 * slots[at - 1] as usize) & (HIST_CAP - 1)] +=
+                            (at - start) as u64;
+                    }
+                    for (b, &k) in slots[at..at + 64].iter().enumerate() {
+                        counts[(4 * k as usize + (b & 3)) & (HIST_CAP - 1)] += 1;
+                    }
+                    start = at + 64;
+                    continue;
+                }
                 while m != 0 {
                     // The slot changes between at + b and at + b + 1 (the padding never does).
                     let end = at + m.trailing_zeros() as usize + 1;
@@ -770,9 +786,12 @@ pub struct ThreadAcc {
 pub struct Layout {
     pub fingerprint: String,
     pub n_pairs: usize,
+    /// Histogram ranges: margin, total R_x, each wheel's load (see [`Layout::fit_ranges`]).
     pub margin_range: (f64, f64),
+    pub rx_range: (f64, f64),
+    pub load_range: [(f64, f64); 4],
+    /// One tire's R_x under the whole weight: the front's R_x columns span `[0, rx_hi)`.
     pub rx_hi: f64,
-    pub load_hi: f64,
     pub slice: SliceSpec,
     /// Most map cells along x and y (default [`MAP_MAX_X`], [`MAP_MAX_Y`]).
     pub map_max: (usize, usize),
@@ -808,11 +827,77 @@ impl Layout {
             fingerprint: fingerprint(grid),
             n_pairs: kernel.interference.n_pairs(),
             margin_range: (-m_hi, m_hi),
+            rx_range: (0.0, if rx_hi > 0.0 { rx_hi } else { 1.0 }),
+            load_range: [(0.0, kernel.normal_n); 4],
             rx_hi: if rx_hi > 0.0 { rx_hi } else { 1.0 },
-            load_hi: kernel.normal_n,
             slice: SliceSpec { fixed },
             map_max: (MAP_MAX_X, MAP_MAX_Y),
         }
+    }
+
+    /// Narrows the histogram ranges to what the poses use, from a sweep of `probe` (the same
+    /// machine on a coarse grid): each range becomes the probe's least and largest value widened
+    /// by a quarter of their spread on both sides, kept within the bounds every pose obeys
+    /// (loads and R_x not below zero, loads not above the weight, margins not above the
+    /// support polygon's inradius). Poses outside still count, in the under- and overflow bins.
+    /// The probe is a function of the scenario and the grid only, so every shard of a sweep
+    /// gets the same ranges. Without a probe pose in equilibrium the bounds stay as they are.
+    pub fn fit_ranges(&mut self, probe: &Kernel) {
+        let n1 = probe.grid.n_theta1();
+        let mut lo = [f64::INFINITY; 6];
+        let mut hi = [f64::NEG_INFINITY; 6];
+        let mut s = probe.scratch();
+        for o in 0..probe.grid.n_outer() {
+            let b = probe.outer(o, &mut s);
+            for j in 0..n1 {
+                if b.status[j] != 0 {
+                    continue;
+                }
+                // The margin histogram counts rollover poses too; the others do not.
+                let vals = [
+                    b.margin_m[j],
+                    b.rx_n[j],
+                    b.load_n[0][j],
+                    b.load_n[1][j],
+                    b.load_n[2][j],
+                    b.load_n[3][j],
+                ];
+                let n = if b.rollover[j] { 1 } else { 6 };
+                for q in 0..n {
+                    if vals[q].is_finite() {
+                        lo[q] = lo[q].min(vals[q]);
+                        hi[q] = hi[q].max(vals[q]);
+                    }
+                }
+            }
+        }
+        let widen = |q: usize, floor: f64, ceil: f64, current: (f64, f64)| {
+            if !(lo[q].is_finite() && hi[q].is_finite()) {
+                return current;
+            }
+            let pad = 0.25 * (hi[q] - lo[q]) + 1e-9 * hi[q].abs().max(lo[q].abs()).max(1e-9);
+            let (a, b) = ((lo[q] - pad).max(floor), (hi[q] + pad).min(ceil));
+            if b > a {
+                (a, b)
+            } else {
+                current
+            }
+        };
+        self.margin_range = widen(0, f64::NEG_INFINITY, self.margin_range.1, self.margin_range);
+        self.rx_range = widen(1, 0.0, f64::INFINITY, self.rx_range);
+        let w = probe.normal_n;
+        for i in 0..4 {
+            self.load_range[i] = widen(2 + i, 0.0, w, self.load_range[i]);
+        }
+    }
+}
+
+/// The probe grid of [`Layout::fit_ranges`]: 5 deg and 0.5 m, or the sweep's own steps if
+/// coarser.
+pub fn probe_spec(spec: super::grid::GridSpec) -> super::grid::GridSpec {
+    super::grid::GridSpec {
+        step_deg: spec.step_deg.max(5.0),
+        ext_step_m: spec.ext_step_m.max(0.5),
     }
 }
 
@@ -846,12 +931,17 @@ impl ThreadAcc {
             layout.margin_range.1,
             HIST_BINS,
         );
-        let hr = Histogram::new("total rolling resistance (N)", 0.0, layout.rx_hi, HIST_BINS);
+        let hr = Histogram::new(
+            "total rolling resistance (N)",
+            layout.rx_range.0,
+            layout.rx_range.1,
+            HIST_BINS,
+        );
         let hl: [Histogram; 4] = std::array::from_fn(|i| {
             Histogram::new(
                 &format!("{} load (N)", crate::physics::WheelId::ALL[i].name()),
-                0.0,
-                layout.load_hi,
+                layout.load_range[i].0,
+                layout.load_range[i].1,
                 HIST_BINS,
             )
         });
@@ -1025,14 +1115,16 @@ impl ThreadAcc {
         // On a tie the smaller pose index wins (a worker's chunks come in increasing order,
         // but the rule does not depend on it).
         let lower = |e: &mut Ext, m: f64, xs: &[f64]| {
-            if m < e.value || (m == e.value && base < e.index) {
+            // (An infinite m is no value: a lane of NaN, such as the lateral margin on level
+            // ground.)
+            if m < e.value || (m == e.value && base < e.index && m.is_finite()) {
                 if let Some(j) = xs.iter().position(|&x| x == m) {
                     e.min(m, base + j as u64);
                 }
             }
         };
         let raise = |e: &mut Ext, m: f64, xs: &[f64]| {
-            if m > e.value || (m == e.value && base < e.index) {
+            if m > e.value || (m == e.value && base < e.index && m.is_finite()) {
                 if let Some(j) = xs.iter().position(|&x| x == m) {
                     e.max(m, base + j as u64);
                 }
@@ -1294,9 +1386,18 @@ fn merge_cells(a: &mut [Option<f64>], b: &[Option<f64>], pick: fn(f64, f64) -> f
 impl Accum {
     /// Merges `o` into `self`.
     pub fn merge(&mut self, o: &Accum) -> Result<(), MergeError> {
+        let same_range = |a: &Histogram, b: &Histogram| {
+            a.lo.to_bits() == b.lo.to_bits()
+                && a.hi.to_bits() == b.hi.to_bits()
+                && a.counts.len() == b.counts.len()
+        };
+        let same_hists = same_range(&self.hist_margin, &o.hist_margin)
+            && same_range(&self.hist_rx, &o.hist_rx)
+            && (0..4).all(|w| same_range(&self.hist_load[w], &o.hist_load[w]));
         if self.grid_fingerprint != o.grid_fingerprint
             || self.slice != o.slice
             || self.front_rx_step_n.to_bits() != o.front_rx_step_n.to_bits()
+            || !same_hists
         {
             return Err(MergeError::DifferentGrids {
                 a: self.grid_fingerprint.clone(),
@@ -1561,6 +1662,41 @@ mod tests {
             assert_eq!(sa, sp, "case {case}");
             assert_eq!(bits(&wa), bits(&wp), "case {case}");
             assert!(p.slip + p.fine <= n as u64 && p.skid + p.fine <= n as u64);
+        }
+    }
+
+    /// Run counting (sparse bin changes) and one-by-one counting (dense ones, per word of 64)
+    /// give the plain histogram of the slots, at every density and length.
+    #[test]
+    fn run_counting_equals_plain_counting() {
+        let mut rng = crate::sweep::fixture::Rng(11);
+        let h = Histogram::new("x", 0.0, 1.0, HIST_BINS);
+        for case in 0..200 {
+            let n = (rng.next_f64() * 700.0) as usize;
+            let p_change = [0.0, 0.02, 0.1, 0.3, 0.9][case % 5];
+            let mut k = (rng.next_f64() * (HIST_BINS + 2) as f64) as u32;
+            let slots: Vec<u32> = (0..n)
+                .map(|_| {
+                    if rng.next_f64() < p_change {
+                        k = (rng.next_f64() * (HIST_BINS + 2) as f64) as u32;
+                    }
+                    k
+                })
+                .collect();
+            let mut fast = FastHist::new(&h);
+            let mut row = slots.clone();
+            fast.add_runs(&mut row, n);
+            assert_eq!(row, slots, "the slots are given back unchanged");
+            let got = fast.into_histogram(h.clone());
+            let mut want = h.clone();
+            for &k in &slots {
+                match k as usize {
+                    0 => want.under += 1,
+                    b if b <= HIST_BINS => want.counts[b - 1] += 1,
+                    _ => want.over += 1,
+                }
+            }
+            assert_eq!(got, want, "case {case}, n {n}, p {p_change}");
         }
     }
 }

@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::grid::{GridError, GridSpec, PoseGrid, Shard};
 use super::kernel::{Kernel, KernelError};
-use super::reduce::{Accum, Layout, MergeError, ThreadAcc, MAP_MAX_X, MAP_MAX_Y};
+use super::reduce::{probe_spec, Accum, Layout, MergeError, ThreadAcc, MAP_MAX_X, MAP_MAX_Y};
 use super::tire_table::TableStats;
 use crate::physics::{Machine, Pose};
 
@@ -98,6 +98,12 @@ pub fn sweep(
     let kernel = Kernel::new(machine, &grid)?;
     let mut layout = Layout::new(&kernel, slice_at);
     layout.map_max = opts.map_max;
+    // Histogram ranges from a coarse probe of the same machine (a function of the scenario and
+    // the grid only, so every shard gets the same ones).
+    if let Ok(probe_grid) = PoseGrid::new(machine, probe_spec(opts.grid)) {
+        let probe = kernel.on_grid(&probe_grid)?;
+        layout.fit_ranges(&probe);
+    }
     let setup_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let (start, end) = opts.shard.outer_range(grid.n_outer());
