@@ -1,23 +1,7 @@
 //! The `solve` and `tire` commands as a user runs them: keys, units, exit codes.
 
-use std::process::Command;
-
-fn boomsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_boomsim"))
-        .args(args)
-        .output()
-        .expect("run boomsim")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = boomsim(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+mod cli_support;
+use cli_support::{boomsim, json};
 
 const WHEEL_KEYS: &[&str] = &[
     "name",

@@ -577,12 +577,8 @@ fn paper_fig4_csv_equals_solve_pose_at_all_386_poses() {
     }
 }
 
-fn boomsim(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_boomsim"))
-        .args(args)
-        .output()
-        .expect("run boomsim")
-}
+mod cli_support;
+use cli_support::boomsim;
 
 fn ok(out: &std::process::Output) -> String {
     assert!(

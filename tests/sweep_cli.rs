@@ -1,24 +1,8 @@
 //! `boomsim sweep`, `sweep merge` and `advise` as a user runs them: keys, files, exit codes,
 //! errors that name the field.
 
-use std::process::Command;
-
-fn boomsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_boomsim"))
-        .args(args)
-        .output()
-        .expect("run boomsim")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = boomsim(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+mod cli_support;
+use cli_support::{boomsim, json};
 
 const COARSE: &[&str] = &["--step-deg", "15", "--ext-step-m", "1"];
 

@@ -186,10 +186,10 @@ fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {
             (Some(v), Some(p)) => format!(
                 "{:>8.3} kN at (theta1 {:.1}, theta3 {:.1}, theta4 {:.1}, ext {:.3})",
                 v / 1e3,
-                p.theta1_deg,
-                p.theta3_deg,
-                p.theta4_deg,
-                p.ext_m
+                p.pose.theta1_deg,
+                p.pose.theta3_deg,
+                p.pose.theta4_deg,
+                p.pose.ext_m
             ),
             _ => "none".into(),
         };

@@ -108,40 +108,33 @@ fn milli(rx_n: f64) -> u64 {
 /// Lanes for whole-array minima: independent accumulators the compiler can keep in registers.
 const LANES: usize = 8;
 
+/// The least (or, with `better` = greater-than, the largest) value of `xs` in LANES
+/// independent accumulators; NaN is never taken, and `none` is the result for no value.
 #[inline(always)]
-fn lanes_min(xs: &[f64]) -> f64 {
-    let mut l = [f64::INFINITY; LANES];
+fn lanes_best(xs: &[f64], none: f64, better: impl Fn(f64, f64) -> bool) -> f64 {
+    let pick = |x: f64, l: f64| if better(x, l) { x } else { l };
+    let mut l = [none; LANES];
     let chunks = xs.chunks_exact(LANES);
     let rest = chunks.remainder();
     for c in chunks {
         for k in 0..LANES {
-            l[k] = if c[k] < l[k] { c[k] } else { l[k] };
+            l[k] = pick(c[k], l[k]);
         }
     }
     for &x in rest {
-        l[0] = if x < l[0] { x } else { l[0] };
+        l[0] = pick(x, l[0]);
     }
-    l.iter()
-        .copied()
-        .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+    l.iter().fold(none, |a, &b| pick(b, a))
+}
+
+#[inline(always)]
+fn lanes_min(xs: &[f64]) -> f64 {
+    lanes_best(xs, f64::INFINITY, |x, l| x < l)
 }
 
 #[inline(always)]
 fn lanes_max(xs: &[f64]) -> f64 {
-    let mut l = [f64::NEG_INFINITY; LANES];
-    let chunks = xs.chunks_exact(LANES);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for k in 0..LANES {
-            l[k] = if c[k] > l[k] { c[k] } else { l[k] };
-        }
-    }
-    for &x in rest {
-        l[0] = if x > l[0] { x } else { l[0] };
-    }
-    l.iter()
-        .copied()
-        .fold(f64::NEG_INFINITY, |a, b| if b > a { b } else { a })
+    lanes_best(xs, f64::NEG_INFINITY, |x, l| x > l)
 }
 
 /// A histogram's hot form: slot 0 under, 1..=bins the bins, bins+1 over, four interleaved
@@ -424,22 +417,13 @@ unsafe fn lane_stats_avx512(
         fine += (!(a | b)).count_ones() as u64;
         j += 8;
     }
-    let mut lmn = [f64::INFINITY; 8];
-    let mut lmx = [f64::NEG_INFINITY; 6];
-    for q in 0..8 {
+    let lane = |v: __m512d| {
         let mut t = [0.0f64; 8];
-        _mm512_storeu_pd(t.as_mut_ptr(), mn[q]);
-        lmn[q] = t
-            .iter()
-            .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
-    }
-    for q in 0..6 {
-        let mut t = [0.0f64; 8];
-        _mm512_storeu_pd(t.as_mut_ptr(), mx[q]);
-        lmx[q] = t
-            .iter()
-            .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a });
-    }
+        _mm512_storeu_pd(t.as_mut_ptr(), v);
+        t
+    };
+    let mut lmn: [f64; 8] = std::array::from_fn(|q| lanes_min(&lane(mn[q])));
+    let mut lmx: [f64; 6] = std::array::from_fn(|q| lanes_max(&lane(mx[q])));
     let mut ms = [0u64; 8];
     _mm512_storeu_si512(ms.as_mut_ptr() as *mut _, msum);
     let mut milli_sum: u64 = ms.iter().sum();

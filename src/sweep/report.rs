@@ -181,22 +181,15 @@ impl ShardFile {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PoseRecord {
     pub index: u64,
-    pub theta1_deg: f64,
-    pub theta2_deg: f64,
-    pub theta3_deg: f64,
-    pub theta4_deg: f64,
-    pub ext_m: f64,
+    /// The pose variables, as `solve --json` writes them (same keys, at this level).
+    #[serde(flatten)]
+    pub pose: crate::report::PoseRecord,
 }
 
 pub fn pose_record(grid: &PoseGrid, index: u64) -> PoseRecord {
-    let p = grid.pose_of_index(index);
     PoseRecord {
         index,
-        theta1_deg: p.theta1_rad.to_degrees(),
-        theta2_deg: p.theta2_rad.to_degrees(),
-        theta3_deg: p.theta3_rad.to_degrees(),
-        theta4_deg: p.theta4_rad.to_degrees(),
-        ext_m: p.ext_m,
+        pose: (&grid.pose_of_index(index)).into(),
     }
 }
 
@@ -421,7 +414,7 @@ pub fn front_csv(f: &ShardFile) -> String {
         "total_rolling_resistance_n,stability_margin_m,pose_index,theta1_deg,theta2_deg,theta3_deg,theta4_deg,ext_m\n",
     );
     for p in &f.accum.front {
-        let r = pose_record(&grid, p.index);
+        let r = pose_record(&grid, p.index).pose;
         s += &format!(
             "{},{},{},{},{},{},{},{}\n",
             p.rx_n,

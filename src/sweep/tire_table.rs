@@ -384,9 +384,14 @@ impl TireTable {
         self.lookup_main_portable(loads, rx, area, ok)
     }
 
-    /// One load through the main pieces only: `(R_x, A, ok)`, the values meaningless unless ok.
+    /// The main piece of a load and its position in it, read from the bits of `W / W_hi`: for
+    /// `W / W_hi` in (0, 1) the sign is 0 and the biased exponent is 1022 - octave. Zero,
+    /// negative and non-finite loads, loads at or above `W_hi` and the octaves below the table
+    /// all land outside 0..OCTAVES (as u64, negative octaves wrap to huge values) and get
+    /// [`OUTSIDE_SLOT`], which is never a cubic. Plain arithmetic, so that loops over it
+    /// vectorise.
     #[inline(always)]
-    fn main_one(&self, load_n: f64) -> (f64, f64, bool) {
+    fn main_slot(&self, load_n: f64) -> (u32, f64) {
         let bits = (load_n * self.inv_w_hi).to_bits();
         let octave = 1022u64.wrapping_sub(bits >> 52);
         let inside = octave < OCTAVES as u64;
@@ -395,13 +400,32 @@ impl TireTable {
             .wrapping_mul(SUB as u64)
             .wrapping_add(mantissa >> FRAC_BITS)
             & (MAIN_SLOTS as u64 - 1);
-        let k = if inside {
-            k as usize
-        } else {
-            OUTSIDE_SLOT as usize
-        };
-        let (r, a) = eval_pair(&self.main_pair[k].0, frac_of(mantissa));
-        (r, a, self.main_kind[k] == KIND_CUBIC)
+        (
+            if inside { k as u32 } else { OUTSIDE_SLOT },
+            frac_of(mantissa),
+        )
+    }
+
+    /// Loads `range` of the batch through the main pieces one by one (as
+    /// [`Self::lookup_main`] writes them); whether all were cubic pieces.
+    #[inline(always)]
+    fn main_each(
+        &self,
+        loads: &[f64],
+        rx: &mut [f64],
+        area: &mut [f64],
+        ok: &mut [bool],
+        range: std::ops::Range<usize>,
+    ) -> bool {
+        let mut all = true;
+        for q in range {
+            let (k, t) = self.main_slot(loads[q]);
+            let k = k as usize & (MAIN_SLOTS - 1);
+            (rx[q], area[q]) = eval_pair(&self.main_pair[k].0, t);
+            ok[q] = self.main_kind[k] == KIND_CUBIC;
+            all &= ok[q];
+        }
+        all
     }
 
     /// [`Self::lookup_main`] eight loads at a time: the piece and position of each load from
@@ -499,24 +523,11 @@ impl TireTable {
                 (ok.as_mut_ptr().add(j) as *mut u64).write_unaligned(bytes);
                 all &= cubic == 0xFF;
             } else {
-                for q in j..j + 8 {
-                    let (r, a, o) = self.main_one(loads[q]);
-                    rx[q] = r;
-                    area[q] = a;
-                    ok[q] = o;
-                    all &= o;
-                }
+                all &= self.main_each(loads, rx, area, ok, j..j + 8);
             }
             j += 8;
         }
-        for q in j..n {
-            let (r, a, o) = self.main_one(loads[q]);
-            rx[q] = r;
-            area[q] = a;
-            ok[q] = o;
-            all &= o;
-        }
-        all
+        all & self.main_each(loads, rx, area, ok, j..n)
     }
 
     /// [`Self::lookup_main`] without AVX-512.
@@ -529,7 +540,6 @@ impl TireTable {
         ok: &mut [bool],
     ) -> bool {
         let n = loads.len().min(rx.len()).min(area.len()).min(ok.len());
-        let inv = self.inv_w_hi;
         let mut all = true;
         let mut ks = [0u32; BLOCK];
         let mut ts = [0.0f64; BLOCK];
@@ -540,16 +550,7 @@ impl TireTable {
             // Piece and position of every load of the block (a loop that vectorises); a load
             // outside the octaves gets the last slot, which is never a cubic.
             for j in 0..m {
-                let bits = (ld[j] * inv).to_bits();
-                let octave = 1022u64.wrapping_sub(bits >> 52);
-                let inside = octave < OCTAVES as u64;
-                let mantissa = bits & ((1u64 << 52) - 1);
-                let k = octave
-                    .wrapping_mul(SUB as u64)
-                    .wrapping_add(mantissa >> FRAC_BITS)
-                    & (MAIN_SLOTS as u64 - 1);
-                ks[j] = if inside { k as u32 } else { OUTSIDE_SLOT };
-                ts[j] = frac_of(mantissa);
+                (ks[j], ts[j]) = self.main_slot(ld[j]);
             }
             // Both cubics at once, lane 0 R_x and lane 1 A: the same multiplies and adds, in
             // the same order, as `eval_newton` on each (so bit-identical to it).
@@ -599,21 +600,14 @@ impl TireTable {
     /// The tabulated response, or `None` where the load must be solved exactly.
     #[inline(always)]
     pub fn lookup(&self, load_n: f64) -> Option<TireSample> {
-        let x = load_n * self.inv_w_hi;
-        let bits = x.to_bits();
-        // For x in (0, 1) the sign is 0 and the biased exponent is 1022 - octave. Zero, negative
-        // and non-finite x, x >= 1 and the octaves below the table all land outside
-        // 0..OCTAVES here (as u64, negative octaves wrap to huge values).
-        let octave = 1022u64.wrapping_sub(bits >> 52);
-        if octave >= OCTAVES as u64 {
+        let (k, mut t) = self.main_slot(load_n);
+        if k == OUTSIDE_SLOT {
             return (load_n == 0.0).then_some(TireSample {
                 rolling_resistance_n: 0.0,
                 contact_area_m2: 0.0,
             });
         }
-        let mantissa = bits & ((1u64 << 52) - 1);
-        let mut k = octave as usize * SUB + (mantissa >> FRAC_BITS) as usize;
-        let mut t = frac_of(mantissa);
+        let mut k = k as usize;
         loop {
             let kind = self.kind[k];
             if kind == KIND_CUBIC {
