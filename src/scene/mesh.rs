@@ -107,75 +107,30 @@ impl Mesh {
         rgb: [f32; 3],
         material: Material,
     ) {
-        let c = |x: f32, y: f32, z: f32| world_from_local.transform_point3(Vec3::new(x, y, z));
-        let n = |v: Vec3| world_from_local.transform_vector3(v).normalize_or_zero();
-        let (a, b) = (min, max);
-        self.quad(
-            [
-                c(b.x, a.y, a.z),
-                c(b.x, b.y, a.z),
-                c(b.x, b.y, b.z),
-                c(b.x, a.y, b.z),
-            ],
-            n(Vec3::X),
-            rgb,
-            material,
-        );
-        self.quad(
-            [
-                c(a.x, b.y, a.z),
-                c(a.x, a.y, a.z),
-                c(a.x, a.y, b.z),
-                c(a.x, b.y, b.z),
-            ],
-            n(Vec3::NEG_X),
-            rgb,
-            material,
-        );
-        self.quad(
-            [
-                c(b.x, b.y, a.z),
-                c(a.x, b.y, a.z),
-                c(a.x, b.y, b.z),
-                c(b.x, b.y, b.z),
-            ],
-            n(Vec3::Y),
-            rgb,
-            material,
-        );
-        self.quad(
-            [
-                c(a.x, a.y, a.z),
-                c(b.x, a.y, a.z),
-                c(b.x, a.y, b.z),
-                c(a.x, a.y, b.z),
-            ],
-            n(Vec3::NEG_Y),
-            rgb,
-            material,
-        );
-        self.quad(
-            [
-                c(a.x, a.y, b.z),
-                c(b.x, a.y, b.z),
-                c(b.x, b.y, b.z),
-                c(a.x, b.y, b.z),
-            ],
-            n(Vec3::Z),
-            rgb,
-            material,
-        );
-        self.quad(
-            [
-                c(a.x, b.y, a.z),
-                c(b.x, b.y, a.z),
-                c(b.x, a.y, a.z),
-                c(a.x, a.y, a.z),
-            ],
-            n(Vec3::NEG_Z),
-            rgb,
-            material,
-        );
+        // Each face: its outward normal and its corners counter-clockwise seen from outside,
+        // each corner choosing `max` (true) or `min` (false) per axis.
+        const T: bool = true;
+        const F: bool = false;
+        const FACES: [(Vec3, [[bool; 3]; 4]); 6] = [
+            (Vec3::X, [[T, F, F], [T, T, F], [T, T, T], [T, F, T]]),
+            (Vec3::NEG_X, [[F, T, F], [F, F, F], [F, F, T], [F, T, T]]),
+            (Vec3::Y, [[T, T, F], [F, T, F], [F, T, T], [T, T, T]]),
+            (Vec3::NEG_Y, [[F, F, F], [T, F, F], [T, F, T], [F, F, T]]),
+            (Vec3::Z, [[F, F, T], [T, F, T], [T, T, T], [F, T, T]]),
+            (Vec3::NEG_Z, [[F, T, F], [T, T, F], [T, F, F], [F, F, F]]),
+        ];
+        let pick = |hi: bool, a: f32, b: f32| if hi { b } else { a };
+        for (normal, corners) in FACES {
+            let c = corners.map(|[x, y, z]| {
+                world_from_local.transform_point3(Vec3::new(
+                    pick(x, min.x, max.x),
+                    pick(y, min.y, max.y),
+                    pick(z, min.z, max.z),
+                ))
+            });
+            let n = world_from_local.transform_vector3(normal).normalize_or_zero();
+            self.quad(c, n, rgb, material);
+        }
     }
 
     /// A cylinder filling the box `min..max` of a local frame, axis along local z (the
