@@ -128,7 +128,9 @@ impl Mesh {
                     pick(z, min.z, max.z),
                 ))
             });
-            let n = world_from_local.transform_vector3(normal).normalize_or_zero();
+            let n = world_from_local
+                .transform_vector3(normal)
+                .normalize_or_zero();
             self.quad(c, n, rgb, material);
         }
     }

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::canvas::{self, draw_err, Plot, Scale, Swatch};
-use super::table::{Cell, Table};
+use super::table::{Cell, CsvText, Table};
 use super::FigureError;
 
 /// The ratio margins, with their legend names and colours.
@@ -103,21 +103,10 @@ fn split_csv_line(line: &str) -> Vec<String> {
 
 /// Reads the margins of a `frames.csv`; `origin` names the file in errors.
 pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureError> {
-    let err = |line: usize, reason: String| FigureError::Csv {
-        origin: origin.to_string(),
-        line,
-        reason,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
-        return Err(err(1, "no header line".into()));
-    };
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let col = |name: &str| cols.iter().position(|c| *c == name);
+    let csv = CsvText::new(origin, text)?;
+    let err = |line: usize, reason: String| csv.err(line, reason);
+    let (hl, cols) = (csv.header_line, &csv.cols);
+    let col = |name: &str| csv.col(name);
     let Some(t_col) = col("time_s") else {
         return Err(err(hl, "the header has no `time_s` column".into()));
     };
@@ -137,15 +126,10 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
         rollover: ro_col.map(|_| Vec::new()),
         margin_threshold_m: None,
     };
-    for (n, line) in lines {
+    for &(n, line) in &csv.rows {
         let cells = split_csv_line(line);
         let cells: Vec<&str> = cells.iter().map(|c| c.trim()).collect();
-        if cells.len() != cols.len() {
-            return Err(err(
-                n,
-                format!("{} cells, the header has {}", cells.len(), cols.len()),
-            ));
-        }
+        csv.check_cells(n, cells.len())?;
         let num = |i: usize| -> Result<Option<f64>, FigureError> {
             let c = cells[i];
             if c.is_empty() {

@@ -5,6 +5,7 @@
 //! then one row per point. `tire` (`front` or `rear`) and `load_kn` are required; the other
 //! columns are optional, and an empty cell means "not published".
 
+use super::table::CsvText;
 use super::FigureError;
 
 /// The two published rows of MODEL.md section 7.
@@ -42,21 +43,10 @@ const OPTIONAL: [(&str, f64); 6] = [
 
 /// Parses reference rows; `origin` (a path or "built-in") names the source in errors.
 pub fn parse(origin: &str, text: &str) -> Result<Vec<ReferenceRow>, FigureError> {
-    let err = |line: usize, reason: String| FigureError::Csv {
-        origin: origin.to_string(),
-        line,
-        reason,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((header_line, header)) = lines.next() else {
-        return Err(err(1, "no header line".into()));
-    };
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let col = |name: &str| cols.iter().position(|c| *c == name);
+    let csv = CsvText::new(origin, text)?;
+    let err = |line: usize, reason: String| csv.err(line, reason);
+    let (header_line, header) = (csv.header_line, csv.header);
+    let col = |name: &str| csv.col(name);
     let (Some(tire_col), Some(load_col)) = (col("tire"), col("load_kn")) else {
         return Err(err(
             header_line,
@@ -64,14 +54,9 @@ pub fn parse(origin: &str, text: &str) -> Result<Vec<ReferenceRow>, FigureError>
         ));
     };
     let mut rows = Vec::new();
-    for (n, line) in lines {
+    for &(n, line) in &csv.rows {
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != cols.len() {
-            return Err(err(
-                n,
-                format!("{} cells, the header has {}", cells.len(), cols.len()),
-            ));
-        }
+        csv.check_cells(n, cells.len())?;
         let number = |name: &str, cell: &str| -> Result<f64, FigureError> {
             match cell.parse::<f64>() {
                 Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),

@@ -1,4 +1,6 @@
-//! The CSV beside each figure: a header of column names with units, then one row per point.
+//! The CSV beside each figure: a header of column names with units, then one row per point
+//! ([`Table`]); and [`CsvText`], the small reader the figure inputs (reference rows,
+//! `frames.csv`) share.
 //!
 //! Numbers are written in Rust's shortest round-trip form, so that reading the CSV back gives
 //! exactly the f64 that was drawn; booleans are `1`/`0`.
@@ -66,6 +68,67 @@ fn quote(t: &str) -> String {
         format!("\"{}\"", t.replace('"', "\"\""))
     } else {
         t.to_string()
+    }
+}
+
+/// A small CSV being read (the reference rows, a render run's `frames.csv`): its header's
+/// columns and its data lines, numbered from 1, with blank lines and `#` comments skipped.
+/// Errors name the origin (a path or "built-in") and the line.
+pub struct CsvText<'t> {
+    origin: &'t str,
+    pub header_line: usize,
+    pub header: &'t str,
+    pub cols: Vec<&'t str>,
+    pub rows: Vec<(usize, &'t str)>,
+}
+
+impl<'t> CsvText<'t> {
+    pub fn new(origin: &'t str, text: &'t str) -> Result<CsvText<'t>, FigureError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let Some((header_line, header)) = lines.next() else {
+            return Err(FigureError::Csv {
+                origin: origin.to_string(),
+                line: 1,
+                reason: "no header line".into(),
+            });
+        };
+        Ok(CsvText {
+            origin,
+            header_line,
+            header,
+            cols: header.split(',').map(str::trim).collect(),
+            rows: lines.collect(),
+        })
+    }
+
+    /// The error for line `line` of this file.
+    pub fn err(&self, line: usize, reason: String) -> FigureError {
+        FigureError::Csv {
+            origin: self.origin.to_string(),
+            line,
+            reason,
+        }
+    }
+
+    /// The index of column `name`.
+    pub fn col(&self, name: &str) -> Option<usize> {
+        self.cols.iter().position(|c| *c == name)
+    }
+
+    /// Checks that line `line` has as many cells as the header.
+    pub fn check_cells(&self, line: usize, cells: usize) -> Result<(), FigureError> {
+        if cells == self.cols.len() {
+            Ok(())
+        } else {
+            Err(self.err(
+                line,
+                format!("{cells} cells, the header has {}", self.cols.len()),
+            ))
+        }
     }
 }
 
