@@ -3,6 +3,10 @@
 
 use serde::Serialize;
 
+pub mod finite;
+
+pub use finite::{ensure_finite, NonFiniteError};
+
 use crate::physics::terra::TireState;
 use crate::physics::{Pose, PoseResult, WheelResult};
 
