@@ -363,6 +363,7 @@ fn key_text<K: Serialize + ?Sized>(key: &K) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde::Serialize;
     use std::collections::BTreeMap;
 
     #[derive(Serialize)]
