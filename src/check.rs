@@ -9,13 +9,18 @@
 //!
 //! The slope case tries `directions` downhill directions evenly around the truck; the worst pose
 //! over all of them is reported with its direction.
+//!
+//! The grid is the sweep's ([`PoseGrid`]): the same `--step-deg` gives the same poses in both.
+//! Its size is known, and refused above `--max-poses` ([`DEFAULT_MAX_POSES`]), before
+//! anything is allocated.
 
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::physics::mass::{self, ground_point_of};
 use crate::physics::stability::{nearest_edge, support_polygon};
-use crate::physics::{kinematics, solve, Ground, Machine, Pose, PoseVar};
+use crate::physics::{kinematics, solve, Ground, Machine, Pose};
+use crate::sweep::grid::{GridError, GridSpec, PoseCap, PoseGrid};
 
 /// One load case of the standard.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -44,44 +49,32 @@ impl Case {
     }
 }
 
-/// The pose grid: every variable from its lower to its upper limit in the given steps,
-/// endpoints included.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Grid {
-    pub step_deg: f64,
-    pub ext_step_m: f64,
+/// The largest grid [`run_case`] walks by default (poses; the slope case evaluates each pose
+/// once per downhill direction). About a minute on two cores; `check --max-poses` raises it.
+pub const DEFAULT_MAX_POSES: u64 = 20_000_000;
+
+/// The check's pose grid: the sweep's grid ([`PoseGrid`], same spacing rule for the same steps:
+/// every variable from its lower limit in whole steps, the upper limit included), refused
+/// before anything is allocated when it would hold more than `max_poses` poses.
+pub fn pose_grid(machine: &Machine, spec: GridSpec, max_poses: u64) -> Result<PoseGrid, GridError> {
+    pose_grid_capped(
+        machine,
+        spec,
+        PoseCap {
+            max_poses,
+            flag: "--max-poses",
+            step_flags: "--step-deg, --ext-step-m",
+        },
+    )
 }
 
-/// Values of one variable on the grid.
-pub fn axis(lo: f64, hi: f64, step: f64) -> Vec<f64> {
-    if hi <= lo {
-        return vec![lo];
-    }
-    let n = ((hi - lo) / step - 1e-9).ceil().max(1.0) as usize;
-    (0..=n)
-        .map(|i| lo + (hi - lo) * i as f64 / n as f64)
-        .collect()
-}
-
-/// All grid values per variable.
-pub fn grid_axes(machine: &Machine, grid: &Grid) -> [Vec<f64>; 5] {
-    let l = &machine.boom.limits;
-    let a = |v: PoseVar| {
-        let [lo, hi] = l.get(v);
-        let step = if v.is_angle() {
-            grid.step_deg.to_radians()
-        } else {
-            grid.ext_step_m
-        };
-        axis(lo, hi, step)
-    };
-    [
-        a(PoseVar::Theta1),
-        a(PoseVar::Theta2),
-        a(PoseVar::Theta3),
-        a(PoseVar::Theta4),
-        a(PoseVar::Ext),
-    ]
+/// [`pose_grid`] with the caller's flag names in the refusal (`review` has its own).
+pub fn pose_grid_capped(
+    machine: &Machine,
+    spec: GridSpec,
+    cap: PoseCap,
+) -> Result<PoseGrid, GridError> {
+    PoseGrid::new_capped(machine, spec, cap)
 }
 
 /// Ground for a slope of `slope_deg` falling towards `downhill_rad` (0 = towards the front,
@@ -110,8 +103,17 @@ pub struct CaseResult {
     pub worst_ground: Ground,
 }
 
+/// `a` is a worse margin than `b`: smaller, or not a number (so that a broken evaluation is
+/// reported as the worst pose, and refused when written, instead of passing unseen).
+fn worse(a: f64, b: f64) -> bool {
+    (a.is_nan() && !b.is_nan()) || a < b
+}
+
+/// The worst (margin, pose, ground index) of a part of the grid and its evaluation count.
+type Worst = ((f64, Pose, usize), u64);
+
 /// Runs one case over the grid.
-pub fn run_case(machine: &Machine, case: &Case, grid: &Grid, directions: usize) -> CaseResult {
+pub fn run_case(machine: &Machine, case: &Case, grid: &PoseGrid, directions: usize) -> CaseResult {
     let mut m = machine.clone();
     m.boom.payload_kg = case.load_factor * machine.boom.rated_platform_load_kg;
     let grounds: Vec<(Option<f64>, Ground)> = if case.slope_deg == 0.0 {
@@ -129,71 +131,38 @@ pub fn run_case(machine: &Machine, case: &Case, grid: &Grid, directions: usize) 
         .map(|(_, g)| mass::gravity_dir_in_truck(g))
         .collect();
     let hull = support_polygon(&solve::contact_points(&m));
-    let [t1, t2, t3, t4, ex] = grid_axes(&m, grid);
-    // Parallel over theta1; each worker keeps its worst (margin, pose, ground index).
-    let worst = t1
-        .par_iter()
-        .map(|&a| {
-            let mut best = (
-                f64::INFINITY,
-                Pose {
-                    theta1_rad: a,
-                    theta2_rad: 0.0,
-                    theta3_rad: 0.0,
-                    theta4_rad: 0.0,
-                    ext_m: 0.0,
-                },
-                0usize,
-            );
-            let mut n = 0u64;
-            for &b in &t2 {
-                for &c in &t3 {
-                    for &d in &t4 {
-                        for &e in &ex {
-                            let pose = Pose {
-                                theta1_rad: a,
-                                theta2_rad: b,
-                                theta3_rad: c,
-                                theta4_rad: d,
-                                ext_m: e,
-                            };
-                            let boom = kinematics::forward(&m.boom, &pose);
-                            let masses = mass::point_masses(&m, &boom);
-                            let (_, cog) = mass::centre_of_gravity(&masses);
-                            for (gi, g) in g_dirs.iter().enumerate() {
-                                let p = ground_point_of(cog, *g);
-                                let (_, margin) = nearest_edge(&hull, p);
-                                n += 1;
-                                if margin < best.0 {
-                                    best = (margin, pose, gi);
-                                }
-                            }
-                        }
+    let first = grid.pose(0, 0);
+    let none: Worst = ((f64::INFINITY, first, 0), 0);
+    // Parallel over the outer tuples, theta1 inside; the reduction keeps the earliest of equal
+    // margins, so the worst pose does not depend on the thread count.
+    // The grid is bounded (PoseGrid's limit), so its outer count fits a usize.
+    let n_outer = grid.n_outer() as usize;
+    let ((margin, pose, gi), n) = (0..n_outer)
+        .into_par_iter()
+        .map(|o| {
+            let mut best = none;
+            for j1 in 0..grid.n_theta1() {
+                let pose = grid.pose(o as u64, j1);
+                let boom = kinematics::forward(&m.boom, &pose);
+                let masses = mass::point_masses(&m, &boom);
+                let (_, cog) = mass::centre_of_gravity(&masses);
+                for (gi, g) in g_dirs.iter().enumerate() {
+                    let (_, margin) = nearest_edge(&hull, ground_point_of(cog, *g));
+                    best.1 += 1;
+                    if worse(margin, best.0 .0) {
+                        best.0 = (margin, pose, gi);
                     }
                 }
             }
-            (best, n)
+            best
         })
         .reduce(
-            || {
-                (
-                    (
-                        f64::INFINITY,
-                        Pose {
-                            theta1_rad: 0.0,
-                            theta2_rad: 0.0,
-                            theta3_rad: 0.0,
-                            theta4_rad: 0.0,
-                            ext_m: 0.0,
-                        },
-                        0,
-                    ),
-                    0,
-                )
+            || none,
+            |x, y| {
+                let w = if worse(y.0 .0, x.0 .0) { y.0 } else { x.0 };
+                (w, x.1 + y.1)
             },
-            |x, y| (if y.0 .0 < x.0 .0 { y.0 } else { x.0 }, x.1 + y.1),
         );
-    let ((margin, pose, gi), n) = worst;
     let boom = kinematics::forward(&m.boom, &pose);
     let masses = mass::point_masses(&m, &boom);
     let (_, cog) = mass::centre_of_gravity(&masses);
@@ -215,12 +184,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn axis_includes_both_ends() {
-        let a = axis(-15.0, 370.0, 5.0);
-        assert_eq!(a.first(), Some(&-15.0));
-        assert_eq!(a.last(), Some(&370.0));
-        assert_eq!(a.len(), 78);
-        assert_eq!(axis(15.0, 15.0, 1.0), vec![15.0]);
+    fn a_grid_over_the_limit_is_refused_with_the_count_the_limit_and_the_flag() {
+        let s = crate::scenario::load("paper-fig4", &[]).unwrap();
+        let spec = GridSpec {
+            step_deg: 5.0,
+            ext_step_m: 0.25,
+        };
+        let n = pose_grid(&s.machine, spec, u64::MAX).unwrap().n_poses();
+        assert!(pose_grid(&s.machine, spec, n).is_ok());
+        let e = pose_grid(&s.machine, spec, n - 1).unwrap_err().to_string();
+        assert!(e.contains(&format!("{n}")), "{e}");
+        assert!(
+            e.contains(&format!("{}", n - 1)) && e.contains("--max-poses"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -1,20 +1,28 @@
 //! The stability-standard check: its worst pose agrees with a direct solve, a light rated load
 //! passes, an excessive one fails, and the slope case is never easier than level ground.
 
-use boomsim::check::{run_case, Case, Grid};
-use boomsim::physics::solve_pose;
+use boomsim::check::{pose_grid, run_case, Case};
+use boomsim::physics::{solve_pose, Machine, PoseVar};
 use boomsim::scenario;
+use boomsim::sweep::grid::{axis_values, chain_order, Axis, GridSpec, PoseGrid};
 
-const GRID: Grid = Grid {
+mod cli_support;
+use cli_support::boomsim;
+
+const SPEC: GridSpec = GridSpec {
     step_deg: 10.0,
     ext_step_m: 0.5,
 };
+
+fn grid(m: &Machine) -> PoseGrid {
+    pose_grid(m, SPEC, u64::MAX).unwrap()
+}
 
 #[test]
 fn worst_pose_margin_equals_the_direct_solve() {
     let s = scenario::load("paper-fig4", &[]).unwrap();
     for case in Case::standard() {
-        let r = run_case(&s.machine, &case, &GRID, 12);
+        let r = run_case(&s.machine, &case, &grid(&s.machine), 12);
         let mut m = s.machine.clone();
         m.boom.payload_kg = case.load_factor * m.boom.rated_platform_load_kg;
         m.ground = r.worst_ground;
@@ -36,9 +44,9 @@ fn light_rating_passes_heavy_rating_fails() {
     let light = scenario::load("paper-fig4", &["boom.rated_platform_load_kg=20".into()]).unwrap();
     let heavy = scenario::load("paper-fig4", &["boom.rated_platform_load_kg=1000".into()]).unwrap();
     let [level, slope] = Case::standard();
-    assert!(run_case(&light.machine, &level, &GRID, 12).passed);
-    assert!(run_case(&light.machine, &slope, &GRID, 12).passed);
-    let r = run_case(&heavy.machine, &level, &GRID, 12);
+    assert!(run_case(&light.machine, &level, &grid(&light.machine), 12).passed);
+    assert!(run_case(&light.machine, &slope, &grid(&light.machine), 12).passed);
+    let r = run_case(&heavy.machine, &level, &grid(&heavy.machine), 12);
     assert!(!r.passed && r.worst_margin_m < 0.0);
     // The worst pose of a heavy bucket is fully extended, pointing backwards: the turntable
     // sits 0.6 m behind the rear axle, closer to that edge than to either side.
@@ -60,8 +68,8 @@ fn a_slope_is_never_easier_than_level_ground() {
         load_factor: 1.0,
         slope_deg: 5.0,
     };
-    let a = run_case(&s.machine, &level, &GRID, 12);
-    let b = run_case(&s.machine, &slope, &GRID, 12);
+    let a = run_case(&s.machine, &level, &grid(&s.machine), 12);
+    let b = run_case(&s.machine, &slope, &grid(&s.machine), 12);
     assert!(
         b.worst_margin_m < a.worst_margin_m,
         "{} vs {}",
@@ -113,4 +121,162 @@ fn check_command_reports_both_cases_and_renders_the_worst_poses() {
         assert_eq!((img.width(), img.height()), (160, 90));
     }
     assert!(dir.path().join("check.json").exists());
+}
+
+/// The grid of the check before it took the sweep's: each axis from its lower to its upper
+/// limit in `ceil(span / step)` equal steps.
+fn evenly_spread(m: &Machine, spec: GridSpec) -> PoseGrid {
+    let axis = |var: PoseVar| {
+        let [lo, hi] = m.boom.limits.get(var);
+        let step = if var.is_angle() {
+            spec.step_deg.to_radians()
+        } else {
+            spec.ext_step_m
+        };
+        let values = if hi <= lo {
+            vec![lo]
+        } else {
+            let n = ((hi - lo) / step - 1e-9).ceil().max(1.0) as usize;
+            (0..=n)
+                .map(|i| lo + (hi - lo) * i as f64 / n as f64)
+                .collect()
+        };
+        Axis { var, values }
+    };
+    PoseGrid {
+        spec,
+        theta1: axis(PoseVar::Theta1),
+        outer: chain_order(m).into_iter().map(axis).collect(),
+    }
+}
+
+#[test]
+fn the_sweeps_spacing_rule_gives_every_preset_the_same_verdict() {
+    let spec = GridSpec {
+        step_deg: 15.0,
+        ext_step_m: 0.5,
+    };
+    for (name, _) in scenario::PRESETS {
+        let s = scenario::load(name, &[]).unwrap();
+        if s.machine.boom.rated_platform_load_kg <= 0.0 {
+            continue;
+        }
+        let new = pose_grid(&s.machine, spec, u64::MAX).unwrap();
+        let old = evenly_spread(&s.machine, spec);
+        // Same endpoints, the same spacing rule as the sweep's axes.
+        assert_eq!(new.theta1.values.first(), old.theta1.values.first());
+        assert_eq!(new.theta1.values.last(), old.theta1.values.last());
+        let [lo, hi] = s.machine.boom.limits.get(PoseVar::Theta1);
+        assert_eq!(new.theta1.values, axis_values(lo, hi, 15f64.to_radians()));
+        for case in Case::standard() {
+            let a = run_case(&s.machine, &case, &new, 8);
+            let b = run_case(&s.machine, &case, &old, 8);
+            assert_eq!(a.passed, b.passed, "{name}: {}", case.name);
+        }
+    }
+}
+
+fn stderr_of(args: &[&str]) -> (bool, String) {
+    let o = boomsim(args);
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn an_absurd_grid_is_refused_with_its_size_and_the_flag_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let out = out.to_str().unwrap();
+    for extra in [
+        &["--step-deg", "1e-300"][..],
+        &["--ext-step-m", "1e-300"],
+        &["--step-deg", "1e-8"],
+        &["--step-deg", "1e-3"],
+        &["--set", "boom.limits.theta1_deg=[-15,1e20]"],
+    ] {
+        let mut args = vec!["check", "paper-fig4", "--no-render", "--out", out];
+        args.extend_from_slice(extra);
+        let t = std::time::Instant::now();
+        let (ok, err) = stderr_of(&args);
+        assert!(!ok, "{extra:?}");
+        assert!(
+            !err.contains("panicked") && !err.contains("capacity"),
+            "{err}"
+        );
+        assert!(
+            err.contains("poses, above the limit of 20000000") && err.contains("--max-poses"),
+            "{extra:?}: {err}"
+        );
+        assert!(
+            t.elapsed().as_secs() < 20,
+            "{extra:?} took {:?}",
+            t.elapsed()
+        );
+        assert!(!std::path::Path::new(out).join("check.json").exists());
+    }
+    // The count is exact: the default grid of the preset, with the limit one below it.
+    let s = scenario::load("paper-fig4", &[]).unwrap();
+    let spec = GridSpec {
+        step_deg: 5.0,
+        ext_step_m: 0.25,
+    };
+    let n = PoseGrid::count(&s.machine, spec).unwrap() as u64;
+    let limit = (n - 1).to_string();
+    let (ok, err) = stderr_of(&["check", "paper-fig4", "--no-render", "--max-poses", &limit]);
+    assert!(!ok);
+    assert!(
+        err.contains(&format!("would hold {n} poses, above the limit of {limit}")),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_refuses_an_output_path_that_is_a_directory_before_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("check.json")).unwrap();
+    let (ok, err) = stderr_of(&[
+        "check",
+        "paper-fig4",
+        "--no-render",
+        "--step-deg",
+        "30",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("check.json") && err.contains("is a directory"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_removes_the_temporary_files_of_a_killed_run() {
+    let dir = tempfile::tempdir().unwrap();
+    // A process that has ended: its pid is not live.
+    let mut c = std::process::Command::new("true").spawn().unwrap();
+    let dead = c.id();
+    c.wait().unwrap();
+    let stale = dir.path().join(format!(".check.json.{dead}.partial"));
+    let stale_dir = dir.path().join(format!(".worst.{dead}.partial"));
+    std::fs::write(&stale, b"{").unwrap();
+    std::fs::create_dir_all(stale_dir.join("frames")).unwrap();
+    let keep = dir.path().join("notes.txt");
+    std::fs::write(&keep, b"mine").unwrap();
+    let (ok, err) = stderr_of(&[
+        "check",
+        "paper-fig4",
+        "--no-render",
+        "--step-deg",
+        "30",
+        "--ext-step-m",
+        "1",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(!stale.exists() && !stale_dir.exists());
+    assert!(keep.exists() && dir.path().join("check.json").exists());
 }

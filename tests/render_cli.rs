@@ -88,3 +88,28 @@ fn bad_size_and_bad_range_are_refused_naming_the_field() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("render.msaa"), "{err}");
 }
+
+#[test]
+fn max_frames_is_the_limit_and_the_refusal_names_the_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = dir.path().to_str().unwrap();
+    // paper-fig4: 12 s at 30 fps = 361 frames; refused before any work (no adapter opened).
+    let out = boomsim(&[
+        "render",
+        "paper-fig4",
+        "--max-frames",
+        "360",
+        "--frames",
+        "0..1",
+        "--out",
+        o,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("12 s at 30 fps: 361 frames, above the limit of 360")
+            && err.contains("--max-frames"),
+        "{err}"
+    );
+    assert!(!dir.path().join("frames").exists());
+}

@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use boomsim::check::{run_case, Case, CaseResult, Grid};
+use boomsim::check::{pose_grid, run_case, Case, CaseResult, DEFAULT_MAX_POSES};
+use boomsim::output::job::DEFAULT_MAX_FRAMES;
 use boomsim::report::PoseRecord;
+use boomsim::sweep::grid::GridSpec;
 use serde::Serialize;
 
 use super::common::ScenarioArgs;
@@ -35,6 +37,10 @@ pub struct CheckArgs {
     /// Use the CPU (software) adapter even where a GPU is present.
     #[arg(long)]
     pub cpu: bool,
+    /// Refuse a grid of more poses than this (the slope case evaluates each pose once per
+    /// direction); see docs/limits.md.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POSES)]
+    pub max_poses: u64,
 }
 
 #[derive(Serialize)]
@@ -59,19 +65,15 @@ struct CaseRecord<'a> {
 struct CheckRecord<'a> {
     scenario: &'a str,
     rated_platform_load_kg: f64,
-    grid: Grid,
+    grid: GridSpec,
+    /// Poses on the grid (each case evaluates each of them, the slope case once per direction).
+    grid_poses: u64,
     passed: bool,
     cases: Vec<CaseRecord<'a>>,
     elapsed_s: f64,
 }
 
 pub fn run(args: CheckArgs) -> anyhow::Result<()> {
-    if !(args.step_deg > 0.0 && args.step_deg <= 90.0) {
-        anyhow::bail!("--step-deg must be in (0, 90] (got {})", args.step_deg);
-    }
-    if !(args.ext_step_m > 0.0 && args.ext_step_m <= 10.0) {
-        anyhow::bail!("--ext-step-m must be in (0, 10] (got {})", args.ext_step_m);
-    }
     if !(1..=360).contains(&args.directions) {
         anyhow::bail!("--directions must be in [1, 360] (got {})", args.directions);
     }
@@ -83,10 +85,22 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
             sc.origin
         );
     }
-    let grid = Grid {
+    let spec = GridSpec {
         step_deg: args.step_deg,
         ext_step_m: args.ext_step_m,
     };
+    let grid = pose_grid(&sc.machine, spec, args.max_poses)
+        .with_context(|| format!("checking `{}`", sc.name))?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("check"));
+    let mut outputs = vec![dir.join("check.json")];
+    if !args.no_render {
+        outputs.extend(WORST_PNGS.iter().map(|n| dir.join(n)));
+    }
+    boomsim::output::preflight(&outputs)?;
+    boomsim::output::remove_stale_partials(&dir)?;
     let start = std::time::Instant::now();
     let bar = indicatif::ProgressBar::new_spinner().with_message("checking the pose space");
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
@@ -99,7 +113,8 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
     let mut rec = CheckRecord {
         scenario: &sc.name,
         rated_platform_load_kg: rated,
-        grid,
+        grid: spec,
+        grid_poses: grid.n_poses(),
         passed: results.iter().all(|r| r.passed),
         cases: results
             .iter()
@@ -121,25 +136,17 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
             .collect(),
         elapsed_s,
     };
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("check"));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     if !args.no_render {
         for (i, r) in results.iter().enumerate() {
-            let name = if r.case.slope_deg == 0.0 {
-                "worst_level.png"
-            } else {
-                "worst_slope.png"
-            };
+            let name = WORST_PNGS[usize::from(r.case.slope_deg != 0.0)];
             render_worst(&sc, r, &dir.join(name), args.cpu)
                 .with_context(|| format!("rendering the worst pose of `{}`", r.case.name))?;
             rec.cases[i].worst_png = Some(name.to_string());
         }
     }
-    let json = serde_json::to_string_pretty(&rec)?;
-    boomsim::output::write_atomic(&dir.join("check.json"), json.as_bytes())?;
+    let json_path = dir.join("check.json");
+    let json = boomsim::output::finite_json(&json_path, &rec)?;
+    boomsim::output::write_atomic(&json_path, json.as_bytes())?;
     if args.json {
         println!("{json}");
         return Ok(());
@@ -149,8 +156,8 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
         sc.name, sc.origin
     );
     println!(
-        "grid: {} deg, {} m; {:.2} s",
-        args.step_deg, args.ext_step_m, elapsed_s
+        "grid: {} deg, {} m, {} poses; {:.2} s",
+        args.step_deg, args.ext_step_m, rec.grid_poses, elapsed_s
     );
     for c in &rec.cases {
         let p = &c.worst_pose;
@@ -180,6 +187,9 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The worst poses' images: level case, slope case.
+const WORST_PNGS: [&str; 2] = ["worst_level.png", "worst_slope.png"];
+
 /// Renders the worst pose of a case (its load, its ground) to one PNG.
 fn render_worst(
     sc: &boomsim::scenario::Scenario,
@@ -194,23 +204,28 @@ fn render_worst(
         keyframes: vec![(0.0, r.worst_pose)],
         creep_speed_m_per_s: 0.0,
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(".worst-")
-        .tempdir_in(png.parent().unwrap_or(std::path::Path::new(".")))?;
+    // A temporary folder of ours (`.NAME.PID.partial`), so that a killed check's is removed
+    // by the next one (output::remove_stale_partials).
+    let tmp = boomsim::output::temp_path(&png.with_file_name("worst"));
     let adapter = if cpu {
         boomsim::render::AdapterChoice::Cpu
     } else {
         boomsim::render::AdapterChoice::Auto
     };
-    super::render::render_scenario(
-        &one,
-        Some((0, Some(1))),
-        tmp.path().to_path_buf(),
-        adapter,
-        false,
-    )?;
-    let frame = boomsim::output::png::frame_path(&tmp.path().join("frames"), 0);
-    std::fs::rename(&frame, png)
-        .with_context(|| format!("moving {} to {}", frame.display(), png.display()))?;
+    let rendered = (|| {
+        super::render::render_scenario(
+            &one,
+            Some((0, Some(1))),
+            tmp.clone(),
+            adapter,
+            false,
+            DEFAULT_MAX_FRAMES,
+        )?;
+        let frame = boomsim::output::png::frame_path(&tmp.join("frames"), 0);
+        std::fs::rename(&frame, png)
+            .with_context(|| format!("moving {} to {}", frame.display(), png.display()))
+    })();
+    let _ = std::fs::remove_dir_all(&tmp);
+    rendered?;
     Ok(())
 }

@@ -24,6 +24,9 @@ pub struct DemoArgs {
     /// Extra overrides on top of the demo's, e.g. `--set render.camera.preset=side`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Refuse an animation of more frames than this (see docs/limits.md).
+    #[arg(long, value_name = "N", default_value_t = boomsim::output::job::DEFAULT_MAX_FRAMES)]
+    pub max_frames: usize,
 }
 
 /// The demo's changes to the preset: the sweep in 6 s at 24 fps (145 frames), 1280x720,
@@ -47,7 +50,14 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     } else {
         AdapterChoice::Auto
     };
-    let rec = render_scenario(&sc, None, args.out.clone(), adapter, !args.no_video)?;
+    let rec = render_scenario(
+        &sc,
+        None,
+        args.out.clone(),
+        adapter,
+        !args.no_video,
+        args.max_frames,
+    )?;
     if let Some(a) = &rec.adapter {
         eprintln!("adapter: {a}");
     }

@@ -48,6 +48,10 @@ pub struct RenderArgs {
     /// both, and write the outputs to a temporary folder.
     #[arg(long)]
     pub bench: bool,
+    /// Refuse an animation of more frames than this (every frame is solved, even outside
+    /// --frames); see docs/limits.md.
+    #[arg(long, value_name = "N", default_value_t = job::DEFAULT_MAX_FRAMES)]
+    pub max_frames: usize,
 }
 
 /// `A..B`, `A..`, `..B` (end exclusive).
@@ -98,24 +102,33 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         .with_context(|| format!("loading scenario `{}`", args.scenario.scenario))?;
     let frames = args.frames.as_deref().map(parse_frames).transpose()?;
     if args.bench {
-        return bench(&sc, frames, args.cpu);
+        return bench(&sc, frames, args.cpu, args.max_frames);
     }
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
-    let rec = render_scenario(&sc, frames, out, adapter_choice(args.cpu), !args.no_video)?;
+    let rec = render_scenario(
+        &sc,
+        frames,
+        out,
+        adapter_choice(args.cpu),
+        !args.no_video,
+        args.max_frames,
+    )?;
     report(&rec);
     Ok(())
 }
 
-/// Renders `sc` into `out` (shared with `boomsim demo`).
+/// Renders `sc` into `out` (shared with `demo`, `review` and `check`), refusing an animation
+/// of more than `max_frames` frames before any work.
 pub fn render_scenario(
     sc: &Scenario,
     frames: Option<(usize, Option<usize>)>,
     out: PathBuf,
     adapter: AdapterChoice,
     video: bool,
+    max_frames: usize,
 ) -> anyhow::Result<RunRecord> {
     let pose_at = |t: f64| sc.animation.pose_at(t);
     let job = RenderJob {
@@ -134,7 +147,8 @@ pub fn render_scenario(
         video,
         progress: true,
     };
-    let count = job::frame_count(job.duration_s, job.render.fps);
+    let count = job::checked_frame_count(job.duration_s, job.render.fps, max_frames)
+        .with_context(|| format!("rendering `{}`", sc.name))?;
     eprintln!(
         "boomsim render: {} ({}), {} frames at {} fps, {}x{} MSAA {} -> {}",
         sc.name,
@@ -146,7 +160,8 @@ pub fn render_scenario(
         job.render.msaa,
         out.display()
     );
-    job::run(&job).with_context(|| format!("rendering `{}` into {}", sc.name, out.display()))
+    job::run_with_max_frames(&job, max_frames)
+        .with_context(|| format!("rendering `{}` into {}", sc.name, out.display()))
 }
 
 fn report(rec: &RunRecord) {
@@ -174,9 +189,14 @@ fn report(rec: &RunRecord) {
 }
 
 /// Render-and-readback alone over the range, then the whole pipeline into a temporary folder.
-fn bench(sc: &Scenario, frames: Option<(usize, Option<usize>)>, cpu: bool) -> anyhow::Result<()> {
+fn bench(
+    sc: &Scenario,
+    frames: Option<(usize, Option<usize>)>,
+    cpu: bool,
+    max_frames: usize,
+) -> anyhow::Result<()> {
     let spec = &sc.spec.render;
-    let count = job::frame_count(sc.animation.duration_s(), spec.fps);
+    let count = job::checked_frame_count(sc.animation.duration_s(), spec.fps, max_frames)?;
     let (a, b) = frames.unwrap_or((0, Some(count.min(60))));
     let b = b.unwrap_or(count);
     if a >= b || b > count {
@@ -231,6 +251,7 @@ fn bench(sc: &Scenario, frames: Option<(usize, Option<usize>)>, cpu: bool) -> an
         tmp.clone(),
         adapter_choice(cpu),
         true,
+        max_frames,
     )?;
     let cpu2 = cpu_s();
     let _ = std::fs::remove_dir_all(&tmp);

@@ -8,10 +8,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use boomsim::check::{run_case, Case, Grid};
+use boomsim::check::{pose_grid_capped, run_case, Case, DEFAULT_MAX_POSES};
+use boomsim::output::job::DEFAULT_MAX_FRAMES;
 use boomsim::output::png::frame_path;
 use boomsim::output::review::{html, CheckRow, EventRow, Review, VideoRef};
 use boomsim::render::AdapterChoice;
+use boomsim::sweep::grid::{GridSpec, PoseCap};
 use serde::Deserialize;
 
 use super::common::ScenarioArgs;
@@ -35,7 +37,25 @@ pub struct ReviewArgs {
     /// Use the CPU (software) adapter even where a GPU is present.
     #[arg(long)]
     pub cpu: bool,
+    /// Refuse an animation of more frames than this (see docs/limits.md).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_FRAMES)]
+    pub max_frames: usize,
+    /// Refuse a stability-check grid of more poses than this (see docs/limits.md).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POSES)]
+    pub max_check_poses: u64,
 }
+
+/// The figures the page shows (stems in `figures/`) and their captions.
+const FIGURES: [(&str, &str); 2] = [
+    (
+        "loads_theta1",
+        "Wheel loads against turntable angle (the rest of the pose as in [pose])",
+    ),
+    (
+        "margins",
+        "Stability and mobility margins over the animation",
+    ),
+];
 
 /// The part of the render's `events.json` the page shows.
 #[derive(Debug, Deserialize)]
@@ -109,19 +129,52 @@ pub fn run(args: ReviewArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    // Every bound and every output path before the first frame: a grid too large or a path
+    // in the way fails now, not after the render.
+    let grid_spec = GridSpec {
+        step_deg: args.check_step_deg,
+        ext_step_m: args.check_ext_step_m,
+    };
+    let rated = sc.machine.boom.rated_platform_load_kg;
+    let grid = if rated > 0.0 {
+        let cap = PoseCap {
+            max_poses: args.max_check_poses,
+            flag: "--max-check-poses",
+            step_flags: "--check-step-deg, --check-ext-step-m",
+        };
+        Some(
+            pose_grid_capped(&sc.machine, grid_spec, cap)
+                .context("the stability check of the review")?,
+        )
+    } else {
+        None
+    };
+    boomsim::output::job::checked_frame_count(
+        sc.animation.duration_s(),
+        sc.spec.render.fps,
+        args.max_frames,
+    )
+    .with_context(|| format!("rendering `{}`", sc.name))?;
+    let fig_dir = out.join("figures");
+    let mut outputs = vec![out.join("review.html")];
+    for (stem, _) in FIGURES {
+        outputs.extend(["png", "svg", "csv"].map(|ext| fig_dir.join(format!("{stem}.{ext}"))));
+    }
+    boomsim::output::preflight(&outputs)?;
+    boomsim::output::remove_stale_partials(&out)?;
     let adapter = if args.cpu {
         AdapterChoice::Cpu
     } else {
         AdapterChoice::Auto
     };
     eprintln!("review 1/4: rendering the animation into {}", out.display());
-    let run = super::render::render_scenario(&sc, None, out.clone(), adapter, true)?;
+    let run =
+        super::render::render_scenario(&sc, None, out.clone(), adapter, true, args.max_frames)?;
 
     eprintln!("review 2/4: events (from the render's events.json)");
     let events = read_events(&out, run.frame_count)?;
 
     eprintln!("review 3/4: figures");
-    let fig_dir = out.join("figures");
     super::figure::loads_figure(
         &args.scenario.scenario,
         &args.scenario.overrides(),
@@ -129,32 +182,18 @@ pub fn run(args: ReviewArgs) -> anyhow::Result<()> {
     )?;
     super::figure::margins_figure_from_frames(&out.join("frames.csv"), &fig_dir)?;
     let mut figures = Vec::new();
-    for (file, caption) in [
-        (
-            "loads_theta1.png",
-            "Wheel loads against turntable angle (the rest of the pose as in [pose])",
-        ),
-        (
-            "margins.png",
-            "Stability and mobility margins over the animation",
-        ),
-    ] {
-        let p = fig_dir.join(file);
+    for (stem, caption) in FIGURES {
+        let p = fig_dir.join(format!("{stem}.png"));
         let bytes = std::fs::read(&p).with_context(|| format!("reading {}", p.display()))?;
         figures.push((caption.to_string(), bytes));
     }
 
     eprintln!("review 4/4: stability-standard check");
-    let grid = Grid {
-        step_deg: args.check_step_deg,
-        ext_step_m: args.check_ext_step_m,
-    };
-    let rated = sc.machine.boom.rated_platform_load_kg;
-    let (check, check_note) = if rated > 0.0 {
+    let (check, check_note) = if let Some(grid) = &grid {
         let rows = Case::standard()
             .iter()
             .map(|c| {
-                let r = run_case(&sc.machine, c, &grid, 24);
+                let r = run_case(&sc.machine, c, grid, 24);
                 let p = boomsim::report::PoseRecord::from(&r.worst_pose);
                 CheckRow {
                     name: format!("{} ({:.0} kg)", c.name, c.load_factor * rated),

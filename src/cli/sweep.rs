@@ -91,6 +91,12 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&sc.name).join("sweep"));
+    let name = format!("{}.json", shard_name(shard));
+    prepare_outputs(&dir, &name, shard == Shard::WHOLE)?;
     let opts = SweepOptions {
         grid: args.grid.spec(),
         shard,
@@ -100,11 +106,6 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let out =
         sweep(&sc.machine, &sc.pose, opts).with_context(|| format!("sweeping `{}`", sc.name))?;
     let file = ShardFile::new(out, &sc.name, &sc.origin, &sc.resolved_toml(), shard);
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("out").join(&sc.name).join("sweep"));
-    let name = format!("{}.json", shard_name(shard));
     let s = if shard == Shard::WHOLE {
         write_outputs(&file, &dir, &name)?
     } else {
@@ -139,8 +140,31 @@ fn merge(args: MergeArgs) -> anyhow::Result<()> {
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."))
     });
+    prepare_outputs(&dir, "merged.json", true)?;
     let s = write_outputs(&merged, &dir, "merged.json")?;
     print_summary(&s, args.json)
+}
+
+/// The files [`write_outputs`] writes besides the shard file (kept in step with it).
+const SWEEP_FILES: [&str; 6] = [
+    "summary.json",
+    "pareto_front.csv",
+    "worst_margin_theta1_theta3.png",
+    "margin_theta1_theta3_full_extension.png",
+    "resistance_theta1_theta3_full_extension.png",
+    "rollover_fraction_theta3_ext.png",
+];
+
+/// Before the sweep: every output path can be written, and earlier runs' temporary files in
+/// the folder are gone.
+fn prepare_outputs(dir: &Path, shard_file: &str, whole: bool) -> anyhow::Result<()> {
+    let mut paths = vec![dir.join(shard_file)];
+    if whole {
+        paths.extend(SWEEP_FILES.iter().map(|n| dir.join(n)));
+    }
+    boomsim::output::preflight(&paths)?;
+    boomsim::output::remove_stale_partials(dir)?;
+    Ok(())
 }
 
 fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {

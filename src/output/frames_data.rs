@@ -261,8 +261,10 @@ impl Stream {
         self.out.write_all(s.as_bytes()).map_err(io_err(&self.tmp))
     }
 
+    /// Flush, fsync, rename: the rule of [`super::write_atomic`], for a streamed file.
     fn finish(mut self) -> Result<(), OutputError> {
         self.out.flush().map_err(io_err(&self.tmp))?;
+        self.out.get_ref().sync_data().map_err(io_err(&self.tmp))?;
         std::fs::rename(&self.tmp, &self.path).map_err(io_err(&self.path))
     }
 }
@@ -284,13 +286,22 @@ impl FrameData {
         Ok(Self { csv, json, rows: 0 })
     }
 
+    /// Appends one frame to both files; a non-finite number in it is refused, named by its key
+    /// path in `frames.json` (`[12].wheels[3].sinkage_m`), and nothing of the frame is written.
     pub fn push(&mut self, r: &FrameRecord) -> Result<(), OutputError> {
+        crate::report::ensure_finite(r).map_err(|mut source| {
+            source.path = format!("[{}].{}", self.rows, source.path);
+            OutputError::NonFinite {
+                path: self.json.path.clone(),
+                source,
+            }
+        })?;
         self.csv.write(&csv_row(r))?;
         self.csv.write("\n")?;
         if self.rows > 0 {
             self.json.write(",\n")?;
         }
-        // Serialising plain numbers and strings cannot fail; NaN would become null.
+        // Serialising plain numbers and strings cannot fail; every number is finite (above).
         let j = serde_json::to_string(r).unwrap_or_else(|_| "null".into());
         self.json.write(&j)?;
         self.rows += 1;
@@ -315,6 +326,22 @@ impl Drop for Stream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_nan_in_a_frame_is_refused_with_its_key_path_and_nothing_is_left() {
+        let m = crate::scenario::load("paper-fig4", &[]).unwrap();
+        let r = crate::physics::solve_pose(&m.machine, &m.pose).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut data = FrameData::create(dir.path()).unwrap();
+        data.push(&FrameRecord::new(0, 0.0, &r)).unwrap();
+        let mut bad = FrameRecord::new(1, 0.1, &r);
+        bad.wheels[2].sinkage_m = f64::NAN;
+        let e = data.push(&bad).unwrap_err().to_string();
+        assert!(e.contains("[1].wheels[2].sinkage_m"), "{e}");
+        assert!(e.contains("frames.json"), "{e}");
+        drop(data);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
 
     #[test]
     fn header_names_every_column_once_per_wheel() {

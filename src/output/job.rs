@@ -25,7 +25,7 @@ use serde::Serialize;
 use super::frames_data::{EventRecord, FrameData, FrameRecord};
 use super::png;
 use super::video::VideoEncoder;
-use super::{io_err, write_atomic, OutputError};
+use super::{write_atomic, OutputError};
 use crate::events::{Event, EventDetector};
 use crate::physics::{solve_pose, Machine, Pose, SolveError};
 use crate::render::{AdapterChoice, AdapterSummary, RenderError, RenderOptions, Renderer};
@@ -54,6 +54,13 @@ pub enum JobError {
         start: usize,
         end: usize,
         count: usize,
+    },
+    #[error("the animation lasts {duration_s} s at {fps} fps: {frames} frames, above the limit of {max_frames}; shorten the animation (the last keyframe's time_s) or lower render.fps, or raise the limit with --max-frames")]
+    TooManyFrames {
+        duration_s: super::Count,
+        fps: f64,
+        frames: super::Count,
+        max_frames: usize,
     },
     #[error("render.fps = {0} is outside 1..120")]
     Fps(f64),
@@ -178,9 +185,58 @@ struct InFlight {
     camera: crate::scene::Camera,
 }
 
-/// Number of frames of an animation.
+/// The most frames a render makes unless told otherwise (`--max-frames`): 9.3 hours of video
+/// at 30 fps. Every frame is solved (for the colour scale and the rut history) even when
+/// `--frames` draws a few, so this bounds the work of any render.
+pub const DEFAULT_MAX_FRAMES: usize = 1_000_000;
+
+/// Number of frames of an animation, in f64 (so that it cannot wrap): `floor(d * fps) + 1`;
+/// NaN stays NaN (and is refused), a negative duration is one frame.
+pub fn frame_count_f64(duration_s: f64, fps: f64) -> f64 {
+    let d = if duration_s < 0.0 { 0.0 } else { duration_s };
+    (d * fps + 1e-9).floor() + 1.0
+}
+
+/// Number of frames of an animation (saturating at `usize::MAX`; a render refuses more than
+/// its limit first, see [`checked_frame_count`]).
 pub fn frame_count(duration_s: f64, fps: f64) -> usize {
-    (duration_s.max(0.0) * fps + 1e-9).floor() as usize + 1
+    let n = frame_count_f64(duration_s, fps);
+    if n < usize::MAX as f64 {
+        n as usize
+    } else {
+        usize::MAX
+    }
+}
+
+/// Number of frames of an animation, refused above `max_frames` (or when not a number).
+pub fn checked_frame_count(
+    duration_s: f64,
+    fps: f64,
+    max_frames: usize,
+) -> Result<usize, JobError> {
+    let n = frame_count_f64(duration_s, fps);
+    if !(n <= max_frames as f64) {
+        return Err(JobError::TooManyFrames {
+            duration_s: super::Count(duration_s),
+            fps,
+            frames: super::Count(n),
+            max_frames,
+        });
+    }
+    Ok(n as usize)
+}
+
+/// Every file the job will write, for [`super::preflight`].
+fn output_paths(job: &RenderJob<'_>, frames_dir: &Path, first: usize, end: usize) -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = ["frames.csv", "frames.json", "events.json", "run.json"]
+        .iter()
+        .map(|n| job.out_dir.join(n))
+        .collect();
+    if job.video {
+        paths.push(job.out_dir.join("video.mp4"));
+    }
+    paths.extend((first..end).map(|i| png::frame_path(frames_dir, i)));
+    paths
 }
 
 fn solve_at(
@@ -244,15 +300,22 @@ fn progress_bar(len: u64, show: bool) -> indicatif::ProgressBar {
     bar
 }
 
-/// Runs the job; returns what `run.json` records.
+/// Runs the job with the default frame limit ([`DEFAULT_MAX_FRAMES`]); returns what
+/// `run.json` records.
 pub fn run(job: &RenderJob<'_>) -> Result<RunRecord, JobError> {
+    run_with_max_frames(job, DEFAULT_MAX_FRAMES)
+}
+
+/// Runs the job, refusing an animation of more than `max_frames` frames before any work;
+/// returns what `run.json` records.
+pub fn run_with_max_frames(job: &RenderJob<'_>, max_frames: usize) -> Result<RunRecord, JobError> {
     let started = Instant::now();
     let spec = &job.render;
     let fps = spec.fps;
     if !(fps.is_finite() && (1.0..=120.0).contains(&fps)) {
         return Err(JobError::Fps(fps));
     }
-    let count = frame_count(job.duration_s, fps);
+    let count = checked_frame_count(job.duration_s, fps, max_frames)?;
     let (first, end) = match job.frames {
         None => (0, count),
         Some((a, b)) => (a, b.unwrap_or(count)),
@@ -269,6 +332,10 @@ pub fn run(job: &RenderJob<'_>) -> Result<RunRecord, JobError> {
         path: frames_dir.clone(),
         source: e,
     })?;
+    super::preflight(&output_paths(job, &frames_dir, first, end))?;
+    for dir in [&job.out_dir, &frames_dir] {
+        super::remove_stale_partials(dir)?;
+    }
     let scale = color_scale(job, count, fps)?;
     let mut builder = SceneBuilder::new(
         job.machine,
@@ -475,9 +542,7 @@ fn write_events(dir: &Path, file: &EventsFile) -> Result<(), OutputError> {
 }
 
 fn write_json(path: &Path, value: &impl Serialize) -> Result<(), OutputError> {
-    let json = serde_json::to_string_pretty(value)
-        .map_err(|e| io_err(path)(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
-    write_atomic(path, json.as_bytes())
+    write_atomic(path, super::finite_json(path, value)?.as_bytes())
 }
 
 #[cfg(test)]
@@ -489,5 +554,27 @@ mod tests {
         assert_eq!(frame_count(2.0, 10.0), 21);
         assert_eq!(frame_count(0.0, 30.0), 1);
         assert_eq!(frame_count(1.0 / 3.0, 30.0), 11);
+        assert_eq!(checked_frame_count(2.0, 10.0, 21).unwrap(), 21);
+    }
+
+    #[test]
+    fn frame_counts_beyond_the_limit_are_refused_never_wrapped() {
+        // One frame over the limit.
+        let e = checked_frame_count(2.0, 10.0, 20).unwrap_err().to_string();
+        assert!(e.contains("21 frames") && e.contains("limit of 20"), "{e}");
+        assert!(e.contains("--max-frames"), "{e}");
+        // A keyframe at 1e6 s: 3e7 frames, not an endless render.
+        let e = checked_frame_count(1e6, 30.0, DEFAULT_MAX_FRAMES)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("30000001 frames"), "{e}");
+        // 1e300 s: far beyond usize; a count, not a wrap to "0 frames".
+        let e = checked_frame_count(1e300, 30.0, usize::MAX)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("3.000e301 frames"), "{e}");
+        assert!(checked_frame_count(f64::NAN, 30.0, usize::MAX).is_err());
+        assert_eq!(frame_count(1e300, 30.0), usize::MAX);
+        assert_eq!(frame_count_f64(1e300, 30.0), 3e301);
     }
 }

@@ -120,6 +120,10 @@ impl VideoEncoder {
                 stderr: stderr.trim().to_string(),
             });
         }
+        // The rule of [`super::write_atomic`]: on disk before the name points at it.
+        std::fs::File::open(&self.tmp)
+            .and_then(|f| f.sync_data())
+            .map_err(io_err(&self.tmp))?;
         std::fs::rename(&self.tmp, &self.path).map_err(io_err(&self.path))
     }
 }

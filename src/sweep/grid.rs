@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::output::Count;
 use crate::physics::{Joint, Machine, Pose, PoseVar};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -18,10 +19,28 @@ pub enum GridError {
     BadExtStep(f64),
     #[error("the grid would hold {0:.3e} poses, above the limit of 1e15; use larger steps")]
     TooLarge(f64),
+    #[error("the grid would hold {poses} poses, above the limit of {limit}; use larger steps ({step_flags}) or raise the limit with {flag}")]
+    OverLimit {
+        /// Poses the grid would hold.
+        poses: Count,
+        limit: u64,
+        flag: &'static str,
+        step_flags: &'static str,
+    },
     #[error("--shard {index}/{count}: the shard index must be in 0..count and count >= 1")]
     BadShard { index: u64, count: u64 },
     #[error("--shard must read `i/N` (e.g. 0/4), got `{0}`")]
     ShardSyntax(String),
+}
+
+/// A caller's own limit on the grid size, and the flag that changes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseCap {
+    pub max_poses: u64,
+    /// The flag that raises `max_poses` (`--max-poses`).
+    pub flag: &'static str,
+    /// The flags of the steps (`--step-deg, --ext-step-m`).
+    pub step_flags: &'static str,
 }
 
 /// Grid spacing as the user gives it.
@@ -59,7 +78,22 @@ pub struct PoseGrid {
     pub outer: Vec<Axis>,
 }
 
+/// The number of values [`axis_values`] gives, computed without making them (in f64, so that
+/// it cannot overflow: an absurd axis gives a huge or infinite count, never a wrapped one).
+pub fn axis_len(lo: f64, hi: f64, step: f64) -> f64 {
+    if !(hi > lo) {
+        return 1.0;
+    }
+    let n_full = ((hi - lo) / step * (1.0 + 1e-12)).floor();
+    if !(n_full < 1e15) {
+        return n_full + 2.0;
+    }
+    let last = lo + n_full * step;
+    n_full + 1.0 + if hi - last > 1e-9 * step { 1.0 } else { 0.0 }
+}
+
 /// Values from `lo` to `hi` by `step`, both endpoints included (the last step may be short).
+/// Allocates [`axis_len`] values: callers bound it first.
 pub fn axis_values(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     if hi <= lo {
         return vec![lo];
@@ -74,6 +108,30 @@ pub fn axis_values(lo: f64, hi: f64, step: f64) -> Vec<f64> {
         *l = hi;
     }
     v
+}
+
+fn spec_ok(spec: GridSpec) -> Result<(), GridError> {
+    if !(spec.step_deg.is_finite() && spec.step_deg > 0.0 && spec.step_deg <= 90.0) {
+        return Err(GridError::BadAngleStep(spec.step_deg));
+    }
+    if !(spec.ext_step_m.is_finite() && spec.ext_step_m > 0.0 && spec.ext_step_m <= 10.0) {
+        return Err(GridError::BadExtStep(spec.ext_step_m));
+    }
+    Ok(())
+}
+
+/// The step of `var` (radians or metres).
+fn var_step(spec: GridSpec, var: PoseVar) -> f64 {
+    if var.is_angle() {
+        spec.step_deg.to_radians()
+    } else {
+        spec.ext_step_m
+    }
+}
+
+fn var_len(machine: &Machine, spec: GridSpec, var: PoseVar) -> f64 {
+    let [lo, hi] = machine.boom.limits.get(var);
+    axis_len(lo, hi, var_step(spec, var))
 }
 
 /// The order in which the chain uses the pose variables (theta1 excluded).
@@ -99,50 +157,60 @@ pub fn chain_order(machine: &Machine) -> Vec<PoseVar> {
 }
 
 impl PoseGrid {
+    /// The grid, refused above 1e15 poses (the sweep's own limit).
     pub fn new(machine: &Machine, spec: GridSpec) -> Result<PoseGrid, GridError> {
-        if !(spec.step_deg.is_finite() && spec.step_deg > 0.0 && spec.step_deg <= 90.0) {
-            return Err(GridError::BadAngleStep(spec.step_deg));
+        Self::build(machine, spec, None)
+    }
+
+    /// The grid, refused above the caller's limit (and above 1e15 poses whatever it is). The
+    /// size is computed before any axis is made.
+    pub fn new_capped(
+        machine: &Machine,
+        spec: GridSpec,
+        cap: PoseCap,
+    ) -> Result<PoseGrid, GridError> {
+        Self::build(machine, spec, Some(cap))
+    }
+
+    /// Poses the grid of `spec` would hold, computed without making it.
+    pub fn count(machine: &Machine, spec: GridSpec) -> Result<f64, GridError> {
+        spec_ok(spec)?;
+        Ok(std::iter::once(PoseVar::Theta1)
+            .chain(chain_order(machine))
+            .map(|v| var_len(machine, spec, v))
+            .product())
+    }
+
+    fn build(
+        machine: &Machine,
+        spec: GridSpec,
+        cap: Option<PoseCap>,
+    ) -> Result<PoseGrid, GridError> {
+        let total = Self::count(machine, spec)?;
+        if let Some(cap) = cap {
+            if !(total <= cap.max_poses as f64) {
+                return Err(GridError::OverLimit {
+                    poses: Count(total),
+                    limit: cap.max_poses,
+                    flag: cap.flag,
+                    step_flags: cap.step_flags,
+                });
+            }
         }
-        if !(spec.ext_step_m.is_finite() && spec.ext_step_m > 0.0 && spec.ext_step_m <= 10.0) {
-            return Err(GridError::BadExtStep(spec.ext_step_m));
-        }
-        let limits = &machine.boom.limits;
-        let make = |var: PoseVar| {
-            let [lo, hi] = limits.get(var);
-            let step = if var.is_angle() {
-                spec.step_deg.to_radians()
-            } else {
-                spec.ext_step_m
-            };
-            // Guard the allocation before making it.
-            let n = ((hi - lo) / step).max(0.0) + 2.0;
-            (
-                n,
-                Axis {
-                    var,
-                    values: if n < 1e9 {
-                        axis_values(lo, hi, step)
-                    } else {
-                        vec![]
-                    },
-                },
-            )
-        };
-        let (n1, theta1) = make(PoseVar::Theta1);
-        let mut total = n1;
-        let mut outer = Vec::new();
-        for v in chain_order(machine) {
-            let (n, axis) = make(v);
-            total *= n;
-            outer.push(axis);
-        }
-        if total > 1e15 {
+        if !(total <= 1e15) {
             return Err(GridError::TooLarge(total));
         }
+        let make = |var: PoseVar| {
+            let [lo, hi] = machine.boom.limits.get(var);
+            Axis {
+                var,
+                values: axis_values(lo, hi, var_step(spec, var)),
+            }
+        };
         Ok(PoseGrid {
             spec,
-            theta1,
-            outer,
+            theta1: make(PoseVar::Theta1),
+            outer: chain_order(machine).into_iter().map(make).collect(),
         })
     }
 
@@ -273,6 +341,30 @@ mod tests {
         assert_eq!(*e.last().unwrap(), 3.683);
         assert_eq!(axis_values(-15.0, 370.0, 1.0).len(), 386);
         assert_eq!(axis_values(0.3, 0.3, 1.0), vec![0.3]);
+    }
+
+    #[test]
+    fn axis_len_counts_what_axis_values_makes_and_never_wraps() {
+        for (lo, hi, step) in [
+            (-13.5, 80.0, 1.0),
+            (0.0, 3.683, 0.1),
+            (-15.0, 370.0, 1.0),
+            (0.3, 0.3, 1.0),
+            (0.0, 1.0, 0.1),
+            (0.0, 1.0 + 1e-13, 0.1),
+            (-0.26, 6.46, 0.0873),
+            (2.0, 1.0, 0.5),
+        ] {
+            assert_eq!(
+                axis_len(lo, hi, step),
+                axis_values(lo, hi, step).len() as f64,
+                "{lo} {hi} {step}"
+            );
+        }
+        // Sizes no integer holds: a count, not a wrap or a panic.
+        assert!(axis_len(-15.0, 1e20, 1e-300).is_infinite());
+        assert!(axis_len(-15.0, 370.0, 1e-300) > 1e300);
+        assert!(axis_len(0.0, f64::MAX, f64::MIN_POSITIVE) > 1e300);
     }
 
     #[test]

@@ -21,3 +21,20 @@ pub fn json(args: &[&str]) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
+
+/// Whether the CPU (software) adapter opens; prints why not and returns false otherwise, so
+/// that a render test can skip on a machine without one.
+pub fn has_cpu_adapter() -> bool {
+    match boomsim::render::Renderer::new(boomsim::render::RenderOptions {
+        width_px: 16,
+        height_px: 16,
+        msaa: 1,
+        adapter: boomsim::render::AdapterChoice::Cpu,
+    }) {
+        Ok(_) => true,
+        Err(e) => {
+            eprintln!("SKIPPED: {e}");
+            false
+        }
+    }
+}

@@ -1,5 +1,7 @@
 //! Figure files: the folder is created as needed and each file is written whole or not at all
-//! (through [`crate::output::write_atomic`]), with errors that name the path.
+//! (through [`crate::output::write_atomic`], the crate's one atomic writer), with errors that
+//! name the path. Temporary files that killed runs left in the folder are removed first
+//! ([`crate::output::remove_stale_partials`]).
 
 use std::path::Path;
 
@@ -12,13 +14,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
         path: path.to_path_buf(),
         error,
     };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    crate::output::write_atomic(path, bytes).map_err(|e| match e {
+    let map = |e| match e {
         crate::output::OutputError::Io { source, .. } => io(source),
         other => io(std::io::Error::other(other.to_string())),
-    })
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+        crate::output::remove_stale_partials(dir).map_err(map)?;
+    }
+    crate::output::write_atomic(path, bytes).map_err(map)
 }
 
 #[cfg(test)]
