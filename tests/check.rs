@@ -152,9 +152,12 @@ fn evenly_spread(m: &Machine, spec: GridSpec) -> PoseGrid {
 
 #[test]
 fn the_sweeps_spacing_rule_gives_every_preset_the_same_verdict() {
+    // A coarse grid (fast in a debug build) whose theta1 span, 385 deg, is not a whole number
+    // of steps, so the two rules place different points. At the default 5 deg / 0.25 m with 24
+    // directions the margins agree to 0.1 mm on every preset (docs/safety.md).
     let spec = GridSpec {
-        step_deg: 15.0,
-        ext_step_m: 0.5,
+        step_deg: 30.0,
+        ext_step_m: 1.0,
     };
     for (name, _) in scenario::PRESETS {
         let s = scenario::load(name, &[]).unwrap();
@@ -167,10 +170,11 @@ fn the_sweeps_spacing_rule_gives_every_preset_the_same_verdict() {
         assert_eq!(new.theta1.values.first(), old.theta1.values.first());
         assert_eq!(new.theta1.values.last(), old.theta1.values.last());
         let [lo, hi] = s.machine.boom.limits.get(PoseVar::Theta1);
-        assert_eq!(new.theta1.values, axis_values(lo, hi, 15f64.to_radians()));
+        assert_eq!(new.theta1.values, axis_values(lo, hi, 30f64.to_radians()));
+        assert_ne!(new.theta1.values, old.theta1.values);
         for case in Case::standard() {
-            let a = run_case(&s.machine, &case, &new, 8);
-            let b = run_case(&s.machine, &case, &old, 8);
+            let a = run_case(&s.machine, &case, &new, 12);
+            let b = run_case(&s.machine, &case, &old, 12);
             assert_eq!(a.passed, b.passed, "{name}: {}", case.name);
         }
     }
