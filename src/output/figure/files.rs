@@ -45,6 +45,19 @@ mod tests {
     }
 
     #[test]
+    fn temporary_files_of_dead_runs_in_the_folder_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut c = std::process::Command::new("true").spawn().unwrap();
+        let dead = c.id();
+        c.wait().unwrap();
+        let stale = dir.path().join(format!(".loads_theta1.png.{dead}.partial"));
+        std::fs::write(&stale, b"half").unwrap();
+        write_atomic(&dir.path().join("loads_theta1.csv"), b"x\n").unwrap();
+        assert!(!stale.exists());
+        assert!(dir.path().join("loads_theta1.csv").exists());
+    }
+
+    #[test]
     fn a_folder_in_the_way_is_an_error_naming_the_path() {
         let dir = std::env::temp_dir().join(format!("boomsim-atomic-dir-{}", std::process::id()));
         let path = dir.join("taken");
