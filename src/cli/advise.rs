@@ -48,6 +48,19 @@ fn parse_point(s: &str) -> Result<[f64; 3], String> {
     }
 }
 
+/// The goal as the user types it (`max-traction`), not its Rust name.
+fn goal_name(goal: Goal) -> String {
+    use clap::ValueEnum;
+    goal.to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default()
+}
+
+/// A point as `--bucket-at` takes it: `x, y, z`.
+fn point_text(p: [f64; 3]) -> String {
+    p.map(|c| c.to_string()).join(", ")
+}
+
 pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
     let constraints = Constraints {
@@ -76,7 +89,7 @@ pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!("boomsim advise: {} ({})", sc.name, sc.origin);
-    println!("goal: {:?}, {}", a.goal, a.objective);
+    println!("goal: {}, {}", goal_name(a.goal), a.objective);
     println!(
         "constraints: margin >= {} m{}{}",
         a.constraints.min_margin_m,
@@ -87,8 +100,9 @@ pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
         a.constraints
             .bucket_at
             .map(|t| format!(
-                ", bucket within {} m of {:?}",
-                t.tolerance_m, t.at_in_truck_m
+                ", bucket within {} m of ({}) m in the truck frame",
+                t.tolerance_m,
+                point_text(t.at_in_truck_m)
             ))
             .unwrap_or_default()
     );
@@ -143,4 +157,17 @@ pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
         a.poses_searched, a.poses_feasible, a.refinement_evaluations, a.elapsed_s
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goals_print_as_typed() {
+        assert_eq!(goal_name(Goal::MaxTraction), "max-traction");
+        assert_eq!(goal_name(Goal::MinResistance), "min-resistance");
+        assert_eq!(goal_name(Goal::MaxStability), "max-stability");
+        assert_eq!(point_text([1.5, -0.25, 3.0]), "1.5, -0.25, 3");
+    }
 }
