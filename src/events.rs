@@ -3,6 +3,13 @@
 //!
 //! [`EventDetector`] is fed one solved frame at a time and reports transitions, so it needs no
 //! memory of the whole run. A state that is already bad at the first frame is reported there.
+//!
+//! Once the truck has rolled over, the static model goes on solving the poses as if it still
+//! stood on its wheels; what it reports after that (the rollover ending, wheels touching down,
+//! margins) is what would have happened had the truck not tipped. Every event at a frame after
+//! the first rollover is therefore marked [`Event::hypothetical`], and its message starts with
+//! [`HYPOTHETICAL_PREFIX`], so that the event list, the on-frame banner and the review page all
+//! say so.
 
 use serde::Serialize;
 
@@ -40,6 +47,9 @@ impl EventKind {
     }
 }
 
+/// How the message of a hypothetical event begins.
+pub const HYPOTHETICAL_PREFIX: &str = "hypothetical, had the truck not tipped: ";
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Event {
     pub frame: usize,
@@ -49,6 +59,9 @@ pub struct Event {
     pub wheel: Option<&'static str>,
     pub stability_margin_m: f64,
     pub message: String,
+    /// The truck rolled over at an earlier frame: this is what the static model says had it not
+    /// tipped, not what happens to a truck on its side.
+    pub hypothetical: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,6 +102,8 @@ impl State {
 pub struct EventDetector {
     threshold_m: f64,
     prev: State,
+    /// The frame of the first rollover, once there was one.
+    tipped_at: Option<usize>,
 }
 
 impl EventDetector {
@@ -96,7 +111,13 @@ impl EventDetector {
         Self {
             threshold_m: margin_threshold_m,
             prev: State::GOOD,
+            tipped_at: None,
         }
+    }
+
+    /// The frame of the first rollover seen so far.
+    pub fn tipped_at(&self) -> Option<usize> {
+        self.tipped_at
     }
 
     pub fn step(&mut self, frame: usize, time_s: f64, r: &PoseResult) -> Vec<Event> {
@@ -104,6 +125,10 @@ impl EventDetector {
         let prev = std::mem::replace(&mut self.prev, now);
         let mut out = Vec::new();
         let margin = r.stability.margin_m;
+        let hypothetical = self.tipped_at.is_some_and(|f| f < frame);
+        if now.rollover && self.tipped_at.is_none() {
+            self.tipped_at = Some(frame);
+        }
         let mut push = |kind, wheel: Option<WheelId>, message: String| {
             out.push(Event {
                 frame,
@@ -111,7 +136,12 @@ impl EventDetector {
                 kind,
                 wheel: wheel.map(|w| w.name()),
                 stability_margin_m: margin,
-                message,
+                message: if hypothetical {
+                    format!("{HYPOTHETICAL_PREFIX}{message}")
+                } else {
+                    message
+                },
+                hypothetical,
             })
         };
         // During a rollover the contact flags describe the tipping edge, not lift-off.

@@ -316,3 +316,51 @@ fn a_rollover_pose_has_the_tipping_ghost_and_a_stable_pose_has_none() {
         .count();
     assert!(bluer > 150, "pixels tinted by the ghost: {bluer}");
 }
+
+/// After a rollover the static model goes on as if the truck still stood ("rollover ended",
+/// "back on the ground"): every later event is marked hypothetical, in the detector's events,
+/// in `events.json` (also of a ranged run that starts after the rollover) and in its message.
+#[test]
+fn events_after_a_rollover_are_marked_hypothetical() {
+    let direct = direct_events("side-slope-rollover");
+    let roll = direct
+        .iter()
+        .find(|e| e.kind == boomsim::events::EventKind::Rollover)
+        .expect("the preset rolls over")
+        .frame;
+    let after: Vec<&Event> = direct.iter().filter(|e| e.frame > roll).collect();
+    assert!(
+        !after.is_empty(),
+        "the preset has events after its rollover: {direct:#?}"
+    );
+    for e in &direct {
+        assert_eq!(e.hypothetical, e.frame > roll, "{e:?}");
+        assert_eq!(
+            e.message.starts_with(boomsim::events::HYPOTHETICAL_PREFIX),
+            e.hypothetical,
+            "{e:?}"
+        );
+    }
+    let rollover = direct.iter().find(|e| e.frame == roll).unwrap();
+    assert!(!rollover.hypothetical && rollover.message.starts_with("ROLLOVER"));
+    if !have_adapter() {
+        return;
+    }
+    let first = after[0].frame;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("after");
+    render(
+        "side-slope-rollover",
+        &out,
+        (96, 54),
+        Some(&format!("{first}..{}", first + 1)),
+    );
+    let file = json(&out.join("events.json"));
+    let events = file["events"].as_array().unwrap();
+    assert!(!events.is_empty());
+    for e in events {
+        assert_eq!(e["hypothetical"], true, "{e}");
+        let message = e["message"].as_str().unwrap();
+        assert!(message.starts_with("hypothetical"), "{message}");
+    }
+}

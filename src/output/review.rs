@@ -17,7 +17,9 @@ pub enum VideoRef {
     None,
 }
 
-/// One event row.
+/// One event row. An event after a rollover is hypothetical (what the static model says had
+/// the truck not tipped); its message then starts with [`crate::events::HYPOTHETICAL_PREFIX`],
+/// as the render's `events.json` writes it, and the page marks the row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventRow {
     pub time_s: f64,
@@ -27,6 +29,13 @@ pub struct EventRow {
     pub message: String,
     /// PNG bytes of the event frame's thumbnail.
     pub thumbnail_png: Option<Vec<u8>>,
+}
+
+impl EventRow {
+    /// Whether the event comes after a rollover (see [`crate::events::Event::hypothetical`]).
+    pub fn is_hypothetical(&self) -> bool {
+        self.message.starts_with(crate::events::HYPOTHETICAL_PREFIX)
+    }
 }
 
 /// One stability-check case.
@@ -90,6 +99,9 @@ td, th { text-align: left; padding: 4px 6px; border-bottom: 1px solid #e3e3e0; v
 tr.event { cursor: pointer; }
 tr.event:hover { background: #eef4fb; }
 tr.hazard td.kind { color: #b3261e; font-weight: bold; }
+tr.hypothetical td { color: #777; font-style: italic; }
+tr.hypothetical td.kind { color: #777; font-weight: normal; }
+p.hypothetical { background: #eee; border-left: 4px solid #888; padding: 6px 10px; }
 img.thumb { width: 160px; border-radius: 3px; display: block; }
 .pass { color: #1b7a32; font-weight: bold; }
 .fail { color: #b3261e; font-weight: bold; }
@@ -187,6 +199,17 @@ pub fn html(r: &Review) -> String {
             "<p>No events: no lift-off, no low margin, no rollover, no loss of mobility.</p>",
         );
     } else {
+        if r.events.iter().any(EventRow::is_hypothetical) {
+            let at = r
+                .events
+                .iter()
+                .find(|e| e.kind == "rollover" && !e.is_hypothetical())
+                .map(|e| format!("at frame {} ({:.2} s)", e.frame, e.time_s))
+                .unwrap_or_else(|| "before the first event".into());
+            h.push_str(&format!(
+                "<p class=\"hypothetical\">The truck rolls over {at}. The static model goes on as if it still stood on its wheels: the events after the rollover (in grey, marked <em>hypothetical</em>) are what would have happened had it not tipped, not what happens to a truck on its side.</p>"
+            ));
+        }
         h.push_str("<table><tr><th>frame</th><th>time</th><th>event</th><th>what happened</th><th>thumbnail (click a row to jump)</th></tr>");
         for e in &r.events {
             let thumb = e
@@ -200,13 +223,20 @@ pub fn html(r: &Review) -> String {
                     )
                 })
                 .unwrap_or_default();
+            let hypothetical = e.is_hypothetical();
+            let kind = if hypothetical {
+                format!("{} (hypothetical)", e.kind)
+            } else {
+                e.kind.clone()
+            };
             h.push_str(&format!(
-                "<tr class=\"event{}\" onclick=\"jump({:.3})\"><td>{}</td><td>{:.2} s</td><td class=\"kind\">{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr class=\"event{}{}\" onclick=\"jump({:.3})\"><td>{}</td><td>{:.2} s</td><td class=\"kind\">{}</td><td>{}</td><td>{}</td></tr>",
                 if e.hazard { " hazard" } else { "" },
+                if hypothetical { " hypothetical" } else { "" },
                 e.time_s,
                 e.frame,
                 e.time_s,
-                escape(&e.kind),
+                escape(&kind),
                 escape(&e.message),
                 thumb
             ));
@@ -261,6 +291,29 @@ mod tests {
             scenario_toml: "name = \"x\" # <b>".into(),
             facts: vec![],
         }
+    }
+
+    #[test]
+    fn events_after_a_rollover_are_marked_hypothetical() {
+        let mut r = review();
+        assert!(!html(&r).contains("<p class=\"hypothetical\">"));
+        r.events.push(EventRow {
+            time_s: 2.0,
+            frame: 8,
+            kind: "rollover ended".into(),
+            hazard: false,
+            message: format!(
+                "{}weight point back inside the support polygon",
+                crate::events::HYPOTHETICAL_PREFIX
+            ),
+            thumbnail_png: None,
+        });
+        let h = html(&r);
+        assert!(h.contains("<tr class=\"event hypothetical\""), "{h}");
+        assert!(h.contains("rollover ended (hypothetical)"));
+        assert!(h.contains("<p class=\"hypothetical\">The truck rolls over at frame 5 (1.25 s)"));
+        // The rollover row itself is real.
+        assert!(h.contains("<tr class=\"event hazard\""));
     }
 
     #[test]

@@ -59,6 +59,9 @@ const LIFTED_SRGB: [u8; 3] = [255, 0, 200];
 /// The banner of a rollover event, and of every other hazard event.
 pub const BANNER_ROLLOVER_SRGB: [u8; 3] = [205, 18, 18];
 pub const BANNER_HAZARD_SRGB: [u8; 3] = [250, 165, 0];
+/// The banner of hazard events that are all hypothetical (after a rollover: what the static
+/// model says had the truck not tipped), grey so that it does not read as a real alarm.
+pub const BANNER_HYPOTHETICAL_SRGB: [u8; 3] = [110, 110, 110];
 /// The tipping ghost: a blue unlike anything else in the picture.
 const GHOST_SRGB: [u8; 3] = [40, 95, 235];
 const GHOST_TEXT_SRGB: [u8; 3] = [150, 190, 255];
@@ -93,12 +96,26 @@ fn affine(d: &DAffine3) -> Affine3A {
 }
 
 /// The warning strip for the hazard events among `events` (those of one frame): their messages,
-/// red if one is a rollover, amber otherwise; `None` when none is a hazard.
+/// red if one is a rollover, amber otherwise, grey when all are hypothetical (after a rollover;
+/// their messages say so); `None` when none is a hazard.
 pub fn event_banner(events: &[Event]) -> Option<Banner> {
     let hazards: Vec<&Event> = events.iter().filter(|e| e.kind.is_hazard()).collect();
     if hazards.is_empty() {
         return None;
     }
+    if hazards.iter().all(|e| e.hypothetical) {
+        let text = hazards
+            .iter()
+            .map(|e| e.message.as_str())
+            .collect::<Vec<_>>()
+            .join("   |   ");
+        return Some(Banner {
+            text,
+            rgb: BANNER_HYPOTHETICAL_SRGB,
+            text_rgb: [255, 255, 255],
+        });
+    }
+    let hazards: Vec<&Event> = hazards.into_iter().filter(|e| !e.hypothetical).collect();
     let rollover = hazards.iter().any(|e| e.kind == EventKind::Rollover);
     let text = hazards
         .iter()
@@ -118,6 +135,13 @@ pub fn event_banner(events: &[Event]) -> Option<Banner> {
             text_rgb: [0, 0, 0],
         }
     })
+}
+
+/// The world from the ground (and truck) frame on a slope: pitch by the inclination about y,
+/// then roll by the side tilt about the pitched x axis, the physics' convention
+/// (`physics::mass::gravity_dir_in_truck`, MODEL.md section 2).
+fn world_from_ground(g: &crate::physics::model::Ground) -> DMat3 {
+    DMat3::from_rotation_y(-g.inclination_rad) * DMat3::from_rotation_x(-g.side_tilt_rad)
 }
 
 /// The tipping illustration of a rollover pose.
@@ -174,10 +198,7 @@ impl SceneBuilder {
                 }
             }
         }
-        let g = &machine.ground;
-        let world_from_ground = (DMat3::from_rotation_y(-g.inclination_rad)
-            * DMat3::from_rotation_x(-g.side_tilt_rad))
-        .as_mat3();
+        let world_from_ground = world_from_ground(&machine.ground).as_mat3();
         let travel_total =
             (settings.creep_speed_m_per_s.max(0.0) * settings.duration_s.max(0.0)) as f32;
         let patches = patch_rects(machine, settings.creep_speed_m_per_s > 0.0, travel_total)
@@ -788,7 +809,54 @@ mod tests {
             wheel: None,
             stability_margin_m: -0.01,
             message: message.into(),
+            hypothetical: false,
         }
+    }
+
+    /// The scene tilts the ground as the physics does: world "down" seen from the truck frame is
+    /// MODEL.md section 2's g = (-sin Theta, sin Phi cos Theta, -cos Phi cos Theta).
+    #[test]
+    fn the_scene_slope_is_the_physics_slope() {
+        for (phi_deg, theta_deg) in [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (0.0, 15.0),
+            (-8.0, 12.0),
+            (20.0, -25.0),
+        ] {
+            let ground = crate::physics::model::Ground {
+                side_tilt_rad: f64::to_radians(phi_deg),
+                inclination_rad: f64::to_radians(theta_deg),
+            };
+            let (phi, theta) = (ground.side_tilt_rad, ground.inclination_rad);
+            let model = DVec3::new(
+                -theta.sin(),
+                phi.sin() * theta.cos(),
+                -phi.cos() * theta.cos(),
+            );
+            let scene = world_from_ground(&ground).transpose() * DVec3::NEG_Z;
+            let physics = crate::physics::mass::gravity_dir_in_truck(&ground);
+            assert!(
+                (scene - model).length() < 1e-12,
+                "{phi_deg} {theta_deg}: {scene}"
+            );
+            assert!(
+                (physics - model).length() < 1e-12,
+                "{phi_deg} {theta_deg}: {physics}"
+            );
+        }
+    }
+
+    #[test]
+    fn hypothetical_hazards_get_a_grey_banner_that_says_so() {
+        let mut lift = event(
+            EventKind::LiftOff,
+            "hypothetical, had the truck not tipped: rear_right wheel lifts off",
+        );
+        lift.hypothetical = true;
+        let b = event_banner(std::slice::from_ref(&lift)).unwrap();
+        assert_eq!(b.rgb, BANNER_HYPOTHETICAL_SRGB);
+        assert!(b.text.starts_with("hypothetical"), "{}", b.text);
     }
 
     #[test]

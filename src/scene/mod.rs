@@ -17,7 +17,8 @@ pub mod mesh;
 pub mod soil;
 
 pub use build::{
-    event_banner, SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_ROLLOVER_SRGB,
+    event_banner, SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_HYPOTHETICAL_SRGB,
+    BANNER_ROLLOVER_SRGB,
 };
 pub use camera::Camera;
 pub use mesh::{Layer, Material, Mesh, Vertex};
