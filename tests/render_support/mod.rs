@@ -1,6 +1,8 @@
 //! Shared by the `render_*` tests: a small hand-made machine (an F-450-like truck with a
 //! four-link boom) that does not depend on the scenario presets, scene settings, and a CPU
-//! renderer that skips the test, loudly, when no adapter exists.
+//! renderer that skips the test, loudly, when no adapter exists, or fails it when
+//! `BOOMSIM_REQUIRE_ADAPTER` is set (as `scripts/test` does, so that CI cannot pass without
+//! having rendered anything).
 #![allow(dead_code)]
 
 use boomsim::physics::kinematics;
@@ -165,7 +167,30 @@ pub fn settings(preset: CameraPreset, color_by: ColorBy, range_si: [f64; 2]) -> 
     }
 }
 
-/// The CPU renderer, or `None` (with a message saying why the test is skipped).
+/// What to install when there is no adapter.
+pub const ADAPTER_PACKAGES: &str = "libvulkan1 mesa-vulkan-drivers";
+
+/// Whether a missing adapter fails the test instead of skipping it.
+pub fn adapter_required() -> bool {
+    std::env::var_os("BOOMSIM_REQUIRE_ADAPTER").is_some_and(|v| !v.is_empty() && v != "0")
+}
+
+/// Skips the test (returns) with a message, or panics when `BOOMSIM_REQUIRE_ADAPTER` is set.
+pub fn no_adapter(why: &str) {
+    if adapter_required() {
+        panic!(
+            "no graphics adapter ({why}), and BOOMSIM_REQUIRE_ADAPTER is set (scripts/test sets it): \
+             install the Debian packages {ADAPTER_PACKAGES} (Mesa's lavapipe, the software Vulkan \
+             driver), or run with BOOMSIM_REQUIRE_ADAPTER=0 to skip the render tests"
+        );
+    }
+    eprintln!(
+        "SKIPPED: no graphics adapter ({why}); install the Debian packages {ADAPTER_PACKAGES}"
+    );
+}
+
+/// The CPU renderer, or `None` (with a message saying why the test is skipped; a panic when
+/// [`adapter_required`]).
 pub fn renderer(width: u32, height: u32, msaa: u32) -> Option<Renderer> {
     match Renderer::new(RenderOptions {
         width_px: width,
@@ -174,8 +199,8 @@ pub fn renderer(width: u32, height: u32, msaa: u32) -> Option<Renderer> {
         adapter: AdapterChoice::Cpu,
     }) {
         Ok(r) => Some(r),
-        Err(RenderError::NoAdapter) => {
-            eprintln!("SKIPPED: no graphics adapter (install libvulkan1 mesa-vulkan-drivers)");
+        Err(e @ RenderError::NoAdapter) => {
+            no_adapter(&e.to_string());
             None
         }
         Err(e) => panic!("renderer: {e}"),
