@@ -375,7 +375,7 @@ fn curves(mode: ModeSetting, loads_kn: &str) -> TireCurves {
     TireCurves {
         curves: resistance::tire_curves(&m, &grid, &|| {}).unwrap(),
         reference: reference::published_rows().unwrap(),
-        reference_label: "published (MODEL.md §7)".into(),
+        reference_label: format!("published: {}", reference::TABLE4_SOURCE),
     }
 }
 
@@ -487,15 +487,19 @@ fn resistance_and_sinkage_figures_draw_with_reference_points() {
         "motion resistance R_x (kN)",
         "rolling resistance coefficient f = R_x / W",
         "normal load W (kN)",
-        "published (MODEL.md §7)",
+        "published:",
+        "Patel",
+        "Whitson",
+        "Table 4",
     ] {
         assert!(svg.contains(label), "SVG lacks `{label}`");
     }
-    // Two published rows, each on an R_x and an f panel.
+    assert!(!svg.contains("MODEL.md"), "users do not have MODEL.md");
+    // The ten rows of Table 4 (five front, five rear), each on an R_x and an f panel.
     assert_eq!(
         svg.matches("<circle").count(),
-        4 + 1,
-        "4 points and a legend marker"
+        20 + 1,
+        "20 points and a legend marker"
     );
     let files = figure::write_figure(&dir, "resistance", &r, &csv).unwrap();
     assert!(image::open(&files.png).is_ok());
@@ -508,6 +512,11 @@ fn resistance_and_sinkage_figures_draw_with_reference_points() {
     for label in ["sinkage z0", "contact length l", "length (mm)"] {
         assert!(svg.contains(label), "SVG lacks `{label}`");
     }
+    // Every one of the ten rows shows in the sinkage figure too.
+    let printed: Vec<f64> = d.reference.iter().filter_map(|r| r.sinkage_m).collect();
+    assert_eq!(printed.len(), 10);
+    // Four quantities (z0, l, b, delta) per row, and the legend marker.
+    assert_eq!(svg.matches("<circle").count(), 4 * 10 + 1);
     let files = figure::write_figure(&dir, "sinkage", &s, &csv).unwrap();
     let img = image::open(&files.png).unwrap().to_rgb8();
     let colors: HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
@@ -675,7 +684,12 @@ fn cli_resistance_uses_published_rows_only_for_the_paper_preset() {
         out.to_str().unwrap(),
     ]));
     let svg = std::fs::read_to_string(out.join("resistance.svg")).unwrap();
-    assert!(svg.contains("published (MODEL.md §7)"));
+    assert!(
+        svg.contains("Patel") && svg.contains("Table 4"),
+        "the source is named"
+    );
+    assert!(!svg.contains("MODEL.md"));
+    assert_eq!(svg.matches("<circle").count(), 20 + 1, "all ten rows drawn");
     let csv = std::fs::read_to_string(out.join("resistance.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2 * 45);
 
@@ -884,4 +898,94 @@ fn cli_margins_from_a_scenario_animation() {
         "-1",
     ]));
     assert!(err.contains("--step-s"), "{err}");
+}
+
+#[test]
+fn cli_figures_bound_their_samples_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("figs");
+    let o = out.to_str().unwrap();
+    let started = std::time::Instant::now();
+    // A joint limit of 1e7 deg: the default sweep would take ten million poses (issue 11: 1e7
+    // exhausted the machine's memory). Refused (here or by the scenario's validation), quickly.
+    let err = fails(&boomsim(&[
+        "figure",
+        "loads",
+        "paper-fig4",
+        "--set",
+        "boom.limits.theta1_deg=[-15,1e7]",
+        "--out",
+        o,
+    ]));
+    assert!(err.contains("theta1"), "{err}");
+    // Too fine a --sweep or --loads-kn: the count, the limit and a step that works.
+    let err = fails(&boomsim(&[
+        "figure",
+        "loads",
+        "paper-fig4",
+        "--sweep",
+        "theta1=-15:370:0.01",
+        "--out",
+        o,
+    ]));
+    assert!(
+        err.contains("--sweep")
+            && err.contains("38501 points")
+            && err.contains("10000")
+            && err.contains("STEP of at least 0.039"),
+        "{err}"
+    );
+    let err = fails(&boomsim(&[
+        "figure",
+        "resistance",
+        "paper-fig4",
+        "--loads-kn",
+        "0:1e300:1e-300",
+        "--out",
+        o,
+    ]));
+    assert!(
+        err.contains("--loads-kn") && err.contains("more than"),
+        "{err}"
+    );
+    let err = fails(&boomsim(&[
+        "figure",
+        "margins",
+        "paper-fig4",
+        "--step-s",
+        "1e-9",
+        "--out",
+        o,
+    ]));
+    assert!(err.contains("--step-s") && err.contains("10000"), "{err}");
+    assert!(!out.exists(), "nothing written");
+    let took = started.elapsed().as_secs_f64();
+    assert!(took < 20.0, "refusals took {took:.1} s");
+}
+
+#[test]
+fn cli_figure_paths_that_are_directories_are_refused_before_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    for (args, stem) in [
+        (vec!["figure", "loads", "paper-fig4"], "loads_theta1"),
+        (vec!["figure", "sinkage", "paper-fig4"], "sinkage"),
+        (vec!["figure", "margins", "liftoff"], "margins"),
+    ] {
+        for ext in ["png", "svg", "csv"] {
+            let target = out.join(format!("{stem}.{ext}"));
+            std::fs::create_dir_all(&target).unwrap();
+            let mut a = args.clone();
+            a.extend(["--out", out.to_str().unwrap()]);
+            let err = fails(&boomsim(&a));
+            assert!(
+                err.contains(&target.display().to_string()) && err.contains("is a directory"),
+                "{a:?}: {err}"
+            );
+            std::fs::remove_dir(&target).unwrap();
+            // Nothing else was written.
+            let names: Vec<_> = std::fs::read_dir(out).unwrap().collect();
+            assert!(names.is_empty(), "{a:?}: {names:?}");
+        }
+    }
 }

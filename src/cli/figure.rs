@@ -70,8 +70,8 @@ pub struct TireArgs {
     )]
     pub loads_kn: String,
     /// Reference points to draw (CSV with `tire` and `load_kn` columns, see
-    /// assets/reference/README.md) [default: the published rows for a paper preset, unless
-    /// --set changes its tires, soil or model].
+    /// assets/reference/README.md) [default: the ten published rows of Patel, Vantsevich,
+    /// Whitson, Table 4 for a paper preset, unless --set changes its tires, soil or model].
     #[arg(long, value_name = "CSV")]
     pub reference: Option<PathBuf>,
     /// Draw no reference points, even for a paper preset.
@@ -178,26 +178,87 @@ fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
-fn default_sweep(machine: &Machine) -> Sweep {
+/// theta1 over its joint limits in 1-degree steps, refused (before any work) when the limits
+/// are so wide that it would take more than [`figure::range::MAX_POINTS`] samples.
+fn default_sweep(machine: &Machine) -> Result<Sweep, figure::FigureError> {
     let [lo, hi] = machine.boom.limits.get(PoseVar::Theta1);
     // Limits are stored in radians; round so that -15 deg does not read -14.999999999999998.
-    let deg = |x: f64| (x.to_degrees() * 1e9).round() / 1e9;
-    Sweep {
-        var: PoseVar::Theta1,
-        grid: Grid {
-            start: deg(lo),
-            stop: deg(hi),
-            step: 1.0,
-        },
+    let deg = |x: f64| {
+        let d = x.to_degrees();
+        let tidy = (d * 1e9).round() / 1e9;
+        if tidy.is_finite() {
+            tidy
+        } else {
+            d
+        }
+    };
+    let grid = Grid {
+        start: deg(lo),
+        stop: deg(hi),
+        step: 1.0,
+    };
+    let max = figure::range::MAX_POINTS;
+    if grid.count() > max {
+        return Err(figure::FigureError::TooManySamples {
+            what: format!(
+                "the default sweep (theta1 over its joint limits [{}, {}] deg in 1-degree steps)",
+                grid.start, grid.stop
+            ),
+            count: figure::range::count_text(grid.count()),
+            max,
+            how: format!(
+                "give --sweep theta1=START:STOP:STEP with a STEP of at least {} deg over these limits (or a narrower range), or narrow boom.limits.theta1_deg",
+                grid.least_step()
+            ),
+        });
     }
+    Ok(Sweep {
+        var: PoseVar::Theta1,
+        grid,
+    })
 }
+
+/// Reads a small input file (a reference CSV, a frames.csv), refusing one over `max_bytes`
+/// (or an endless stream such as /dev/zero) before it fills memory.
+fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<String> {
+    use std::io::Read;
+    let file =
+        std::fs::File::open(path).with_context(|| format!("{what}: reading {}", path.display()))?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("{what}: reading {}", path.display()))?;
+    if bytes.len() as u64 > max_bytes {
+        anyhow::bail!(
+            "{what}: {} is larger than {} MB, more than a figure reads; give a smaller file",
+            path.display(),
+            max_bytes >> 20
+        );
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| anyhow::anyhow!("{what}: {} is not UTF-8 text: {e}", path.display()))
+}
+
+/// Largest reference CSV read (a table of points: kilobytes).
+const MAX_REFERENCE_BYTES: u64 = 16 << 20;
+/// Largest frames.csv read: [`figure::range::MAX_POINTS`] rows of a few kB at most.
+const MAX_FRAMES_CSV_BYTES: u64 = 256 << 20;
 
 fn run_loads(args: LoadsArgs) -> anyhow::Result<()> {
     let t_all = Instant::now();
     let sweep = args.sweep.as_deref().map(Sweep::parse).transpose()?;
     let sc = load_scenario(&args.scenario)?;
-    let sweep = sweep.unwrap_or_else(|| default_sweep(&sc.machine));
+    let sweep = match sweep {
+        Some(s) => s,
+        None => default_sweep(&sc.machine)?,
+    };
     loads::check_sweep(&sc.machine, &sc.pose, &sweep)?;
+    let dir = out_dir(&args.scenario, &sc.name);
+    let stem = format!(
+        "loads_{}",
+        sweep.var.field_name().split('_').next().unwrap_or("var")
+    );
+    figure::check_targets(&dir, &stem)?;
     let t_solve = Instant::now();
     let bar = progress(sweep.grid.count(), "solving poses");
     let series = loads::sweep_loads(&sc.machine, &sc.pose, &sweep, &|| bar.inc(1))?;
@@ -209,11 +270,6 @@ fn run_loads(args: LoadsArgs) -> anyhow::Result<()> {
     let csv = series.to_table()?.to_csv();
     let draw_ms = ms(t_draw);
     let t_write = Instant::now();
-    let dir = out_dir(&args.scenario, &sc.name);
-    let stem = format!(
-        "loads_{}",
-        sweep.var.field_name().split('_').next().unwrap_or("var")
-    );
     let files = figure::write_rendered(&dir, &stem, &drawn, &csv)
         .with_context(|| format!("writing the loads figure to {}", dir.display()))?;
     let write_ms = ms(t_write);
@@ -246,8 +302,7 @@ fn reference_points(
         return Ok((Vec::new(), String::new()));
     }
     if let Some(path) = &args.reference {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("--reference: reading {}", path.display()))?;
+        let text = read_capped(path, MAX_REFERENCE_BYTES, "--reference")?;
         let rows = reference::parse(&path.display().to_string(), &text)?;
         let name = path
             .file_name()
@@ -258,7 +313,7 @@ fn reference_points(
     if is_paper_preset(origin) && !changes_tire_or_soil(&args.scenario.source.overrides()) {
         return Ok((
             reference::published_rows()?,
-            "published (MODEL.md §7)".into(),
+            format!("published: {}", reference::TABLE4_SOURCE),
         ));
     }
     Ok((Vec::new(), String::new()))
@@ -286,6 +341,12 @@ fn run_tire(args: TireArgs, which: TireFigure) -> anyhow::Result<()> {
     let grid = Grid::parse("--loads-kn", &args.loads_kn)?;
     let sc = load_scenario(&args.scenario)?;
     let (reference, reference_label) = reference_points(&args, &sc.origin)?;
+    let dir = out_dir(&args.scenario, &sc.name);
+    let stem = match which {
+        TireFigure::Resistance => "resistance",
+        TireFigure::Sinkage => "sinkage",
+    };
+    figure::check_targets(&dir, stem)?;
     let bar = progress(2 * grid.count(), "solving tires");
     let curves = resistance::tire_curves(&sc.machine, &grid, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -296,11 +357,10 @@ fn run_tire(args: TireArgs, which: TireFigure) -> anyhow::Result<()> {
     };
     let subtitle = resistance::tire_subtitle(&data.curves, &sc.name, &sc.machine.soil.name);
     let csv = data.to_table()?.to_csv();
-    let dir = out_dir(&args.scenario, &sc.name);
     let files = match which {
         TireFigure::Resistance => figure::write_figure(
             &dir,
-            "resistance",
+            stem,
             &ResistancePlot {
                 data: &data,
                 title: "Motion resistance and its coefficient against load".into(),
@@ -310,7 +370,7 @@ fn run_tire(args: TireArgs, which: TireFigure) -> anyhow::Result<()> {
         ),
         TireFigure::Sinkage => figure::write_figure(
             &dir,
-            "sinkage",
+            stem,
             &SinkagePlot {
                 data: &data,
                 title: "Sinkage, contact patch and deflection against load".into(),
@@ -342,6 +402,8 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
             figure::range::MAX_POINTS
         );
     }
+    let dir = out_dir(&args.scenario, &sc.name);
+    figure::check_targets(&dir, "margins")?;
     let samples: Vec<(f64, Pose)> = (0..n)
         .map(|i| {
             let t = (i as f64 * step_s).min(duration_s);
@@ -366,7 +428,6 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
             loads::trim_num(duration_s, 3)
         ),
     };
-    let dir = out_dir(&args.scenario, &sc.name);
     let files = figure::write_figure(&dir, "margins", &plot, &series.to_table()?.to_csv())
         .with_context(|| format!("writing the figure to {}", dir.display()))?;
     report(&files);
@@ -382,14 +443,14 @@ fn margins_from_frames(args: &MarginsArgs) -> anyhow::Result<()> {
         );
     }
     let path = Path::new(&source.scenario);
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let series = margins::parse_frames(&path.display().to_string(), &text)?;
     let dir = args.scenario.out.clone().unwrap_or_else(|| {
         path.parent()
             .unwrap_or_else(|| Path::new("."))
             .join("figures")
     });
+    figure::check_targets(&dir, "margins")?;
+    let text = read_capped(path, MAX_FRAMES_CSV_BYTES, "frames.csv")?;
+    let series = margins::parse_frames(&path.display().to_string(), &text)?;
     let plot = MarginsPlot {
         series: &series,
         title: "Stability and mobility margins over time".into(),
@@ -409,6 +470,28 @@ mod tests {
     fn figure_arguments_are_well_formed() {
         use clap::CommandFactory;
         super::super::Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn the_default_sweep_is_bounded_by_the_joint_limits() {
+        let mut m = boomsim::scenario::load("paper-fig4", &[]).unwrap().machine;
+        let s = default_sweep(&m).unwrap();
+        assert_eq!(
+            (s.grid.start, s.grid.stop, s.grid.count()),
+            (-15.0, 370.0, 386)
+        );
+        // Limits no validation may refuse: 1e7 deg, even 1e300 deg (no overflow, no panic).
+        for hi_deg in [1e7, 1e300] {
+            m.boom.limits.theta1_rad = [(-15f64).to_radians(), f64::to_radians(hi_deg)];
+            let e = default_sweep(&m).unwrap_err().to_string();
+            assert!(
+                e.contains("default sweep")
+                    && e.contains("--sweep theta1=")
+                    && e.contains("boom.limits.theta1_deg")
+                    && e.contains("10000"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

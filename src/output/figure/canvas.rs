@@ -19,6 +19,11 @@ use super::FigureError;
 pub const SIZE_PX: (u32, u32) = (1200, 750);
 /// The PNG is drawn at this multiple of [`SIZE_PX`].
 pub const PNG_SCALE: f64 = 2.0;
+/// The PNG is anti-aliased by drawing it this many times larger again in each direction and
+/// averaging each `SUPERSAMPLE x SUPERSAMPLE` block of pixels into one (a box filter, exact
+/// area coverage for an integer factor). plotters' bitmap backend draws lines and shapes
+/// without anti-aliasing; the text it draws is anti-aliased already and stays so.
+pub const SUPERSAMPLE: u32 = 2;
 
 /// The font family name the embedded fonts are registered under. `sans-serif` so that an SVG
 /// viewer without DejaVu falls back to a similar face.
@@ -81,19 +86,40 @@ pub fn draw_err<E: std::error::Error + Send + Sync>(
     FigureError::Draw(e.to_string())
 }
 
-/// Draws `plot` into an RGB buffer at print resolution and encodes it as PNG.
+/// Draws `plot` into an RGB buffer at print resolution, anti-aliased (drawn at
+/// [`SUPERSAMPLE`] times the size and box-filtered down), and encodes it as PNG.
 pub fn to_png(plot: &impl Plot) -> Result<Vec<u8>, FigureError> {
     ensure_fonts()?;
-    let scale = Scale(PNG_SCALE);
-    let (w, h) = (scale.px(SIZE_PX.0 as f64), scale.px(SIZE_PX.1 as f64));
-    let mut rgb = vec![255u8; (w as usize) * (h as usize) * 3];
+    let out = Scale(PNG_SCALE);
+    let (w, h) = (out.px(SIZE_PX.0 as f64), out.px(SIZE_PX.1 as f64));
+    let big = Scale(PNG_SCALE * SUPERSAMPLE as f64);
+    let (bw, bh) = (w * SUPERSAMPLE, h * SUPERSAMPLE);
+    // Starts white: no `fill` pass over the supersampled buffer.
+    let mut rgb = vec![255u8; (bw as usize) * (bh as usize) * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        plot.draw(&root, scale)?;
+        let root = BitMapBackend::with_buffer(&mut rgb, (bw, bh)).into_drawing_area();
+        plot.draw(&root, big)?;
         root.present().map_err(draw_err)?;
     }
-    encode_png(&rgb, w, h)
+    let small = downsample(rgb, bw, bh, SUPERSAMPLE)?;
+    encode_png(&small, w, h)
+}
+
+/// Averages each `k x k` block of an RGB8 image (`w x h`, both multiples of `k`) into one
+/// pixel (in sRGB values, as plotters blends). `image`'s thumbnail filter does exactly this for
+/// an integer factor (each source pixel counts once, in one target pixel). It is called through
+/// the non-generic `DynamicImage` method so that it runs as compiled in `image` (optimised even
+/// in a debug build of this crate; a generic call or a loop here takes seconds unoptimised).
+pub fn downsample(rgb: Vec<u8>, w: u32, h: u32, k: u32) -> Result<Vec<u8>, FigureError> {
+    if k == 1 {
+        return Ok(rgb);
+    }
+    let img = image::RgbImage::from_raw(w, h, rgb)
+        .ok_or_else(|| FigureError::Png(format!("a {w}x{h} buffer of the wrong size")))?;
+    Ok(image::DynamicImage::ImageRgb8(img)
+        .thumbnail_exact(w / k, h / k)
+        .into_rgb8()
+        .into_raw())
 }
 
 /// Encodes an RGB8 buffer with `image` (fast compression: the figure is mostly flat colour).
@@ -182,13 +208,15 @@ pub fn frame<DB: DrawingBackend>(
     Ok(body)
 }
 
-/// One legend entry per row, top down, in the given column.
+/// One legend entry per row, top down, in the given column. A label too wide for the column
+/// is wrapped at spaces onto further lines under it.
 pub fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     scale: Scale,
     entries: &[(Swatch, String)],
 ) -> Result<(), FigureError> {
     let row = scale.px(26.0) as i32;
+    let line = scale.px(18.0) as i32;
     let x0 = scale.px(8.0) as i32;
     let sw = scale.px(34.0) as i32;
     let top = scale.px(30.0) as i32;
@@ -196,8 +224,10 @@ pub fn draw_legend<DB: DrawingBackend>(
         .font(14.0)
         .color(&TEXT_COLOR)
         .pos(Pos::new(HPos::Left, VPos::Center));
-    for (i, (swatch, label)) in entries.iter().enumerate() {
-        let y = top + i as i32 * row;
+    let text_x = x0 + sw + scale.px(8.0) as i32;
+    let room = (area.dim_in_pixel().0 as i32 - text_x - scale.px(6.0) as i32).max(1) as u32;
+    let mut y = top;
+    for (swatch, label) in entries {
         let thick = scale.px(3.0);
         match *swatch {
             Swatch::Line(c) => area.draw(&PathElement::new(
@@ -226,10 +256,33 @@ pub fn draw_legend<DB: DrawingBackend>(
             )),
         }
         .map_err(draw_err)?;
-        area.draw_text(label, &text, (x0 + sw + scale.px(8.0) as i32, y))
-            .map_err(draw_err)?;
+        let fits = |s: &str| {
+            area.estimate_text_size(s, &text)
+                .map_or(true, |(w, _)| w <= room)
+        };
+        let lines = wrap(label, fits);
+        for (i, l) in lines.iter().enumerate() {
+            area.draw_text(l, &text, (text_x, y + i as i32 * line))
+                .map_err(draw_err)?;
+        }
+        y += row + (lines.len().max(1) as i32 - 1) * line;
     }
     Ok(())
+}
+
+/// Splits `label` at spaces into lines that each `fits` (a single word too long stays whole).
+fn wrap(label: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in label.split(' ') {
+        match lines.last_mut() {
+            Some(last) if fits(&format!("{last} {word}")) => {
+                last.push(' ');
+                last.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
 }
 
 /// A tick label: at most three decimals, no trailing zeros (`5`, `0.15`, `-15`).
@@ -313,6 +366,40 @@ mod tests {
         let (a, b) = padded(2.0, 2.0, 0.05);
         assert!(b > a);
         assert_eq!(padded(0.0, 10.0, 0.1), (-1.0, 11.0));
+    }
+
+    #[test]
+    fn downsampling_averages_each_block() {
+        // 4x2 image, k = 2: a white block and a half-black block.
+        let w = [255u8; 3];
+        let b = [0u8; 3];
+        let img: Vec<u8> = [w, w, b, w, w, w, b, w].concat();
+        let half = downsample(img.clone(), 4, 2, 2).unwrap();
+        assert_eq!(half.len(), 6);
+        assert_eq!(&half[..3], &[255, 255, 255]);
+        assert!(half[3..].iter().all(|&v| v == 127 || v == 128), "{half:?}");
+        // k = 1 is the identity.
+        assert_eq!(downsample(img.clone(), 4, 2, 1).unwrap(), img);
+        // A 3x3 block with one black pixel: 8/9 white.
+        let mut block = vec![255u8; 27];
+        block[12..15].fill(0);
+        let one = downsample(block, 3, 3, 3).unwrap();
+        assert!(one.iter().all(|&v| (226..=227).contains(&v)), "{one:?}");
+    }
+
+    #[test]
+    fn legend_labels_wrap_at_spaces() {
+        let fits = |s: &str| s.len() <= 12;
+        assert_eq!(wrap("short", fits), vec!["short"]);
+        assert_eq!(
+            wrap("published: Patel, Vantsevich", fits),
+            vec!["published:", "Patel,", "Vantsevich"]
+        );
+        assert_eq!(wrap("a b c d", fits), vec!["a b c d"]);
+        assert_eq!(
+            wrap("unbreakablelongword x", fits),
+            vec!["unbreakablelongword", "x"]
+        );
     }
 
     #[test]

@@ -119,6 +119,15 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
             "no margin columns: expected one of stability_margin_m, longitudinal_margin, lateral_margin, moment_ratio".into(),
         ));
     }
+    let max = super::range::MAX_POINTS;
+    if csv.rows.len() > max {
+        return Err(FigureError::TooManySamples {
+            what: origin.to_string(),
+            count: csv.rows.len().to_string(),
+            max,
+            how: "render a shorter range (--frames) or at a lower --fps, or plot the scenario itself with --step-s".into(),
+        });
+    }
     let mut s = MarginsSeries {
         time_s: Vec::new(),
         stability_margin_m: m_col.map(|_| Vec::new()),

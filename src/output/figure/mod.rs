@@ -57,6 +57,15 @@ pub enum FigureError {
         load_kn: f64,
         error: crate::physics::terra::TerraError,
     },
+    #[error("{what} has {count} samples, more than the {max} a figure takes; {how}")]
+    TooManySamples {
+        what: String,
+        count: String,
+        max: usize,
+        how: String,
+    },
+    #[error("{path} is a directory; the figure writes a file there: remove it or choose another --out (nothing was computed)")]
+    OutputIsDirectory { path: PathBuf },
     #[error("figure data `{what}` is not finite at point {index}; nothing was written")]
     NotFinite { what: String, index: usize },
     #[error("{origin}, line {line}: {reason}")]
@@ -99,6 +108,28 @@ pub fn render(plot: &impl canvas::Plot) -> Result<Rendered, FigureError> {
     })
 }
 
+/// The three files a figure `stem` writes into `dir`.
+pub fn figure_files(dir: &std::path::Path, stem: &str) -> FigureFiles {
+    FigureFiles {
+        png: dir.join(format!("{stem}.png")),
+        svg: dir.join(format!("{stem}.svg")),
+        csv: dir.join(format!("{stem}.csv")),
+    }
+}
+
+/// Checks, before any work, that the figure `stem` can be written into `dir`: none of its three
+/// paths is a directory (which would otherwise fail only after the figure was computed, with
+/// some of its files already written).
+pub fn check_targets(dir: &std::path::Path, stem: &str) -> Result<(), FigureError> {
+    let f = figure_files(dir, stem);
+    for path in [f.png, f.svg, f.csv] {
+        if path.is_dir() {
+            return Err(FigureError::OutputIsDirectory { path });
+        }
+    }
+    Ok(())
+}
+
 /// Writes a drawn figure with `csv` beside it, as `dir/stem.{png,svg,csv}`, each file whole or
 /// not at all.
 pub fn write_rendered(
@@ -107,11 +138,7 @@ pub fn write_rendered(
     figure: &Rendered,
     csv: &str,
 ) -> Result<FigureFiles, FigureError> {
-    let files = FigureFiles {
-        png: dir.join(format!("{stem}.png")),
-        svg: dir.join(format!("{stem}.svg")),
-        csv: dir.join(format!("{stem}.csv")),
-    };
+    let files = figure_files(dir, stem);
     files::write_atomic(&files.csv, csv.as_bytes())?;
     files::write_atomic(&files.svg, figure.svg.as_bytes())?;
     files::write_atomic(&files.png, &figure.png)?;

@@ -7,8 +7,12 @@
 use super::FigureError;
 use crate::physics::PoseVar;
 
-/// More points than any figure can show; a guard against a typo such as `0:360:0.00001`.
-pub const MAX_POINTS: usize = 200_000;
+/// The most samples one figure takes (per curve): four per pixel of the 2400 px wide PNG, far
+/// more than a reader can tell apart. It bounds a figure's work before it starts (a loads
+/// sample costs about 5 kB and 30 us, so 10 000 take about 50 MB and well under a second); a
+/// typo such as `0:360:0.00001`, or a joint limit of 1e7 deg swept in 1-degree steps, is
+/// refused with the count and what to change, not run until memory runs out.
+pub const MAX_POINTS: usize = 10_000;
 
 const GRID_FORM: &str = "START:STOP:STEP with STOP > START, STEP > 0, e.g. -15:370:1";
 const SWEEP_FORM: &str =
@@ -55,7 +59,9 @@ impl Grid {
         let n = grid.count();
         if n > MAX_POINTS {
             return Err(bad(&format!(
-                "it has {n} points, more than the {MAX_POINTS} allowed; use a larger STEP"
+                "it has {} points, more than the {MAX_POINTS} a figure takes; use a STEP of at least {}",
+                count_text(n),
+                grid.least_step()
             )));
         }
         if n < 2 {
@@ -64,10 +70,21 @@ impl Grid {
         Ok(grid)
     }
 
-    /// Number of grid points.
+    /// Number of grid points (saturating at `usize::MAX` for a grid too fine to count).
     pub fn count(&self) -> usize {
         let span = (self.stop - self.start) / self.step;
-        (span + 1e-9).floor() as usize + 1
+        ((span + 1e-9).floor() as usize).saturating_add(1)
+    }
+
+    /// The smallest step (rounded up to two significant digits) that keeps this grid's span
+    /// within [`MAX_POINTS`].
+    pub fn least_step(&self) -> f64 {
+        let step = (self.stop - self.start) / (MAX_POINTS - 1) as f64;
+        if !(step.is_finite() && step > 0.0) {
+            return step;
+        }
+        let unit = 10f64.powf(step.log10().floor() - 1.0);
+        (step / unit).ceil() * unit
     }
 
     /// The grid values; the last is exactly `stop` when `stop` lies on the grid.
@@ -88,6 +105,15 @@ impl Grid {
     /// The last grid value (at most `stop`).
     pub fn last(&self) -> f64 {
         self.values().last().copied().unwrap_or(self.start)
+    }
+}
+
+/// A point count as it is printed: exact when it is countable, else "more than 10^19".
+pub fn count_text(n: usize) -> String {
+    if n == usize::MAX {
+        format!("more than {}", usize::MAX)
+    } else {
+        n.to_string()
     }
 }
 
@@ -186,6 +212,32 @@ mod tests {
             assert!(e.starts_with("--loads-kn:"), "{e}");
             assert!(e.contains("START:STOP:STEP"), "{e}");
         }
+    }
+
+    #[test]
+    fn too_fine_grids_are_refused_with_a_step_that_works() {
+        let e = Grid::parse("--sweep", "-15:10000000:1")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("10000016 points") && e.contains("10000"), "{e}");
+        let least = Grid {
+            start: -15.0,
+            stop: 1e7,
+            step: 1.0,
+        }
+        .least_step();
+        assert_eq!(least, 1100.0, "{least}");
+        let ok = Grid::parse("--sweep", &format!("-15:10000000:{least}")).unwrap();
+        assert!(ok.count() <= MAX_POINTS);
+        // A grid too fine to count is refused, not overflowed.
+        let e = Grid::parse("--loads-kn", "0:1e300:1e-300")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("more than") && e.contains("STEP"), "{e}");
+        assert_eq!(
+            Grid::parse("--loads-kn", "0:9999:1").unwrap().count(),
+            MAX_POINTS
+        );
     }
 
     #[test]
