@@ -202,13 +202,14 @@ fn default_sweep(machine: &Machine) -> Result<Sweep, figure::FigureError> {
         return Err(figure::FigureError::TooManySamples {
             what: format!(
                 "the default sweep (theta1 over its joint limits [{}, {}] deg in 1-degree steps)",
-                grid.start, grid.stop
+                figure::range::num_text(grid.start),
+                figure::range::num_text(grid.stop)
             ),
             count: figure::range::count_text(grid.count()),
             max,
             how: format!(
                 "give --sweep theta1=START:STOP:STEP with a STEP of at least {} deg over these limits (or a narrower range), or narrow boom.limits.theta1_deg",
-                grid.least_step()
+                figure::range::num_text(grid.least_step())
             ),
         });
     }
@@ -491,6 +492,7 @@ mod tests {
                     && e.contains("10000"),
                 "{e}"
             );
+            assert!(e.len() < 400, "no 300-digit numbers: {e}");
         }
     }
 
