@@ -16,6 +16,7 @@ pub mod kinematics;
 pub mod mass;
 pub mod mobility;
 pub mod model;
+pub mod num;
 pub mod reference;
 pub mod roots;
 pub mod solve;

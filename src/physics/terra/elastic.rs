@@ -22,12 +22,30 @@ pub fn deflection_m(tire: &Tire, load_n: f64) -> Result<f64, TerraError> {
         DeflectionModel::Table {
             load_n: loads,
             deflection_m: defl,
-        } => interpolate(loads, defl, load_n).ok_or_else(|| TerraError::LoadOutsideTable {
-            tire: tire.name.clone(),
-            load_n,
-            min_n: loads[0],
-            max_n: loads[loads.len() - 1],
-        })?,
+        } => {
+            let delta =
+                interpolate(loads, defl, load_n).ok_or_else(|| TerraError::LoadOutsideTable {
+                    tire: tire.name.clone(),
+                    load_n,
+                    min_n: loads[0],
+                    max_n: loads[loads.len() - 1],
+                })?;
+            // Deflections are non-decreasing from >= 0, so the zero ones are a leading run;
+            // a positive load on it has no deflection (as opposed to one that underflows).
+            let zero_up_to_n = loads
+                .iter()
+                .zip(defl)
+                .take_while(|(_, &d)| d == 0.0)
+                .last()
+                .map(|(&l, _)| l);
+            if load_n > 0.0 && zero_up_to_n.is_some_and(|l| load_n <= l) {
+                return Err(TerraError::ZeroDeflection {
+                    tire: tire.name.clone(),
+                    load_n,
+                });
+            }
+            delta
+        }
     };
     if delta >= tire.radius_m() {
         return Err(TerraError::DeflectionExceedsRadius {
@@ -66,6 +84,10 @@ pub fn sinkage_m(soil: &Soil, divisor_m: f64, ground_pressure_pa: f64) -> f64 {
     (ground_pressure_pa / soil.modulus(divisor_m)).powf(1.0 / soil.n)
 }
 
+/// Below this entry-arc depth h = z0 + delta (m) eq. 9 is evaluated in a scaled form that
+/// cannot underflow; no load of a tire that can be felt comes near it.
+const TINY_ARC_M: f64 = 1e-100;
+
 /// Soil reaction on the entry arc, eq. 9 (`paper`) or eq. 9' (`exact`), N.
 pub fn entry_arc_reaction_n(
     model: EntryArcModel,
@@ -80,6 +102,17 @@ pub fn entry_arc_reaction_n(
     let k = soil.kc / length_m + soil.kphi;
     let h = z0_m + delta_m;
     match model {
+        EntryArcModel::Paper if h < TINY_ARC_M => {
+            // The same with h^(3/2) taken out of the bracket: at a vanishing load h^(3/2)
+            // underflows while h^(n+1/2) times the bracket does not.
+            let (rd, rz) = (delta_m / h, z0_m / h);
+            width_m
+                * k
+                * diameter_m.sqrt()
+                * h.powf(n + 0.5)
+                * ((3.0 - n) - (3.0 - n) * rd.powf(1.5) - 3.0 * rz * rd.sqrt())
+                / 3.0
+        }
         EntryArcModel::Paper => {
             width_m
                 * k
@@ -95,10 +128,43 @@ pub fn entry_arc_reaction_n(
                 return 0.0;
             }
             let x = (z0_m / h).clamp(0.0, 1.0);
-            let incomplete_beta = puruspe::betai(n + 1.0, 0.5, x) * puruspe::beta(n + 1.0, 0.5);
+            let y = delta_m / h;
+            let incomplete_beta = if y < NEAR_ONE {
+                incomplete_beta_near_one(n + 1.0, 0.5, y)
+            } else {
+                puruspe::betai(n + 1.0, 0.5, x) * puruspe::beta(n + 1.0, 0.5)
+            };
             width_m * k * 0.5 * diameter_m.sqrt() * h.powf(n + 0.5) * incomplete_beta
         }
     }
+}
+
+/// Below this `1 - x = delta / h` the incomplete beta function of eq. 9' is taken from its
+/// complement series instead of `puruspe::betai`, whose continued fraction loses its way as x
+/// approaches 1: measured against the series, its relative error is about 1e-12 down to
+/// `1 - x = 1e-6`, 6e-6 at 1e-7, 4e-2 at 1e-8, and at 1e-10 it returns 0.197 for 0.99998. That
+/// is a sinkage a million times the deflection, which every elastic tire reaches at a
+/// vanishing load; ordinary states (delta / h of 0.1 to 0.5) keep the library's value.
+const NEAR_ONE: f64 = 1e-6;
+
+/// `B(1 - y; a, b)` for small `y`: `B(a, b) - B(y; b, a)`, with
+/// `B(y; p, q) = y^p sum_k (1-q)_k / k! y^k / (p + k)` (terms shrink by about `y` each; for
+/// `y < 1e-4` a handful reach 1e-17).
+fn incomplete_beta_near_one(a: f64, b: f64, y: f64) -> f64 {
+    let mut term = 1.0; // (1-a)_k / k!
+    let mut sum = 1.0 / b;
+    let mut yk = 1.0;
+    for k in 1..40 {
+        let k = k as f64;
+        term *= (k - a) / k;
+        yk *= y;
+        let add = term * yk / (b + k);
+        sum += add;
+        if add.abs() <= 1e-17 * sum.abs() {
+            break;
+        }
+    }
+    puruspe::beta(a, b) - y.powf(b) * sum
 }
 
 /// Number of samples used to check that eq. 10 with eq. 9 is monotonic before trusting a root.
@@ -112,6 +178,17 @@ pub fn solve(
 ) -> Result<Contact, TerraError> {
     let d = tire.diameter_m;
     let delta = deflection_m(tire, load_n)?;
+    if !(delta >= f64::MIN_POSITIVE) {
+        // The load is so small that the deflection underflows: no resolvable patch (the caller
+        // takes it as no load; see `terra::resolved`).
+        return Ok(Contact {
+            deflection_m: 0.0,
+            width_m: 0.0,
+            length_m: 0.0,
+            ground_pressure_pa: 0.0,
+            sinkage_m: 0.0,
+        });
+    }
     let b = contact_width_m(tire, load_n, delta);
     let l = contact_length_m(d, delta);
     let divisor = kc_divisor(b, l);
@@ -150,9 +227,12 @@ pub fn solve(
     }
     // Solve on u = p / p_hi in [0, 1] so the tolerances are relative.
     let f = |u: f64| balance(u * p_hi);
-    let u = brent(f, 0.0, 1.0, 1e-15, 0.1 * RESIDUAL_TOL, 300).map_err(|_| TerraError::NoRoot {
-        tire: tire.name.clone(),
-        load_n,
+    let top = decade_of_root(&f);
+    let u = brent(f, 0.0, top, 1e-15 * top, 0.1 * RESIDUAL_TOL, 300).map_err(|_| {
+        TerraError::NoRoot {
+            tire: tire.name.clone(),
+            load_n,
+        }
     })?;
     let p = u * p_hi;
     let residual = balance(p).abs();
@@ -170,6 +250,24 @@ pub fn solve(
         ground_pressure_pa: p,
         sinkage_m: sinkage_m(soil, divisor, p),
     })
+}
+
+/// The top of the bracket `[0, top]` for a root of `f` on `[0, 1]` (`f(0) < 0 < f(1)`): 1,
+/// unless the root lies below 1e-4, where the absolute tolerance 1e-15 on u is no longer a
+/// relative one fine enough for the 1e-9 residual; then the smallest of 1e-4, 1e-7, 1e-10 ...
+/// above the root. At ordinary loads the root is near the top and the bracket stays [0, 1];
+/// at a vanishing load the entry arc carries it on a sinkage far beyond the deflection (or, in
+/// rigid mode on a small n, W ~ z^n) and the root is orders of magnitude lower.
+pub(crate) fn decade_of_root(f: &impl Fn(f64) -> f64) -> f64 {
+    const DEEP: f64 = 1e-4;
+    if !(f(DEEP) > 0.0) {
+        return 1.0;
+    }
+    let mut top = DEEP;
+    while top > 1e-290 && f(top * 1e-3) > 0.0 {
+        top *= 1e-3;
+    }
+    top
 }
 
 /// The relative residual of eq. 10 at a contact state (for tests and reports).
@@ -204,6 +302,24 @@ mod tests {
                     assert!(c.sinkage_m > 0.0 && c.ground_pressure_pa > 0.0);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn eq9_scaled_form_equals_the_printed_one() {
+        let s = medium_soil();
+        let (b, l, d) = (0.1, 0.25, 0.8128);
+        for (delta, z0) in [(0.01, 0.05), (0.03, 0.02), (1e-9, 1e-6)] {
+            let printed = entry_arc_reaction_n(EntryArcModel::Paper, &s, b, l, d, delta, z0);
+            // Scale lengths down by 1e-120 (below the switch) and the result back by its
+            // homogeneity degree, n + 1/2 in h.
+            let f = 1e-120f64;
+            let scaled = entry_arc_reaction_n(EntryArcModel::Paper, &s, b, l, d, delta * f, z0 * f)
+                / f.powf(s.n + 0.5);
+            assert!(
+                (scaled - printed).abs() < 1e-12 * printed,
+                "{scaled} vs {printed}"
+            );
         }
     }
 
@@ -275,6 +391,40 @@ mod tests {
         let quad = b * k * 0.5 * d.sqrt() * integral;
         let e = entry_arc_reaction_n(EntryArcModel::Exact, &s, b, l, d, delta, z0);
         assert!((quad - e).abs() < 1e-6 * e, "{quad} vs {e}");
+    }
+
+    #[test]
+    fn exact_integral_holds_where_the_sinkage_dwarfs_the_deflection() {
+        // delta / h from 1e-2 down to 1e-14 (a vanishing load): eq. 9' against the midpoint
+        // rule on the same substituted integrand as above, and continuous across the switch
+        // to the complement series.
+        let s = medium_soil();
+        let (b, l, d, z0) = (0.1, 0.25, 0.8128f64, 0.07f64);
+        let k = s.kc / l + s.kphi;
+        for delta in [7e-4, 7.00001e-8, 6.99999e-8, 7e-10, 7e-12, 7e-16] {
+            let h = z0 + delta;
+            let m = 200_000;
+            let (ua, ub) = (f64::sqrt(delta), h.sqrt());
+            let du = (ub - ua) / m as f64;
+            let integral: f64 = (0..m)
+                .map(|i| {
+                    let u = ua + (i as f64 + 0.5) * du;
+                    2.0 * (h - u * u).powf(s.n)
+                })
+                .sum::<f64>()
+                * du;
+            let quad = b * k * 0.5 * d.sqrt() * integral;
+            let e = entry_arc_reaction_n(EntryArcModel::Exact, &s, b, l, d, delta, z0);
+            assert!(
+                (quad - e).abs() < 1e-6 * e,
+                "delta {delta:e}: {quad} vs {e}"
+            );
+        }
+        // At the switch the two evaluations agree to far better than the quadrature shows.
+        let (a, y) = (s.n + 1.0, NEAR_ONE);
+        let lib = puruspe::betai(a, 0.5, 1.0 - y) * puruspe::beta(a, 0.5);
+        let series = incomplete_beta_near_one(a, 0.5, y);
+        assert!((lib - series).abs() < 1e-10 * series, "{lib} vs {series}");
     }
 
     #[test]

@@ -14,6 +14,10 @@ pub fn critical_pressure_pa(tire: &Tire, soil: &Soil, load_n: f64) -> Result<f64
         return Ok(0.0);
     }
     let c = rigid::solve(tire, soil, load_n)?;
+    if !(c.sinkage_m >= f64::MIN_POSITIVE && c.length_m >= f64::MIN_POSITIVE) {
+        // Below what f64 resolves: the zero-load value (see `terra::resolved`).
+        return Ok(0.0);
+    }
     let divisor = super::kc_divisor(c.width_m, c.length_m);
     Ok(soil.modulus(divisor) * c.sinkage_m.powf(soil.n))
 }

@@ -23,10 +23,41 @@ pub fn flexing_n(
         return 0.0;
     }
     let d = diameter_m;
+    if deflection_m < SMALL_DEFLECTION_RATIO * d {
+        return width_m
+            * d
+            * d
+            * ground_pressure_pa
+            * flexing_factors_small(deflection_m, d, section_height_m, k_e)
+            / (d - 2.0 * deflection_m);
+    }
     let eps = 1.0 - (-k_e * deflection_m / section_height_m).exp();
     let alpha = ((d - 2.0 * deflection_m) / d).acos();
     width_m * d * d * ground_pressure_pa * eps * (2.0 * alpha - (2.0 * alpha).sin())
         / (16.0 * alpha * (d - 2.0 * deflection_m))
+}
+
+/// Below this deflection-to-diameter ratio eq. 13 is evaluated in its series form: there the
+/// contact angle is below 5e-3 rad, `acos` of a number next to 1 has lost most of its digits,
+/// `2 alpha - sin 2 alpha` cancels, and at a vanishing deflection the quotient reads 0/0. The
+/// two forms agree to about 1e-11 at the switch (see the tests).
+pub const SMALL_DEFLECTION_RATIO: f64 = 6e-6;
+
+/// `eps (2 alpha - sin 2 alpha) / (16 alpha)` of eq. 13 for a small deflection, without
+/// cancellation: `alpha = 2 asin(sqrt(delta / D))` (the same angle as
+/// `acos((D - 2 delta) / D)`), `x - sin x = x^3/6 (1 - x^2/20 + x^4/840 - ...)` with
+/// `x = 2 alpha` (truncation error below 1e-16 relative for x < 1e-2), and
+/// `eps = -expm1(-k_e delta / h)`. Tends to 0 like `k_e delta^2 / (3 h D)` as delta -> 0.
+fn flexing_factors_small(
+    deflection_m: f64,
+    diameter_m: f64,
+    section_height_m: f64,
+    k_e: f64,
+) -> f64 {
+    let eps = -(-k_e * deflection_m / section_height_m).exp_m1();
+    let alpha = 2.0 * (deflection_m / diameter_m).sqrt().asin();
+    let x2 = 4.0 * alpha * alpha;
+    eps * x2 / 48.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0))
 }
 
 /// Bekker's bulldozing resistance (N), in the simplified form Wong gives:
@@ -98,6 +129,58 @@ mod tests {
         let rad = flexing_n(b, d, p, delta, h, ke);
         // 3.581 and 0.0349 are rounded constants: agreement to their precision.
         assert!((deg_form - rad).abs() < 2e-3 * rad, "{deg_form} vs {rad}");
+    }
+
+    /// Eq. 13 as MODEL.md writes it (radians), for comparison with the series branch.
+    fn eq13_direct(b: f64, d: f64, p: f64, delta: f64, h: f64, ke: f64) -> f64 {
+        let eps = 1.0 - f64::exp(-ke * delta / h);
+        let alpha = ((d - 2.0 * delta) / d).acos();
+        b * d * d * p * eps * (2.0 * alpha - (2.0 * alpha).sin())
+            / (16.0 * alpha * (d - 2.0 * delta))
+    }
+
+    #[test]
+    fn eq13_series_and_direct_forms_meet_at_the_switch() {
+        let (b, d, p, h, ke) = (0.08, 0.8128, 250e3, 0.1575, 7.0);
+        let at = SMALL_DEFLECTION_RATIO * d;
+        // Just below the switch (series) against the direct form there, and just above.
+        for delta in [at * (1.0 - 1e-9), at, at * (1.0 + 1e-9)] {
+            let direct = eq13_direct(b, d, p, delta, h, ke);
+            let used = flexing_n(b, d, p, delta, h, ke);
+            assert!(
+                (used - direct).abs() < 1e-9 * direct,
+                "{delta:e}: {used:e} vs {direct:e}"
+            );
+        }
+        // Far above it the direct form is used unchanged (ordinary results stay bit-identical).
+        let delta = 0.03;
+        assert_eq!(
+            flexing_n(b, d, p, delta, h, ke),
+            eq13_direct(b, d, p, delta, h, ke)
+        );
+    }
+
+    #[test]
+    fn eq13_tends_to_its_leading_term_as_the_deflection_vanishes() {
+        // alpha^2 = 4 delta / D + ..., (2a - sin 2a)/(16 a) = alpha^2/12 + ..., eps = k_e delta/h + ...:
+        // R_f -> b p k_e delta^2 / (3 h), finite and continuous down to delta = 0.
+        let (b, d, p, h, ke) = (0.08, 0.8128, 250e3, 0.1575, 7.0);
+        assert_eq!(flexing_n(b, d, p, 0.0, h, ke), 0.0);
+        let mut prev_rel = f64::INFINITY;
+        for delta in [1e-6, 1e-9, 1e-12, 1e-15, 1e-18, 1e-24, 1e-100] {
+            let rf = flexing_n(b, d, p, delta, h, ke);
+            let lead = b * p * ke * delta * delta / (3.0 * h);
+            assert!(rf.is_finite() && rf > 0.0, "{delta:e}: {rf}");
+            let rel = (rf / lead - 1.0).abs();
+            // The next terms are O(delta): the relative gap shrinks with delta, to rounding.
+            assert!(
+                rel < 1e-4 && (rel <= prev_rel || rel < 1e-14),
+                "{delta:e}: {rel:e}"
+            );
+            prev_rel = rel;
+        }
+        // The direct form reads 0/0 here: this is what the series form is for.
+        assert!(eq13_direct(b, d, p, 1e-18, h, ke).is_nan());
     }
 
     #[test]

@@ -34,13 +34,27 @@ pub fn solve(tire: &Tire, soil: &Soil, load_n: f64) -> Result<Contact, TerraErro
     let b = tire.section_width_m();
     let d = tire.diameter_m;
     let z_b = sinkage_eq8_m(tire, soil, load_n);
+    if !(z_b >= f64::MIN_POSITIVE) {
+        // The load is so small that eq. 8's sinkage underflows: no resolvable patch (the caller
+        // takes it as no load; see `terra::resolved`).
+        return Ok(Contact {
+            deflection_m: 0.0,
+            width_m: b,
+            length_m: 0.0,
+            ground_pressure_pa: 0.0,
+            sinkage_m: 0.0,
+        });
+    }
     let sinkage_m = if (d * z_b).sqrt() >= b {
         z_b
     } else {
         // The shorter patch raises the modulus, so the true sinkage lies in (0, z_b]; solve on
         // u = z / z_b so the tolerances are relative.
         let f = |u: f64| load_at_sinkage_n(tire, soil, u * z_b) / load_n - 1.0;
-        let u = brent(f, 0.0, 1.0, 1e-15, 1e-13, 200).map_err(|_| TerraError::NoRoot {
+        // At a vanishing load on a soil with a small n the sinkage is orders of magnitude
+        // below z_b (W ~ z^n with kc/l dominating): bracket the decade that holds it.
+        let top = super::elastic::decade_of_root(&f);
+        let u = brent(f, 0.0, top, 1e-15 * top, 1e-13, 200).map_err(|_| TerraError::NoRoot {
             tire: tire.name.clone(),
             load_n,
         })?;
