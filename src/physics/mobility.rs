@@ -16,9 +16,12 @@ pub fn shear_capacity_n(soil: &Soil, contact_area_m2: f64, load_n: f64) -> f64 {
     contact_area_m2 * soil.cohesion_pa + load_n * soil.friction_angle_rad.tan()
 }
 
-/// Capacity over demand, `None` when there is no demand.
+/// Capacity over demand, `None` when there is no demand, or a demand so small against the
+/// capacity that their ratio is beyond f64's range (unbounded either way).
 pub fn margin(capacity_n: f64, demand_n: f64) -> Option<f64> {
-    (demand_n > 0.0).then(|| capacity_n / demand_n)
+    (demand_n > 0.0)
+        .then(|| capacity_n / demand_n)
+        .filter(|m| m.is_finite())
 }
 
 #[cfg(test)]
@@ -34,5 +37,7 @@ mod tests {
         assert!((c - expect).abs() < 1e-9);
         assert_eq!(margin(c, 0.0), None);
         assert!((margin(c, c / 2.0).unwrap() - 2.0).abs() < 1e-12);
+        // A demand of 5e-324 N against kilonewtons of capacity: unbounded, not infinity.
+        assert_eq!(margin(c, 5e-324), None);
     }
 }

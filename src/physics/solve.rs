@@ -6,6 +6,7 @@ use super::kinematics::{self, BoomState};
 use super::mass::{self, PointMass};
 use super::mobility;
 use super::model::{Machine, Pose, PoseVar, WheelId};
+use super::num::{Fixed, Sig};
 use super::stability::{self, Stability};
 use super::statics::{self, Reactions, StaticsError, Support};
 use super::terra::{self, TerraError, TireState};
@@ -48,7 +49,7 @@ pub struct PoseResult {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
-    #[error("pose: {var} = {value} is outside its limits [{min}, {max}]")]
+    #[error("pose: {var} = {} is outside its limits [{}, {}]", Sig(*value), Sig(*min), Sig(*max))]
     PoseOutsideLimits {
         var: &'static str,
         value: f64,
@@ -57,8 +58,44 @@ pub enum SolveError {
     },
     #[error(transparent)]
     Statics(#[from] StaticsError),
-    #[error(transparent)]
-    Terra(#[from] TerraError),
+    #[error("{} wheel: {source}", wheel.name())]
+    Tire {
+        wheel: WheelId,
+        #[source]
+        source: TerraError,
+    },
+    /// A finite input gave a number outside f64's range (an input of absurd size).
+    #[error("the {} is not a finite number (an input is too large for the model to evaluate)", quantity.describe())]
+    NotFinite { quantity: PoseQuantity },
+}
+
+/// A pose quantity that can turn out non-finite, for [`SolveError::NotFinite`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseQuantity {
+    /// Total mass, centre of gravity and weight (from the parts, links and payload).
+    CentreOfGravity,
+    /// Stability margin and moment ratio (weight point against the contact points).
+    Stability,
+    /// Wheel normal reactions (weight point, contact points, stiffnesses).
+    WheelLoads,
+}
+
+impl PoseQuantity {
+    pub fn describe(self) -> &'static str {
+        match self {
+            PoseQuantity::CentreOfGravity => "centre of gravity (or total mass)",
+            PoseQuantity::Stability => "stability margin",
+            PoseQuantity::WheelLoads => "set of wheel loads",
+        }
+    }
+}
+
+fn finite_or(ok: bool, quantity: PoseQuantity) -> Result<(), SolveError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SolveError::NotFinite { quantity })
+    }
 }
 
 /// The four supports of `machine` for the statics solve.
@@ -125,9 +162,27 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
     check_pose(machine, pose)?;
     let (boom, masses) = posed_masses(machine, pose);
     let load = mass::weight_load(&masses, &machine.ground);
+    finite_or(
+        [
+            load.mass_kg,
+            load.weight_n,
+            load.normal_n,
+            load.along_x_n,
+            load.along_y_n,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+            && load.cog_in_truck.is_finite()
+            && load.point_in_truck.is_finite(),
+        PoseQuantity::CentreOfGravity,
+    )?;
     let g_dir = mass::gravity_dir_in_truck(&machine.ground);
     let contacts = contact_points(machine);
     let stab = stability::assess(&contacts, load.point_in_truck, &masses, g_dir);
+    finite_or(
+        stab.margin_m.is_finite() && stab.moment_ratio.is_none_or(f64::is_finite),
+        PoseQuantity::Stability,
+    )?;
     let mut warnings = Vec::new();
     let reactions = match statics::solve_exact(
         &supports(machine),
@@ -137,14 +192,19 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
         Ok(r) if !stab.rollover => r,
         Ok(_) | Err(StaticsError::NoEquilibrium) => {
             warnings.push(format!(
-                    "ROLLOVER: the effective weight point is {:.3} m outside the {} edge; there is no static equilibrium, and the loads shown are those on the tipping edge at the moment of tipping",
-                    -stab.margin_m,
+                    "ROLLOVER: the effective weight point is {} m outside the {} edge; there is no static equilibrium, and the loads shown are those on the tipping edge at the moment of tipping",
+                    Fixed(-stab.margin_m, 3),
                     stab.tipping_edge.describe()
                 ));
             tipping_reactions(&contacts, &stab, load.normal_n, load.point_in_truck)
         }
         Err(e) => return Err(e.into()),
     };
+    finite_or(
+        reactions.load_n.iter().all(|v| v.is_finite())
+            && reactions.compression_m.iter().all(|v| v.is_finite()),
+        PoseQuantity::WheelLoads,
+    )?;
     let mut wheels = Vec::with_capacity(4);
     for w in WheelId::ALL {
         let i = w.index();
@@ -155,12 +215,13 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
             reactions.load_n[i].max(0.0),
             &machine.options,
             machine.ground_clearance_m,
-        )?;
+        )
+        .map_err(|source| SolveError::Tire { wheel: w, source })?;
         if !reactions.in_contact[i] && !stab.rollover {
             warnings.push(format!(
-                "{} wheel lifted off ({:.1} mm clear of the ground)",
+                "{} wheel lifted off ({} mm clear of the ground)",
                 w.name(),
-                -reactions.compression_m[i] * 1e3
+                Fixed(-reactions.compression_m[i] * 1e3, 1)
             ));
         }
         warnings.extend(state.warnings.iter().map(|s| format!("{}: {s}", w.name())));

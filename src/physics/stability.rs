@@ -93,34 +93,51 @@ pub fn nearest_edge(hull: &[(WheelId, DVec2)], p: DVec2) -> (Edge, f64) {
     let inside = edges
         .clone()
         .all(|(a, b)| signed_distance_to_edge(p, a.1, b.1) >= 0.0);
-    let mut best: Option<(Edge, f64)> = None;
+    // (edge, distance, whether the foot of the perpendicular lies on the edge)
+    let mut best: Option<(Edge, f64, bool)> = None;
     for (a, b) in edges {
-        let d = if inside {
-            signed_distance_to_edge(p, a.1, b.1)
+        let (d, foot_on_edge) = if inside {
+            (signed_distance_to_edge(p, a.1, b.1), true)
         } else {
-            -distance_to_segment(p, a.1, b.1)
+            let (d, on) = distance_to_segment(p, a.1, b.1);
+            (-d, on)
         };
         let better = match best {
             None => true,
-            Some((_, bd)) => {
+            Some((_, bd, bon)) => {
                 if inside {
                     d < bd
                 } else {
-                    d > bd
+                    // Far away the distances to neighbouring edges round to the same number;
+                    // the edge the point stands squarely in front of is then the nearer one.
+                    d > bd || (d == bd && foot_on_edge && !bon)
                 }
             }
         };
         if better {
-            best = Some((Edge { from: a.0, to: b.0 }, d));
+            best = Some((Edge { from: a.0, to: b.0 }, d, foot_on_edge));
         }
     }
-    best.expect("a hull of four wheels has edges")
+    let (edge, d, _) = best.expect("a hull of four wheels has edges");
+    (edge, d)
 }
 
-fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+/// Distance from `p` to the segment `ab`, and whether the foot of the perpendicular from `p`
+/// lies on it (strictly between the ends).
+fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> (f64, bool) {
     let ab = b - a;
-    let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-    (p - (a + ab * t)).length()
+    let t_line = (p - a).dot(ab) / ab.length_squared();
+    let t = t_line.clamp(0.0, 1.0);
+    let on_edge = t_line > 0.0 && t_line < 1.0;
+    let v = p - (a + ab * t);
+    let d = v.length();
+    let d = if d.is_finite() {
+        d
+    } else {
+        // x^2 + y^2 overflowed (a weight point beyond 1e154 m): the same length without it.
+        v.x.hypot(v.y)
+    };
+    (d, on_edge)
 }
 
 /// Margin, tipping edge and moment ratio for weight point `p` and the individual masses.
@@ -187,6 +204,23 @@ mod tests {
         let (e, d) = nearest_edge(&h, DVec2::new(-0.5, 0.0));
         assert!((d + 0.5).abs() < 1e-12);
         assert_eq!(e.describe(), "rear axle");
+    }
+
+    #[test]
+    fn a_weight_point_of_absurd_size_gives_a_finite_margin_and_the_right_edge() {
+        let h = support_polygon(&rect());
+        // x^2 overflows beyond 1.3e154 m; the margin is still the distance.
+        for x in [1e200, 1e300, 1e307] {
+            let (e, d) = nearest_edge(&h, DVec2::new(x, 0.5));
+            assert!(
+                d.is_finite() && (d + (x - 4.0)).abs() <= 1e-15 * x,
+                "{x:e}: {d}"
+            );
+            assert_eq!(e.describe(), "front axle", "{x:e}");
+            let (e, d) = nearest_edge(&h, DVec2::new(2.0, -x));
+            assert!(d.is_finite() && d < 0.0, "{x:e}: {d}");
+            assert_eq!(e.describe(), "right side", "{x:e}");
+        }
     }
 
     #[test]

@@ -19,6 +19,9 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
+use super::model::WheelId;
+use super::num::Sig;
+
 /// One support: contact point in the ground plane and its vertical stiffness.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Support {
@@ -43,8 +46,25 @@ pub enum StaticsError {
     #[error("no static equilibrium: the effective weight point is outside the support polygon (the truck rolls over)")]
     NoEquilibrium,
     /// The supports are degenerate (collinear or zero stiffness); fix the wheel layout.
-    #[error("the support layout is degenerate (wheels collinear or zero stiffness)")]
-    Degenerate,
+    #[error("the support layout of {} is degenerate: their contact points are (nearly) collinear, or their stiffnesses differ too much for the frame's plane to be solved", wheel_list(in_contact))]
+    Degenerate {
+        /// The supports of the contact set that could not be solved.
+        in_contact: [bool; 4],
+    },
+    #[error("the {} support has no stiffness (tire and suspension in series give {} N/m)", wheel.name(), Sig(*stiffness_n_per_m))]
+    NoStiffness {
+        wheel: WheelId,
+        stiffness_n_per_m: f64,
+    },
+}
+
+fn wheel_list(in_contact: &[bool; 4]) -> String {
+    WheelId::ALL
+        .iter()
+        .filter(|w| in_contact[w.index()])
+        .map(|w| w.name())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Solve the plane for the supports flagged in `active`.
@@ -64,7 +84,17 @@ pub fn solve_set(
     let det = a.determinant();
     let scale = a.x_axis.x.powi(3).max(f64::MIN_POSITIVE);
     if !(det.abs() > 1e-12 * scale) {
-        return Err(StaticsError::Degenerate);
+        let limp = WheelId::ALL.into_iter().find(|w| {
+            let k = supports[w.index()].stiffness_n_per_m;
+            active[w.index()] && !(k > 0.0 && k.is_finite())
+        });
+        return Err(match limp {
+            Some(wheel) => StaticsError::NoStiffness {
+                wheel,
+                stiffness_n_per_m: supports[wheel.index()].stiffness_n_per_m,
+            },
+            None => StaticsError::Degenerate { in_contact: active },
+        });
     }
     let plane = a.inverse() * DVec3::new(normal_n, normal_n * point.x, normal_n * point.y);
     let mut load_n = [0.0; 4];
@@ -227,7 +257,29 @@ mod tests {
         }
         assert_eq!(
             solve_set(&s, ALL_FOUR, 1.0, DVec2::ZERO),
-            Err(StaticsError::Degenerate)
+            Err(StaticsError::Degenerate {
+                in_contact: ALL_FOUR
+            })
+        );
+        let e = solve_set(&s, ALL_FOUR, 1.0, DVec2::ZERO).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("front_left, front_right, rear_left, rear_right"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_support_without_stiffness_is_named() {
+        // Two wheels of a three-wheel set without stiffness leave the plane undetermined.
+        let s = rect([1e5, 0.0, 0.0, 1e5]);
+        let e = solve_set(&s, three_without(0), 1.0, DVec2::new(2.0, 0.0)).unwrap_err();
+        assert_eq!(
+            e,
+            StaticsError::NoStiffness {
+                wheel: WheelId::FrontRight,
+                stiffness_n_per_m: 0.0
+            }
         );
     }
 }
