@@ -1,7 +1,8 @@
 //! `boomsim solve`: one pose, printed as a per-wheel table or as JSON.
 
-use boomsim::physics::solve_pose;
-use boomsim::report::SolveRecord;
+use boomsim::physics::num::Fixed;
+use boomsim::report::{ensure_finite, SolveRecord};
+use boomsim::scenario::blame;
 
 use super::common::{margin_text, ScenarioArgs};
 
@@ -16,8 +17,10 @@ pub struct SolveArgs {
 
 pub fn run(args: SolveArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
-    let result = solve_pose(&sc.machine, &sc.pose)?;
+    let result = blame::solve_pose(&sc, &args.scenario.overrides())?;
     let rec = SolveRecord::from(&result);
+    // Before anything is printed, JSON or table: a NaN must not pass as `null` or `NaN`.
+    ensure_finite(&rec)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rec)?);
         return Ok(());
@@ -38,14 +41,14 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
         if m.options.bulldozing { "on" } else { "off" }
     );
     println!(
-        "mass {:.0} kg, normal weight {:.2} kN, CoG ({:.3}, {:.3}, {:.3}) m, weight point ({:.3}, {:.3}) m",
-        rec.mass_kg,
-        rec.normal_weight_n / 1e3,
-        rec.cog_m[0],
-        rec.cog_m[1],
-        rec.cog_m[2],
-        rec.weight_point_m[0],
-        rec.weight_point_m[1]
+        "mass {} kg, normal weight {} kN, CoG ({}, {}, {}) m, weight point ({}, {}) m",
+        Fixed(rec.mass_kg, 0),
+        Fixed(rec.normal_weight_n / 1e3, 2),
+        Fixed(rec.cog_m[0], 3),
+        Fixed(rec.cog_m[1], 3),
+        Fixed(rec.cog_m[2], 3),
+        Fixed(rec.weight_point_m[0], 3),
+        Fixed(rec.weight_point_m[1], 3)
     );
     println!();
     println!(
@@ -79,11 +82,11 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
         rec.total_rolling_resistance_n
     );
     println!(
-        "stability margin: {:.3} m to the {} edge (moment ratio {}); rollover: {}",
-        rec.stability_margin_m,
+        "stability margin: {} m to the {} edge (moment ratio {}); rollover: {}",
+        Fixed(rec.stability_margin_m, 3),
         rec.tipping_edge,
         rec.stability_moment_ratio
-            .map(|r| format!("{r:.2}"))
+            .map(|r| Fixed(r, 2).to_string())
             .unwrap_or_else(|| "unbounded".into()),
         if rec.rollover { "YES" } else { "no" }
     );

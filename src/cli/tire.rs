@@ -2,8 +2,9 @@
 //! study's Table 4), one row per load.
 
 use anyhow::{bail, Context};
-use boomsim::physics::terra::solve_tire;
-use boomsim::report::WheelRecord;
+use boomsim::physics::num::Sig;
+use boomsim::report::{ensure_finite, WheelRecord};
+use boomsim::scenario::blame;
 
 use super::common::ScenarioArgs;
 
@@ -72,16 +73,19 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
     };
     let loads = parse_list_or_range(&args.loads_kn, "--loads-kn")?;
     if let Some(bad) = loads.iter().find(|w| **w <= 0.0) {
-        bail!("--loads-kn: every load must be > 0 kN (got {bad})");
+        bail!("--loads-kn: every load must be > 0 kN (got {})", Sig(*bad));
     }
+    let overrides = args.scenario.overrides();
     let mut rows = Vec::with_capacity(loads.len());
     let mut warnings = Vec::new();
     for w_kn in &loads {
-        let state = solve_tire(tire, &m.soil, w_kn * 1e3, &m.options, m.ground_clearance_m)
-            .with_context(|| format!("tire `{}` at {w_kn} kN", tire.name))?;
+        // The refusal names the tire, the load and the fields behind it.
+        let state = blame::solve_tire(&sc, &overrides, tire, w_kn * 1e3)?;
         warnings.extend(state.warnings.iter().map(|w| (*w_kn, w.clone())));
         rows.push(WheelRecord::from_tire(&tire.name, true, &state));
     }
+    // Before anything is printed, in any format: a NaN must not pass as `null` or `NaN`.
+    ensure_finite(&rows)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else if args.csv {

@@ -6,6 +6,7 @@
 //! validates every value, and builds the [`Machine`] once. Every error names the file, the line,
 //! the field and the allowed range.
 
+pub mod blame;
 pub mod build;
 pub mod locate;
 pub mod overrides;
