@@ -254,3 +254,70 @@ fn a_lifted_wheel_carries_nothing_and_is_reported() {
     assert!(lifted[0].compression_m < 0.0);
     assert!(r.warnings.iter().any(|w| w.contains("lifted off")));
 }
+
+/// Issue 11: at the point of lift-off the rear right wheel carried 3.1e-12 N and its flexing
+/// resistance read 0/0. Approached from both sides (still loaded, already lifted) every wheel
+/// quantity is finite, and the lifting wheel's load, resistance and coefficient go to 0.
+#[test]
+fn the_lift_off_point_is_continuous_from_both_sides() {
+    let s = paper();
+    let mut m = s.machine.clone();
+    m.boom.payload_kg = 300.0;
+    let theta_star = 49.84028058607223f64;
+    let at = |d_deg: f64| {
+        let mut pose = s.pose;
+        pose.theta1_rad = (theta_star + d_deg).to_radians();
+        solve_pose(&m, &pose).unwrap_or_else(|e| panic!("{d_deg:e} deg: {e}"))
+    };
+    let rr = 3;
+    let finite = |r: &boomsim::physics::PoseResult| {
+        let rec = boomsim::report::SolveRecord::from(r);
+        boomsim::report::ensure_finite(&rec).unwrap();
+    };
+    finite(&at(0.0));
+    let steps: Vec<f64> = (1..=12).map(|k| 10f64.powi(-k)).collect();
+    let mut sides = Vec::new();
+    for sign in [-1.0, 1.0] {
+        let rs: Vec<_> = steps.iter().map(|&d| at(sign * d)).collect();
+        rs.iter().for_each(finite);
+        let w: Vec<f64> = rs.iter().map(|r| r.wheels[rr].normal_load_n).collect();
+        let rx: Vec<f64> = rs
+            .iter()
+            .map(|r| r.wheels[rr].tire.rolling_resistance_n)
+            .collect();
+        let f: Vec<f64> = rs
+            .iter()
+            .map(|r| r.wheels[rr].tire.rolling_resistance_coefficient)
+            .collect();
+        if w[0] == 0.0 {
+            // The lifted side: nothing at all.
+            assert!(
+                w.iter().chain(&rx).chain(&f).all(|&x| x == 0.0),
+                "{w:?} {rx:?}"
+            );
+            // Lifted at 0.1 deg past the point; closer, a load within the statics' sign
+            // tolerance (1e-12 of the weight) may still count as contact, carrying 0.
+            assert!(!rs[0].wheels[rr].in_contact);
+        } else {
+            // The loaded side, down to loads of rounding size (the load is linear in the angle
+            // near the crossing, so 11 decades of angle are about 11 of load).
+            for i in 1..steps.len() {
+                assert!(
+                    w[i] <= w[i - 1] && rx[i] <= rx[i - 1] && f[i] <= f[i - 1],
+                    "{w:?}\n{rx:?}\n{f:?}"
+                );
+            }
+            // R_x goes like W^1.38 (rigid-like entry arc, n = 0.8), f like W^0.38.
+            assert!(rx[9] < 1e-6 * rx[0], "{rx:?}");
+            assert!(f[9] < 1e-2 * f[0], "{f:?}");
+        }
+        sides.push(rs);
+    }
+    // One side loaded, one lifted: the window straddles lift-off.
+    let loaded = |rs: &Vec<boomsim::physics::PoseResult>| rs[0].wheels[rr].normal_load_n > 0.0;
+    assert!(loaded(&sides[0]) != loaded(&sides[1]));
+    // And the rest of the truck does not jump across it.
+    let total = |r: &boomsim::physics::PoseResult| r.total_rolling_resistance_n;
+    let (a, b) = (total(&sides[0][11]), total(&sides[1][11]));
+    assert!((a - b).abs() < 1e-6 * a, "{a} vs {b}");
+}
