@@ -111,7 +111,7 @@ impl From<&Pose> for PoseRecord {
     }
 }
 
-/// Everything `solve --json` prints.
+/// Everything `solve --json` prints (keys, units and nulls: docs/json.md).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolveRecord {
     pub pose: PoseRecord,
@@ -119,12 +119,15 @@ pub struct SolveRecord {
     pub total_rolling_resistance_n: f64,
     pub rollover: bool,
     pub stability_margin_m: f64,
-    /// Stabilising over overturning moment about the tipping edge; null when nothing overturns.
+    /// Stabilising over overturning moment about the tipping edge; null when nothing overturns
+    /// (docs/json.md lists every nullable key).
     pub stability_moment_ratio: Option<f64>,
     pub tipping_edge: String,
-    /// Driven wheels' shear capacity over resistance plus grade; null when there is no demand.
+    /// Driven wheels' shear capacity over resistance plus grade; null when there is no demand
+    /// (or one too small against the capacity for the ratio to be represented): unbounded.
     pub longitudinal_margin: Option<f64>,
-    /// All wheels' shear capacity over the side force; null when there is no side force.
+    /// All wheels' shear capacity over the side force; null when there is no side force (or one
+    /// too small for the ratio to be represented): unbounded.
     pub lateral_margin: Option<f64>,
     pub mass_kg: f64,
     pub weight_n: f64,
