@@ -12,6 +12,7 @@ pub mod rigid;
 use serde::Serialize;
 
 use super::model::{ModeSetting, ModelOptions, Soil, Tire, TireMode};
+use super::num::Sig;
 
 /// Everything the model says about one tire at one load.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -42,32 +43,89 @@ pub struct TireState {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TerraError {
-    #[error("tire `{tire}`: load {load_n:.1} N is negative or not finite")]
+    #[error("tire `{tire}`: load {} N is negative or not finite", Sig(*load_n))]
     BadLoad { tire: String, load_n: f64 },
-    #[error("tire `{tire}`: at {load_n:.0} N the deflection {deflection_m:.4} m would exceed the tire radius {radius_m:.4} m; lower the load or raise the inflation pressure")]
+    #[error("tire `{tire}`: at {} N the deflection {deflection_m:.4} m would exceed the tire radius {radius_m:.4} m; lower the load or raise the inflation pressure", Sig(*load_n))]
     DeflectionExceedsRadius {
         tire: String,
         load_n: f64,
         deflection_m: f64,
         radius_m: f64,
     },
-    #[error("tire `{tire}`: load {load_n:.0} N is outside the deflection table ({min_n:.0} to {max_n:.0} N); extend the table rather than extrapolate")]
+    #[error("tire `{tire}`: load {} N is outside the deflection table ({} to {} N); extend the table rather than extrapolate", Sig(*load_n), Sig(*min_n), Sig(*max_n))]
     LoadOutsideTable {
         tire: String,
         load_n: f64,
         min_n: f64,
         max_n: f64,
     },
-    #[error("tire `{tire}` at {load_n:.0} N: with the `paper` entry-arc formula (eq. 9) the vertical balance (eq. 10) is not monotonic on this soil (n = {n}), so its root is not unique; set model.entry_arc = \"exact\"")]
+    #[error("tire `{tire}` at {} N: with the `paper` entry-arc formula (eq. 9) the vertical balance (eq. 10) is not monotonic on this soil (n = {}), so its root is not unique; set model.entry_arc = \"exact\"", Sig(*load_n), Sig(*n))]
     NotMonotonic { tire: String, load_n: f64, n: f64 },
-    #[error("tire `{tire}` at {load_n:.0} N: the vertical balance (eq. 10) has no root in the bracket; with `paper` (eq. 9) try model.entry_arc = \"exact\"")]
+    #[error("tire `{tire}` at {} N: the vertical balance (eq. 10) has no root in the bracket; with `paper` (eq. 9) try model.entry_arc = \"exact\"", Sig(*load_n))]
     NoRoot { tire: String, load_n: f64 },
-    #[error("tire `{tire}` at {load_n:.0} N: the contact solve reached a relative residual of {residual:.2e}, above the required 1e-9")]
+    #[error("tire `{tire}` at {} N: the contact solve reached a relative residual of {residual:.2e}, above the required 1e-9", Sig(*load_n))]
     Residual {
         tire: String,
         load_n: f64,
         residual: f64,
     },
+    #[error("tire `{tire}`: the deflection table gives no deflection at {} N, where the elastic contact (eq. 4) needs a positive one; start the table's deflections above 0, or run the tire in rigid mode", Sig(*load_n))]
+    ZeroDeflection { tire: String, load_n: f64 },
+    #[error("tire `{tire}` at {} N: the {quantity} is not a finite number", Sig(*load_n))]
+    NotFinite {
+        tire: String,
+        load_n: f64,
+        quantity: &'static str,
+    },
+}
+
+impl TerraError {
+    /// The tire the error is about.
+    pub fn tire(&self) -> &str {
+        match self {
+            TerraError::BadLoad { tire, .. }
+            | TerraError::DeflectionExceedsRadius { tire, .. }
+            | TerraError::LoadOutsideTable { tire, .. }
+            | TerraError::NotMonotonic { tire, .. }
+            | TerraError::NoRoot { tire, .. }
+            | TerraError::Residual { tire, .. }
+            | TerraError::ZeroDeflection { tire, .. }
+            | TerraError::NotFinite { tire, .. } => tire,
+        }
+    }
+
+    /// Which inputs the error comes from, so that a caller can name the fields.
+    pub fn cause(&self) -> TerraCause {
+        match self {
+            TerraError::BadLoad { .. } => TerraCause::Load,
+            TerraError::DeflectionExceedsRadius { .. } => TerraCause::TireDeflection,
+            TerraError::LoadOutsideTable { .. } => TerraCause::DeflectionTableLoads,
+            TerraError::ZeroDeflection { .. } => TerraCause::DeflectionTableDeflections,
+            TerraError::NotMonotonic { .. }
+            | TerraError::NoRoot { .. }
+            | TerraError::Residual { .. } => TerraCause::SoilWithEntryArc,
+            TerraError::NotFinite { .. } => TerraCause::TireAndSoil,
+        }
+    }
+}
+
+/// The inputs behind a [`TerraError`] (the physics names quantities; the scenario module maps
+/// them to field paths).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TerraCause {
+    /// The load handed to the tire model (a caller's bug, not an input).
+    Load,
+    /// The load-deflection relation: inflation pressure, diameter and width (eq. 3), or the
+    /// deflection table.
+    TireDeflection,
+    /// The deflection table's load range.
+    DeflectionTableLoads,
+    /// The deflection table's deflections.
+    DeflectionTableDeflections,
+    /// The soil's Bekker parameters together with the entry-arc formula (eqs. 9, 10).
+    SoilWithEntryArc,
+    /// The tire and the soil together.
+    TireAndSoil,
 }
 
 /// Required relative residual of eq. 10 (MODEL.md section 4).
@@ -137,6 +195,20 @@ pub fn solve_tire(
         TireMode::Elastic => elastic::solve(tire, soil, load_n, options.entry_arc)?,
         TireMode::Rigid => rigid::solve(tire, soil, load_n)?,
     };
+    if !resolved(&contact, mode_used) {
+        warnings.push(format!(
+            "tire `{}`: a load of {} N is below what the model resolves in floating point (the contact patch underflows); it is taken as no load",
+            tire.name,
+            Sig(load_n)
+        ));
+        return Ok(unloaded(
+            load_n,
+            mode_predicted,
+            mode_used,
+            critical_pressure_pa,
+            warnings,
+        ));
+    }
     let d = tire.diameter_m;
     let divisor = kc_divisor(contact.width_m, contact.length_m);
     let compaction = resistance::compaction_n(soil, contact.width_m, divisor, contact.sinkage_m);
@@ -178,7 +250,7 @@ pub fn solve_tire(
         ));
     }
     let total = compaction + flexing + bulldozing;
-    Ok(TireState {
+    let state = TireState {
         normal_load_n: load_n,
         mode_predicted,
         mode_used,
@@ -196,9 +268,62 @@ pub fn solve_tire(
         rolling_resistance_coefficient: total / load_n,
         immobilised,
         warnings,
-    })
+    };
+    check_finite(tire, &state)?;
+    Ok(state)
 }
 
+/// Whether a mode solve's patch is within f64's normal range. A load so small that the
+/// deflection (elastic) or the sinkage (rigid) underflows, or the patch's width or length, has
+/// no resolvable contact: every length, force and the coefficient are 0 to within the smallest
+/// normal f64 there, which is the zero-load state.
+fn resolved(c: &Contact, mode: TireMode) -> bool {
+    let normal = |x: f64| x >= f64::MIN_POSITIVE;
+    let patch = normal(c.width_m) && normal(c.length_m);
+    match mode {
+        TireMode::Elastic => patch && normal(c.deflection_m),
+        TireMode::Rigid => patch && normal(c.sinkage_m),
+    }
+}
+
+/// The model's last line of defence: a state with a NaN or an infinity is an error naming the
+/// quantity, never a result.
+fn check_finite(tire: &Tire, s: &TireState) -> Result<(), TerraError> {
+    let quantities = [
+        ("critical ground pressure (eq. 1)", s.critical_pressure_pa),
+        ("deflection", s.deflection_m),
+        ("contact width", s.contact_width_m),
+        ("contact length", s.contact_length_m),
+        ("contact area", s.contact_area_m2),
+        ("ground pressure", s.ground_pressure_pa),
+        ("sinkage", s.sinkage_m),
+        ("compaction resistance", s.compaction_resistance_n),
+        ("flexing resistance", s.flexing_resistance_n),
+        ("bulldozing resistance", s.bulldozing_resistance_n),
+        ("rolling resistance", s.rolling_resistance_n),
+        (
+            "rolling resistance coefficient",
+            s.rolling_resistance_coefficient,
+        ),
+    ];
+    match quantities.iter().find(|(_, v)| !v.is_finite()) {
+        Some((quantity, _)) => Err(TerraError::NotFinite {
+            tire: tire.name.clone(),
+            load_n: s.normal_load_n,
+            quantity,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The state at zero load, which is the limit of every length, force and of the coefficient
+/// f = R_x / W as the load goes to 0 (each tends to 0; for f, like W^(1/(2n+1)) or faster, see
+/// the tests): no deflection, no patch, no sinkage, no resistance. The pressures of a patch
+/// that is not there are reported as 0; that is also their limit for n > 1/2 (or kc = 0),
+/// while for n <= 1/2 with kc > 0 the Bekker modulus kc/l grows as fast as the sinkage
+/// shrinks or faster, so the pressure under a vanishing patch does not tend to 0
+/// (docs/json.md). A rigid wheel's contact width is the section width at every positive load
+/// (its patch shrinks in length only); at zero load there is no patch and it reads 0.
 fn unloaded(
     load_n: f64,
     mode_predicted: TireMode,
@@ -233,3 +358,6 @@ pub(crate) mod testdata {
     pub use crate::physics::reference::medium_mineral_soil as medium_soil;
     pub use crate::physics::reference::tire_225_70r19_5 as tire;
 }
+
+#[cfg(test)]
+mod zero_load_tests;
