@@ -85,3 +85,32 @@ fn print_events() {
         }
     }
 }
+
+#[test]
+fn every_preset_loads_without_a_warning() {
+    for (name, _) in scenario::PRESETS {
+        let s = scenario::load(name, &[]).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.warnings.is_empty(), "{name}: {:?}", s.warnings);
+    }
+}
+
+#[test]
+fn every_soil_of_wongs_table_is_accepted_without_a_warning() {
+    for p in boomsim::scenario::soils::PRESETS {
+        let set = format!("soil.preset={}", p.name);
+        let s = scenario::load("paper-fig4", &[set]).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.warnings.is_empty(), "{}: {:?}", p.name, s.warnings);
+        // Written out field by field, the same numbers pass the ranges too.
+        let sets: Vec<String> = [
+            format!("soil.n={}", p.n),
+            format!("soil.kc_kn_per_m_n1={}", p.kc_kn_per_m_n1),
+            format!("soil.kphi_kn_per_m_n2={}", p.kphi_kn_per_m_n2),
+            format!("soil.cohesion_kpa={}", p.cohesion_kpa),
+            format!("soil.friction_angle_deg={}", p.friction_angle_deg),
+            format!("soil.unit_weight_kn_per_m3={}", p.unit_weight_kn_per_m3),
+        ]
+        .into();
+        let s = scenario::load("paper-fig4", &sets).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.warnings.is_empty(), "{}: {:?}", p.name, s.warnings);
+    }
+}

@@ -3,6 +3,7 @@
 
 use glam::{DVec2, DVec3};
 
+use super::ranges::{self, num};
 use super::soils;
 use super::spec::*;
 use crate::physics::{
@@ -21,6 +22,8 @@ pub struct FieldIssue {
 #[derive(Default)]
 pub(crate) struct Check {
     pub issues: Vec<FieldIssue>,
+    /// Legal but unusual values, reported with the loaded scenario.
+    pub warnings: Vec<FieldIssue>,
 }
 
 impl Check {
@@ -31,38 +34,72 @@ impl Check {
         });
     }
 
-    fn finite(&mut self, path: &str, x: f64) -> bool {
-        if x.is_finite() {
-            true
-        } else {
-            self.fail(path, format!("must be a finite number (got {x})"));
-            false
-        }
+    fn warn(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.warnings.push(FieldIssue {
+            path: path.into(),
+            message: message.into(),
+        });
     }
 
-    fn positive(&mut self, path: &str, x: f64) {
-        if self.finite(path, x) && x <= 0.0 {
-            self.fail(path, format!("must be > 0 (got {x})"));
+    /// Judges `x` by the row `row` of the range table, reporting it at `path`.
+    fn judge(&mut self, path: &str, row: &str, x: f64) {
+        match ranges::lookup(row) {
+            Some(r) => match ranges::judge(r, x) {
+                Err(m) => self.fail(path, m),
+                Ok(Some(w)) => self.warn(path, w),
+                Ok(None) => {}
+            },
+            None => self.fail(
+                path,
+                format!("internal: no plausible range for `{row}` in src/scenario/ranges.rs"),
+            ),
         }
     }
+}
 
-    fn non_negative(&mut self, path: &str, x: f64) {
-        if self.finite(path, x) && x < 0.0 {
-            self.fail(path, format!("must be >= 0 (got {x})"));
-        }
+/// Every number of the spec, by its field path, against [`ranges::RANGES`].
+pub(crate) fn check_ranges(c: &mut Check, s: &ScenarioSpec) {
+    match toml::Value::try_from(s) {
+        Ok(v) => numbers(&v, &mut |path, row, x| c.judge(path, row, x)),
+        Err(e) => c.fail("", format!("internal: cannot walk the spec ({e})")),
     }
+}
 
-    fn within(&mut self, path: &str, x: f64, lo: f64, hi: f64) {
-        if self.finite(path, x) && !(lo..=hi).contains(&x) {
-            self.fail(path, format!("must be in [{lo}, {hi}] (got {x})"));
-        }
-    }
+/// Calls `f(path, row, x)` for every number in `v`: `path` is the concrete field path, `row`
+/// the same with a tire's name as `*` (tire names are the user's), for the table.
+fn numbers(v: &toml::Value, f: &mut dyn FnMut(&str, &str, f64)) {
+    walk(&mut String::new(), &mut String::new(), v, f)
+}
 
-    fn vec3(&mut self, path: &str, v: [f64; 3]) -> DVec3 {
-        for (i, x) in v.iter().enumerate() {
-            self.finite(&format!("{path}[{i}]"), *x);
+fn walk(path: &mut String, row: &mut String, v: &toml::Value, f: &mut dyn FnMut(&str, &str, f64)) {
+    let (n, m) = (path.len(), row.len());
+    match v {
+        toml::Value::Table(t) => {
+            let named_by_user = row == "tires";
+            for (k, x) in t {
+                if !path.is_empty() {
+                    path.push('.');
+                    row.push('.');
+                }
+                path.push_str(k);
+                row.push_str(if named_by_user { "*" } else { k });
+                walk(path, row, x, f);
+                path.truncate(n);
+                row.truncate(m);
+            }
         }
-        DVec3::from_array(v)
+        toml::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                path.push_str(&format!("[{i}]"));
+                row.push_str(&format!("[{i}]"));
+                walk(path, row, x, f);
+                path.truncate(n);
+                row.truncate(m);
+            }
+        }
+        toml::Value::Float(x) => f(path, row, *x),
+        toml::Value::Integer(x) => f(path, row, *x as f64),
+        _ => {}
     }
 }
 
@@ -79,28 +116,33 @@ fn solid(
     color_rgb: Option<[f32; 3]>,
     default_color: [f32; 3],
 ) -> Solid {
-    let lo = c.vec3(&format!("{path}.min_m"), min_m);
-    let hi = c.vec3(&format!("{path}.max_m"), max_m);
+    let lo = DVec3::from_array(min_m);
+    let hi = DVec3::from_array(max_m);
     for i in 0..3 {
         if hi[i] <= lo[i] {
             c.fail(
                 format!("{path}.max_m[{i}]"),
                 format!(
                     "must be greater than min_m[{i}] = {} (got {})",
-                    lo[i], hi[i]
+                    num(lo[i]),
+                    num(hi[i])
                 ),
             );
         }
     }
-    c.positive(&format!("{path}.mass_kg"), mass_kg);
     let com = match com_m {
         Some(v) => {
-            let p = c.vec3(&format!("{path}.com_m"), v);
+            let p = DVec3::from_array(v);
             let eps = 1e-9;
             if (0..3).any(|i| p[i] < lo[i] - eps || p[i] > hi[i] + eps) {
                 c.fail(
                     format!("{path}.com_m"),
-                    format!("must lie inside the box [{lo}, {hi}] (got {p})"),
+                    format!(
+                        "must lie inside the box min_m {} .. max_m {} (got {})",
+                        vec_text(&min_m),
+                        vec_text(&max_m),
+                        vec_text(&v)
+                    ),
                 );
             }
             p
@@ -108,14 +150,6 @@ fn solid(
         None => 0.5 * (lo + hi),
     };
     let color = color_rgb.unwrap_or(default_color);
-    for (i, ch) in color.iter().enumerate() {
-        if !(0.0..=1.0).contains(ch) {
-            c.fail(
-                format!("{path}.color_rgb[{i}]"),
-                format!("must be in [0, 1] (got {ch})"),
-            );
-        }
-    }
     Solid {
         name: name.to_string(),
         mass_kg,
@@ -129,9 +163,19 @@ fn solid(
 
 fn tire(c: &mut Check, name: &str, t: &TireSpec) -> Tire {
     let p = format!("tires.{name}");
-    c.positive(&format!("{p}.diameter_m"), t.diameter_m);
-    c.positive(&format!("{p}.section_width_m"), t.section_width_m);
-    c.positive(&format!("{p}.section_height_m"), t.section_height_m);
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
+    {
+        c.fail(
+            "tires",
+            format!(
+                "a tire's name must be letters, digits, `-` or `_` (got {:?})",
+                super::ranges::tame(name)
+            ),
+        );
+    }
     if t.section_height_m.is_finite()
         && t.diameter_m.is_finite()
         && t.section_height_m >= 0.5 * t.diameter_m
@@ -140,54 +184,58 @@ fn tire(c: &mut Check, name: &str, t: &TireSpec) -> Tire {
             format!("{p}.section_height_m"),
             format!(
                 "must be less than the radius {} m (got {})",
-                0.5 * t.diameter_m,
-                t.section_height_m
+                num(0.5 * t.diameter_m),
+                num(t.section_height_m)
             ),
         );
     }
-    c.positive(
-        &format!("{p}.inflation_pressure_kpa"),
-        t.inflation_pressure_kpa,
-    );
-    c.non_negative(&format!("{p}.carcass_pressure_kpa"), t.carcass_pressure_kpa);
-    c.positive(
-        &format!("{p}.vertical_stiffness_n_per_m"),
-        t.vertical_stiffness_n_per_m,
-    );
+    if t.carcass_pressure_kpa > t.inflation_pressure_kpa {
+        c.warn(
+            format!("{p}.carcass_pressure_kpa"),
+            format!(
+                "= {} is above the inflation pressure {} kPa: unusual",
+                num(t.carcass_pressure_kpa),
+                num(t.inflation_pressure_kpa)
+            ),
+        );
+    }
     let deflection = match &t.deflection_table {
         None => DeflectionModel::Wong,
         Some(tab) => {
             let tp = format!("{p}.deflection_table");
-            if tab.load_kn.len() != tab.deflection_m.len() || tab.load_kn.len() < 2 {
+            if tab.load_kn.len() != tab.deflection_m.len()
+                || tab.load_kn.len() < 2
+                || tab.load_kn.len() > MAX_TABLE_ROWS
+            {
                 c.fail(
                     format!("{tp}.load_kn"),
                     format!(
-                        "load_kn and deflection_m must have the same length, at least 2 (got {} and {})",
+                        "load_kn and deflection_m must have the same length, 2 to {MAX_TABLE_ROWS} (got {} and {})",
                         tab.load_kn.len(),
                         tab.deflection_m.len()
                     ),
                 );
             }
             for (i, w) in tab.load_kn.iter().enumerate() {
-                c.non_negative(&format!("{tp}.load_kn[{i}]"), *w);
                 if i > 0 && *w <= tab.load_kn[i - 1] {
                     c.fail(
                         format!("{tp}.load_kn[{i}]"),
                         format!(
-                            "must be strictly increasing (got {w} after {})",
-                            tab.load_kn[i - 1]
+                            "must be strictly increasing (got {} after {})",
+                            num(*w),
+                            num(tab.load_kn[i - 1])
                         ),
                     );
                 }
             }
             for (i, d) in tab.deflection_m.iter().enumerate() {
-                c.non_negative(&format!("{tp}.deflection_m[{i}]"), *d);
                 if i > 0 && *d < tab.deflection_m[i - 1] {
                     c.fail(
                         format!("{tp}.deflection_m[{i}]"),
                         format!(
-                            "must not decrease with load (got {d} after {})",
-                            tab.deflection_m[i - 1]
+                            "must not decrease with load (got {} after {})",
+                            num(*d),
+                            num(tab.deflection_m[i - 1])
                         ),
                     );
                 }
@@ -195,8 +243,9 @@ fn tire(c: &mut Check, name: &str, t: &TireSpec) -> Tire {
                     c.fail(
                         format!("{tp}.deflection_m[{i}]"),
                         format!(
-                            "a deflection must be less than the tire radius {} m (got {d})",
-                            0.5 * t.diameter_m
+                            "a deflection must be less than the tire radius {} m (got {})",
+                            num(0.5 * t.diameter_m),
+                            num(*d)
                         ),
                     );
                 }
@@ -275,29 +324,12 @@ fn soil(c: &mut Check, s: &SoilSpec) -> Soil {
         .unit_weight_kn_per_m3
         .or(base.map(|b| b.unit_weight_kn_per_m3))
         .unwrap_or(16.0);
-    let given = |own: Option<f64>| own.is_some() || base.is_some();
-    if given(s.n) && c.finite("soil.n", n) && !(n > 0.0 && n <= 2.0) {
-        c.fail("soil.n", format!("must be in (0, 2] (got {n})"));
-    }
-    if given(s.kc_kn_per_m_n1) {
-        c.non_negative("soil.kc_kn_per_m_n1", kc);
-    }
-    if given(s.kphi_kn_per_m_n2) {
-        c.non_negative("soil.kphi_kn_per_m_n2", kphi);
-    }
     if kc == 0.0 && kphi == 0.0 {
         c.fail(
             "soil.kphi_kn_per_m_n2",
             "kc and kphi cannot both be 0 (the soil would carry nothing)",
         );
     }
-    if given(s.cohesion_kpa) {
-        c.non_negative("soil.cohesion_kpa", coh);
-    }
-    if given(s.friction_angle_deg) {
-        c.within("soil.friction_angle_deg", phi, 0.0, 60.0);
-    }
-    c.positive("soil.unit_weight_kn_per_m3", gamma);
     let name = match (
         &s.preset,
         s.n.is_some() || s.kc_kn_per_m_n1.is_some() || s.kphi_kn_per_m_n2.is_some(),
@@ -320,12 +352,14 @@ fn soil(c: &mut Check, s: &SoilSpec) -> Soil {
 fn limits(c: &mut Check, l: &LimitsSpec) -> PoseLimits {
     let mut pair = |name: &str, v: [f64; 2], angle: bool| -> [f64; 2] {
         let path = format!("boom.limits.{name}");
-        c.finite(&format!("{path}[0]"), v[0]);
-        c.finite(&format!("{path}[1]"), v[1]);
         if v[1] < v[0] {
             c.fail(
                 &path,
-                format!("max must not be below min (got [{}, {}])", v[0], v[1]),
+                format!(
+                    "max must not be below min (got [{}, {}])",
+                    num(v[0]),
+                    num(v[1])
+                ),
             );
         }
         if angle {
@@ -334,26 +368,17 @@ fn limits(c: &mut Check, l: &LimitsSpec) -> PoseLimits {
             v
         }
     };
-    let out = PoseLimits {
+    PoseLimits {
         theta1_rad: pair("theta1_deg", l.theta1_deg, true),
         theta2_rad: pair("theta2_deg", l.theta2_deg, true),
         theta3_rad: pair("theta3_deg", l.theta3_deg, true),
         theta4_rad: pair("theta4_deg", l.theta4_deg, true),
         ext_m: pair("ext_m", l.ext_m, false),
-    };
-    if l.ext_m[0] < 0.0 {
-        c.fail(
-            "boom.limits.ext_m[0]",
-            format!("must be >= 0 (got {})", l.ext_m[0]),
-        );
     }
-    out
 }
 
 fn boom(c: &mut Check, b: &BoomSpec) -> Boom {
-    let mount = c.vec3("boom.mount_m", b.mount_m);
-    c.non_negative("boom.payload_kg", b.payload_kg);
-    c.non_negative("boom.rated_platform_load_kg", b.rated_platform_load_kg);
+    let mount = DVec3::from_array(b.mount_m);
     let limits = limits(c, &b.limits);
     if b.links.is_empty() {
         c.fail("boom.links", "needs at least one link");
@@ -371,11 +396,11 @@ fn boom(c: &mut Check, b: &BoomSpec) -> Boom {
                 DVec3::Z
             }
             (_, Some(a)) => {
-                let v = c.vec3(&format!("{p}.axis"), a);
-                if !(v.length() > 1e-9) {
+                let v = DVec3::from_array(a);
+                if !(v.length() > 1e-3) {
                     c.fail(
                         format!("{p}.axis"),
-                        format!("must be a non-zero vector (got {v})"),
+                        format!("must be a direction, length > 1e-3 (got {})", vec_text(&a)),
                     );
                     DVec3::Z
                 } else {
@@ -383,7 +408,6 @@ fn boom(c: &mut Check, b: &BoomSpec) -> Boom {
                 }
             }
         };
-        c.finite(&format!("{p}.offset_deg"), l.offset_deg);
         let joint = match (l.joint, l.variable) {
             (JointKind::Fixed, _) => Joint::Fixed,
             (_, None) => {
@@ -416,7 +440,7 @@ fn boom(c: &mut Check, b: &BoomSpec) -> Boom {
                 Joint::Prismatic { axis, var }
             }
         };
-        let origin = c.vec3(&format!("{p}.origin_m"), l.origin_m);
+        let origin = DVec3::from_array(l.origin_m);
         let s = solid(
             c,
             &p,
@@ -468,14 +492,19 @@ pub(crate) fn pose(c: &mut Check, path: &str, p: &PoseSpec, lim: &LimitsSpec) ->
     ];
     for (name, x, [lo, hi]) in v {
         let fp = format!("{path}.{name}");
-        if !c.finite(&fp, x) {
+        if !x.is_finite() {
             continue;
         }
         let tol = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
         if x < lo - tol || x > hi + tol {
             c.fail(
                 fp,
-                format!("{x} is outside the joint limits [{lo}, {hi}] (boom.limits.{name})"),
+                format!(
+                    "{} is outside the joint limits [{}, {}] (boom.limits.{name})",
+                    num(x),
+                    num(lo),
+                    num(hi)
+                ),
             );
         }
     }
@@ -507,13 +536,6 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
         let id = WheelId::ALL[i];
         let w = specs[i];
         let p = format!("truck.wheels.{}", id.name());
-        c.finite(&format!("{p}.position_m[0]"), w.position_m[0]);
-        c.finite(&format!("{p}.position_m[1]"), w.position_m[1]);
-        c.positive(
-            &format!("{p}.suspension_stiffness_n_per_m"),
-            w.suspension_stiffness_n_per_m,
-        );
-        c.non_negative(&format!("{p}.unsprung_mass_kg"), w.unsprung_mass_kg);
         let tire = match tire_names.iter().position(|n| **n == w.tire) {
             Some(t) => t,
             None => {
@@ -544,25 +566,10 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
     if tires.is_empty() {
         c.fail("tires", "needs at least one tire");
     }
-    // Support polygon area, for a layout that can stand.
-    let pts = wheels.each_ref().map(|w| w.contact_in_truck);
-    let hull = crate::physics::stability::support_polygon(&pts);
-    let area: f64 = (0..hull.len())
-        .map(|i| hull[i].1.perp_dot(hull[(i + 1) % hull.len()].1))
-        .sum::<f64>()
-        / 2.0;
-    if !(area > 1e-3) || hull.len() < 3 {
-        c.fail(
-            "truck.wheels",
-            format!(
-                "the four contact points must span an area (got {area:.4} m^2): check position_m"
-            ),
-        );
-    }
     if !wheels.iter().any(|w| w.driven) {
         c.fail("truck.wheels", "at least one wheel must be driven");
     }
-    c.positive("truck.ground_clearance_m", s.truck.ground_clearance_m);
+    wheel_layout(c, &wheels);
     let parts: Vec<Solid> = s
         .truck
         .parts
@@ -590,19 +597,8 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
         );
     }
     let ground = Ground {
-        side_tilt_rad: {
-            c.within("ground.side_tilt_deg", s.ground.side_tilt_deg, -45.0, 45.0);
-            s.ground.side_tilt_deg.to_radians()
-        },
-        inclination_rad: {
-            c.within(
-                "ground.inclination_deg",
-                s.ground.inclination_deg,
-                -45.0,
-                45.0,
-            );
-            s.ground.inclination_deg.to_radians()
-        },
+        side_tilt_rad: s.ground.side_tilt_deg.to_radians(),
+        inclination_rad: s.ground.inclination_deg.to_radians(),
     };
     Machine {
         wheels,
@@ -616,6 +612,205 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
             entry_arc: s.model.entry_arc,
             bulldozing: s.model.bulldozing,
         },
+    }
+}
+
+/// Most rows of a tire's deflection table.
+pub const MAX_TABLE_ROWS: usize = 1000;
+
+/// `[a, b, c]` with short numbers.
+fn vec_text(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| num(*x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// The four contact points: front ahead of rear, left (y > 0) on the left, a convex
+/// quadrilateral; track and wheelbase against the range table.
+fn wheel_layout(c: &mut Check, wheels: &[Wheel; 4]) {
+    let at = |id: WheelId| wheels[id.index()].contact_in_truck;
+    let path = |id: WheelId| format!("truck.wheels.{}.position_m", id.name());
+    if wheels.iter().any(|w| !w.contact_in_truck.is_finite()) {
+        return;
+    }
+    let (fl, fr, rl, rr) = (
+        WheelId::FrontLeft,
+        WheelId::FrontRight,
+        WheelId::RearLeft,
+        WheelId::RearRight,
+    );
+    let mut ok = true;
+    for (front, rear) in [(fl, rl), (fr, rr)] {
+        let wb = at(front).x - at(rear).x;
+        if wb <= 0.0 {
+            ok = false;
+            c.fail(
+                format!("{}[0]", path(front)),
+                format!(
+                    "the front wheel must be ahead of the rear one (x forwards): {} has x = {} m, {} has x = {} m",
+                    front.name(),
+                    num(at(front).x),
+                    rear.name(),
+                    num(at(rear).x)
+                ),
+            );
+        } else {
+            c.judge(&format!("{}[0]", path(front)), "derived.wheelbase_m", wb);
+        }
+    }
+    for (left, right) in [(fl, fr), (rl, rr)] {
+        for (id, sign, side) in [(left, 1.0, "left (y > 0)"), (right, -1.0, "right (y < 0)")] {
+            if !(sign * at(id).y > 0.0) {
+                ok = false;
+                c.fail(
+                    format!("{}[1]", path(id)),
+                    format!(
+                        "{} must be on the {side} of the truck's centre line (got y = {} m)",
+                        id.name(),
+                        num(at(id).y)
+                    ),
+                );
+            }
+        }
+        if at(left).y > at(right).y {
+            c.judge(
+                &format!("{}[1]", path(left)),
+                "derived.track_m",
+                at(left).y - at(right).y,
+            );
+        }
+    }
+    if !ok {
+        return;
+    }
+    // Counter-clockwise round the quadrilateral: every corner turns left.
+    let ring = [fl, rl, rr, fr];
+    for k in 0..4 {
+        let (a, b, d) = (at(ring[k]), at(ring[(k + 1) % 4]), at(ring[(k + 2) % 4]));
+        let turn = (b - a).perp_dot(d - b);
+        let scale = (b - a).length() * (d - b).length();
+        if !(turn > 1e-3 * scale) {
+            c.fail(
+                "truck.wheels",
+                format!(
+                    "the contact points must form a convex quadrilateral (front_left, rear_left, rear_right, front_right in turn); the corner at {} is flat or turned inwards: check position_m",
+                    ring[(k + 1) % 4].name()
+                ),
+            );
+            return;
+        }
+    }
+}
+
+/// The farthest any point of a boom link can be from the truck origin, whatever the pose
+/// within the limits: the mount's distance plus, along the chain, each joint's offset, each
+/// prismatic joint's stroke, and the link box's farthest corner. Returns the link index too.
+fn boom_reach(m: &Machine) -> (usize, f64) {
+    let b = &m.boom;
+    let stroke = b.limits.ext_m[0].abs().max(b.limits.ext_m[1].abs());
+    let mut along = b.mount_in_truck.length();
+    let mut worst = (0, along);
+    for (i, l) in b.links.iter().enumerate() {
+        along += l.origin_in_parent.length();
+        if let Joint::Prismatic { .. } = l.joint {
+            along += stroke;
+        }
+        let s = &l.solid;
+        let corner = s.box_min.abs().max(s.box_max.abs()).length();
+        if along + corner > worst.1 {
+            worst = (i, along + corner);
+        }
+    }
+    worst
+}
+
+/// The poses whose centre of gravity is checked: `[pose]`, the keyframes, and the corners and
+/// middles of the limits box (at most 3^5).
+fn sample_poses(m: &Machine, pose: &Pose, keys: &[(f64, Pose)]) -> Vec<Pose> {
+    let mut out = vec![*pose];
+    out.extend(keys.iter().map(|k| k.1));
+    let mut grid = vec![*pose];
+    for v in crate::physics::PoseVar::ALL {
+        let [lo, hi] = m.boom.limits.get(v);
+        let vals: Vec<f64> = if hi > lo {
+            vec![lo, 0.5 * (lo + hi), hi]
+        } else {
+            vec![lo]
+        };
+        grid = grid
+            .iter()
+            .flat_map(|p| {
+                vals.iter().map(move |x| {
+                    let mut q = *p;
+                    q.set(v, *x);
+                    q
+                })
+            })
+            .collect();
+    }
+    out.extend(grid);
+    out
+}
+
+/// Checks that need the whole machine: the boom inside the envelope, the centre of gravity
+/// above the ground, the static stability factor.
+pub(crate) fn check_machine(c: &mut Check, m: &Machine, pose: &Pose, keys: &[(f64, Pose)]) {
+    let (link, reach) = boom_reach(m);
+    c.judge(
+        &format!("boom.links[{link}]"),
+        "derived.boom_reach_m",
+        reach,
+    );
+    if reach > ranges::ENVELOPE_M {
+        return;
+    }
+    let mut lowest = f64::INFINITY;
+    let mut highest = f64::NEG_INFINITY;
+    let mut worst_pose = *pose;
+    for p in sample_poses(m, pose, keys) {
+        let (_, masses) = crate::physics::solve::posed_masses(m, &p);
+        let (_, cog) = crate::physics::mass::centre_of_gravity(&masses);
+        if cog.z < lowest {
+            lowest = cog.z;
+            worst_pose = p;
+        }
+        highest = highest.max(cog.z);
+    }
+    if !(lowest > 0.0) {
+        let p = worst_pose;
+        c.fail(
+            "truck.parts",
+            format!(
+                "the centre of gravity must be above the ground: it is {} m up at theta1 {} deg, theta2 {} deg, theta3 {} deg, theta4 {} deg, ext {} m; check the parts' and links' boxes and com_m",
+                num(lowest),
+                num(p.theta1_rad.to_degrees()),
+                num(p.theta2_rad.to_degrees()),
+                num(p.theta3_rad.to_degrees()),
+                num(p.theta4_rad.to_degrees()),
+                num(p.ext_m)
+            ),
+        );
+        return;
+    }
+    c.judge("truck.parts", "derived.cog_height_m", highest);
+    let track = |a: WheelId, b: WheelId| {
+        m.wheels[a.index()].contact_in_truck.y - m.wheels[b.index()].contact_in_truck.y
+    };
+    let narrowest = track(WheelId::FrontLeft, WheelId::FrontRight)
+        .min(track(WheelId::RearLeft, WheelId::RearRight));
+    if narrowest > 0.0 {
+        let ssf = narrowest / (2.0 * highest);
+        if let Some(r) = ranges::lookup("derived.static_stability_factor") {
+            if ssf < r.usual_min {
+                c.warn(
+                    "truck.wheels",
+                    format!(
+                        "the static stability factor (narrowest track {narrowest:.3} m / (2 x highest centre of gravity {highest:.3} m)) is {ssf:.2}, below the usual {}: {}",
+                        num(r.usual_min),
+                        r.why
+                    ),
+                );
+            }
+        }
     }
 }
 
@@ -639,19 +834,145 @@ pub(crate) fn check_deflection_capacity(c: &mut Check, s: &ScenarioSpec, m: &Mac
                         * t.radius_m()
                         * (t.diameter_m * t.section_width_m()).sqrt())
                     / N_PER_KN;
-                let given = s
-                    .tires
-                    .get(&t.name)
-                    .map(|x| x.inflation_pressure_kpa)
-                    .unwrap_or(f64::NAN);
+                let Some(spec) = s.tires.get(&t.name) else {
+                    continue;
+                };
+                // Blame the tire's size when it is the unusual number, else the pressure.
+                let unusual = |field: &str, x: f64| {
+                    ranges::lookup(&format!("tires.*.{field}"))
+                        .is_some_and(|r| matches!(ranges::judge(r, x), Ok(Some(_))))
+                };
+                let field = if unusual("section_width_m", spec.section_width_m) {
+                    "section_width_m"
+                } else if unusual("diameter_m", spec.diameter_m) {
+                    "diameter_m"
+                } else {
+                    "inflation_pressure_kpa"
+                };
                 c.fail(
-                    format!("tires.{}.inflation_pressure_kpa", t.name),
+                    format!("tires.{}.{field}", t.name),
                     format!(
-                        "at the heaviest possible wheel load ({:.1} kN, the whole truck) eq. 3 gives a deflection of {:.3} m, beyond the tire radius {:.3} m; must be > {:.0} kPa (got {given})",
-                        w_max / N_PER_KN, delta, t.radius_m(), p_min_kpa
+                        "at the heaviest possible wheel load ({:.1} kN, the whole truck) eq. 3 gives a deflection of {:.3} m, beyond the tire radius {:.3} m: for diameter_m = {} and section_width_m = {}{}, inflation_pressure_kpa must be > {:.0} kPa (got {}); or use a larger tire",
+                        w_max / N_PER_KN,
+                        delta,
+                        t.radius_m(),
+                        num(spec.diameter_m),
+                        num(spec.section_width_m),
+                        if t.dual { " (a dual pair)" } else { "" },
+                        p_min_kpa,
+                        num(spec.inflation_pressure_kpa)
                     ),
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper preset with every optional number written.
+    fn full_spec() -> ScenarioSpec {
+        let mut s: ScenarioSpec = toml::from_str(crate::scenario::PRESETS[0].1).unwrap();
+        s.soil.n = Some(0.8);
+        s.soil.kc_kn_per_m_n1 = Some(29.76);
+        s.soil.kphi_kn_per_m_n2 = Some(2083.0);
+        s.soil.cohesion_kpa = Some(8.62);
+        s.soil.friction_angle_deg = Some(22.5);
+        s.soil.unit_weight_kn_per_m3 = Some(16.0);
+        for t in s.tires.values_mut() {
+            t.carcass_pressure_kpa = 20.0;
+            t.deflection_table = Some(DeflectionTableSpec {
+                load_kn: vec![0.0, 10.0, 30.0],
+                deflection_m: vec![0.0, 0.02, 0.05],
+            });
+        }
+        for p in &mut s.truck.parts {
+            p.com_m = Some(std::array::from_fn(|i| 0.5 * (p.min_m[i] + p.max_m[i])));
+            p.color_rgb = Some([0.5; 3]);
+        }
+        for l in &mut s.boom.links {
+            l.axis = Some(l.axis.unwrap_or([0.0, 0.0, 1.0]));
+            l.com_m = Some(std::array::from_fn(|i| 0.5 * (l.min_m[i] + l.max_m[i])));
+            l.color_rgb = Some([0.5; 3]);
+            l.offset_deg = 1.0;
+        }
+        let a = s.animation.as_mut().unwrap();
+        a.creep_speed_m_per_s = 0.1;
+        let k = &mut a.keyframes[1];
+        k.theta2_deg = Some(15.0);
+        k.theta3_deg = Some(1.0);
+        k.theta4_deg = Some(1.0);
+        k.ext_m = Some(1.0);
+        s.render.camera.eye_m = Some([10.0, 10.0, 5.0]);
+        s.render.camera.target_m = Some([0.0, 0.0, 1.0]);
+        s.render.color_range = Some([0.0, 1000.0]);
+        s
+    }
+
+    #[test]
+    fn every_number_has_a_range_and_every_range_a_number() {
+        let v = toml::Value::try_from(full_spec()).unwrap();
+        let mut used = std::collections::BTreeSet::new();
+        let mut missing = Vec::new();
+        let mut count = 0;
+        numbers(&v, &mut |path, row, _| {
+            count += 1;
+            match ranges::lookup(row) {
+                Some(r) => {
+                    used.insert(r.field);
+                }
+                None => missing.push(path.to_string()),
+            }
+        });
+        assert!(count > 150, "walked only {count} numbers");
+        assert!(missing.is_empty(), "numbers without a range: {missing:?}");
+        let unused: Vec<_> = ranges::RANGES
+            .iter()
+            .map(|r| r.field)
+            .filter(|f| !f.starts_with("derived.") && !used.contains(f))
+            .collect();
+        assert!(unused.is_empty(), "rows no field uses: {unused:?}");
+    }
+
+    #[test]
+    fn the_full_spec_is_usual_everywhere() {
+        let mut c = Check::default();
+        check_ranges(&mut c, &full_spec());
+        assert!(c.issues.is_empty(), "{:?}", c.issues);
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    }
+
+    #[test]
+    fn the_reach_bound_covers_every_pose() {
+        let spec = full_spec();
+        let mut c = Check::default();
+        let m = machine(&mut c, &spec);
+        let (_, reach) = boom_reach(&m);
+        // Every box corner of every link, at every sampled pose, lies within the bound.
+        let pose = Pose {
+            theta1_rad: 0.0,
+            theta2_rad: 15f64.to_radians(),
+            theta3_rad: 0.0,
+            theta4_rad: 0.0,
+            ext_m: 0.0,
+        };
+        for p in sample_poses(&m, &pose, &[]) {
+            let b = crate::physics::kinematics::forward(&m.boom, &p);
+            for (l, t) in m.boom.links.iter().zip(&b.truck_from_link) {
+                let (lo, hi) = (l.solid.box_min, l.solid.box_max);
+                for k in 0..8 {
+                    let corner = DVec3::new(
+                        if k & 1 == 0 { lo.x } else { hi.x },
+                        if k & 2 == 0 { lo.y } else { hi.y },
+                        if k & 4 == 0 { lo.z } else { hi.z },
+                    );
+                    let d = t.transform_point3(corner).length();
+                    assert!(d <= reach + 1e-9, "{d} > {reach}");
+                }
+            }
+        }
+        assert!(reach < 15.0, "the paper boom reaches {reach} m");
     }
 }

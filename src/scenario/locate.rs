@@ -53,8 +53,13 @@ pub fn format_path(segs: &[Seg]) -> String {
 /// The 1-based line where the deepest existing prefix of `path` is written in `text`.
 pub fn line_of(text: &str, path: &[Seg]) -> Option<usize> {
     let doc = DeTable::parse(text).ok()?;
+    line_in(doc.get_ref(), text, path)
+}
+
+/// [`line_of`] in a document parsed once (`doc` is `text` parsed), for many fields.
+pub fn line_in(doc: &DeTable<'_>, text: &str, path: &[Seg]) -> Option<usize> {
     let mut best: Option<std::ops::Range<usize>> = None;
-    let mut table: Option<&DeTable> = Some(doc.get_ref());
+    let mut table: Option<&DeTable> = Some(doc);
     let mut value: Option<&DeValue> = None;
     for seg in path {
         match (seg, table, value) {

@@ -9,14 +9,20 @@
 pub mod build;
 pub mod locate;
 pub mod overrides;
+pub mod ranges;
 pub mod soils;
 pub mod spec;
 
+use std::io::Read;
 use std::path::Path;
 
 use crate::physics::{Machine, Pose, PoseVar};
 use build::{Check, FieldIssue};
+use ranges::{num, tame, MAX_FILE_BYTES};
 use spec::{AnimationSpec, ScenarioSpec};
+
+/// Most issues (and warnings) listed for one scenario; each is located by parsing the text.
+const MAX_REPORTED: usize = 50;
 
 /// Presets shipped in `assets/scenarios/`, embedded in the binary.
 pub const PRESETS: &[(&str, &str)] = &[
@@ -54,6 +60,10 @@ pub struct Scenario {
     /// The `[pose]` section.
     pub pose: Pose,
     pub animation: Animation,
+    /// Legal but unusual values (outside the usual range of [`ranges::RANGES`]), each naming
+    /// the place (`file:line` or `--set ARG`), the field and the usual range. Printing them is
+    /// the command's business.
+    pub warnings: Vec<String>,
 }
 
 impl Scenario {
@@ -113,6 +123,9 @@ pub enum ScenarioError {
     Io { file: String, error: std::io::Error },
     #[error("{file}: {message}")]
     Syntax { file: String, message: String },
+    /// Too large, not a regular file, or not UTF-8: refused before parsing.
+    #[error("{file}: {message}")]
+    Refused { file: String, message: String },
     #[error(transparent)]
     Override(#[from] overrides::OverrideError),
     #[error("{}", format_invalid(file, issues))]
@@ -130,27 +143,71 @@ pub struct Located {
     pub set_by: Option<String>,
 }
 
-fn format_invalid(file: &str, issues: &[Located]) -> String {
-    let mut s = format!("{file}: {} invalid field(s):", issues.len());
-    for i in issues {
-        let place = match (&i.set_by, i.line) {
+impl Located {
+    /// `--set ARG`, `file:line` or `file`.
+    fn place(&self, file: &str) -> String {
+        match (&self.set_by, self.line) {
             (Some(arg), _) => format!("--set {arg}"),
             (None, Some(l)) => format!("{file}:{l}"),
             (None, None) => file.to_string(),
-        };
-        s.push_str(&format!("\n  {place}: field `{}` {}", i.field, i.message));
+        }
+    }
+
+    /// `place: field `x` message`, numbers and excerpts kept short.
+    fn describe(&self, file: &str) -> String {
+        format!(
+            "{}: field `{}` {}",
+            tame(&self.place(file)),
+            tame(&self.field),
+            ranges::tame_to(&self.message, ranges::MAX_MESSAGE_LINE_CHARS)
+        )
+    }
+}
+
+fn format_invalid(file: &str, issues: &[Located]) -> String {
+    let mut s = format!("{file}: {} invalid field(s):", issues.len());
+    for i in issues {
+        s.push_str("\n  ");
+        s.push_str(&i.describe(file));
     }
     s
 }
 
-/// The text of a source: a file, or an embedded preset by name.
+/// The text of a source: a file, or an embedded preset by name. A file must be a regular
+/// file of at most [`MAX_FILE_BYTES`] bytes of UTF-8; no more than that is ever read.
 pub fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
     let path = Path::new(source);
     if path.exists() {
-        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
+        let io = |error| ScenarioError::Io {
             file: source.to_string(),
             error,
-        })?;
+        };
+        let refuse = |message: String| ScenarioError::Refused {
+            file: source.to_string(),
+            message,
+        };
+        // Before opening: opening a FIFO would block, reading a device would not end.
+        let meta = std::fs::metadata(path).map_err(io)?;
+        if !meta.is_file() {
+            let what = if meta.is_dir() {
+                "a directory"
+            } else {
+                "not a regular file (a device, FIFO or socket)"
+            };
+            return Err(refuse(format!(
+                "is {what}; a scenario must be a regular TOML file"
+            )));
+        }
+        if meta.len() > MAX_FILE_BYTES {
+            return Err(refuse(too_large(meta.len())));
+        }
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .map_err(io)?
+            .take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        let text = text_of(source, bytes)?;
         return Ok((source.to_string(), text));
     }
     let name = source.trim_end_matches(".toml");
@@ -162,6 +219,59 @@ pub fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
         given: source.to_string(),
         presets: PRESETS.iter().map(|p| p.0).collect::<Vec<_>>().join(", "),
     })
+}
+
+fn too_large(len: u64) -> String {
+    format!(
+        "is {} bytes, more than the {MAX_FILE_BYTES} bytes (4 MiB) a scenario file may have",
+        if len > MAX_FILE_BYTES {
+            len.to_string()
+        } else {
+            format!("over {MAX_FILE_BYTES}")
+        }
+    )
+}
+
+/// Scenario bytes as text: at most [`MAX_FILE_BYTES`], UTF-8 (the first bad byte is named by
+/// offset, line and column).
+fn text_of(origin: &str, bytes: Vec<u8>) -> Result<String, ScenarioError> {
+    let refuse = |message: String| ScenarioError::Refused {
+        file: origin.to_string(),
+        message,
+    };
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(refuse(too_large(bytes.len() as u64)));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let before = &e.as_bytes()[..at];
+        let line = before.iter().filter(|b| **b == b'\n').count() + 1;
+        let line_start = before
+            .iter()
+            .rposition(|b| *b == b'\n')
+            .map_or(0, |i| i + 1);
+        let column = String::from_utf8_lossy(&before[line_start..]).chars().count() + 1;
+        refuse(format!(
+            "invalid UTF-8 at byte offset {at} (line {line}, column {column}): a scenario must be UTF-8 text"
+        ))
+    })
+}
+
+/// Parses scenario bytes (as a file would give them) with overrides: the size and UTF-8
+/// checks of [`read_source`], then [`from_text`].
+pub fn from_bytes(
+    origin: &str,
+    bytes: &[u8],
+    overrides_args: &[String],
+) -> Result<Scenario, ScenarioError> {
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ScenarioError::Refused {
+            file: origin.to_string(),
+            message: too_large(bytes.len() as u64),
+        });
+    }
+    let text = text_of(origin, bytes.to_vec())?;
+    from_text(origin, &text, overrides_args)
 }
 
 /// Loads a scenario from a file path or preset name, with `--set` overrides.
@@ -176,48 +286,79 @@ pub fn from_text(
     text: &str,
     overrides_args: &[String],
 ) -> Result<Scenario, ScenarioError> {
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(ScenarioError::Refused {
+            file: origin.to_string(),
+            message: too_large(text.len() as u64),
+        });
+    }
     let mut table: toml::Table =
         text.parse()
             .map_err(|e: toml::de::Error| ScenarioError::Syntax {
                 file: origin.to_string(),
-                message: e.to_string().trim_end().to_string(),
+                message: tame(e.to_string().trim_end()),
             })?;
     let set_paths = overrides::apply_all(&mut table, overrides_args)?;
+    // Parsed again only to find lines, once, when there is something to report.
+    let doc = std::cell::OnceCell::new();
     let locate = |field: &str| -> Located {
         let set_by = overrides_args
             .iter()
             .zip(&set_paths)
             .rev()
             .find(|(_, p)| {
-                field == p.as_str()
-                    || field.starts_with(&format!("{p}."))
-                    || field.starts_with(&format!("{p}["))
+                // The field is the one set, inside it, or (an unknown key) above it.
+                let (f, p) = (field, p.as_str());
+                let inside = |a: &str, b: &str| {
+                    a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["))
+                };
+                !f.is_empty() && (inside(f, p) || inside(p, f))
             })
             .map(|(a, _)| a.clone());
         Located {
             field: field.to_string(),
             message: String::new(),
-            line: locate::line_of(text, &locate::parse_path(field)),
+            line: doc
+                .get_or_init(|| toml::de::DeTable::parse(text).ok())
+                .as_ref()
+                .and_then(|d| locate::line_in(d.get_ref(), text, &locate::parse_path(field))),
             set_by,
         }
     };
     let spec: ScenarioSpec =
         serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let mut path = e.path().to_string();
+            let path = e.path().to_string();
+            let path = if path == "." { String::new() } else { path };
             let inner = e.into_inner().to_string();
-            let inner = inner.trim_end().to_string();
-            // Unknown fields: point at the unknown key itself.
-            if let Some(rest) = inner.strip_prefix("unknown field `") {
+            let mut message = inner.trim_end().to_string();
+            let join = |name: &str| {
+                if path.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{path}.{name}")
+                }
+            };
+            let mut field = path.clone();
+            // Unknown fields: point at the unknown key itself (the path may already end in
+            // it). Missing fields: name the missing key below its table.
+            if let Some(rest) = message.strip_prefix("unknown field `") {
                 if let Some(name) = rest.split('`').next() {
-                    path = if path == "." {
-                        name.to_string()
-                    } else {
-                        format!("{path}.{name}")
-                    };
+                    let last = locate::parse_path(&path).pop();
+                    if last != Some(locate::Seg::Key(name.to_string())) {
+                        field = join(name);
+                    }
+                }
+            } else if let Some(rest) = message.strip_prefix("missing field `") {
+                if let Some(name) = rest.split('`').next() {
+                    field = join(name);
+                    message = "is required but missing".to_string();
                 }
             }
-            let mut l = locate(if path == "." { "" } else { &path });
-            l.message = inner;
+            let mut l = locate(&field);
+            if l.field.is_empty() {
+                l.field = "(top level)".into();
+            }
+            l.message = message;
             ScenarioError::Invalid {
                 file: origin.to_string(),
                 issues: vec![l],
@@ -232,6 +373,7 @@ fn build_scenario(
     locate: &dyn Fn(&str) -> Located,
 ) -> Result<Scenario, ScenarioError> {
     let mut c = Check::default();
+    build::check_ranges(&mut c, &spec);
     if spec.name.is_empty()
         || !spec
             .name
@@ -253,20 +395,41 @@ fn build_scenario(
     let pose = build::pose(&mut c, "pose", &spec.pose, &spec.boom.limits);
     let animation = animation(&mut c, &spec, &pose, &machine);
     render_checks(&mut c, &spec);
+    if c.issues.is_empty() {
+        build::check_machine(&mut c, &machine, &pose, &animation.keyframes);
+    }
+    let place = |i: build::FieldIssue| {
+        let mut l = locate(&i.path);
+        l.message = i.message;
+        l
+    };
     if !c.issues.is_empty() {
-        let issues = c
-            .issues
-            .into_iter()
-            .map(|i| {
-                let mut l = locate(&i.path);
-                l.message = i.message;
-                l
-            })
-            .collect();
+        let more = c.issues.len().saturating_sub(MAX_REPORTED);
+        let mut issues: Vec<Located> = c.issues.into_iter().take(MAX_REPORTED).map(place).collect();
+        if more > 0 {
+            issues.push(Located {
+                field: "(more)".into(),
+                message: format!("and {more} more invalid field(s) not listed"),
+                line: None,
+                set_by: None,
+            });
+        }
         return Err(ScenarioError::Invalid {
             file: origin.to_string(),
             issues,
         });
+    }
+    let more = c.warnings.len().saturating_sub(MAX_REPORTED);
+    let mut warnings: Vec<String> = c
+        .warnings
+        .into_iter()
+        .take(MAX_REPORTED)
+        .map(|w| place(w).describe(origin))
+        .collect();
+    if more > 0 {
+        warnings.push(format!(
+            "{origin}: and {more} more unusual value(s) not listed"
+        ));
     }
     Ok(Scenario {
         name: spec.name.clone(),
@@ -275,6 +438,7 @@ fn build_scenario(
         machine,
         pose,
         animation,
+        warnings,
     })
 }
 
@@ -305,12 +469,6 @@ fn animation(c: &mut Check, spec: &ScenarioSpec, base: &Pose, machine: &Machine)
     else {
         return default_animation(base, machine);
     };
-    if !(creep_speed_m_per_s.is_finite() && (0.0..=5.0).contains(creep_speed_m_per_s)) {
-        c.issues.push(FieldIssue {
-            path: "animation.creep_speed_m_per_s".into(),
-            message: format!("must be in [0, 5] m/s, a creep (got {creep_speed_m_per_s})"),
-        });
-    }
     if keyframes.is_empty() {
         c.issues.push(FieldIssue {
             path: "animation.keyframes".into(),
@@ -325,13 +483,17 @@ fn animation(c: &mut Check, spec: &ScenarioSpec, base: &Pose, machine: &Machine)
         if i == 0 && k.time_s != 0.0 {
             c.issues.push(FieldIssue {
                 path: format!("{p}.time_s"),
-                message: format!("the first keyframe must be at 0 s (got {})", k.time_s),
+                message: format!("the first keyframe must be at 0 s (got {})", num(k.time_s)),
             });
         }
-        if !k.time_s.is_finite() || (i > 0 && k.time_s <= keyframes[i - 1].time_s) {
+        if i > 0 && k.time_s <= keyframes[i - 1].time_s {
             c.issues.push(FieldIssue {
                 path: format!("{p}.time_s"),
-                message: format!("must be finite and strictly increasing (got {})", k.time_s),
+                message: format!(
+                    "must be strictly increasing (got {} after {})",
+                    num(k.time_s),
+                    num(keyframes[i - 1].time_s)
+                ),
             });
         }
         // A missing variable holds its previous keyframe's value.
@@ -361,6 +523,8 @@ fn animation(c: &mut Check, spec: &ScenarioSpec, base: &Pose, machine: &Machine)
     }
 }
 
+/// What the range table cannot say: a discrete msaa, a camera that looks somewhere, a colour
+/// range that is a range.
 fn render_checks(c: &mut Check, spec: &ScenarioSpec) {
     let r = &spec.render;
     let mut fail = |path: &str, message: String| {
@@ -369,51 +533,27 @@ fn render_checks(c: &mut Check, spec: &ScenarioSpec) {
             message,
         })
     };
-    if !(16..=7680).contains(&r.width_px) {
-        fail(
-            "render.width_px",
-            format!("must be in [16, 7680] (got {})", r.width_px),
-        );
-    }
-    if !(16..=4320).contains(&r.height_px) {
-        fail(
-            "render.height_px",
-            format!("must be in [16, 4320] (got {})", r.height_px),
-        );
-    }
     if r.msaa != 1 && r.msaa != 4 {
         fail("render.msaa", format!("must be 1 or 4 (got {})", r.msaa));
     }
-    if !(r.fps.is_finite() && r.fps >= 1.0 && r.fps <= 120.0) {
-        fail("render.fps", format!("must be in [1, 120] (got {})", r.fps));
-    }
-    if !(r.camera.fov_deg.is_finite() && (5.0..=120.0).contains(&r.camera.fov_deg)) {
-        fail(
-            "render.camera.fov_deg",
-            format!("must be in [5, 120] (got {})", r.camera.fov_deg),
-        );
-    }
     if let (Some(e), Some(t)) = (r.camera.eye_m, r.camera.target_m) {
-        if e.iter().chain(t.iter()).any(|x| !x.is_finite()) || e == t {
+        if e == t {
             fail(
                 "render.camera.eye_m",
-                "eye and target must be finite and distinct".into(),
+                "eye and target must be distinct".into(),
             );
         }
     }
     if let Some([lo, hi]) = r.color_range {
-        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        if !(hi > lo) {
             fail(
                 "render.color_range",
-                format!("must be [min, max] with max > min (got [{lo}, {hi}])"),
+                format!(
+                    "must be [min, max] with max > min (got [{}, {}])",
+                    num(lo),
+                    num(hi)
+                ),
             );
         }
-    }
-    let t = spec.safety.margin_threshold_m;
-    if !(t.is_finite() && t >= 0.0) {
-        fail(
-            "safety.margin_threshold_m",
-            format!("must be >= 0 (got {t})"),
-        );
     }
 }

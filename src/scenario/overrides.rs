@@ -6,7 +6,7 @@ use toml::{Table, Value};
 use super::locate::{parse_path, Seg};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("--set {arg}: {reason}")]
+#[error("--set {}: {}", super::ranges::tame(arg), super::ranges::tame(reason))]
 pub struct OverrideError {
     pub arg: String,
     pub reason: String,

@@ -1,6 +1,8 @@
 //! The scenario file format: serde structs that mirror the TOML, with units in field names and
 //! ranges in doc comments. Nothing here is trusted: [`super::build`] validates every value and
-//! turns the spec into physics inputs once.
+//! turns the spec into physics inputs once. The ranges in the comments are the refused-outside
+//! ranges of the one table, [`super::ranges::RANGES`] (printed with the usual ranges and the
+//! reasons in `docs/scenario.md`).
 
 use std::collections::BTreeMap;
 
@@ -41,7 +43,7 @@ pub struct TruckSpec {
     pub wheels: WheelsSpec,
     /// Sprung parts: each is both a drawn/collided box and a mass.
     pub parts: Vec<PartSpec>,
-    /// Lowest point of the chassis above the ground (m), > 0.
+    /// Lowest point of the chassis above the ground (m), 0.02 to 2.
     pub ground_clearance_m: f64,
 }
 
@@ -57,13 +59,14 @@ pub struct WheelsSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelSpec {
-    /// Ground contact point `[x, y]` in the truck frame (m).
+    /// Ground contact point `[x, y]` in the truck frame (m): x within 30 m, y within 5 m,
+    /// left wheels at y > 0, front ahead of rear, a convex quadrilateral.
     pub position_m: [f64; 2],
     /// Name of a table under `[tires]`.
     pub tire: String,
-    /// Suspension spring rate at this position (N/m), > 0.
+    /// Suspension spring rate at this position (N/m), 1e3 to 1e8.
     pub suspension_stiffness_n_per_m: f64,
-    /// Axle, hub, brake and tire mass of this position (kg), >= 0, at the wheel centre.
+    /// Axle, hub, brake and tire mass of this position (kg), 0 to 5000, at the wheel centre.
     #[serde(default)]
     pub unsprung_mass_kg: f64,
     /// Whether this wheel is driven (counts for traction).
@@ -75,10 +78,10 @@ pub struct WheelSpec {
 #[serde(deny_unknown_fields)]
 pub struct PartSpec {
     pub name: String,
-    /// Box corners in the owning frame (m); each of `max_m` greater than `min_m`.
+    /// Box corners in the owning frame (m), within 30 m; each of `max_m` greater than `min_m`.
     pub min_m: [f64; 3],
     pub max_m: [f64; 3],
-    /// Mass (kg), > 0.
+    /// Mass (kg), 1e-3 to 1e5.
     pub mass_kg: f64,
     /// Centre of mass (m); defaults to the box centre. Must lie inside the box.
     #[serde(default)]
@@ -95,12 +98,12 @@ pub struct PartSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoomSpec {
-    /// Turntable centre on the bed, truck frame (m).
+    /// Turntable centre on the bed, truck frame (m): within 30 m, z >= 0.
     pub mount_m: [f64; 3],
-    /// Payload in the bucket (kg), >= 0.
+    /// Payload in the bucket (kg), 0 to 1e4.
     #[serde(default)]
     pub payload_kg: f64,
-    /// Rated platform load (kg), >= 0: what the stability check multiplies.
+    /// Rated platform load (kg), 0 to 1e4: what the stability check multiplies.
     #[serde(default)]
     pub rated_platform_load_kg: f64,
     pub limits: LimitsSpec,
@@ -171,15 +174,15 @@ pub enum PlyKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TireSpec {
-    /// Overall diameter D (m), > 0.
+    /// Overall diameter D (m), 0.2 to 4.
     pub diameter_m: f64,
-    /// Section width of one tire (m), > 0.
+    /// Section width of one tire (m), 0.05 to 1.5.
     pub section_width_m: f64,
-    /// Section height (m), > 0, < diameter / 2.
+    /// Section height (m), 0.02 to 1.2, < diameter / 2.
     pub section_height_m: f64,
-    /// Inflation pressure P0 (kPa), > 0.
+    /// Inflation pressure P0 (kPa), 50 to 1500.
     pub inflation_pressure_kpa: f64,
-    /// Carcass pressure p_c (kPa), >= 0; rarely known, default 0.
+    /// Carcass pressure p_c (kPa), 0 to 1000; rarely known, default 0.
     #[serde(default)]
     pub carcass_pressure_kpa: f64,
     #[serde(default)]
@@ -190,7 +193,7 @@ pub struct TireSpec {
     /// `auto` (eq. 1), `elastic` or `rigid`.
     #[serde(default)]
     pub mode: crate::physics::ModeSetting,
-    /// Vertical stiffness of one tire on a hard surface (N/m), > 0.
+    /// Vertical stiffness of one tire on a hard surface (N/m), 1e4 to 1e8.
     pub vertical_stiffness_n_per_m: f64,
     /// Optional maker's chart: deflection against load, replacing eq. 3.
     #[serde(default)]
@@ -213,22 +216,22 @@ pub struct SoilSpec {
     /// A name from `boomsim soils` (e.g. `medium-mineral`, `dry-sand`, `lete-sand`).
     #[serde(default)]
     pub preset: Option<String>,
-    /// Bekker exponent n, 0 < n <= 2.
+    /// Bekker exponent n, 0.05 to 2 (Wong's table: 0.11 to 1.6).
     #[serde(default)]
     pub n: Option<f64>,
-    /// Cohesive modulus kc (kN/m^(n+1)), >= 0.
+    /// Cohesive modulus kc (kN/m^(n+1)), 0 to 1e5.
     #[serde(default)]
     pub kc_kn_per_m_n1: Option<f64>,
-    /// Frictional modulus kphi (kN/m^(n+2)), >= 0 (kc and kphi not both zero).
+    /// Frictional modulus kphi (kN/m^(n+2)), 0 to 1e6 (kc and kphi not both zero).
     #[serde(default)]
     pub kphi_kn_per_m_n2: Option<f64>,
-    /// Cohesion c (kPa), >= 0.
+    /// Cohesion c (kPa), 0 to 1000.
     #[serde(default)]
     pub cohesion_kpa: Option<f64>,
     /// Internal friction angle (deg), 0 to 60.
     #[serde(default)]
     pub friction_angle_deg: Option<f64>,
-    /// Bulk unit weight (kN/m^3), > 0; used only by bulldozing.
+    /// Bulk unit weight (kN/m^3), 1 to 30; used only by bulldozing.
     #[serde(default)]
     pub unit_weight_kn_per_m3: Option<f64>,
 }
@@ -261,7 +264,7 @@ pub struct PoseSpec {
 pub struct AnimationSpec {
     /// At least two keyframes, strictly increasing `time_s`, the first at 0.
     pub keyframes: Vec<KeyframeSpec>,
-    /// Forward creep speed (m/s), >= 0; patches then leave a rut.
+    /// Forward creep speed (m/s), 0 to 5; patches then leave a rut.
     #[serde(default)]
     pub creep_speed_m_per_s: f64,
 }
@@ -269,6 +272,7 @@ pub struct AnimationSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyframeSpec {
+    /// Seconds from the start, 0 to 1e5.
     pub time_s: f64,
     #[serde(default)]
     pub theta1_deg: Option<f64>,
@@ -414,7 +418,7 @@ pub enum Colormap {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SafetySpec {
-    /// A stability margin below this (m) is an event, >= 0.
+    /// A stability margin below this (m) is an event, 0 to 5.
     #[serde(default = "default_margin_threshold")]
     pub margin_threshold_m: f64,
 }
