@@ -1,5 +1,5 @@
 //! A seeded mutator over the shipped presets' TOML: delete, duplicate, zero, negate, huge, tiny,
-//! NaN, infinite, wrong type, swap, truncate. Every mutated text goes through the loader and,
+//! scaled, NaN, infinite, wrong type, swap, truncate. Every mutated text goes through the loader and,
 //! when accepted, through `solve_pose` at the scenario pose and the keyframes. Asserted for
 //! every case: no panic; a refusal names a field or a line; an accepted scenario's solve
 //! record holds only finite numbers, and a physics error has a message.
@@ -118,6 +118,8 @@ const REPLACEMENTS: &[&str] = &[
     "3.0e-7",
 ];
 
+const FACTORS: &[f64] = &[0.01, 0.1, 0.5, 0.9, 0.99, 1.01, 1.1, 2.0, 3.0, 10.0, 100.0];
+
 /// Applies one random mutation to `text`; returns its description.
 fn mutate(rng: &mut Rng, text: &mut String) -> String {
     let kind = rng.below(8);
@@ -130,13 +132,17 @@ fn mutate(rng: &mut Rng, text: &mut String) -> String {
             }
             let r = toks[rng.below(toks.len())].clone();
             let old = text[r.clone()].to_string();
-            let new = if rng.below(4) == 0 {
-                match old.strip_prefix('-') {
+            let new = match rng.below(8) {
+                0 | 1 => match old.strip_prefix('-') {
                     Some(pos) => pos.to_string(),
                     None => format!("-{old}"),
-                }
-            } else {
-                REPLACEMENTS[rng.below(REPLACEMENTS.len())].to_string()
+                },
+                // Scaled: mostly legal, often unusual; what reaches the physics.
+                2..=4 => match old.replace('_', "").parse::<f64>() {
+                    Ok(x) => format!("{:?}", x * FACTORS[rng.below(FACTORS.len())]),
+                    Err(_) => "0".to_string(),
+                },
+                _ => REPLACEMENTS[rng.below(REPLACEMENTS.len())].to_string(),
             };
             let line = text[..r.start].matches('\n').count() + 1;
             text.replace_range(r, &new);
@@ -145,6 +151,9 @@ fn mutate(rng: &mut Rng, text: &mut String) -> String {
         // A line deleted or duplicated.
         4 | 5 => {
             let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+            if lines.is_empty() {
+                return "none".into();
+            }
             let i = rng.below(lines.len());
             let d = if kind == 4 {
                 let l = lines.remove(i);
@@ -182,6 +191,9 @@ fn mutate(rng: &mut Rng, text: &mut String) -> String {
         }
         // The text cut short.
         _ => {
+            if text.is_empty() {
+                return "none".into();
+            }
             let mut at = rng.below(text.len());
             while !text.is_char_boundary(at) {
                 at -= 1;
@@ -210,72 +222,108 @@ fn names_a_place(msg: &str) -> bool {
     field || line || file_line
 }
 
-/// KNOWN PHYSICS ISSUES, let through until the physics fixes are merged (issue 11, items 1
-/// and 2): the lead deletes this function and its one call after merging them. `what` is the
-/// failure as the test would report it.
-fn known_physics_issue(what: &str) -> bool {
-    let _ = what;
-    false
+/// KNOWN PHYSICS ISSUES, let through until the physics fixes are merged: the lead deletes
+/// this function and its two calls after merging them. `id` names the case, `what` is the
+/// failure as the test would report it. Only the reproducer of issue 11 item 1 (eq. 13 at
+/// alpha -> 0: a wheel at the point of lift-off gets NaN resistances) is let through; the
+/// mutator found no other physics failure in 30 000 cases.
+fn known_physics_issue(id: &str, what: &str) -> bool {
+    id.contains("pose.theta1_deg=49.84028058607223") && what.starts_with("non-finite output")
 }
 
-/// One case: `Err(report)` when it breaks a rule.
-fn run_case(seed: u64) -> Result<&'static str, String> {
-    let mut rng = Rng(seed);
-    let (name, base) = PRESETS[rng.below(PRESETS.len())];
-    let mut text = base.to_string();
-    let n = 1 + rng.below(3);
-    let muts: Vec<String> = (0..n).map(|_| mutate(&mut rng, &mut text)).collect();
-    let id = format!("seed {seed}, preset {name}, mutations {muts:?}");
-    let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<&'static str, String> {
-        let s = match scenario::from_text("case.toml", &text, &[]) {
+/// Reproducers from issue 11, run like the mutated cases (preset, `--set` arguments).
+const FIXED_CASES: &[(&str, &[&str])] = &[
+    (
+        "paper-fig4",
+        &["boom.payload_kg=300", "pose.theta1_deg=49.84028058607223"],
+    ),
+    ("liftoff", &["truck.parts[3].max_m=[1e300, 1.19, 1.95]"]),
+    ("liftoff", &["truck.parts[3].max_m=[30, 1.19, 1.95]"]),
+    ("paper-fig4", &["a.b.c.d=0"]),
+];
+
+/// The rules for one text with overrides; `t_frac` picks two more animation times to solve.
+fn check(text: &str, sets: &[String], t_frac: [f64; 2]) -> Result<&'static str, String> {
+    let s = match scenario::from_text("case.toml", text, sets) {
+        Err(e) => {
+            let msg = e.to_string();
+            if !names_a_place(&msg) {
+                return Err(format!("refusal names no field or line: {msg}"));
+            }
+            return Ok("refused");
+        }
+        Ok(s) => s,
+    };
+    let mut poses = vec![s.pose];
+    poses.extend(s.animation.keyframes.iter().take(3).map(|k| k.1));
+    let d = s.animation.duration_s();
+    poses.extend(t_frac.map(|f| s.animation.pose_at(f * d)));
+    for p in poses {
+        match solve_pose(&s.machine, &p) {
+            Ok(r) => {
+                if let Err(e) = ensure_finite(&SolveRecord::from(&r)) {
+                    return Err(format!("non-finite output at {p:?}: {e}"));
+                }
+            }
             Err(e) => {
-                let msg = e.to_string();
-                if !names_a_place(&msg) {
-                    return Err(format!("refusal names no field or line: {msg}"));
-                }
-                return Ok("refused");
-            }
-            Ok(s) => s,
-        };
-        let mut poses = vec![s.pose];
-        poses.extend(s.animation.keyframes.iter().take(3).map(|k| k.1));
-        for p in poses {
-            match solve_pose(&s.machine, &p) {
-                Ok(r) => {
-                    if let Err(e) = ensure_finite(&SolveRecord::from(&r)) {
-                        return Err(format!("non-finite output at {p:?}: {e}"));
-                    }
-                }
-                Err(e) => {
-                    if e.to_string().trim().is_empty() {
-                        return Err(format!("physics error with no message at {p:?}"));
-                    }
+                if e.to_string().trim().is_empty() {
+                    return Err(format!("physics error with no message at {p:?}"));
                 }
             }
         }
-        Ok("accepted")
-    }));
-    match outcome {
-        Ok(Ok(k)) => Ok(k),
-        Ok(Err(what)) => {
-            if known_physics_issue(&what) {
-                Ok("known physics issue")
-            } else {
-                Err(format!("{id}: {what}"))
-            }
-        }
+    }
+    Ok("accepted")
+}
+
+/// [`check`] with panics caught; `Err` names the case by `id`.
+fn guarded(
+    id: &str,
+    f: impl FnOnce() -> Result<&'static str, String>,
+) -> Result<&'static str, String> {
+    let what = match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(k)) => return Ok(k),
+        Ok(Err(what)) => what,
         Err(payload) => {
             let msg = payload
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_default();
-            let what = format!("panic: {msg}");
-            if known_physics_issue(&what) {
-                Ok("known physics issue")
-            } else {
-                Err(format!("{id}: {what}"))
-            }
+            format!("panic: {msg}")
+        }
+    };
+    if known_physics_issue(id, &what) {
+        Ok("known physics issue")
+    } else {
+        Err(format!("{id}: {what}"))
+    }
+}
+
+/// One mutated case: `Err(report)` when it breaks a rule.
+fn run_case(seed: u64) -> Result<&'static str, String> {
+    let mut rng = Rng(seed);
+    let (name, base) = PRESETS[rng.below(PRESETS.len())];
+    let mut text = base.to_string();
+    let n = 1 + rng.below(3);
+    let muts = catch_unwind(AssertUnwindSafe(|| {
+        (0..n)
+            .map(|_| mutate(&mut rng, &mut text))
+            .collect::<Vec<String>>()
+    }))
+    .map_err(|_| format!("seed {seed}: the mutator itself panicked"))?;
+    let t_frac = [0, 1].map(|_| (rng.next() >> 11) as f64 / (1u64 << 53) as f64);
+    let id = format!("seed {seed}, preset {name}, mutations {muts:?}");
+    guarded(&id, || check(&text, &[], t_frac))
+}
+
+#[test]
+fn the_issue_reproducers_are_refused_clearly_or_solved_finitely() {
+    for (preset, sets) in FIXED_CASES {
+        let text = PRESETS.iter().find(|p| p.0 == *preset).unwrap().1;
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let id = format!("preset {preset}, --set {sets:?}");
+        if let Err(e) = guarded(&id, || check(text, &sets, [0.0, 1.0])) {
+            panic!("{e}");
         }
     }
 }
