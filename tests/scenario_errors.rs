@@ -475,6 +475,7 @@ fn numbers_in_messages_are_short() {
     // serde prints a float in full; the message must not.
     let e = cli_refusal(&["render.width_px=1e300"]);
     assert!(e.contains("render.width_px") && e.contains("1e300"), "{e}");
+    assert!(!e.contains("\nin `"), "the field is named once: {e}");
     assert_short_numbers(&e);
     let e = cli_refusal(&["boom.limits.theta1_deg=[-15, 1e200]"]);
     assert!(

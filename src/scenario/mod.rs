@@ -331,6 +331,10 @@ pub fn from_text(
             let path = if path == "." { String::new() } else { path };
             let inner = e.into_inner().to_string();
             let mut message = inner.trim_end().to_string();
+            // The TOML value deserialiser appends "\nin `path`": the field says that already.
+            if let Some(i) = message.find("\nin `") {
+                message.truncate(i);
+            }
             let join = |name: &str| {
                 if path.is_empty() {
                     name.to_string()
