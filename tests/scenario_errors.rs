@@ -563,3 +563,20 @@ fn bytes_go_through_the_same_checks() {
     let s = scenario::from_bytes("p.toml", PAPER.as_bytes(), &[]).unwrap();
     assert_eq!(s.name, "paper-fig4");
 }
+
+#[test]
+fn a_flood_of_errors_is_listed_up_to_fifty() {
+    let start = PAPER.find("keyframes = [").unwrap();
+    let end = start + PAPER[start..].find("]\n").unwrap() + 2;
+    let keys: Vec<String> = (0..80).map(|i| format!("{{ time_s = {} }}", -i)).collect();
+    let text = format!(
+        "{}keyframes = [{}]\n{}",
+        &PAPER[..start],
+        keys.join(", "),
+        &PAPER[end..]
+    );
+    let e = err_of(&text, &[]);
+    let listed = e.matches("field `animation.keyframes[").count();
+    assert_eq!(listed, 50, "{e}");
+    assert!(e.contains("more invalid field(s) not listed"), "{e}");
+}
