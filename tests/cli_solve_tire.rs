@@ -130,7 +130,7 @@ fn bad_input_exits_non_zero_with_the_field_named() {
     let out = boomsim(&["solve", "paper-fig4", "--set", "soil.n=-1"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("soil.n") && err.contains("(0, 2]"), "{err}");
+    assert!(err.contains("soil.n") && err.contains("[0.05, 2]"), "{err}");
     let out = boomsim(&["tire", "paper-fig4", "--tire", "middle", "--loads-kn", "5"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);

@@ -222,15 +222,6 @@ fn names_a_place(msg: &str) -> bool {
     field || line || file_line
 }
 
-/// KNOWN PHYSICS ISSUES, let through until the physics fixes are merged: the lead deletes
-/// this function and its two calls after merging them. `id` names the case, `what` is the
-/// failure as the test would report it. Only the reproducer of issue 11 item 1 (eq. 13 at
-/// alpha -> 0: a wheel at the point of lift-off gets NaN resistances) is let through; the
-/// mutator found no other physics failure in 30 000 cases.
-fn known_physics_issue(id: &str, what: &str) -> bool {
-    id.contains("pose.theta1_deg=49.84028058607223") && what.starts_with("non-finite output")
-}
-
 /// Reproducers from issue 11, run like the mutated cases (preset, `--set` arguments).
 const FIXED_CASES: &[(&str, &[&str])] = &[
     (
@@ -292,11 +283,7 @@ fn guarded(
             format!("panic: {msg}")
         }
     };
-    if known_physics_issue(id, &what) {
-        Ok("known physics issue")
-    } else {
-        Err(format!("{id}: {what}"))
-    }
+    Err(format!("{id}: {what}"))
 }
 
 /// One mutated case: `Err(report)` when it breaks a rule.
