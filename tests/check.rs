@@ -198,7 +198,6 @@ fn an_absurd_grid_is_refused_with_its_size_and_the_flag_before_any_work() {
         &["--ext-step-m", "1e-300"],
         &["--step-deg", "1e-8"],
         &["--step-deg", "1e-3"],
-        &["--set", "boom.limits.theta1_deg=[-15,1e20]"],
     ] {
         let mut args = vec!["check", "paper-fig4", "--no-render", "--out", out];
         args.extend_from_slice(extra);
@@ -220,6 +219,21 @@ fn an_absurd_grid_is_refused_with_its_size_and_the_flag_before_any_work() {
         );
         assert!(!std::path::Path::new(out).join("check.json").exists());
     }
+    // A joint range of 1e20 deg no longer reaches the grid: the scenario's ranges refuse it,
+    // naming the field, before any pose is counted.
+    let (ok, err) = stderr_of(&[
+        "check",
+        "paper-fig4",
+        "--no-render",
+        "--out",
+        out,
+        "--set",
+        "boom.limits.theta1_deg=[-15,1e20]",
+    ]);
+    assert!(
+        !ok && err.contains("boom.limits.theta1_deg") && !err.contains("panicked"),
+        "{err}"
+    );
     // The count is exact: the default grid of the preset, with the limit one below it.
     let s = scenario::load("paper-fig4", &[]).unwrap();
     let spec = GridSpec {

@@ -55,16 +55,17 @@ fn dead_pid() -> u32 {
     pid
 }
 
-const FAR_KEYFRAME: &str = "animation.keyframes[1].time_s=1e6";
+/// The latest keyframe time the scenario ranges accept (1e5 s): still far too many frames.
+const FAR_KEYFRAME: &str = "animation.keyframes[1].time_s=1e5";
 
 #[test]
 fn a_far_keyframe_is_refused_by_render_demo_and_review_instead_of_running_without_end() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let o = out.to_str().unwrap();
-    // 1e6 s at 30 fps: 30 000 001 frames, above the default limit.
+    // 1e5 s at 30 fps: 3 000 001 frames, above the default limit.
     let limit = [
-        "30000001 frames",
+        "3000001 frames",
         "above the limit of 1000000",
         "--max-frames",
     ];
@@ -90,7 +91,8 @@ fn a_far_keyframe_is_refused_by_render_demo_and_review_instead_of_running_withou
         &["review", "paper-fig4", "--set", FAR_KEYFRAME, "--out", o],
         &limit,
     );
-    // 1e300 s: a count in scientific notation, never a wrap to "0 frames".
+    // 1e300 s: refused by the scenario's range for keyframe times before any frame is counted
+    // (the frame-count arithmetic itself never wraps: `job`'s unit tests count 1e300 s).
     let err = refused(
         &[
             "render",
@@ -102,7 +104,7 @@ fn a_far_keyframe_is_refused_by_render_demo_and_review_instead_of_running_withou
             "--out",
             o,
         ],
-        &["3.000e301 frames", "--max-frames"],
+        &["animation.keyframes[1].time_s", "1e300"],
     );
     assert!(!err.contains(" 0 frames"), "{err}");
     assert!(files_in(&out.join("frames")).is_empty());
