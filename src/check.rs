@@ -13,6 +13,11 @@
 //! The grid is the sweep's ([`PoseGrid`]): the same `--step-deg` gives the same poses in both.
 //! Its size is known, and refused above `--max-poses` ([`DEFAULT_MAX_POSES`]), before
 //! anything is allocated.
+//!
+//! [`report`] runs the whole check as `boomsim check` does (both cases, the worst poses
+//! rendered, `check.json`).
+
+pub mod report;
 
 use rayon::prelude::*;
 use serde::Serialize;

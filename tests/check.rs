@@ -284,3 +284,122 @@ fn check_removes_the_temporary_files_of_a_killed_run() {
     assert!(!stale.exists() && !stale_dir.exists());
     assert!(keep.exists() && dir.path().join("check.json").exists());
 }
+
+fn has_adapter() -> bool {
+    match boomsim::render::Renderer::new(boomsim::render::RenderOptions {
+        width_px: 16,
+        height_px: 16,
+        msaa: 1,
+        adapter: boomsim::render::AdapterChoice::Cpu,
+    }) {
+        Ok(_) => true,
+        Err(e) => {
+            eprintln!("SKIPPED: {e}");
+            false
+        }
+    }
+}
+
+#[test]
+fn a_worst_pose_still_is_the_frame_a_render_job_draws_of_that_pose() {
+    use boomsim::check::report::worst_scenario;
+    use boomsim::output::{job, png, still};
+    if !has_adapter() {
+        return;
+    }
+    // A heavy rating: the level case fails, so its frame carries the rollover banner.
+    let s = scenario::load(
+        "paper-fig4",
+        &[
+            "boom.rated_platform_load_kg=1000".into(),
+            "render.width_px=160".into(),
+            "render.height_px=90".into(),
+        ],
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for case in Case::standard() {
+        let r = run_case(&s.machine, &case, &grid(&s.machine), 12);
+        let one = worst_scenario(&s, &r);
+        let img = still::render_still(
+            &one,
+            &r.worst_pose,
+            &one.spec.render.camera,
+            boomsim::render::AdapterChoice::Cpu,
+        )
+        .unwrap();
+        let out = dir.path().join(format!("{}", case.slope_deg));
+        let rec = job::render_scenario(
+            &one,
+            &job::JobOptions {
+                video: false,
+                adapter: boomsim::render::AdapterChoice::Cpu,
+                ..job::JobOptions::new(&out)
+            },
+        )
+        .unwrap();
+        assert_eq!((rec.frames_first, rec.frames_end), (0, 1));
+        let frame = std::fs::read(png::frame_path(&out.join("frames"), 0)).unwrap();
+        let png_path = dir.path().join("still.png");
+        assert_eq!(
+            png::encode(&img, &png_path).unwrap(),
+            frame,
+            "{}: the still differs from the job's frame",
+            case.name
+        );
+        if !r.passed {
+            // So the frame compared carries the hazard banner.
+            assert!(rec.hazard_event_count > 0, "{}", case.name);
+        }
+    }
+}
+
+#[test]
+fn the_library_check_writes_the_record_it_returns() {
+    use boomsim::check::report::{run_check, CheckOptions, ReportError};
+    let s = scenario::load("paper-fig4", &["boom.rated_platform_load_kg=1000".into()]).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = CheckOptions {
+        grid: SPEC,
+        directions: 12,
+        max_poses: u64::MAX,
+        out_dir: dir.path().to_path_buf(),
+        render: None,
+    };
+    let report = run_check(&s, &opts).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("check.json")).unwrap(),
+        report.json
+    );
+    let v: serde_json::Value = serde_json::from_str(&report.json).unwrap();
+    for (case, c) in Case::standard().iter().zip(v["cases"].as_array().unwrap()) {
+        let direct = run_case(&s.machine, case, &grid(&s.machine), 12);
+        assert_eq!(c["passed"].as_bool(), Some(direct.passed), "{}", case.name);
+        assert_eq!(c["worst_margin_m"].as_f64(), Some(direct.worst_margin_m));
+        assert!(c["worst_png"].is_null());
+    }
+    assert_eq!(v["passed"].as_bool(), Some(false));
+    assert!(report.pngs.is_empty());
+    // Bad options are refused with what is wrong, before any file is written.
+    let empty = tempfile::tempdir().unwrap();
+    let bad = CheckOptions {
+        directions: 0,
+        out_dir: empty.path().to_path_buf(),
+        ..opts.clone()
+    };
+    assert!(matches!(
+        run_check(&s, &bad),
+        Err(ReportError::Directions(0))
+    ));
+    let unrated = scenario::load("paper-fig4", &["boom.rated_platform_load_kg=0".into()]).unwrap();
+    let bad = CheckOptions {
+        out_dir: empty.path().to_path_buf(),
+        ..opts
+    };
+    let e = run_check(&unrated, &bad).unwrap_err().to_string();
+    assert!(
+        e.contains("preset:paper-fig4") && e.contains("rated_platform_load_kg"),
+        "{e}"
+    );
+    assert!(!empty.path().join("check.json").exists());
+}

@@ -3,12 +3,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-use boomsim::check::{pose_grid, run_case, Case, CaseResult, DEFAULT_MAX_POSES};
-use boomsim::output::job::DEFAULT_MAX_FRAMES;
-use boomsim::report::PoseRecord;
+use boomsim::check::report::{run_check, CheckOptions};
+use boomsim::check::DEFAULT_MAX_POSES;
+use boomsim::render::AdapterChoice;
 use boomsim::sweep::grid::GridSpec;
-use serde::Serialize;
 
 use super::common::ScenarioArgs;
 
@@ -43,121 +41,45 @@ pub struct CheckArgs {
     pub max_poses: u64,
 }
 
-#[derive(Serialize)]
-struct CaseRecord<'a> {
-    name: &'a str,
-    load_factor: f64,
-    payload_kg: f64,
-    slope_deg: f64,
-    passed: bool,
-    poses_checked: u64,
-    worst_margin_m: f64,
-    worst_edge: &'a str,
-    worst_pose: PoseRecord,
-    worst_downhill_deg: Option<f64>,
-    worst_side_tilt_deg: f64,
-    worst_inclination_deg: f64,
-    /// The worst pose rendered, relative to the output folder.
-    worst_png: Option<String>,
-}
-
-#[derive(Serialize)]
-struct CheckRecord<'a> {
-    scenario: &'a str,
-    rated_platform_load_kg: f64,
-    grid: GridSpec,
-    /// Poses on the grid (each case evaluates each of them, the slope case once per direction).
-    grid_poses: u64,
-    passed: bool,
-    cases: Vec<CaseRecord<'a>>,
-    elapsed_s: f64,
-}
-
 pub fn run(args: CheckArgs) -> anyhow::Result<()> {
     if !(1..=360).contains(&args.directions) {
         anyhow::bail!("--directions must be in [1, 360] (got {})", args.directions);
     }
     let sc = args.scenario.load()?;
-    let rated = sc.machine.boom.rated_platform_load_kg;
-    if rated <= 0.0 {
-        anyhow::bail!(
-            "{}: boom.rated_platform_load_kg is 0; the check multiplies the rated platform load, so set it (kg, > 0)",
-            sc.origin
-        );
-    }
-    let spec = GridSpec {
-        step_deg: args.step_deg,
-        ext_step_m: args.ext_step_m,
+    let opts = CheckOptions {
+        grid: GridSpec {
+            step_deg: args.step_deg,
+            ext_step_m: args.ext_step_m,
+        },
+        directions: args.directions,
+        max_poses: args.max_poses,
+        out_dir: args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("check")),
+        render: (!args.no_render).then_some(if args.cpu {
+            AdapterChoice::Cpu
+        } else {
+            AdapterChoice::Auto
+        }),
     };
-    let grid = pose_grid(&sc.machine, spec, args.max_poses)
-        .with_context(|| format!("checking `{}`", sc.name))?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("check"));
-    let mut outputs = vec![dir.join("check.json")];
-    if !args.no_render {
-        outputs.extend(WORST_PNGS.iter().map(|n| dir.join(n)));
-    }
-    boomsim::output::preflight(&outputs)?;
-    boomsim::output::remove_stale_partials(&dir)?;
-    let start = std::time::Instant::now();
     let bar = indicatif::ProgressBar::new_spinner().with_message("checking the pose space");
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let results: Vec<CaseResult> = Case::standard()
-        .iter()
-        .map(|c| run_case(&sc.machine, c, &grid, args.directions))
-        .collect();
+    let report = run_check(&sc, &opts);
     bar.finish_and_clear();
-    let elapsed_s = start.elapsed().as_secs_f64();
-    let mut rec = CheckRecord {
-        scenario: &sc.name,
-        rated_platform_load_kg: rated,
-        grid: spec,
-        grid_poses: grid.n_poses(),
-        passed: results.iter().all(|r| r.passed),
-        cases: results
-            .iter()
-            .map(|r| CaseRecord {
-                name: &r.case.name,
-                load_factor: r.case.load_factor,
-                payload_kg: r.case.load_factor * rated,
-                slope_deg: r.case.slope_deg,
-                passed: r.passed,
-                poses_checked: r.poses_checked,
-                worst_margin_m: r.worst_margin_m,
-                worst_edge: &r.worst_edge,
-                worst_pose: PoseRecord::from(&r.worst_pose),
-                worst_downhill_deg: r.worst_downhill_deg,
-                worst_side_tilt_deg: r.worst_ground.side_tilt_rad.to_degrees(),
-                worst_inclination_deg: r.worst_ground.inclination_rad.to_degrees(),
-                worst_png: None,
-            })
-            .collect(),
-        elapsed_s,
-    };
-    if !args.no_render {
-        for (i, r) in results.iter().enumerate() {
-            let name = WORST_PNGS[usize::from(r.case.slope_deg != 0.0)];
-            render_worst(&sc, r, &dir.join(name), args.cpu)
-                .with_context(|| format!("rendering the worst pose of `{}`", r.case.name))?;
-            rec.cases[i].worst_png = Some(name.to_string());
-        }
-    }
-    let json_path = dir.join("check.json");
-    let json = boomsim::output::finite_json(&json_path, &rec)?;
-    boomsim::output::write_atomic(&json_path, json.as_bytes())?;
+    let report = report?;
     if args.json {
-        println!("{json}");
+        println!("{}", report.json);
         return Ok(());
     }
+    let rec = &report.record;
     println!(
-        "boomsim check: {} ({}), rated platform load {rated:.0} kg",
-        sc.name, sc.origin
+        "boomsim check: {} ({}), rated platform load {:.0} kg",
+        sc.name, sc.origin, rec.rated_platform_load_kg
     );
     println!(
         "grid: {} deg, {} m, {} poses; {:.2} s",
-        args.step_deg, args.ext_step_m, rec.grid_poses, elapsed_s
+        args.step_deg, args.ext_step_m, rec.grid_poses, rec.elapsed_s
     );
     for c in &rec.cases {
         let p = &c.worst_pose;
@@ -180,52 +102,9 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
         );
     }
     println!("verdict: {}", if rec.passed { "PASS" } else { "FAIL" });
-    for c in rec.cases.iter().filter_map(|c| c.worst_png.as_ref()) {
-        println!("wrote {}", dir.join(c).display());
+    for png in &report.pngs {
+        println!("wrote {}", png.display());
     }
-    println!("wrote {}", dir.join("check.json").display());
-    Ok(())
-}
-
-/// The worst poses' images: level case, slope case.
-const WORST_PNGS: [&str; 2] = ["worst_level.png", "worst_slope.png"];
-
-/// Renders the worst pose of a case (its load, its ground) to one PNG.
-fn render_worst(
-    sc: &boomsim::scenario::Scenario,
-    r: &CaseResult,
-    png: &std::path::Path,
-    cpu: bool,
-) -> anyhow::Result<()> {
-    let mut one = sc.clone();
-    one.machine.boom.payload_kg = r.case.load_factor * sc.machine.boom.rated_platform_load_kg;
-    one.machine.ground = r.worst_ground;
-    one.animation = boomsim::scenario::Animation {
-        keyframes: vec![(0.0, r.worst_pose)],
-        creep_speed_m_per_s: 0.0,
-    };
-    // A temporary folder of ours (`.NAME.PID.partial`), so that a killed check's is removed
-    // by the next one (output::remove_stale_partials).
-    let tmp = boomsim::output::temp_path(&png.with_file_name("worst"));
-    let adapter = if cpu {
-        boomsim::render::AdapterChoice::Cpu
-    } else {
-        boomsim::render::AdapterChoice::Auto
-    };
-    let rendered = (|| {
-        super::render::render_scenario(
-            &one,
-            Some((0, Some(1))),
-            tmp.clone(),
-            adapter,
-            false,
-            DEFAULT_MAX_FRAMES,
-        )?;
-        let frame = boomsim::output::png::frame_path(&tmp.join("frames"), 0);
-        std::fs::rename(&frame, png)
-            .with_context(|| format!("moving {} to {}", frame.display(), png.display()))
-    })();
-    let _ = std::fs::remove_dir_all(&tmp);
-    rendered?;
+    println!("wrote {}", report.json_path.display());
     Ok(())
 }

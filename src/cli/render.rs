@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use boomsim::output::job::{self, RenderJob, RunRecord};
+use boomsim::output::job::{self, JobOptions, Progress, RunRecord};
 use boomsim::render::{AdapterChoice, RenderOptions, Renderer};
 use boomsim::scenario::Scenario;
 
@@ -120,8 +120,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Renders `sc` into `out` (shared with `demo`, `review` and `check`), refusing an animation
-/// of more than `max_frames` frames before any work.
+/// Renders `sc` into `out` (shared with `demo` and `review`) with the progress bar, refusing
+/// an animation of more than `max_frames` frames before any work.
 pub fn render_scenario(
     sc: &Scenario,
     frames: Option<(usize, Option<usize>)>,
@@ -130,38 +130,34 @@ pub fn render_scenario(
     video: bool,
     max_frames: usize,
 ) -> anyhow::Result<RunRecord> {
-    let pose_at = |t: f64| sc.animation.pose_at(t);
-    let job = RenderJob {
-        name: sc.name.clone(),
-        origin: sc.origin.clone(),
-        resolved_toml: sc.resolved_toml(),
-        machine: &sc.machine,
-        render: sc.spec.render.clone(),
-        margin_threshold_m: sc.spec.safety.margin_threshold_m,
-        duration_s: sc.animation.duration_s(),
-        creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
-        pose_at: &pose_at,
-        frames,
-        out_dir: out.clone(),
-        adapter,
-        video,
-        progress: true,
-    };
-    let count = job::checked_frame_count(job.duration_s, job.render.fps, max_frames)
+    let render = &sc.spec.render;
+    let count = job::checked_frame_count(sc.animation.duration_s(), render.fps, max_frames)
         .with_context(|| format!("rendering `{}`", sc.name))?;
     eprintln!(
         "boomsim render: {} ({}), {} frames at {} fps, {}x{} MSAA {} -> {}",
         sc.name,
         sc.origin,
         count,
-        job.render.fps,
-        job.render.width_px,
-        job.render.height_px,
-        job.render.msaa,
+        render.fps,
+        render.width_px,
+        render.height_px,
+        render.msaa,
         out.display()
     );
-    job::run_with_max_frames(&job, max_frames)
-        .with_context(|| format!("rendering `{}` into {}", sc.name, out.display()))
+    let bar = job::frame_progress_bar();
+    let rec = job::render_scenario(
+        sc,
+        &JobOptions {
+            out_dir: out.clone(),
+            frames,
+            adapter,
+            video,
+            max_frames,
+            progress: Progress::Bar(&bar),
+        },
+    );
+    bar.finish_and_clear();
+    rec.with_context(|| format!("rendering `{}` into {}", sc.name, out.display()))
 }
 
 fn report(rec: &RunRecord) {

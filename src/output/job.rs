@@ -30,6 +30,7 @@ use crate::events::{Event, EventDetector};
 use crate::physics::{solve_pose, Machine, Pose, SolveError};
 use crate::render::{AdapterChoice, AdapterSummary, RenderError, RenderOptions, Renderer};
 use crate::scenario::spec::RenderSpec;
+use crate::scenario::Scenario;
 use crate::scene::colormap::{quantity, wheel_value, ColorScale};
 use crate::scene::{event_banner, Banner, SceneBuilder, SceneSettings};
 
@@ -254,37 +255,73 @@ fn solve_at(
     Ok((t, r))
 }
 
-/// The colour scale: the scenario's fixed range, or the whole animation's range of the
-/// colour-by value over the wheels in contact (so that it is the same for any `--frames`).
-fn color_scale(job: &RenderJob<'_>, count: usize, fps: f64) -> Result<ColorScale, JobError> {
-    let spec = &job.render;
-    let (_, _, to_unit) = quantity(spec.color_by);
-    if let Some([lo, hi]) = spec.color_range {
-        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-            return Err(JobError::ColorRange(lo, hi));
+/// Finds the colour scale of a render: the scenario's fixed range, or the range of the
+/// colour-by value over the wheels in contact of every result added.
+pub(super) struct ScaleFinder {
+    color_by: crate::scenario::spec::ColorBy,
+    colormap: crate::scenario::spec::Colormap,
+    lo: f64,
+    hi: f64,
+}
+
+impl ScaleFinder {
+    /// The fixed scale of `spec.color_range`, if it has one; `Err((lo, hi))` when that range
+    /// is not finite and increasing.
+    pub(super) fn fixed(spec: &RenderSpec) -> Result<Option<ColorScale>, (f64, f64)> {
+        let (_, _, to_unit) = quantity(spec.color_by);
+        match spec.color_range {
+            None => Ok(None),
+            Some([lo, hi]) if lo.is_finite() && hi.is_finite() && hi > lo => Ok(Some(
+                ColorScale::new(spec.color_by, spec.colormap, lo / to_unit, hi / to_unit),
+            )),
+            Some([lo, hi]) => Err((lo, hi)),
         }
-        return Ok(ColorScale::new(
-            spec.color_by,
-            spec.colormap,
-            lo / to_unit,
-            hi / to_unit,
-        ));
     }
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..count {
-        let (_, r) = solve_at(job, i, fps)?;
+
+    pub(super) fn new(spec: &RenderSpec) -> Self {
+        Self {
+            color_by: spec.color_by,
+            colormap: spec.colormap,
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+        }
+    }
+
+    pub(super) fn add(&mut self, r: &crate::physics::PoseResult) {
         for w in r.wheels.iter().filter(|w| w.in_contact) {
-            let v = wheel_value(spec.color_by, w);
+            let v = wheel_value(self.color_by, w);
             if v.is_finite() {
-                lo = lo.min(v);
-                hi = hi.max(v);
+                self.lo = self.lo.min(v);
+                self.hi = self.hi.max(v);
             }
         }
     }
-    if !lo.is_finite() {
-        (lo, hi) = (0.0, 1.0);
+
+    /// The scale over what was added ([0, 1] when nothing was).
+    pub(super) fn scale(&self) -> ColorScale {
+        let (lo, hi) = if self.lo.is_finite() {
+            (self.lo, self.hi)
+        } else {
+            (0.0, 1.0)
+        };
+        ColorScale::new(self.color_by, self.colormap, lo, hi)
     }
-    Ok(ColorScale::new(spec.color_by, spec.colormap, lo, hi))
+}
+
+/// The colour scale: the scenario's fixed range, or the whole animation's range of the
+/// colour-by value over the wheels in contact (so that it is the same for any `--frames`).
+fn color_scale(job: &RenderJob<'_>, count: usize, fps: f64) -> Result<ColorScale, JobError> {
+    if let Some(scale) =
+        ScaleFinder::fixed(&job.render).map_err(|(lo, hi)| JobError::ColorRange(lo, hi))?
+    {
+        return Ok(scale);
+    }
+    let mut finder = ScaleFinder::new(&job.render);
+    for i in 0..count {
+        let (_, r) = solve_at(job, i, fps)?;
+        finder.add(&r);
+    }
+    Ok(finder.scale())
 }
 
 fn progress_bar(len: u64, show: bool) -> indicatif::ProgressBar {
@@ -300,6 +337,42 @@ fn progress_bar(len: u64, show: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// How a render reports its progress.
+#[derive(Clone, Copy, Default)]
+pub enum Progress<'a> {
+    /// Not at all.
+    #[default]
+    Quiet,
+    /// On the caller's bar: its length is set to the frame range's and its clock restarted
+    /// before the first frame, its position is the frames done; the caller finishes it.
+    Bar(&'a indicatif::ProgressBar),
+    /// Called with (frames done, frames in the range): `(0, n)` before the first frame, then
+    /// after each frame.
+    Callback(&'a (dyn Fn(usize, usize) + Sync)),
+}
+
+impl Progress<'_> {
+    fn report(&self, done: usize, total: usize) {
+        match self {
+            Progress::Quiet => {}
+            Progress::Bar(bar) => {
+                if done == 0 {
+                    bar.set_length(total as u64);
+                    bar.reset();
+                } else {
+                    bar.set_position(done as u64);
+                }
+            }
+            Progress::Callback(f) => f(done, total),
+        }
+    }
+}
+
+/// The progress bar of the `render` command (frames, rate, time left), for [`Progress::Bar`].
+pub fn frame_progress_bar() -> indicatif::ProgressBar {
+    progress_bar(0, true)
+}
+
 /// Runs the job with the default frame limit ([`DEFAULT_MAX_FRAMES`]); returns what
 /// `run.json` records.
 pub fn run(job: &RenderJob<'_>) -> Result<RunRecord, JobError> {
@@ -307,8 +380,75 @@ pub fn run(job: &RenderJob<'_>) -> Result<RunRecord, JobError> {
 }
 
 /// Runs the job, refusing an animation of more than `max_frames` frames before any work;
-/// returns what `run.json` records.
+/// returns what `run.json` records. Shows the `render` command's progress bar when
+/// `job.progress` is set.
 pub fn run_with_max_frames(job: &RenderJob<'_>, max_frames: usize) -> Result<RunRecord, JobError> {
+    let bar = progress_bar(0, job.progress);
+    let result = run_reporting(job, max_frames, Progress::Bar(&bar));
+    bar.finish_and_clear();
+    result
+}
+
+/// Where and how [`render_scenario`] renders a scenario.
+pub struct JobOptions<'a> {
+    /// The output folder (created if missing).
+    pub out_dir: PathBuf,
+    /// Half-open frame range; `None` is every frame.
+    pub frames: Option<(usize, Option<usize>)>,
+    pub adapter: AdapterChoice,
+    /// Write `video.mp4` (needs `ffmpeg` on PATH).
+    pub video: bool,
+    /// Refuse an animation of more frames than this, before any work.
+    pub max_frames: usize,
+    pub progress: Progress<'a>,
+}
+
+impl JobOptions<'_> {
+    /// Every frame into `out_dir`, on the best adapter, with the video, the default frame
+    /// limit, and no progress report.
+    pub fn new(out_dir: impl Into<PathBuf>) -> Self {
+        Self {
+            out_dir: out_dir.into(),
+            frames: None,
+            adapter: AdapterChoice::Auto,
+            video: true,
+            max_frames: DEFAULT_MAX_FRAMES,
+            progress: Progress::Quiet,
+        }
+    }
+}
+
+/// Renders a scenario's animation into `opts.out_dir`, as `boomsim render` does: PNG frames,
+/// `video.mp4` (unless `opts.video` is false), `frames.csv`, `frames.json`, `events.json` and
+/// `run.json`. Returns what `run.json` records.
+pub fn render_scenario(sc: &Scenario, opts: &JobOptions<'_>) -> Result<RunRecord, JobError> {
+    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let job = RenderJob {
+        name: sc.name.clone(),
+        origin: sc.origin.clone(),
+        resolved_toml: sc.resolved_toml(),
+        machine: &sc.machine,
+        render: sc.spec.render.clone(),
+        margin_threshold_m: sc.spec.safety.margin_threshold_m,
+        duration_s: sc.animation.duration_s(),
+        creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
+        pose_at: &pose_at,
+        frames: opts.frames,
+        out_dir: opts.out_dir.clone(),
+        adapter: opts.adapter,
+        video: opts.video,
+        progress: false,
+    };
+    run_reporting(&job, opts.max_frames, opts.progress)
+}
+
+/// Runs the job, refusing an animation of more than `max_frames` frames before any work,
+/// reporting progress to `progress`; returns what `run.json` records.
+pub fn run_reporting(
+    job: &RenderJob<'_>,
+    max_frames: usize,
+    progress: Progress<'_>,
+) -> Result<RunRecord, JobError> {
     let started = Instant::now();
     let spec = &job.render;
     let fps = spec.fps;
@@ -380,7 +520,8 @@ pub fn run_with_max_frames(job: &RenderJob<'_>, max_frames: usize) -> Result<Run
     let mut data = FrameData::create(&job.out_dir)?;
     let mut track = EventTrack::new(job.margin_threshold_m, fps);
     let mut events: Vec<EventRecord> = Vec::new();
-    let bar = progress_bar((end - first) as u64, job.progress);
+    let total = end - first;
+    progress.report(0, total);
     let mut times = [Duration::ZERO; 5];
     let (mut rendered, mut reused) = (0usize, 0usize);
     let loop_result = (|| -> Result<(), JobError> {
@@ -460,7 +601,7 @@ pub fn run_with_max_frames(job: &RenderJob<'_>, max_frames: usize) -> Result<Run
                     }
                 }
             }
-            bar.inc(1);
+            progress.report(i + 1 - first, total);
         }
         if let (Some(prev), Some(renderer)) = (in_flight.take(), &mut renderer) {
             complete(prev, renderer, &mut times)?;
@@ -492,7 +633,6 @@ pub fn run_with_max_frames(job: &RenderJob<'_>, max_frames: usize) -> Result<Run
         v.finish()?;
     }
     times[4] += t_wait.elapsed();
-    bar.finish_and_clear();
     let n = rendered.max(1) as f64;
     let ms = |d: Duration| d.as_secs_f64() * 1e3 / n;
     let wall_s = started.elapsed().as_secs_f64();

@@ -20,6 +20,7 @@ pub mod frames_data;
 pub mod job;
 pub mod png;
 pub mod review;
+pub mod still;
 pub mod video;
 
 use std::io::Write;

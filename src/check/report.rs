@@ -1,0 +1,218 @@
+//! The check report, as `boomsim check` writes it: both cases of the standard over the pose
+//! grid, the worst pose of each rendered to a PNG ([`crate::output::still`]), and
+//! `check.json`, all in one output folder.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::{pose_grid, run_case, Case, CaseResult};
+use crate::output::still::{render_still_with, still_renderer_options, StillError};
+use crate::output::OutputError;
+use crate::output::{finite_json, png, preflight, remove_stale_partials, write_atomic};
+use crate::render::{AdapterChoice, Renderer};
+use crate::report::PoseRecord;
+use crate::scenario::Scenario;
+use crate::sweep::grid::{GridError, GridSpec};
+
+/// The worst poses' images: level case, slope case.
+pub const WORST_PNGS: [&str; 2] = ["worst_level.png", "worst_slope.png"];
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("directions must be in [1, 360] (got {0})")]
+    Directions(usize),
+    #[error("{origin}: boom.rated_platform_load_kg is 0; the check multiplies the rated platform load, so set it (kg, > 0)")]
+    NoRatedLoad { origin: String },
+    #[error("checking `{name}`")]
+    Grid {
+        name: String,
+        #[source]
+        source: GridError,
+    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error("rendering the worst pose of `{case}`")]
+    Worst {
+        case: String,
+        #[source]
+        source: StillError,
+    },
+}
+
+/// What the check does, and where its files go.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    pub grid: GridSpec,
+    /// Downhill directions tried for the slope case, evenly around the truck (1 to 360).
+    pub directions: usize,
+    /// Refuse a grid of more poses than this.
+    pub max_poses: u64,
+    /// The folder of `check.json` and the worst poses' PNGs.
+    pub out_dir: PathBuf,
+    /// Render the worst pose of each case to a PNG on this adapter; `None`: no PNGs.
+    pub render: Option<AdapterChoice>,
+}
+
+/// One case of `check.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseRecord {
+    pub name: String,
+    pub load_factor: f64,
+    pub payload_kg: f64,
+    pub slope_deg: f64,
+    pub passed: bool,
+    pub poses_checked: u64,
+    pub worst_margin_m: f64,
+    pub worst_edge: String,
+    pub worst_pose: PoseRecord,
+    pub worst_downhill_deg: Option<f64>,
+    pub worst_side_tilt_deg: f64,
+    pub worst_inclination_deg: f64,
+    /// The worst pose rendered, relative to the output folder.
+    pub worst_png: Option<String>,
+}
+
+/// `check.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckRecord {
+    pub scenario: String,
+    pub rated_platform_load_kg: f64,
+    pub grid: GridSpec,
+    /// Poses on the grid (each case evaluates each of them, the slope case once per direction).
+    pub grid_poses: u64,
+    pub passed: bool,
+    pub cases: Vec<CaseRecord>,
+    pub elapsed_s: f64,
+}
+
+/// What [`run_check`] did.
+#[derive(Debug, Clone)]
+pub struct CheckReport {
+    pub record: CheckRecord,
+    /// The cases' results, in the order of [`Case::standard`].
+    pub results: Vec<CaseResult>,
+    /// `check.json` as written.
+    pub json: String,
+    pub json_path: PathBuf,
+    /// The PNGs written (empty without rendering).
+    pub pngs: Vec<PathBuf>,
+}
+
+/// Runs both cases of [`Case::standard`] over the grid, renders each case's worst pose (with
+/// its load and its ground) to `worst_level.png` / `worst_slope.png`, and writes
+/// `check.json` into `opts.out_dir`. Every output path is checked before the work.
+pub fn run_check(sc: &Scenario, opts: &CheckOptions) -> Result<CheckReport, ReportError> {
+    if !(1..=360).contains(&opts.directions) {
+        return Err(ReportError::Directions(opts.directions));
+    }
+    let rated = sc.machine.boom.rated_platform_load_kg;
+    if rated <= 0.0 {
+        return Err(ReportError::NoRatedLoad {
+            origin: sc.origin.clone(),
+        });
+    }
+    let grid =
+        pose_grid(&sc.machine, opts.grid, opts.max_poses).map_err(|source| ReportError::Grid {
+            name: sc.name.clone(),
+            source,
+        })?;
+    let dir = &opts.out_dir;
+    let json_path = dir.join("check.json");
+    let mut outputs = vec![json_path.clone()];
+    if opts.render.is_some() {
+        outputs.extend(WORST_PNGS.iter().map(|n| dir.join(n)));
+    }
+    preflight(&outputs)?;
+    remove_stale_partials(dir)?;
+    let start = std::time::Instant::now();
+    let results: Vec<CaseResult> = Case::standard()
+        .iter()
+        .map(|c| run_case(&sc.machine, c, &grid, opts.directions))
+        .collect();
+    let elapsed_s = start.elapsed().as_secs_f64();
+    let mut record = CheckRecord {
+        scenario: sc.name.clone(),
+        rated_platform_load_kg: rated,
+        grid: opts.grid,
+        grid_poses: grid.n_poses(),
+        passed: results.iter().all(|r| r.passed),
+        cases: results
+            .iter()
+            .map(|r| CaseRecord {
+                name: r.case.name.clone(),
+                load_factor: r.case.load_factor,
+                payload_kg: r.case.load_factor * rated,
+                slope_deg: r.case.slope_deg,
+                passed: r.passed,
+                poses_checked: r.poses_checked,
+                worst_margin_m: r.worst_margin_m,
+                worst_edge: r.worst_edge.clone(),
+                worst_pose: PoseRecord::from(&r.worst_pose),
+                worst_downhill_deg: r.worst_downhill_deg,
+                worst_side_tilt_deg: r.worst_ground.side_tilt_rad.to_degrees(),
+                worst_inclination_deg: r.worst_ground.inclination_rad.to_degrees(),
+                worst_png: None,
+            })
+            .collect(),
+        elapsed_s,
+    };
+    let mut pngs = Vec::new();
+    if let Some(adapter) = opts.render {
+        // One renderer for both stills (same size), opened only here.
+        let mut renderer: Option<Renderer> = None;
+        for (i, r) in results.iter().enumerate() {
+            let name = WORST_PNGS[usize::from(r.case.slope_deg != 0.0)];
+            let path = dir.join(name);
+            let img = render_worst(sc, r, adapter, &mut renderer).map_err(|source| {
+                ReportError::Worst {
+                    case: r.case.name.clone(),
+                    source,
+                }
+            })?;
+            png::write_frame(&path, &img)?;
+            record.cases[i].worst_png = Some(name.to_string());
+            pngs.push(path);
+        }
+    }
+    let json = finite_json(&json_path, &record)?;
+    write_atomic(&json_path, json.as_bytes())?;
+    Ok(CheckReport {
+        record,
+        results,
+        json,
+        json_path,
+        pngs,
+    })
+}
+
+/// The scenario as the worst pose of a case stands: that case's load in the bucket, that
+/// case's ground, the worst pose as its `[pose]` and as its whole animation (one keyframe,
+/// no creep).
+pub fn worst_scenario(sc: &Scenario, r: &CaseResult) -> Scenario {
+    let mut one = sc.clone();
+    one.machine.boom.payload_kg = r.case.load_factor * sc.machine.boom.rated_platform_load_kg;
+    one.machine.ground = r.worst_ground;
+    one.pose = r.worst_pose;
+    one.animation = crate::scenario::Animation {
+        keyframes: vec![(0.0, r.worst_pose)],
+        creep_speed_m_per_s: 0.0,
+    };
+    one
+}
+
+/// Renders the worst pose of a case (its load, its ground), opening `renderer` if need be.
+fn render_worst(
+    sc: &Scenario,
+    r: &CaseResult,
+    adapter: AdapterChoice,
+    renderer: &mut Option<Renderer>,
+) -> Result<image::RgbaImage, StillError> {
+    let one = worst_scenario(sc, r);
+    let renderer = match renderer {
+        Some(r) => r,
+        None => renderer
+            .insert(Renderer::new(still_renderer_options(sc, adapter)).map_err(StillError::from)?),
+    };
+    render_still_with(renderer, &one, &r.worst_pose, &sc.spec.render.camera)
+}

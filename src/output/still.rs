@@ -1,0 +1,85 @@
+//! One frame of a scenario, without a render job: no output folder, no video, no per-frame
+//! data. The pose is solved, the soil pressed by that pose alone, and the scene drawn with its
+//! overlay, exactly as frame 0 of an animation holding only that pose (same colour scale,
+//! same banner for the hazards of that state), so a still and such a frame are the same pixels.
+
+use image::RgbaImage;
+
+use super::job::ScaleFinder;
+use crate::events::EventDetector;
+use crate::physics::{solve_pose, Pose, SolveError};
+use crate::render::{AdapterChoice, RenderError, RenderOptions, Renderer};
+use crate::scenario::spec::CameraSpec;
+use crate::scenario::Scenario;
+use crate::scene::{event_banner, SceneBuilder, SceneSettings};
+
+#[derive(Debug, thiserror::Error)]
+pub enum StillError {
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("render.color_range = [{0}, {1}] must be finite and increasing")]
+    ColorRange(f64, f64),
+}
+
+/// Renders `pose` of the scenario's machine (its payload, its ground) seen by `camera`, at the
+/// scenario's frame size and MSAA, on `adapter`. Opens a renderer for the one frame: to draw
+/// several stills of one size, open a [`Renderer`] once and call [`render_still_with`].
+pub fn render_still(
+    sc: &Scenario,
+    pose: &Pose,
+    camera: &CameraSpec,
+    adapter: AdapterChoice,
+) -> Result<RgbaImage, StillError> {
+    let mut renderer = Renderer::new(still_renderer_options(sc, adapter))?;
+    render_still_with(&mut renderer, sc, pose, camera)
+}
+
+/// The renderer options [`render_still`] uses for a scenario: its frame size and MSAA.
+pub fn still_renderer_options(sc: &Scenario, adapter: AdapterChoice) -> RenderOptions {
+    let spec = &sc.spec.render;
+    RenderOptions {
+        width_px: spec.width_px,
+        height_px: spec.height_px,
+        msaa: spec.msaa,
+        adapter,
+    }
+}
+
+/// [`render_still`] on an open renderer (its size and MSAA, not the scenario's, apply).
+pub fn render_still_with(
+    renderer: &mut Renderer,
+    sc: &Scenario,
+    pose: &Pose,
+    camera: &CameraSpec,
+) -> Result<RgbaImage, StillError> {
+    let spec = &sc.spec.render;
+    let r = solve_pose(&sc.machine, pose)?;
+    let color = match ScaleFinder::fixed(spec).map_err(|(lo, hi)| StillError::ColorRange(lo, hi))? {
+        Some(scale) => scale,
+        None => {
+            let mut finder = ScaleFinder::new(spec);
+            finder.add(&r);
+            finder.scale()
+        }
+    };
+    let margin_threshold_m = sc.spec.safety.margin_threshold_m;
+    let mut builder = SceneBuilder::new(
+        &sc.machine,
+        SceneSettings {
+            color,
+            camera: camera.clone(),
+            creep_speed_m_per_s: 0.0,
+            duration_s: 0.0,
+            margin_threshold_m,
+        },
+    );
+    builder.advance(0.0, &r);
+    let mut scene = builder.scene(0.0, &r);
+    let events = EventDetector::new(margin_threshold_m).step(0, 0.0, &r);
+    scene.overlay.banner = event_banner(&events);
+    let mut img = renderer.render_3d(&scene)?;
+    renderer.draw_overlay_parts(&mut img, &scene.overlay, &scene.camera);
+    Ok(img)
+}
