@@ -4,11 +4,10 @@
 //! docs/rendering.md).
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{bail, Context};
 use boomsim::output::job::{self, JobOptions, Progress, RunRecord};
-use boomsim::render::{AdapterChoice, RenderOptions, Renderer};
+use boomsim::render::AdapterChoice;
 use boomsim::scenario::Scenario;
 
 use super::common::ScenarioArgs;
@@ -198,47 +197,10 @@ fn bench(
     if a >= b || b > count {
         bail!("--frames {a}..{b}: the animation has frames 0..{count}");
     }
-    let mut renderer = Renderer::new(RenderOptions {
-        width_px: spec.width_px,
-        height_px: spec.height_px,
-        msaa: spec.msaa,
-        adapter: adapter_choice(cpu),
-    })?;
-    eprintln!("adapter: {}", renderer.adapter());
-    let scale =
-        boomsim::scene::colormap::ColorScale::new(spec.color_by, spec.colormap, 0.0, 4000.0);
-    let mut builder = boomsim::scene::SceneBuilder::new(
-        &sc.machine,
-        boomsim::scene::SceneSettings {
-            color: scale,
-            camera: spec.camera.clone(),
-            creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
-            duration_s: sc.animation.duration_s(),
-            margin_threshold_m: sc.spec.safety.margin_threshold_m,
-        },
-    );
-    // Warm up: the first frame compiles the pipelines (hundreds of ms on lavapipe).
-    let r0 = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(0.0))?;
-    builder.advance(0.0, &r0);
-    std::hint::black_box(renderer.render_3d(&builder.scene(0.0, &r0))?);
-    let mut render_s = 0.0;
-    let mut triangles = 0;
-    let cpu0 = cpu_s();
-    let t_all = Instant::now();
-    for i in a..b {
-        let t = i as f64 / spec.fps;
-        let r = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t))?;
-        builder.advance(t, &r);
-        let scene = builder.scene(t, &r);
-        triangles = scene.triangle_count();
-        let t0 = Instant::now();
-        let img = renderer.render_3d(&scene)?;
-        render_s += t0.elapsed().as_secs_f64();
-        std::hint::black_box(img);
-    }
-    let alone_s = t_all.elapsed().as_secs_f64();
-    let cpu1 = cpu_s();
-    drop(renderer);
+    let alone = job::render_alone(sc, a..b, adapter_choice(cpu))?;
+    let cpu1 = job::process_cpu_s();
+    eprintln!("adapter: {}", alone.adapter);
+    let (render_s, alone_s, triangles) = (alone.render_s, alone.total_s, alone.triangles);
     let n = (b - a) as f64;
     let tmp = tempfile_dir()?;
     let rec = render_scenario(
@@ -249,7 +211,7 @@ fn bench(
         true,
         max_frames,
     )?;
-    let cpu2 = cpu_s();
+    let cpu2 = job::process_cpu_s();
     let _ = std::fs::remove_dir_all(&tmp);
     let e2e_ms = rec.wall_s * 1e3 / n;
     let render_ms = render_s * 1e3 / n;
@@ -270,10 +232,10 @@ fn bench(
         1e3 / e2e_ms,
         e2e_ms / render_ms
     );
-    if let (Some(c0), Some(c1), Some(c2)) = (cpu0, cpu1, cpu2) {
+    if let (Some(c0), Some(c1), Some(c2)) = (alone.cpu_s, cpu1, cpu2) {
         println!(
             "CPU time per frame (all threads): render alone {:.1} ms; end to end {:.1} ms in boomsim + {:.1} ms in ffmpeg",
-            (c1.0 - c0.0) * 1e3 / n,
+            c0 * 1e3 / n,
             (c2.0 - c1.0) * 1e3 / n,
             (c2.1 - c1.1) * 1e3 / n
         );
@@ -288,23 +250,6 @@ fn bench(
         );
     }
     Ok(())
-}
-
-/// CPU seconds used so far by this process (all threads) and by its waited-for children
-/// (ffmpeg), from /proc/self/stat; `None` where there is no /proc.
-fn cpu_s() -> Option<(f64, f64)> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime is field 14 (index 11 here).
-    let rest = stat.rsplit_once(')')?.1;
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(0.0))
-        .collect();
-    let tick = 100.0; // USER_HZ on Linux
-    Some((
-        (f.get(11)? + f.get(12)?) / tick,
-        (f.get(13)? + f.get(14)?) / tick,
-    ))
 }
 
 fn tempfile_dir() -> anyhow::Result<PathBuf> {

@@ -673,6 +673,101 @@ pub fn run_reporting(
     Ok(record)
 }
 
+/// What [`render_alone`] measured.
+#[derive(Debug, Clone)]
+pub struct RenderAlone {
+    pub adapter: AdapterSummary,
+    /// Time in render and readback alone, over the frames (s).
+    pub render_s: f64,
+    /// Time in solve, scene and render, over the frames (s).
+    pub total_s: f64,
+    /// Triangles of the last frame's scene.
+    pub triangles: usize,
+    /// CPU time of this process (all threads) over the frames (s), where there is a /proc.
+    pub cpu_s: Option<f64>,
+}
+
+/// CPU seconds used so far by this process (all threads) and by its waited-for children
+/// (ffmpeg), from /proc/self/stat; `None` where there is no /proc.
+pub fn process_cpu_s() -> Option<(f64, f64)> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime is field 14 (index 11 here).
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    let tick = 100.0; // USER_HZ on Linux
+    Some((
+        (f.get(11)? + f.get(12)?) / tick,
+        (f.get(13)? + f.get(14)?) / tick,
+    ))
+}
+
+/// Solves, builds and renders the scenario's frames `frames` (at `t = i / fps`, without the
+/// overlay, the encoders or any file), after one warm-up frame that compiles the pipelines, and
+/// measures them: the first half of `boomsim render --bench`. The colour scale is fixed
+/// (0 to 4000 in SI units) so that no pass over the whole animation precedes the frames.
+pub fn render_alone(
+    sc: &Scenario,
+    frames: std::ops::Range<usize>,
+    adapter: AdapterChoice,
+) -> Result<RenderAlone, JobError> {
+    let spec = &sc.spec.render;
+    let mut renderer = Renderer::new(RenderOptions {
+        width_px: spec.width_px,
+        height_px: spec.height_px,
+        msaa: spec.msaa,
+        adapter,
+    })?;
+    let scale = ColorScale::new(spec.color_by, spec.colormap, 0.0, 4000.0);
+    let mut builder = SceneBuilder::new(
+        &sc.machine,
+        SceneSettings {
+            color: scale,
+            camera: spec.camera.clone(),
+            creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
+            duration_s: sc.animation.duration_s(),
+            margin_threshold_m: sc.spec.safety.margin_threshold_m,
+        },
+    );
+    let solve = |i: usize| {
+        let t = i as f64 / spec.fps;
+        solve_pose(&sc.machine, &sc.animation.pose_at(t))
+            .map(|r| (t, r))
+            .map_err(|source| JobError::Solve {
+                frame: i,
+                time_s: t,
+                source,
+            })
+    };
+    // Warm up: the first frame compiles the pipelines (hundreds of ms on lavapipe).
+    let (_, r0) = solve(0)?;
+    builder.advance(0.0, &r0);
+    std::hint::black_box(renderer.render_3d(&builder.scene(0.0, &r0))?);
+    let mut render_s = 0.0;
+    let mut triangles = 0;
+    let cpu0 = process_cpu_s();
+    let t_all = Instant::now();
+    for i in frames {
+        let (t, r) = solve(i)?;
+        builder.advance(t, &r);
+        let scene = builder.scene(t, &r);
+        triangles = scene.triangle_count();
+        let t0 = Instant::now();
+        let img = renderer.render_3d(&scene)?;
+        render_s += t0.elapsed().as_secs_f64();
+        std::hint::black_box(img);
+    }
+    Ok(RenderAlone {
+        adapter: renderer.adapter().clone(),
+        render_s,
+        total_s: t_all.elapsed().as_secs_f64(),
+        triangles,
+        cpu_s: cpu0.zip(process_cpu_s()).map(|(a, b)| b.0 - a.0),
+    })
+}
+
 fn write_run_record(dir: &Path, record: &RunRecord) -> Result<(), OutputError> {
     write_json(&dir.join("run.json"), record)
 }
