@@ -113,3 +113,68 @@ fn max_frames_is_the_limit_and_the_refusal_names_the_count() {
     );
     assert!(!dir.path().join("frames").exists());
 }
+
+#[test]
+fn the_library_render_job_writes_what_the_command_writes_and_reports_progress() {
+    use boomsim::output::job::{render_scenario, JobOptions, Progress};
+    use std::sync::Mutex;
+    if !has_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (cli_out, lib_out) = (dir.path().join("cli"), dir.path().join("lib"));
+    let o = boomsim(&[
+        "render",
+        "paper-fig4",
+        "--frames",
+        "20..22",
+        "--width",
+        "96",
+        "--height",
+        "54",
+        "--msaa",
+        "1",
+        "--no-video",
+        "--out",
+        cli_out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let sc = boomsim::scenario::load(
+        "paper-fig4",
+        &[
+            "render.width_px=96".into(),
+            "render.height_px=54".into(),
+            "render.msaa=1".into(),
+        ],
+    )
+    .unwrap();
+    let seen = Mutex::new(Vec::new());
+    let report = |done: usize, total: usize| seen.lock().unwrap().push((done, total));
+    let rec = render_scenario(
+        &sc,
+        &JobOptions {
+            frames: Some((20, Some(22))),
+            adapter: boomsim::render::AdapterChoice::Cpu,
+            video: false,
+            progress: Progress::Callback(&report),
+            ..JobOptions::new(&lib_out)
+        },
+    )
+    .unwrap();
+    assert_eq!((rec.frames_rendered, rec.frames_reused), (2, 0));
+    assert_eq!(*seen.lock().unwrap(), [(0, 2), (1, 2), (2, 2)]);
+    for f in [
+        "frames/frame_00020.png",
+        "frames/frame_00021.png",
+        "frames.csv",
+        "frames.json",
+        "events.json",
+    ] {
+        assert_eq!(
+            std::fs::read(cli_out.join(f)).unwrap(),
+            std::fs::read(lib_out.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(!lib_out.join("video.mp4").exists());
+}
