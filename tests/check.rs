@@ -299,26 +299,11 @@ fn check_removes_the_temporary_files_of_a_killed_run() {
     assert!(keep.exists() && dir.path().join("check.json").exists());
 }
 
-fn has_adapter() -> bool {
-    match boomsim::render::Renderer::new(boomsim::render::RenderOptions {
-        width_px: 16,
-        height_px: 16,
-        msaa: 1,
-        adapter: boomsim::render::AdapterChoice::Cpu,
-    }) {
-        Ok(_) => true,
-        Err(e) => {
-            eprintln!("SKIPPED: {e}");
-            false
-        }
-    }
-}
-
 #[test]
 fn a_worst_pose_still_is_the_frame_a_render_job_draws_of_that_pose() {
     use boomsim::check::report::worst_scenario;
     use boomsim::output::{job, png, still};
-    if !has_adapter() {
+    if !cli_support::has_cpu_adapter() {
         return;
     }
     // A heavy rating: the level case fails, so its frame carries the rollover banner.

@@ -2,6 +2,8 @@
 
 use std::process::Command;
 
+mod cli_support;
+
 fn boomsim(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_boomsim"))
         .args(args)
@@ -10,24 +12,9 @@ fn boomsim(args: &[&str]) -> std::process::Output {
         .expect("runs")
 }
 
-fn has_adapter() -> bool {
-    match boomsim::render::Renderer::new(boomsim::render::RenderOptions {
-        width_px: 16,
-        height_px: 16,
-        msaa: 1,
-        adapter: boomsim::render::AdapterChoice::Cpu,
-    }) {
-        Ok(_) => true,
-        Err(e) => {
-            eprintln!("SKIPPED: {e}");
-            false
-        }
-    }
-}
-
 #[test]
 fn render_writes_frames_data_and_run_record_for_a_frame_range() {
-    if !has_adapter() {
+    if !cli_support::has_cpu_adapter() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -118,7 +105,7 @@ fn max_frames_is_the_limit_and_the_refusal_names_the_count() {
 fn the_library_render_job_writes_what_the_command_writes_and_reports_progress() {
     use boomsim::output::job::{render_scenario, JobOptions, Progress};
     use std::sync::Mutex;
-    if !has_adapter() {
+    if !cli_support::has_cpu_adapter() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

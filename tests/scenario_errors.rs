@@ -580,3 +580,18 @@ fn a_flood_of_errors_is_listed_up_to_fifty() {
     assert_eq!(listed, 50, "{e}");
     assert!(e.contains("more invalid field(s) not listed"), "{e}");
 }
+
+#[test]
+fn unusual_values_are_warned_on_stderr_and_the_json_stays_clean() {
+    let out = cli_support::boomsim(&["solve", "paper-fig4", "--json", "--set", "soil.n=1.8"]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: --set soil.n=1.8: field `soil.n` = 1.8 is unusual"),
+        "{err}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    assert!(v["wheels"].is_array());
+    let out = cli_support::boomsim(&["solve", "paper-fig4", "--json"]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning:"));
+}

@@ -34,16 +34,28 @@ impl ScenarioArgs {
         sets
     }
 
+    /// Loads and validates the scenario ([`load_scenario`]).
     pub fn load(&self) -> anyhow::Result<boomsim::scenario::Scenario> {
-        boomsim::scenario::load(&self.scenario, &self.overrides())
-            .with_context(|| format!("loading scenario `{}`", self.scenario))
+        load_scenario(&self.scenario, &self.overrides())
     }
+}
+
+/// Loads and validates a scenario (a file or a preset name) with `--set` overrides; values that
+/// are legal but unusual are printed as warnings on stderr (stdout stays the command's output,
+/// JSON included).
+pub fn load_scenario(source: &str, sets: &[String]) -> anyhow::Result<boomsim::scenario::Scenario> {
+    let sc = boomsim::scenario::load(source, sets)
+        .with_context(|| format!("loading scenario `{source}`"))?;
+    for w in &sc.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(sc)
 }
 
 /// Formats an optional margin (None = no demand).
 pub fn margin_text(m: Option<f64>, none: &str) -> String {
     match m {
-        Some(v) => format!("{v:.2}"),
+        Some(v) => boomsim::physics::num::Fixed(v, 2).to_string(),
         None => format!("unbounded ({none})"),
     }
 }

@@ -5,8 +5,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-
 use super::render::render_scenario;
 use boomsim::render::AdapterChoice;
 
@@ -43,8 +41,7 @@ pub const DEMO_OVERRIDES: &[&str] = &[
 pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let mut set: Vec<String> = DEMO_OVERRIDES.iter().map(|s| s.to_string()).collect();
     set.extend(args.set.iter().cloned());
-    let sc =
-        boomsim::scenario::load("paper-fig4", &set).context("loading the paper-fig4 preset")?;
+    let sc = crate::cli::common::load_scenario("paper-fig4", &set)?;
     let adapter = if args.cpu {
         AdapterChoice::Cpu
     } else {

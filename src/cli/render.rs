@@ -97,8 +97,7 @@ fn adapter_choice(cpu: bool) -> AdapterChoice {
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
-    let sc = boomsim::scenario::load(&args.scenario.scenario, &args.overrides())
-        .with_context(|| format!("loading scenario `{}`", args.scenario.scenario))?;
+    let sc = crate::cli::common::load_scenario(&args.scenario.scenario, &args.overrides())?;
     let frames = args.frames.as_deref().map(parse_frames).transpose()?;
     if args.bench {
         return bench(&sc, frames, args.cpu, args.max_frames);

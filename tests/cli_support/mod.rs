@@ -22,8 +22,9 @@ pub fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
-/// Whether the CPU (software) adapter opens; prints why not and returns false otherwise, so
-/// that a render test can skip on a machine without one.
+/// Whether the CPU (software) adapter opens. Without one a render test skips (returns false,
+/// saying why), unless `BOOMSIM_REQUIRE_ADAPTER` is set (as `scripts/test` sets it, so that CI
+/// cannot pass without rendering): then it fails, naming the packages to install.
 pub fn has_cpu_adapter() -> bool {
     match boomsim::render::Renderer::new(boomsim::render::RenderOptions {
         width_px: 16,
@@ -33,6 +34,14 @@ pub fn has_cpu_adapter() -> bool {
     }) {
         Ok(_) => true,
         Err(e) => {
+            let required = std::env::var_os("BOOMSIM_REQUIRE_ADAPTER")
+                .is_some_and(|v| !v.is_empty() && v != "0");
+            assert!(
+                !required,
+                "no graphics adapter ({e}), and BOOMSIM_REQUIRE_ADAPTER is set (scripts/test sets \
+                 it): install the Debian packages libvulkan1 mesa-vulkan-drivers (Mesa's lavapipe), \
+                 or run with BOOMSIM_REQUIRE_ADAPTER=0 to skip the render tests"
+            );
             eprintln!("SKIPPED: {e}");
             false
         }
