@@ -832,7 +832,7 @@ fn margins_along_an_animation_are_those_of_solve_pose() {
             "stability_margin_m",
             "longitudinal_margin",
             "lateral_margin",
-            "moment_ratio",
+            "stability_moment_ratio",
             "rollover"
         ]
     );

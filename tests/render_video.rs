@@ -177,7 +177,7 @@ fn video_has_every_frame_at_the_frame_size_and_duration() {
     let frames = json.as_array().unwrap();
     assert_eq!(frames.len(), 12);
     assert_eq!(frames[11]["wheels"].as_array().unwrap().len(), 4);
-    let theta1 = frames[4]["theta1_deg"].as_f64().unwrap();
+    let theta1 = frames[4]["pose"]["theta1_deg"].as_f64().unwrap();
     assert!((theta1 - sweep(4.0 / FPS).theta1_rad.to_degrees()).abs() < 1e-9);
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("run.json")).unwrap())

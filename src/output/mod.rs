@@ -15,6 +15,7 @@
 //! command starts its work, so that a path in the way fails the run at once, not after an
 //! hour of rendering with half the outputs written.
 
+pub mod columns;
 pub mod figure;
 pub mod frames_data;
 pub mod job;

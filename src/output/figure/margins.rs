@@ -4,7 +4,7 @@
 //! ([`margins_along`], no rendering needed).
 //!
 //! The CSV is read by column name, so extra columns are ignored: `time_s` is required, and any
-//! of `stability_margin_m`, `longitudinal_margin`, `lateral_margin`, `moment_ratio` and
+//! of `stability_margin_m`, `longitudinal_margin`, `lateral_margin`, `stability_moment_ratio` and
 //! `rollover` (`1`/`0` or `true`/`false`) are drawn when present. An empty cell is a gap (a
 //! margin that does not apply to that frame, e.g. no side force on flat ground).
 
@@ -30,7 +30,7 @@ const RATIOS: [(&str, &str, RGBColor); 3] = [
         RGBColor(0, 158, 115),
     ),
     (
-        "moment_ratio",
+        "stability_moment_ratio",
         "moment ratio (stabilising / overturning)",
         RGBColor(204, 121, 167),
     ),
@@ -116,7 +116,7 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
     if m_col.is_none() && r_cols.iter().all(Option::is_none) {
         return Err(err(
             hl,
-            "no margin columns: expected one of stability_margin_m, longitudinal_margin, lateral_margin, moment_ratio".into(),
+            "no margin columns: expected one of stability_margin_m, longitudinal_margin, lateral_margin, stability_moment_ratio".into(),
         ));
     }
     let mut s = MarginsSeries {
