@@ -22,7 +22,7 @@
 //! [`CsvColumns`] writes such records as CSV: the header once, from the first record, and every
 //! later record must give the same columns in the same order.
 
-use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::ser;
 use serde::Serialize;
 
 /// A record that cannot become one row of the table.
@@ -73,10 +73,7 @@ impl Cell {
 /// `record` as `(column name, cell)` pairs, by the rules of the module documentation.
 pub fn flatten<T: Serialize + ?Sized>(record: &T) -> Result<Vec<(String, Cell)>, ColumnsError> {
     crate::report::ensure_finite(record)?;
-    // serde_json keeps the record's key order in its text; `Node` keeps it on the way back.
-    let text = serde_json::to_string(record).map_err(|e| ColumnsError::Serialise(e.to_string()))?;
-    let node: Node =
-        serde_json::from_str(&text).map_err(|e| ColumnsError::Serialise(e.to_string()))?;
+    let node = record.serialize(NodeSerializer)?;
     let Node::Object(fields) = node else {
         return Err(ColumnsError::NotARecord { found: node.kind() });
     };
@@ -211,8 +208,8 @@ impl CsvColumns {
     }
 }
 
-/// A JSON value that keeps its objects' key order (serde_json's own map sorts them unless its
-/// `preserve_order` feature is on, which this crate does not use).
+/// A JSON-like value that keeps its objects' key order (serde_json's own map sorts them unless
+/// its `preserve_order` feature is on, which this crate does not use).
 #[derive(Debug, Clone, PartialEq)]
 enum Node {
     Null,
@@ -288,60 +285,280 @@ impl Node {
     }
 }
 
-impl<'de> Deserialize<'de> for Node {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_any(NodeVisitor)
+/// Serialises a record into a [`Node`], keeping the key order (straight, without JSON text).
+struct NodeSerializer;
+
+impl ser::Error for ColumnsError {
+    fn custom<T: std::fmt::Display>(msg: T) -> Self {
+        ColumnsError::Serialise(msg.to_string())
     }
 }
 
-struct NodeVisitor;
+/// A list or a record being serialised; `variant` wraps it as `{variant: ...}` at the end.
+struct Compound {
+    variant: Option<&'static str>,
+    items: Vec<Node>,
+    fields: Vec<(String, Node)>,
+    key: Option<String>,
+}
 
-impl<'de> Visitor<'de> for NodeVisitor {
-    type Value = Node;
+impl Compound {
+    fn new(variant: Option<&'static str>) -> Self {
+        Self {
+            variant,
+            items: Vec::new(),
+            fields: Vec::new(),
+            key: None,
+        }
+    }
 
-    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("a JSON value")
+    fn wrap(variant: Option<&'static str>, node: Node) -> Node {
+        match variant {
+            Some(v) => Node::Object(vec![(v.to_string(), node)]),
+            None => node,
+        }
     }
-    fn visit_unit<E: de::Error>(self) -> Result<Node, E> {
-        Ok(Node::Null)
+
+    fn end_list(self) -> Result<Node, ColumnsError> {
+        Ok(Self::wrap(self.variant, Node::Array(self.items)))
     }
-    fn visit_none<E: de::Error>(self) -> Result<Node, E> {
-        Ok(Node::Null)
+
+    fn end_record(self) -> Result<Node, ColumnsError> {
+        Ok(Self::wrap(self.variant, Node::Object(self.fields)))
     }
-    fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Node, D::Error> {
-        Node::deserialize(d)
-    }
-    fn visit_bool<E: de::Error>(self, v: bool) -> Result<Node, E> {
+}
+
+impl ser::Serializer for NodeSerializer {
+    type Ok = Node;
+    type Error = ColumnsError;
+    type SerializeSeq = Compound;
+    type SerializeTuple = Compound;
+    type SerializeTupleStruct = Compound;
+    type SerializeTupleVariant = Compound;
+    type SerializeMap = Compound;
+    type SerializeStruct = Compound;
+    type SerializeStructVariant = Compound;
+
+    fn serialize_bool(self, v: bool) -> Result<Node, ColumnsError> {
         Ok(Node::Bool(v))
     }
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Node, E> {
+    fn serialize_i8(self, v: i8) -> Result<Node, ColumnsError> {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i16(self, v: i16) -> Result<Node, ColumnsError> {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i32(self, v: i32) -> Result<Node, ColumnsError> {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i64(self, v: i64) -> Result<Node, ColumnsError> {
         Ok(Node::Number(v.to_string()))
     }
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Node, E> {
+    fn serialize_u8(self, v: u8) -> Result<Node, ColumnsError> {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u16(self, v: u16) -> Result<Node, ColumnsError> {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u32(self, v: u32) -> Result<Node, ColumnsError> {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u64(self, v: u64) -> Result<Node, ColumnsError> {
         Ok(Node::Number(v.to_string()))
     }
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Node, E> {
+    fn serialize_f32(self, v: f32) -> Result<Node, ColumnsError> {
+        self.serialize_f64(v.into())
+    }
+    fn serialize_f64(self, v: f64) -> Result<Node, ColumnsError> {
+        // `ensure_finite` has refused non-finite numbers, naming them, before this runs.
         Ok(Node::Number(v.to_string()))
     }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Node, E> {
+    fn serialize_char(self, v: char) -> Result<Node, ColumnsError> {
         Ok(Node::String(v.to_string()))
     }
-    fn visit_string<E: de::Error>(self, v: String) -> Result<Node, E> {
-        Ok(Node::String(v))
+    fn serialize_str(self, v: &str) -> Result<Node, ColumnsError> {
+        Ok(Node::String(v.to_string()))
     }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Node, A::Error> {
-        let mut items = Vec::new();
-        while let Some(v) = seq.next_element()? {
-            items.push(v);
-        }
-        Ok(Node::Array(items))
+    fn serialize_bytes(self, v: &[u8]) -> Result<Node, ColumnsError> {
+        Ok(Node::Array(
+            v.iter().map(|b| Node::Number(b.to_string())).collect(),
+        ))
     }
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Node, A::Error> {
-        let mut fields = Vec::new();
-        while let Some((k, v)) = map.next_entry::<String, Node>()? {
-            fields.push((k, v));
-        }
-        Ok(Node::Object(fields))
+    fn serialize_none(self) -> Result<Node, ColumnsError> {
+        Ok(Node::Null)
+    }
+    fn serialize_some<T: Serialize + ?Sized>(self, value: &T) -> Result<Node, ColumnsError> {
+        value.serialize(self)
+    }
+    fn serialize_unit(self) -> Result<Node, ColumnsError> {
+        Ok(Node::Null)
+    }
+    fn serialize_unit_struct(self, _name: &'static str) -> Result<Node, ColumnsError> {
+        Ok(Node::Null)
+    }
+    fn serialize_unit_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+    ) -> Result<Node, ColumnsError> {
+        Ok(Node::String(variant.to_string()))
+    }
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(
+        self,
+        _name: &'static str,
+        value: &T,
+    ) -> Result<Node, ColumnsError> {
+        value.serialize(self)
+    }
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        value: &T,
+    ) -> Result<Node, ColumnsError> {
+        Ok(Compound::wrap(Some(variant), value.serialize(self)?))
+    }
+    fn serialize_seq(self, _len: Option<usize>) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(None))
+    }
+    fn serialize_tuple(self, _len: usize) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(None))
+    }
+    fn serialize_tuple_struct(
+        self,
+        _name: &'static str,
+        _len: usize,
+    ) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(None))
+    }
+    fn serialize_tuple_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        _len: usize,
+    ) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(Some(variant)))
+    }
+    fn serialize_map(self, _len: Option<usize>) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(None))
+    }
+    fn serialize_struct(self, _name: &'static str, _len: usize) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(None))
+    }
+    fn serialize_struct_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        _len: usize,
+    ) -> Result<Compound, ColumnsError> {
+        Ok(Compound::new(Some(variant)))
+    }
+}
+
+impl ser::SerializeSeq for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
+        self.items.push(value.serialize(NodeSerializer)?);
+        Ok(())
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_list()
+    }
+}
+
+impl ser::SerializeTuple for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
+        ser::SerializeSeq::serialize_element(self, value)
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_list()
+    }
+}
+
+impl ser::SerializeTupleStruct for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
+        ser::SerializeSeq::serialize_element(self, value)
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_list()
+    }
+}
+
+impl ser::SerializeTupleVariant for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
+        ser::SerializeSeq::serialize_element(self, value)
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_list()
+    }
+}
+
+impl ser::SerializeMap for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_key<T: Serialize + ?Sized>(&mut self, key: &T) -> Result<(), ColumnsError> {
+        self.key = Some(match key.serialize(NodeSerializer)? {
+            Node::String(s) | Node::Number(s) => s,
+            Node::Bool(b) => b.to_string(),
+            other => {
+                return Err(ColumnsError::Serialise(format!(
+                    "a map key must be text, not {}",
+                    other.kind()
+                )))
+            }
+        });
+        Ok(())
+    }
+    fn serialize_value<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
+        let key = self.key.take().unwrap_or_default();
+        self.fields.push((key, value.serialize(NodeSerializer)?));
+        Ok(())
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_record()
+    }
+}
+
+impl ser::SerializeStruct for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_field<T: Serialize + ?Sized>(
+        &mut self,
+        key: &'static str,
+        value: &T,
+    ) -> Result<(), ColumnsError> {
+        self.fields
+            .push((key.to_string(), value.serialize(NodeSerializer)?));
+        Ok(())
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_record()
+    }
+}
+
+impl ser::SerializeStructVariant for Compound {
+    type Ok = Node;
+    type Error = ColumnsError;
+    fn serialize_field<T: Serialize + ?Sized>(
+        &mut self,
+        key: &'static str,
+        value: &T,
+    ) -> Result<(), ColumnsError> {
+        ser::SerializeStruct::serialize_field(self, key, value)
+    }
+    fn end(self) -> Result<Node, ColumnsError> {
+        self.end_record()
     }
 }
 
