@@ -682,4 +682,46 @@ mod tests {
             Err(ColumnsError::NotARecord { .. })
         ));
     }
+
+    #[test]
+    fn objects_without_a_name_and_flattened_records_keep_their_order() {
+        #[derive(Serialize)]
+        struct Warning {
+            code: &'static str,
+            wheel: Option<&'static str>,
+        }
+        #[derive(Serialize)]
+        struct Inner {
+            b: u8,
+            a: u8,
+        }
+        #[derive(Serialize)]
+        struct Outer {
+            z: u8,
+            #[serde(flatten)]
+            inner: Inner,
+            warnings: Vec<Warning>,
+        }
+        let rec = Outer {
+            z: 1,
+            inner: Inner { b: 2, a: 3 },
+            warnings: vec![
+                Warning {
+                    code: "deep",
+                    wheel: Some("rear"),
+                },
+                Warning {
+                    code: "soft",
+                    wheel: None,
+                },
+            ],
+        };
+        let cells = flatten(&rec).unwrap();
+        let names: Vec<&str> = cells.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["z", "b", "a", "warnings"]);
+        assert_eq!(
+            cells[3].1,
+            Cell::Text(r#"{"code":"deep","wheel":"rear"}|{"code":"soft","wheel":null}"#.into())
+        );
+    }
 }
