@@ -8,7 +8,37 @@ pub mod finite;
 pub use finite::{ensure_finite, NonFiniteError};
 
 use crate::physics::terra::TireState;
-use crate::physics::{Pose, PoseResult, WheelResult};
+use crate::physics::{Pose, PoseResult, PoseWarning, Warning, WheelResult};
+
+/// One physics warning as written to JSON: a stable `code` to filter on (docs/json.md lists
+/// them), the wheel it concerns (`null` for the whole pose, and for `tire`), and the message
+/// as the table prints it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WarningRecord {
+    pub code: &'static str,
+    pub wheel: Option<&'static str>,
+    pub message: String,
+}
+
+impl From<&PoseWarning> for WarningRecord {
+    fn from(w: &PoseWarning) -> Self {
+        Self {
+            code: w.code(),
+            wheel: w.wheel.map(|id| id.name()),
+            message: w.to_string(),
+        }
+    }
+}
+
+impl From<&Warning> for WarningRecord {
+    fn from(w: &Warning) -> Self {
+        Self {
+            code: w.code(),
+            wheel: None,
+            message: w.to_string(),
+        }
+    }
+}
 
 /// One wheel (or one tire at one load, for `boomsim tire`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -89,6 +119,23 @@ impl WheelRecord {
     }
 }
 
+/// One row of `tire --json`: the wheel record and the tire's warnings at that load.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TireRecord {
+    #[serde(flatten)]
+    pub wheel: WheelRecord,
+    pub warnings: Vec<WarningRecord>,
+}
+
+impl TireRecord {
+    pub fn from_tire(name: &str, t: &TireState) -> Self {
+        Self {
+            wheel: WheelRecord::from_tire(name, true, t),
+            warnings: t.warnings.iter().map(WarningRecord::from).collect(),
+        }
+    }
+}
+
 /// A pose in user units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PoseRecord {
@@ -134,7 +181,8 @@ pub struct SolveRecord {
     pub normal_weight_n: f64,
     pub cog_m: [f64; 3],
     pub weight_point_m: [f64; 2],
-    pub warnings: Vec<String>,
+    /// `[{code, wheel, message}]` (docs/json.md lists the codes).
+    pub warnings: Vec<WarningRecord>,
 }
 
 impl From<&PoseResult> for SolveRecord {
@@ -154,7 +202,7 @@ impl From<&PoseResult> for SolveRecord {
             normal_weight_n: r.normal_weight_n,
             cog_m: r.cog_in_truck.to_array(),
             weight_point_m: r.weight_point_in_truck.to_array(),
-            warnings: r.warnings.clone(),
+            warnings: r.warnings.iter().map(WarningRecord::from).collect(),
         }
     }
 }

@@ -11,6 +11,8 @@ const NULLABLE: &[&str] = &[
     "stability_moment_ratio",
     "longitudinal_margin",
     "lateral_margin",
+    // `warnings[i].wheel`: a warning about the whole pose (or from `tire`) names no wheel.
+    "wheel",
 ];
 
 /// Fails on a `null` anywhere but under a documented nullable key.

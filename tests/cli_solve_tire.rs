@@ -136,3 +136,139 @@ fn bad_input_exits_non_zero_with_the_field_named() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("front") && err.contains("rear"), "{err}");
 }
+
+/// The warnings of `solve --json` as `(code, wheel, message)`.
+fn warnings_of(v: &serde_json::Value) -> Vec<(String, Option<String>, String)> {
+    v["warnings"]
+        .as_array()
+        .expect("warnings is a list")
+        .iter()
+        .map(|w| {
+            let keys: Vec<&str> = w.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+            assert_eq!(keys.len(), 3, "{w}");
+            (
+                w["code"].as_str().expect("code is text").to_string(),
+                w["wheel"].as_str().map(str::to_string),
+                w["message"].as_str().expect("message is text").to_string(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn solve_json_warnings_carry_a_code_the_wheel_and_the_message() {
+    // The boom over the left side with a payload: one wheel lifts (300 kg) or the truck tips
+    // (800 kg); the paper preset forces elastic mode where eq. 1 predicts rigid and has
+    // bulldozing off.
+    for payload in ["300", "800"] {
+        let sets = [
+            "pose.theta1_deg=90".to_string(),
+            format!("boom.payload_kg={payload}"),
+        ];
+        let v = json(&[
+            "solve",
+            "paper-fig4",
+            "--json",
+            "--set",
+            &sets[0],
+            "--set",
+            &sets[1],
+        ]);
+        let got = warnings_of(&v);
+        let s = boomsim::scenario::load("paper-fig4", &sets).unwrap();
+        let r = boomsim::physics::solve_pose(&s.machine, &s.pose).unwrap();
+        let want: Vec<(String, Option<String>, String)> = r
+            .warnings
+            .iter()
+            .map(|w| {
+                (
+                    w.code().to_string(),
+                    w.wheel.map(|id| id.name().to_string()),
+                    w.to_string(),
+                )
+            })
+            .collect();
+        assert_eq!(got, want, "payload {payload}");
+        let codes: Vec<&str> = got.iter().map(|w| w.0.as_str()).collect();
+        assert!(codes.contains(&"mode_forced"), "{codes:?}");
+        assert!(codes.contains(&"bulldozing_ignored"), "{codes:?}");
+        // Each tire warning names its wheel, in the field and at the head of the message.
+        for (code, wheel, message) in &got {
+            if code == "mode_forced" || code == "bulldozing_ignored" {
+                let wheel = wheel.as_deref().expect("a tire warning has a wheel");
+                assert!(
+                    message.starts_with(&format!("{wheel}: tire `")),
+                    "{message}"
+                );
+            }
+        }
+        let rollover: Vec<_> = got.iter().filter(|w| w.0 == "rollover").collect();
+        let lifted: Vec<_> = got.iter().filter(|w| w.0 == "wheel_lifted_off").collect();
+        if payload == "300" {
+            assert_eq!(v["rollover"], false);
+            assert!(rollover.is_empty(), "{got:?}");
+            assert_eq!(lifted.len(), 1, "{got:?}");
+            // Boom over the left: a right-hand wheel lifts.
+            let wheel = lifted[0].1.as_deref().unwrap();
+            assert!(wheel.ends_with("_right"), "{wheel}");
+            assert!(
+                lifted[0]
+                    .2
+                    .starts_with(&format!("{wheel} wheel lifted off (")),
+                "{}",
+                lifted[0].2
+            );
+        } else {
+            assert_eq!(v["rollover"], true);
+            assert_eq!(rollover.len(), 1, "{got:?}");
+            assert_eq!(
+                rollover[0].1, None,
+                "a rollover is the pose's, not a wheel's"
+            );
+            assert!(
+                rollover[0].2.starts_with("ROLLOVER: ") && rollover[0].2.contains("left side"),
+                "{}",
+                rollover[0].2
+            );
+        }
+        // The table prints the same messages.
+        let table = boomsim(&["solve", "paper-fig4", "--set", &sets[0], "--set", &sets[1]]);
+        let text = String::from_utf8_lossy(&table.stdout);
+        for (_, _, message) in &got {
+            assert!(
+                text.contains(&format!("  - {message}\n")),
+                "{message}\n{text}"
+            );
+        }
+    }
+}
+
+#[test]
+fn tire_json_rows_carry_the_tires_warnings() {
+    // The paper preset forces the front tire elastic; eq. 1 predicts rigid at these loads.
+    let v = json(&[
+        "tire",
+        "paper-fig4",
+        "--tire",
+        "front",
+        "--loads-kn",
+        "11,14",
+        "--json",
+    ]);
+    for row in v.as_array().unwrap() {
+        let w = row["warnings"].as_array().expect("a warnings list per row");
+        let forced = w
+            .iter()
+            .find(|w| w["code"] == "mode_forced")
+            .unwrap_or_else(|| panic!("{row}"));
+        assert!(forced["wheel"].is_null(), "{forced}");
+        let kn = row["normal_load_n"].as_f64().unwrap() / 1e3;
+        let m = forced["message"].as_str().unwrap();
+        assert!(
+            m.starts_with(&format!(
+                "tire `front` at {kn:.1} kN: mode forced to elastic"
+            )),
+            "{m}"
+        );
+    }
+}

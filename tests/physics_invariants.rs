@@ -3,7 +3,7 @@
 
 use boomsim::physics::statics::{solve_by_removal, solve_exact, Support};
 use boomsim::physics::terra::{elastic, solve_tire};
-use boomsim::physics::{solve_pose, EntryArcModel, Ground, Machine, Pose};
+use boomsim::physics::{solve_pose, EntryArcModel, Ground, Machine, Pose, Warning};
 use boomsim::scenario;
 use glam::DVec2;
 
@@ -186,7 +186,10 @@ fn rollover_just_inside_and_just_outside_the_support_polygon() {
     assert!(outside.rollover && outside.stability.margin_m < 0.0);
     assert!(outside.stability.moment_ratio.unwrap() < 1.0);
     assert_eq!(outside.stability.tipping_edge.describe(), "left side");
-    assert!(outside.warnings.iter().any(|w| w.contains("ROLLOVER")));
+    assert!(outside.warnings.iter().any(|w| w.wheel.is_none()
+        && matches!(w.warning, Warning::Rollover { edge, overhang_m }
+            if edge == outside.stability.tipping_edge && overhang_m == -outside.stability.margin_m)
+        && w.to_string().starts_with("ROLLOVER")));
     // Just inside, the right-hand wheels have lifted: the truck stands on the left edge.
     assert!(
         !inside.wheels[1].in_contact && !inside.wheels[3].in_contact
@@ -252,7 +255,26 @@ fn a_lifted_wheel_carries_nothing_and_is_reported() {
     assert_eq!(lifted[0].normal_load_n, 0.0);
     assert_eq!(lifted[0].tire.rolling_resistance_n, 0.0);
     assert!(lifted[0].compression_m < 0.0);
-    assert!(r.warnings.iter().any(|w| w.contains("lifted off")));
+    let lift: Vec<_> = r
+        .warnings
+        .iter()
+        .filter(|w| w.code() == "wheel_lifted_off")
+        .collect();
+    assert_eq!(lift.len(), 1, "{:?}", r.warnings);
+    assert_eq!(lift[0].wheel, Some(lifted[0].id));
+    assert_eq!(
+        lift[0].warning,
+        Warning::LiftedOff {
+            clearance_m: -lifted[0].compression_m
+        }
+    );
+    assert!(
+        lift[0]
+            .to_string()
+            .starts_with(&format!("{} wheel lifted off (", lifted[0].id.name())),
+        "{}",
+        lift[0]
+    );
 }
 
 /// Issue 11: at the point of lift-off the rear right wheel carried 3.1e-12 N and its flexing

@@ -100,7 +100,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
     } else {
         println!("warnings:");
         for w in &rec.warnings {
-            println!("  - {w}");
+            println!("  - {}", w.message);
         }
     }
     Ok(())

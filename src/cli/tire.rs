@@ -3,7 +3,8 @@
 
 use anyhow::{bail, Context};
 use boomsim::physics::num::Sig;
-use boomsim::report::{ensure_finite, WheelRecord};
+use boomsim::physics::Warning;
+use boomsim::report::{ensure_finite, TireRecord, WheelRecord};
 use boomsim::scenario::blame;
 
 use super::common::ScenarioArgs;
@@ -18,7 +19,7 @@ pub struct TireArgs {
     /// Loads in kN: a list `11,10,8` or a range `start:stop:step`.
     #[arg(long = "loads-kn", value_name = "LIST")]
     pub loads_kn: String,
-    /// Print a JSON array of rows.
+    /// Print a JSON array of rows (each with the tire's warnings at that load).
     #[arg(long, conflicts_with = "csv")]
     pub json: bool,
     /// Print CSV.
@@ -82,7 +83,7 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
         // The refusal names the tire, the load and the fields behind it.
         let state = blame::solve_tire(&sc, &overrides, tire, w_kn * 1e3)?;
         warnings.extend(state.warnings.iter().map(|w| (*w_kn, w.clone())));
-        rows.push(WheelRecord::from_tire(&tire.name, true, &state));
+        rows.push(TireRecord::from_tire(&tire.name, &state));
     }
     // Before anything is printed, in any format: a NaN must not pass as `null` or `NaN`.
     ensure_finite(&rows)?;
@@ -91,7 +92,7 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
     } else if args.csv {
         println!("{}", WheelRecord::CSV_HEADER);
         for r in &rows {
-            println!("{}", r.csv_row());
+            println!("{}", r.wheel.csv_row());
         }
     } else {
         println!(
@@ -112,7 +113,7 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
             "R_x kN",
             "f"
         );
-        for r in &rows {
+        for r in rows.iter().map(|r| &r.wheel) {
             println!(
                 "{:>7.2} {:>8.4} {:>8.4} {:>9.5} {:>8.4} {:>7.4} {:>8.1} {:>7.4} {:>7.4} {:>7.4} {:>7.4}  {}/{}",
                 r.normal_load_n / 1e3,
@@ -137,32 +138,27 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// One line per kind of warning, not one per load: warnings that differ only in their numbers
-/// are grouped, with how many loads they concern; the first of each group is shown in full.
-fn summarise_warnings(warnings: &[(f64, String)]) -> Vec<String> {
-    let shape = |w: &str| -> String {
-        w.chars()
-            .filter(|c| !c.is_ascii_digit() && *c != '.')
-            .collect()
-    };
-    let mut groups: Vec<(String, &str, Vec<f64>)> = Vec::new();
+/// One line per kind of warning, not one per load: warnings of the same code are grouped, with
+/// how many loads they concern; the first of each group is shown in full.
+fn summarise_warnings(warnings: &[(f64, Warning)]) -> Vec<String> {
+    let mut groups: Vec<(&Warning, Vec<f64>)> = Vec::new();
     for (load_kn, w) in warnings {
-        let key = shape(w);
-        match groups.iter_mut().find(|g| g.0 == key) {
-            Some(g) => g.2.push(*load_kn),
-            None => groups.push((key, w.as_str(), vec![*load_kn])),
+        match groups.iter_mut().find(|g| g.0.code() == w.code()) {
+            Some(g) => g.1.push(*load_kn),
+            None => groups.push((w, vec![*load_kn])),
         }
     }
     groups
         .into_iter()
-        .map(|(_, first, loads)| {
+        .map(|(first, loads)| {
             if loads.len() == 1 {
                 first.to_string()
             } else {
                 let lo = loads.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = loads.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 format!(
-                    "{first} [and the same at {} more loads, {lo} to {hi} kN]",
+                    "{first} [and the same kind ({}) at {} more loads, {lo} to {hi} kN]",
+                    first.code(),
                     loads.len() - 1
                 )
             }
@@ -173,23 +169,36 @@ fn summarise_warnings(warnings: &[(f64, String)]) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use boomsim::physics::TireMode;
 
     #[test]
-    fn warnings_that_differ_only_in_numbers_are_grouped() {
+    fn warnings_of_the_same_code_are_grouped() {
+        let forced = |load_n: f64, critical_pressure_pa: f64| Warning::ModeForced {
+            tire: "front".into(),
+            load_n,
+            used: TireMode::Rigid,
+            predicted: TireMode::Elastic,
+            tire_pressure_pa: 250e3,
+            critical_pressure_pa,
+        };
+        let bulldozing = Warning::BulldozingIgnored {
+            tire: "front".into(),
+            load_n: 3e3,
+            sinkage_m: 0.05,
+            threshold_m: 0.04,
+        };
         let w = vec![
-            (
-                2.0,
-                "tire at 2.0 kN: mode forced (p_gcr = 64 kPa)".to_string(),
-            ),
-            (
-                3.0,
-                "tire at 3.0 kN: mode forced (p_gcr = 82 kPa)".to_string(),
-            ),
-            (3.0, "tire at 3.0 kN: sinkage 0.05 m exceeds 6%".to_string()),
+            (2.0, forced(2e3, 64e3)),
+            (3.0, forced(3e3, 82e3)),
+            (3.0, bulldozing.clone()),
         ];
         let s = summarise_warnings(&w);
         assert_eq!(s.len(), 2, "{s:?}");
-        assert!(s[0].contains("1 more loads, 2 to 3 kN"), "{s:?}");
-        assert_eq!(s[1], w[2].1);
+        assert!(s[0].starts_with(&w[0].1.to_string()), "{s:?}");
+        assert!(
+            s[0].ends_with("[and the same kind (mode_forced) at 1 more loads, 2 to 3 kN]"),
+            "{s:?}"
+        );
+        assert_eq!(s[1], bulldozing.to_string());
     }
 }

@@ -122,7 +122,7 @@ impl FrameRecord {
             longitudinal_margin: r.longitudinal_margin,
             lateral_margin: r.lateral_margin,
             total_rolling_resistance_n: r.total_rolling_resistance_n,
-            warnings: r.warnings.clone(),
+            warnings: r.warnings.iter().map(ToString::to_string).collect(),
             events: Vec::new(),
         }
     }

@@ -11,6 +11,7 @@
 //! - [`terra`]: tire-soil contact (mode, elastic and rigid solves) and motion resistance.
 //! - [`mobility`]: longitudinal, lateral and rollover margins.
 //! - [`solve`]: one pose, end to end.
+//! - [`warning`]: the caveats a successful solve carries, as typed values with stable codes.
 
 pub mod kinematics;
 pub mod mass;
@@ -23,6 +24,8 @@ pub mod solve;
 pub mod stability;
 pub mod statics;
 pub mod terra;
+pub mod warning;
 
 pub use model::*;
 pub use solve::{solve_pose, PoseResult, SolveError, WheelResult};
+pub use warning::{PoseWarning, Warning};

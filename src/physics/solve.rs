@@ -6,10 +6,11 @@ use super::kinematics::{self, BoomState};
 use super::mass::{self, PointMass};
 use super::mobility;
 use super::model::{Machine, Pose, PoseVar, WheelId};
-use super::num::{Fixed, Sig};
+use super::num::Sig;
 use super::stability::{self, Stability};
 use super::statics::{self, Reactions, StaticsError, Support};
 use super::terra::{self, TerraError, TireState};
+use super::warning::{PoseWarning, Warning};
 
 /// One wheel's result.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +45,7 @@ pub struct PoseResult {
     pub total_rolling_resistance_n: f64,
     pub longitudinal_margin: Option<f64>,
     pub lateral_margin: Option<f64>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<PoseWarning>,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -184,22 +185,21 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
         PoseQuantity::Stability,
     )?;
     let mut warnings = Vec::new();
-    let reactions = match statics::solve_exact(
-        &supports(machine),
-        load.normal_n,
-        load.point_in_truck,
-    ) {
-        Ok(r) if !stab.rollover => r,
-        Ok(_) | Err(StaticsError::NoEquilibrium) => {
-            warnings.push(format!(
-                    "ROLLOVER: the effective weight point is {} m outside the {} edge; there is no static equilibrium, and the loads shown are those on the tipping edge at the moment of tipping",
-                    Fixed(-stab.margin_m, 3),
-                    stab.tipping_edge.describe()
-                ));
-            tipping_reactions(&contacts, &stab, load.normal_n, load.point_in_truck)
-        }
-        Err(e) => return Err(e.into()),
-    };
+    let reactions =
+        match statics::solve_exact(&supports(machine), load.normal_n, load.point_in_truck) {
+            Ok(r) if !stab.rollover => r,
+            Ok(_) | Err(StaticsError::NoEquilibrium) => {
+                warnings.push(PoseWarning {
+                    wheel: None,
+                    warning: Warning::Rollover {
+                        overhang_m: -stab.margin_m,
+                        edge: stab.tipping_edge,
+                    },
+                });
+                tipping_reactions(&contacts, &stab, load.normal_n, load.point_in_truck)
+            }
+            Err(e) => return Err(e.into()),
+        };
     finite_or(
         reactions.load_n.iter().all(|v| v.is_finite())
             && reactions.compression_m.iter().all(|v| v.is_finite()),
@@ -218,13 +218,17 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
         )
         .map_err(|source| SolveError::Tire { wheel: w, source })?;
         if !reactions.in_contact[i] && !stab.rollover {
-            warnings.push(format!(
-                "{} wheel lifted off ({} mm clear of the ground)",
-                w.name(),
-                Fixed(-reactions.compression_m[i] * 1e3, 1)
-            ));
+            warnings.push(PoseWarning {
+                wheel: Some(w),
+                warning: Warning::LiftedOff {
+                    clearance_m: -reactions.compression_m[i],
+                },
+            });
         }
-        warnings.extend(state.warnings.iter().map(|s| format!("{}: {s}", w.name())));
+        warnings.extend(state.warnings.iter().map(|warning| PoseWarning {
+            wheel: Some(w),
+            warning: warning.clone(),
+        }));
         let cap = mobility::shear_capacity_n(
             &machine.soil,
             state.contact_area_m2,
@@ -250,14 +254,16 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
     let longitudinal_margin = mobility::margin(driven_capacity, total_rx + load.along_x_n.abs());
     let lateral_margin = mobility::margin(all_capacity, load.along_y_n.abs());
     if let Some(m) = longitudinal_margin.filter(|&m| m < 1.0) {
-        warnings.push(format!(
-            "loss of longitudinal mobility: driven wheels' shear capacity is {m:.2} of resistance plus grade (wheels slip)"
-        ));
+        warnings.push(PoseWarning {
+            wheel: None,
+            warning: Warning::LongitudinalMobilityLost { margin: m },
+        });
     }
     if let Some(m) = lateral_margin.filter(|&m| m < 1.0) {
-        warnings.push(format!(
-            "loss of lateral mobility: shear capacity is {m:.2} of the side force (side skid)"
-        ));
+        warnings.push(PoseWarning {
+            wheel: None,
+            warning: Warning::LateralMobilityLost { margin: m },
+        });
     }
     Ok(PoseResult {
         pose: *pose,

@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use super::model::{ModeSetting, ModelOptions, Soil, Tire, TireMode};
 use super::num::Sig;
+use super::warning::{SinkageLimit, Warning};
 
 /// Everything the model says about one tire at one load.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -38,7 +39,7 @@ pub struct TireState {
     /// Sinkage beyond the wheel radius or the ground clearance: the model is out of range and
     /// the wheel is stuck.
     pub immobilised: bool,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -172,15 +173,14 @@ pub fn solve_tire(
     };
     let mut warnings = Vec::new();
     if mode_used != mode_predicted {
-        warnings.push(format!(
-            "tire `{}` at {:.1} kN: mode forced to {} but eq. 1 predicts {} (p_i + p_c = {:.0} kPa, p_gcr = {:.0} kPa)",
-            tire.name,
-            load_n / 1e3,
-            mode_used.name(),
-            mode_predicted.name(),
-            (tire.inflation_pressure_pa + tire.carcass_pressure_pa) / 1e3,
-            critical_pressure_pa / 1e3
-        ));
+        warnings.push(Warning::ModeForced {
+            tire: tire.name.clone(),
+            load_n,
+            used: mode_used,
+            predicted: mode_predicted,
+            tire_pressure_pa: tire.inflation_pressure_pa + tire.carcass_pressure_pa,
+            critical_pressure_pa,
+        });
     }
     if load_n == 0.0 {
         return Ok(unloaded(
@@ -196,11 +196,10 @@ pub fn solve_tire(
         TireMode::Rigid => rigid::solve(tire, soil, load_n)?,
     };
     if !resolved(&contact, mode_used) {
-        warnings.push(format!(
-            "tire `{}`: a load of {} N is below what the model resolves in floating point (the contact patch underflows); it is taken as no load",
-            tire.name,
-            Sig(load_n)
-        ));
+        warnings.push(Warning::LoadTakenAsNoLoad {
+            tire: tire.name.clone(),
+            load_n,
+        });
         return Ok(unloaded(
             load_n,
             mode_predicted,
@@ -227,27 +226,29 @@ pub fn solve_tire(
         resistance::bulldozing_n(soil, contact.width_m, contact.sinkage_m)
     } else {
         if contact.sinkage_m > BULLDOZING_SINKAGE_FRACTION * d {
-            warnings.push(format!(
-                "tire `{}` at {:.1} kN: sinkage {:.3} m exceeds 6% of the diameter ({:.3} m), where bulldozing matters; it is off (model.bulldozing = false)",
-                tire.name,
-                load_n / 1e3,
-                contact.sinkage_m,
-                BULLDOZING_SINKAGE_FRACTION * d
-            ));
+            warnings.push(Warning::BulldozingIgnored {
+                tire: tire.name.clone(),
+                load_n,
+                sinkage_m: contact.sinkage_m,
+                threshold_m: BULLDOZING_SINKAGE_FRACTION * d,
+            });
         }
         0.0
     };
     let limit = tire.radius_m().min(ground_clearance_m);
     let immobilised = contact.sinkage_m > limit;
     if immobilised {
-        warnings.push(format!(
-            "tire `{}` at {:.1} kN: sinkage {:.3} m exceeds {} ({:.3} m): the model is out of range and the wheel is immobilised",
-            tire.name,
-            load_n / 1e3,
-            contact.sinkage_m,
-            if tire.radius_m() <= ground_clearance_m { "the wheel radius" } else { "the ground clearance" },
-            limit
-        ));
+        warnings.push(Warning::Immobilised {
+            tire: tire.name.clone(),
+            load_n,
+            sinkage_m: contact.sinkage_m,
+            limit: if tire.radius_m() <= ground_clearance_m {
+                SinkageLimit::WheelRadius
+            } else {
+                SinkageLimit::GroundClearance
+            },
+            limit_m: limit,
+        });
     }
     let total = compaction + flexing + bulldozing;
     let state = TireState {
@@ -329,7 +330,7 @@ fn unloaded(
     mode_predicted: TireMode,
     mode_used: TireMode,
     critical_pressure_pa: f64,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
 ) -> TireState {
     TireState {
         normal_load_n: load_n,

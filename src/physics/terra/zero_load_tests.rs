@@ -91,7 +91,9 @@ fn tiny_loads_are_finite_and_tend_to_the_zero_load_state() {
         for s in &states {
             check_finite(&t, s).unwrap();
             assert!(
-                s.warnings.iter().all(|w| !w.contains("resolves")),
+                s.warnings
+                    .iter()
+                    .all(|w| w.code() != "load_taken_as_no_load"),
                 "{label}: {:?}",
                 s.warnings
             );
@@ -243,7 +245,10 @@ fn loads_below_what_f64_resolves_are_no_load_with_a_warning() {
     )
     .unwrap();
     assert!(
-        s.warnings.iter().any(|w| w.contains("taken as no load")),
+        s.warnings.iter().any(|w| matches!(
+            w,
+            crate::physics::Warning::LoadTakenAsNoLoad { load_n, .. } if *load_n == 5e-324
+        ) && w.to_string().contains("taken as no load")),
         "{:?}",
         s.warnings
     );
