@@ -157,9 +157,11 @@ fn summarise_warnings(warnings: &[(f64, Warning)]) -> Vec<String> {
                 let lo = loads.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = loads.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 format!(
-                    "{first} [and the same kind ({}) at {} more loads, {lo} to {hi} kN]",
+                    "{first} [and the same kind ({}) at {} more loads, {} to {} kN]",
                     first.code(),
-                    loads.len() - 1
+                    loads.len() - 1,
+                    Sig(lo),
+                    Sig(hi)
                 )
             }
         })
