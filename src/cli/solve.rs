@@ -33,11 +33,11 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
         p.theta1_deg, p.theta2_deg, p.theta3_deg, p.theta4_deg, p.ext_m
     );
     println!(
-        "ground: side tilt {:.1} deg, inclination {:.1} deg; soil: {}; entry arc: {:?}; bulldozing: {}",
+        "ground: side tilt {:.1} deg, inclination {:.1} deg; soil: {}; entry arc: {}; bulldozing: {}",
         m.ground.side_tilt_rad.to_degrees(),
         m.ground.inclination_rad.to_degrees(),
         m.soil.name,
-        m.options.entry_arc,
+        m.options.entry_arc.name(),
         if m.options.bulldozing { "on" } else { "off" }
     );
     println!(

@@ -96,8 +96,11 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
         }
     } else {
         println!(
-            "tire `{}` on {} (entry arc {:?}), mode setting {:?}",
-            tire.name, m.soil.name, m.options.entry_arc, tire.mode
+            "tire `{}` on {} (entry arc {}), mode setting {}",
+            tire.name,
+            m.soil.name,
+            m.options.entry_arc.name(),
+            tire.mode.name()
         );
         println!(
             "{:>7} {:>8} {:>8} {:>9} {:>8} {:>7} {:>8} {:>7} {:>7} {:>7} {:>7}",

@@ -232,6 +232,17 @@ pub enum ModeSetting {
     Rigid,
 }
 
+impl ModeSetting {
+    /// The name as the scenario file spells it (`auto`, `elastic`, `rigid`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ModeSetting::Auto => "auto",
+            ModeSetting::Elastic => "elastic",
+            ModeSetting::Rigid => "rigid",
+        }
+    }
+}
+
 /// The mode a tire runs in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -258,6 +269,16 @@ pub enum EntryArcModel {
     /// Eq. 9': the exact integral of the same pressure over the same parabola.
     #[default]
     Exact,
+}
+
+impl EntryArcModel {
+    /// The name as the scenario file spells it (`paper`, `exact`).
+    pub fn name(self) -> &'static str {
+        match self {
+            EntryArcModel::Paper => "paper",
+            EntryArcModel::Exact => "exact",
+        }
+    }
 }
 
 /// A tire as the soil sees it. A dual pair is one tire of twice the section width.
@@ -384,5 +405,23 @@ impl Machine {
     pub fn wheel_centre_in_truck(&self, wheel: WheelId) -> DVec3 {
         let w = &self.wheels[wheel.index()];
         w.contact_in_truck.extend(self.tire_of(wheel).radius_m())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{EntryArcModel, ModeSetting};
+    use std::collections::BTreeMap;
+
+    #[test]
+    fn setting_names_are_the_file_spellings() {
+        for m in [ModeSetting::Auto, ModeSetting::Elastic, ModeSetting::Rigid] {
+            let toml = toml::to_string(&BTreeMap::from([("m", m)])).unwrap();
+            assert_eq!(toml.trim(), format!("m = \"{}\"", m.name()));
+        }
+        for e in [EntryArcModel::Paper, EntryArcModel::Exact] {
+            let toml = toml::to_string(&BTreeMap::from([("e", e)])).unwrap();
+            assert_eq!(toml.trim(), format!("e = \"{}\"", e.name()));
+        }
     }
 }
