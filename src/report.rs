@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 pub mod finite;
+pub mod tree;
 
 pub use finite::{ensure_finite, NonFiniteError};
 

@@ -22,8 +22,9 @@
 //! [`CsvColumns`] writes such records as CSV: the header once, from the first record, and every
 //! later record must give the same columns in the same order.
 
-use serde::ser;
 use serde::Serialize;
+
+use crate::report::tree::{to_tree, Node, TreeError};
 
 /// A record that cannot become one row of the table.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -34,6 +35,8 @@ pub enum ColumnsError {
     DuplicateColumn { column: String },
     #[error(transparent)]
     NonFinite(#[from] crate::report::NonFiniteError),
+    #[error(transparent)]
+    Serialise(#[from] TreeError),
     #[error("row {row} has {found}, where the header (from the first row) has {expected}")]
     ColumnsDiffer {
         /// Data row, counted from 0.
@@ -42,8 +45,6 @@ pub enum ColumnsError {
         expected: String,
         found: String,
     },
-    #[error("the record could not be serialised: {0}")]
-    Serialise(String),
 }
 
 /// One cell of the table.
@@ -72,8 +73,8 @@ impl Cell {
 
 /// `record` as `(column name, cell)` pairs, by the rules of the module documentation.
 pub fn flatten<T: Serialize + ?Sized>(record: &T) -> Result<Vec<(String, Cell)>, ColumnsError> {
-    crate::report::ensure_finite(record)?;
-    let node = record.serialize(NodeSerializer)?;
+    let node = to_tree(record)?;
+    crate::report::finite::check_tree(&node)?;
     let Node::Object(fields) = node else {
         return Err(ColumnsError::NotARecord { found: node.kind() });
     };
@@ -101,7 +102,7 @@ fn push(out: &mut Vec<(String, Cell)>, name: String, value: Node) {
     match value {
         Node::Null => out.push((name, Cell::Empty)),
         Node::Bool(b) => out.push((name, Cell::Bool(b))),
-        Node::Number(n) => out.push((name, Cell::Number(n))),
+        n @ (Node::Int(_) | Node::Float(_)) => out.push((name, Cell::Number(n.number_text()))),
         Node::String(s) => out.push((name, Cell::Text(s))),
         Node::Object(fields) => {
             for (key, v) in fields {
@@ -205,360 +206,6 @@ impl CsvColumns {
         text.push('\n');
         self.rows += 1;
         Ok(text)
-    }
-}
-
-/// A JSON-like value that keeps its objects' key order (serde_json's own map sorts them unless
-/// its `preserve_order` feature is on, which this crate does not use).
-#[derive(Debug, Clone, PartialEq)]
-enum Node {
-    Null,
-    Bool(bool),
-    Number(String),
-    String(String),
-    Array(Vec<Node>),
-    Object(Vec<(String, Node)>),
-}
-
-impl Node {
-    fn kind(&self) -> &'static str {
-        match self {
-            Node::Null => "null",
-            Node::Bool(_) => "a boolean",
-            Node::Number(_) => "a number",
-            Node::String(_) => "a string",
-            Node::Array(_) => "a list",
-            Node::Object(_) => "a record",
-        }
-    }
-
-    fn is_number(&self) -> bool {
-        matches!(self, Node::Number(_))
-    }
-
-    /// The string `name` of an object.
-    fn name(&self) -> Option<&str> {
-        match self {
-            Node::Object(fields) => fields.iter().find_map(|(k, v)| match (k.as_str(), v) {
-                ("name", Node::String(s)) => Some(s.as_str()),
-                _ => None,
-            }),
-            _ => None,
-        }
-    }
-
-    /// An item of a list joined into one cell.
-    fn item_text(&self) -> String {
-        match self {
-            Node::Null => String::new(),
-            Node::Bool(b) => b.to_string(),
-            Node::Number(n) => n.clone(),
-            Node::String(s) => s.clone(),
-            Node::Array(_) | Node::Object(_) => self.json(),
-        }
-    }
-
-    fn json(&self) -> String {
-        match self {
-            Node::Null => "null".into(),
-            Node::Bool(b) => b.to_string(),
-            Node::Number(n) => n.clone(),
-            Node::String(s) => serde_json::to_string(s).unwrap_or_default(),
-            Node::Array(items) => {
-                let v: Vec<String> = items.iter().map(Node::json).collect();
-                format!("[{}]", v.join(","))
-            }
-            Node::Object(fields) => {
-                let v: Vec<String> = fields
-                    .iter()
-                    .map(|(k, v)| {
-                        format!(
-                            "{}:{}",
-                            serde_json::to_string(k).unwrap_or_default(),
-                            v.json()
-                        )
-                    })
-                    .collect();
-                format!("{{{}}}", v.join(","))
-            }
-        }
-    }
-}
-
-/// Serialises a record into a [`Node`], keeping the key order (straight, without JSON text).
-struct NodeSerializer;
-
-impl ser::Error for ColumnsError {
-    fn custom<T: std::fmt::Display>(msg: T) -> Self {
-        ColumnsError::Serialise(msg.to_string())
-    }
-}
-
-/// A list or a record being serialised; `variant` wraps it as `{variant: ...}` at the end.
-struct Compound {
-    variant: Option<&'static str>,
-    items: Vec<Node>,
-    fields: Vec<(String, Node)>,
-    key: Option<String>,
-}
-
-impl Compound {
-    fn new(variant: Option<&'static str>) -> Self {
-        Self {
-            variant,
-            items: Vec::new(),
-            fields: Vec::new(),
-            key: None,
-        }
-    }
-
-    fn wrap(variant: Option<&'static str>, node: Node) -> Node {
-        match variant {
-            Some(v) => Node::Object(vec![(v.to_string(), node)]),
-            None => node,
-        }
-    }
-
-    fn end_list(self) -> Result<Node, ColumnsError> {
-        Ok(Self::wrap(self.variant, Node::Array(self.items)))
-    }
-
-    fn end_record(self) -> Result<Node, ColumnsError> {
-        Ok(Self::wrap(self.variant, Node::Object(self.fields)))
-    }
-}
-
-impl ser::Serializer for NodeSerializer {
-    type Ok = Node;
-    type Error = ColumnsError;
-    type SerializeSeq = Compound;
-    type SerializeTuple = Compound;
-    type SerializeTupleStruct = Compound;
-    type SerializeTupleVariant = Compound;
-    type SerializeMap = Compound;
-    type SerializeStruct = Compound;
-    type SerializeStructVariant = Compound;
-
-    fn serialize_bool(self, v: bool) -> Result<Node, ColumnsError> {
-        Ok(Node::Bool(v))
-    }
-    fn serialize_i8(self, v: i8) -> Result<Node, ColumnsError> {
-        self.serialize_i64(v.into())
-    }
-    fn serialize_i16(self, v: i16) -> Result<Node, ColumnsError> {
-        self.serialize_i64(v.into())
-    }
-    fn serialize_i32(self, v: i32) -> Result<Node, ColumnsError> {
-        self.serialize_i64(v.into())
-    }
-    fn serialize_i64(self, v: i64) -> Result<Node, ColumnsError> {
-        Ok(Node::Number(v.to_string()))
-    }
-    fn serialize_u8(self, v: u8) -> Result<Node, ColumnsError> {
-        self.serialize_u64(v.into())
-    }
-    fn serialize_u16(self, v: u16) -> Result<Node, ColumnsError> {
-        self.serialize_u64(v.into())
-    }
-    fn serialize_u32(self, v: u32) -> Result<Node, ColumnsError> {
-        self.serialize_u64(v.into())
-    }
-    fn serialize_u64(self, v: u64) -> Result<Node, ColumnsError> {
-        Ok(Node::Number(v.to_string()))
-    }
-    fn serialize_f32(self, v: f32) -> Result<Node, ColumnsError> {
-        self.serialize_f64(v.into())
-    }
-    fn serialize_f64(self, v: f64) -> Result<Node, ColumnsError> {
-        // `ensure_finite` has refused non-finite numbers, naming them, before this runs.
-        Ok(Node::Number(v.to_string()))
-    }
-    fn serialize_char(self, v: char) -> Result<Node, ColumnsError> {
-        Ok(Node::String(v.to_string()))
-    }
-    fn serialize_str(self, v: &str) -> Result<Node, ColumnsError> {
-        Ok(Node::String(v.to_string()))
-    }
-    fn serialize_bytes(self, v: &[u8]) -> Result<Node, ColumnsError> {
-        Ok(Node::Array(
-            v.iter().map(|b| Node::Number(b.to_string())).collect(),
-        ))
-    }
-    fn serialize_none(self) -> Result<Node, ColumnsError> {
-        Ok(Node::Null)
-    }
-    fn serialize_some<T: Serialize + ?Sized>(self, value: &T) -> Result<Node, ColumnsError> {
-        value.serialize(self)
-    }
-    fn serialize_unit(self) -> Result<Node, ColumnsError> {
-        Ok(Node::Null)
-    }
-    fn serialize_unit_struct(self, _name: &'static str) -> Result<Node, ColumnsError> {
-        Ok(Node::Null)
-    }
-    fn serialize_unit_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-    ) -> Result<Node, ColumnsError> {
-        Ok(Node::String(variant.to_string()))
-    }
-    fn serialize_newtype_struct<T: Serialize + ?Sized>(
-        self,
-        _name: &'static str,
-        value: &T,
-    ) -> Result<Node, ColumnsError> {
-        value.serialize(self)
-    }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-        value: &T,
-    ) -> Result<Node, ColumnsError> {
-        Ok(Compound::wrap(Some(variant), value.serialize(self)?))
-    }
-    fn serialize_seq(self, _len: Option<usize>) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(None))
-    }
-    fn serialize_tuple(self, _len: usize) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(None))
-    }
-    fn serialize_tuple_struct(
-        self,
-        _name: &'static str,
-        _len: usize,
-    ) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(None))
-    }
-    fn serialize_tuple_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-        _len: usize,
-    ) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(Some(variant)))
-    }
-    fn serialize_map(self, _len: Option<usize>) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(None))
-    }
-    fn serialize_struct(self, _name: &'static str, _len: usize) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(None))
-    }
-    fn serialize_struct_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-        _len: usize,
-    ) -> Result<Compound, ColumnsError> {
-        Ok(Compound::new(Some(variant)))
-    }
-}
-
-impl ser::SerializeSeq for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
-        self.items.push(value.serialize(NodeSerializer)?);
-        Ok(())
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_list()
-    }
-}
-
-impl ser::SerializeTuple for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
-        ser::SerializeSeq::serialize_element(self, value)
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_list()
-    }
-}
-
-impl ser::SerializeTupleStruct for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
-        ser::SerializeSeq::serialize_element(self, value)
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_list()
-    }
-}
-
-impl ser::SerializeTupleVariant for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
-        ser::SerializeSeq::serialize_element(self, value)
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_list()
-    }
-}
-
-impl ser::SerializeMap for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_key<T: Serialize + ?Sized>(&mut self, key: &T) -> Result<(), ColumnsError> {
-        self.key = Some(match key.serialize(NodeSerializer)? {
-            Node::String(s) | Node::Number(s) => s,
-            Node::Bool(b) => b.to_string(),
-            other => {
-                return Err(ColumnsError::Serialise(format!(
-                    "a map key must be text, not {}",
-                    other.kind()
-                )))
-            }
-        });
-        Ok(())
-    }
-    fn serialize_value<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), ColumnsError> {
-        let key = self.key.take().unwrap_or_default();
-        self.fields.push((key, value.serialize(NodeSerializer)?));
-        Ok(())
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_record()
-    }
-}
-
-impl ser::SerializeStruct for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), ColumnsError> {
-        self.fields
-            .push((key.to_string(), value.serialize(NodeSerializer)?));
-        Ok(())
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_record()
-    }
-}
-
-impl ser::SerializeStructVariant for Compound {
-    type Ok = Node;
-    type Error = ColumnsError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), ColumnsError> {
-        ser::SerializeStruct::serialize_field(self, key, value)
-    }
-    fn end(self) -> Result<Node, ColumnsError> {
-        self.end_record()
     }
 }
 
