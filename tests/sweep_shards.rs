@@ -27,6 +27,7 @@ fn run_maps(
             shard,
             progress: false,
             map_max,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use super::grid::{GridError, GridSpec, PoseGrid};
 use super::interference::Interference;
-use super::kernel::{bucket_of, Kernel, KernelError, STATUS_OK};
+use super::kernel::{bucket_of, Kernel, KernelError, Status};
 use crate::physics::kinematics::forward;
 use crate::physics::{solve_pose, Machine, Pose, PoseResult, PoseVar, SolveError};
 
@@ -236,7 +236,7 @@ fn grid_search(
             for o in a..b {
                 let buf = kernel.outer(o, &mut scratch);
                 for j in 0..grid.n_theta1() {
-                    if buf.status[j] != STATUS_OK
+                    if buf.status[j] != Status::Ok
                         || buf.rollover[j]
                         || buf.margin_m[j] < c.min_margin_m
                     {

@@ -13,7 +13,7 @@
 //!   for each link only when a variable upstream of it changes.
 //!
 //! The hot loops are compiled for the portable target, for AVX2 + FMA and for AVX-512, and the
-//! build is chosen at run time ([`cpu_has_avx2`], [`cpu_has_avx512`]); all give the same bits.
+//! build is the kernel's [`SupportedIsa`] (chosen once per sweep); all give the same bits.
 //!
 //! Rare poses take the exact slow path of `physics::solve_pose`: a wheel lifts (three-wheel
 //! sets, tried in the same order as `statics::solve_exact`), the weight point leaves the support
@@ -30,6 +30,7 @@ use glam::{DVec2, DVec3};
 
 use super::grid::PoseGrid;
 use super::interference::{Interference, WORD};
+use super::simd::{Body, SupportedIsa};
 use super::tire_table::TireTable;
 use crate::physics::kinematics::{forward, BoomState};
 use crate::physics::mass::{gravity_dir_in_truck, weight_load};
@@ -49,13 +50,15 @@ pub const MARGIN_TOL_M: f64 = 1e-9;
 /// `statics::solve_exact`'s sign tolerance.
 const SIGN_TOL: f64 = 1e-12;
 
-/// What happened to one pose.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What happened to one pose (one byte per pose in [`OuterBuf::status`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u8)]
 pub enum Status {
-    Ok,
-    Interfering,
+    #[default]
+    Ok = 0,
+    Interfering = 1,
     /// The model refused the pose (e.g. a tire outside its range).
-    Failed,
+    Failed = 2,
 }
 
 /// Per-theta1 results for one outer tuple (structure of arrays).
@@ -64,7 +67,7 @@ pub struct OuterBuf {
     pub outer_index: u64,
     /// Every pose evaluated (none interfering or failed) and none rolling over.
     pub clean: bool,
-    pub status: Vec<u8>,
+    pub status: Vec<Status>,
     pub rollover: Vec<bool>,
     /// Bit i: wheel i in contact.
     pub contact: Vec<u8>,
@@ -85,10 +88,6 @@ pub struct OuterBuf {
     /// Poses that need the slow statics path (a negative reaction or outside the polygon).
     slow: Vec<bool>,
 }
-
-pub const STATUS_OK: u8 = 0;
-pub const STATUS_INTERFERING: u8 = 1;
-pub const STATUS_FAILED: u8 = 2;
 
 /// One link's cached interference: the outer indices it was computed for, and its
 /// `(pair id, theta1 mask)` hits.
@@ -134,47 +133,8 @@ pub struct Kernel<'a> {
     /// Turntable axis, first moment and mass of everything but the boom, when only the first
     /// link turns with theta1 and about the vertical (see [`Self::fit_from`]).
     fixed_moment: Option<(DVec2, DVec3, f64)>,
-    /// Whether the AVX2 build of the hot loop can run here.
-    avx2: bool,
-    /// Whether the AVX-512 build of the hot loop can run here.
-    avx512: bool,
-}
-
-/// Whether this CPU runs the AVX-512 builds of the hot loops (F, DQ, VL, with BMI2, AVX2 and
-/// FMA); `BOOMSIM_NO_AVX512` in the environment turns them off.
-pub fn cpu_has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        cpu_has_avx2()
-            && std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512dq")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-            && std::arch::is_x86_feature_detected!("bmi2")
-            && std::env::var_os("BOOMSIM_NO_AVX512").is_none()
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// [`cpu_has_avx2`], detected once.
-#[inline(always)]
-pub fn cpu_has_avx2_cached() -> bool {
-    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *AVX2.get_or_init(cpu_has_avx2)
-}
-
-/// Whether this CPU runs the AVX2 + FMA builds of the hot loops.
-pub fn cpu_has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    /// The instruction set the hot loops run on.
+    pub isa: SupportedIsa,
 }
 
 fn inverse_rows(supports: &[Support; 4], active: [bool; 4]) -> Option<glam::DMat3> {
@@ -196,8 +156,18 @@ pub enum KernelError {
 }
 
 impl<'a> Kernel<'a> {
+    /// The kernel on the instruction set [`Isa::detect`](super::simd::Isa::detect) picks.
     pub fn new(machine: &'a Machine, grid: &'a PoseGrid) -> Result<Kernel<'a>, KernelError> {
-        Self::build(machine, grid, None)
+        Self::build(machine, grid, None, SupportedIsa::detect())
+    }
+
+    /// The kernel on a given instruction set.
+    pub fn with_isa(
+        machine: &'a Machine,
+        grid: &'a PoseGrid,
+        isa: SupportedIsa,
+    ) -> Result<Kernel<'a>, KernelError> {
+        Self::build(machine, grid, None, isa)
     }
 
     /// The same machine on another grid, with this kernel's tire tables (no rebuild).
@@ -205,13 +175,14 @@ impl<'a> Kernel<'a> {
     where
         'a: 'b,
     {
-        Kernel::build(self.machine, grid, Some(self.tables.clone()))
+        Kernel::build(self.machine, grid, Some(self.tables.clone()), self.isa)
     }
 
     fn build(
         machine: &'a Machine,
         grid: &'a PoseGrid,
         tables: Option<Vec<TireTable>>,
+        isa: SupportedIsa,
     ) -> Result<Kernel<'a>, KernelError> {
         let sup = supports(machine);
         let contacts = contact_points(machine);
@@ -332,8 +303,7 @@ impl<'a> Kernel<'a> {
             sin1: grid.theta1.values.iter().map(|t| t.sin()).collect(),
             link_deps,
             fixed_moment,
-            avx2: cpu_has_avx2(),
-            avx512: cpu_has_avx512(),
+            isa,
         })
     }
 
@@ -342,7 +312,7 @@ impl<'a> Kernel<'a> {
         let v = || vec![0.0; n];
         Scratch {
             buf: OuterBuf {
-                status: vec![0; n],
+                status: vec![Status::Ok; n],
                 rollover: vec![false; n],
                 contact: vec![0; n],
                 load_n: [v(), v(), v(), v()],
@@ -493,34 +463,27 @@ impl<'a> Kernel<'a> {
         (p, b)
     }
 
-    /// Evaluates every theta1 of one outer tuple into `s.buf`.
+    /// Evaluates every theta1 of one outer tuple into `s.buf`, compiled for the kernel's
+    /// instruction set.
     pub fn outer<'s>(&self, outer_index: u64, s: &'s mut Scratch) -> &'s OuterBuf {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx512 {
-            // SAFETY: the CPU was checked for AVX-512 F/DQ/VL, AVX2 and FMA.
-            return unsafe { self.outer_avx512(outer_index, s) };
+        /// [`Kernel::outer_impl`] as a [`Body`].
+        struct Outer<'k, 'a, 's> {
+            kernel: &'k Kernel<'a>,
+            outer_index: u64,
+            s: &'s mut Scratch,
         }
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: the CPU was checked for AVX2 and FMA when the kernel was built.
-            return unsafe { self.outer_avx2(outer_index, s) };
+        impl<'s> Body for Outer<'_, '_, 's> {
+            type Out = &'s OuterBuf;
+            #[inline(always)]
+            fn run(self) -> &'s OuterBuf {
+                self.kernel.outer_impl(self.outer_index, self.s)
+            }
         }
-        self.outer_impl(outer_index, s)
-    }
-
-    /// The same code compiled for AVX-512 (wider vectors; bit-identical for the same reason).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,avx2,fma")]
-    unsafe fn outer_avx512<'s>(&self, outer_index: u64, s: &'s mut Scratch) -> &'s OuterBuf {
-        self.outer_impl(outer_index, s)
-    }
-
-    /// The same code compiled for AVX2 (the passes are written to vectorise; results are
-    /// bit-identical, since no multiply-add is fused without being written so).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn outer_avx2<'s>(&self, outer_index: u64, s: &'s mut Scratch) -> &'s OuterBuf {
-        self.outer_impl(outer_index, s)
+        self.isa.run(Outer {
+            kernel: self,
+            outer_index,
+            s,
+        })
     }
 
     #[inline(always)]
@@ -552,7 +515,7 @@ impl<'a> Kernel<'a> {
                 };
                 store_direct(buf, j, inter, d);
             }
-            buf.clean = buf.status[..n1].iter().all(|&st| st == STATUS_OK)
+            buf.clean = buf.status[..n1].iter().all(|&st| st == Status::Ok)
                 && !buf.rollover[..n1].contains(&true);
             return buf;
         }
@@ -608,11 +571,15 @@ impl<'a> Kernel<'a> {
         for (w, chunk) in buf.status[..n1].chunks_mut(WORD).enumerate() {
             let m = buf.mask[w];
             for (b, st) in chunk.iter_mut().enumerate() {
-                *st = ((m >> b) & 1) as u8 * STATUS_INTERFERING;
+                *st = if (m >> b) & 1 == 1 {
+                    Status::Interfering
+                } else {
+                    Status::Ok
+                };
             }
         }
         for j in 0..if any_slow { n1 } else { 0 } {
-            if !buf.slow[j] || buf.status[j] != STATUS_OK {
+            if !buf.slow[j] || buf.status[j] != Status::Ok {
                 continue;
             }
             let pt = p[0] + p[1] * cos1[j] + p[2] * sin1[j];
@@ -636,7 +603,7 @@ impl<'a> Kernel<'a> {
                 &mut buf.area_w[i][..n1],
                 &mut buf.ok_w[..n1],
             );
-            let all_ok = table.lookup_main(loads, rxw, areaw, okw);
+            let all_ok = table.lookup_main(self.isa, loads, rxw, areaw, okw);
             for j in 0..if all_ok { 0 } else { n1 } {
                 if okw[j] {
                     continue;
@@ -649,8 +616,8 @@ impl<'a> Kernel<'a> {
                     Err(_) => {
                         rxw[j] = 0.0;
                         areaw[j] = 0.0;
-                        if buf.status[j] == STATUS_OK {
-                            buf.status[j] = STATUS_FAILED;
+                        if buf.status[j] == Status::Ok {
+                            buf.status[j] = Status::Failed;
                             any_failed = true;
                         }
                     }
@@ -819,10 +786,10 @@ fn direct_physics(machine: &Machine, pose: &Pose) -> Option<DirectPose> {
 
 fn store_direct(buf: &mut OuterBuf, j: usize, interfering: bool, d: Option<DirectPose>) {
     match (interfering, d) {
-        (true, _) => buf.status[j] = STATUS_INTERFERING,
-        (false, None) => buf.status[j] = STATUS_FAILED,
+        (true, _) => buf.status[j] = Status::Interfering,
+        (false, None) => buf.status[j] = Status::Failed,
         (false, Some(d)) => {
-            buf.status[j] = STATUS_OK;
+            buf.status[j] = Status::Ok;
             buf.rollover[j] = d.rollover;
             buf.contact[j] = d.contact;
             for i in 0..4 {
@@ -862,11 +829,7 @@ pub fn direct(machine: &Machine, interference: &Interference, pose: &Pose) -> Di
 pub fn fast_pose(kernel: &Kernel, buf: &OuterBuf, j: usize) -> DirectPose {
     let opt = |x: f64| (!x.is_nan()).then_some(x);
     DirectPose {
-        status: match buf.status[j] {
-            STATUS_OK => Status::Ok,
-            STATUS_INTERFERING => Status::Interfering,
-            _ => Status::Failed,
-        },
+        status: buf.status[j],
         rollover: buf.rollover[j],
         contact: buf.contact[j],
         load_n: std::array::from_fn(|i| buf.load_n[i][j]),

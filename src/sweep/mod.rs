@@ -9,6 +9,7 @@
 //! - [`reduce`]: streaming, mergeable results (envelopes, histograms, Pareto front, maps).
 //! - [`run`]: the parallel driver; [`report`]: JSON, CSV and heat-map PNGs; [`advise`]: the
 //!   pose that best meets a goal.
+//! - [`simd`]: the instruction-set choice ([`simd::Isa`]) and the hand-written vector code.
 //! - [`fixture`]: a hand-made reference-like machine for tests and benchmarks.
 
 pub mod advise;
@@ -20,4 +21,5 @@ pub mod kernel;
 pub mod reduce;
 pub mod report;
 pub mod run;
+pub mod simd;
 pub mod tire_table;

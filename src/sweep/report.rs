@@ -2,7 +2,6 @@
 //! Pareto front (CSV) and heat maps (PNG, plotters into a buffer, encoded with image). Files are
 //! written whole or not at all (a temporary file in the same folder, then a rename).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
@@ -13,7 +12,9 @@ use super::interference::PairName;
 use super::reduce::{Accum, Extreme, Map2, MergeError};
 use super::run::SweepOutput;
 use super::tire_table::TableStats;
+use crate::output::OutputError;
 use crate::physics::{PoseVar, WheelId};
+use crate::report::{ensure_finite, NonFiniteError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -33,36 +34,28 @@ pub enum ReportError {
     Mismatch { a: String, b: String },
     #[error(transparent)]
     Merge(#[from] MergeError),
+    #[error(transparent)]
+    Output(OutputError),
+    /// A number of the summary is not finite (nothing more is written).
+    #[error("sweep summary: {0}")]
+    NonFinite(#[from] NonFiniteError),
 }
 
-/// Writes `bytes` to `path` atomically.
+/// Writes `bytes` to `path` whole or not at all ([`crate::output::write_atomic`]), creating
+/// the folder first.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     let io = |source| ReportError::Io {
         action: "writing",
         path: path.to_path_buf(),
         source,
     };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    if let Some(d) = dir {
+    if let Some(d) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(d).map_err(io)?;
     }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir
-        .unwrap_or(Path::new("."))
-        .join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+    crate::output::write_atomic(path, bytes).map_err(|e| match e {
+        OutputError::Io { source, .. } => io(source),
+        other => ReportError::Output(other),
+    })
 }
 
 pub const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
@@ -641,28 +634,39 @@ pub fn write_outputs(
     dir: &Path,
     shard_file_name: &str,
 ) -> Result<Summary, ReportError> {
+    const WORST: &str = "worst_margin_theta1_theta3.png";
+    const SLICE_MARGIN: &str = "margin_theta1_theta3_full_extension.png";
+    const SLICE_RX: &str = "resistance_theta1_theta3_full_extension.png";
+    const ROLLOVER: &str = "rollover_fraction_theta3_ext.png";
+    let names = [
+        shard_file_name,
+        "pareto_front.csv",
+        WORST,
+        SLICE_MARGIN,
+        SLICE_RX,
+        ROLLOVER,
+        "summary.json",
+    ];
+    // The summary first, so that a non-finite number in it refuses before any file is written.
+    let s = summary(
+        f,
+        names
+            .iter()
+            .map(|n| dir.join(n).display().to_string())
+            .collect(),
+    );
+    ensure_finite(&s)?;
     let grid = f.grid();
     let a = &f.accum;
-    let mut files = Vec::new();
-    let mut put = |name: &str, bytes: &[u8]| -> Result<(), ReportError> {
-        write_atomic(&dir.join(name), bytes)?;
-        files.push(dir.join(name).display().to_string());
-        Ok(())
-    };
+    let put = |name: &str, bytes: &[u8]| write_atomic(&dir.join(name), bytes);
     put(shard_file_name, f.to_json().as_bytes())?;
     put("pareto_front.csv", front_csv(f).as_bytes())?;
+    put(WORST, &map_png(&a.worst_margin, &grid, "margin (m)")?)?;
     put(
-        "worst_margin_theta1_theta3.png",
-        &map_png(&a.worst_margin, &grid, "margin (m)")?,
-    )?;
-    put(
-        "margin_theta1_theta3_full_extension.png",
+        SLICE_MARGIN,
         &map_png(&a.slice_margin, &grid, "margin (m)")?,
     )?;
-    put(
-        "resistance_theta1_theta3_full_extension.png",
-        &map_png(&a.slice_rx, &grid, "total R_x (N)")?,
-    )?;
+    put(SLICE_RX, &map_png(&a.slice_rx, &grid, "total R_x (N)")?)?;
     let r = &a.rollover_map;
     let frac: Vec<Option<f64>> = r
         .rollover
@@ -673,7 +677,7 @@ pub fn write_outputs(
     let t3: Vec<f64> = cell_centres(&grid, PoseVar::Theta3, &r.x_bins);
     let ext: Vec<f64> = cell_centres(&grid, PoseVar::Ext, &r.y_bins);
     put(
-        "rollover_fraction_theta3_ext.png",
+        ROLLOVER,
         &heatmap_png(
             "fraction of poses that roll over (over theta1, theta4)",
             "theta3 (deg)",
@@ -684,9 +688,6 @@ pub fn write_outputs(
             &frac,
         )?,
     )?;
-    let mut files_all = files.clone();
-    files_all.push(dir.join("summary.json").display().to_string());
-    let s = summary(f, files_all);
     let json = serde_json::to_string_pretty(&s).unwrap_or_default();
     write_atomic(&dir.join("summary.json"), json.as_bytes())?;
     Ok(s)

@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use super::grid::{GridError, GridSpec, PoseGrid, Shard};
 use super::kernel::{Kernel, KernelError};
 use super::reduce::{probe_spec, Accum, Layout, MergeError, ThreadAcc, MAP_MAX_X, MAP_MAX_Y};
+use super::simd::{Isa, IsaError};
 use super::tire_table::TableStats;
 use crate::physics::{Machine, Pose};
 
@@ -27,6 +28,8 @@ pub enum SweepError {
     Kernel(#[from] KernelError),
     #[error(transparent)]
     Merge(#[from] MergeError),
+    #[error(transparent)]
+    Isa(#[from] IsaError),
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -37,6 +40,10 @@ pub struct SweepOptions {
     pub progress: bool,
     /// Most heat-map cells along x (theta1) and y (theta3, ext); finer grids are binned.
     pub map_max: (usize, usize),
+    /// The instruction set of the hot loops; every one gives the same results bit for bit.
+    /// Default [`Isa::detect`] (the best this CPU runs, not AVX-512 with `BOOMSIM_NO_AVX512`
+    /// set); one this CPU does not run is refused.
+    pub isa: Isa,
 }
 
 impl Default for SweepOptions {
@@ -46,6 +53,7 @@ impl Default for SweepOptions {
             shard: Shard::WHOLE,
             progress: false,
             map_max: (MAP_MAX_X, MAP_MAX_Y),
+            isa: Isa::detect(),
         }
     }
 }
@@ -63,6 +71,8 @@ pub struct SweepOutput {
     pub pair_names: Vec<super::interference::PairName>,
     pub excluded_pairs: Vec<super::interference::PairName>,
     pub threads: usize,
+    /// The instruction set the hot loops ran on.
+    pub isa: Isa,
 }
 
 impl SweepOutput {
@@ -94,8 +104,9 @@ pub fn sweep(
     opts: SweepOptions,
 ) -> Result<SweepOutput, SweepError> {
     let t0 = Instant::now();
+    let isa = opts.isa.check()?;
     let grid = PoseGrid::new(machine, opts.grid)?;
-    let kernel = Kernel::new(machine, &grid)?;
+    let kernel = Kernel::with_isa(machine, &grid, isa)?;
     let mut layout = Layout::new(&kernel, slice_at);
     layout.map_max = opts.map_max;
     // Histogram ranges from a coarse probe of the same machine (a function of the scenario and
@@ -160,5 +171,6 @@ pub fn sweep(
         excluded_pairs,
         threads,
         grid,
+        isa: isa.isa(),
     })
 }

@@ -30,12 +30,13 @@
 
 use rayon::prelude::*;
 
+use super::simd::{eval_pair, SupportedIsa};
 use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
 /// Octaves below `W_hi` that are tabulated.
 pub const OCTAVES: usize = 40;
-const SUB_BITS: u32 = 4;
+pub(super) const SUB_BITS: u32 = 4;
 /// Pieces per octave.
 pub const SUB: usize = 1 << SUB_BITS;
 /// A piece is accepted when its checks are within this relative error.
@@ -43,7 +44,7 @@ pub const ACCEPT_REL: f64 = 2e-8;
 /// Deepest split of a main piece.
 pub const MAX_DEPTH: u32 = 24;
 
-const FRAC_BITS: u32 = 52 - SUB_BITS;
+pub(super) const FRAC_BITS: u32 = 52 - SUB_BITS;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Piece {
@@ -98,14 +99,12 @@ pub struct TireTable {
     /// bounds.
     lane_coef: Box<[[f64; LANE_SLOTS]; 8]>,
     lane_kind: Box<[i64; LANE_SLOTS]>,
-    /// Whether this CPU runs the AVX-512 lookup.
-    avx512: bool,
     pub stats: TableStats,
 }
 
 /// Pieces one AVX-512 permute selects from (two registers of eight).
-const WINDOW: usize = 16;
-const LANE_SLOTS: usize = MAIN_SLOTS + WINDOW;
+pub(super) const WINDOW: usize = 16;
+pub(super) const LANE_SLOTS: usize = MAIN_SLOTS + WINDOW;
 
 /// One piece's coefficients `[R_x c_m, A c_m]` for m = 0..4, on one 64-byte line.
 #[derive(Debug, Clone, Copy)]
@@ -113,13 +112,13 @@ const LANE_SLOTS: usize = MAIN_SLOTS + WINDOW;
 struct Pairs([[f64; 2]; 4]);
 
 /// Loads per block of the batch lookup (its index and position scratch live on the stack).
-const BLOCK: usize = 64;
+pub(super) const BLOCK: usize = 64;
 
 /// A power of two at least `OCTAVES * SUB`.
 const MAIN_SLOTS: usize = 1024;
 const _: () = assert!(OCTAVES * SUB < MAIN_SLOTS);
 /// The slot of loads outside the tabulated octaves: past the main pieces, so never a cubic.
-const OUTSIDE_SLOT: u32 = MAIN_SLOTS as u32 - 1;
+pub(super) const OUTSIDE_SLOT: u32 = MAIN_SLOTS as u32 - 1;
 
 const KIND_CUBIC: u32 = 0;
 const KIND_EXACT: u32 = u32::MAX;
@@ -152,36 +151,6 @@ fn newton(f: [f64; 4]) -> [f64; 4] {
 #[inline(always)]
 fn eval_newton(c: &[f64; 4], t: f64) -> f64 {
     (c[0] + c[1] * t) + (t * t) * (c[2] + c[3] * t)
-}
-
-/// [`eval_newton`] of `[c[m][0]]` and of `[c[m][1]]` at `t`, in one two-lane vector.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
-    use std::arch::x86_64::*;
-    // SAFETY: SSE2 is part of x86_64; the loads read the four pairs of `c` (unaligned loads).
-    unsafe {
-        let tt = _mm_set1_pd(t);
-        let t2 = _mm_mul_pd(tt, tt);
-        let c0 = _mm_loadu_pd(c[0].as_ptr());
-        let c1 = _mm_loadu_pd(c[1].as_ptr());
-        let c2 = _mm_loadu_pd(c[2].as_ptr());
-        let c3 = _mm_loadu_pd(c[3].as_ptr());
-        let lo = _mm_add_pd(c0, _mm_mul_pd(c1, tt));
-        let hi = _mm_add_pd(c2, _mm_mul_pd(c3, tt));
-        let v = _mm_add_pd(lo, _mm_mul_pd(t2, hi));
-        (_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)))
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-#[inline(always)]
-fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
-    let t2 = t * t;
-    (
-        (c[0][0] + c[1][0] * t) + t2 * (c[2][0] + c[3][0] * t),
-        (c[0][1] + c[1][1] * t) + t2 * (c[2][1] + c[3][1] * t),
-    )
 }
 
 fn rel_err(approx: f64, exact: f64) -> f64 {
@@ -284,7 +253,6 @@ impl TireTable {
             main_kind: Box::new([KIND_EXACT; MAIN_SLOTS]),
             lane_coef: Box::new([[0.0; LANE_SLOTS]; 8]),
             lane_kind: Box::new([-1; LANE_SLOTS]),
-            avx512: super::kernel::cpu_has_avx512(),
             stats: TableStats::default(),
         };
         let builder = Builder { table: &table };
@@ -371,17 +339,34 @@ impl TireTable {
     #[inline(always)]
     pub fn lookup_main(
         &self,
+        isa: SupportedIsa,
         loads: &[f64],
         rx: &mut [f64],
         area: &mut [f64],
         ok: &mut [bool],
     ) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx512 {
-            // SAFETY: the CPU was checked for AVX-512 F and BMI2 when the table was built.
-            return unsafe { self.lookup_main_avx512(loads, rx, area, ok) };
-        }
-        self.lookup_main_portable(loads, rx, area, ok)
+        isa.lookup_main(self, loads, rx, area, ok)
+    }
+
+    /// `1 / W_hi`.
+    pub(super) fn inv_w_hi(&self) -> f64 {
+        self.inv_w_hi
+    }
+
+    /// The main pieces transposed (coefficient m of piece k at `[m][k]`) and their kinds (0
+    /// for a cubic), padded so that any 16-piece window from a slot up to [`OUTSIDE_SLOT`]
+    /// is in bounds.
+    pub(super) fn lanes(&self) -> (&[[f64; LANE_SLOTS]; 8], &[i64; LANE_SLOTS]) {
+        (&self.lane_coef, &self.lane_kind)
+    }
+
+    /// R_x and area at position `t` of main slot `k`, and whether the slot is a cubic (else
+    /// the values are meaningless).
+    #[inline(always)]
+    pub(super) fn main_eval(&self, k: u32, t: f64) -> (f64, f64, bool) {
+        let k = k as usize & (MAIN_SLOTS - 1);
+        let (r, a) = eval_pair(&self.main_pair[k].0, t);
+        (r, a, self.main_kind[k] == KIND_CUBIC)
     }
 
     /// The main piece of a load and its position in it, read from the bits of `W / W_hi`: for
@@ -391,7 +376,7 @@ impl TireTable {
     /// [`OUTSIDE_SLOT`], which is never a cubic. Plain arithmetic, so that loops over it
     /// vectorise.
     #[inline(always)]
-    fn main_slot(&self, load_n: f64) -> (u32, f64) {
+    pub(super) fn main_slot(&self, load_n: f64) -> (u32, f64) {
         let bits = (load_n * self.inv_w_hi).to_bits();
         let octave = 1022u64.wrapping_sub(bits >> 52);
         let inside = octave < OCTAVES as u64;
@@ -409,7 +394,7 @@ impl TireTable {
     /// Loads `range` of the batch through the main pieces one by one (as
     /// [`Self::lookup_main`] writes them); whether all were cubic pieces.
     #[inline(always)]
-    fn main_each(
+    pub(super) fn main_each(
         &self,
         loads: &[f64],
         rx: &mut [f64],
@@ -420,151 +405,10 @@ impl TireTable {
         let mut all = true;
         for q in range {
             let (k, t) = self.main_slot(loads[q]);
-            let k = k as usize & (MAIN_SLOTS - 1);
-            (rx[q], area[q]) = eval_pair(&self.main_pair[k].0, t);
-            ok[q] = self.main_kind[k] == KIND_CUBIC;
-            all &= ok[q];
-        }
-        all
-    }
-
-    /// [`Self::lookup_main`] eight loads at a time: the piece and position of each load from
-    /// its bits as in the scalar code, then, where the eight pieces lie in a window of 16
-    /// (nearly always: neighbouring theta1 give neighbouring loads), every coefficient picked
-    /// from the window by one two-register permute and both cubics evaluated in eight lanes,
-    /// with the same multiplies and adds in the same order as [`eval_newton`] (bit-identical).
-    /// Other groups, and the last `n % 8` loads, go one by one.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,bmi2,avx2,fma")]
-    unsafe fn lookup_main_avx512(
-        &self,
-        loads: &[f64],
-        rx: &mut [f64],
-        area: &mut [f64],
-        ok: &mut [bool],
-    ) -> bool {
-        use std::arch::x86_64::*;
-        let n = loads.len().min(rx.len()).min(area.len()).min(ok.len());
-        let inv = _mm512_set1_pd(self.inv_w_hi);
-        let c1022 = _mm512_set1_epi64(1022);
-        let mask52 = _mm512_set1_epi64((1i64 << 52) - 1);
-        let fracmask = _mm512_set1_epi64((1i64 << FRAC_BITS) - 1);
-        let one_bits = _mm512_set1_epi64(0x3FF0_0000_0000_0000);
-        let one = _mm512_set1_pd(1.0);
-        let octaves = _mm512_set1_epi64(OCTAVES as i64);
-        let outside = _mm512_set1_epi64(OUTSIDE_SLOT as i64);
-        let window = _mm512_set1_epi64(WINDOW as i64);
-        let zero = _mm512_setzero_si512();
-        let mut all = true;
-        // The window's start and its 16 pieces' coefficients and kinds (none yet: a start
-        // no slot difference reaches).
-        let mut cur_base: i64 = -(1 << 40);
-        let mut win = [(_mm512_setzero_pd(), _mm512_setzero_pd()); 8];
-        let mut win_kind = (zero, zero);
-        let mut j = 0;
-        while j + 8 <= n {
-            // SAFETY (all pointer reads and writes below): j + 8 <= n, and every window start
-            // is at most OUTSIDE_SLOT, so `start + WINDOW <= LANE_SLOTS`.
-            let l = _mm512_loadu_pd(loads.as_ptr().add(j));
-            let bits = _mm512_castpd_si512(_mm512_mul_pd(l, inv));
-            let octave = _mm512_sub_epi64(c1022, _mm512_srli_epi64::<52>(bits));
-            let inside = _mm512_cmplt_epu64_mask(octave, octaves);
-            let mant = _mm512_and_si512(bits, mask52);
-            let k = _mm512_add_epi64(
-                _mm512_slli_epi64::<SUB_BITS>(octave),
-                _mm512_srli_epi64::<FRAC_BITS>(mant),
-            );
-            let k = _mm512_mask_blend_epi64(inside, outside, k);
-            let t = _mm512_sub_pd(
-                _mm512_castsi512_pd(_mm512_or_si512(
-                    one_bits,
-                    _mm512_slli_epi64::<SUB_BITS>(_mm512_and_si512(mant, fracmask)),
-                )),
-                one,
-            );
-            // A window of 16 pieces, kept in registers from group to group while the loads
-            // stay inside it (neighbouring theta1: a lane moves through a few windows), and
-            // re-centred on the group's first load when they leave it.
-            let mut d = _mm512_sub_epi64(k, _mm512_set1_epi64(cur_base));
-            let mut in_window = _mm512_cmplt_epu64_mask(d, window);
-            if in_window != 0xFF {
-                let k0 = _mm_cvtsi128_si64(_mm512_castsi512_si128(k));
-                cur_base = (k0 - 7).max(0);
-                let b = cur_base as usize;
-                for (m, w) in win.iter_mut().enumerate() {
-                    let row = self.lane_coef[m].as_ptr().add(b);
-                    *w = (_mm512_loadu_pd(row), _mm512_loadu_pd(row.add(8)));
-                }
-                let row = self.lane_kind.as_ptr().add(b);
-                win_kind = (
-                    _mm512_loadu_si512(row as *const _),
-                    _mm512_loadu_si512(row.add(8) as *const _),
-                );
-                d = _mm512_sub_epi64(k, _mm512_set1_epi64(cur_base));
-                in_window = _mm512_cmplt_epu64_mask(d, window);
-            }
-            if in_window == 0xFF {
-                let pick = |m: usize| _mm512_permutex2var_pd(win[m].0, d, win[m].1);
-                let kinds = _mm512_permutex2var_epi64(win_kind.0, d, win_kind.1);
-                let cubic = _mm512_cmpeq_epi64_mask(kinds, zero);
-                let t2 = _mm512_mul_pd(t, t);
-                let r = _mm512_add_pd(
-                    _mm512_add_pd(pick(0), _mm512_mul_pd(pick(1), t)),
-                    _mm512_mul_pd(t2, _mm512_add_pd(pick(2), _mm512_mul_pd(pick(3), t))),
-                );
-                let a = _mm512_add_pd(
-                    _mm512_add_pd(pick(4), _mm512_mul_pd(pick(5), t)),
-                    _mm512_mul_pd(t2, _mm512_add_pd(pick(6), _mm512_mul_pd(pick(7), t))),
-                );
-                _mm512_storeu_pd(rx.as_mut_ptr().add(j), r);
-                _mm512_storeu_pd(area.as_mut_ptr().add(j), a);
-                // One byte (0 or 1) per load.
-                let bytes = _pdep_u64(cubic as u64, 0x0101_0101_0101_0101);
-                (ok.as_mut_ptr().add(j) as *mut u64).write_unaligned(bytes);
-                all &= cubic == 0xFF;
-            } else {
-                all &= self.main_each(loads, rx, area, ok, j..j + 8);
-            }
-            j += 8;
-        }
-        all & self.main_each(loads, rx, area, ok, j..n)
-    }
-
-    /// [`Self::lookup_main`] without AVX-512.
-    #[inline(always)]
-    fn lookup_main_portable(
-        &self,
-        loads: &[f64],
-        rx: &mut [f64],
-        area: &mut [f64],
-        ok: &mut [bool],
-    ) -> bool {
-        let n = loads.len().min(rx.len()).min(area.len()).min(ok.len());
-        let mut all = true;
-        let mut ks = [0u32; BLOCK];
-        let mut ts = [0.0f64; BLOCK];
-        let mut at = 0;
-        while at < n {
-            let m = (n - at).min(BLOCK);
-            let (ld, okb) = (&loads[at..at + m], &mut ok[at..at + m]);
-            // Piece and position of every load of the block (a loop that vectorises); a load
-            // outside the octaves gets the last slot, which is never a cubic.
-            for j in 0..m {
-                (ks[j], ts[j]) = self.main_slot(ld[j]);
-            }
-            // Both cubics at once, lane 0 R_x and lane 1 A: the same multiplies and adds, in
-            // the same order, as `eval_newton` on each (so bit-identical to it).
-            let (rxb, arb) = (&mut rx[at..at + m], &mut area[at..at + m]);
-            for j in 0..m {
-                let k = ks[j] as usize & (MAIN_SLOTS - 1);
-                let (r, a) = eval_pair(&self.main_pair[k].0, ts[j]);
-                rxb[j] = r;
-                arb[j] = a;
-                let o = self.main_kind[k] == KIND_CUBIC;
-                okb[j] = o;
-                all &= o;
-            }
-            at += m;
+            let o;
+            (rx[q], area[q], o) = self.main_eval(k, t);
+            ok[q] = o;
+            all &= o;
         }
         all
     }
@@ -716,10 +560,10 @@ mod tests {
     /// zeros, split pieces and loads out of range (where the groups go one by one).
     #[test]
     fn avx512_lookup_equals_the_portable_one() {
-        if !crate::sweep::kernel::cpu_has_avx512() {
+        let Ok(avx512) = crate::sweep::simd::Isa::Avx512.check() else {
             eprintln!("no AVX-512 on this CPU: the portable lookup is the only one here");
             return;
-        }
+        };
         let mut m = fixture::reference_like_machine();
         m.options.entry_arc = crate::physics::EntryArcModel::Exact;
         m.tires[1].mode = crate::physics::ModeSetting::Auto;
@@ -739,12 +583,12 @@ mod tests {
                     .collect();
                 let out = |avx: bool| {
                     let (mut rx, mut area, mut ok) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
-                    let all = if avx {
-                        // SAFETY: AVX-512 is present (checked above).
-                        unsafe { t.lookup_main_avx512(&loads, &mut rx, &mut area, &mut ok) }
+                    let isa = if avx {
+                        avx512
                     } else {
-                        t.lookup_main_portable(&loads, &mut rx, &mut area, &mut ok)
+                        crate::sweep::simd::SupportedIsa::PORTABLE
                     };
+                    let all = t.lookup_main(isa, &loads, &mut rx, &mut area, &mut ok);
                     (all, rx, area, ok)
                 };
                 let (all_a, rx_a, area_a, ok_a) = out(true);
