@@ -273,9 +273,14 @@ pub fn lookup_main_portable(
 /// from the window by one two-register permute and both cubics evaluated in eight lanes,
 /// with the same multiplies and adds in the same order as the scalar evaluation
 /// (bit-identical). Other groups, and the last `n % 8` loads, go one by one.
+///
+/// # Safety
+///
+/// Safe to call where the features are enabled; elsewhere only with a [`SupportedIsa`] of
+/// that set in hand (see there).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,bmi2,avx2,fma")]
-pub fn lookup_main_avx512(
+pub(crate) fn lookup_main_avx512(
     table: &TireTable,
     loads: &[f64],
     rx: &mut [f64],
@@ -423,6 +428,11 @@ pub(crate) fn lane_stats_portable(
 /// [`lane_stats_portable`] in one pass, eight poses per AVX-512 vector, with the same results:
 /// the minima and maxima are exact whatever the grouping, and each slot, worst-margin cell, mN
 /// value and count is computed by the same operations as the scalar code.
+///
+/// # Safety
+///
+/// Safe to call where the features are enabled; elsewhere only with a [`SupportedIsa`] of
+/// that set in hand (see there).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,avx2,fma")]
 pub(crate) fn lane_stats_avx512(
@@ -589,9 +599,15 @@ impl SupportedIsa {
     }
 }
 
+/// [`change_masks_portable`] with AVX2 compares, eight slots at a time.
+///
+/// # Safety
+///
+/// Safe to call where the features are enabled; elsewhere only with a [`SupportedIsa`] of
+/// that set in hand (see there).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub fn change_masks_avx2(slots: &[u32], out: &mut [u64]) {
+pub(crate) fn change_masks_avx2(slots: &[u32], out: &mut [u64]) {
     use std::arch::x86_64::*;
     assert!(slots.len() > 64 * out.len());
     let p = slots.as_ptr();
@@ -708,7 +724,7 @@ mod tests {
         assert_eq!(Isa::detect_with(false), *avail.last().unwrap());
         assert_eq!(
             Isa::detect_with(true),
-            *avail.iter().filter(|&&i| i != Isa::Avx512).last().unwrap()
+            *avail.iter().rfind(|&&i| i != Isa::Avx512).unwrap()
         );
     }
 }
