@@ -13,9 +13,11 @@
 //!   (an `#[inline(always)]` method) from a trampoline compiled with that set's
 //!   `#[target_feature]`, so the whole body is vectorised for it. No multiply-add is fused
 //!   unless written so, so every build gives the same bits.
-//! - Hand-written intrinsics, kept only where they measurably beat the plain loops compiled
-//!   that way (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup
-//!   ([`lookup_main_avx512`]) and the AVX-512 one-pass lane reduction ([`lane_stats_avx512`]).
+//! - Hand-written intrinsics, kept only where they beat the plain loops compiled that way
+//!   (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup ([`lookup_main_avx512`])
+//!   and the AVX-512 one-pass lane reduction ([`lane_stats_avx512`]). The SSE2 pair
+//!   evaluation and the AVX2 change masks measured no faster than the plain loops
+//!   ([`eval_pair`], [`change_masks`]) and were dropped.
 //!   They are safe `#[target_feature]` functions; the unsafe blocks inside them are the
 //!   pointer loads and stores, each with its bounds argument.
 
@@ -538,26 +540,12 @@ pub(crate) fn lane_stats_avx512(
     }
 }
 
-/// TEMPORARY (measurement): `BOOMSIM_PLAIN=1` takes the plain loops instead of the SSE2 pair
-/// evaluation and the AVX2 change masks.
-#[inline(always)]
-fn plain() -> bool {
-    static P: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *P.get_or_init(|| std::env::var_os("BOOMSIM_PLAIN").is_some())
-}
-
-/// The cubic `(c0 + c1 t) + t^2 (c2 + c3 t)` of `[c[m][0]]` and of `[c[m][1]]` at `t`.
+/// The cubic `(c0 + c1 t) + t^2 (c2 + c3 t)` of `[c[m][0]]` and of `[c[m][1]]` at `t`: the
+/// table's own evaluation (Estrin's scheme), the same operations in the same order. A plain
+/// loop over it compiled for the set vectorises as well as the two-lane SSE2 version it
+/// replaced (see `docs/sweep.md`).
 #[inline(always)]
 pub fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
-    #[cfg(target_arch = "x86_64")]
-    if !plain() {
-        return eval_pair_sse2(c, t);
-    }
-    eval_pair_portable(c, t)
-}
-
-#[inline(always)]
-pub fn eval_pair_portable(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
     let t2 = t * t;
     (
         (c[0][0] + c[1][0] * t) + t2 * (c[2][0] + c[3][0] * t),
@@ -565,75 +553,11 @@ pub fn eval_pair_portable(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
     )
 }
 
-/// [`eval_pair_portable`] in one two-lane SSE2 vector (SSE2 is part of x86_64).
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub fn eval_pair_sse2(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
-    use std::arch::x86_64::*;
-    // SAFETY: SSE2 is part of every x86_64 CPU; each load reads one pair of `c`.
-    unsafe {
-        let tt = _mm_set1_pd(t);
-        let t2 = _mm_mul_pd(tt, tt);
-        let c0 = _mm_loadu_pd(c[0].as_ptr());
-        let c1 = _mm_loadu_pd(c[1].as_ptr());
-        let c2 = _mm_loadu_pd(c[2].as_ptr());
-        let c3 = _mm_loadu_pd(c[3].as_ptr());
-        let lo = _mm_add_pd(c0, _mm_mul_pd(c1, tt));
-        let hi = _mm_add_pd(c2, _mm_mul_pd(c3, tt));
-        let v = _mm_add_pd(lo, _mm_mul_pd(t2, hi));
-        (_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)))
-    }
-}
-
-impl SupportedIsa {
-    /// [`change_masks_portable`], or its AVX2 twin.
-    #[inline(always)]
-    pub(crate) fn change_masks(self, slots: &[u32], out: &mut [u64]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.0 != Isa::Portable && !plain() {
-            // SAFETY: see the type (AVX2 is part of both sets).
-            unsafe { change_masks_avx2(slots, out) };
-            return;
-        }
-        change_masks_portable(slots, out)
-    }
-}
-
-/// [`change_masks_portable`] with AVX2 compares, eight slots at a time.
-///
-/// # Safety
-///
-/// Safe to call where the features are enabled; elsewhere only with a [`SupportedIsa`] of
-/// that set in hand (see there).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-pub(crate) fn change_masks_avx2(slots: &[u32], out: &mut [u64]) {
-    use std::arch::x86_64::*;
-    assert!(slots.len() > 64 * out.len());
-    let p = slots.as_ptr();
-    for (w, o) in out.iter_mut().enumerate() {
-        let mut m = 0u64;
-        for g in 0..8 {
-            let q = 64 * w + 8 * g;
-            // SAFETY: q + 9 <= 64 w + 65 <= slots.len() (asserted).
-            let (a, b) = unsafe {
-                (
-                    _mm256_loadu_si256(p.add(q) as *const __m256i),
-                    _mm256_loadu_si256(p.add(q + 1) as *const __m256i),
-                )
-            };
-            let eq = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))) as u32;
-            m |= ((!eq & 0xFF) as u64) << (8 * g);
-        }
-        *o = m;
-    }
-}
-
 /// Bit b of `out[w]`: whether `slots[64 w + b] != slots[64 w + b + 1]`; `slots` must hold
 /// `64 out.len() + 1` values. A plain loop: compiled inside the AVX2 and AVX-512 bodies it
-/// vectorises as well as the hand-written AVX2 version did (see `docs/sweep.md`).
+/// vectorises as well as the hand-written AVX2 version it replaced (see `docs/sweep.md`).
 #[inline(always)]
-pub fn change_masks_portable(slots: &[u32], out: &mut [u64]) {
+pub fn change_masks(slots: &[u32], out: &mut [u64]) {
     for (w, o) in out.iter_mut().enumerate() {
         let s = &slots[64 * w..64 * w + 65];
         let mut m = 0u64;

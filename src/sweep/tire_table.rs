@@ -16,8 +16,9 @@
 //! The batch lookup of a theta1 lane ([`TireTable::lookup_main`]) takes, on a CPU with
 //! AVX-512, eight loads at a time and picks their pieces' coefficients by permutes from a
 //! window of 16 neighbouring pieces kept in registers (the table is also stored transposed for
-//! it); elsewhere it evaluates each load's two cubics in one SSE2 vector. Both give the scalar
-//! evaluation's values bit for bit.
+//! it, code in [`crate::sweep::simd`]); elsewhere it evaluates each load's two cubics from the
+//! piece's `[R_x, A]` pairs on one 64-byte line. Both give the scalar evaluation's values bit
+//! for bit.
 //!
 //! Error control: every piece is checked against the exact solve at 1/6, 1/2 and 5/6; a piece
 //! whose relative error there exceeds [`ACCEPT_REL`] (R_x or A) is split in two, recursively, so
@@ -89,8 +90,8 @@ pub struct TireTable {
     coef: Vec<[f64; 8]>,
     kind: Vec<u32>,
     /// The main pieces again, in fixed-size arrays so that the batch lookup needs no bounds
-    /// checks, each coefficient as the pair `[R_x, A]` so that both cubics of a load are
-    /// evaluated together in one two-lane vector (no gathers, no shuffles).
+    /// checks, each coefficient as the pair `[R_x, A]` so that both cubics of a load come from
+    /// one 64-byte line.
     main_pair: Box<[Pairs; MAIN_SLOTS]>,
     main_kind: Box<[u32; MAIN_SLOTS]>,
     /// The main pieces transposed for the AVX-512 lookup: `lane_coef[m][k]` is coefficient m

@@ -273,7 +273,7 @@ impl ThreadAcc {
         lower(&mut self.lmin, lane_min[6], cols[6]);
         lower(&mut self.latmin, lane_min[7], cols[7]);
         for (h, row) in self.fast.iter_mut().zip(slots.iter_mut()) {
-            h.add_runs(self.isa, row, n1);
+            h.add_runs(row, n1);
         }
         self.slot_rows = slots;
         if in_slice {
