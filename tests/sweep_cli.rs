@@ -167,3 +167,23 @@ fn advise_json_reports_before_and_after() {
     assert_eq!(before["wheel_loads_n"].as_array().unwrap().len(), 4);
     assert_eq!(after["wheel_loads_n"].as_array().unwrap().len(), 4);
 }
+
+#[test]
+fn isa_flag_picks_the_kernel_and_every_set_gives_the_same_summary() {
+    let run = |isa: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let mut args = vec!["sweep", "paper-fig4", "--json", "--isa", isa];
+        args.extend(COARSE);
+        args.extend(["--out", dir.path().to_str().unwrap()]);
+        without_timing(json(&args))
+    };
+    let portable = run("portable");
+    for isa in boomsim::sweep::simd::Isa::available() {
+        let name = isa.to_string();
+        assert_eq!(run(&name), portable, "--isa {name}");
+    }
+    let out = boomsim(&["sweep", "paper-fig4", "--isa", "sse9"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("sse9") && err.contains("portable"), "{err}");
+}

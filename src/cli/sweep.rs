@@ -33,6 +33,10 @@ pub struct SweepArgs {
     /// speed-up over per-pose `solve_pose`, the tire tables' error on dense random loads.
     #[arg(long)]
     pub bench: bool,
+    /// Instruction set of the sweep kernel: `portable`, `avx2` or `avx512` (default: the best
+    /// this CPU has; `BOOMSIM_NO_AVX512=1` stops at AVX2). Every set gives bit-identical results.
+    #[arg(long, value_name = "ISA")]
+    pub isa: Option<boomsim::sweep::simd::Isa>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -101,6 +105,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         grid: args.grid.spec(),
         shard,
         progress: std::io::stderr().is_terminal(),
+        isa: args.isa.unwrap_or_else(boomsim::sweep::simd::Isa::detect),
         ..Default::default()
     };
     let out =
@@ -168,6 +173,7 @@ fn prepare_outputs(dir: &Path, shard_file: &str, whole: bool) -> anyhow::Result<
 }
 
 fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {
+    boomsim::report::ensure_finite(s)?;
     if json {
         println!("{}", serde_json::to_string_pretty(s)?);
         return Ok(());
