@@ -187,3 +187,76 @@ fn isa_flag_picks_the_kernel_and_every_set_gives_the_same_summary() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("sse9") && err.contains("portable"), "{err}");
 }
+
+#[test]
+fn sweep_and_advise_refuse_a_grid_over_max_poses_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let o = out.to_str().unwrap();
+    let t = std::time::Instant::now();
+    for (args, needles) in [
+        (
+            vec!["sweep", "paper-fig4", "--step-deg", "0.01", "--out", o],
+            &[
+                "above the limit of 100000000000 poses per run",
+                "--shard",
+                "--max-poses",
+            ][..],
+        ),
+        (
+            vec![
+                "sweep",
+                "paper-fig4",
+                "--step-deg",
+                "0.01",
+                "--shard",
+                "0/1000",
+                "--out",
+                o,
+            ],
+            &["in each of the 1000 shards", "--max-poses"][..],
+        ),
+        (
+            vec![
+                "advise",
+                "paper-fig4",
+                "--goal",
+                "max-traction",
+                "--step-deg",
+                "0.01",
+            ],
+            &[
+                "above the limit of 100000000000 poses per run",
+                "--max-poses",
+            ][..],
+        ),
+        (
+            vec!["sweep", "paper-fig4", "--max-poses", "1000", "--out", o],
+            &["above the limit of 1000 poses"][..],
+        ),
+    ] {
+        let r = boomsim(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{args:?}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: no `{n}` in {err}");
+        }
+        if args[0] == "advise" {
+            assert!(!err.contains("--shard"), "{err}");
+        }
+    }
+    assert!(t.elapsed().as_secs() < 20, "{:?}", t.elapsed());
+    assert!(!out.join("summary.json").exists());
+    // Within the limit the same grid runs.
+    let mut args = vec![
+        "sweep",
+        "paper-fig4",
+        "--json",
+        "--max-poses",
+        "1e6",
+        "--out",
+        o,
+    ];
+    args.extend(COARSE);
+    assert!(json(&args)["poses_total"].as_u64().unwrap() <= 1_000_000);
+}

@@ -73,6 +73,7 @@ pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
             tolerance_m: args.bucket_tol_m,
         }),
     };
+    args.grid.check_work(&sc.machine, None)?;
     let a = advise(
         &sc.machine,
         &sc.pose,

@@ -47,7 +47,14 @@ pub struct GridArgs {
     /// Extension step (m), in (0, 10].
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub ext_step_m: f64,
+    /// Most poses one run evaluates (one shard of a sweep, or an advise search), counted from
+    /// the grid before any work; the default is about 15 minutes at the sweep's 1e8 poses/s.
+    #[arg(long, default_value_t = DEFAULT_MAX_POSES, value_name = "N")]
+    pub max_poses: f64,
 }
+
+/// Default of `--max-poses` for `sweep` (per shard) and `advise`.
+pub const DEFAULT_MAX_POSES: f64 = 1e11;
 
 impl GridArgs {
     pub fn spec(&self) -> GridSpec {
@@ -55,6 +62,46 @@ impl GridArgs {
             step_deg: self.step_deg,
             ext_step_m: self.ext_step_m,
         }
+    }
+
+    /// Refuses, before any work, a grid whose share for this run holds more than `--max-poses`
+    /// poses, saying how to make it fit. `shards`: how many runs share the grid (`None` for a
+    /// command that cannot be sharded).
+    pub fn check_work(
+        &self,
+        machine: &boomsim::physics::Machine,
+        shards: Option<u64>,
+    ) -> anyhow::Result<()> {
+        use boomsim::output::Count;
+        if !(self.max_poses.is_finite() && self.max_poses >= 1.0) {
+            anyhow::bail!(
+                "--max-poses must be a finite number of at least 1, got {}",
+                self.max_poses
+            );
+        }
+        let total = boomsim::sweep::grid::PoseGrid::count(machine, self.spec())?;
+        let n = shards.unwrap_or(1).max(1);
+        let per_run = total / n as f64;
+        if !(per_run <= self.max_poses) {
+            let share = if n > 1 {
+                format!(" ({} in each of the {n} shards)", Count(per_run.ceil()))
+            } else {
+                String::new()
+            };
+            let split = if shards.is_some() {
+                ", split the sweep with --shard i/N"
+            } else {
+                ""
+            };
+            anyhow::bail!(
+                "the grid would hold {} poses{share}, above the limit of {} poses per run; use \
+                 larger steps (--step-deg, --ext-step-m){split}, or raise the limit with \
+                 --max-poses",
+                Count(total),
+                Count(self.max_poses)
+            );
+        }
+        Ok(())
     }
 }
 
@@ -95,6 +142,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
+    args.grid.check_work(&sc.machine, Some(shard.count))?;
     let dir = args
         .out
         .clone()
