@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "render.height_px=180".into(),
     ];
     let sc = boomsim::scenario::load("paper-fig4", &overrides)?;
-    let img = render_still(&sc, &sc.pose, &sc.spec.render.camera, AdapterChoice::Auto)?;
+    let img = render_still(&sc, &sc.pose, sc.render.camera(), AdapterChoice::Auto)?;
     std::fs::create_dir_all(&out_dir)?;
     let path = out_dir.join("still.png");
     boomsim::output::png::write_frame(&path, &img)?;

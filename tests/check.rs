@@ -323,7 +323,7 @@ fn a_worst_pose_still_is_the_frame_a_render_job_draws_of_that_pose() {
         let img = still::render_still(
             &one,
             &r.worst_pose,
-            &one.spec.render.camera,
+            one.render.camera(),
             boomsim::render::AdapterChoice::Cpu,
         )
         .unwrap();
@@ -401,4 +401,66 @@ fn the_library_check_writes_the_record_it_returns() {
         "{e}"
     );
     assert!(!empty.path().join("check.json").exists());
+}
+
+#[test]
+fn the_worst_pose_scenarios_resolved_toml_holds_the_worst_pose_its_load_and_its_slope() {
+    use boomsim::check::report::worst_scenario;
+    let s = scenario::load("paper-fig4", &["boom.rated_platform_load_kg=1000".into()]).unwrap();
+    let before = s.resolved_toml();
+    let mut slopes = 0;
+    for case in Case::standard() {
+        let r = run_case(&s.machine, &case, &grid(&s.machine), 12);
+        let one = worst_scenario(&s, &r);
+        // What is rendered: the machine, the pose and the one-keyframe animation.
+        assert_eq!(one.pose, r.worst_pose);
+        assert_eq!(one.machine.ground, r.worst_ground);
+        assert_eq!(one.animation.keyframes, vec![(0.0, r.worst_pose)]);
+        // The resolved TOML, loaded again through the same validation, describes the same.
+        let toml = one.resolved_toml();
+        let back = scenario::from_text("resolved", &toml, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+        for v in PoseVar::ALL {
+            assert!(
+                close(back.pose.get(v), r.worst_pose.get(v)),
+                "{}: {v:?} {} in the TOML, {} worst",
+                case.name,
+                back.pose.get(v),
+                r.worst_pose.get(v)
+            );
+        }
+        assert_eq!(back.animation.keyframes.len(), 1, "{}", case.name);
+        assert_eq!(back.animation.creep_speed_m_per_s, 0.0);
+        assert!(close(
+            back.machine.boom.payload_kg,
+            case.load_factor * 1000.0
+        ));
+        let (g, w) = (back.machine.ground, r.worst_ground);
+        assert!(
+            close(g.side_tilt_rad, w.side_tilt_rad),
+            "{}: {g:?} vs {w:?}",
+            case.name
+        );
+        assert!(
+            close(g.inclination_rad, w.inclination_rad),
+            "{}: {g:?} vs {w:?}",
+            case.name
+        );
+        if case.slope_deg != 0.0 {
+            slopes += 1;
+            // The slope is in the file: the ground normal is the case's slope from vertical
+            // (gravity in the truck frame has z = -cos(inclination) cos(side tilt)).
+            let slope_deg = (g.inclination_rad.cos() * g.side_tilt_rad.cos())
+                .acos()
+                .to_degrees();
+            assert!(
+                (slope_deg - case.slope_deg).abs() < 1e-6,
+                "{}: a {slope_deg} deg slope in the TOML",
+                case.name
+            );
+        }
+        // The original scenario is untouched.
+        assert_eq!(s.resolved_toml(), before);
+    }
+    assert_eq!(slopes, 1);
 }

@@ -52,7 +52,7 @@ fn json(path: &Path) -> Value {
 fn direct_events(preset: &str) -> Vec<Event> {
     let sc = boomsim::scenario::load(preset, &[]).unwrap_or_else(|e| panic!("{e}"));
     let n = frame_count(sc.animation.duration_s(), FPS);
-    let mut det = EventDetector::new(sc.spec.safety.margin_threshold_m);
+    let mut det = EventDetector::new(sc.safety.margin_threshold_m());
     let mut all = Vec::new();
     for f in 0..n {
         let t = f as f64 / FPS;
@@ -245,15 +245,15 @@ fn a_rollover_pose_has_the_tipping_ghost_and_a_stable_pose_has_none() {
         .iter()
         .find(|e| e.kind == boomsim::events::EventKind::Rollover)
         .unwrap();
-    let spec = &sc.spec.render;
+    let spec = &sc.render;
     let mut builder = SceneBuilder::new(
         &sc.machine,
         SceneSettings {
-            color: ColorScale::new(spec.color_by, spec.colormap, 0.0, 12e3),
-            camera: spec.camera.clone(),
+            color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 12e3),
+            camera: *spec.camera(),
             creep_speed_m_per_s: 0.0,
             duration_s: sc.animation.duration_s(),
-            margin_threshold_m: sc.spec.safety.margin_threshold_m,
+            margin_threshold_m: sc.safety.margin_threshold_m(),
         },
     );
     let scene_at = |builder: &mut SceneBuilder, t: f64| {

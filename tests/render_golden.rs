@@ -8,7 +8,7 @@ mod render_support;
 use std::path::{Path, PathBuf};
 
 use boomsim::physics::Pose;
-use boomsim::scenario::spec::{CameraPreset, ColorBy};
+use boomsim::scenario::{CameraPreset, ColorBy};
 use boomsim::scene::SceneBuilder;
 use image::RgbaImage;
 use render_support::*;

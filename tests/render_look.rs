@@ -4,7 +4,7 @@
 
 mod render_support;
 
-use boomsim::scenario::spec::CameraPreset;
+use boomsim::scenario::CameraPreset;
 use boomsim::scene::colormap::ColorScale;
 use boomsim::scene::{SceneBuilder, SceneSettings};
 use render_support::renderer;
@@ -25,17 +25,16 @@ fn preset_frames_for_people_to_look_at() {
         ("follow", CameraPreset::Follow, 9.0),
     ] {
         let res = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap();
-        let spec = &sc.spec.render;
-        let mut camera = spec.camera.clone();
-        camera.preset = preset;
+        let spec = &sc.render;
+        let camera = spec.camera().with_preset(preset);
         let mut b = SceneBuilder::new(
             &sc.machine,
             SceneSettings {
-                color: ColorScale::new(spec.color_by, spec.colormap, 300.0, 4500.0),
+                color: ColorScale::new(spec.color_by(), spec.colormap(), 300.0, 4500.0),
                 camera,
                 creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
                 duration_s: sc.animation.duration_s(),
-                margin_threshold_m: sc.spec.safety.margin_threshold_m,
+                margin_threshold_m: sc.safety.margin_threshold_m(),
             },
         );
         b.advance(t, &res);

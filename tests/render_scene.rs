@@ -4,7 +4,7 @@
 
 mod render_support;
 
-use boomsim::scenario::spec::{CameraPreset, ColorBy};
+use boomsim::scenario::{CameraPreset, ColorBy};
 use boomsim::scene::{Layer, SceneBuilder};
 use glam::Vec3;
 use render_support::*;

@@ -4,7 +4,7 @@
 
 mod render_support;
 
-use boomsim::scenario::spec::{CameraPreset, ColorBy, Colormap};
+use boomsim::scenario::{CameraPreset, ColorBy, Colormap};
 use boomsim::scene::colormap::position_of;
 use boomsim::scene::{Scene, SceneBuilder};
 use glam::Vec3;

@@ -9,11 +9,20 @@ use std::path::Path;
 use boomsim::output::job::{self, RenderJob};
 use boomsim::physics::Pose;
 use boomsim::render::AdapterChoice;
-use boomsim::scenario::spec::{CameraPreset, RenderSpec};
+use boomsim::scenario::RenderSettings;
 use render_support::*;
 
 const FPS: f64 = 8.0;
 const DURATION_S: f64 = 1.375; // 12 frames at 8 fps
+
+/// Validated render settings (paper-fig4's `[render]` is the defaults, iso camera) with
+/// `sets` applied, as the loader makes them.
+fn render_settings(sets: &[&str]) -> RenderSettings {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    boomsim::scenario::load("paper-fig4", &sets)
+        .expect("settings are valid")
+        .render
+}
 
 fn sweep(t: f64) -> Pose {
     pose(-15.0 + 60.0 * t, 5.0, 2.0)
@@ -25,17 +34,13 @@ fn run_job(
     frames: Option<(usize, Option<usize>)>,
     video: bool,
 ) -> job::RunRecord {
-    let spec = RenderSpec {
-        width_px: 96,
-        height_px: 54,
-        msaa: 1,
-        fps: FPS,
-        camera: boomsim::scenario::spec::CameraSpec {
-            preset: CameraPreset::Iso,
-            ..Default::default()
-        },
-        ..RenderSpec::default()
-    };
+    let spec = render_settings(&[
+        "render.width_px=96",
+        "render.height_px=54",
+        "render.msaa=1",
+        &format!("render.fps={FPS}"),
+    ]);
+    assert_eq!(spec.fps(), FPS);
     let job = RenderJob {
         name: "test".into(),
         origin: "test".into(),
@@ -247,13 +252,12 @@ fn a_frame_range_renders_only_those_frames() {
 fn a_bad_frame_range_is_refused_with_the_allowed_range() {
     let dir = tempfile::tempdir().unwrap();
     let m = machine(100.0);
-    let spec = RenderSpec::default();
     let job = RenderJob {
         name: "t".into(),
         origin: "t".into(),
         resolved_toml: String::new(),
         machine: &m,
-        render: RenderSpec { fps: FPS, ..spec },
+        render: render_settings(&[&format!("render.fps={FPS}")]),
         margin_threshold_m: 0.15,
         duration_s: DURATION_S,
         creep_speed_m_per_s: 0.0,

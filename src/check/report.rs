@@ -188,17 +188,13 @@ pub fn run_check(sc: &Scenario, opts: &CheckOptions) -> Result<CheckReport, Repo
 
 /// The scenario as the worst pose of a case stands: that case's load in the bucket, that
 /// case's ground, the worst pose as its `[pose]` and as its whole animation (one keyframe,
-/// no creep).
+/// no creep), its spec changed with it ([`Scenario::standing`]).
 pub fn worst_scenario(sc: &Scenario, r: &CaseResult) -> Scenario {
-    let mut one = sc.clone();
-    one.machine.boom.payload_kg = r.case.load_factor * sc.machine.boom.rated_platform_load_kg;
-    one.machine.ground = r.worst_ground;
-    one.pose = r.worst_pose;
-    one.animation = crate::scenario::Animation {
-        keyframes: vec![(0.0, r.worst_pose)],
-        creep_speed_m_per_s: 0.0,
-    };
-    one
+    sc.standing(
+        r.case.load_factor * sc.machine.boom.rated_platform_load_kg,
+        r.worst_ground,
+        r.worst_pose,
+    )
 }
 
 /// Renders the worst pose of a case (its load, its ground), opening `renderer` if need be.
@@ -214,5 +210,5 @@ fn render_worst(
         None => renderer
             .insert(Renderer::new(still_renderer_options(sc, adapter)).map_err(StillError::from)?),
     };
-    render_still_with(renderer, &one, &r.worst_pose, &sc.spec.render.camera)
+    render_still_with(renderer, &one, &r.worst_pose, sc.render.camera())
 }

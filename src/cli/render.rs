@@ -128,18 +128,18 @@ pub fn render_scenario(
     video: bool,
     max_frames: usize,
 ) -> anyhow::Result<RunRecord> {
-    let render = &sc.spec.render;
-    let count = job::checked_frame_count(sc.animation.duration_s(), render.fps, max_frames)
+    let render = &sc.render;
+    let count = job::checked_frame_count(sc.animation.duration_s(), render.fps(), max_frames)
         .with_context(|| format!("rendering `{}`", sc.name))?;
     eprintln!(
         "boomsim render: {} ({}), {} frames at {} fps, {}x{} MSAA {} -> {}",
         sc.name,
         sc.origin,
         count,
-        render.fps,
-        render.width_px,
-        render.height_px,
-        render.msaa,
+        render.fps(),
+        render.width_px(),
+        render.height_px(),
+        render.msaa(),
         out.display()
     );
     let bar = job::frame_progress_bar();
@@ -189,8 +189,8 @@ fn bench(
     cpu: bool,
     max_frames: usize,
 ) -> anyhow::Result<()> {
-    let spec = &sc.spec.render;
-    let count = job::checked_frame_count(sc.animation.duration_s(), spec.fps, max_frames)?;
+    let spec = &sc.render;
+    let count = job::checked_frame_count(sc.animation.duration_s(), spec.fps(), max_frames)?;
     let (a, b) = frames.unwrap_or((0, Some(count.min(60))));
     let b = b.unwrap_or(count);
     if a >= b || b > count {
@@ -216,7 +216,10 @@ fn bench(
     let render_ms = render_s * 1e3 / n;
     println!(
         "frames {a}..{b} of `{}`, {}x{} MSAA {}, {triangles} triangles",
-        sc.name, spec.width_px, spec.height_px, spec.msaa
+        sc.name,
+        spec.width_px(),
+        spec.height_px(),
+        spec.msaa()
     );
     println!(
         "render + readback alone:     {render_ms:7.1} ms/frame  ({:.1} frames/s)",

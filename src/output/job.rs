@@ -29,8 +29,7 @@ use super::{write_atomic, OutputError};
 use crate::events::{Event, EventDetector};
 use crate::physics::{solve_pose, Machine, Pose, SolveError};
 use crate::render::{AdapterChoice, AdapterSummary, RenderError, RenderOptions, Renderer};
-use crate::scenario::spec::RenderSpec;
-use crate::scenario::Scenario;
+use crate::scenario::{ColorBy, Colormap, RenderSettings, Scenario};
 use crate::scene::colormap::{quantity, wheel_value, ColorScale};
 use crate::scene::{event_banner, Banner, SceneBuilder, SceneSettings};
 
@@ -63,10 +62,6 @@ pub enum JobError {
         frames: super::Count,
         max_frames: usize,
     },
-    #[error("render.fps = {0} is outside 1..120")]
-    Fps(f64),
-    #[error("render.color_range = [{0}, {1}] must be finite and increasing")]
-    ColorRange(f64, f64),
     #[error("the PNG writer stopped unexpectedly")]
     WorkerGone,
 }
@@ -79,7 +74,7 @@ pub struct RenderJob<'a> {
     /// The scenario as resolved (overrides applied), recorded in `run.json`.
     pub resolved_toml: String,
     pub machine: &'a Machine,
-    pub render: RenderSpec,
+    pub render: RenderSettings,
     pub margin_threshold_m: f64,
     pub duration_s: f64,
     pub creep_speed_m_per_s: f64,
@@ -258,30 +253,25 @@ fn solve_at(
 /// Finds the colour scale of a render: the scenario's fixed range, or the range of the
 /// colour-by value over the wheels in contact of every result added.
 pub(super) struct ScaleFinder {
-    color_by: crate::scenario::spec::ColorBy,
-    colormap: crate::scenario::spec::Colormap,
+    color_by: ColorBy,
+    colormap: Colormap,
     lo: f64,
     hi: f64,
 }
 
 impl ScaleFinder {
-    /// The fixed scale of `spec.color_range`, if it has one; `Err((lo, hi))` when that range
-    /// is not finite and increasing.
-    pub(super) fn fixed(spec: &RenderSpec) -> Result<Option<ColorScale>, (f64, f64)> {
-        let (_, _, to_unit) = quantity(spec.color_by);
-        match spec.color_range {
-            None => Ok(None),
-            Some([lo, hi]) if lo.is_finite() && hi.is_finite() && hi > lo => Ok(Some(
-                ColorScale::new(spec.color_by, spec.colormap, lo / to_unit, hi / to_unit),
-            )),
-            Some([lo, hi]) => Err((lo, hi)),
-        }
+    /// The fixed scale of the settings' colour range, if they have one (validated at load:
+    /// finite and increasing).
+    pub(super) fn fixed(s: &RenderSettings) -> Option<ColorScale> {
+        let (_, _, to_unit) = quantity(s.color_by());
+        s.color_range()
+            .map(|[lo, hi]| ColorScale::new(s.color_by(), s.colormap(), lo / to_unit, hi / to_unit))
     }
 
-    pub(super) fn new(spec: &RenderSpec) -> Self {
+    pub(super) fn new(s: &RenderSettings) -> Self {
         Self {
-            color_by: spec.color_by,
-            colormap: spec.colormap,
+            color_by: s.color_by(),
+            colormap: s.colormap(),
             lo: f64::INFINITY,
             hi: f64::NEG_INFINITY,
         }
@@ -311,9 +301,7 @@ impl ScaleFinder {
 /// The colour scale: the scenario's fixed range, or the whole animation's range of the
 /// colour-by value over the wheels in contact (so that it is the same for any `--frames`).
 fn color_scale(job: &RenderJob<'_>, count: usize, fps: f64) -> Result<ColorScale, JobError> {
-    if let Some(scale) =
-        ScaleFinder::fixed(&job.render).map_err(|(lo, hi)| JobError::ColorRange(lo, hi))?
-    {
+    if let Some(scale) = ScaleFinder::fixed(&job.render) {
         return Ok(scale);
     }
     let mut finder = ScaleFinder::new(&job.render);
@@ -428,8 +416,8 @@ pub fn render_scenario(sc: &Scenario, opts: &JobOptions<'_>) -> Result<RunRecord
         origin: sc.origin.clone(),
         resolved_toml: sc.resolved_toml(),
         machine: &sc.machine,
-        render: sc.spec.render.clone(),
-        margin_threshold_m: sc.spec.safety.margin_threshold_m,
+        render: sc.render,
+        margin_threshold_m: sc.safety.margin_threshold_m(),
         duration_s: sc.animation.duration_s(),
         creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
         pose_at: &pose_at,
@@ -451,10 +439,7 @@ pub fn run_reporting(
 ) -> Result<RunRecord, JobError> {
     let started = Instant::now();
     let spec = &job.render;
-    let fps = spec.fps;
-    if !(fps.is_finite() && (1.0..=120.0).contains(&fps)) {
-        return Err(JobError::Fps(fps));
-    }
+    let fps = spec.fps();
     let count = checked_frame_count(job.duration_s, fps, max_frames)?;
     let (first, end) = match job.frames {
         None => (0, count),
@@ -481,13 +466,13 @@ pub fn run_reporting(
         job.machine,
         SceneSettings {
             color: scale,
-            camera: spec.camera.clone(),
+            camera: *spec.camera(),
             creep_speed_m_per_s: job.creep_speed_m_per_s,
             duration_s: job.duration_s,
             margin_threshold_m: job.margin_threshold_m,
         },
     );
-    let (w, h) = (spec.width_px, spec.height_px);
+    let (w, h) = (spec.width_px(), spec.height_px());
     // Which frames need drawing; the GPU opens only if some do.
     let missing: Vec<bool> = (first..end)
         .map(|i| png::read_complete_frame(&png::frame_path(&frames_dir, i), w, h).is_none())
@@ -496,7 +481,7 @@ pub fn run_reporting(
         let r = Renderer::new(RenderOptions {
             width_px: w,
             height_px: h,
-            msaa: spec.msaa,
+            msaa: spec.msaa(),
             adapter: job.adapter,
         })?;
         Some(r)
@@ -636,7 +621,7 @@ pub fn run_reporting(
     let n = rendered.max(1) as f64;
     let ms = |d: Duration| d.as_secs_f64() * 1e3 / n;
     let wall_s = started.elapsed().as_secs_f64();
-    let (_, unit, to_unit) = quantity(spec.color_by);
+    let (_, unit, to_unit) = quantity(spec.color_by());
     let record = RunRecord {
         name: job.name.clone(),
         origin: job.origin.clone(),
@@ -644,7 +629,7 @@ pub fn run_reporting(
         adapter,
         width_px: w,
         height_px: h,
-        msaa: spec.msaa,
+        msaa: spec.msaa(),
         fps,
         frame_count: count,
         frames_first: first,
@@ -654,7 +639,7 @@ pub fn run_reporting(
         event_count,
         hazard_event_count,
         video: job.video.then(|| video_path.display().to_string()),
-        color_by: format!("{:?}", spec.color_by),
+        color_by: format!("{:?}", spec.color_by()),
         color_range: [scale.min_si * to_unit, scale.max_si * to_unit],
         color_unit: unit,
         wall_s,
@@ -713,26 +698,26 @@ pub fn render_alone(
     frames: std::ops::Range<usize>,
     adapter: AdapterChoice,
 ) -> Result<RenderAlone, JobError> {
-    let spec = &sc.spec.render;
+    let spec = &sc.render;
     let mut renderer = Renderer::new(RenderOptions {
-        width_px: spec.width_px,
-        height_px: spec.height_px,
-        msaa: spec.msaa,
+        width_px: spec.width_px(),
+        height_px: spec.height_px(),
+        msaa: spec.msaa(),
         adapter,
     })?;
-    let scale = ColorScale::new(spec.color_by, spec.colormap, 0.0, 4000.0);
+    let scale = ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0);
     let mut builder = SceneBuilder::new(
         &sc.machine,
         SceneSettings {
             color: scale,
-            camera: spec.camera.clone(),
+            camera: *spec.camera(),
             creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
             duration_s: sc.animation.duration_s(),
-            margin_threshold_m: sc.spec.safety.margin_threshold_m,
+            margin_threshold_m: sc.safety.margin_threshold_m(),
         },
     );
     let solve = |i: usize| {
-        let t = i as f64 / spec.fps;
+        let t = i as f64 / spec.fps();
         solve_pose(&sc.machine, &sc.animation.pose_at(t))
             .map(|r| (t, r))
             .map_err(|source| JobError::Solve {

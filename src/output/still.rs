@@ -9,8 +9,7 @@ use super::job::ScaleFinder;
 use crate::events::EventDetector;
 use crate::physics::{solve_pose, Pose, SolveError};
 use crate::render::{AdapterChoice, RenderError, RenderOptions, Renderer};
-use crate::scenario::spec::CameraSpec;
-use crate::scenario::Scenario;
+use crate::scenario::{CameraSettings, Scenario};
 use crate::scene::{event_banner, SceneBuilder, SceneSettings};
 
 #[derive(Debug, thiserror::Error)]
@@ -19,8 +18,6 @@ pub enum StillError {
     Solve(#[from] SolveError),
     #[error(transparent)]
     Render(#[from] RenderError),
-    #[error("render.color_range = [{0}, {1}] must be finite and increasing")]
-    ColorRange(f64, f64),
 }
 
 /// Renders `pose` of the scenario's machine (its payload, its ground) seen by `camera`, at the
@@ -29,7 +26,7 @@ pub enum StillError {
 pub fn render_still(
     sc: &Scenario,
     pose: &Pose,
-    camera: &CameraSpec,
+    camera: &CameraSettings,
     adapter: AdapterChoice,
 ) -> Result<RgbaImage, StillError> {
     let mut renderer = Renderer::new(still_renderer_options(sc, adapter))?;
@@ -38,11 +35,11 @@ pub fn render_still(
 
 /// The renderer options [`render_still`] uses for a scenario: its frame size and MSAA.
 pub fn still_renderer_options(sc: &Scenario, adapter: AdapterChoice) -> RenderOptions {
-    let spec = &sc.spec.render;
+    let r = &sc.render;
     RenderOptions {
-        width_px: spec.width_px,
-        height_px: spec.height_px,
-        msaa: spec.msaa,
+        width_px: r.width_px(),
+        height_px: r.height_px(),
+        msaa: r.msaa(),
         adapter,
     }
 }
@@ -52,24 +49,24 @@ pub fn render_still_with(
     renderer: &mut Renderer,
     sc: &Scenario,
     pose: &Pose,
-    camera: &CameraSpec,
+    camera: &CameraSettings,
 ) -> Result<RgbaImage, StillError> {
-    let spec = &sc.spec.render;
+    let settings = &sc.render;
     let r = solve_pose(&sc.machine, pose)?;
-    let color = match ScaleFinder::fixed(spec).map_err(|(lo, hi)| StillError::ColorRange(lo, hi))? {
+    let color = match ScaleFinder::fixed(settings) {
         Some(scale) => scale,
         None => {
-            let mut finder = ScaleFinder::new(spec);
+            let mut finder = ScaleFinder::new(settings);
             finder.add(&r);
             finder.scale()
         }
     };
-    let margin_threshold_m = sc.spec.safety.margin_threshold_m;
+    let margin_threshold_m = sc.safety.margin_threshold_m();
     let mut builder = SceneBuilder::new(
         &sc.machine,
         SceneSettings {
             color,
-            camera: camera.clone(),
+            camera: *camera,
             creep_speed_m_per_s: 0.0,
             duration_s: 0.0,
             margin_threshold_m,

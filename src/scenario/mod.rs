@@ -11,6 +11,7 @@ pub mod build;
 pub mod locate;
 pub mod overrides;
 pub mod ranges;
+pub mod settings;
 pub mod soils;
 pub mod spec;
 
@@ -20,6 +21,9 @@ use std::path::Path;
 use crate::physics::{Machine, Pose, PoseVar};
 use build::{Check, FieldIssue};
 use ranges::{num, tame, MAX_FILE_BYTES};
+pub use settings::{
+    CameraPreset, CameraSettings, ColorBy, Colormap, RenderSettings, SafetySettings,
+};
 use spec::{AnimationSpec, ScenarioSpec};
 
 /// Most issues (and warnings) listed for one scenario; each is located by parsing the text.
@@ -61,6 +65,10 @@ pub struct Scenario {
     /// The `[pose]` section.
     pub pose: Pose,
     pub animation: Animation,
+    /// The `[render]` settings, validated.
+    pub render: RenderSettings,
+    /// The `[safety]` settings, validated.
+    pub safety: SafetySettings,
     /// Legal but unusual values (outside the usual range of [`ranges::RANGES`]), each naming
     /// the place (`file:line` or `--set ARG`), the field and the usual range. Printing them is
     /// the command's business.
@@ -71,6 +79,46 @@ impl Scenario {
     /// The resolved scenario as TOML, for run records.
     pub fn resolved_toml(&self) -> String {
         toml::to_string(&self.spec).unwrap_or_default()
+    }
+
+    /// The scenario standing still in `pose` with `payload_kg` in the bucket on `ground`:
+    /// the machine, `[pose]` and the animation (one keyframe at 0 s, no creep) changed, and
+    /// the spec changed with them (`boom.payload_kg`, `[ground]` and `[pose]` in degrees, one
+    /// keyframe), so that [`Self::resolved_toml`] describes what is rendered. The machine
+    /// takes the values as given (no round trip through degrees), so frames are the same as
+    /// those of the values solved.
+    pub fn standing(&self, payload_kg: f64, ground: crate::physics::Ground, pose: Pose) -> Self {
+        let mut one = self.clone();
+        one.machine.boom.payload_kg = payload_kg;
+        one.machine.ground = ground;
+        one.pose = pose;
+        one.animation = Animation {
+            keyframes: vec![(0.0, pose)],
+            creep_speed_m_per_s: 0.0,
+        };
+        let s = &mut one.spec;
+        s.boom.payload_kg = payload_kg;
+        s.ground.side_tilt_deg = ground.side_tilt_rad.to_degrees();
+        s.ground.inclination_deg = ground.inclination_rad.to_degrees();
+        s.pose = spec::PoseSpec {
+            theta1_deg: pose.theta1_rad.to_degrees(),
+            theta2_deg: pose.theta2_rad.to_degrees(),
+            theta3_deg: pose.theta3_rad.to_degrees(),
+            theta4_deg: pose.theta4_rad.to_degrees(),
+            ext_m: pose.ext_m,
+        };
+        s.animation = Some(AnimationSpec {
+            keyframes: vec![spec::KeyframeSpec {
+                time_s: 0.0,
+                theta1_deg: None,
+                theta2_deg: None,
+                theta3_deg: None,
+                theta4_deg: None,
+                ext_m: None,
+            }],
+            creep_speed_m_per_s: 0.0,
+        });
+        one
     }
 
     /// The same machine with another ground (for slope sweeps and checks).
@@ -399,7 +447,8 @@ fn build_scenario(
     }
     let pose = build::pose(&mut c, "pose", &spec.pose, &spec.boom.limits);
     let animation = animation(&mut c, &spec, &pose, &machine);
-    render_checks(&mut c, &spec);
+    let render = settings::render(&mut c, &spec.render);
+    let safety = settings::safety(&spec.safety);
     if c.issues.is_empty() {
         build::check_machine(&mut c, &machine, &pose, &animation.keyframes);
     }
@@ -443,6 +492,8 @@ fn build_scenario(
         machine,
         pose,
         animation,
+        render,
+        safety,
         warnings,
     })
 }
@@ -525,40 +576,5 @@ fn animation(c: &mut Check, spec: &ScenarioSpec, base: &Pose, machine: &Machine)
     Animation {
         keyframes: out,
         creep_speed_m_per_s: *creep_speed_m_per_s,
-    }
-}
-
-/// What the range table cannot say: a discrete msaa, a camera that looks somewhere, a colour
-/// range that is a range.
-fn render_checks(c: &mut Check, spec: &ScenarioSpec) {
-    let r = &spec.render;
-    let mut fail = |path: &str, message: String| {
-        c.issues.push(FieldIssue {
-            path: path.into(),
-            message,
-        })
-    };
-    if r.msaa != 1 && r.msaa != 4 {
-        fail("render.msaa", format!("must be 1 or 4 (got {})", r.msaa));
-    }
-    if let (Some(e), Some(t)) = (r.camera.eye_m, r.camera.target_m) {
-        if e == t {
-            fail(
-                "render.camera.eye_m",
-                "eye and target must be distinct".into(),
-            );
-        }
-    }
-    if let Some([lo, hi]) = r.color_range {
-        if !(hi > lo) {
-            fail(
-                "render.color_range",
-                format!(
-                    "must be [min, max] with max > min (got [{}, {}])",
-                    num(lo),
-                    num(hi)
-                ),
-            );
-        }
     }
 }

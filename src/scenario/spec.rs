@@ -8,6 +8,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+pub use super::settings::{CameraPreset, ColorBy, Colormap};
+
 /// A whole study: machine, soil, ground, pose, animation, rendering.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -353,17 +355,6 @@ impl Default for RenderSpec {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CameraPreset {
-    #[default]
-    Iso,
-    Side,
-    Rear,
-    Top,
-    Follow,
-}
-
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
@@ -392,27 +383,6 @@ impl Default for CameraSpec {
             fov_deg: default_fov(),
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ColorBy {
-    #[default]
-    RollingResistanceN,
-    RollingResistanceCoefficient,
-    SinkageM,
-    GroundPressurePa,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Colormap {
-    #[default]
-    Viridis,
-    Magma,
-    Inferno,
-    Plasma,
-    Cividis,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -28,13 +28,13 @@ use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
 use crate::events::{Event, EventKind};
 use crate::physics::stability::support_polygon;
 use crate::physics::{Machine, PoseResult, ShapeKind, Solid, WheelId, WheelResult};
-use crate::scenario::spec::CameraSpec;
+use crate::scenario::settings::CameraSettings;
 
 /// Fixed for a whole video.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneSettings {
     pub color: ColorScale,
-    pub camera: CameraSpec,
+    pub camera: CameraSettings,
     /// Forward creep (m/s), >= 0: the truck moves along x and the patches keep a rut.
     pub creep_speed_m_per_s: f64,
     /// Length of the animation (s), for sizing the rut patches.

@@ -3,7 +3,7 @@
 
 use glam::{Mat4, Vec3};
 
-use crate::scenario::spec::{CameraPreset, CameraSpec};
+use crate::scenario::settings::{CameraPreset, CameraSettings};
 
 /// A perspective camera in the world frame (z up).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,14 +55,14 @@ pub struct Framing {
 
 /// The camera for `spec` at the current framing. Free placement (`eye_m` and/or `target_m`,
 /// truck frame at time 0) overrides the preset's eye and/or target.
-pub fn camera_for(spec: &CameraSpec, framing: &Framing) -> Camera {
-    let fov = (spec.fov_deg as f32).to_radians();
+pub fn camera_for(spec: &CameraSettings, framing: &Framing) -> Camera {
+    let fov = (spec.fov_deg() as f32).to_radians();
     // Distance at which a sphere of the framing radius fills the vertical field of view.
     let dist = framing.radius_m / (0.5 * fov).sin() * 0.66;
     let follow = Vec3::X * framing.travel_m;
     let centre = framing.centre + Vec3::Z * 0.18 * framing.radius_m;
     let dir = |v: Vec3| v.normalize();
-    let (eye, target, up) = match spec.preset {
+    let (eye, target, up) = match spec.camera_preset() {
         CameraPreset::Iso => (
             centre + dir(Vec3::new(1.0, -1.15, 0.75)) * dist,
             centre,
@@ -86,11 +86,11 @@ pub fn camera_for(spec: &CameraSpec, framing: &Framing) -> Camera {
         ),
     };
     let eye = spec
-        .eye_m
+        .eye_m()
         .map(|e| Vec3::new(e[0] as f32, e[1] as f32, e[2] as f32))
         .unwrap_or(eye);
     let target = spec
-        .target_m
+        .target_m()
         .map(|t| Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32))
         .unwrap_or(target);
     let up = if (eye - target).normalize_or_zero().cross(up).length() < 1e-3 {
@@ -129,10 +129,7 @@ mod tests {
             CameraPreset::Top,
             CameraPreset::Follow,
         ] {
-            let spec = CameraSpec {
-                preset,
-                ..CameraSpec::default()
-            };
+            let spec = CameraSettings::preset(preset);
             let cam = camera_for(&spec, &framing());
             let (x, y) = cam.project(cam.target, 200, 100).expect("in front");
             assert!(
@@ -144,10 +141,7 @@ mod tests {
 
     #[test]
     fn side_camera_looks_from_the_right_so_forward_is_screen_right() {
-        let spec = CameraSpec {
-            preset: CameraPreset::Side,
-            ..CameraSpec::default()
-        };
+        let spec = CameraSettings::preset(CameraPreset::Side);
         let cam = camera_for(&spec, &framing());
         let (x0, _) = cam
             .project(Vec3::new(0.0, 0.0, 0.0), 200, 100)
@@ -160,12 +154,16 @@ mod tests {
 
     #[test]
     fn free_placement_overrides_the_preset() {
-        let spec = CameraSpec {
-            eye_m: Some([10.0, 0.0, 3.0]),
-            target_m: Some([0.0, 0.0, 1.0]),
-            ..CameraSpec::default()
-        };
-        let cam = camera_for(&spec, &framing());
+        // Free cameras come only from a validated scenario.
+        let sc = crate::scenario::load(
+            "paper-fig4",
+            &[
+                "render.camera.eye_m=[10.0, 0.0, 3.0]".into(),
+                "render.camera.target_m=[0.0, 0.0, 1.0]".into(),
+            ],
+        )
+        .unwrap();
+        let cam = camera_for(sc.render.camera(), &framing());
         assert_eq!(cam.eye, Vec3::new(10.0, 0.0, 3.0));
         assert_eq!(cam.target, Vec3::new(0.0, 0.0, 1.0));
     }

@@ -7,7 +7,7 @@
 //! approximation read off its published end points and mid-tones (not byte-exact).
 
 use crate::physics::WheelResult;
-use crate::scenario::spec::{ColorBy, Colormap};
+use crate::scenario::settings::{ColorBy, Colormap};
 
 const VIRIDIS: [u32; 11] = [
     0x440154, 0x482475, 0x414487, 0x355f8d, 0x2a788e, 0x21918c, 0x22a884, 0x44bf70, 0x7ad151,

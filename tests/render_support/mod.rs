@@ -10,7 +10,7 @@ use boomsim::physics::model::*;
 use boomsim::physics::reference::{medium_mineral_soil, tire_225_70r19_5};
 use boomsim::physics::PoseResult;
 use boomsim::render::{AdapterChoice, RenderError, RenderOptions, Renderer};
-use boomsim::scenario::spec::{CameraPreset, CameraSpec, ColorBy, Colormap};
+use boomsim::scenario::{CameraPreset, CameraSettings, ColorBy, Colormap};
 use boomsim::scene::colormap::ColorScale;
 use boomsim::scene::SceneSettings;
 use glam::{DVec2, DVec3};
@@ -157,10 +157,7 @@ pub fn solve(m: &Machine, p: &Pose) -> PoseResult {
 pub fn settings(preset: CameraPreset, color_by: ColorBy, range_si: [f64; 2]) -> SceneSettings {
     SceneSettings {
         color: ColorScale::new(color_by, Colormap::Viridis, range_si[0], range_si[1]),
-        camera: CameraSpec {
-            preset,
-            ..CameraSpec::default()
-        },
+        camera: CameraSettings::preset(preset),
         creep_speed_m_per_s: 0.0,
         duration_s: 1.0,
         margin_threshold_m: 0.15,
