@@ -248,3 +248,91 @@ pub(crate) fn safety(spec: &SafetySpec) -> SafetySettings {
         margin_threshold_m: spec.margin_threshold_m,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(sets: &[&str]) -> Result<crate::scenario::Scenario, String> {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        crate::scenario::load("paper-fig4", &sets).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_loader_builds_the_settings_from_the_file_and_the_overrides() {
+        let sc = load(&[
+            "render.width_px=320",
+            "render.height_px=200",
+            "render.msaa=1",
+            "render.fps=12.5",
+            "render.color_by=\"sinkage_m\"",
+            "render.colormap=\"magma\"",
+            "render.color_range=[0.0, 80.0]",
+            "render.camera.preset=\"top\"",
+            "render.camera.fov_deg=55",
+            "render.camera.eye_m=[9.0, -4.0, 6.0]",
+            "safety.margin_threshold_m=0.4",
+        ])
+        .unwrap();
+        let r = sc.render;
+        assert_eq!((r.width_px(), r.height_px(), r.msaa()), (320, 200, 1));
+        assert_eq!(r.fps(), 12.5);
+        assert_eq!(r.color_by(), ColorBy::SinkageM);
+        assert_eq!(r.colormap(), Colormap::Magma);
+        assert_eq!(r.color_range(), Some([0.0, 80.0]));
+        let c = r.camera();
+        assert_eq!(c.camera_preset(), CameraPreset::Top);
+        assert_eq!(c.fov_deg(), 55.0);
+        assert_eq!(c.eye_m(), Some([9.0, -4.0, 6.0]));
+        assert_eq!(c.target_m(), None);
+        assert_eq!(sc.safety.margin_threshold_m(), 0.4);
+        // with_preset keeps the rest of the camera.
+        let side = c.with_preset(CameraPreset::Side);
+        assert_eq!(side.camera_preset(), CameraPreset::Side);
+        assert_eq!(
+            (side.fov_deg(), side.eye_m()),
+            (55.0, Some([9.0, -4.0, 6.0]))
+        );
+    }
+
+    #[test]
+    fn the_defaults_are_those_of_an_empty_render_table() {
+        // paper-fig4 writes the defaults out; the CameraSettings default is its camera.
+        let sc = load(&[]).unwrap();
+        assert_eq!(sc.render, RenderSettings::default());
+        assert_eq!(*sc.render.camera(), CameraSettings::default());
+        assert_eq!(sc.safety, SafetySettings::default());
+        let d = RenderSettings::default();
+        assert_eq!(
+            (d.width_px(), d.height_px(), d.msaa(), d.fps()),
+            (1280, 720, 4, 30.0)
+        );
+    }
+
+    #[test]
+    fn settings_out_of_range_are_refused_at_load_naming_the_field() {
+        for (set, field) in [
+            ("render.fps=0", "render.fps"),
+            ("render.fps=nan", "render.fps"),
+            ("render.width_px=8", "render.width_px"),
+            ("render.msaa=2", "render.msaa"),
+            ("render.color_range=[5.0, 5.0]", "render.color_range"),
+            ("render.color_range=[0.0, inf]", "render.color_range"),
+            ("render.camera.fov_deg=1", "render.camera.fov_deg"),
+            ("safety.margin_threshold_m=-1", "safety.margin_threshold_m"),
+        ] {
+            let e = load(&[set]).unwrap_err();
+            assert!(e.contains(&format!("field `{field}")), "{set}: {e}");
+            assert!(e.contains(&format!("--set {set}")), "{set}: {e}");
+        }
+        let e = load(&[
+            "render.camera.eye_m=[1.0, 2.0, 3.0]",
+            "render.camera.target_m=[1.0, 2.0, 3.0]",
+        ])
+        .unwrap_err();
+        assert!(
+            e.contains("render.camera.eye_m") && e.contains("distinct"),
+            "{e}"
+        );
+    }
+}
