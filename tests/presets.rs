@@ -7,7 +7,7 @@ use boomsim::scenario;
 
 fn events_of(name: &str) -> Vec<boomsim::events::Event> {
     let s = scenario::load(name, &[]).unwrap_or_else(|e| panic!("{e}"));
-    let mut det = EventDetector::new(s.spec.safety.margin_threshold_m);
+    let mut det = EventDetector::new(s.safety.margin_threshold_m());
     let fps = 10.0;
     let n = (s.animation.duration_s() * fps).round() as usize;
     let mut all = Vec::new();

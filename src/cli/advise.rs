@@ -66,7 +66,7 @@ pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
     let constraints = Constraints {
         min_margin_m: args
             .min_margin_m
-            .unwrap_or(sc.spec.safety.margin_threshold_m),
+            .unwrap_or(sc.safety.margin_threshold_m()),
         bucket_height_min_m: args.bucket_height_min_m,
         bucket_at: args.bucket_at.map(|p| BucketTarget {
             at_in_truck_m: p,

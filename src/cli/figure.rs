@@ -391,7 +391,7 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
         return margins_from_frames(&args);
     }
     let sc = source.load()?;
-    let step_s = args.step_s.unwrap_or(1.0 / sc.spec.render.fps);
+    let step_s = args.step_s.unwrap_or(1.0 / sc.render.fps());
     let duration_s = sc.animation.duration_s();
     if !(step_s.is_finite() && step_s > 0.0) {
         anyhow::bail!("--step-s: {step_s} is not a time step; give a number > 0 (seconds)");
@@ -415,7 +415,7 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
     let series = margins::margins_along(
         &sc.machine,
         &samples,
-        Some(sc.spec.safety.margin_threshold_m),
+        Some(sc.safety.margin_threshold_m()),
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();

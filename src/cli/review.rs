@@ -151,7 +151,7 @@ pub fn run(args: ReviewArgs) -> anyhow::Result<()> {
     };
     boomsim::output::job::checked_frame_count(
         sc.animation.duration_s(),
-        sc.spec.render.fps,
+        sc.render.fps(),
         args.max_frames,
     )
     .with_context(|| format!("rendering `{}`", sc.name))?;
