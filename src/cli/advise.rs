@@ -64,9 +64,7 @@ fn point_text(p: [f64; 3]) -> String {
 pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
     let constraints = Constraints {
-        min_margin_m: args
-            .min_margin_m
-            .unwrap_or(sc.safety.margin_threshold_m()),
+        min_margin_m: args.min_margin_m.unwrap_or(sc.safety.margin_threshold_m()),
         bucket_height_min_m: args.bucket_height_min_m,
         bucket_at: args.bucket_at.map(|p| BucketTarget {
             at_in_truck_m: p,
