@@ -4,7 +4,9 @@ use std::io::IsTerminal;
 
 use anyhow::Context;
 use boomsim::physics::WheelId;
-use boomsim::sweep::advise::{advise, AdviseOptions, BucketTarget, Constraints, Goal, PoseReport};
+use boomsim::sweep::advise::{
+    advise, point_text, AdviseOptions, BucketTarget, Constraints, Goal, PoseReport,
+};
 
 use super::common::ScenarioArgs;
 use super::sweep::GridArgs;
@@ -54,11 +56,6 @@ fn goal_name(goal: Goal) -> String {
     goal.to_possible_value()
         .map(|v| v.get_name().to_string())
         .unwrap_or_default()
-}
-
-/// A point as `--bucket-at` takes it: `x, y, z`.
-fn point_text(p: [f64; 3]) -> String {
-    p.map(|c| c.to_string()).join(", ")
 }
 
 pub fn run(args: AdviseArgs) -> anyhow::Result<()> {

@@ -37,7 +37,7 @@ pub struct CheckArgs {
     pub cpu: bool,
     /// Refuse a grid of more poses than this (the slope case evaluates each pose once per
     /// direction); see docs/limits.md.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POSES)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POSES, value_parser = super::common::parse_count)]
     pub max_poses: u64,
 }
 

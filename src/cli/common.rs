@@ -52,10 +52,37 @@ pub fn load_scenario(source: &str, sets: &[String]) -> anyhow::Result<boomsim::s
     Ok(sc)
 }
 
+/// Parses a count limit as a user writes it: `20000000` or `2e7` (whole, at least 1, at most
+/// 1e15), for every `--max-poses`-like flag.
+pub fn parse_count(s: &str) -> Result<u64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number; write e.g. 20000000 or 2e7"))?;
+    if !(1.0..=1e15).contains(&v) || v.fract() != 0.0 {
+        return Err(format!("`{s}` must be a whole number from 1 to 1e15"));
+    }
+    Ok(v as u64)
+}
+
 /// Formats an optional margin (None = no demand).
 pub fn margin_text(m: Option<f64>, none: &str) -> String {
     match m {
         Some(v) => boomsim::physics::num::Fixed(v, 2).to_string(),
         None => format!("unbounded ({none})"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_count;
+
+    #[test]
+    fn counts_are_read_whole_or_in_exponent_form_and_refused_otherwise() {
+        assert_eq!(parse_count("20000000"), Ok(20_000_000));
+        assert_eq!(parse_count("2e7"), Ok(20_000_000));
+        for bad in ["0", "-5", "1.5", "1e16", "NaN", "inf", "many"] {
+            assert!(parse_count(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -223,6 +223,15 @@ fn default_sweep(machine: &Machine) -> Result<Sweep, figure::FigureError> {
 /// (or an endless stream such as /dev/zero) before it fills memory.
 fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<String> {
     use std::io::Read;
+    // A FIFO would block and a folder gives a bare I/O error: refuse both before opening.
+    let meta =
+        std::fs::metadata(path).with_context(|| format!("{what}: reading {}", path.display()))?;
+    if !meta.is_file() {
+        anyhow::bail!(
+            "{what}: {} is not a regular file (a folder, device, FIFO or socket)",
+            path.display()
+        );
+    }
     let file =
         std::fs::File::open(path).with_context(|| format!("{what}: reading {}", path.display()))?;
     let mut bytes = Vec::new();

@@ -41,7 +41,7 @@ pub struct ReviewArgs {
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_FRAMES)]
     pub max_frames: usize,
     /// Refuse a stability-check grid of more poses than this (see docs/limits.md).
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POSES)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POSES, value_parser = super::common::parse_count)]
     pub max_check_poses: u64,
 }
 

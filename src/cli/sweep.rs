@@ -49,12 +49,12 @@ pub struct GridArgs {
     pub ext_step_m: f64,
     /// Most poses one run evaluates (one shard of a sweep, or an advise search), counted from
     /// the grid before any work; the default is about 15 minutes at the sweep's 1e8 poses/s.
-    #[arg(long, default_value_t = DEFAULT_MAX_POSES, value_name = "N")]
-    pub max_poses: f64,
+    #[arg(long, default_value_t = DEFAULT_MAX_POSES, value_name = "N", value_parser = super::common::parse_count)]
+    pub max_poses: u64,
 }
 
 /// Default of `--max-poses` for `sweep` (per shard) and `advise`.
-pub const DEFAULT_MAX_POSES: f64 = 1e11;
+pub const DEFAULT_MAX_POSES: u64 = 100_000_000_000;
 
 impl GridArgs {
     pub fn spec(&self) -> GridSpec {
@@ -73,16 +73,10 @@ impl GridArgs {
         shards: Option<u64>,
     ) -> anyhow::Result<()> {
         use boomsim::output::Count;
-        if !(self.max_poses.is_finite() && self.max_poses >= 1.0) {
-            anyhow::bail!(
-                "--max-poses must be a finite number of at least 1, got {}",
-                self.max_poses
-            );
-        }
         let total = boomsim::sweep::grid::PoseGrid::count(machine, self.spec())?;
         let n = shards.unwrap_or(1).max(1);
         let per_run = total / n as f64;
-        if !(per_run <= self.max_poses) {
+        if per_run.is_nan() || per_run > self.max_poses as f64 {
             let share = if n > 1 {
                 format!(" ({} in each of the {n} shards)", Count(per_run.ceil()))
             } else {
@@ -98,7 +92,7 @@ impl GridArgs {
                  larger steps (--step-deg, --ext-step-m){split}, or raise the limit with \
                  --max-poses",
                 Count(total),
-                Count(self.max_poses)
+                Count(self.max_poses as f64)
             );
         }
         Ok(())

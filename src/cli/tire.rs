@@ -160,9 +160,10 @@ fn summarise_warnings(warnings: &[(f64, Warning)]) -> Vec<String> {
                 let lo = loads.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = loads.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 format!(
-                    "{first} [and the same kind ({}) at {} more loads, {} to {} kN]",
+                    "{first} [and the same kind ({}) at {} more load{}, {} to {} kN]",
                     first.code(),
                     loads.len() - 1,
+                    if loads.len() == 2 { "" } else { "s" },
                     Sig(lo),
                     Sig(hi)
                 )
@@ -201,7 +202,7 @@ mod tests {
         assert_eq!(s.len(), 2, "{s:?}");
         assert!(s[0].starts_with(&w[0].1.to_string()), "{s:?}");
         assert!(
-            s[0].ends_with("[and the same kind (mode_forced) at 1 more loads, 2 to 3 kN]"),
+            s[0].ends_with("[and the same kind (mode_forced) at 1 more load, 2 to 3 kN]"),
             "{s:?}"
         );
         assert_eq!(s[1], bulldozing.to_string());

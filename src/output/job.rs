@@ -119,7 +119,8 @@ pub struct RunRecord {
     /// Of which hazards (lift-off, low margin, rollover, lost mobility, immobilised).
     pub hazard_event_count: usize,
     pub video: Option<String>,
-    pub color_by: String,
+    /// The coloured quantity, spelt as in the scenario file (`rolling_resistance_n`).
+    pub color_by: ColorBy,
     pub color_range: [f64; 2],
     pub color_unit: &'static str,
     pub wall_s: f64,
@@ -639,7 +640,7 @@ pub fn run_reporting(
         event_count,
         hazard_event_count,
         video: job.video.then(|| video_path.display().to_string()),
-        color_by: format!("{:?}", spec.color_by()),
+        color_by: spec.color_by(),
         color_range: [scale.min_si * to_unit, scale.max_si * to_unit],
         color_unit: unit,
         wall_s,

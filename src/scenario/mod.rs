@@ -273,7 +273,8 @@ pub fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
 fn too_large(len: u64) -> String {
     format!(
         "is {} bytes, more than the {MAX_FILE_BYTES} bytes (4 MiB) a scenario file may have",
-        if len > MAX_FILE_BYTES {
+        // A length of exactly the limit + 1 is where a read stopped, not the file's size.
+        if len > MAX_FILE_BYTES + 1 {
             len.to_string()
         } else {
             format!("over {MAX_FILE_BYTES}")

@@ -151,6 +151,11 @@ pub struct AdviseOptions {
     pub progress: bool,
 }
 
+/// A point as `--bucket-at` takes it: `x, y, z` (metres).
+pub fn point_text(p: [f64; 3]) -> String {
+    p.map(|c| c.to_string()).join(", ")
+}
+
 fn driven_load(machine: &Machine, loads: [f64; 4]) -> f64 {
     (0..4)
         .filter(|&i| machine.wheels[i].driven)
@@ -302,8 +307,9 @@ pub fn advise(
         }
         if let Some(t) = c.bucket_at {
             extra += &format!(
-                ", bucket within {} m of {:?}",
-                t.tolerance_m, t.at_in_truck_m
+                ", bucket within {} m of ({}) m in the truck frame",
+                t.tolerance_m,
+                point_text(t.at_in_truck_m)
             );
         }
         return Err(AdviseError::Infeasible {
