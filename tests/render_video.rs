@@ -55,7 +55,6 @@ fn run_job(
         out_dir: dir.to_path_buf(),
         adapter: AdapterChoice::Cpu,
         video,
-        progress: false,
     };
     job::run(&job).expect("render job")
 }
@@ -266,7 +265,6 @@ fn a_bad_frame_range_is_refused_with_the_allowed_range() {
         out_dir: dir.path().to_path_buf(),
         adapter: AdapterChoice::Cpu,
         video: false,
-        progress: false,
     };
     let e = job::run(&job).unwrap_err().to_string();
     assert!(e.contains("0..12"), "{e}");

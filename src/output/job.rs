@@ -84,7 +84,6 @@ pub struct RenderJob<'a> {
     pub out_dir: PathBuf,
     pub adapter: AdapterChoice,
     pub video: bool,
-    pub progress: bool,
 }
 
 /// Mean time per frame of each stage, in milliseconds.
@@ -362,20 +361,10 @@ pub fn frame_progress_bar() -> indicatif::ProgressBar {
     progress_bar(0, true)
 }
 
-/// Runs the job with the default frame limit ([`DEFAULT_MAX_FRAMES`]); returns what
-/// `run.json` records.
+/// Runs the job with the default frame limit ([`DEFAULT_MAX_FRAMES`]) and no progress report;
+/// returns what `run.json` records. ([`run_reporting`] takes a limit and a [`Progress`].)
 pub fn run(job: &RenderJob<'_>) -> Result<RunRecord, JobError> {
-    run_with_max_frames(job, DEFAULT_MAX_FRAMES)
-}
-
-/// Runs the job, refusing an animation of more than `max_frames` frames before any work;
-/// returns what `run.json` records. Shows the `render` command's progress bar when
-/// `job.progress` is set.
-pub fn run_with_max_frames(job: &RenderJob<'_>, max_frames: usize) -> Result<RunRecord, JobError> {
-    let bar = progress_bar(0, job.progress);
-    let result = run_reporting(job, max_frames, Progress::Bar(&bar));
-    bar.finish_and_clear();
-    result
+    run_reporting(job, DEFAULT_MAX_FRAMES, Progress::Quiet)
 }
 
 /// Where and how [`render_scenario`] renders a scenario.
@@ -426,7 +415,6 @@ pub fn render_scenario(sc: &Scenario, opts: &JobOptions<'_>) -> Result<RunRecord
         out_dir: opts.out_dir.clone(),
         adapter: opts.adapter,
         video: opts.video,
-        progress: false,
     };
     run_reporting(&job, opts.max_frames, opts.progress)
 }
