@@ -24,6 +24,7 @@ pub mod solve;
 pub mod stability;
 pub mod statics;
 pub mod terra;
+pub mod terrain;
 pub mod warning;
 
 pub use model::*;
