@@ -27,14 +27,14 @@ pub(crate) struct Check {
 }
 
 impl Check {
-    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+    pub(crate) fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.issues.push(FieldIssue {
             path: path.into(),
             message: message.into(),
         });
     }
 
-    fn warn(&mut self, path: impl Into<String>, message: impl Into<String>) {
+    pub(crate) fn warn(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.warnings.push(FieldIssue {
             path: path.into(),
             message: message.into(),
@@ -272,6 +272,21 @@ fn tire(c: &mut Check, name: &str, t: &TireSpec) -> Tire {
         deflection,
         vertical_stiffness_n_per_m: t.vertical_stiffness_n_per_m,
     }
+}
+
+/// The soil preset `name` as physics input, as `[soil] preset = NAME` gives it; `None` when
+/// there is no such preset.
+pub(crate) fn preset_soil(name: &str) -> Option<Soil> {
+    soils::preset(name)?;
+    let mut c = Check::default();
+    let s = soil(
+        &mut c,
+        &SoilSpec {
+            preset: Some(name.to_string()),
+            ..SoilSpec::default()
+        },
+    );
+    c.issues.is_empty().then_some(s)
 }
 
 fn soil(c: &mut Check, s: &SoilSpec) -> Soil {
@@ -908,6 +923,59 @@ mod tests {
         s.render.camera.eye_m = Some([10.0, 10.0, 5.0]);
         s.render.camera.target_m = Some([0.0, 0.0, 1.0]);
         s.render.color_range = Some([0.0, 1000.0]);
+        s.terrain = Some(TerrainSpec {
+            file: Some("field.png".into()),
+            vertical_scale_m: Some(0.001),
+            vertical_offset_m: 10.0,
+            cell_m: Some(0.5),
+            origin_m: Some([-20.0, -20.0]),
+            features: vec![
+                FeatureSpec::Plane {
+                    origin_m: [0.0, 0.0],
+                    elevation_m: 1.0,
+                    heading_deg: 30.0,
+                    grade_percent: 3.0,
+                    cross_slope_percent: -2.0,
+                },
+                FeatureSpec::Ditch {
+                    axis_m: vec![[5.0, -10.0], [5.0, 10.0]],
+                    depth_m: 0.8,
+                    bottom_width_m: 0.5,
+                    side_slope_h_per_v: 2.0,
+                },
+                FeatureSpec::Bump {
+                    centre_m: [10.0, 2.0],
+                    height_m: 0.2,
+                    radius_m: 1.5,
+                },
+                FeatureSpec::Crown {
+                    axis_m: vec![[0.0, 0.0], [30.0, 0.0]],
+                    height_m: 0.1,
+                    half_width_m: 3.5,
+                },
+                FeatureSpec::Roughness {
+                    seed: 7,
+                    wavelength_m: 0.5,
+                    amplitude_m: 0.03,
+                },
+            ],
+        });
+        s.soil_map = Some(SoilMapSpec {
+            regions: vec![SoilRegionSpec {
+                soil: "dry-sand".into(),
+                polygon_m: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 0.0]],
+                holes_m: vec![vec![[6.0, 2.0], [8.0, 2.0], [8.0, 4.0], [6.0, 2.0]]],
+            }],
+            file: None,
+            origin_m: Some([0.0, 0.0]),
+            legend: Default::default(),
+        });
+        s.route = Some(RouteSectionSpec {
+            waypoints_m: vec![[0.0, 0.0], [20.0, 0.0]],
+            speed_m_per_s: 1.0,
+            start_time_s: 2.0,
+            corner_radius_m: Some(10.0),
+        });
         s
     }
 

@@ -14,9 +14,11 @@ pub mod ranges;
 pub mod settings;
 pub mod soils;
 pub mod spec;
+pub mod terrain;
 
 use std::io::Read;
 use std::path::Path;
+use std::sync::Arc;
 
 use crate::physics::{Machine, Pose, PoseVar};
 use build::{Check, FieldIssue};
@@ -69,6 +71,14 @@ pub struct Scenario {
     pub render: RenderSettings,
     /// The `[safety]` settings, validated.
     pub safety: SafetySettings,
+    /// `[terrain]`, its grid file read: the ground under a route. `None`: the plane of
+    /// `[ground]`.
+    pub terrain: Option<Arc<crate::physics::terrain::Terrain>>,
+    /// `[soil_map]`, its label grid read: soils by place; outside it (or without one) the
+    /// machine's `[soil]`.
+    pub soil_map: Option<Arc<crate::physics::terrain::soil_map::SoilMap>>,
+    /// `[route]`, validated, inside the terrain's extent with the wheels' reach to spare.
+    pub route: Option<crate::physics::terrain::RouteSpec>,
     /// Legal but unusual values (outside the usual range of [`ranges::RANGES`]), each naming
     /// the place (`file:line` or `--set ARG`), the field and the usual range. Printing them is
     /// the command's business.
@@ -450,6 +460,7 @@ fn build_scenario(
     let animation = animation(&mut c, &spec, &pose, &machine);
     let render = settings::render(&mut c, &spec.render);
     let safety = settings::safety(&spec.safety);
+    let ground = terrain::ground(&mut c, &spec, &terrain::base_dir(origin), &machine);
     if c.issues.is_empty() {
         build::check_machine(&mut c, &machine, &pose, &animation.keyframes);
     }
@@ -495,6 +506,9 @@ fn build_scenario(
         animation,
         render,
         safety,
+        terrain: ground.terrain.map(Arc::new),
+        soil_map: ground.soil_map.map(Arc::new),
+        route: ground.route,
         warnings,
     })
 }

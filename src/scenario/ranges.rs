@@ -54,6 +54,19 @@ const ENV: (f64, f64) = (-ENVELOPE_M, ENVELOPE_M);
 /// KiB), far below what would strain memory.
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
+/// Largest terrain or label grid file read (bytes): a 4096 x 4096 ESRI ASCII grid at 8
+/// characters a value is 134 MB.
+pub const MAX_GRID_FILE_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Most nodes (or cells) along one side of a grid read from a file.
+pub const MAX_GRID_SIDE: usize = 8192;
+
+/// Most nodes (or cells) of a grid read from a file: 4096 x 4096, 128 MiB of heights.
+pub const MAX_GRID_NODES: usize = 4096 * 4096;
+
+/// Range of world coordinates (m): projected eastings and northings (UTM) stay below 1e7 m.
+const WORLD: (f64, f64) = (-1e7, 1e7);
+
 /// Longest quoted excerpt of the input in an error message (characters).
 pub const MAX_EXCERPT_CHARS: usize = 200;
 
@@ -156,6 +169,54 @@ pub const RANGES: &[FieldRange] = &[
       "beyond 30 deg no wheeled truck stands; 45 deg is the model's limit"),
     r("ground.inclination_deg", (-45.0, 45.0), (-30.0, 30.0), "deg",
       "beyond 30 deg no wheeled truck climbs; 45 deg is the model's limit"),
+    // --- terrain, soil map and route (docs/terrain.md)
+    r("terrain.vertical_scale_m", (1e-6, 1.0), (1e-5, 0.1), "m",
+      "metres per grey level of a 16-bit PNG: 1 mm levels span 65 m of relief"),
+    r("terrain.vertical_offset_m", (-1e4, 1e4), (-500.0, 5000.0), "m",
+      "added to every height of the file; land lies between -430 m and 8849 m"),
+    r("terrain.cell_m", (1e-3, 1e4), (0.01, 100.0), "m",
+      "distance between PNG pixels; survey grids 0.1-30 m"),
+    r("terrain.origin_m[]", WORLD, WORLD, "m",
+      "world coordinates; projected (UTM) eastings and northings stay within 1e7 m"),
+    r("terrain.features[].origin_m[]", WORLD, WORLD, "m", "world coordinates"),
+    r("terrain.features[].elevation_m", (-1e4, 1e4), (-500.0, 5000.0), "m",
+      "land lies between -430 m and 8849 m"),
+    r("terrain.features[].heading_deg", (-360.0, 360.0), (-360.0, 360.0), "deg",
+      "from east towards north, at most one turn"),
+    r("terrain.features[].grade_percent", (-100.0, 100.0), (-30.0, 30.0), "%",
+      "100 % is 45 deg, the model's limit; beyond 30 % no wheeled truck climbs"),
+    r("terrain.features[].cross_slope_percent", (-100.0, 100.0), (-30.0, 30.0), "%",
+      "100 % is 45 deg, the model's limit; beyond 30 % no wheeled truck stands"),
+    r("terrain.features[].axis_m[][]", WORLD, WORLD, "m", "world coordinates"),
+    r("terrain.features[].depth_m", (1e-3, 50.0), (0.05, 5.0), "m",
+      "a drainage ditch is 0.3-2 m deep"),
+    r("terrain.features[].bottom_width_m", (0.0, 1000.0), (0.0, 20.0), "m",
+      "0 is a V ditch; drainage ditches are 0.3-3 m wide at the bottom"),
+    r("terrain.features[].side_slope_h_per_v", (0.01, 100.0), (0.5, 10.0), "",
+      "metres across per metre of depth: earth ditch sides are 1.5:1 to 4:1; below 0.5 is a wall"),
+    r("terrain.features[].centre_m[]", WORLD, WORLD, "m", "world coordinates"),
+    r("terrain.features[].height_m", (-50.0, 50.0), (-2.0, 2.0), "m",
+      "a bump, hollow or crown; road crowns are 0.05-0.2 m, speed humps 0.1 m"),
+    r("terrain.features[].radius_m", (0.01, 1e4), (0.1, 100.0), "m",
+      "a stone to a hill"),
+    r("terrain.features[].half_width_m", (0.1, 1000.0), (1.0, 30.0), "m",
+      "half a road's width: 2-15 m"),
+    r("terrain.features[].seed", (0.0, 4294967295.0), (0.0, 4294967295.0), "",
+      "any 32-bit seed"),
+    r("terrain.features[].wavelength_m", (1e-3, 1e4), (0.05, 100.0), "m",
+      "the lattice spacing of the noise: clods 0.1 m to swells 50 m"),
+    r("terrain.features[].amplitude_m", (0.0, 50.0), (0.0, 1.0), "m",
+      "peak roughness; a ploughed field is 0.05-0.15 m"),
+    r("soil_map.origin_m[]", WORLD, WORLD, "m", "world coordinates"),
+    r("soil_map.regions[].polygon_m[][]", WORLD, WORLD, "m", "world coordinates"),
+    r("soil_map.regions[].holes_m[][][]", WORLD, WORLD, "m", "world coordinates"),
+    r("route.waypoints_m[][]", WORLD, WORLD, "m", "world coordinates"),
+    r("route.speed_m_per_s", (1e-3, 30.0), (0.05, 10.0), "m/s",
+      "the model is quasi-static: a creep to 108 km/h; site driving 1-5 m/s"),
+    r("route.start_time_s", (0.0, 1e5), (0.0, 3600.0), "s",
+      "as animation.keyframes[].time_s"),
+    r("route.corner_radius_m", (0.1, 1e4), (2.0, 500.0), "m",
+      "a truck's kerb-to-kerb turning radius is 7-12 m"),
     // --- pose and animation (also checked against boom.limits)
     r("pose.theta1_deg", (-720.0, 720.0), (-370.0, 370.0), "deg", "as boom.limits.theta1_deg"),
     r("pose.theta2_deg", (-360.0, 360.0), (-180.0, 180.0), "deg", "as boom.limits.theta2_deg"),

@@ -25,6 +25,15 @@ pub struct ScenarioSpec {
     pub soil: SoilSpec,
     #[serde(default)]
     pub ground: GroundSpec,
+    /// The ground's shape (`docs/terrain.md`); none: the plane of `[ground]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainSpec>,
+    /// Soils by place; outside every region, `[soil]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub soil_map: Option<SoilMapSpec>,
+    /// A route driven over the terrain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub route: Option<RouteSectionSpec>,
     pub pose: PoseSpec,
     #[serde(default)]
     pub animation: Option<AnimationSpec>,
@@ -247,6 +256,132 @@ pub struct GroundSpec {
     /// Fore-aft inclination (deg), -45 to 45: positive when the front is higher.
     #[serde(default)]
     pub inclination_deg: f64,
+}
+
+/// The terrain: a height grid from a file and/or analytic features summed onto it, in the
+/// world frame (x east, y north, z up, metres). See `docs/terrain.md`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSpec {
+    /// A height grid, relative to the scenario file: an ESRI ASCII grid (`.asc`) or a 16-bit
+    /// greyscale PNG (`.png`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// PNG only, required there: metres per grey level (e.g. 0.001), 1e-6 to 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertical_scale_m: Option<f64>,
+    /// Added to every height of the file (m), -1e4 to 1e4.
+    #[serde(default)]
+    pub vertical_offset_m: f64,
+    /// PNG only, required there: the distance between nodes (m), 1e-3 to 1e4. An `.asc` file
+    /// gives its `cellsize`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_m: Option<f64>,
+    /// World position of the south-west node (m). PNG: default `[0, 0]`; `.asc`: default from
+    /// its header (`xllcenter`, or `xllcorner` plus half a cell), given here to move it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin_m: Option<[f64; 2]>,
+    /// Analytic features, summed onto the grid (or onto z = 0 without one).
+    #[serde(default)]
+    pub features: Vec<FeatureSpec>,
+}
+
+/// One analytic feature, by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FeatureSpec {
+    /// A plane through `origin_m` at `elevation_m`, rising `grade_percent` along the heading
+    /// and `cross_slope_percent` to its left.
+    Plane {
+        #[serde(default)]
+        origin_m: [f64; 2],
+        #[serde(default)]
+        elevation_m: f64,
+        /// From east towards north (deg).
+        #[serde(default)]
+        heading_deg: f64,
+        #[serde(default)]
+        grade_percent: f64,
+        #[serde(default)]
+        cross_slope_percent: f64,
+    },
+    /// A trapezoidal ditch along the polyline `axis_m`.
+    Ditch {
+        axis_m: Vec<[f64; 2]>,
+        depth_m: f64,
+        #[serde(default)]
+        bottom_width_m: f64,
+        /// Metres across per metre of depth (2 is a 2:1 side).
+        side_slope_h_per_v: f64,
+    },
+    /// A raised-cosine bump (a hollow when `height_m` < 0).
+    Bump {
+        centre_m: [f64; 2],
+        height_m: f64,
+        radius_m: f64,
+    },
+    /// A parabolic road crown along the polyline `axis_m`.
+    Crown {
+        axis_m: Vec<[f64; 2]>,
+        height_m: f64,
+        half_width_m: f64,
+    },
+    /// Seeded value noise, `|z| <= amplitude_m`.
+    Roughness {
+        #[serde(default)]
+        seed: u32,
+        wavelength_m: f64,
+        amplitude_m: f64,
+    },
+}
+
+/// Soils by place: polygons with a soil each, or a label grid file with a legend.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilMapSpec {
+    /// Polygons, the first containing a point giving its soil.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub regions: Vec<SoilRegionSpec>,
+    /// A label grid (ESRI ASCII `.asc` of whole numbers, one per cell; `NODATA_value` cells are
+    /// outside), relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Label grid only: world position of the grid's south-west corner (m); default from the
+    /// header.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin_m: Option<[f64; 2]>,
+    /// Label grid only: each label (a whole number, as a key) to a soil preset name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub legend: BTreeMap<String, String>,
+}
+
+/// A closed polygon with a soil.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilRegionSpec {
+    /// A soil preset name (`boomsim soils` lists them).
+    pub soil: String,
+    /// World vertices (m), at least 3 distinct, the last repeating the first.
+    pub polygon_m: Vec<[f64; 2]>,
+    /// Holes, each closed the same way, inside the polygon.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holes_m: Vec<Vec<[f64; 2]>>,
+}
+
+/// A route: the rear axle centre drives through the waypoints in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RouteSectionSpec {
+    /// World waypoints (m), at least 2, consecutive ones distinct.
+    pub waypoints_m: Vec<[f64; 2]>,
+    /// Travel speed (m/s), 1e-3 to 30.
+    pub speed_m_per_s: f64,
+    /// When the truck leaves the first waypoint (s), on the `[animation]` clock.
+    #[serde(default)]
+    pub start_time_s: f64,
+    /// Corners rounded with this radius (m); none: sharp corners.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_radius_m: Option<f64>,
 }
 
 /// A pose in user units.
