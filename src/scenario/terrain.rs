@@ -746,12 +746,13 @@ fn labels(c: &mut Check, m: &SoilMapSpec, path: &Path) -> Option<SoilMap> {
         Ok(g) => g,
         Err(msg) => return fail(c, msg),
     };
-    let mut cells = Vec::with_capacity(g.values.len());
-    for row in (0..g.nrows).rev() {
+    // In file order (the first bad cell as the user reads the file), flipped after.
+    let mut in_file = Vec::with_capacity(g.values.len());
+    for row in 0..g.nrows {
         for col in 0..g.ncols {
             let v = g.values[row * g.ncols + col];
             if g.nodata == Some(v) {
-                cells.push(None);
+                in_file.push(None);
                 continue;
             }
             let found = keys
@@ -759,7 +760,7 @@ fn labels(c: &mut Check, m: &SoilMapSpec, path: &Path) -> Option<SoilMap> {
                 .find(|(l, _)| v.fract() == 0.0 && *l as f64 == v)
                 .map(|(_, i)| *i as u16);
             match found {
-                Some(i) => cells.push(Some(i)),
+                Some(i) => in_file.push(Some(i)),
                 None => {
                     return fail(
                         c,
@@ -775,6 +776,10 @@ fn labels(c: &mut Check, m: &SoilMapSpec, path: &Path) -> Option<SoilMap> {
                 }
             }
         }
+    }
+    let mut cells = Vec::with_capacity(in_file.len());
+    for row in (0..g.nrows).rev() {
+        cells.extend_from_slice(&in_file[row * g.ncols..(row + 1) * g.ncols]);
     }
     let half = if g.corner { 0.0 } else { 0.5 * g.cellsize };
     let origin = m
@@ -798,6 +803,15 @@ fn wheel_reach_m(machine: &Machine) -> f64 {
         .map(|w| w.contact_in_truck.length())
         .filter(|r| r.is_finite())
         .fold(0.0, f64::max)
+}
+
+/// To whole millimetres, inwards: for printing a range that must not look wider than it is.
+fn mm_up(x: f64) -> f64 {
+    (x * 1000.0).ceil() / 1000.0
+}
+
+fn mm_down(x: f64) -> f64 {
+    (x * 1000.0).floor() / 1000.0
 }
 
 fn route(
@@ -844,10 +858,10 @@ fn route(
                         num(lo.y),
                         num(hi.y),
                         num((reach * 1000.0).round() / 1000.0),
-                        num(a.x),
-                        num(b.x),
-                        num(a.y),
-                        num(b.y)
+                        num(mm_up(a.x)),
+                        num(mm_down(b.x)),
+                        num(mm_up(a.y)),
+                        num(mm_down(b.y))
                     ),
                 );
                 ok = false;
