@@ -161,6 +161,13 @@ pub(crate) fn parse_asc(shown: &str, text: &str) -> Result<AscGrid, String> {
                 known.join(", ")
             ));
         }
+        if let Some(first) = header.iter().find(|h| h.0 == key) {
+            return Err(format!(
+                "`{shown}` line {}: `{key}` is given again (first on line {})",
+                i + 1,
+                first.2
+            ));
+        }
         let value = t.next().and_then(|v| v.parse::<f64>().ok());
         match (value, t.next()) {
             (Some(v), None) if v.is_finite() => header.push((key, v, i + 1)),
@@ -919,6 +926,11 @@ mod tests {
         );
         let e = parse_asc("g.asc", &ASC.replace("cellsize 2", "cellsize 0")).unwrap_err();
         assert!(e.contains("line 5") && e.contains("cellsize"), "{e}");
+        let e = parse_asc("g.asc", &ASC.replace("cellsize 2", "cellsize 2\nNCOLS 3")).unwrap_err();
+        assert!(
+            e.contains("line 6") && e.contains("given again (first on line 1)"),
+            "{e}"
+        );
         let e = parse_asc("g.asc", &format!("{ASC}7 8 9\n")).unwrap_err();
         assert!(e.contains("line 9") && e.contains("more data rows"), "{e}");
     }
