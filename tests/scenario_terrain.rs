@@ -574,3 +574,39 @@ fn features_without_a_grid_are_defined_everywhere() {
     assert!((t.elevation_m(DVec2::new(123.0, 50.0)) - 2.0).abs() < 1e-12);
     assert!(Path::new("assets/terrain/field.asc").exists());
 }
+
+/// Timings for docs/terrain.md (`cargo test --test scenario_terrain -- --ignored --nocapture`):
+/// loading a 1024 x 1024 `.asc` grid, and elevations on the demo terrain (grid + 3 features).
+#[test]
+#[ignore]
+fn timing() {
+    let n = 1024;
+    let mut asc = format!("ncols {n}\nnrows {n}\nxllcorner 0\nyllcorner 0\ncellsize 0.5\n");
+    for r in 0..n {
+        let row: Vec<String> = (0..n)
+            .map(|c| format!("{:.3}", 100.0 + 0.01 * c as f64 + 0.02 * r as f64))
+            .collect();
+        asc.push_str(&row.join(" "));
+        asc.push('\n');
+    }
+    let c = asc_case(&asc);
+    let t0 = std::time::Instant::now();
+    let s = c.load().unwrap();
+    let load_s = t0.elapsed().as_secs_f64();
+    assert_eq!(s.terrain.unwrap().grid.as_ref().unwrap().rows(), n);
+    let demo = scenario::load("assets/scenarios/terrain-demo.toml", &[]).unwrap();
+    let t = demo.terrain.unwrap();
+    let m = 1_000_000;
+    let t0 = std::time::Instant::now();
+    let mut sum = 0.0;
+    for k in 0..m {
+        let u = k as f64 / m as f64;
+        sum += t.elevation_m(DVec2::new(5.0 + 50.0 * u, 5.0 + 50.0 * (u * 7.0).fract()));
+    }
+    let per_s = m as f64 / t0.elapsed().as_secs_f64();
+    assert!(sum.is_finite());
+    println!(
+        "1024 x 1024 .asc ({} MB) loaded in {load_s:.3} s; demo terrain: {per_s:.3e} elevations/s",
+        asc.len() / 1_000_000
+    );
+}

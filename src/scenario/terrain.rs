@@ -234,26 +234,25 @@ pub(crate) fn parse_asc(shown: &str, text: &str) -> Result<AscGrid, String> {
                 i + 1
             ));
         }
-        let before = values.len();
-        for (col, tok) in line.split_whitespace().enumerate() {
-            if col >= ncols {
-                break;
+        let mut got = 0;
+        for tok in line.split_whitespace() {
+            got += 1;
+            if got > ncols {
+                continue;
             }
             match tok.parse::<f64>() {
                 Ok(v) => values.push(v),
                 Err(_) => {
                     return Err(format!(
-                        "`{shown}` line {} (data row {}), column {}: `{}` is not a number",
+                        "`{shown}` line {} (data row {}), column {got}: `{}` is not a number",
                         i + 1,
                         row + 1,
-                        col + 1,
                         super::ranges::tame(tok)
                     ))
                 }
             }
         }
-        let got = line.split_whitespace().count();
-        if got != ncols || values.len() - before != ncols {
+        if got != ncols {
             return Err(format!(
                 "`{shown}` line {} (data row {}): has {got} values, the header's ncols says {ncols} (one data row per line)",
                 i + 1,
