@@ -25,7 +25,7 @@ pub enum GridError {
         cols: usize,
         got: usize,
     },
-    #[error("the height at row {row}, column {col} is {value}: every node needs a finite height (fill no-data cells before loading)")]
+    #[error("the height at row {row}, column {col} (from 0, row 0 the southern one) is {value}: every node needs a finite height (fill no-data cells before loading)")]
     NotFinite { row: usize, col: usize, value: f64 },
 }
 
