@@ -24,6 +24,7 @@
 
 pub mod check;
 pub mod events;
+pub mod input;
 pub mod output;
 pub mod physics;
 pub mod render;

@@ -1,4 +1,7 @@
-//! Unit conversions used at the input/output boundary. Inside, everything is SI and radians.
+//! Unit conversions used at the input/output boundary, and [`num`], the one way numbers are
+//! printed in text. Inside, everything is SI and radians.
+
+pub mod num;
 
 /// Standard gravity, m/s^2.
 pub const G_M_PER_S2: f64 = 9.80665;

@@ -72,7 +72,7 @@ impl GridArgs {
         machine: &boomsim::physics::Machine,
         shards: Option<u64>,
     ) -> anyhow::Result<()> {
-        use boomsim::output::Count;
+        use boomsim::units::num::Count;
         let total = boomsim::sweep::grid::PoseGrid::count(machine, self.spec())?;
         let n = shards.unwrap_or(1).max(1);
         let per_run = total / n as f64;

@@ -64,23 +64,8 @@ pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError 
     }
 }
 
-/// A count (of poses, frames) that may be too large for any integer: printed exactly below 2^53, in
-/// scientific notation above.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Count(pub f64);
-
-impl std::fmt::Display for Count {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.0.is_infinite() {
-            // A count past f64's range (a step of 1e-300 over a joint range).
-            write!(f, "more than {:.1e}", f64::MAX)
-        } else if self.0 < 9.0e15 {
-            write!(f, "{}", self.0)
-        } else {
-            write!(f, "{:.3e}", self.0)
-        }
-    }
-}
+/// Counts print through the crate's one formatter module.
+pub use crate::units::num::Count;
 
 /// The temporary name `path` is written under before the rename: same folder, hidden, with
 /// the process id so that two runs never share one.
@@ -237,13 +222,6 @@ pub fn finite_json(path: &Path, record: &impl serde::Serialize) -> Result<String
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn counts_print_whole_then_in_exponent_form_and_never_as_inf() {
-        assert_eq!(Count(424320.0).to_string(), "424320");
-        assert_eq!(Count(4.377e31).to_string(), "4.377e31");
-        assert_eq!(Count(f64::INFINITY).to_string(), "more than 1.8e308");
-    }
 
     #[test]
     fn atomic_write_leaves_no_temp_file() {

@@ -15,7 +15,6 @@ pub mod settings;
 pub mod soils;
 pub mod spec;
 
-use std::io::Read;
 use std::path::Path;
 
 use crate::physics::{Machine, Pose, PoseVar};
@@ -235,27 +234,18 @@ pub fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
             file: source.to_string(),
             message,
         };
-        // Before opening: opening a FIFO would block, reading a device would not end.
-        let meta = std::fs::metadata(path).map_err(io)?;
-        if !meta.is_file() {
-            let what = if meta.is_dir() {
-                "a directory"
-            } else {
-                "not a regular file (a device, FIFO or socket)"
-            };
-            return Err(refuse(format!(
-                "is {what}; a scenario must be a regular TOML file"
-            )));
-        }
-        if meta.len() > MAX_FILE_BYTES {
-            return Err(refuse(too_large(meta.len())));
-        }
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .map_err(io)?
-            .take(MAX_FILE_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(io)?;
+        let bytes = crate::input::read_capped(path, MAX_FILE_BYTES).map_err(|e| match e {
+            crate::input::ReadError::Io { source, .. } => io(source),
+            crate::input::ReadError::NotAFile { what, .. } => refuse(format!(
+                "is {}; a scenario must be a regular TOML file",
+                if what == "a directory" {
+                    what.to_string()
+                } else {
+                    format!("not a regular file ({what})")
+                }
+            )),
+            crate::input::ReadError::TooLarge { len, .. } => refuse(too_large(len)),
+        })?;
         let text = text_of(source, bytes)?;
         return Ok((source.to_string(), text));
     }

@@ -278,12 +278,7 @@ pub fn judge(row: &FieldRange, x: f64) -> Result<Option<String>, String> {
 /// A number for a message: shortest round-trip digits, in exponent form when very large or
 /// very small, so that no message carries hundreds of digits.
 pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    crate::units::num::Shortest(x).to_string()
 }
 
 /// Text from the input (a line quoted by the parser, a `--set` argument, a name) as [`tame_to`]

@@ -8,8 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::output::Count;
 use crate::physics::{Joint, Machine, Pose, PoseVar};
+use crate::units::num::Count;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {

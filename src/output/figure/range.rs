@@ -109,15 +109,10 @@ impl Grid {
 }
 
 /// A number as a message prints it: 9 significant digits, in exponent form when very large or
-/// very small (`1e300`, not 301 digits; `10000000`, not `10000000.000000002`).
+/// very small (`1e300`, not 301 digits; `10000000`, not `10000000.000000002`): the crate's one
+/// formatter, [`crate::units::num::Precise`].
 pub fn num_text(x: f64) -> String {
-    let rounded = format!("{x:.8e}").parse::<f64>().unwrap_or(x);
-    let a = rounded.abs();
-    if a != 0.0 && !(1e-4..1e9).contains(&a) {
-        format!("{rounded:e}")
-    } else {
-        format!("{rounded}")
-    }
+    crate::units::num::Precise(x).to_string()
 }
 
 /// A point count as it is printed: exact when it is countable, else "more than 10^19".
@@ -250,16 +245,6 @@ mod tests {
             Grid::parse("--loads-kn", "0:9999:1").unwrap().count(),
             MAX_POINTS
         );
-    }
-
-    #[test]
-    fn numbers_in_messages_are_short() {
-        assert_eq!(num_text(10000000.000000002), "10000000");
-        assert_eq!(num_text(-15.0), "-15");
-        assert_eq!(num_text(0.039), "0.039");
-        assert_eq!(num_text(1e300), "1e300");
-        assert_eq!(num_text(1.0001e296), "1.0001e296");
-        assert_eq!(num_text(0.0), "0");
     }
 
     #[test]
