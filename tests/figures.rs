@@ -208,13 +208,20 @@ fn out_dir(name: &str) -> (PathBuf, Option<tempfile::TempDir>) {
     }
 }
 
+/// A figure's CSV read back through the column table's reader: the header and every row's
+/// cells as text (quotes removed).
 fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(String::from).collect())
+    let t = boomsim::output::columns::ReadTable::parse("figure.csv", text).unwrap();
+    let rows = t
+        .rows()
+        .iter()
+        .map(|r| {
+            (0..t.columns().len())
+                .map(|i| t.text(r, i).to_string())
+                .collect()
+        })
         .collect();
-    (header, rows)
+    (t.columns().to_vec(), rows)
 }
 
 fn fig4_series(step_deg: f64) -> loads::LoadsSeries {
@@ -226,12 +233,14 @@ fn fig4_series(step_deg: f64) -> loads::LoadsSeries {
 fn loads_csv_equals_solve_pose_at_the_same_poses() {
     let m = machine(ModeSetting::Elastic);
     let series = fig4_series(5.0);
-    let csv = series.to_table().unwrap().to_csv();
+    let csv = series.to_csv().unwrap();
     let (header, rows) = parse_csv(&csv);
-    assert_eq!(header[0], "theta1_deg");
-    assert_eq!(header[1], "front_left_load_n");
-    assert_eq!(header[9], "rollover");
-    assert_eq!(header[10], "stability_margin_m");
+    // The swept value, then the `solve --json` record through the column table.
+    assert_eq!(
+        header[..3],
+        ["theta1_deg", "pose_theta1_deg", "pose_theta2_deg"]
+    );
+    assert!(header.contains(&"front_left_normal_load_n".to_string()));
     assert_eq!(rows.len(), 78);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let mut lifted = 0;
@@ -241,17 +250,19 @@ fn loads_csv_equals_solve_pose_at_the_same_poses() {
         pose.theta1_rad = theta1_deg.to_radians();
         let r = physics::solve_pose(&m, &pose).unwrap();
         for w in WheelId::ALL {
-            let load: f64 = row[col(&format!("{}_load_n", w.name()))].parse().unwrap();
+            let load: f64 = row[col(&format!("{}_normal_load_n", w.name()))]
+                .parse()
+                .unwrap();
             assert_eq!(
                 load,
                 r.wheels[w.index()].normal_load_n,
                 "{theta1_deg} {w:?}"
             );
             let contact = &row[col(&format!("{}_in_contact", w.name()))];
-            assert_eq!(contact == "1", r.wheels[w.index()].in_contact);
-            lifted += usize::from(contact == "0");
+            assert_eq!(contact == "true", r.wheels[w.index()].in_contact);
+            lifted += usize::from(contact == "false");
         }
-        assert_eq!(row[col("rollover")] == "1", r.rollover);
+        assert_eq!(row[col("rollover")] == "true", r.rollover);
         let margin: f64 = row[col("stability_margin_m")].parse().unwrap();
         assert_eq!(margin, r.stability.margin_m);
     }
@@ -343,13 +354,8 @@ fn loads_png_is_a_real_picture_at_print_resolution() {
     let series = fig4_series(1.0);
     let plot = LoadsPlot::new(&series, "test-truck", &fig4_pose());
     let (dir, _guard) = out_dir("figs");
-    let files = figure::write_figure(
-        &dir,
-        "loads_theta1",
-        &plot,
-        &series.to_table().unwrap().to_csv(),
-    )
-    .unwrap();
+    let files =
+        figure::write_figure(&dir, "loads_theta1", &plot, &series.to_csv().unwrap()).unwrap();
     let img = image::open(&files.png).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (2400, 1500));
     let colors: HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
@@ -383,7 +389,8 @@ fn curves(mode: ModeSetting, loads_kn: &str) -> TireCurves {
 fn resistance_csv_equals_solve_tire_at_the_same_loads() {
     let m = machine(ModeSetting::Elastic);
     let d = curves(ModeSetting::Elastic, "2:24:0.5");
-    let (header, rows) = parse_csv(&d.to_table().unwrap().to_csv());
+    let (header, rows) = parse_csv(&d.to_csv().unwrap());
+    assert_eq!(header[..4], ["tire", "wheel", "name", "normal_load_n"]);
     assert_eq!(rows.len(), 2 * 45);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     for row in &rows {
@@ -393,7 +400,8 @@ fn resistance_csv_equals_solve_tire_at_the_same_loads() {
             WheelId::RearLeft
         };
         assert_eq!(row[col("wheel")], wheel.name());
-        let load_n: f64 = row[col("load_n")].parse().unwrap();
+        assert_eq!(row[col("name")], m.tire_of(wheel).name);
+        let load_n: f64 = row[col("normal_load_n")].parse().unwrap();
         let s = terra::solve_tire(
             m.tire_of(wheel),
             &m.soil,
@@ -462,7 +470,7 @@ fn mode_boundary_is_where_eq1_changes_its_prediction() {
     };
     let svg = canvas::to_svg(&plot).unwrap();
     if let Some(dir) = keep_dir() {
-        let csv = d.to_table().unwrap().to_csv();
+        let csv = d.to_csv().unwrap();
         figure::write_figure(&dir, "resistance_boundary", &plot, &csv).unwrap();
     }
     assert!(
@@ -476,7 +484,7 @@ fn mode_boundary_is_where_eq1_changes_its_prediction() {
 fn resistance_and_sinkage_figures_draw_with_reference_points() {
     let d = curves(ModeSetting::Elastic, "2:24:0.5");
     let (dir, _guard) = out_dir("figs");
-    let csv = d.to_table().unwrap().to_csv();
+    let csv = d.to_csv().unwrap();
     let r = ResistancePlot {
         data: &d,
         title: "Motion resistance against load".into(),
@@ -567,20 +575,22 @@ fn paper_fig4_csv_equals_solve_pose_at_all_386_poses() {
     let sc = boomsim::scenario::load("paper-fig4", &[]).unwrap();
     let sweep = Sweep::parse("theta1=-15:370:1").unwrap();
     let series = loads::sweep_loads(&sc.machine, &sc.pose, &sweep, &|| {}).unwrap();
-    let (header, rows) = parse_csv(&series.to_table().unwrap().to_csv());
+    let (header, rows) = parse_csv(&series.to_csv().unwrap());
     assert_eq!(rows.len(), 386);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     for row in &rows {
         let mut pose = sc.pose;
-        pose.theta1_rad = row[0].parse::<f64>().unwrap().to_radians();
+        pose.theta1_rad = row[col("theta1_deg")].parse::<f64>().unwrap().to_radians();
         let r = physics::solve_pose(&sc.machine, &pose).unwrap();
         for w in WheelId::ALL {
-            let load: f64 = row[1 + w.index()].parse().unwrap();
+            let cell = |key: &str| &row[col(&format!("{}_{key}", w.name()))];
+            let load: f64 = cell("normal_load_n").parse().unwrap();
             assert_eq!(load, r.wheels[w.index()].normal_load_n);
-            assert_eq!(row[5 + w.index()] == "1", r.wheels[w.index()].in_contact);
+            assert_eq!(cell("in_contact") == "true", r.wheels[w.index()].in_contact);
         }
-        assert_eq!(row[9] == "1", r.rollover);
+        assert_eq!(row[col("rollover")] == "true", r.rollover);
         assert_eq!(
-            row[header.len() - 1].parse::<f64>().unwrap(),
+            row[col("normal_weight_n")].parse::<f64>().unwrap(),
             r.normal_weight_n
         );
     }
@@ -626,7 +636,7 @@ fn cli_loads_writes_png_svg_csv_for_a_sweep_with_overrides() {
         assert!(stdout.contains(&p.display().to_string()), "{stdout}");
     }
     let csv = std::fs::read_to_string(dir.path().join("loads_theta3.csv")).unwrap();
-    assert!(csv.starts_with("theta3_deg,front_left_load_n,"));
+    assert!(csv.starts_with("theta3_deg,pose_theta1_deg,"));
     assert_eq!(csv.lines().count(), 1 + 19);
     let svg = std::fs::read_to_string(dir.path().join("loads_theta3.svg")).unwrap();
     assert!(svg.contains("boom elevation θ3 (deg)"));
@@ -812,19 +822,35 @@ fn cli_loads_csv_matches_boomsim_solve_json_at_the_same_poses() {
         let set = format!("pose.theta1_deg={}", row[0]);
         let out = ok(&boomsim(&["solve", "paper-fig4", "--set", &set, "--json"]));
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-        for (i, w) in v["wheels"].as_array().unwrap().iter().enumerate() {
-            let name = w["name"].as_str().unwrap();
-            assert_eq!(header[1 + i], format!("{name}_load_n"));
-            let load: f64 = row[1 + i].parse().unwrap();
-            let json = w["normal_load_n"].as_f64().unwrap();
-            assert!(same_f64(load, json), "{set} {name}: {load} vs {json}");
-            let contact = row[5 + i] == "1";
-            assert_eq!(Some(contact), w["in_contact"].as_bool(), "{set} {name}");
+        // Every key of `solve --json`, flattened by the column table's rules, is a column of
+        // the CSV with the same value; the CSV has nothing else but the swept value.
+        let solve = boomsim::output::columns::flatten(&v).unwrap();
+        assert_eq!(solve.len() + 1, header.len(), "{header:?}");
+        for (name, cell) in solve {
+            let i = header.iter().position(|h| *h == name);
+            let i = i.unwrap_or_else(|| panic!("no column `{name}` in {header:?}"));
+            match cell {
+                boomsim::output::columns::Cell::Number(json) => {
+                    let (a, b): (f64, f64) = (row[i].parse().unwrap(), json.parse().unwrap());
+                    assert!(same_f64(a, b), "{set} {name}: {a} vs {b}");
+                }
+                boomsim::output::columns::Cell::Text(json) if name == "warnings" => {
+                    // Objects as compact JSON, joined by `|`: the parsed JSON's keys are
+                    // sorted, the record's are in its own order, so compare them as values.
+                    let items = |t: &str| -> Vec<serde_json::Value> {
+                        t.split('|')
+                            .filter(|i| !i.is_empty())
+                            .map(|i| serde_json::from_str(i).unwrap())
+                            .collect()
+                    };
+                    assert_eq!(items(&row[i]), items(&json), "{set} {name}");
+                }
+                boomsim::output::columns::Cell::Text(json) => {
+                    assert_eq!(row[i], json, "{set} {name}")
+                }
+                other => assert_eq!(row[i], other.to_csv(), "{set} {name}"),
+            }
         }
-        assert_eq!(Some(row[9] == "1"), v["rollover"].as_bool());
-        let margin: f64 = row[10].parse().unwrap();
-        let json = v["stability_margin_m"].as_f64().unwrap();
-        assert!(same_f64(margin, json), "{set}: {margin} vs {json}");
     }
 }
 
@@ -838,7 +864,7 @@ fn margins_along_an_animation_are_those_of_solve_pose() {
         })
         .collect();
     let s = margins::margins_along(&sc.machine, &samples, Some(0.15), &|| {}).unwrap();
-    let (header, rows) = parse_csv(&s.to_table().unwrap().to_csv());
+    let (header, rows) = parse_csv(&s.to_csv().unwrap());
     assert_eq!(
         header,
         [
@@ -859,7 +885,7 @@ fn margins_along_an_animation_are_those_of_solve_pose() {
         assert_eq!(cell(2), r.longitudinal_margin);
         assert_eq!(cell(3), r.lateral_margin);
         assert_eq!(cell(4), r.stability.moment_ratio);
-        assert_eq!(row[5] == "1", r.rollover);
+        assert_eq!(row[5] == "true", r.rollover);
         rolled += usize::from(r.rollover);
     }
     assert!(

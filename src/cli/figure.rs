@@ -219,32 +219,24 @@ fn default_sweep(machine: &Machine) -> Result<Sweep, figure::FigureError> {
     })
 }
 
-/// Reads a small input file (a reference CSV, a frames.csv), refusing one over `max_bytes`
-/// (or an endless stream such as /dev/zero) before it fills memory.
+/// Reads a small input file (a reference CSV, a frames.csv) through the crate's one capped
+/// reader, refusing one over `max_bytes` (or an endless stream such as /dev/zero).
 fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<String> {
-    use std::io::Read;
-    // A FIFO would block and a folder gives a bare I/O error: refuse both before opening.
-    let meta =
-        std::fs::metadata(path).with_context(|| format!("{what}: reading {}", path.display()))?;
-    if !meta.is_file() {
-        anyhow::bail!(
-            "{what}: {} is not a regular file (a folder, device, FIFO or socket)",
+    use boomsim::input::ReadError;
+    let bytes = boomsim::input::read_capped(path, max_bytes).map_err(|e| match e {
+        ReadError::Io { source, .. } => {
+            anyhow::Error::new(source).context(format!("{what}: reading {}", path.display()))
+        }
+        ReadError::NotAFile { what: is, .. } => anyhow::anyhow!(
+            "{what}: {} is not a regular file ({is}); give a file",
             path.display()
-        );
-    }
-    let file =
-        std::fs::File::open(path).with_context(|| format!("{what}: reading {}", path.display()))?;
-    let mut bytes = Vec::new();
-    file.take(max_bytes + 1)
-        .read_to_end(&mut bytes)
-        .with_context(|| format!("{what}: reading {}", path.display()))?;
-    if bytes.len() as u64 > max_bytes {
-        anyhow::bail!(
+        ),
+        ReadError::TooLarge { .. } => anyhow::anyhow!(
             "{what}: {} is larger than {} MB, more than a figure reads; give a smaller file",
             path.display(),
             max_bytes >> 20
-        );
-    }
+        ),
+    })?;
     String::from_utf8(bytes)
         .map_err(|e| anyhow::anyhow!("{what}: {} is not UTF-8 text: {e}", path.display()))
 }
@@ -277,7 +269,7 @@ fn run_loads(args: LoadsArgs) -> anyhow::Result<()> {
     let t_draw = Instant::now();
     let plot = LoadsPlot::new(&series, &sc.name, &sc.pose);
     let drawn = figure::render(&plot)?;
-    let csv = series.to_table()?.to_csv();
+    let csv = series.to_csv()?;
     let draw_ms = ms(t_draw);
     let t_write = Instant::now();
     let files = figure::write_rendered(&dir, &stem, &drawn, &csv)
@@ -366,7 +358,7 @@ fn run_tire(args: TireArgs, which: TireFigure) -> anyhow::Result<()> {
         reference_label,
     };
     let subtitle = resistance::tire_subtitle(&data.curves, &sc.name, &sc.machine.soil.name);
-    let csv = data.to_table()?.to_csv();
+    let csv = data.to_csv()?;
     let files = match which {
         TireFigure::Resistance => figure::write_figure(
             &dir,
@@ -438,7 +430,7 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
             loads::trim_num(duration_s, 3)
         ),
     };
-    let files = figure::write_figure(&dir, "margins", &plot, &series.to_table()?.to_csv())
+    let files = figure::write_figure(&dir, "margins", &plot, &series.to_csv()?)
         .with_context(|| format!("writing the figure to {}", dir.display()))?;
     report(&files);
     Ok(())
@@ -466,7 +458,7 @@ fn margins_from_frames(args: &MarginsArgs) -> anyhow::Result<()> {
         title: "Stability and mobility margins over time".into(),
         subtitle: format!("from {}", path.display()),
     };
-    let files = figure::write_figure(&dir, "margins", &plot, &series.to_table()?.to_csv())
+    let files = figure::write_figure(&dir, "margins", &plot, &series.to_csv()?)
         .with_context(|| format!("writing the figure to {}", dir.display()))?;
     report(&files);
     Ok(())

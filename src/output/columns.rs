@@ -20,7 +20,12 @@
 //!
 //! A record whose columns would repeat a name, or that holds a non-finite number, is refused.
 //! [`CsvColumns`] writes such records as CSV: the header once, from the first record, and every
-//! later record must give the same columns in the same order.
+//! later record must give the same columns in the same order ([`to_csv`] for a whole list).
+//!
+//! [`ReadTable`] reads such a CSV back by column name (the readers of `frames.csv` and of the
+//! reference points use it): text cells in double quotes (which may hold commas, `""` and line
+//! breaks), bare cells trimmed, blank lines and `#` comment lines skipped (hand-written inputs
+//! have them; the writer never does). Its errors name the file, the line and the column.
 
 use serde::Serialize;
 
@@ -37,6 +42,15 @@ pub enum ColumnsError {
     NonFinite(#[from] crate::report::NonFiniteError),
     #[error(transparent)]
     Serialise(#[from] TreeError),
+    #[error("{origin}, line {line}: {reason}")]
+    Read {
+        /// The file (a path, or "built-in ...").
+        origin: String,
+        /// Line of the file, from 1.
+        line: usize,
+        /// What is wrong, naming the column.
+        reason: String,
+    },
     #[error("row {row} has {found}, where the header (from the first row) has {expected}")]
     ColumnsDiffer {
         /// Data row, counted from 0.
@@ -209,6 +223,250 @@ impl CsvColumns {
     }
 }
 
+/// `records` as one CSV text: the header from the first, one line per record. No records give
+/// an empty text.
+pub fn to_csv<T: Serialize>(records: impl IntoIterator<Item = T>) -> Result<String, ColumnsError> {
+    let mut csv = CsvColumns::new();
+    let mut text = String::new();
+    for r in records {
+        text.push_str(&csv.lines(&r)?);
+    }
+    Ok(text)
+}
+
+/// One cell as read: its text (quotes removed, `""` undone) and whether it was quoted (a
+/// quoted cell is text, never a number).
+#[derive(Debug, Clone, PartialEq)]
+struct ReadCell {
+    text: String,
+    quoted: bool,
+}
+
+/// One data row of a [`ReadTable`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadRow {
+    /// Line of the file where the row starts, from 1.
+    pub line: usize,
+    cells: Vec<ReadCell>,
+}
+
+/// A CSV read back into named columns (the module documentation says which CSV).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadTable {
+    origin: String,
+    header_line: usize,
+    columns: Vec<String>,
+    rows: Vec<ReadRow>,
+}
+
+/// Splits CSV text into records of cells, each record with the line it starts on; blank lines
+/// and `#` comment lines (outside quotes) are skipped.
+fn split_records(origin: &str, text: &str) -> Result<Vec<(usize, Vec<ReadCell>)>, ColumnsError> {
+    let err = |line, reason| ColumnsError::Read {
+        origin: origin.to_string(),
+        line,
+        reason,
+    };
+    let mut records = Vec::new();
+    let mut rest = text;
+    let mut line = 1;
+    while !rest.is_empty() {
+        let this_line = rest.split('\n').next().unwrap_or("").trim();
+        if this_line.is_empty() || this_line.starts_with('#') {
+            rest = rest.split_once('\n').map_or("", |(_, r)| r);
+            line += 1;
+            continue;
+        }
+        let start = line;
+        let mut cells = Vec::new();
+        let mut chars = rest.char_indices().peekable();
+        let mut cell = String::new();
+        let mut quoted = false;
+        let mut in_quotes = false;
+        let mut consumed = rest.len();
+        let mut ended = false;
+        while let Some((i, c)) = chars.next() {
+            match c {
+                '"' if in_quotes => {
+                    if chars.peek().is_some_and(|&(_, n)| n == '"') {
+                        chars.next();
+                        cell.push('"');
+                    } else {
+                        in_quotes = false;
+                    }
+                }
+                _ if in_quotes => {
+                    if c == '\n' {
+                        line += 1;
+                    }
+                    cell.push(c);
+                }
+                '"' if !quoted && cell.trim().is_empty() => {
+                    cell.clear();
+                    (quoted, in_quotes) = (true, true);
+                }
+                ',' | '\n' => {
+                    let text = if quoted {
+                        cell
+                    } else {
+                        cell.trim().to_string()
+                    };
+                    cells.push(ReadCell { text, quoted });
+                    (cell, quoted) = (String::new(), false);
+                    if c == '\n' {
+                        line += 1;
+                        (consumed, ended) = (i + 1, true);
+                        break;
+                    }
+                }
+                _ if quoted && c.is_whitespace() => {}
+                _ if quoted => {
+                    return Err(err(
+                        line,
+                        format!(
+                            "`{c}` after the closing quote of cell {}; a quoted cell ends at its quote",
+                            cells.len() + 1
+                        ),
+                    ));
+                }
+                _ => cell.push(c),
+            }
+        }
+        if in_quotes {
+            return Err(err(
+                start,
+                format!("cell {} opens a quote that never closes", cells.len() + 1),
+            ));
+        }
+        if !ended {
+            // The last line, without a line break.
+            let text = if quoted {
+                cell
+            } else {
+                cell.trim().to_string()
+            };
+            cells.push(ReadCell { text, quoted });
+        }
+        rest = &rest[consumed..];
+        records.push((start, cells));
+    }
+    Ok(records)
+}
+
+impl ReadTable {
+    /// Reads CSV `text`; `origin` (a path, or "built-in ...") names it in errors. The first
+    /// record is the header; every row must have as many cells as it.
+    pub fn parse(origin: &str, text: &str) -> Result<ReadTable, ColumnsError> {
+        let mut records = split_records(origin, text)?.into_iter();
+        let err = |line, reason| ColumnsError::Read {
+            origin: origin.to_string(),
+            line,
+            reason,
+        };
+        let Some((header_line, header)) = records.next() else {
+            return Err(err(1, "no header line".into()));
+        };
+        let columns: Vec<String> = header.into_iter().map(|c| c.text).collect();
+        for (i, c) in columns.iter().enumerate() {
+            if c.is_empty() {
+                return Err(err(header_line, format!("column {} has no name", i + 1)));
+            }
+            if columns[..i].contains(c) {
+                return Err(err(header_line, format!("column `{c}` appears twice")));
+            }
+        }
+        let mut rows = Vec::new();
+        for (line, cells) in records {
+            if cells.len() != columns.len() {
+                return Err(err(
+                    line,
+                    format!("{} cells, the header has {}", cells.len(), columns.len()),
+                ));
+            }
+            rows.push(ReadRow { line, cells });
+        }
+        Ok(ReadTable {
+            origin: origin.to_string(),
+            header_line,
+            columns,
+            rows,
+        })
+    }
+
+    /// The column names, in order.
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// The line of the header, from 1.
+    pub fn header_line(&self) -> usize {
+        self.header_line
+    }
+
+    pub fn rows(&self) -> &[ReadRow] {
+        &self.rows
+    }
+
+    /// The index of the first of `names` that is a column (several spellings of one column).
+    pub fn column(&self, names: &[&str]) -> Option<usize> {
+        names
+            .iter()
+            .find_map(|n| self.columns.iter().position(|c| c == n))
+    }
+
+    /// The error for line `line` of this file.
+    pub fn error(&self, line: usize, reason: String) -> ColumnsError {
+        ColumnsError::Read {
+            origin: self.origin.clone(),
+            line,
+            reason,
+        }
+    }
+
+    /// The text of column `col` in `row` (quotes removed).
+    pub fn text<'a>(&self, row: &'a ReadRow, col: usize) -> &'a str {
+        row.cells.get(col).map_or("", |c| c.text.as_str())
+    }
+
+    /// Column `col` of `row` as a finite number; an empty cell is `None` (not applicable).
+    pub fn number(&self, row: &ReadRow, col: usize) -> Result<Option<f64>, ColumnsError> {
+        let Some(cell) = row.cells.get(col) else {
+            return Ok(None);
+        };
+        if cell.text.is_empty() && !cell.quoted {
+            return Ok(None);
+        }
+        match cell.text.parse::<f64>() {
+            Ok(v) if v.is_finite() && !cell.quoted => Ok(Some(v)),
+            _ => Err(self.error(
+                row.line,
+                format!(
+                    "`{}` = `{}` is not a finite number",
+                    self.columns[col], cell.text
+                ),
+            )),
+        }
+    }
+
+    /// Column `col` of `row` as a boolean: `true`/`false` as the table writes them (`1`/`0`
+    /// as older files have them); an empty cell is `None`.
+    pub fn boolean(&self, row: &ReadRow, col: usize) -> Result<Option<bool>, ColumnsError> {
+        let text = self.text(row, col);
+        match text.to_ascii_lowercase().as_str() {
+            "" => Ok(None),
+            "true" | "1" => Ok(Some(true)),
+            "false" | "0" => Ok(Some(false)),
+            _ => Err(self.error(
+                row.line,
+                format!(
+                    "`{}` = `{text}`: expected true/false (or 1/0)",
+                    self.columns[col]
+                ),
+            )),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -370,5 +628,68 @@ mod tests {
             cells[3].1,
             Cell::Text(r#"{"code":"deep","wheel":"rear"}|{"code":"soft","wheel":null}"#.into())
         );
+    }
+
+    #[test]
+    fn a_written_table_reads_back_by_name_cell_for_cell() {
+        let text = to_csv([rec(Some(2.0)), rec(None)]).unwrap();
+        let t = ReadTable::parse("frames.csv", &text).unwrap();
+        let want = column_names(&rec(None)).unwrap();
+        assert_eq!(t.columns(), &want[..]);
+        assert_eq!(t.rows().len(), 2);
+        let (first, second) = (&t.rows()[0], &t.rows()[1]);
+        let col = |n: &str| t.column(&[n]).unwrap();
+        assert_eq!(
+            t.number(first, col("front_left_load_n")).unwrap(),
+            Some(1.0e-7)
+        );
+        assert_eq!(t.number(first, col("ratio")).unwrap(), Some(2.0));
+        assert_eq!(t.number(second, col("ratio")).unwrap(), None);
+        assert_eq!(
+            t.boolean(first, col("rear_in_contact")).unwrap(),
+            Some(false)
+        );
+        assert_eq!(t.text(first, col("warnings")), "deep, soft|say \"hi\"");
+        assert_eq!((first.line, second.line), (2, 3));
+        let e = t.number(first, col("tag")).unwrap_err().to_string();
+        assert!(
+            e.contains("frames.csv, line 2") && e.contains("`tag`"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn hand_written_csv_has_comments_blank_lines_and_bare_text() {
+        let text = "# a comment\n\ntire, load_kn ,x\nfront,11,\n\n\"rear\",\"a\nb\",1\n";
+        let t = ReadTable::parse("refs.csv", text).unwrap();
+        assert_eq!(t.header_line(), 3);
+        assert_eq!(t.columns(), ["tire", "load_kn", "x"]);
+        let rows = t.rows();
+        assert_eq!((rows[0].line, rows[1].line), (4, 6));
+        assert_eq!(t.text(&rows[0], 0), "front");
+        assert_eq!(t.number(&rows[0], 2).unwrap(), None);
+        assert_eq!(t.text(&rows[1], 1), "a\nb");
+        assert_eq!(t.column(&["normal_load_kn", "load_kn"]), Some(1));
+    }
+
+    #[test]
+    fn malformed_csv_names_the_file_line_and_column() {
+        let e = |text: &str| ReadTable::parse("f.csv", text).unwrap_err().to_string();
+        assert_eq!(e(""), "f.csv, line 1: no header line");
+        assert!(
+            e("a,b\n1,2\n3\n").starts_with("f.csv, line 3: 1 cells"),
+            "{}",
+            e("a,b\n1\n")
+        );
+        assert!(e("a,a\n").contains("`a` appears twice"));
+        assert!(e("a\n\"open\n").contains("line 2") && e("a\n\"x\n").contains("never closes"));
+        let t = ReadTable::parse("f.csv", "a,b\n1,yes\n").unwrap();
+        let err = t.boolean(&t.rows()[0], 1).unwrap_err().to_string();
+        assert!(
+            err.contains("`b` = `yes`") && err.contains("line 2"),
+            "{err}"
+        );
+        let err = t.number(&t.rows()[0], 1).unwrap_err().to_string();
+        assert!(err.contains("`b` = `yes` is not a finite number"), "{err}");
     }
 }

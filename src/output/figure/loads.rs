@@ -1,9 +1,12 @@
 //! Wheel loads against a swept pose variable: the reference study's Fig. 4 for any scenario.
 //!
 //! [`sweep_loads`] solves every pose of the sweep with `physics::solve_pose` (the other pose
-//! variables stay at the base pose) and keeps the four normal loads, which wheels touch the
-//! ground, rollover and the stability margin. [`LoadsPlot`] draws them: four lines in kN, the
-//! lift-off and rollover ranges shaded, the normal component of the total weight as a reference.
+//! variables stay at the base pose) and keeps each pose's `solve --json` record
+//! ([`SolveRecord`]); the drawn series (the four normal loads, which wheels touch the ground,
+//! rollover, the stability margin) are read from those records. [`LoadsPlot`] draws them: four
+//! lines in kN, the lift-off and rollover ranges shaded, the normal component of the total
+//! weight as a reference. The CSV ([`LoadsSeries::to_csv`]) is the swept value, then the whole
+//! record through the column table (`pose_theta1_deg`, `front_left_normal_load_n`, ...).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -11,9 +14,9 @@ use rayon::prelude::*;
 
 use super::canvas::{self, draw_err, Plot, Scale, Swatch};
 use super::range::{to_pose_units, user_unit, Sweep};
-use super::table::{Cell, Table};
 use super::FigureError;
 use crate::physics::{self, Machine, Pose, PoseVar, SolveError, WheelId};
+use crate::report::SolveRecord;
 
 /// The numbers behind the loads figure, one entry per swept pose.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,6 +31,19 @@ pub struct LoadsSeries {
     pub stability_margin_m: Vec<f64>,
     /// Normal component of the total weight (N).
     pub normal_weight_n: Vec<f64>,
+    /// Every pose's `solve --json` record, what the CSV holds (the series above are read from
+    /// them by [`LoadsSeries::from_records`]).
+    pub records: Vec<SolveRecord>,
+}
+
+/// One row of the loads CSV: the swept value under its own name (`theta1_deg`), then the
+/// pose's `solve --json` record.
+#[derive(serde::Serialize)]
+struct LoadsRow<'a> {
+    #[serde(flatten)]
+    swept: std::collections::BTreeMap<&'static str, f64>,
+    #[serde(flatten)]
+    solve: &'a SolveRecord,
 }
 
 /// Checks, before any work, that every pose of the sweep is inside the joint limits: the swept
@@ -84,51 +100,48 @@ pub fn sweep_loads(
             r
         })
         .collect::<Result<_, _>>()?;
-    let per_wheel = |f: &dyn Fn(&physics::WheelResult) -> f64| {
-        WheelId::ALL.map(|w| results.iter().map(|r| f(&r.wheels[w.index()])).collect())
-    };
-    Ok(LoadsSeries {
-        var: sweep.var,
-        loads_n: per_wheel(&|w| w.normal_load_n),
-        in_contact: WheelId::ALL.map(|w| {
-            results
-                .iter()
-                .map(|r| r.wheels[w.index()].in_contact)
-                .collect()
-        }),
-        rollover: results.iter().map(|r| r.rollover).collect(),
-        stability_margin_m: results.iter().map(|r| r.stability.margin_m).collect(),
-        normal_weight_n: results.iter().map(|r| r.normal_weight_n).collect(),
-        xs,
-    })
+    let records = results.iter().map(SolveRecord::from).collect();
+    Ok(LoadsSeries::from_records(sweep.var, xs, records))
 }
 
 impl LoadsSeries {
-    /// The CSV header: the swept variable, loads, contact flags, rollover, margin, weight.
-    pub fn header(&self) -> Vec<String> {
-        let mut h = vec![self.var.field_name().to_string()];
-        h.extend(WheelId::ALL.map(|w| format!("{}_load_n", w.name())));
-        h.extend(WheelId::ALL.map(|w| format!("{}_in_contact", w.name())));
-        h.extend(
-            ["rollover", "stability_margin_m", "normal_weight_n"]
-                .iter()
-                .map(|s| s.to_string()),
-        );
-        h
+    /// The series drawn from the records of the swept poses (`xs[i]` is the swept value of
+    /// `records[i]`, in user units).
+    pub fn from_records(var: PoseVar, xs: Vec<f64>, records: Vec<SolveRecord>) -> LoadsSeries {
+        let wheel = |w: WheelId, i: usize| &records[i].wheels[w.index()];
+        let n = records.len();
+        LoadsSeries {
+            var,
+            loads_n: WheelId::ALL.map(|w| (0..n).map(|i| wheel(w, i).normal_load_n).collect()),
+            in_contact: WheelId::ALL.map(|w| (0..n).map(|i| wheel(w, i).in_contact).collect()),
+            rollover: records.iter().map(|r| r.rollover).collect(),
+            stability_margin_m: records.iter().map(|r| r.stability_margin_m).collect(),
+            normal_weight_n: records.iter().map(|r| r.normal_weight_n).collect(),
+            xs,
+            records,
+        }
     }
 
-    pub fn to_table(&self) -> Result<Table, FigureError> {
-        let mut t = Table::new(self.header());
-        for i in 0..self.xs.len() {
-            let mut row = vec![Cell::Num(self.xs[i])];
-            row.extend((0..4).map(|w| Cell::Num(self.loads_n[w][i])));
-            row.extend((0..4).map(|w| Cell::Bool(self.in_contact[w][i])));
-            row.push(Cell::Bool(self.rollover[i]));
-            row.push(Cell::Num(self.stability_margin_m[i]));
-            row.push(Cell::Num(self.normal_weight_n[i]));
-            t.push(&row)?;
+    /// The CSV beside the figure: per pose, the swept value (`theta1_deg`), then its
+    /// `solve --json` record through the column table.
+    pub fn to_csv(&self) -> Result<String, FigureError> {
+        let var = self.var.field_name();
+        if self.records.len() != self.xs.len() {
+            return Err(FigureError::MissingRecords {
+                what: "loads",
+                points: self.xs.len(),
+                records: self.records.len(),
+            });
         }
-        Ok(t)
+        let rows = self
+            .xs
+            .iter()
+            .zip(&self.records)
+            .map(|(&x, solve)| LoadsRow {
+                swept: [(var, x)].into(),
+                solve,
+            });
+        Ok(crate::output::columns::to_csv(rows)?)
     }
 
     /// Poses where some wheel is off the ground but the truck still stands.
@@ -141,10 +154,10 @@ impl LoadsSeries {
     fn check_finite(&self) -> Result<(), FigureError> {
         let named: [(&str, &Vec<f64>); 6] = [
             ("x", &self.xs),
-            ("front_left_load_n", &self.loads_n[0]),
-            ("front_right_load_n", &self.loads_n[1]),
-            ("rear_left_load_n", &self.loads_n[2]),
-            ("rear_right_load_n", &self.loads_n[3]),
+            ("front_left_normal_load_n", &self.loads_n[0]),
+            ("front_right_normal_load_n", &self.loads_n[1]),
+            ("rear_left_normal_load_n", &self.loads_n[2]),
+            ("rear_right_normal_load_n", &self.loads_n[3]),
             ("normal_weight_n", &self.normal_weight_n),
         ];
         for (what, v) in named {
@@ -193,19 +206,10 @@ pub fn fixed_pose_text(base: &Pose, var: PoseVar) -> String {
         .join(", ")
 }
 
-/// A number with at most `decimals` decimals and no trailing zeros.
+/// A number with at most `decimals` decimals and no trailing zeros (the crate's one
+/// formatter, [`crate::units::num::trim_decimals`]).
 pub fn trim_num(x: f64, decimals: usize) -> String {
-    let s = format!("{x:.decimals$}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    };
-    if s == "-0" {
-        "0".into()
-    } else {
-        s
-    }
+    crate::units::num::trim_decimals(x, decimals)
 }
 
 /// Where wheels lift off and where the truck rolls over, in words:
@@ -440,6 +444,7 @@ mod tests {
             rollover: vec![false, false, false, false, true],
             stability_margin_m: vec![0.5, 0.3, 0.1, 0.05, -0.1],
             normal_weight_n: vec![52e3; n],
+            records: Vec::new(),
             xs,
         }
     }
@@ -462,19 +467,9 @@ mod tests {
     }
 
     #[test]
-    fn csv_header_and_rows() {
-        let csv = series().to_table().unwrap().to_csv();
-        let mut lines = csv.lines();
-        assert_eq!(
-            lines.next().unwrap(),
-            "theta1_deg,front_left_load_n,front_right_load_n,rear_left_load_n,rear_right_load_n,\
-front_left_in_contact,front_right_in_contact,rear_left_in_contact,rear_right_in_contact,\
-rollover,stability_margin_m,normal_weight_n"
-        );
-        assert_eq!(
-            lines.nth(2).unwrap(),
-            "20,5000,0,20000,21000,1,0,1,1,0,0.1,52000"
-        );
+    fn a_series_without_its_records_writes_no_csv() {
+        let e = series().to_csv().unwrap_err().to_string();
+        assert!(e.contains("5 points but 0 records"), "{e}");
     }
 
     #[test]
@@ -487,7 +482,7 @@ rollover,stability_margin_m,normal_weight_n"
             subtitle: "s".into(),
         };
         let e = canvas::to_svg(&p).unwrap_err().to_string();
-        assert!(e.contains("rear_left_load_n"), "{e}");
+        assert!(e.contains("rear_left_normal_load_n"), "{e}");
     }
 
     #[test]

@@ -3,10 +3,12 @@
 //! ([`parse_frames`]) or straight from the physics along a scenario's animation
 //! ([`margins_along`], no rendering needed).
 //!
-//! The CSV is read by column name, so extra columns are ignored: `time_s` is required, and any
-//! of `stability_margin_m`, `longitudinal_margin`, `lateral_margin`, `stability_moment_ratio` and
-//! `rollover` (`1`/`0` or `true`/`false`) are drawn when present. An empty cell is a gap (a
-//! margin that does not apply to that frame, e.g. no side force on flat ground).
+//! The CSV is read through the column table's reader ([`ReadTable`]) by column name, so extra
+//! columns are ignored: `time_s` is required, and any of `stability_margin_m`,
+//! `longitudinal_margin`, `lateral_margin`, `stability_moment_ratio` and `rollover`
+//! (`true`/`false`, or `1`/`0`) are drawn when present. An empty cell is a gap (a margin that
+//! does not apply to that frame, e.g. no side force on flat ground). The figure's own CSV
+//! ([`MarginsSeries::to_csv`]) has the same columns, those that were drawn.
 
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::coord::Shift;
@@ -14,8 +16,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::canvas::{self, draw_err, Plot, Scale, Swatch};
-use super::table::{Cell, CsvText, Table};
 use super::FigureError;
+use crate::output::columns::ReadTable;
 
 /// The ratio margins, with their legend names and colours.
 const RATIOS: [(&str, &str, RGBColor); 3] = [
@@ -82,37 +84,17 @@ pub fn margins_along(
     })
 }
 
-/// Splits one CSV line, honouring double-quoted cells (which may hold commas and `""`).
-fn split_csv_line(line: &str) -> Vec<String> {
-    let mut cells = vec![String::new()];
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                chars.next();
-                cells.last_mut().expect("non-empty").push('"');
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => cells.push(String::new()),
-            _ => cells.last_mut().expect("non-empty").push(c),
-        }
-    }
-    cells
-}
-
 /// Reads the margins of a `frames.csv`; `origin` names the file in errors.
 pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureError> {
-    let csv = CsvText::new(origin, text)?;
-    let err = |line: usize, reason: String| csv.err(line, reason);
-    let (hl, cols) = (csv.header_line, &csv.cols);
-    let col = |name: &str| csv.col(name);
-    let Some(t_col) = col("time_s") else {
+    let csv = ReadTable::parse(origin, text)?;
+    let hl = csv.header_line();
+    let err = |line: usize, reason: String| FigureError::from(csv.error(line, reason));
+    let Some(t_col) = csv.column(&["time_s"]) else {
         return Err(err(hl, "the header has no `time_s` column".into()));
     };
-    let m_col = col("stability_margin_m");
-    let r_cols = RATIOS.map(|(name, _, _)| col(name));
-    let ro_col = col("rollover");
+    let m_col = csv.column(&["stability_margin_m"]);
+    let r_cols = RATIOS.map(|(name, _, _)| csv.column(&[name]));
+    let ro_col = csv.column(&["rollover"]);
     if m_col.is_none() && r_cols.iter().all(Option::is_none) {
         return Err(err(
             hl,
@@ -120,10 +102,10 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
         ));
     }
     let max = super::range::MAX_POINTS;
-    if csv.rows.len() > max {
+    if csv.rows().len() > max {
         return Err(FigureError::TooManySamples {
             what: origin.to_string(),
-            count: csv.rows.len().to_string(),
+            count: csv.rows().len().to_string(),
             max,
             how: "render a shorter range (--frames) or at a lower --fps, or plot the scenario itself with --step-s".into(),
         });
@@ -135,47 +117,25 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
         rollover: ro_col.map(|_| Vec::new()),
         margin_threshold_m: None,
     };
-    for &(n, line) in &csv.rows {
-        let cells = split_csv_line(line);
-        let cells: Vec<&str> = cells.iter().map(|c| c.trim()).collect();
-        csv.check_cells(n, cells.len())?;
-        let num = |i: usize| -> Result<Option<f64>, FigureError> {
-            let c = cells[i];
-            if c.is_empty() {
-                return Ok(None);
-            }
-            match c.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(Some(v)),
-                _ => Err(err(
-                    n,
-                    format!("`{}` = `{c}` is not a finite number", cols[i]),
-                )),
-            }
-        };
-        let t = num(t_col)?.ok_or_else(|| err(n, "`time_s` is empty".into()))?;
+    for row in csv.rows() {
+        let n = row.line;
+        let t = csv
+            .number(row, t_col)?
+            .ok_or_else(|| err(n, "`time_s` is empty".into()))?;
         if s.time_s.last().is_some_and(|&prev| t <= prev) {
             return Err(err(n, format!("`time_s` = {t} does not increase")));
         }
         s.time_s.push(t);
         if let (Some(i), Some(v)) = (m_col, s.stability_margin_m.as_mut()) {
-            v.push(num(i)?);
+            v.push(csv.number(row, i)?);
         }
         for (c, v) in r_cols.iter().zip(s.ratios.iter_mut()) {
             if let (Some(i), Some(v)) = (c, v.as_mut()) {
-                v.push(num(*i)?);
+                v.push(csv.number(row, *i)?);
             }
         }
         if let (Some(i), Some(v)) = (ro_col, s.rollover.as_mut()) {
-            v.push(match cells[i].to_ascii_lowercase().as_str() {
-                "1" | "true" => true,
-                "0" | "false" | "" => false,
-                other => {
-                    return Err(err(
-                        n,
-                        format!("`rollover` = `{other}`: expected 1/0 or true/false"),
-                    ))
-                }
-            });
+            v.push(csv.boolean(row, i)?.unwrap_or(false));
         }
     }
     if s.time_s.len() < 2 {
@@ -184,37 +144,37 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
     Ok(s)
 }
 
+/// One row of the margins CSV: the columns that were drawn (`None`: not drawn; `Some(None)`:
+/// an empty cell).
+#[derive(serde::Serialize)]
+struct MarginsRow {
+    time_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stability_margin_m: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    longitudinal_margin: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lateral_margin: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stability_moment_ratio: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rollover: Option<bool>,
+}
+
 impl MarginsSeries {
-    /// The CSV beside the figure: the columns that were drawn, empty cells kept empty.
-    pub fn to_table(&self) -> Result<Table, FigureError> {
-        let mut header = vec!["time_s".to_string()];
-        if self.stability_margin_m.is_some() {
-            header.push("stability_margin_m".into());
-        }
-        for (r, (name, _, _)) in self.ratios.iter().zip(RATIOS) {
-            if r.is_some() {
-                header.push(name.into());
-            }
-        }
-        if self.rollover.is_some() {
-            header.push("rollover".into());
-        }
-        let mut t = Table::new(header);
-        let opt = |v: Option<f64>| v.map_or(Cell::Text(""), Cell::Num);
-        for i in 0..self.time_s.len() {
-            let mut row = vec![Cell::Num(self.time_s[i])];
-            if let Some(m) = &self.stability_margin_m {
-                row.push(opt(m[i]));
-            }
-            for r in self.ratios.iter().flatten() {
-                row.push(opt(r[i]));
-            }
-            if let Some(r) = &self.rollover {
-                row.push(Cell::Bool(r[i]));
-            }
-            t.push(&row)?;
-        }
-        Ok(t)
+    /// The CSV beside the figure, through the column table: the columns that were drawn (the
+    /// keys of `solve --json`), empty cells kept empty.
+    pub fn to_csv(&self) -> Result<String, FigureError> {
+        let at = |v: &Option<Vec<Option<f64>>>, i: usize| v.as_ref().map(|v| v[i]);
+        let rows = (0..self.time_s.len()).map(|i| MarginsRow {
+            time_s: self.time_s[i],
+            stability_margin_m: at(&self.stability_margin_m, i),
+            longitudinal_margin: at(&self.ratios[0], i),
+            lateral_margin: at(&self.ratios[1], i),
+            stability_moment_ratio: at(&self.ratios[2], i),
+            rollover: self.rollover.as_ref().map(|r| r[i]),
+        });
+        Ok(crate::output::columns::to_csv(rows)?)
     }
 }
 
@@ -479,12 +439,6 @@ where
 mod tests {
     use super::*;
 
-    #[test]
-    fn quoted_cells_keep_their_commas() {
-        let line = "1,\"a, b\",,\"say \"\"hi\"\"\"";
-        assert_eq!(split_csv_line(line), vec!["1", "a, b", "", "say \"hi\""]);
-    }
-
     const FRAMES: &str =
         "frame,time_s,theta1_deg,stability_margin_m,longitudinal_margin,lateral_margin,rollover\n\
 0,0,0,0.8,3.1,,0\n\
@@ -503,10 +457,14 @@ mod tests {
         assert_eq!(s.ratios[1].as_deref(), Some(&[None, None, None, None][..]));
         assert!(s.ratios[2].is_none());
         assert_eq!(s.rollover, Some(vec![false, false, true, false]));
-        let csv = s.to_table().unwrap().to_csv();
+        let csv = s.to_csv().unwrap();
+        assert_eq!(
+            csv.lines().next().unwrap(),
+            "time_s,stability_margin_m,longitudinal_margin,lateral_margin,rollover"
+        );
         assert_eq!(
             csv.lines().nth(3).unwrap(),
-            "1,-0.1,2.9,,1",
+            "1,-0.1,2.9,,true",
             "time, margin, longitudinal, empty lateral, rollover"
         );
     }

@@ -13,7 +13,12 @@
 //! - [`margins`]: stability and mobility margins over time from a render run's `frames.csv`.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`canvas`]: plotters setup (embedded fonts, PNG via `image`, SVG) shared by all figures.
-//! - [`table`]: the CSV writer; [`files`]: atomic file output.
+//! - [`files`]: atomic file output.
+//!
+//! Every figure's CSV is written through the crate's one column table
+//! ([`crate::output::columns`]) from the records the figure was drawn from, so its columns are
+//! the JSON keys (`front_left_normal_load_n`, `normal_load_n`, ...); the input CSVs
+//! (`frames.csv`, reference points) are read through the same table's reader.
 
 pub mod canvas;
 pub mod files;
@@ -22,7 +27,6 @@ pub mod margins;
 pub mod range;
 pub mod reference;
 pub mod resistance;
-pub mod table;
 
 use std::path::PathBuf;
 
@@ -68,12 +72,16 @@ pub enum FigureError {
     OutputIsDirectory { path: PathBuf },
     #[error("figure data `{what}` is not finite at point {index}; nothing was written")]
     NotFinite { what: String, index: usize },
-    #[error("{origin}, line {line}: {reason}")]
-    Csv {
-        origin: String,
-        line: usize,
-        reason: String,
+    #[error("the {what} figure has {points} points but {records} records; build its series from the solver's records")]
+    MissingRecords {
+        what: &'static str,
+        points: usize,
+        records: usize,
     },
+    /// Writing a figure's CSV, or reading an input CSV (the message names the file, the line
+    /// and the column).
+    #[error(transparent)]
+    Columns(#[from] crate::output::columns::ColumnsError),
     #[error("drawing the figure: {0}")]
     Draw(String),
     #[error("encoding the PNG: {0}")]

@@ -5,10 +5,11 @@
 //! (`front` or `rear`) and `load_kn` (or `normal_load_kn`) are required; the other columns are
 //! optional (`coefficient` may also be spelled `rolling_resistance_coefficient`; columns not
 //! listed in [`ReferenceRow`], such as `contact_area_m2`, are ignored), and an empty cell means
-//! "not published".
+//! "not published". It is read through the column table's reader ([`ReadTable`]), whose errors
+//! name the file, the line and the column.
 
-use super::table::CsvText;
 use super::FigureError;
+use crate::output::columns::ReadTable;
 
 /// The reference study's Table 4, all ten rows as printed.
 pub const TABLE4_CSV: &str = include_str!("../../../assets/reference/table4.csv");
@@ -51,30 +52,31 @@ const LOAD: &[&str] = &["load_kn", "normal_load_kn"];
 
 /// Parses reference rows; `origin` (a path or "built-in") names the source in errors.
 pub fn parse(origin: &str, text: &str) -> Result<Vec<ReferenceRow>, FigureError> {
-    let csv = CsvText::new(origin, text)?;
-    let err = |line: usize, reason: String| csv.err(line, reason);
-    let (header_line, header) = (csv.header_line, csv.header);
-    let col = |names: &[&str]| names.iter().find_map(|name| csv.col(name));
+    let csv = ReadTable::parse(origin, text)?;
+    let err = |line: usize, reason: String| FigureError::from(csv.error(line, reason));
+    let col = |names: &[&str]| csv.column(names);
     let (Some(tire_col), Some(load_col)) = (col(&["tire"]), col(LOAD)) else {
         return Err(err(
-            header_line,
-            format!("the header needs the columns `tire` and `load_kn` (or `normal_load_kn`) (found: {header})"),
+            csv.header_line(),
+            format!(
+                "the header needs the columns `tire` and `load_kn` (or `normal_load_kn`) (found: {})",
+                csv.columns().join(",")
+            ),
         ));
     };
     let mut rows = Vec::new();
-    for &(n, line) in &csv.rows {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        csv.check_cells(n, cells.len())?;
-        let number = |name: &str, cell: &str| -> Result<f64, FigureError> {
-            match cell.parse::<f64>() {
-                Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-                _ => Err(err(
+    for row in csv.rows() {
+        let n = row.line;
+        let number = |i: usize| -> Result<Option<f64>, FigureError> {
+            match csv.number(row, i)? {
+                Some(v) if v < 0.0 => Err(err(
                     n,
-                    format!("`{name}` = `{cell}` is not a finite number >= 0"),
+                    format!("`{}` = `{v}` is not a finite number >= 0", csv.columns()[i]),
                 )),
+                v => Ok(v),
             }
         };
-        let tire = match cells[tire_col].to_ascii_lowercase().as_str() {
+        let tire = match csv.text(row, tire_col).to_ascii_lowercase().as_str() {
             "front" => TireSide::Front,
             "rear" => TireSide::Rear,
             other => {
@@ -87,13 +89,12 @@ pub fn parse(origin: &str, text: &str) -> Result<Vec<ReferenceRow>, FigureError>
         let mut opt = [None; 6];
         for (slot, (names, factor)) in opt.iter_mut().zip(OPTIONAL) {
             if let Some(i) = col(names) {
-                if !cells[i].is_empty() {
-                    *slot = Some(number(csv.cols[i], cells[i])? * factor);
-                }
+                *slot = number(i)?.map(|v| v * factor);
             }
         }
-        let load_name = csv.cols[load_col];
-        let load_kn = number(load_name, cells[load_col])?;
+        let load_name = &csv.columns()[load_col];
+        let load_kn = number(load_col)?
+            .ok_or_else(|| err(n, format!("`{load_name}` is empty; give the load in kN")))?;
         if load_kn == 0.0 {
             return Err(err(n, format!("`{load_name}` must be > 0")));
         }

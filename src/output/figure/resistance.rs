@@ -14,10 +14,21 @@ use super::canvas::{self, draw_err, Plot, Scale, Swatch};
 use super::loads::trim_num;
 use super::range::Grid;
 use super::reference::{ReferenceRow, TireSide};
-use super::table::{Cell, Table};
 use super::FigureError;
 use crate::physics::terra::{self, mode, TireState};
 use crate::physics::{Machine, TireMode, WheelId};
+use crate::report::TireRecord;
+
+/// One row of the tire figures' CSV.
+#[derive(serde::Serialize)]
+struct TireRow {
+    /// `front` or `rear`.
+    tire: &'static str,
+    /// The wheel whose tire it is.
+    wheel: &'static str,
+    #[serde(flatten)]
+    record: TireRecord,
+}
 
 /// One tire's states along the load axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,54 +134,18 @@ pub fn tire_curves(
 }
 
 impl TireCurves {
-    /// One row per tire and load: the whole tire state, SI.
-    pub fn to_table(&self) -> Result<Table, FigureError> {
-        let mut t = Table::new([
-            "tire",
-            "wheel",
-            "load_n",
-            "mode_predicted",
-            "mode_used",
-            "critical_pressure_pa",
-            "deflection_m",
-            "contact_width_m",
-            "contact_length_m",
-            "contact_area_m2",
-            "ground_pressure_pa",
-            "sinkage_m",
-            "compaction_resistance_n",
-            "flexing_resistance_n",
-            "bulldozing_resistance_n",
-            "rolling_resistance_n",
-            "rolling_resistance_coefficient",
-            "immobilised",
-        ]);
-        for c in &self.curves {
-            let side = side_name(c.side);
-            for s in &c.states {
-                t.push(&[
-                    Cell::Text(side),
-                    Cell::Text(c.wheel.name()),
-                    Cell::Num(s.normal_load_n),
-                    Cell::Text(s.mode_predicted.name()),
-                    Cell::Text(s.mode_used.name()),
-                    Cell::Num(s.critical_pressure_pa),
-                    Cell::Num(s.deflection_m),
-                    Cell::Num(s.contact_width_m),
-                    Cell::Num(s.contact_length_m),
-                    Cell::Num(s.contact_area_m2),
-                    Cell::Num(s.ground_pressure_pa),
-                    Cell::Num(s.sinkage_m),
-                    Cell::Num(s.compaction_resistance_n),
-                    Cell::Num(s.flexing_resistance_n),
-                    Cell::Num(s.bulldozing_resistance_n),
-                    Cell::Num(s.rolling_resistance_n),
-                    Cell::Num(s.rolling_resistance_coefficient),
-                    Cell::Bool(s.immobilised),
-                ])?;
-            }
-        }
-        Ok(t)
+    /// The CSV beside the figure: one row per tire and load, the side (`tire`: front or
+    /// rear) and the wheel whose tire it is, then the tire's `tire --json` record (the whole
+    /// tire state, SI, and its warnings) through the column table.
+    pub fn to_csv(&self) -> Result<String, FigureError> {
+        let rows = self.curves.iter().flat_map(|c| {
+            c.states.iter().map(move |state| TireRow {
+                tire: side_name(c.side),
+                wheel: c.wheel.name(),
+                record: TireRecord::from_tire(&c.tire_name, state),
+            })
+        });
+        Ok(crate::output::columns::to_csv(rows)?)
     }
 
     fn reference_for(&self, side: TireSide) -> impl Iterator<Item = &ReferenceRow> {
