@@ -67,10 +67,34 @@ fn sweep_json_has_the_promised_keys_and_files() {
         let p = dir.path().join(f);
         assert!(p.metadata().map(|m| m.len() > 100).unwrap_or(false), "{f}");
     }
+    // The front through the column table: the keys of `solve --json`, the pose nested as there.
     let csv = std::fs::read_to_string(dir.path().join("pareto_front.csv")).unwrap();
-    assert!(csv.starts_with("total_rolling_resistance_n,stability_margin_m,"));
+    let front = boomsim::output::columns::ReadTable::parse("pareto_front.csv", &csv).unwrap();
+    assert_eq!(
+        front.columns(),
+        [
+            "total_rolling_resistance_n",
+            "stability_margin_m",
+            "pose_index",
+            "pose_theta1_deg",
+            "pose_theta2_deg",
+            "pose_theta3_deg",
+            "pose_theta4_deg",
+            "pose_ext_m"
+        ]
+    );
+    assert_eq!(
+        front.rows().len() as u64,
+        v["pareto_front_points"].as_u64().unwrap()
+    );
+    let rx = |r| front.number(r, 0).unwrap().unwrap();
+    assert!(
+        front.rows().windows(2).all(|p| rx(&p[0]) <= rx(&p[1])),
+        "sorted by R_x"
+    );
+    // The maps are drawn on the figures' canvas (at its logical size).
     let png = image::open(dir.path().join("worst_margin_theta1_theta3.png")).unwrap();
-    assert_eq!((png.width(), png.height()), (1000, 640));
+    assert_eq!((png.width(), png.height()), (1200, 750));
 }
 
 #[test]

@@ -4,10 +4,10 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use boomsim::output::figure::sweep::{merge_shards, run_sweep};
 use boomsim::sweep::grid::{GridSpec, Shard};
-use boomsim::sweep::reduce::shard_name;
-use boomsim::sweep::report::{summary, write_outputs, ShardFile, Summary};
-use boomsim::sweep::run::{sweep, SweepOptions};
+use boomsim::sweep::report::Summary;
+use boomsim::sweep::run::SweepOptions;
 
 use super::common::ScenarioArgs;
 
@@ -141,8 +141,6 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&sc.name).join("sweep"));
-    let name = format!("{}.json", shard_name(shard));
-    prepare_outputs(&dir, &name, shard == Shard::WHOLE)?;
     let opts = SweepOptions {
         grid: args.grid.spec(),
         shard,
@@ -150,68 +148,18 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         isa: args.isa.unwrap_or_else(boomsim::sweep::simd::Isa::detect),
         ..Default::default()
     };
-    let out =
-        sweep(&sc.machine, &sc.pose, opts).with_context(|| format!("sweeping `{}`", sc.name))?;
-    let file = ShardFile::new(out, &sc.name, &sc.origin, &sc.resolved_toml(), shard);
-    let s = if shard == Shard::WHOLE {
-        write_outputs(&file, &dir, &name)?
-    } else {
-        let path = dir.join(&name);
-        boomsim::sweep::report::write_atomic(&path, file.to_json().as_bytes())?;
-        summary(&file, vec![path.display().to_string()])
-    };
+    let s = run_sweep(&sc, opts, &dir)?;
     print_summary(&s, args.json)
 }
 
 fn merge(args: MergeArgs) -> anyhow::Result<()> {
-    let mut files = args.files.iter();
-    let first = files.next().context("no shard files given")?;
-    let mut merged = ShardFile::read(first)?;
-    for f in files {
-        let other = ShardFile::read(f)?;
-        merged
-            .merge(&other)
-            .with_context(|| format!("merging {}", f.display()))?;
-    }
-    let complete = merged.accum.is_complete(merged.grid().n_outer());
-    if !complete {
+    let m = merge_shards(&args.files, args.out.as_deref())?;
+    if let Some((covered, n_outer)) = &m.partial {
         eprintln!(
-            "warning: the shards cover outer tuples {:?} of 0..{}; the result is partial",
-            merged.accum.covered,
-            merged.grid().n_outer()
+            "warning: the shards cover outer tuples {covered} of 0..{n_outer}; the result is partial"
         );
     }
-    let dir = args.out.clone().unwrap_or_else(|| {
-        first
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."))
-    });
-    prepare_outputs(&dir, "merged.json", true)?;
-    let s = write_outputs(&merged, &dir, "merged.json")?;
-    print_summary(&s, args.json)
-}
-
-/// The files [`write_outputs`] writes besides the shard file (kept in step with it).
-const SWEEP_FILES: [&str; 6] = [
-    "summary.json",
-    "pareto_front.csv",
-    "worst_margin_theta1_theta3.png",
-    "margin_theta1_theta3_full_extension.png",
-    "resistance_theta1_theta3_full_extension.png",
-    "rollover_fraction_theta3_ext.png",
-];
-
-/// Before the sweep: every output path can be written, and earlier runs' temporary files in
-/// the folder are gone.
-fn prepare_outputs(dir: &Path, shard_file: &str, whole: bool) -> anyhow::Result<()> {
-    let mut paths = vec![dir.join(shard_file)];
-    if whole {
-        paths.extend(SWEEP_FILES.iter().map(|n| dir.join(n)));
-    }
-    boomsim::output::preflight(&paths)?;
-    boomsim::output::remove_stale_partials(dir)?;
-    Ok(())
+    print_summary(&m.summary, args.json)
 }
 
 fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {

@@ -1,10 +1,10 @@
-//! Sweep results out: the shard file (the whole mergeable state, JSON), the summary (JSON), the
-//! Pareto front (CSV) and heat maps (PNG, plotters into a buffer, encoded with image). Files are
-//! written whole or not at all (a temporary file in the same folder, then a rename).
+//! Sweep results as numbers: the shard file (the whole mergeable state, JSON), the summary, the
+//! Pareto front's rows ([`front_rows`]) and the heat maps' cells ([`maps`]). The sweep computes;
+//! it does not draw or write: `output::figure::sweep` draws the maps beside the other figures
+//! and writes every file.
 
 use std::path::{Path, PathBuf};
 
-use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::grid::{Axis, GridSpec, PoseGrid, Shard};
@@ -12,9 +12,8 @@ use super::interference::PairName;
 use super::reduce::{Accum, Extreme, Map2, MergeError};
 use super::run::SweepOutput;
 use super::tire_table::TableStats;
-use crate::output::OutputError;
 use crate::physics::{PoseVar, WheelId};
-use crate::report::{ensure_finite, NonFiniteError};
+use crate::report::NonFiniteError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -26,36 +25,15 @@ pub enum ReportError {
         #[source]
         source: std::io::Error,
     },
-    #[error("drawing {what}: {msg}")]
-    Draw { what: String, msg: String },
     #[error("{path} is not a boomsim sweep shard file: {msg}")]
     BadShardFile { path: PathBuf, msg: String },
     #[error("shard files are from different scenarios or settings: `{a}` and `{b}`; merge shards of one run")]
     Mismatch { a: String, b: String },
     #[error(transparent)]
     Merge(#[from] MergeError),
-    #[error(transparent)]
-    Output(OutputError),
     /// A number of the summary is not finite (nothing more is written).
     #[error("sweep summary: {0}")]
     NonFinite(#[from] NonFiniteError),
-}
-
-/// Writes `bytes` to `path` whole or not at all ([`crate::output::write_atomic`]), creating
-/// the folder first.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let io = |source| ReportError::Io {
-        action: "writing",
-        path: path.to_path_buf(),
-        source,
-    };
-    if let Some(d) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(d).map_err(io)?;
-    }
-    crate::output::write_atomic(path, bytes).map_err(|e| match e {
-        OutputError::Io { source, .. } => io(source),
-        other => ReportError::Output(other),
-    })
 }
 
 pub const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
@@ -400,196 +378,53 @@ fn user(var: PoseVar, x: f64) -> f64 {
     }
 }
 
-/// The Pareto front as CSV, sorted by rolling resistance.
-pub fn front_csv(f: &ShardFile) -> String {
+/// One pose of the Pareto front: its total rolling resistance, its stability margin and the
+/// pose (with its flat index), with the keys of `solve --json` (the CSV's columns through the
+/// column table: `pose_index`, `pose_theta1_deg`, ...).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrontRow {
+    pub total_rolling_resistance_n: f64,
+    pub stability_margin_m: f64,
+    pub pose: PoseRecord,
+}
+
+/// The Pareto front, sorted by rolling resistance.
+pub fn front_rows(f: &ShardFile) -> Vec<FrontRow> {
     let grid = f.grid();
-    let mut s = String::from(
-        "total_rolling_resistance_n,stability_margin_m,pose_index,theta1_deg,theta2_deg,theta3_deg,theta4_deg,ext_m\n",
-    );
-    for p in &f.accum.front {
-        let r = pose_record(&grid, p.index).pose;
-        s += &format!(
-            "{},{},{},{},{},{},{},{}\n",
-            p.rx_n,
-            p.margin_m,
-            p.index,
-            r.theta1_deg,
-            r.theta2_deg,
-            r.theta3_deg,
-            r.theta4_deg,
-            r.ext_m
-        );
-    }
-    s
-}
-
-static FONT: std::sync::Once = std::sync::Once::new();
-
-fn register_fonts() {
-    FONT.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
-        );
-    });
-}
-
-/// Viridis, from five control points.
-fn viridis(t: f64) -> RGBColor {
-    const C: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let u = t * 4.0;
-    let i = (u as usize).min(3);
-    let f = u - i as f64;
-    let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
-    RGBColor(
-        mix(C[i].0, C[i + 1].0),
-        mix(C[i].1, C[i + 1].1),
-        mix(C[i].2, C[i + 1].2),
-    )
-}
-
-/// Cell edges around centres.
-fn edges(c: &[f64]) -> Vec<f64> {
-    let n = c.len();
-    if n == 1 {
-        return vec![c[0] - 0.5, c[0] + 0.5];
-    }
-    let mut e = Vec::with_capacity(n + 1);
-    e.push(c[0] - 0.5 * (c[1] - c[0]));
-    for i in 0..n - 1 {
-        e.push(0.5 * (c[i] + c[i + 1]));
-    }
-    e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
-    e
-}
-
-/// A heat map: `cells[ix + nx * iy]`, axes in user units, a colour bar with `unit`.
-#[allow(clippy::too_many_arguments)]
-pub fn heatmap_png(
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    unit: &str,
-    xs: &[f64],
-    ys: &[f64],
-    cells: &[Option<f64>],
-) -> Result<Vec<u8>, ReportError> {
-    if xs.is_empty() || ys.is_empty() || cells.len() != xs.len() * ys.len() {
-        return Err(ReportError::Draw {
-            what: title.into(),
-            msg: format!(
-                "{} cells for a {} x {} map (a shard file of another version?)",
-                cells.len(),
-                xs.len(),
-                ys.len()
-            ),
-        });
-    }
-    register_fonts();
-    let (w, h) = (1000u32, 640u32);
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    let vals: Vec<f64> = cells
+    f.accum
+        .front
         .iter()
-        .flatten()
-        .copied()
-        .filter(|v| v.is_finite())
-        .collect();
-    let (mut lo, mut hi) = vals
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    if !(lo.is_finite() && hi.is_finite()) {
-        (lo, hi) = (0.0, 1.0);
-    }
-    if hi <= lo {
-        hi = lo + 1e-9_f64.max(lo.abs() * 1e-9);
-    }
-    let err = |e: String| ReportError::Draw {
-        what: title.into(),
-        msg: e,
-    };
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let (main, bar) = root.split_horizontally(w - 150);
-        let (xe, ye) = (edges(xs), edges(ys));
-        let mut chart = ChartBuilder::on(&main)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(65)
-            .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        let nx = xs.len();
-        chart
-            .draw_series((0..ys.len()).flat_map(|iy| {
-                let (xe, ye) = (&xe, &ye);
-                (0..nx).map(move |ix| {
-                    let color = match cells[ix + nx * iy] {
-                        Some(v) => viridis((v - lo) / (hi - lo)),
-                        None => RGBColor(200, 200, 200),
-                    };
-                    Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], color.filled())
-                })
-            }))
-            .map_err(|e| err(e.to_string()))?;
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(45)
-            .margin_bottom(57)
-            .margin_right(10)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0.0..1.0, lo..hi)
-            .map_err(|e| err(e.to_string()))?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_desc(unit)
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        let steps = 128;
-        cb.draw_series((0..steps).map(|k| {
-            let a = lo + (hi - lo) * k as f64 / steps as f64;
-            let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
-            Rectangle::new(
-                [(0.0, a), (1.0, b)],
-                viridis((k as f64 + 0.5) / steps as f64).filled(),
-            )
-        }))
-        .map_err(|e| err(e.to_string()))?;
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    let mut png = Vec::new();
-    image::ImageEncoder::write_image(
-        image::codecs::png::PngEncoder::new(&mut png),
-        &buf,
-        w,
-        h,
-        image::ExtendedColorType::Rgb8,
-    )
-    .map_err(|e| err(e.to_string()))?;
-    Ok(png)
+        .map(|p| FrontRow {
+            total_rolling_resistance_n: p.rx_n,
+            stability_margin_m: p.margin_m,
+            pose: pose_record(&grid, p.index),
+        })
+        .collect()
 }
+
+/// The numbers of one heat map: cell centres in user units along x and y, `cells[ix + nx *
+/// iy]` (`None`: no pose in that cell), and what they are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapData {
+    /// The file it is drawn to (`worst_margin_theta1_theta3.png`).
+    pub file: &'static str,
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    /// The quantity and its unit, for the colour bar: `margin (m)`.
+    pub unit: &'static str,
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub cells: Vec<Option<f64>>,
+}
+
+/// The heat maps' file names, in the order [`maps`] gives them.
+pub const MAP_FILES: [&str; 4] = [
+    "worst_margin_theta1_theta3.png",
+    "margin_theta1_theta3_full_extension.png",
+    "resistance_theta1_theta3_full_extension.png",
+    "rollover_fraction_theta3_ext.png",
+];
 
 /// Map cell centres along `v` in user units: the grid value itself, or the middle of the
 /// values a cell holds.
@@ -610,85 +445,48 @@ fn cell_centres(grid: &PoseGrid, v: PoseVar, bins: &super::reduce::Binning) -> V
         .collect()
 }
 
-fn map_png(m: &Map2, grid: &PoseGrid, unit: &str) -> Result<Vec<u8>, ReportError> {
-    let axis = |v: PoseVar, bins: &super::reduce::Binning| cell_centres(grid, v, bins);
+fn map_data(file: &'static str, m: &Map2, grid: &PoseGrid, unit: &'static str) -> MapData {
     let label = |v: PoseVar| match v {
         PoseVar::Ext => "ext (m)".to_string(),
         v => format!("{} (deg)", &v.field_name()[..6]),
     };
-    heatmap_png(
-        &format!("{} {}", m.quantity, m.over),
-        &label(m.x_var),
-        &label(m.y_var),
+    MapData {
+        file,
+        title: format!("{} {}", m.quantity, m.over),
+        x_label: label(m.x_var),
+        y_label: label(m.y_var),
         unit,
-        &axis(m.x_var, &m.x_bins),
-        &axis(m.y_var, &m.y_bins),
-        &m.cells,
-    )
+        xs: cell_centres(grid, m.x_var, &m.x_bins),
+        ys: cell_centres(grid, m.y_var, &m.y_bins),
+        cells: m.cells.clone(),
+    }
 }
 
-/// Writes summary.json, pareto_front.csv, the heat maps and the shard file into `dir`;
-/// returns the summary.
-pub fn write_outputs(
-    f: &ShardFile,
-    dir: &Path,
-    shard_file_name: &str,
-) -> Result<Summary, ReportError> {
-    const WORST: &str = "worst_margin_theta1_theta3.png";
-    const SLICE_MARGIN: &str = "margin_theta1_theta3_full_extension.png";
-    const SLICE_RX: &str = "resistance_theta1_theta3_full_extension.png";
-    const ROLLOVER: &str = "rollover_fraction_theta3_ext.png";
-    let names = [
-        shard_file_name,
-        "pareto_front.csv",
-        WORST,
-        SLICE_MARGIN,
-        SLICE_RX,
-        ROLLOVER,
-        "summary.json",
-    ];
-    // The summary first, so that a non-finite number in it refuses before any file is written.
-    let s = summary(
-        f,
-        names
-            .iter()
-            .map(|n| dir.join(n).display().to_string())
-            .collect(),
-    );
-    ensure_finite(&s)?;
+/// The four heat maps of a sweep ([`MAP_FILES`]): the worst margin over theta1 and theta3, the
+/// margin and the resistance at full extension, and the fraction of poses that roll over.
+pub fn maps(f: &ShardFile) -> [MapData; 4] {
     let grid = f.grid();
     let a = &f.accum;
-    let put = |name: &str, bytes: &[u8]| write_atomic(&dir.join(name), bytes);
-    put(shard_file_name, f.to_json().as_bytes())?;
-    put("pareto_front.csv", front_csv(f).as_bytes())?;
-    put(WORST, &map_png(&a.worst_margin, &grid, "margin (m)")?)?;
-    put(
-        SLICE_MARGIN,
-        &map_png(&a.slice_margin, &grid, "margin (m)")?,
-    )?;
-    put(SLICE_RX, &map_png(&a.slice_rx, &grid, "total R_x (N)")?)?;
     let r = &a.rollover_map;
-    let frac: Vec<Option<f64>> = r
+    let fraction = r
         .rollover
         .iter()
         .zip(&r.evaluated)
         .map(|(&k, &n)| (n > 0).then(|| k as f64 / n as f64))
         .collect();
-    let t3: Vec<f64> = cell_centres(&grid, PoseVar::Theta3, &r.x_bins);
-    let ext: Vec<f64> = cell_centres(&grid, PoseVar::Ext, &r.y_bins);
-    put(
-        ROLLOVER,
-        &heatmap_png(
-            "fraction of poses that roll over (over theta1, theta4)",
-            "theta3 (deg)",
-            "ext (m)",
-            "rollover fraction (-)",
-            &t3,
-            &ext,
-            &frac,
-        )?,
-    )?;
-    let json = serde_json::to_string_pretty(&s).unwrap_or_default();
-    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
-    Ok(s)
+    [
+        map_data(MAP_FILES[0], &a.worst_margin, &grid, "margin (m)"),
+        map_data(MAP_FILES[1], &a.slice_margin, &grid, "margin (m)"),
+        map_data(MAP_FILES[2], &a.slice_rx, &grid, "total R_x (N)"),
+        MapData {
+            file: MAP_FILES[3],
+            title: "fraction of poses that roll over (over theta1, theta4)".into(),
+            x_label: "theta3 (deg)".into(),
+            y_label: "ext (m)".into(),
+            unit: "rollover fraction (-)",
+            xs: cell_centres(&grid, PoseVar::Theta3, &r.x_bins),
+            ys: cell_centres(&grid, PoseVar::Ext, &r.y_bins),
+            cells: fraction,
+        },
+    ]
 }

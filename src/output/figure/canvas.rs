@@ -89,11 +89,20 @@ pub fn draw_err<E: std::error::Error + Send + Sync>(
 /// Draws `plot` into an RGB buffer at print resolution, anti-aliased (drawn at
 /// [`SUPERSAMPLE`] times the size and box-filtered down), and encodes it as PNG.
 pub fn to_png(plot: &impl Plot) -> Result<Vec<u8>, FigureError> {
+    to_png_at(plot, PNG_SCALE, SUPERSAMPLE)
+}
+
+/// [`to_png`] at `scale` times [`SIZE_PX`], drawn at `supersample` times that and filtered down
+/// (1: not anti-aliased beyond the text). A heat map (axis-aligned flat cells, which gain
+/// nothing from either) is drawn at the logical size without supersampling: a sixteenth of the
+/// pixels of a print figure, for maps a sweep writes four of.
+pub fn to_png_at(plot: &impl Plot, scale: f64, supersample: u32) -> Result<Vec<u8>, FigureError> {
     ensure_fonts()?;
-    let out = Scale(PNG_SCALE);
+    let k = supersample.max(1);
+    let out = Scale(scale);
     let (w, h) = (out.px(SIZE_PX.0 as f64), out.px(SIZE_PX.1 as f64));
-    let big = Scale(PNG_SCALE * SUPERSAMPLE as f64);
-    let (bw, bh) = (w * SUPERSAMPLE, h * SUPERSAMPLE);
+    let big = Scale(scale * k as f64);
+    let (bw, bh) = (w * k, h * k);
     // Starts white: no `fill` pass over the supersampled buffer.
     let mut rgb = vec![255u8; (bw as usize) * (bh as usize) * 3];
     {
@@ -101,7 +110,7 @@ pub fn to_png(plot: &impl Plot) -> Result<Vec<u8>, FigureError> {
         plot.draw(&root, big)?;
         root.present().map_err(draw_err)?;
     }
-    let small = downsample(rgb, bw, bh, SUPERSAMPLE)?;
+    let small = downsample(rgb, bw, bh, k)?;
     encode_png(&small, w, h)
 }
 
@@ -287,13 +296,7 @@ fn wrap(label: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
 
 /// A tick label: at most three decimals, no trailing zeros (`5`, `0.15`, `-15`).
 pub fn tick(v: &f64) -> String {
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".into()
-    } else {
-        s.to_string()
-    }
+    crate::units::num::trim_decimals(*v, 3)
 }
 
 /// Axis ranges with a little room: `[lo, hi]` padded by `pad` of the span, and never empty.

@@ -11,6 +11,8 @@
 //! - [`resistance`]: tire curves against load: motion resistance R_x and its coefficient f
 //!   ([`resistance::ResistancePlot`]), sinkage and contact patch ([`resistance::SinkagePlot`]).
 //! - [`margins`]: stability and mobility margins over time from a render run's `frames.csv`.
+//! - [`heatmap`]: heat maps over two pose variables; [`sweep`](mod@sweep): a sweep's files
+//!   (its heat maps, Pareto front, summary and shard file).
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`canvas`]: plotters setup (embedded fonts, PNG via `image`, SVG) shared by all figures.
 //! - [`files`]: atomic file output.
@@ -22,11 +24,13 @@
 
 pub mod canvas;
 pub mod files;
+pub mod heatmap;
 pub mod loads;
 pub mod margins;
 pub mod range;
 pub mod reference;
 pub mod resistance;
+pub mod sweep;
 
 use std::path::PathBuf;
 
@@ -78,6 +82,9 @@ pub enum FigureError {
         points: usize,
         records: usize,
     },
+    /// The sweep's numbers (a summary with a non-finite number, a shard file of another run).
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::report::ReportError),
     /// Writing a figure's CSV, or reading an input CSV (the message names the file, the line
     /// and the column).
     #[error(transparent)]

@@ -1,0 +1,286 @@
+//! Heat maps (the sweep's maps over two pose variables): cells coloured by value (viridis),
+//! cells without a pose grey, a colour bar with the quantity and its unit. Drawn on the same
+//! canvas as every figure ([`super::canvas`]: embedded fonts, print-resolution anti-aliased
+//! PNG, SVG).
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::canvas::{self, draw_err, Plot, Scale};
+use super::FigureError;
+
+/// Cells without a value (no pose in equilibrium there).
+pub const EMPTY_CELL: RGBColor = RGBColor(200, 200, 200);
+
+/// A heat map ready to draw: `cells[ix + xs.len() * iy]`, cell centres in user units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatMap {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    /// The colour bar's label: the quantity and its unit.
+    pub unit: String,
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub cells: Vec<Option<f64>>,
+}
+
+impl HeatMap {
+    /// Checks that the cells fill the grid of centres and that every value is finite.
+    pub fn new(
+        title: &str,
+        (x_label, y_label): (&str, &str),
+        unit: &str,
+        xs: Vec<f64>,
+        ys: Vec<f64>,
+        cells: Vec<Option<f64>>,
+    ) -> Result<HeatMap, FigureError> {
+        if xs.is_empty() || ys.is_empty() || cells.len() != xs.len() * ys.len() {
+            return Err(FigureError::Draw(format!(
+                "{title}: {} cells for a {} x {} map (a shard file of another version?)",
+                cells.len(),
+                xs.len(),
+                ys.len()
+            )));
+        }
+        let all = xs
+            .iter()
+            .chain(&ys)
+            .copied()
+            .map(Some)
+            .chain(cells.iter().copied());
+        if let Some(index) = all.flatten().position(|v| !v.is_finite()) {
+            return Err(FigureError::NotFinite {
+                what: title.to_string(),
+                index,
+            });
+        }
+        Ok(HeatMap {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            unit: unit.into(),
+            xs,
+            ys,
+            cells,
+        })
+    }
+
+    /// The value range of the colour scale (never empty).
+    pub fn value_range(&self) -> (f64, f64) {
+        let (lo, hi) = self
+            .cells
+            .iter()
+            .flatten()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        if !(lo.is_finite() && hi.is_finite()) {
+            return (0.0, 1.0);
+        }
+        if hi <= lo {
+            (lo, lo + 1e-9_f64.max(lo.abs() * 1e-9))
+        } else {
+            (lo, hi)
+        }
+    }
+}
+
+/// Viridis, from five control points; `t` in [0, 1] (the colour scale's position of a value
+/// inside the map's own range).
+pub fn viridis(t: f64) -> RGBColor {
+    const C: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let u = t * 4.0;
+    let i = (u as usize).min(3);
+    let f = u - i as f64;
+    let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+    RGBColor(
+        mix(C[i].0, C[i + 1].0),
+        mix(C[i].1, C[i + 1].1),
+        mix(C[i].2, C[i + 1].2),
+    )
+}
+
+/// Cell edges around centres (half way to each neighbour, half a step beyond the ends).
+pub fn edges(c: &[f64]) -> Vec<f64> {
+    let n = c.len();
+    if n == 1 {
+        return vec![c[0] - 0.5, c[0] + 0.5];
+    }
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(c[0] - 0.5 * (c[1] - c[0]));
+    for i in 0..n - 1 {
+        e.push(0.5 * (c[i] + c[i + 1]));
+    }
+    e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+    e
+}
+
+impl Plot for HeatMap {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: Scale,
+    ) -> Result<(), FigureError> {
+        let (head, rest) = root.split_vertically(s.px(52.0));
+        let (w, _) = head.dim_in_pixel();
+        let title_style = s
+            .bold(22.0)
+            .color(&canvas::TEXT_COLOR)
+            .pos(Pos::new(HPos::Center, VPos::Top));
+        head.draw_text(
+            &self.title,
+            &title_style,
+            ((w / 2) as i32, s.px(12.0) as i32),
+        )
+        .map_err(draw_err)?;
+        let (rw, _) = rest.dim_in_pixel();
+        let (main, bar) = rest.split_horizontally(rw.saturating_sub(s.px(170.0)));
+        let (lo, hi) = self.value_range();
+        let (xe, ye) = (edges(&self.xs), edges(&self.ys));
+        let mut chart = ChartBuilder::on(&main)
+            .margin(s.px(12.0))
+            .x_label_area_size(s.px(55.0))
+            .y_label_area_size(s.px(75.0))
+            .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(self.x_label.as_str())
+            .y_desc(self.y_label.as_str())
+            .label_style(s.font(15.0))
+            .axis_desc_style(s.font(16.0))
+            .x_label_formatter(&canvas::tick)
+            .y_label_formatter(&canvas::tick)
+            .draw()
+            .map_err(draw_err)?;
+        let nx = self.xs.len();
+        chart
+            .draw_series((0..self.ys.len()).flat_map(|iy| {
+                let (xe, ye) = (&xe, &ye);
+                (0..nx).map(move |ix| {
+                    let color = match self.cells[ix + nx * iy] {
+                        Some(v) => viridis((v - lo) / (hi - lo)),
+                        None => EMPTY_CELL,
+                    };
+                    Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], color.filled())
+                })
+            }))
+            .map_err(draw_err)?;
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(s.px(12.0))
+            .margin_bottom(s.px(67.0))
+            .margin_right(s.px(10.0))
+            .y_label_area_size(s.px(100.0))
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .map_err(draw_err)?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(self.unit.as_str())
+            .label_style(s.font(14.0))
+            .axis_desc_style(s.font(15.0))
+            .y_label_formatter(&canvas::tick)
+            .draw()
+            .map_err(draw_err)?;
+        let steps = 128;
+        cb.draw_series((0..steps).map(|k| {
+            let a = lo + (hi - lo) * k as f64 / steps as f64;
+            let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                viridis((k as f64 + 0.5) / steps as f64).filled(),
+            )
+        }))
+        .map_err(draw_err)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map() -> HeatMap {
+        HeatMap::new(
+            "worst margin over theta4, ext",
+            ("theta1 (deg)", "theta3 (deg)"),
+            "margin (m)",
+            vec![0.0, 10.0, 20.0],
+            vec![-5.0, 5.0],
+            vec![
+                Some(0.5),
+                Some(-0.25),
+                None,
+                Some(1.0),
+                Some(0.0),
+                Some(0.75),
+            ],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn edges_lie_half_way_between_centres() {
+        assert_eq!(edges(&[0.0, 10.0, 30.0]), vec![-5.0, 5.0, 20.0, 40.0]);
+        assert_eq!(edges(&[2.0]), vec![1.5, 2.5]);
+    }
+
+    #[test]
+    fn viridis_runs_from_purple_to_yellow() {
+        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
+        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
+        assert_eq!(viridis(0.5), RGBColor(33, 145, 140));
+    }
+
+    #[test]
+    fn cells_that_do_not_fill_the_grid_or_are_not_finite_are_refused() {
+        let e = HeatMap::new("m", ("x", "y"), "u", vec![0.0, 1.0], vec![0.0], vec![None])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1 cells for a 2 x 1 map"), "{e}");
+        let e = HeatMap::new(
+            "m",
+            ("x", "y"),
+            "u",
+            vec![0.0],
+            vec![0.0],
+            vec![Some(f64::NAN)],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("not finite"), "{e}");
+        assert_eq!(map().value_range(), (-0.25, 1.0));
+    }
+
+    #[test]
+    fn the_map_draws_its_axes_and_colour_bar() {
+        let svg = canvas::to_svg(&map()).unwrap();
+        for label in [
+            "worst margin over theta4, ext",
+            "theta1 (deg)",
+            "theta3 (deg)",
+            "margin (m)",
+        ] {
+            assert!(svg.contains(label), "SVG lacks `{label}`");
+        }
+        // The empty cell is grey; the others are viridis.
+        assert!(
+            svg.contains("#C8C8C8") || svg.contains("#c8c8c8"),
+            "no grey cell"
+        );
+    }
+}
