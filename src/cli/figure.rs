@@ -5,19 +5,12 @@
 //! `out/<scenario>/figures/<figure>.{png,svg,csv}` (or under `--out DIR`).
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::Context;
-use boomsim::output::figure::{
-    self,
-    loads::{self, LoadsPlot},
-    margins::{self, MarginsPlot},
-    range::{Grid, Sweep},
-    reference,
-    resistance::{self, ResistancePlot, SinkagePlot, TireCurves},
-    FigureFiles,
-};
-use boomsim::physics::{Machine, Pose, PoseVar};
+use boomsim::output::figure::jobs::{self, Reference, TireFigure};
+use boomsim::output::figure::range::{Grid, Sweep};
+use boomsim::output::figure::FigureFiles;
+use boomsim::output::job::Progress;
 
 #[derive(Debug, clap::Subcommand)]
 pub enum FigureCommand {
@@ -133,32 +126,15 @@ pub fn run(cmd: FigureCommand) -> anyhow::Result<()> {
     }
 }
 
-/// What the figures need from a scenario.
-struct Loaded {
-    name: String,
-    origin: String,
-    machine: Machine,
-    pose: Pose,
-}
-
-fn load_scenario(args: &FigureScenarioArgs) -> anyhow::Result<Loaded> {
-    let sc = args.source.load()?;
-    Ok(Loaded {
-        name: sc.name,
-        origin: sc.origin,
-        machine: sc.machine,
-        pose: sc.pose,
-    })
-}
-
 fn out_dir(args: &FigureScenarioArgs, scenario_name: &str) -> PathBuf {
     args.out
         .clone()
-        .unwrap_or_else(|| Path::new("out").join(scenario_name).join("figures"))
+        .unwrap_or_else(|| jobs::default_dir(scenario_name))
 }
 
-fn progress(len: usize, what: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len as u64);
+/// A progress bar for `what`; its length is set when the solves start.
+fn progress_bar(what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(0);
     if let Ok(style) = indicatif::ProgressStyle::with_template(
         "{msg} [{bar:40}] {pos}/{len} ({per_sec}, {eta} left)",
     ) {
@@ -174,214 +150,41 @@ fn report(files: &FigureFiles) {
     }
 }
 
-fn ms(since: Instant) -> f64 {
-    since.elapsed().as_secs_f64() * 1e3
-}
-
-/// theta1 over its joint limits in 1-degree steps, refused (before any work) when the limits
-/// are so wide that it would take more than [`figure::range::MAX_POINTS`] samples.
-fn default_sweep(machine: &Machine) -> Result<Sweep, figure::FigureError> {
-    let [lo, hi] = machine.boom.limits.get(PoseVar::Theta1);
-    // Limits are stored in radians; round so that -15 deg does not read -14.999999999999998.
-    let deg = |x: f64| {
-        let d = x.to_degrees();
-        let tidy = (d * 1e9).round() / 1e9;
-        if tidy.is_finite() {
-            tidy
-        } else {
-            d
-        }
-    };
-    let grid = Grid {
-        start: deg(lo),
-        stop: deg(hi),
-        step: 1.0,
-    };
-    let max = figure::range::MAX_POINTS;
-    if grid.count() > max {
-        return Err(figure::FigureError::TooManySamples {
-            what: format!(
-                "the default sweep (theta1 over its joint limits [{}, {}] deg in 1-degree steps)",
-                figure::range::num_text(grid.start),
-                figure::range::num_text(grid.stop)
-            ),
-            count: figure::range::count_text(grid.count()),
-            max,
-            how: format!(
-                "give --sweep theta1=START:STOP:STEP with a STEP of at least {} deg over these limits (or a narrower range), or narrow boom.limits.theta1_deg",
-                figure::range::num_text(grid.least_step())
-            ),
-        });
-    }
-    Ok(Sweep {
-        var: PoseVar::Theta1,
-        grid,
-    })
-}
-
-/// Reads a small input file (a reference CSV, a frames.csv) through the crate's one capped
-/// reader, refusing one over `max_bytes` (or an endless stream such as /dev/zero).
-fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<String> {
-    use boomsim::input::ReadError;
-    let bytes = boomsim::input::read_capped(path, max_bytes).map_err(|e| match e {
-        ReadError::Io { source, .. } => {
-            anyhow::Error::new(source).context(format!("{what}: reading {}", path.display()))
-        }
-        ReadError::NotAFile { what: is, .. } => anyhow::anyhow!(
-            "{what}: {} is not a regular file ({is}); give a file",
-            path.display()
-        ),
-        ReadError::TooLarge { .. } => anyhow::anyhow!(
-            "{what}: {} is larger than {} MB, more than a figure reads; give a smaller file",
-            path.display(),
-            max_bytes >> 20
-        ),
-    })?;
-    String::from_utf8(bytes)
-        .map_err(|e| anyhow::anyhow!("{what}: {} is not UTF-8 text: {e}", path.display()))
-}
-
-/// Largest reference CSV read (a table of points: kilobytes).
-const MAX_REFERENCE_BYTES: u64 = 16 << 20;
-/// Largest frames.csv read: [`figure::range::MAX_POINTS`] rows of a few kB at most.
-const MAX_FRAMES_CSV_BYTES: u64 = 256 << 20;
-
 fn run_loads(args: LoadsArgs) -> anyhow::Result<()> {
-    let t_all = Instant::now();
+    let t_all = std::time::Instant::now();
     let sweep = args.sweep.as_deref().map(Sweep::parse).transpose()?;
-    let sc = load_scenario(&args.scenario)?;
-    let sweep = match sweep {
-        Some(s) => s,
-        None => default_sweep(&sc.machine)?,
-    };
-    loads::check_sweep(&sc.machine, &sc.pose, &sweep)?;
+    let sc = args.scenario.source.load()?;
     let dir = out_dir(&args.scenario, &sc.name);
-    let stem = format!(
-        "loads_{}",
-        sweep.var.field_name().split('_').next().unwrap_or("var")
-    );
-    figure::check_targets(&dir, &stem)?;
-    let t_solve = Instant::now();
-    let bar = progress(sweep.grid.count(), "solving poses");
-    let series = loads::sweep_loads(&sc.machine, &sc.pose, &sweep, &|| bar.inc(1))?;
+    let bar = progress_bar("solving poses");
+    let (files, t) = jobs::loads_figure(&sc, sweep, &dir, Progress::Bar(&bar))
+        .with_context(|| format!("the loads figure into {}", dir.display()))?;
     bar.finish_and_clear();
-    let solve_ms = ms(t_solve);
-    let t_draw = Instant::now();
-    let plot = LoadsPlot::new(&series, &sc.name, &sc.pose);
-    let drawn = figure::render(&plot)?;
-    let csv = series.to_csv()?;
-    let draw_ms = ms(t_draw);
-    let t_write = Instant::now();
-    let files = figure::write_rendered(&dir, &stem, &drawn, &csv)
-        .with_context(|| format!("writing the loads figure to {}", dir.display()))?;
-    let write_ms = ms(t_write);
     report(&files);
     if args.timing {
+        let (w, h) = boomsim::output::figure::canvas::SIZE_PX;
         eprintln!(
-            "timing: {} poses solved in {solve_ms:.1} ms, figure drawn (PNG {}x{} + SVG + CSV) in {draw_ms:.1} ms, written in {write_ms:.1} ms; total {:.1} ms (scenario {})",
-            series.xs.len(),
-            figure::canvas::SIZE_PX.0 * 2,
-            figure::canvas::SIZE_PX.1 * 2,
-            ms(t_all),
-            sc.origin
+            "timing: {} poses solved in {:.1} ms, figure drawn (PNG {}x{} + SVG + CSV) in {:.1} ms, written in {:.1} ms; total {:.1} ms (scenario {})",
+            t.poses, t.solve_ms, w * 2, h * 2, t.draw_ms, t.write_ms, t_all.elapsed().as_secs_f64() * 1e3, sc.origin
         );
     }
     Ok(())
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum TireFigure {
-    Resistance,
-    Sinkage,
-}
-
-/// Reference points: `--reference FILE`, else the published rows for a paper preset.
-fn reference_points(
-    args: &TireArgs,
-    origin: &str,
-) -> anyhow::Result<(Vec<reference::ReferenceRow>, String)> {
-    if args.no_reference {
-        return Ok((Vec::new(), String::new()));
-    }
-    if let Some(path) = &args.reference {
-        let text = read_capped(path, MAX_REFERENCE_BYTES, "--reference")?;
-        let rows = reference::parse(&path.display().to_string(), &text)?;
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        return Ok((rows, format!("reference ({name})")));
-    }
-    if is_paper_preset(origin) && !changes_tire_or_soil(&args.scenario.source.overrides()) {
-        return Ok((
-            reference::published_rows()?,
-            format!("published: {}", reference::TABLE4_SOURCE),
-        ));
-    }
-    Ok((Vec::new(), String::new()))
-}
-
-/// Whether any override touches what the published rows depend on (tires, soil, model).
-fn changes_tire_or_soil(sets: &[String]) -> bool {
-    sets.iter().any(|s| {
-        let key = s.trim_start();
-        ["tires", "soil", "model"].iter().any(|p| {
-            key.strip_prefix(p)
-                .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('='))
-        })
-    })
-}
-
-/// The paper presets are those whose published rows belong with them.
-fn is_paper_preset(origin: &str) -> bool {
-    origin
-        .strip_prefix("preset:")
-        .is_some_and(|name| name.starts_with("paper"))
-}
-
 fn run_tire(args: TireArgs, which: TireFigure) -> anyhow::Result<()> {
     let grid = Grid::parse("--loads-kn", &args.loads_kn)?;
-    let sc = load_scenario(&args.scenario)?;
-    let (reference, reference_label) = reference_points(&args, &sc.origin)?;
+    let sc = args.scenario.source.load()?;
+    let reference = match (&args.reference, args.no_reference) {
+        (_, true) => Reference::None,
+        (Some(path), false) => Reference::File(path.clone()),
+        (None, false) => Reference::Default {
+            overrides: args.scenario.source.overrides(),
+        },
+    };
     let dir = out_dir(&args.scenario, &sc.name);
-    let stem = match which {
-        TireFigure::Resistance => "resistance",
-        TireFigure::Sinkage => "sinkage",
-    };
-    figure::check_targets(&dir, stem)?;
-    let bar = progress(2 * grid.count(), "solving tires");
-    let curves = resistance::tire_curves(&sc.machine, &grid, &|| bar.inc(1))?;
+    let bar = progress_bar("solving tires");
+    let files = jobs::tire_figure(&sc, which, &grid, &reference, &dir, Progress::Bar(&bar))
+        .with_context(|| format!("the {} figure into {}", which.stem(), dir.display()))?;
     bar.finish_and_clear();
-    let data = TireCurves {
-        curves,
-        reference,
-        reference_label,
-    };
-    let subtitle = resistance::tire_subtitle(&data.curves, &sc.name, &sc.machine.soil.name);
-    let csv = data.to_csv()?;
-    let files = match which {
-        TireFigure::Resistance => figure::write_figure(
-            &dir,
-            stem,
-            &ResistancePlot {
-                data: &data,
-                title: "Motion resistance and its coefficient against load".into(),
-                subtitle,
-            },
-            &csv,
-        ),
-        TireFigure::Sinkage => figure::write_figure(
-            &dir,
-            stem,
-            &SinkagePlot {
-                data: &data,
-                title: "Sinkage, contact patch and deflection against load".into(),
-                subtitle,
-            },
-            &csv,
-        ),
-    }
-    .with_context(|| format!("writing the figure to {}", dir.display()))?;
     report(&files);
     Ok(())
 }
@@ -392,46 +195,11 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
         return margins_from_frames(&args);
     }
     let sc = source.load()?;
-    let step_s = args.step_s.unwrap_or(1.0 / sc.render.fps());
-    let duration_s = sc.animation.duration_s();
-    if !(step_s.is_finite() && step_s > 0.0) {
-        anyhow::bail!("--step-s: {step_s} is not a time step; give a number > 0 (seconds)");
-    }
-    let n = (duration_s / step_s + 1e-9).floor() as usize + 1;
-    if !(2..=figure::range::MAX_POINTS).contains(&n) {
-        anyhow::bail!(
-            "--step-s: {step_s} s gives {n} samples over the {duration_s} s animation; choose a step that gives 2 to {}",
-            figure::range::MAX_POINTS
-        );
-    }
     let dir = out_dir(&args.scenario, &sc.name);
-    figure::check_targets(&dir, "margins")?;
-    let samples: Vec<(f64, Pose)> = (0..n)
-        .map(|i| {
-            let t = (i as f64 * step_s).min(duration_s);
-            (t, sc.animation.pose_at(t))
-        })
-        .collect();
-    let bar = progress(n, "solving frames");
-    let series = margins::margins_along(
-        &sc.machine,
-        &samples,
-        Some(sc.safety.margin_threshold_m()),
-        &|| bar.inc(1),
-    )?;
+    let bar = progress_bar("solving frames");
+    let files = jobs::margins_figure(&sc, args.step_s, &dir, Progress::Bar(&bar))
+        .with_context(|| format!("the margins figure into {}", dir.display()))?;
     bar.finish_and_clear();
-    let plot = MarginsPlot {
-        series: &series,
-        title: "Stability and mobility margins along the animation".into(),
-        subtitle: format!(
-            "scenario {}; {n} poses, every {} s over {} s",
-            sc.name,
-            loads::trim_num(step_s, 4),
-            loads::trim_num(duration_s, 3)
-        ),
-    };
-    let files = figure::write_figure(&dir, "margins", &plot, &series.to_csv()?)
-        .with_context(|| format!("writing the figure to {}", dir.display()))?;
     report(&files);
     Ok(())
 }
@@ -445,77 +213,17 @@ fn margins_from_frames(args: &MarginsArgs) -> anyhow::Result<()> {
         );
     }
     let path = Path::new(&source.scenario);
-    let dir = args.scenario.out.clone().unwrap_or_else(|| {
-        path.parent()
-            .unwrap_or_else(|| Path::new("."))
-            .join("figures")
-    });
-    figure::check_targets(&dir, "margins")?;
-    let text = read_capped(path, MAX_FRAMES_CSV_BYTES, "frames.csv")?;
-    let series = margins::parse_frames(&path.display().to_string(), &text)?;
-    let plot = MarginsPlot {
-        series: &series,
-        title: "Stability and mobility margins over time".into(),
-        subtitle: format!("from {}", path.display()),
-    };
-    let files = figure::write_figure(&dir, "margins", &plot, &series.to_csv()?)
-        .with_context(|| format!("writing the figure to {}", dir.display()))?;
+    let files = jobs::margins_figure_from_frames(path, args.scenario.out.as_deref())
+        .with_context(|| format!("the margins figure of {}", path.display()))?;
     report(&files);
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     #[test]
     fn figure_arguments_are_well_formed() {
         use clap::CommandFactory;
         super::super::Cli::command().debug_assert();
-    }
-
-    #[test]
-    fn the_default_sweep_is_bounded_by_the_joint_limits() {
-        let mut m = boomsim::scenario::load("paper-fig4", &[]).unwrap().machine;
-        let s = default_sweep(&m).unwrap();
-        assert_eq!(
-            (s.grid.start, s.grid.stop, s.grid.count()),
-            (-15.0, 370.0, 386)
-        );
-        // Limits no validation may refuse: 1e7 deg, even 1e300 deg (no overflow, no panic).
-        for hi_deg in [1e7, 1e300] {
-            m.boom.limits.theta1_rad = [(-15f64).to_radians(), f64::to_radians(hi_deg)];
-            let e = default_sweep(&m).unwrap_err().to_string();
-            assert!(
-                e.contains("default sweep")
-                    && e.contains("--sweep theta1=")
-                    && e.contains("boom.limits.theta1_deg")
-                    && e.contains("10000"),
-                "{e}"
-            );
-            assert!(e.len() < 400, "no 300-digit numbers: {e}");
-        }
-    }
-
-    #[test]
-    fn paper_presets_get_the_published_rows() {
-        assert!(is_paper_preset("preset:paper-fig4"));
-        assert!(!is_paper_preset("preset:soft-soil"));
-        assert!(!is_paper_preset("paper-fig4.toml"));
-    }
-
-    #[test]
-    fn tire_and_soil_overrides_drop_the_default_reference() {
-        let sets = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-        assert!(changes_tire_or_soil(&sets(&["soil.n=1.1"])));
-        assert!(changes_tire_or_soil(&sets(&[
-            "pose.theta1_deg=3",
-            "tires.front.inflation_pressure_kpa=300"
-        ])));
-        assert!(!changes_tire_or_soil(&sets(&[
-            "pose.theta1_deg=3",
-            "soils_extra.x=1"
-        ])));
-        assert!(!changes_tire_or_soil(&[]));
     }
 }

@@ -340,7 +340,7 @@ pub enum Progress<'a> {
 }
 
 impl Progress<'_> {
-    fn report(&self, done: usize, total: usize) {
+    pub(crate) fn report(&self, done: usize, total: usize) {
         match self {
             Progress::Quiet => {}
             Progress::Bar(bar) => {

@@ -14,6 +14,7 @@
 //! - [`heatmap`]: heat maps over two pose variables; [`sweep`](mod@sweep): a sweep's files
 //!   (its heat maps, Pareto front, summary and shard file).
 //! - [`reference`](mod@reference): published reference points read from a CSV.
+//! - [`jobs`]: the figure commands as library calls (a scenario in, files out).
 //! - [`canvas`]: plotters setup (embedded fonts, PNG via `image`, SVG) shared by all figures.
 //! - [`files`]: atomic file output.
 //!
@@ -25,6 +26,7 @@
 pub mod canvas;
 pub mod files;
 pub mod heatmap;
+pub mod jobs;
 pub mod loads;
 pub mod margins;
 pub mod range;
@@ -89,6 +91,14 @@ pub enum FigureError {
     /// and the column).
     #[error(transparent)]
     Columns(#[from] crate::output::columns::ColumnsError),
+    #[error("{what}: {path} {reason}")]
+    Input {
+        what: &'static str,
+        path: PathBuf,
+        reason: String,
+    },
+    #[error("--step-s: {reason}")]
+    BadStep { reason: String },
     #[error("drawing the figure: {0}")]
     Draw(String),
     #[error("encoding the PNG: {0}")]
