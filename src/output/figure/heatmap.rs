@@ -9,67 +9,46 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::canvas::{self, draw_err, Plot, Scale};
 use super::FigureError;
+use crate::sweep::report::MapData;
 
 /// Cells without a value (no pose in equilibrium there).
 pub const EMPTY_CELL: RGBColor = RGBColor(200, 200, 200);
 
-/// A heat map ready to draw: `cells[ix + xs.len() * iy]`, cell centres in user units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HeatMap {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    /// The colour bar's label: the quantity and its unit.
-    pub unit: String,
-    pub xs: Vec<f64>,
-    pub ys: Vec<f64>,
-    pub cells: Vec<Option<f64>>,
-}
+/// A heat map ready to draw: the sweep's numbers of one map ([`MapData`]: cell centres in
+/// user units, `cells[ix + xs.len() * iy]`, titles and unit), checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeatMap<'a>(&'a MapData);
 
-impl HeatMap {
+impl<'a> HeatMap<'a> {
     /// Checks that the cells fill the grid of centres and that every value is finite.
-    pub fn new(
-        title: &str,
-        (x_label, y_label): (&str, &str),
-        unit: &str,
-        xs: Vec<f64>,
-        ys: Vec<f64>,
-        cells: Vec<Option<f64>>,
-    ) -> Result<HeatMap, FigureError> {
-        if xs.is_empty() || ys.is_empty() || cells.len() != xs.len() * ys.len() {
+    pub fn new(m: &'a MapData) -> Result<HeatMap<'a>, FigureError> {
+        if m.xs.is_empty() || m.ys.is_empty() || m.cells.len() != m.xs.len() * m.ys.len() {
             return Err(FigureError::Draw(format!(
-                "{title}: {} cells for a {} x {} map (a shard file of another version?)",
-                cells.len(),
-                xs.len(),
-                ys.len()
+                "{}: {} cells for a {} x {} map (a shard file of another version?)",
+                m.title,
+                m.cells.len(),
+                m.xs.len(),
+                m.ys.len()
             )));
         }
-        let all = xs
-            .iter()
-            .chain(&ys)
-            .copied()
-            .map(Some)
-            .chain(cells.iter().copied());
-        if let Some(index) = all.flatten().position(|v| !v.is_finite()) {
+        let all = m.xs.iter().chain(&m.ys).copied().map(Some);
+        if let Some(index) = all
+            .chain(m.cells.iter().copied())
+            .flatten()
+            .position(|v| !v.is_finite())
+        {
             return Err(FigureError::NotFinite {
-                what: title.to_string(),
+                what: m.title.clone(),
                 index,
             });
         }
-        Ok(HeatMap {
-            title: title.into(),
-            x_label: x_label.into(),
-            y_label: y_label.into(),
-            unit: unit.into(),
-            xs,
-            ys,
-            cells,
-        })
+        Ok(HeatMap(m))
     }
 
     /// The value range of the colour scale (never empty).
     pub fn value_range(&self) -> (f64, f64) {
         let (lo, hi) = self
+            .0
             .cells
             .iter()
             .flatten()
@@ -128,7 +107,7 @@ pub fn edges(c: &[f64]) -> Vec<f64> {
     e
 }
 
-impl Plot for HeatMap {
+impl Plot for HeatMap<'_> {
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -141,7 +120,7 @@ impl Plot for HeatMap {
             .color(&canvas::TEXT_COLOR)
             .pos(Pos::new(HPos::Center, VPos::Top));
         head.draw_text(
-            &self.title,
+            &self.0.title,
             &title_style,
             ((w / 2) as i32, s.px(12.0) as i32),
         )
@@ -149,7 +128,7 @@ impl Plot for HeatMap {
         let (rw, _) = rest.dim_in_pixel();
         let (main, bar) = rest.split_horizontally(rw.saturating_sub(s.px(170.0)));
         let (lo, hi) = self.value_range();
-        let (xe, ye) = (edges(&self.xs), edges(&self.ys));
+        let (xe, ye) = (edges(&self.0.xs), edges(&self.0.ys));
         let mut chart = ChartBuilder::on(&main)
             .margin(s.px(12.0))
             .x_label_area_size(s.px(55.0))
@@ -159,20 +138,20 @@ impl Plot for HeatMap {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
+            .x_desc(self.0.x_label.as_str())
+            .y_desc(self.0.y_label.as_str())
             .label_style(s.font(15.0))
             .axis_desc_style(s.font(16.0))
             .x_label_formatter(&canvas::tick)
             .y_label_formatter(&canvas::tick)
             .draw()
             .map_err(draw_err)?;
-        let nx = self.xs.len();
+        let nx = self.0.xs.len();
         chart
-            .draw_series((0..self.ys.len()).flat_map(|iy| {
+            .draw_series((0..self.0.ys.len()).flat_map(|iy| {
                 let (xe, ye) = (&xe, &ye);
                 (0..nx).map(move |ix| {
-                    let color = match self.cells[ix + nx * iy] {
+                    let color = match self.0.cells[ix + nx * iy] {
                         Some(v) => viridis((v - lo) / (hi - lo)),
                         None => EMPTY_CELL,
                     };
@@ -190,7 +169,7 @@ impl Plot for HeatMap {
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc(self.unit.as_str())
+            .y_desc(self.0.unit)
             .label_style(s.font(14.0))
             .axis_desc_style(s.font(15.0))
             .y_label_formatter(&canvas::tick)
@@ -214,11 +193,21 @@ impl Plot for HeatMap {
 mod tests {
     use super::*;
 
-    fn map() -> HeatMap {
-        HeatMap::new(
-            "worst margin over theta4, ext",
-            ("theta1 (deg)", "theta3 (deg)"),
-            "margin (m)",
+    fn data(xs: Vec<f64>, ys: Vec<f64>, cells: Vec<Option<f64>>) -> MapData {
+        MapData {
+            file: "m.png",
+            title: "worst margin over theta4, ext".into(),
+            x_label: "theta1 (deg)".into(),
+            y_label: "theta3 (deg)".into(),
+            unit: "margin (m)",
+            xs,
+            ys,
+            cells,
+        }
+    }
+
+    fn map() -> MapData {
+        data(
             vec![0.0, 10.0, 20.0],
             vec![-5.0, 5.0],
             vec![
@@ -230,7 +219,6 @@ mod tests {
                 Some(0.75),
             ],
         )
-        .unwrap()
     }
 
     #[test]
@@ -248,27 +236,19 @@ mod tests {
 
     #[test]
     fn cells_that_do_not_fill_the_grid_or_are_not_finite_are_refused() {
-        let e = HeatMap::new("m", ("x", "y"), "u", vec![0.0, 1.0], vec![0.0], vec![None])
-            .unwrap_err()
-            .to_string();
+        let short = data(vec![0.0, 1.0], vec![0.0], vec![None]);
+        let e = HeatMap::new(&short).unwrap_err().to_string();
         assert!(e.contains("1 cells for a 2 x 1 map"), "{e}");
-        let e = HeatMap::new(
-            "m",
-            ("x", "y"),
-            "u",
-            vec![0.0],
-            vec![0.0],
-            vec![Some(f64::NAN)],
-        )
-        .unwrap_err()
-        .to_string();
+        let nan = data(vec![0.0], vec![0.0], vec![Some(f64::NAN)]);
+        let e = HeatMap::new(&nan).unwrap_err().to_string();
         assert!(e.contains("not finite"), "{e}");
-        assert_eq!(map().value_range(), (-0.25, 1.0));
+        assert_eq!(HeatMap::new(&map()).unwrap().value_range(), (-0.25, 1.0));
     }
 
     #[test]
     fn the_map_draws_its_axes_and_colour_bar() {
-        let svg = canvas::to_svg(&map()).unwrap();
+        let m = map();
+        let svg = canvas::to_svg(&HeatMap::new(&m).unwrap()).unwrap();
         for label in [
             "worst margin over theta4, ext",
             "theta1 (deg)",

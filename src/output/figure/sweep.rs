@@ -124,21 +124,12 @@ pub fn prepare(dir: &Path, shard_file: &str, whole: bool) -> Result<(), FigureEr
     Ok(())
 }
 
-/// The heat maps of a sweep, ready to draw.
-pub fn heat_maps(f: &ShardFile) -> Result<Vec<(&'static str, HeatMap)>, FigureError> {
+/// The heat maps of a sweep, drawn as PNG (at the canvas's logical size, 1200 x 750: flat
+/// cells gain nothing from print resolution or supersampling), with their file names.
+pub fn heat_map_pngs(f: &ShardFile) -> Result<Vec<(&'static str, Vec<u8>)>, FigureError> {
     report::maps(f)
-        .into_iter()
-        .map(|m| {
-            let map = HeatMap::new(
-                &m.title,
-                (&m.x_label, &m.y_label),
-                m.unit,
-                m.xs,
-                m.ys,
-                m.cells,
-            )?;
-            Ok((m.file, map))
-        })
+        .iter()
+        .map(|m| Ok((m.file, super::canvas::to_png_at(&HeatMap::new(m)?, 1.0, 1)?)))
         .collect()
 }
 
@@ -170,10 +161,7 @@ pub fn write_sweep(
         return Ok(s);
     }
     let csv = front_csv(f)?;
-    let pngs = heat_maps(f)?
-        .into_iter()
-        .map(|(name, map)| Ok((name, super::canvas::to_png_at(&map, 1.0, 1)?)))
-        .collect::<Result<Vec<_>, FigureError>>()?;
+    let pngs = heat_map_pngs(f)?;
     put(shard_file_name, f.to_json().as_bytes())?;
     put("pareto_front.csv", csv.as_bytes())?;
     for (name, png) in &pngs {
