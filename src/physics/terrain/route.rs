@@ -30,7 +30,9 @@ pub const MIN_SEGMENT_M: f64 = 1e-6;
 pub enum RouteError {
     #[error("route: {count} waypoint(s) given; a route needs at least 2")]
     TooFewWaypoints { count: usize },
-    #[error("route waypoint {index}: the coordinates are not finite numbers; give x and y in metres")]
+    #[error(
+        "route waypoint {index}: the coordinates are not finite numbers; give x and y in metres"
+    )]
     NotFinite { index: usize },
     #[error("route waypoints {index} and {}: the segment between them is {} m long, below {} m; remove the repeated waypoint", index + 1, Sig(*length_m), Sig(MIN_SEGMENT_M))]
     ZeroLengthSegment { index: usize, length_m: f64 },
@@ -371,7 +373,9 @@ mod tests {
     fn right_turn_has_negative_curvature_and_heading_falls() {
         let w = [DVec2::ZERO, DVec2::new(10.0, 0.0), DVec2::new(10.0, -10.0)];
         let route = Route::new(&w, 3.0, 1.0).unwrap();
-        let mid = route.pose_at(7.0 + 0.25 * std::f64::consts::PI * 3.0).unwrap();
+        let mid = route
+            .pose_at(7.0 + 0.25 * std::f64::consts::PI * 3.0)
+            .unwrap();
         assert!(close(mid.curvature_per_m, -1.0 / 3.0, 1e-15));
         assert!(close(mid.heading_rad, -std::f64::consts::FRAC_PI_4, 1e-12));
     }
@@ -379,7 +383,11 @@ mod tests {
     #[test]
     fn headings_unwrap_through_pi() {
         // West, then a left turn to south: the heading goes from pi to 3 pi / 2, not -pi / 2.
-        let w = [DVec2::ZERO, DVec2::new(-10.0, 0.0), DVec2::new(-10.0, -10.0)];
+        let w = [
+            DVec2::ZERO,
+            DVec2::new(-10.0, 0.0),
+            DVec2::new(-10.0, -10.0),
+        ];
         let route = Route::new(&w, 2.0, 1.0).unwrap();
         let end = route.pose_at(route.length_m()).unwrap();
         assert!(close(end.heading_rad, 1.5 * std::f64::consts::PI, 1e-12));
@@ -426,7 +434,14 @@ mod tests {
         // A right-angle corner of radius 2 needs 2 m of each segment; the first one has 1.5 m.
         let e = Route::new(&[p(0.0, 0.0), p(1.5, 0.0), p(1.5, 9.0)], 2.0, 1.0).unwrap_err();
         assert!(
-            matches!(e, RouteError::CornerTooTight { index: 1, segment: (0, 1), .. }),
+            matches!(
+                e,
+                RouteError::CornerTooTight {
+                    index: 1,
+                    segment: (0, 1),
+                    ..
+                }
+            ),
             "{e:?}"
         );
         assert!(e.to_string().contains("waypoint 1"), "{e}");

@@ -55,14 +55,20 @@ pub enum RutError {
     #[error("rut grid cell size {} m: give a finite cell size of at least {} m (about 0.02 m is the intended size)", Sig(*cell_m), Sig(MIN_CELL_M))]
     BadCellSize { cell_m: f64 },
     #[error("tire footprint {quantity} {} m: give a finite value from 0 to {} m", Sig(*value_m), Sig(MAX_FOOTPRINT_M))]
-    BadFootprintSize { quantity: &'static str, value_m: f64 },
+    BadFootprintSize {
+        quantity: &'static str,
+        value_m: f64,
+    },
     #[error("tire footprint at ({}, {}) m, heading {} rad: give a finite centre within {} m of the world origin and a finite heading", Sig(centre_in_world.x), Sig(centre_in_world.y), Sig(*heading_rad), Sig(MAX_COORDINATE_M))]
     BadFootprintPlace {
         centre_in_world: DVec2,
         heading_rad: f64,
     },
     #[error("{quantity} {} m: a depth must be finite and 0 or more", Sig(*value_m))]
-    BadDepth { quantity: &'static str, value_m: f64 },
+    BadDepth {
+        quantity: &'static str,
+        value_m: f64,
+    },
     #[error("multi-pass compaction: contact width {} m and kc divisor {} m must be above 0 for a wheel that sinks", Sig(*width_m), Sig(*divisor_m))]
     BadPatch { width_m: f64, divisor_m: f64 },
     #[error("multi-pass compaction resistance is not a finite number (z0 {} m, z_prev {} m)", Sig(*virgin_sinkage_m), Sig(*rut_depth_m))]
@@ -465,10 +471,8 @@ pub fn multi_pass(
         return Err(RutError::BadPatch { width_m, divisor_m });
     }
     let n1 = soil.n + 1.0;
-    let work = width_m
-        * soil.modulus(divisor_m)
-        * (virgin_sinkage_m.powf(n1) - rut_depth_m.powf(n1))
-        / n1;
+    let work =
+        width_m * soil.modulus(divisor_m) * (virgin_sinkage_m.powf(n1) - rut_depth_m.powf(n1)) / n1;
     if !work.is_finite() {
         return Err(RutError::NotFinite {
             virgin_sinkage_m,
