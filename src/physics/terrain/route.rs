@@ -238,7 +238,8 @@ impl Route {
                 direction,
                 heading_rad,
             };
-            push(&mut spans, (length_m - t_in - t_out).max(0.0), line);
+            // Corners that just fit leave a rounding residue of either sign here: no line.
+            push(&mut spans, length_m - t_in - t_out, line);
             let turn = turn_rad[index + 1];
             if turn != 0.0 && corner_radius_m > 0.0 {
                 let sign = turn.signum();

@@ -25,6 +25,7 @@
 //! other wheels (the rear duals behind the front tires) and later passes see them.
 
 use std::collections::{HashMap, VecDeque};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::DVec2;
 use serde::Serialize;
@@ -212,7 +213,37 @@ struct Run {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RutField {
     cell_m: f64,
-    tiles: HashMap<(i64, i64), Box<[f64; TILE_LEN]>>,
+    tiles: Tiles,
+}
+
+type Tiles = HashMap<(i64, i64), Box<[f64; TILE_LEN]>, BuildHasherDefault<TileHasher>>;
+
+/// A multiply-rotate hash for tile indices (the FxHash recipe): the keys are small integers
+/// chosen by the route, not by an adversary, and the default SipHash was a large share of a
+/// route step.
+#[derive(Debug, Clone, Copy, Default)]
+struct TileHasher(u64);
+
+impl TileHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl Hasher for TileHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.add(u64::from(b));
+        }
+    }
+
+    fn write_i64(&mut self, i: i64) {
+        self.add(i as u64);
+    }
 }
 
 impl RutField {
@@ -223,7 +254,7 @@ impl RutField {
         }
         Ok(RutField {
             cell_m,
-            tiles: HashMap::new(),
+            tiles: Tiles::default(),
         })
     }
 
@@ -254,10 +285,20 @@ impl RutField {
     pub fn mean_depth_m(&self, footprint: &Footprint) -> f64 {
         let (mut sum, mut count) = (0.0, 0usize);
         let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
+        // Successive runs mostly fall in the tile before.
+        let mut cached: Option<((i64, i64), Option<&[f64; TILE_LEN]>)> = None;
         self.for_each_run(footprint, |run| {
             let cells = run.last - run.first + 1;
             count += cells;
-            match self.tiles.get(&run.tile) {
+            let tile = match cached {
+                Some((key, tile)) if key == run.tile => tile,
+                _ => {
+                    let tile = self.tiles.get(&run.tile).map(|t| &**t);
+                    cached = Some((run.tile, tile));
+                    tile
+                }
+            };
+            match tile {
                 Some(tile) => {
                     let at = run.row * TILE_CELLS;
                     for &z in &tile[at + run.first..=at + run.last] {
@@ -286,8 +327,14 @@ impl RutField {
                 value_m: z0_m,
             });
         }
+        self.raise(footprint, z0_m);
+        Ok(())
+    }
+
+    /// `stamp` for a depth known to be finite and non-negative.
+    fn raise(&mut self, footprint: &Footprint, z0_m: f64) {
         if z0_m == 0.0 {
-            return Ok(());
+            return;
         }
         let tiles = &mut self.tiles;
         Self::runs(self.cell_m, footprint, |run| {
@@ -299,7 +346,6 @@ impl RutField {
                 *z = z.max(z0_m);
             }
         });
-        Ok(())
     }
 
     fn index(&self, coordinate_m: f64) -> i64 {
@@ -386,7 +432,7 @@ impl WheelTrack {
                 break;
             }
             // Held depths were checked by `hold`.
-            let _ = field.stamp(footprint, *z0_m);
+            field.raise(footprint, *z0_m);
             self.held.pop_front();
         }
     }
@@ -406,7 +452,7 @@ impl WheelTrack {
     /// Stamps everything still held (the end of a pass).
     pub fn flush(&mut self, field: &mut RutField) {
         for (footprint, z0_m) in self.held.drain(..) {
-            let _ = field.stamp(&footprint, z0_m);
+            field.raise(&footprint, z0_m);
         }
     }
 

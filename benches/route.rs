@@ -1,0 +1,169 @@
+//! Route kinematics and the rut update per route step: `cargo bench --bench route`.
+//!
+//! A route of about 1 km (four straights, three corners of 10 m radius) over a rolling analytic
+//! surface, driven at 1 cm steps by the reference truck's four wheels (front singles 11 kN,
+//! rear duals 23 kN, solved once on the medium soil). Per step: `pose_at`, the four ground
+//! points, and per wheel its footprint, the release of its held stamps, the mean rut depth
+//! over the footprint and the multi-pass rule. The tire solve and statics are not in it (they
+//! are not part of this cost). Prints the median and the best of several runs of each variant:
+//! the kinematics alone, a first pass over virgin ground (it allocates the tiles), and a second
+//! pass over the ruts of the first.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use boomsim::physics::model::ModelOptions;
+use boomsim::physics::reference::{medium_mineral_soil, tire_225_70r19_5};
+use boomsim::physics::terra::{solve_tire, TireState};
+use boomsim::physics::terrain::route::{wheel_ground_points, Route};
+use boomsim::physics::terrain::ruts::{pass_over_rut, Footprint, RutField, WheelTrack};
+use boomsim::physics::terrain::Surface;
+use glam::DVec2;
+
+const STEP_M: f64 = 0.01;
+const CELL_M: f64 = 0.02;
+const RUNS: usize = 5;
+
+struct Rolling;
+
+impl Surface for Rolling {
+    fn elevation_m(&self, at: DVec2) -> f64 {
+        0.3 * (at.x / 13.0).sin() + 0.2 * (at.y / 7.0).cos()
+    }
+}
+
+struct Truck {
+    contacts: [DVec2; 4],
+    states: [TireState; 4],
+}
+
+fn truck() -> Truck {
+    let soil = medium_mineral_soil();
+    let solve = |front: bool, load_n: f64| {
+        solve_tire(
+            &tire_225_70r19_5(front),
+            &soil,
+            load_n,
+            &ModelOptions::default(),
+            1.0,
+        )
+        .expect("the reference tire solves on the medium soil")
+    };
+    let (front, rear) = (solve(true, 11e3), solve(false, 23e3));
+    let (wheelbase, half_track) = (3.9, 0.95);
+    Truck {
+        contacts: [
+            DVec2::new(wheelbase, half_track),
+            DVec2::new(wheelbase, -half_track),
+            DVec2::new(0.0, half_track),
+            DVec2::new(0.0, -half_track),
+        ],
+        states: [front.clone(), front, rear.clone(), rear],
+    }
+}
+
+fn stations(route: &Route) -> impl Iterator<Item = f64> + '_ {
+    let n = (route.length_m() / STEP_M).round() as usize;
+    (0..=n).map(move |k| route.length_m() * (k as f64 / n as f64))
+}
+
+/// pose_at and the four ground points only.
+fn kinematics(route: &Route, truck: &Truck) -> usize {
+    let mut steps = 0;
+    for s in stations(route) {
+        let pose = route.pose_at(s).expect("on the route");
+        let ground = wheel_ground_points(pose, &truck.contacts, &Rolling).expect("on the surface");
+        black_box(ground);
+        steps += 1;
+    }
+    steps
+}
+
+/// One pass: kinematics, footprints, held stamps, mean rut depth, multi-pass rule.
+fn pass(route: &Route, truck: &Truck, field: &mut RutField) -> (usize, f64) {
+    let soil = medium_mineral_soil();
+    let mut tracks: [WheelTrack; 4] = Default::default();
+    let (mut steps, mut compaction_j) = (0, 0.0);
+    for s in stations(route) {
+        let pose = route.pose_at(s).expect("on the route");
+        let ground = wheel_ground_points(pose, &truck.contacts, &Rolling).expect("on the surface");
+        for w in 0..4 {
+            let state = &truck.states[w];
+            let fp = Footprint::of_tire(ground[w].truncate(), pose.heading_rad, state)
+                .expect("a valid footprint");
+            tracks[w].release(field, &fp);
+            let rut = pass_over_rut(state, &soil, field.mean_depth_m(&fp)).expect("a valid pass");
+            tracks[w]
+                .hold(fp, state.sinkage_m)
+                .expect("a valid sinkage");
+            compaction_j += rut.compaction_resistance_n * STEP_M;
+        }
+        steps += 1;
+    }
+    for track in &mut tracks {
+        track.flush(field);
+    }
+    (steps, compaction_j)
+}
+
+fn report(name: &str, seconds: &mut [f64], steps: usize) {
+    seconds.sort_by(f64::total_cmp);
+    let median = seconds[seconds.len() / 2];
+    let best = seconds[0];
+    println!(
+        "{name:<28} {steps} steps: median {:.1} ms ({:.3e} steps/s, {:.0} ns/step), best {:.1} ms ({:.3e} steps/s)",
+        median * 1e3,
+        steps as f64 / median,
+        median * 1e9 / steps as f64,
+        best * 1e3,
+        steps as f64 / best,
+    );
+}
+
+fn main() {
+    let waypoints = [
+        DVec2::new(0.0, 0.0),
+        DVec2::new(300.0, 0.0),
+        DVec2::new(500.0, 100.0),
+        DVec2::new(800.0, 100.0),
+        DVec2::new(950.0, 0.0),
+    ];
+    let route = Route::new(&waypoints, 10.0, 2.0).expect("a valid route");
+    let truck = truck();
+    println!(
+        "route {:.1} m at {STEP_M} m steps, rut cells {CELL_M} m",
+        route.length_m()
+    );
+
+    let mut t = Vec::new();
+    let mut steps = 0;
+    for _ in 0..RUNS {
+        let start = Instant::now();
+        steps = black_box(kinematics(&route, &truck));
+        t.push(start.elapsed().as_secs_f64());
+    }
+    report("kinematics (pose + ground)", &mut t, steps);
+
+    let (mut first, mut second) = (Vec::new(), Vec::new());
+    let mut field = RutField::new(CELL_M).expect("a valid cell size");
+    let (mut work_first, mut work_second) = (0.0, 0.0);
+    for _ in 0..RUNS {
+        field = RutField::new(CELL_M).expect("a valid cell size");
+        let start = Instant::now();
+        let (n, work) = pass(&route, &truck, &mut field);
+        first.push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let (_, work2) = pass(&route, &truck, &mut field);
+        second.push(start.elapsed().as_secs_f64());
+        (steps, work_first, work_second) = (n, work, work2);
+    }
+    report("first pass (virgin, allocs)", &mut first, steps);
+    report("second pass (in the ruts)", &mut second, steps);
+    println!(
+        "rut field: {} tiles, {:.1} MB; compaction work first pass {:.1} kJ, second {:.1} kJ",
+        field.tile_count(),
+        field.allocated_bytes() as f64 / 1e6,
+        work_first / 1e3,
+        work_second / 1e3,
+    );
+}
