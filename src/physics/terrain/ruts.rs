@@ -100,7 +100,7 @@ impl Footprint {
         width_m: f64,
     ) -> Result<Footprint, RutError> {
         for (quantity, value_m) in [("contact length", length_m), ("contact width", width_m)] {
-            if !(value_m >= 0.0 && value_m <= MAX_FOOTPRINT_M) {
+            if !(0.0..=MAX_FOOTPRINT_M).contains(&value_m) {
                 return Err(RutError::BadFootprintSize { quantity, value_m });
             }
         }
@@ -216,7 +216,9 @@ pub struct RutField {
     tiles: Tiles,
 }
 
-type Tiles = HashMap<(i64, i64), Box<[f64; TILE_LEN]>, BuildHasherDefault<TileHasher>>;
+type Tile = [f64; TILE_LEN];
+
+type Tiles = HashMap<(i64, i64), Box<Tile>, BuildHasherDefault<TileHasher>>;
 
 /// A multiply-rotate hash for tile indices (the FxHash recipe): the keys are small integers
 /// chosen by the route, not by an adversary, and the default SipHash was a large share of a
@@ -286,7 +288,7 @@ impl RutField {
         let (mut sum, mut count) = (0.0, 0usize);
         let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
         // Successive runs mostly fall in the tile before.
-        let mut cached: Option<((i64, i64), Option<&[f64; TILE_LEN]>)> = None;
+        let mut cached: Option<((i64, i64), Option<&Tile>)> = None;
         self.for_each_run(footprint, |run| {
             let cells = run.last - run.first + 1;
             count += cells;
@@ -664,6 +666,7 @@ mod tests {
 
     #[test]
     fn overlap_is_the_separating_axis_test() {
+        use std::f64::consts::FRAC_PI_4;
         let a = Footprint::new(DVec2::ZERO, 0.0, 0.4, 0.2).unwrap();
         let touching = Footprint::new(DVec2::new(0.4, 0.0), 0.0, 0.4, 0.2).unwrap();
         let apart = Footprint::new(DVec2::new(0.4 + 1e-9, 0.0), 0.0, 0.4, 0.2).unwrap();
@@ -671,8 +674,8 @@ mod tests {
         assert!(!a.overlaps(&apart) && !apart.overlaps(&a));
         // A square turned 45 deg, its corner 0.01 m short of a's side, and then past it.
         let half_diag = 0.1 * std::f64::consts::SQRT_2;
-        let short = Footprint::new(DVec2::new(0.0, 0.1 + half_diag + 0.01), 0.785398, 0.2, 0.2);
-        let past = Footprint::new(DVec2::new(0.0, 0.1 + half_diag - 0.01), 0.785398, 0.2, 0.2);
+        let short = Footprint::new(DVec2::new(0.0, 0.1 + half_diag + 0.01), FRAC_PI_4, 0.2, 0.2);
+        let past = Footprint::new(DVec2::new(0.0, 0.1 + half_diag - 0.01), FRAC_PI_4, 0.2, 0.2);
         assert!(!a.overlaps(&short.unwrap()));
         assert!(a.overlaps(&past.unwrap()));
     }
