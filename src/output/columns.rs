@@ -75,6 +75,13 @@ impl Cell {
 pub fn flatten<T: Serialize + ?Sized>(record: &T) -> Result<Vec<(String, Cell)>, ColumnsError> {
     let node = to_tree(record)?;
     crate::report::finite::check_tree(&node)?;
+    flatten_tree(node)
+}
+
+/// [`flatten`] of a record already turned into a tree ([`to_tree`]) whose numbers the caller
+/// has checked ([`crate::report::finite::check_tree`]): one serialisation serves a caller that
+/// writes the same record as JSON too (`frames.json` beside `frames.csv`).
+pub fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
     let Node::Object(fields) = node else {
         return Err(ColumnsError::NotARecord { found: node.kind() });
     };
@@ -170,7 +177,15 @@ impl CsvColumns {
     /// then its row, each ending in `\n`. A record whose columns differ from the header's is
     /// refused, naming the first difference.
     pub fn lines<T: Serialize + ?Sized>(&mut self, record: &T) -> Result<String, ColumnsError> {
-        let cells = flatten(record)?;
+        self.cell_lines(flatten(record)?)
+    }
+
+    /// [`Self::lines`] of a record already turned into a checked tree (see [`flatten_tree`]).
+    pub fn tree_lines(&mut self, node: Node) -> Result<String, ColumnsError> {
+        self.cell_lines(flatten_tree(node)?)
+    }
+
+    fn cell_lines(&mut self, cells: Vec<(String, Cell)>) -> Result<String, ColumnsError> {
         let mut text = String::new();
         match &self.header {
             None => {

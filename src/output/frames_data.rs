@@ -18,6 +18,8 @@ use super::columns::CsvColumns;
 use super::{io_err, temp_path, OutputError};
 use crate::events::{Event, EventKind};
 use crate::physics::PoseResult;
+use crate::report::finite::check_tree;
+use crate::report::tree::{to_tree, Node};
 use crate::report::SolveRecord;
 
 /// One frame, as written to `frames.json`: its index and time, then exactly the keys of
@@ -30,28 +32,6 @@ pub struct FrameRecord {
     pub solve: SolveRecord,
     /// The events that fire at this frame.
     pub events: Vec<EventRecord>,
-}
-
-/// One frame as a `frames.csv` row: the same keys as [`FrameRecord`], the events as their
-/// kinds (joined by `|` in the cell, by the rule of [`super::columns`]).
-#[derive(Serialize)]
-struct CsvFrame<'a> {
-    frame: usize,
-    time_s: f64,
-    #[serde(flatten)]
-    solve: &'a SolveRecord,
-    events: Vec<String>,
-}
-
-impl<'a> From<&'a FrameRecord> for CsvFrame<'a> {
-    fn from(r: &'a FrameRecord) -> Self {
-        Self {
-            frame: r.frame,
-            time_s: r.time_s,
-            solve: &r.solve,
-            events: r.events.iter().map(|e| kind_name(e.event.kind)).collect(),
-        }
-    }
 }
 
 /// An event as written to `frames.json` and `events.json`: the detector's fields and whether
@@ -111,8 +91,8 @@ impl Stream {
         })
     }
 
-    fn write(&mut self, s: &str) -> Result<(), OutputError> {
-        self.out.write_all(s.as_bytes()).map_err(io_err(&self.tmp))
+    fn write(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        self.out.write_all(bytes).map_err(io_err(&self.tmp))
     }
 
     /// Flush, fsync, rename: the rule of [`super::write_atomic`], for a streamed file.
@@ -128,6 +108,8 @@ pub struct FrameData {
     csv: Stream,
     columns: CsvColumns,
     json: Stream,
+    /// The JSON text of the frame being pushed (kept to reuse its allocation).
+    json_text: Vec<u8>,
     rows: usize,
 }
 
@@ -135,43 +117,52 @@ impl FrameData {
     pub fn create(dir: &Path) -> Result<Self, OutputError> {
         let csv = Stream::create(dir.join("frames.csv"))?;
         let mut json = Stream::create(dir.join("frames.json"))?;
-        json.write("[\n")?;
+        json.write(b"[\n")?;
         Ok(Self {
             csv,
             columns: CsvColumns::new(),
             json,
+            json_text: Vec::new(),
             rows: 0,
         })
     }
 
     /// Appends one frame to both files; a non-finite number in it is refused, named by its key
     /// path in `frames.json` (`[12].wheels[3].sinkage_m`), and nothing of the frame is written.
+    ///
+    /// The record is serialised once, into a [`Node`] tree: the finiteness rule, the JSON text
+    /// (as `serde_json` writes it) and the CSV row all come from that one tree.
     pub fn push(&mut self, r: &FrameRecord) -> Result<(), OutputError> {
-        crate::report::ensure_finite(r).map_err(|mut source| {
+        let invalid = |path: &Path, e: String| {
+            io_err(path)(std::io::Error::new(std::io::ErrorKind::InvalidData, e))
+        };
+        let tree = to_tree(r).map_err(|e| invalid(&self.json.path, e.to_string()))?;
+        check_tree(&tree).map_err(|mut source| {
             source.path = format!("[{}].{}", self.rows, source.path);
             OutputError::NonFinite {
                 path: self.json.path.clone(),
                 source,
             }
         })?;
-        // The header comes with the first row; a later row with other columns is refused.
-        let lines = self.columns.lines(&CsvFrame::from(r)).map_err(|e| {
-            let source = std::io::Error::new(std::io::ErrorKind::InvalidData, e);
-            io_err(&self.csv.path)(source)
-        })?;
-        self.csv.write(&lines)?;
+        self.json_text.clear();
         if self.rows > 0 {
-            self.json.write(",\n")?;
+            self.json_text.extend_from_slice(b",\n");
         }
-        // Serialising plain numbers and strings cannot fail; every number is finite (above).
-        let j = serde_json::to_string(r).unwrap_or_else(|_| "null".into());
-        self.json.write(&j)?;
+        write_json(&tree, &mut self.json_text)
+            .map_err(|e| invalid(&self.json.path, e.to_string()))?;
+        // The header comes with the first row; a later row with other columns is refused.
+        let lines = self
+            .columns
+            .tree_lines(csv_row(tree))
+            .map_err(|e| invalid(&self.csv.path, e.to_string()))?;
+        self.csv.write(lines.as_bytes())?;
+        self.json.write(&self.json_text)?;
         self.rows += 1;
         Ok(())
     }
 
     pub fn finish(mut self) -> Result<(), OutputError> {
-        self.json.write("\n]\n")?;
+        self.json.write(b"\n]\n")?;
         self.csv.finish()?;
         self.json.finish()
     }
@@ -183,6 +174,70 @@ impl Drop for Stream {
         // rename the temporary name no longer exists and this does nothing.
         let _ = std::fs::remove_file(&self.tmp);
     }
+}
+
+/// A frame's tree as its `frames.csv` row: the same keys, the events as their kinds (joined by
+/// `|` in the cell, by the rule of [`super::columns`]).
+fn csv_row(tree: Node) -> Node {
+    let Node::Object(fields) = tree else {
+        return tree;
+    };
+    let fields = fields
+        .into_iter()
+        .map(|(key, value)| match (key.as_str(), value) {
+            ("events", Node::Array(events)) => {
+                let kinds = events
+                    .into_iter()
+                    .map(|e| match e {
+                        Node::Object(f) => f
+                            .into_iter()
+                            .find(|(k, _)| k == "kind")
+                            .map_or(Node::Null, |(_, v)| v),
+                        other => other,
+                    })
+                    .collect();
+                (key, Node::Array(kinds))
+            }
+            (_, value) => (key, value),
+        })
+        .collect();
+    Node::Object(fields)
+}
+
+/// Appends `node` as compact JSON, exactly as `serde_json::to_string` writes the record it came
+/// from: keys in their order, floats and strings through `serde_json` itself (its shortest
+/// round-trip float text, its escapes). Every float must be finite (checked before).
+fn write_json(node: &Node, out: &mut Vec<u8>) -> serde_json::Result<()> {
+    match node {
+        Node::Null => out.extend_from_slice(b"null"),
+        Node::Bool(b) => out.extend_from_slice(if *b { b"true" } else { b"false" }),
+        Node::Int(text) => out.extend_from_slice(text.as_bytes()),
+        Node::Float(f) => serde_json::to_writer(&mut *out, f)?,
+        Node::String(s) => serde_json::to_writer(&mut *out, s)?,
+        Node::Array(items) => {
+            out.push(b'[');
+            for (i, item) in items.iter().enumerate() {
+                if i > 0 {
+                    out.push(b',');
+                }
+                write_json(item, out)?;
+            }
+            out.push(b']');
+        }
+        Node::Object(fields) => {
+            out.push(b'{');
+            for (i, (key, value)) in fields.iter().enumerate() {
+                if i > 0 {
+                    out.push(b',');
+                }
+                serde_json::to_writer(&mut *out, key)?;
+                out.push(b':');
+                write_json(value, out)?;
+            }
+            out.push(b'}');
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -203,6 +258,51 @@ mod tests {
         assert!(e.contains("frames.json"), "{e}");
         drop(data);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    /// The one tree gives the same `frames.json` text as serde_json of the record, and the CSV
+    /// the events' kinds.
+    #[test]
+    fn the_one_tree_writes_what_serde_json_writes() {
+        let m = crate::scenario::load("paper-fig4", &[]).unwrap();
+        let r = crate::physics::solve_pose(&m.machine, &m.pose).unwrap();
+        let event = |kind, wheel, message: &str| Event {
+            frame: 1,
+            time_s: 0.1,
+            kind,
+            wheel,
+            stability_margin_m: 1e-7,
+            message: message.into(),
+            hypothetical: false,
+        };
+        let mut records = vec![FrameRecord::new(0, 0.0, &r), FrameRecord::new(1, 0.1, &r)];
+        records[1] = records[1].clone().with_events(&[
+            event(
+                EventKind::LiftOff,
+                Some("front_left"),
+                "say \"hi\", \u{e9}\n\u{1}",
+            ),
+            event(EventKind::MarginLow, None, "low"),
+        ]);
+        // Numbers whose texts differ between Rust's `Display` and serde_json.
+        records[1].solve.mass_kg = 1e21;
+        records[1].solve.cog_m = [1.0, -0.0, 1.5e-9];
+        let dir = tempfile::tempdir().unwrap();
+        let mut data = FrameData::create(dir.path()).unwrap();
+        for rec in &records {
+            data.push(rec).unwrap();
+        }
+        data.finish().unwrap();
+        let json = std::fs::read_to_string(dir.path().join("frames.json")).unwrap();
+        let want: Vec<String> = records
+            .iter()
+            .map(|rec| serde_json::to_string(rec).unwrap())
+            .collect();
+        assert_eq!(json, format!("[\n{}\n]\n", want.join(",\n")));
+        let csv = std::fs::read_to_string(dir.path().join("frames.csv")).unwrap();
+        let rows: Vec<&str> = csv.lines().collect();
+        assert!(rows[1].ends_with(",\"\""), "no events: {}", rows[1]);
+        assert!(rows[2].ends_with(",\"lift_off|margin_low\""), "{}", rows[2]);
     }
 
     #[test]
