@@ -14,12 +14,13 @@
 //! list into `events.json`, their count into `run.json`; the latest hazard event is shown as
 //! a banner in the text panel for [`BANNER_S`] of video.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use image::RgbaImage;
+use image::{RgbImage, RgbaImage};
 use serde::Serialize;
 
 use super::frames_data::{EventRecord, FrameData, FrameRecord};
@@ -128,6 +129,57 @@ pub struct RunRecord {
     pub scenario_resolved_toml: String,
 }
 
+/// Time spent in each stage over the rendered frames (the clocks behind [`StageTimes`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct StageDurations {
+    solve: Duration,
+    scene: Duration,
+    render_and_readback: Duration,
+    overlay: Duration,
+    encoder_wait: Duration,
+}
+
+impl StageDurations {
+    /// The mean per frame over `frames` frames (at least one), in milliseconds.
+    fn per_frame_ms(&self, frames: usize) -> StageTimes {
+        let n = frames.max(1) as f64;
+        let ms = |d: Duration| d.as_secs_f64() * 1e3 / n;
+        StageTimes {
+            solve_ms: ms(self.solve),
+            scene_ms: ms(self.scene),
+            render_and_readback_ms: ms(self.render_and_readback),
+            overlay_ms: ms(self.overlay),
+            encoder_wait_ms: ms(self.encoder_wait),
+        }
+    }
+}
+
+/// What a render produced, in memory, for a caller that goes on with it (the review page,
+/// [`super::review`]): the same records as `run.json`, `frames.json` and `events.json`, and a
+/// thumbnail of each frame at which events fire. See [`render_scenario_records`].
+#[derive(Debug, Clone)]
+pub struct RenderRecords {
+    /// What `run.json` records.
+    pub run: RunRecord,
+    /// Every frame of the range, in order, as in `frames.json`.
+    pub frames: Vec<FrameRecord>,
+    /// The range's events, in order, as in `events.json` (kept in either case: they are few).
+    pub events: Vec<EventRecord>,
+    /// A thumbnail (at most [`THUMBNAIL_PX`] on a side, opaque: the pixels of the frame's PNG
+    /// scaled down) of every frame at which events fire, by frame.
+    pub event_thumbnails: BTreeMap<usize, RgbImage>,
+}
+
+/// The longest side of an event frame's thumbnail in [`RenderRecords`] (px).
+pub const THUMBNAIL_PX: u32 = 320;
+
+/// `img` scaled down to fit [`THUMBNAIL_PX`], without its alpha (as its PNG reads back).
+fn thumbnail(img: &RgbaImage) -> RgbImage {
+    image::DynamicImage::ImageRgb8(png::opaque_rgb(img))
+        .thumbnail(THUMBNAIL_PX, THUMBNAIL_PX)
+        .to_rgb8()
+}
+
 /// `events.json`: the events of the frame range, in order.
 #[derive(Debug, Clone, Serialize)]
 pub struct EventsFile {
@@ -175,6 +227,9 @@ impl EventTrack {
 
 /// A frame submitted to the GPU and not yet read back.
 struct InFlight {
+    frame: usize,
+    /// Keep a thumbnail of the frame (events fire at it and the caller keeps records).
+    thumbnail: bool,
     pending: crate::render::Pending,
     path: PathBuf,
     overlay: crate::scene::Overlay,
@@ -400,6 +455,25 @@ impl JobOptions<'_> {
 /// `video.mp4` (unless `opts.video` is false), `frames.csv`, `frames.json`, `events.json` and
 /// `run.json`. Returns what `run.json` records.
 pub fn render_scenario(sc: &Scenario, opts: &JobOptions<'_>) -> Result<RunRecord, JobError> {
+    render_scenario_keeping(sc, opts, false).map(|r| r.run)
+}
+
+/// [`render_scenario`], keeping in memory what it wrote ([`RenderRecords`]: the run record,
+/// every frame's record, the events and a thumbnail of each event frame), for a caller that
+/// goes on with them (the review page) instead of reading the files back. The frames' records
+/// take a few kB each: for a long animation, [`render_scenario`] keeps memory flat.
+pub fn render_scenario_records(
+    sc: &Scenario,
+    opts: &JobOptions<'_>,
+) -> Result<RenderRecords, JobError> {
+    render_scenario_keeping(sc, opts, true)
+}
+
+fn render_scenario_keeping(
+    sc: &Scenario,
+    opts: &JobOptions<'_>,
+    keep: bool,
+) -> Result<RenderRecords, JobError> {
     let pose_at = |t: f64| sc.animation.pose_at(t);
     let job = RenderJob {
         name: sc.name.clone(),
@@ -416,7 +490,7 @@ pub fn render_scenario(sc: &Scenario, opts: &JobOptions<'_>) -> Result<RunRecord
         adapter: opts.adapter,
         video: opts.video,
     };
-    run_reporting(&job, opts.max_frames, opts.progress)
+    run_job(&job, opts.max_frames, opts.progress, keep)
 }
 
 /// Runs the job, refusing an animation of more than `max_frames` frames before any work,
@@ -426,6 +500,16 @@ pub fn run_reporting(
     max_frames: usize,
     progress: Progress<'_>,
 ) -> Result<RunRecord, JobError> {
+    run_job(job, max_frames, progress, false).map(|r| r.run)
+}
+
+/// The job; with `keep`, the frames' records and the event frames' thumbnails are kept.
+fn run_job(
+    job: &RenderJob<'_>,
+    max_frames: usize,
+    progress: Progress<'_>,
+    keep: bool,
+) -> Result<RenderRecords, JobError> {
     let started = Instant::now();
     let spec = &job.render;
     let fps = spec.fps();
@@ -494,9 +578,11 @@ pub fn run_reporting(
     let mut data = FrameData::create(&job.out_dir)?;
     let mut track = EventTrack::new(job.margin_threshold_m, fps);
     let mut events: Vec<EventRecord> = Vec::new();
+    let mut kept_frames: Vec<FrameRecord> = Vec::new();
+    let mut thumbnails: BTreeMap<usize, RgbImage> = BTreeMap::new();
     let total = end - first;
     progress.report(0, total);
-    let mut times = [Duration::ZERO; 5];
+    let mut times = StageDurations::default();
     let (mut rendered, mut reused) = (0usize, 0usize);
     let loop_result = (|| -> Result<(), JobError> {
         // Replay the history before the range so that the ruts are right.
@@ -510,15 +596,19 @@ pub fn run_reporting(
         let mut in_flight: Option<InFlight> = None;
         let mut complete = |f: InFlight,
                             renderer: &mut Renderer,
-                            times: &mut [Duration; 5]|
+                            times: &mut StageDurations,
+                            thumbnails: &mut BTreeMap<usize, RgbImage>|
          -> Result<(), JobError> {
             let t0 = Instant::now();
             let mut img = renderer.collect(f.pending)?;
             let t1 = Instant::now();
             renderer.draw_overlay_parts(&mut img, &f.overlay, &f.camera);
             let t2 = Instant::now();
-            times[2] += t1 - t0;
-            times[3] += t2 - t1;
+            times.render_and_readback += t1 - t0;
+            times.overlay += t2 - t1;
+            if f.thumbnail {
+                thumbnails.insert(f.frame, thumbnail(&img));
+            }
             let img = Arc::new(img);
             png_tx
                 .send((f.path, img.clone()))
@@ -526,7 +616,7 @@ pub fn run_reporting(
             if let Some(v) = &video {
                 v.push(img)?;
             }
-            times[4] += t2.elapsed();
+            times.encoder_wait += t2.elapsed();
             rendered += 1;
             Ok(())
         };
@@ -538,30 +628,36 @@ pub fn run_reporting(
             let record = FrameRecord::new(i, t, &r).with_events(&fired);
             events.extend(record.events.iter().cloned());
             data.push(&record)?;
+            let thumb = keep && !record.events.is_empty();
+            if keep {
+                kept_frames.push(record);
+            }
             let t1 = Instant::now();
-            times[0] += t1 - t0;
+            times.solve += t1 - t0;
             let path = png::frame_path(&frames_dir, i);
             match (&mut renderer, missing[i - first]) {
                 (Some(renderer), true) => {
                     let mut scene = builder.scene(t, &r);
                     scene.overlay.banner = track.banner_at(i);
                     let t2 = Instant::now();
-                    times[1] += t2 - t1;
+                    times.scene += t2 - t1;
                     let pending = renderer.submit(&scene);
-                    times[2] += t2.elapsed();
+                    times.render_and_readback += t2.elapsed();
                     let next = InFlight {
+                        frame: i,
+                        thumbnail: thumb,
                         pending,
                         path,
                         overlay: scene.overlay,
                         camera: scene.camera,
                     };
                     if let Some(prev) = in_flight.replace(next) {
-                        complete(prev, renderer, &mut times)?;
+                        complete(prev, renderer, &mut times, &mut thumbnails)?;
                     }
                 }
                 (renderer, _) => {
                     if let (Some(prev), Some(renderer)) = (in_flight.take(), renderer) {
-                        complete(prev, renderer, &mut times)?;
+                        complete(prev, renderer, &mut times, &mut thumbnails)?;
                     }
                     reused += 1;
                     let img = Arc::new(png::read_complete_frame(&path, w, h).ok_or_else(|| {
@@ -570,6 +666,9 @@ pub fn run_reporting(
                             message: "frame disappeared during the run".into(),
                         }
                     })?);
+                    if thumb {
+                        thumbnails.insert(i, thumbnail(&img));
+                    }
                     if let Some(v) = &video {
                         v.push(img)?;
                     }
@@ -578,7 +677,7 @@ pub fn run_reporting(
             progress.report(i + 1 - first, total);
         }
         if let (Some(prev), Some(renderer)) = (in_flight.take(), &mut renderer) {
-            complete(prev, renderer, &mut times)?;
+            complete(prev, renderer, &mut times, &mut thumbnails)?;
         }
         Ok(())
     })();
@@ -593,22 +692,18 @@ pub fn run_reporting(
     data.finish()?;
     let event_count = events.len();
     let hazard_event_count = events.iter().filter(|e| e.hazard).count();
-    write_events(
-        &job.out_dir,
-        &EventsFile {
-            frames_first: first,
-            frames_end: end,
-            fps,
-            margin_threshold_m: job.margin_threshold_m,
-            events,
-        },
-    )?;
+    let events_file = EventsFile {
+        frames_first: first,
+        frames_end: end,
+        fps,
+        margin_threshold_m: job.margin_threshold_m,
+        events,
+    };
+    write_events(&job.out_dir, &events_file)?;
     if let Some(v) = video {
         v.finish()?;
     }
-    times[4] += t_wait.elapsed();
-    let n = rendered.max(1) as f64;
-    let ms = |d: Duration| d.as_secs_f64() * 1e3 / n;
+    times.encoder_wait += t_wait.elapsed();
     let wall_s = started.elapsed().as_secs_f64();
     let (_, unit, to_unit) = quantity(spec.color_by());
     let record = RunRecord {
@@ -633,18 +728,17 @@ pub fn run_reporting(
         color_unit: unit,
         wall_s,
         frames_per_s: (end - first) as f64 / wall_s.max(1e-9),
-        stage_ms_per_rendered_frame: StageTimes {
-            solve_ms: ms(times[0]),
-            scene_ms: ms(times[1]),
-            render_and_readback_ms: ms(times[2]),
-            overlay_ms: ms(times[3]),
-            encoder_wait_ms: ms(times[4]),
-        },
+        stage_ms_per_rendered_frame: times.per_frame_ms(rendered),
         scenario_resolved_toml: job.resolved_toml.clone(),
     };
     write_run_record(&job.out_dir, &record)?;
     drop(renderer.take());
-    Ok(record)
+    Ok(RenderRecords {
+        run: record,
+        frames: kept_frames,
+        events: events_file.events,
+        event_thumbnails: thumbnails,
+    })
 }
 
 /// What [`render_alone`] measured.

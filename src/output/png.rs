@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ImageEncoder, RgbaImage};
+use image::{ImageEncoder, RgbImage, RgbaImage};
 
 use super::{write_atomic, OutputError};
 
@@ -12,13 +12,24 @@ pub fn frame_path(frames_dir: &Path, index: usize) -> PathBuf {
     frames_dir.join(format!("frame_{index:05}.png"))
 }
 
-/// Encodes `img` as an RGB PNG (the frames are opaque) with fast compression.
-pub fn encode(img: &RgbaImage, path: &Path) -> Result<Vec<u8>, OutputError> {
-    let rgb: Vec<u8> = img
-        .as_raw()
+/// The RGB bytes of `img` (the frames are opaque: alpha is dropped), row by row.
+fn rgb_bytes(img: &RgbaImage) -> Vec<u8> {
+    img.as_raw()
         .chunks_exact(4)
         .flat_map(|p| [p[0], p[1], p[2]])
-        .collect();
+        .collect()
+}
+
+/// `img` without its alpha: the pixels a frame's PNG holds.
+pub fn opaque_rgb(img: &RgbaImage) -> RgbImage {
+    // The buffer has exactly width * height * 3 bytes, so `from_raw` cannot refuse it.
+    RgbImage::from_raw(img.width(), img.height(), rgb_bytes(img))
+        .unwrap_or_else(|| RgbImage::new(img.width(), img.height()))
+}
+
+/// Encodes `img` as an RGB PNG (the frames are opaque) with fast compression.
+pub fn encode(img: &RgbaImage, path: &Path) -> Result<Vec<u8>, OutputError> {
+    let rgb = rgb_bytes(img);
     let mut out = Vec::with_capacity(rgb.len() / 3);
     PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Sub)
         .write_image(
