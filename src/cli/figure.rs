@@ -17,7 +17,7 @@ use boomsim::output::figure::{
     resistance::{self, ResistancePlot, SinkagePlot, TireCurves},
     FigureFiles,
 };
-use boomsim::physics::{Machine, Pose, PoseVar};
+use boomsim::physics::{Machine, Pose};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum FigureCommand {
@@ -90,40 +90,6 @@ pub struct MarginsArgs {
     pub step_s: Option<f64>,
 }
 
-/// The loads figure (theta1 over its joint limits) of a scenario into `out`, for other commands
-/// (the review page) that should not depend on this command's argument layout.
-pub fn loads_figure(scenario: &str, overrides: &[String], out: &Path) -> anyhow::Result<()> {
-    run_loads(LoadsArgs {
-        scenario: FigureScenarioArgs {
-            source: super::common::ScenarioArgs {
-                scenario: scenario.to_string(),
-                set: overrides.to_vec(),
-                side_tilt_deg: None,
-                inclination_deg: None,
-            },
-            out: Some(out.to_path_buf()),
-        },
-        sweep: None,
-        timing: false,
-    })
-}
-
-/// The margins figure of a render run's `frames.csv` into `out`, for other commands.
-pub fn margins_figure_from_frames(frames_csv: &Path, out: &Path) -> anyhow::Result<()> {
-    margins_from_frames(&MarginsArgs {
-        scenario: FigureScenarioArgs {
-            source: super::common::ScenarioArgs {
-                scenario: frames_csv.display().to_string(),
-                set: Vec::new(),
-                side_tilt_deg: None,
-                inclination_deg: None,
-            },
-            out: Some(out.to_path_buf()),
-        },
-        step_s: None,
-    })
-}
-
 pub fn run(cmd: FigureCommand) -> anyhow::Result<()> {
     match cmd {
         FigureCommand::Loads(a) => run_loads(a),
@@ -178,47 +144,6 @@ fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
-/// theta1 over its joint limits in 1-degree steps, refused (before any work) when the limits
-/// are so wide that it would take more than [`figure::range::MAX_POINTS`] samples.
-fn default_sweep(machine: &Machine) -> Result<Sweep, figure::FigureError> {
-    let [lo, hi] = machine.boom.limits.get(PoseVar::Theta1);
-    // Limits are stored in radians; round so that -15 deg does not read -14.999999999999998.
-    let deg = |x: f64| {
-        let d = x.to_degrees();
-        let tidy = (d * 1e9).round() / 1e9;
-        if tidy.is_finite() {
-            tidy
-        } else {
-            d
-        }
-    };
-    let grid = Grid {
-        start: deg(lo),
-        stop: deg(hi),
-        step: 1.0,
-    };
-    let max = figure::range::MAX_POINTS;
-    if grid.count() > max {
-        return Err(figure::FigureError::TooManySamples {
-            what: format!(
-                "the default sweep (theta1 over its joint limits [{}, {}] deg in 1-degree steps)",
-                figure::range::num_text(grid.start),
-                figure::range::num_text(grid.stop)
-            ),
-            count: figure::range::count_text(grid.count()),
-            max,
-            how: format!(
-                "give --sweep theta1=START:STOP:STEP with a STEP of at least {} deg over these limits (or a narrower range), or narrow boom.limits.theta1_deg",
-                figure::range::num_text(grid.least_step())
-            ),
-        });
-    }
-    Ok(Sweep {
-        var: PoseVar::Theta1,
-        grid,
-    })
-}
-
 /// Reads a small input file (a reference CSV, a frames.csv), refusing one over `max_bytes`
 /// (or an endless stream such as /dev/zero) before it fills memory.
 fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<String> {
@@ -260,7 +185,7 @@ fn run_loads(args: LoadsArgs) -> anyhow::Result<()> {
     let sc = load_scenario(&args.scenario)?;
     let sweep = match sweep {
         Some(s) => s,
-        None => default_sweep(&sc.machine)?,
+        None => loads::default_sweep(&sc.machine)?,
     };
     loads::check_sweep(&sc.machine, &sc.pose, &sweep)?;
     let dir = out_dir(&args.scenario, &sc.name);
@@ -485,7 +410,7 @@ mod tests {
     #[test]
     fn the_default_sweep_is_bounded_by_the_joint_limits() {
         let mut m = boomsim::scenario::load("paper-fig4", &[]).unwrap().machine;
-        let s = default_sweep(&m).unwrap();
+        let s = loads::default_sweep(&m).unwrap();
         assert_eq!(
             (s.grid.start, s.grid.stop, s.grid.count()),
             (-15.0, 370.0, 386)
@@ -493,7 +418,7 @@ mod tests {
         // Limits no validation may refuse: 1e7 deg, even 1e300 deg (no overflow, no panic).
         for hi_deg in [1e7, 1e300] {
             m.boom.limits.theta1_rad = [(-15f64).to_radians(), f64::to_radians(hi_deg)];
-            let e = default_sweep(&m).unwrap_err().to_string();
+            let e = loads::default_sweep(&m).unwrap_err().to_string();
             assert!(
                 e.contains("default sweep")
                     && e.contains("--sweep theta1=")

@@ -118,7 +118,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Renders `sc` into `out` (shared with `demo` and `review`) with the progress bar, refusing
+/// Renders `sc` into `out` (shared with `demo`) with the progress bar, refusing
 /// an animation of more than `max_frames` frames before any work.
 pub fn render_scenario(
     sc: &Scenario,

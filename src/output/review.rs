@@ -5,8 +5,84 @@
 //! has a thumbnail of each event's frame; clicking one jumps the video to that time. When all
 //! images have decoded and the video's metadata has loaded, the script sets
 //! `data-media="ok"` on `<body>` (or names what failed), which the headless-browser test reads.
+//!
+//! [`review_scenario`] does what `boomsim review` does: renders the animation
+//! ([`super::job::render_scenario_records`]), then builds the page ([`build_review`]) from the
+//! render's records in memory (its frames, events, event thumbnails, the resolved scenario
+//! and the run record), not from the files the render wrote, and writes it with its figures.
+//! [`html`] turns a [`Review`] into the page.
+
+use std::path::{Path, PathBuf};
 
 use base64::Engine;
+
+use super::figure::loads::{self, LoadsPlot};
+use super::figure::margins::{MarginsPlot, MarginsSeries};
+use super::figure::{self, FigureError};
+use super::frames_data::{kind_name, FrameRecord};
+use super::job::{self, JobError, JobOptions, Progress, RenderRecords};
+use super::{preflight, remove_stale_partials, write_atomic, OutputError};
+use crate::check::{pose_grid_capped, run_case, Case};
+use crate::render::AdapterChoice;
+use crate::report::PoseRecord;
+use crate::scenario::Scenario;
+use crate::sweep::grid::{GridError, GridSpec, PoseCap, PoseGrid};
+
+/// Videos up to this size are embedded in the page; larger ones are linked beside it.
+pub const EMBED_VIDEO_MAX_BYTES: u64 = 40 << 20;
+
+/// Downhill directions the review's slope case tries (as `check`'s default).
+pub const CHECK_DIRECTIONS: usize = 24;
+
+/// The figures the page shows (stems in `figures/`) and their captions: the loads figure,
+/// then the margins figure.
+pub const FIGURES: [(&str, &str); 2] = [
+    (
+        "loads_theta1",
+        "Wheel loads against turntable angle (the rest of the pose as in [pose])",
+    ),
+    (
+        "margins",
+        "Stability and mobility margins over the animation",
+    ),
+];
+
+/// What can stop a review. Each message says what to change.
+#[derive(Debug, thiserror::Error)]
+pub enum ReviewError {
+    #[error("--check-step-deg must be in (0, 90] (got {0})")]
+    CheckStep(f64),
+    #[error("--check-ext-step-m must be in (0, 10] (got {0})")]
+    CheckExtStep(f64),
+    #[error("the stability check of the review")]
+    Grid(#[source] GridError),
+    #[error("rendering `{name}`")]
+    Render {
+        name: String,
+        #[source]
+        source: JobError,
+    },
+    #[error("the animation of `{name}` has {frames} frames; the margins figure of the review takes 2 to {max}: change the animation's length (the last keyframe's time_s) or render.fps")]
+    FrameCount {
+        name: String,
+        frames: usize,
+        max: usize,
+    },
+    #[error("the render's records cover frames {first}..{end}, not the whole animation (0..{count}): review a render of every frame")]
+    NotWholeAnimation {
+        first: usize,
+        end: usize,
+        count: usize,
+    },
+    #[error("the {figure} figure of the review")]
+    Figure {
+        figure: &'static str,
+        #[source]
+        source: FigureError,
+    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
 
 /// The video, embedded or referenced beside the page.
 #[derive(Debug, Clone, PartialEq)]
@@ -262,6 +338,329 @@ pub fn html(r: &Review) -> String {
     ));
     h.push_str("</main></body></html>\n");
     h
+}
+
+/// What [`review_scenario`] does and where: the output folder (frames already rendered there
+/// are reused), the stability check's grid and limit, the adapter, the frame limit, and how
+/// the render and the steps report progress.
+pub struct ReviewOptions<'a> {
+    /// The output folder: the render's files, `figures/`, `review.html`.
+    pub out_dir: PathBuf,
+    /// Grid of the stability check (`--check-step-deg`, `--check-ext-step-m`).
+    pub check_grid: GridSpec,
+    /// Refuse a check grid of more poses than this.
+    pub max_check_poses: u64,
+    pub adapter: AdapterChoice,
+    /// Refuse an animation of more frames than this, before any work.
+    pub max_frames: usize,
+    /// The render's progress.
+    pub render_progress: Progress<'a>,
+    /// Called at the start of each step with its number (1 to 4) and what it does.
+    pub on_step: &'a (dyn Fn(usize, &str) + Sync),
+}
+
+/// What [`review_scenario`] wrote.
+#[derive(Debug, Clone)]
+pub struct ReviewOutcome {
+    /// `review.html`.
+    pub page: PathBuf,
+    pub review: Review,
+    /// The figures' files (loads, margins), in `figures/`.
+    pub figures: Vec<figure::FigureFiles>,
+    /// What the render's `run.json` records.
+    pub run: job::RunRecord,
+}
+
+/// The review's stability-check grid of a scenario; `None` when it has no rated platform load
+/// (the page then says so). Refused above `max_poses`, naming review's flags.
+pub fn check_grid(
+    sc: &Scenario,
+    spec: GridSpec,
+    max_poses: u64,
+) -> Result<Option<PoseGrid>, ReviewError> {
+    if !(spec.step_deg > 0.0 && spec.step_deg <= 90.0) {
+        return Err(ReviewError::CheckStep(spec.step_deg));
+    }
+    if !(spec.ext_step_m > 0.0 && spec.ext_step_m <= 10.0) {
+        return Err(ReviewError::CheckExtStep(spec.ext_step_m));
+    }
+    if sc.machine.boom.rated_platform_load_kg <= 0.0 {
+        return Ok(None);
+    }
+    let cap = PoseCap {
+        max_poses,
+        flag: "--max-check-poses",
+        step_flags: "--check-step-deg, --check-ext-step-m",
+    };
+    pose_grid_capped(&sc.machine, spec, cap)
+        .map(Some)
+        .map_err(ReviewError::Grid)
+}
+
+/// Renders the scenario's whole animation into `opts.out_dir` (video included), builds the
+/// page from the render's records ([`build_review`]) and writes `review.html` beside the
+/// render, its figures in `figures/`. Every bound (frame count, check grid) and every output
+/// path is checked before the first frame.
+pub fn review_scenario(
+    sc: &Scenario,
+    opts: &ReviewOptions<'_>,
+) -> Result<ReviewOutcome, ReviewError> {
+    let grid = check_grid(sc, opts.check_grid, opts.max_check_poses)?;
+    let render_err = |source| ReviewError::Render {
+        name: sc.name.clone(),
+        source,
+    };
+    let frames =
+        job::checked_frame_count(sc.animation.duration_s(), sc.render.fps(), opts.max_frames)
+            .map_err(render_err)?;
+    let max = figure::range::MAX_POINTS;
+    if !(2..=max).contains(&frames) {
+        return Err(ReviewError::FrameCount {
+            name: sc.name.clone(),
+            frames,
+            max,
+        });
+    }
+    let out = &opts.out_dir;
+    let fig_dir = out.join("figures");
+    let mut outputs = vec![out.join("review.html")];
+    for (stem, _) in FIGURES {
+        let f = figure::figure_files(&fig_dir, stem);
+        outputs.extend([f.png, f.svg, f.csv]);
+    }
+    preflight(&outputs)?;
+    remove_stale_partials(out)?;
+    (opts.on_step)(
+        1,
+        &format!("rendering the animation into {}", out.display()),
+    );
+    let records = job::render_scenario_records(
+        sc,
+        &JobOptions {
+            out_dir: out.clone(),
+            frames: None,
+            adapter: opts.adapter,
+            video: true,
+            max_frames: opts.max_frames,
+            progress: opts.render_progress,
+        },
+    )
+    .map_err(render_err)?;
+    let (review, figures) = build_review(
+        sc,
+        &records,
+        grid.as_ref(),
+        opts.check_grid,
+        out,
+        opts.on_step,
+    )?;
+    (opts.on_step)(4, "writing the page");
+    let page = out.join("review.html");
+    write_atomic(&page, html(&review).as_bytes())?;
+    Ok(ReviewOutcome {
+        page,
+        review,
+        figures,
+        run: records.run,
+    })
+}
+
+/// The page of a render, from its records in memory: the events (with the thumbnails the
+/// render kept), the loads figure of the scenario and the margins figure of the frames (both
+/// written to `out_dir/figures/`), the stability check over `check` (`None`: not run, the
+/// scenario has no rated load), and the video the render wrote to `out_dir/video.mp4`.
+/// `on_step` is called with steps 2 and 3 (events and figures; the check). Returns the page
+/// and the figures' files.
+pub fn build_review(
+    sc: &Scenario,
+    records: &RenderRecords,
+    check: Option<&PoseGrid>,
+    check_spec: GridSpec,
+    out_dir: &Path,
+    on_step: &(dyn Fn(usize, &str) + Sync),
+) -> Result<(Review, Vec<figure::FigureFiles>), ReviewError> {
+    let run = &records.run;
+    if run.frames_first != 0 || run.frames_end != run.frame_count {
+        return Err(ReviewError::NotWholeAnimation {
+            first: run.frames_first,
+            end: run.frames_end,
+            count: run.frame_count,
+        });
+    }
+    on_step(2, "events and figures (from the render's records)");
+    let events = records
+        .events
+        .iter()
+        .map(|e| EventRow {
+            time_s: e.event.time_s,
+            frame: e.event.frame,
+            kind: kind_name(e.event.kind).replace('_', " "),
+            hazard: e.hazard,
+            message: e.event.message.clone(),
+            thumbnail_png: records
+                .event_thumbnails
+                .get(&e.event.frame)
+                .and_then(|t| png_bytes(t)),
+        })
+        .collect();
+    let fig_dir = out_dir.join("figures");
+    let (loads_png, loads_files) = loads_figure(sc, &fig_dir)?;
+    let (margins_png, margins_files) =
+        margins_figure(&records.frames, &out_dir.join("frames.csv"), &fig_dir)?;
+    let figures = vec![
+        (FIGURES[0].1.to_string(), loads_png),
+        (FIGURES[1].1.to_string(), margins_png),
+    ];
+    on_step(3, "stability-standard check");
+    let (check, check_note) = check_rows(sc, check, check_spec);
+    let video_path = out_dir.join("video.mp4");
+    let video = match std::fs::metadata(&video_path) {
+        Ok(m) if m.len() <= EMBED_VIDEO_MAX_BYTES => {
+            VideoRef::Embedded(std::fs::read(&video_path).map_err(super::io_err(&video_path))?)
+        }
+        Ok(_) => VideoRef::Beside("video.mp4".into()),
+        Err(_) => VideoRef::None,
+    };
+    let facts = vec![
+        (
+            "scenario".to_string(),
+            format!("{} ({})", run.name, run.origin),
+        ),
+        (
+            "adapter".to_string(),
+            run.adapter
+                .as_ref()
+                .map(|a| a.to_string())
+                .unwrap_or_else(|| "frames reused".into()),
+        ),
+        (
+            "frames".to_string(),
+            format!(
+                "{} at {} fps, {}x{}",
+                run.frame_count, run.fps, run.width_px, run.height_px
+            ),
+        ),
+        ("boomsim".to_string(), run.version.to_string()),
+    ];
+    let review = Review {
+        title: format!("boomsim review: {}", run.name),
+        subtitle: sc.spec.description.clone(),
+        video,
+        events,
+        figures,
+        check,
+        check_note,
+        scenario_toml: run.scenario_resolved_toml.clone(),
+        facts,
+    };
+    Ok((review, vec![loads_files, margins_files]))
+}
+
+/// A thumbnail as PNG bytes; `None` (no thumbnail on the page) if encoding fails.
+fn png_bytes(img: &image::RgbImage) -> Option<Vec<u8>> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    image::DynamicImage::ImageRgb8(img.clone())
+        .write_to(&mut out, image::ImageFormat::Png)
+        .ok()?;
+    Some(out.into_inner())
+}
+
+/// The loads figure of the scenario (its default sweep around `[pose]`), written into
+/// `fig_dir`; returns its PNG and its files.
+fn loads_figure(
+    sc: &Scenario,
+    fig_dir: &Path,
+) -> Result<(Vec<u8>, figure::FigureFiles), ReviewError> {
+    let err = |source| ReviewError::Figure {
+        figure: "loads",
+        source,
+    };
+    let sweep = loads::default_sweep(&sc.machine).map_err(err)?;
+    loads::check_sweep(&sc.machine, &sc.pose, &sweep).map_err(err)?;
+    let series = loads::sweep_loads(&sc.machine, &sc.pose, &sweep, &|| {}).map_err(err)?;
+    let drawn = figure::render(&LoadsPlot::new(&series, &sc.name, &sc.pose)).map_err(err)?;
+    let csv = series.to_table().map_err(err)?.to_csv();
+    let files = figure::write_rendered(fig_dir, FIGURES[0].0, &drawn, &csv).map_err(err)?;
+    Ok((drawn.png, files))
+}
+
+/// The margins of the render's frames, as `figure margins` reads them from its `frames.csv`
+/// (every column present, a null an empty cell; no threshold line).
+pub fn margins_of_frames(frames: &[FrameRecord]) -> MarginsSeries {
+    let col = |f: fn(&FrameRecord) -> Option<f64>| Some(frames.iter().map(f).collect());
+    MarginsSeries {
+        time_s: frames.iter().map(|f| f.time_s).collect(),
+        stability_margin_m: col(|f| Some(f.solve.stability_margin_m)),
+        ratios: [
+            col(|f| f.solve.longitudinal_margin),
+            col(|f| f.solve.lateral_margin),
+            col(|f| f.solve.stability_moment_ratio),
+        ],
+        rollover: Some(frames.iter().map(|f| f.solve.rollover).collect()),
+        margin_threshold_m: None,
+    }
+}
+
+/// The margins figure of the frames, subtitled with the `frames.csv` they were written to,
+/// written into `fig_dir`; returns its PNG and its files.
+fn margins_figure(
+    frames: &[FrameRecord],
+    frames_csv: &Path,
+    fig_dir: &Path,
+) -> Result<(Vec<u8>, figure::FigureFiles), ReviewError> {
+    let err = |source| ReviewError::Figure {
+        figure: "margins",
+        source,
+    };
+    let series = margins_of_frames(frames);
+    let plot = MarginsPlot {
+        series: &series,
+        title: "Stability and mobility margins over time".into(),
+        subtitle: format!("from {}", frames_csv.display()),
+    };
+    let drawn = figure::render(&plot).map_err(err)?;
+    let csv = series.to_table().map_err(err)?.to_csv();
+    let files = figure::write_rendered(fig_dir, FIGURES[1].0, &drawn, &csv).map_err(err)?;
+    Ok((drawn.png, files))
+}
+
+/// Both cases of the standard over `grid`, as rows and a note.
+fn check_rows(sc: &Scenario, grid: Option<&PoseGrid>, spec: GridSpec) -> (Vec<CheckRow>, String) {
+    let Some(grid) = grid else {
+        return (
+            Vec::new(),
+            "boom.rated_platform_load_kg is 0: no check.".into(),
+        );
+    };
+    let rated = sc.machine.boom.rated_platform_load_kg;
+    let rows = Case::standard()
+        .iter()
+        .map(|c| {
+            let r = run_case(&sc.machine, c, grid, CHECK_DIRECTIONS);
+            let p = PoseRecord::from(&r.worst_pose);
+            CheckRow {
+                name: format!("{} ({:.0} kg)", c.name, c.load_factor * rated),
+                passed: r.passed,
+                worst: format!(
+                    "theta1 {:.1}, theta3 {:.1}, theta4 {:.1} deg, ext {:.2} m: margin {:.3} m to the {} edge{}",
+                    p.theta1_deg,
+                    p.theta3_deg,
+                    p.theta4_deg,
+                    p.ext_m,
+                    r.worst_margin_m,
+                    r.worst_edge,
+                    r.worst_downhill_deg
+                        .map(|d| format!(", downhill towards {d:.0} deg"))
+                        .unwrap_or_default()
+                ),
+            }
+        })
+        .collect();
+    let note = format!(
+        "Rated platform load {rated:.0} kg; grid {} deg / {} m; firm ground (support polygon only). A screening of the ANSI/SAIA A92.2 stability criterion, not a certification.",
+        spec.step_deg, spec.ext_step_m
+    );
+    (rows, note)
 }
 
 #[cfg(test)]

@@ -30,6 +30,48 @@ pub struct LoadsSeries {
     pub normal_weight_n: Vec<f64>,
 }
 
+/// The sweep of the loads figure when none is given (`figure loads`, the review page): theta1
+/// over its joint limits in 1-degree steps, refused (before any work) when the limits are so
+/// wide that it would take more than [`super::range::MAX_POINTS`] samples.
+pub fn default_sweep(machine: &Machine) -> Result<Sweep, FigureError> {
+    let [lo, hi] = machine.boom.limits.get(PoseVar::Theta1);
+    // Limits are stored in radians; round so that -15 deg does not read -14.999999999999998.
+    let deg = |x: f64| {
+        let d = x.to_degrees();
+        let tidy = (d * 1e9).round() / 1e9;
+        if tidy.is_finite() {
+            tidy
+        } else {
+            d
+        }
+    };
+    let grid = super::range::Grid {
+        start: deg(lo),
+        stop: deg(hi),
+        step: 1.0,
+    };
+    let max = super::range::MAX_POINTS;
+    if grid.count() > max {
+        return Err(FigureError::TooManySamples {
+            what: format!(
+                "the default sweep (theta1 over its joint limits [{}, {}] deg in 1-degree steps)",
+                super::range::num_text(grid.start),
+                super::range::num_text(grid.stop)
+            ),
+            count: super::range::count_text(grid.count()),
+            max,
+            how: format!(
+                "give --sweep theta1=START:STOP:STEP with a STEP of at least {} deg over these limits (or a narrower range), or narrow boom.limits.theta1_deg",
+                super::range::num_text(grid.least_step())
+            ),
+        });
+    }
+    Ok(Sweep {
+        var: PoseVar::Theta1,
+        grid,
+    })
+}
+
 /// Checks, before any work, that every pose of the sweep is inside the joint limits: the swept
 /// variable at both ends of its grid, and the other variables at the base pose.
 pub fn check_sweep(machine: &Machine, base: &Pose, sweep: &Sweep) -> Result<(), FigureError> {
