@@ -114,8 +114,38 @@ fn worse(a: f64, b: f64) -> bool {
     (a.is_nan() && !b.is_nan()) || a < b
 }
 
-/// The worst (margin, pose, ground index) of a part of the grid and its evaluation count.
-type Worst = ((f64, Pose, usize), u64);
+/// The worst pose of a part of the grid, and how many evaluations that part took.
+#[derive(Debug, Clone, Copy)]
+struct Worst {
+    margin_m: f64,
+    pose: Pose,
+    /// Index of the ground (downhill direction) the worst margin was found on.
+    ground: usize,
+    evaluations: u64,
+}
+
+impl Worst {
+    /// Keeps the evaluation `(margin_m, pose, ground)` if it is worse than the worst so far.
+    fn add(&mut self, margin_m: f64, pose: Pose, ground: usize) {
+        self.evaluations += 1;
+        if worse(margin_m, self.margin_m) {
+            (self.margin_m, self.pose, self.ground) = (margin_m, pose, ground);
+        }
+    }
+
+    /// The worse of two parts (the first of equal margins), with both parts' evaluations.
+    fn merge(self, later: Worst) -> Worst {
+        let worst = if worse(later.margin_m, self.margin_m) {
+            later
+        } else {
+            self
+        };
+        Worst {
+            evaluations: self.evaluations + later.evaluations,
+            ..worst
+        }
+    }
+}
 
 /// Runs one case over the grid.
 pub fn run_case(machine: &Machine, case: &Case, grid: &PoseGrid, directions: usize) -> CaseResult {
@@ -137,12 +167,22 @@ pub fn run_case(machine: &Machine, case: &Case, grid: &PoseGrid, directions: usi
         .collect();
     let hull = support_polygon(&solve::contact_points(&m));
     let first = grid.pose(0, 0);
-    let none: Worst = ((f64::INFINITY, first, 0), 0);
+    let none = Worst {
+        margin_m: f64::INFINITY,
+        pose: first,
+        ground: 0,
+        evaluations: 0,
+    };
     // Parallel over the outer tuples, theta1 inside; the reduction keeps the earliest of equal
     // margins, so the worst pose does not depend on the thread count.
     // The grid is bounded (PoseGrid's limit), so its outer count fits a usize.
     let n_outer = grid.n_outer() as usize;
-    let ((margin, pose, gi), n) = (0..n_outer)
+    let Worst {
+        margin_m: margin,
+        pose,
+        ground: gi,
+        evaluations: n,
+    } = (0..n_outer)
         .into_par_iter()
         .map(|o| {
             let mut best = none;
@@ -153,21 +193,12 @@ pub fn run_case(machine: &Machine, case: &Case, grid: &PoseGrid, directions: usi
                 let (_, cog) = mass::centre_of_gravity(&masses);
                 for (gi, g) in g_dirs.iter().enumerate() {
                     let (_, margin) = nearest_edge(&hull, ground_point_of(cog, *g));
-                    best.1 += 1;
-                    if worse(margin, best.0 .0) {
-                        best.0 = (margin, pose, gi);
-                    }
+                    best.add(margin, pose, gi);
                 }
             }
             best
         })
-        .reduce(
-            || none,
-            |x, y| {
-                let w = if worse(y.0 .0, x.0 .0) { y.0 } else { x.0 };
-                (w, x.1 + y.1)
-            },
-        );
+        .reduce(|| none, Worst::merge);
     let boom = kinematics::forward(&m.boom, &pose);
     let masses = mass::point_masses(&m, &boom);
     let (_, cog) = mass::centre_of_gravity(&masses);

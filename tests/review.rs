@@ -36,13 +36,10 @@ fn chromium_args(profile: &Path) -> Vec<String> {
 
 #[test]
 fn review_page_loads_offline_with_its_video_images_and_events() {
-    let Some(browser) = chromium() else {
-        if std::env::var_os("BOOMSIM_REQUIRE_CHROMIUM").is_some() {
-            panic!("chromium is required (BOOMSIM_REQUIRE_CHROMIUM is set) but was not found");
-        }
-        eprintln!("SKIPPED: no chromium on PATH (install the Debian package `chromium`)");
-        return;
-    };
+    let browser = chromium();
+    if browser.is_none() && std::env::var_os("BOOMSIM_REQUIRE_CHROMIUM").is_some() {
+        panic!("chromium is required (BOOMSIM_REQUIRE_CHROMIUM is set) but was not found");
+    }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("liftoff");
     let status = Command::new(env!("CARGO_BIN_EXE_boomsim"))
@@ -74,6 +71,32 @@ fn review_page_loads_offline_with_its_video_images_and_events() {
         !text.contains("src=\"http"),
         "nothing is fetched from outside"
     );
+    // The page's events (built from the render's records in memory) are the ones the render
+    // wrote to events.json, each with the thumbnail of its frame.
+    let events: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("events.json")).unwrap()).unwrap();
+    let events = events["events"].as_array().unwrap();
+    assert!(!events.is_empty());
+    assert!(text.contains(&format!("<h2>Events ({})</h2>", events.len())));
+    for e in events {
+        let frame = e["frame"].as_u64().unwrap();
+        assert!(
+            text.contains(&format!("<img class=\"thumb\" alt=\"frame {frame}\"")),
+            "no thumbnail of frame {frame}"
+        );
+        let kind = e["kind"].as_str().unwrap().replace('_', " ");
+        assert!(
+            text.contains(&format!("<td class=\"kind\">{kind}")),
+            "{kind}"
+        );
+    }
+
+    let Some(browser) = browser else {
+        eprintln!(
+            "SKIPPED the browser part: no chromium on PATH (install the Debian package `chromium`)"
+        );
+        return;
+    };
 
     let url = format!("file://{}", page.display());
     let profile = dir.path().join("profile");

@@ -15,8 +15,19 @@ use crate::report::PoseRecord;
 use crate::scenario::Scenario;
 use crate::sweep::grid::{GridError, GridSpec};
 
-/// The worst poses' images: level case, slope case.
-pub const WORST_PNGS: [&str; 2] = ["worst_level.png", "worst_slope.png"];
+/// The worst pose's image of the level case.
+pub const WORST_LEVEL_PNG: &str = "worst_level.png";
+/// The worst pose's image of the slope case.
+pub const WORST_SLOPE_PNG: &str = "worst_slope.png";
+
+/// The file name of a case's worst-pose image: [`WORST_LEVEL_PNG`] or [`WORST_SLOPE_PNG`].
+pub fn worst_png(case: &Case) -> &'static str {
+    if case.slope_deg == 0.0 {
+        WORST_LEVEL_PNG
+    } else {
+        WORST_SLOPE_PNG
+    }
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -121,7 +132,7 @@ pub fn run_check(sc: &Scenario, opts: &CheckOptions) -> Result<CheckReport, Repo
     let json_path = dir.join("check.json");
     let mut outputs = vec![json_path.clone()];
     if opts.render.is_some() {
-        outputs.extend(WORST_PNGS.iter().map(|n| dir.join(n)));
+        outputs.extend(Case::standard().iter().map(|c| dir.join(worst_png(c))));
     }
     preflight(&outputs)?;
     remove_stale_partials(dir)?;
@@ -162,7 +173,7 @@ pub fn run_check(sc: &Scenario, opts: &CheckOptions) -> Result<CheckReport, Repo
         // One renderer for both stills (same size), opened only here.
         let mut renderer: Option<Renderer> = None;
         for (i, r) in results.iter().enumerate() {
-            let name = WORST_PNGS[usize::from(r.case.slope_deg != 0.0)];
+            let name = worst_png(&r.case);
             let path = dir.join(name);
             let img = render_worst(sc, r, adapter, &mut renderer).map_err(|source| {
                 ReportError::Worst {

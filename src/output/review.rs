@@ -34,18 +34,24 @@ pub const EMBED_VIDEO_MAX_BYTES: u64 = 40 << 20;
 /// Downhill directions the review's slope case tries (as `check`'s default).
 pub const CHECK_DIRECTIONS: usize = 24;
 
-/// The figures the page shows (stems in `figures/`) and their captions: the loads figure,
-/// then the margins figure.
-pub const FIGURES: [(&str, &str); 2] = [
-    (
-        "loads_theta1",
-        "Wheel loads against turntable angle (the rest of the pose as in [pose])",
-    ),
-    (
-        "margins",
-        "Stability and mobility margins over the animation",
-    ),
-];
+/// A figure the page shows: its files' stem in `figures/` and its caption.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReviewFigure {
+    pub stem: &'static str,
+    pub caption: &'static str,
+}
+
+/// The wheel loads against theta1 (the scenario's default sweep around `[pose]`).
+pub const LOADS_FIGURE: ReviewFigure = ReviewFigure {
+    stem: "loads_theta1",
+    caption: "Wheel loads against turntable angle (the rest of the pose as in [pose])",
+};
+
+/// The margins over the animation, from the render's frames.
+pub const MARGINS_FIGURE: ReviewFigure = ReviewFigure {
+    stem: "margins",
+    caption: "Stability and mobility margins over the animation",
+};
 
 /// What can stop a review. Each message says what to change.
 #[derive(Debug, thiserror::Error)]
@@ -424,8 +430,8 @@ pub fn review_scenario(
     let out = &opts.out_dir;
     let fig_dir = out.join("figures");
     let mut outputs = vec![out.join("review.html")];
-    for (stem, _) in FIGURES {
-        let f = figure::figure_files(&fig_dir, stem);
+    for fig in [LOADS_FIGURE, MARGINS_FIGURE] {
+        let f = figure::figure_files(&fig_dir, fig.stem);
         outputs.extend([f.png, f.svg, f.csv]);
     }
     preflight(&outputs)?;
@@ -508,8 +514,8 @@ pub fn build_review(
     let (margins_png, margins_files) =
         margins_figure(&records.frames, &out_dir.join("frames.csv"), &fig_dir)?;
     let figures = vec![
-        (FIGURES[0].1.to_string(), loads_png),
-        (FIGURES[1].1.to_string(), margins_png),
+        (LOADS_FIGURE.caption.to_string(), loads_png),
+        (MARGINS_FIGURE.caption.to_string(), margins_png),
     ];
     on_step(3, "stability-standard check");
     let (check, check_note) = check_rows(sc, check, check_spec);
@@ -580,7 +586,7 @@ fn loads_figure(
     let series = loads::sweep_loads(&sc.machine, &sc.pose, &sweep, &|| {}).map_err(err)?;
     let drawn = figure::render(&LoadsPlot::new(&series, &sc.name, &sc.pose)).map_err(err)?;
     let csv = series.to_table().map_err(err)?.to_csv();
-    let files = figure::write_rendered(fig_dir, FIGURES[0].0, &drawn, &csv).map_err(err)?;
+    let files = figure::write_rendered(fig_dir, LOADS_FIGURE.stem, &drawn, &csv).map_err(err)?;
     Ok((drawn.png, files))
 }
 
@@ -620,7 +626,7 @@ fn margins_figure(
     };
     let drawn = figure::render(&plot).map_err(err)?;
     let csv = series.to_table().map_err(err)?.to_csv();
-    let files = figure::write_rendered(fig_dir, FIGURES[1].0, &drawn, &csv).map_err(err)?;
+    let files = figure::write_rendered(fig_dir, MARGINS_FIGURE.stem, &drawn, &csv).map_err(err)?;
     Ok((drawn.png, files))
 }
 
@@ -690,6 +696,38 @@ mod tests {
             scenario_toml: "name = \"x\" # <b>".into(),
             facts: vec![],
         }
+    }
+
+    /// The margins the page draws from the records in memory are the ones `figure margins`
+    /// reads back from the `frames.csv` written from the same records (nulls, rollover and all).
+    #[test]
+    fn margins_from_the_records_are_the_margins_of_their_frames_csv() {
+        let sc = crate::scenario::load("side-slope-rollover", &[]).unwrap();
+        let n = 12;
+        let duration_s = sc.animation.duration_s();
+        let mut frames: Vec<FrameRecord> = (0..n)
+            .map(|i| {
+                let t = duration_s * i as f64 / (n - 1) as f64;
+                let r = crate::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap();
+                FrameRecord::new(i, t, &r)
+            })
+            .collect();
+        // A ratio that does not apply (no side force, nothing overturning): an empty cell.
+        frames[3].solve.lateral_margin = None;
+        frames[4].solve.stability_moment_ratio = None;
+        let series = margins_of_frames(&frames);
+        // Both rollover states occur in this animation.
+        let rollover = series.rollover.as_ref().unwrap();
+        assert!(rollover.contains(&true) && rollover.contains(&false));
+        let dir = tempfile::tempdir().unwrap();
+        let mut data = super::super::frames_data::FrameData::create(dir.path()).unwrap();
+        for f in &frames {
+            data.push(f).unwrap();
+        }
+        data.finish().unwrap();
+        let csv = std::fs::read_to_string(dir.path().join("frames.csv")).unwrap();
+        let read = crate::output::figure::margins::parse_frames("frames.csv", &csv).unwrap();
+        assert_eq!(series, read);
     }
 
     #[test]
