@@ -506,7 +506,7 @@ pub fn build_review(
             thumbnail_png: records
                 .event_thumbnails
                 .get(&e.event.frame)
-                .and_then(|t| png_bytes(t)),
+                .and_then(png_bytes),
         })
         .collect();
     let fig_dir = out_dir.join("figures");
