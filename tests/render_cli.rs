@@ -165,3 +165,65 @@ fn the_library_render_job_writes_what_the_command_writes_and_reports_progress() 
     }
     assert!(!lib_out.join("video.mp4").exists());
 }
+
+#[test]
+fn the_records_kept_in_memory_are_the_files_written_with_a_thumbnail_of_each_event_frame() {
+    use boomsim::output::job::{render_scenario_records, JobOptions, THUMBNAIL_PX};
+    if !cli_support::has_cpu_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sc = boomsim::scenario::load(
+        "liftoff",
+        &[
+            "render.width_px=96".into(),
+            "render.height_px=54".into(),
+            "render.msaa=1".into(),
+            "render.fps=4".into(),
+        ],
+    )
+    .unwrap();
+    // Frames 8..12 of 33: a lift-off at 9 and a low margin at 11, and frames without events.
+    let rec = render_scenario_records(
+        &sc,
+        &JobOptions {
+            frames: Some((8, Some(12))),
+            adapter: boomsim::render::AdapterChoice::Cpu,
+            video: false,
+            ..JobOptions::new(dir.path())
+        },
+    )
+    .unwrap();
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(name)).unwrap()).unwrap()
+    };
+    assert_eq!(rec.frames.len(), 4);
+    assert_eq!(
+        serde_json::to_value(&rec.frames).unwrap(),
+        read("frames.json")
+    );
+    assert_eq!(
+        serde_json::to_value(&rec.events).unwrap(),
+        read("events.json")["events"]
+    );
+    assert_eq!(serde_json::to_value(&rec.run).unwrap(), read("run.json"));
+    // A thumbnail of every frame with events and of no other, the frame's PNG scaled down.
+    let event_frames: std::collections::BTreeSet<usize> =
+        rec.events.iter().map(|e| e.event.frame).collect();
+    assert!(!event_frames.is_empty(), "liftoff has events");
+    assert_eq!(
+        rec.event_thumbnails
+            .keys()
+            .copied()
+            .collect::<std::collections::BTreeSet<_>>(),
+        event_frames
+    );
+    for (frame, thumb) in &rec.event_thumbnails {
+        let png = boomsim::output::png::frame_path(&dir.path().join("frames"), *frame);
+        let want = image::open(&png)
+            .unwrap()
+            .thumbnail(THUMBNAIL_PX, THUMBNAIL_PX)
+            .to_rgb8();
+        assert_eq!(thumb, &want, "frame {frame}");
+    }
+}
