@@ -731,6 +731,48 @@ mod tests {
     }
 
     #[test]
+    fn an_animation_too_long_for_the_margins_figure_is_refused_before_the_render() {
+        let sc = crate::scenario::load(
+            "paper-fig4",
+            &[
+                "animation.keyframes[1].time_s=100".into(),
+                "render.fps=120".into(),
+            ],
+        )
+        .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let e = review_scenario(
+            &sc,
+            &ReviewOptions {
+                out_dir: dir.path().join("out"),
+                check_grid: GridSpec {
+                    step_deg: 30.0,
+                    ext_step_m: 1.0,
+                },
+                max_check_poses: 1_000_000,
+                adapter: AdapterChoice::Cpu,
+                max_frames: job::DEFAULT_MAX_FRAMES,
+                render_progress: Progress::Quiet,
+                on_step: &|_, _| panic!("no step may start"),
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ReviewError::FrameCount {
+                    frames: 12001,
+                    max: 10_000,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().contains("render.fps"), "{e}");
+        assert!(!dir.path().join("out").exists(), "nothing was written");
+    }
+
+    #[test]
     fn events_after_a_rollover_are_marked_hypothetical() {
         let mut r = review();
         assert!(!html(&r).contains("<p class=\"hypothetical\">"));
