@@ -238,8 +238,8 @@ fn bench(
         println!(
             "CPU time per frame (all threads): render alone {:.1} ms; end to end {:.1} ms in boomsim + {:.1} ms in ffmpeg",
             c0 * 1e3 / n,
-            (c2.0 - c1.0) * 1e3 / n,
-            (c2.1 - c1.1) * 1e3 / n
+            (c2.process_s - c1.process_s) * 1e3 / n,
+            (c2.children_s - c1.children_s) * 1e3 / n
         );
     }
     if let Ok(load) = std::fs::read_to_string("/proc/loadavg") {

@@ -755,9 +755,18 @@ pub struct RenderAlone {
     pub cpu_s: Option<f64>,
 }
 
+/// CPU time used so far, from /proc/self/stat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CpuTimes {
+    /// By this process, all threads (user + system, s).
+    pub process_s: f64,
+    /// By its waited-for children (ffmpeg), user + system (s).
+    pub children_s: f64,
+}
+
 /// CPU seconds used so far by this process (all threads) and by its waited-for children
 /// (ffmpeg), from /proc/self/stat; `None` where there is no /proc.
-pub fn process_cpu_s() -> Option<(f64, f64)> {
+pub fn process_cpu_s() -> Option<CpuTimes> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
     // Fields after the parenthesised command name; utime is field 14 (index 11 here).
     let rest = stat.rsplit_once(')')?.1;
@@ -766,10 +775,10 @@ pub fn process_cpu_s() -> Option<(f64, f64)> {
         .map(|x| x.parse().unwrap_or(0.0))
         .collect();
     let tick = 100.0; // USER_HZ on Linux
-    Some((
-        (f.get(11)? + f.get(12)?) / tick,
-        (f.get(13)? + f.get(14)?) / tick,
-    ))
+    Some(CpuTimes {
+        process_s: (f.get(11)? + f.get(12)?) / tick,
+        children_s: (f.get(13)? + f.get(14)?) / tick,
+    })
 }
 
 /// Solves, builds and renders the scenario's frames `frames` (at `t = i / fps`, without the
@@ -832,7 +841,9 @@ pub fn render_alone(
         render_s,
         total_s: t_all.elapsed().as_secs_f64(),
         triangles,
-        cpu_s: cpu0.zip(process_cpu_s()).map(|(a, b)| b.0 - a.0),
+        cpu_s: cpu0
+            .zip(process_cpu_s())
+            .map(|(a, b)| b.process_s - a.process_s),
     })
 }
 
