@@ -11,17 +11,50 @@
 
 use super::model::Soil;
 
+/// A soil's Mohr-Coulomb shear strength, with `tan(phi)` taken once (the sweep evaluates it
+/// for every pose and wheel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShearStrength {
+    pub cohesion_pa: f64,
+    pub tan_friction: f64,
+}
+
+impl ShearStrength {
+    pub fn of(soil: &Soil) -> ShearStrength {
+        ShearStrength {
+            cohesion_pa: soil.cohesion_pa,
+            tan_friction: soil.friction_angle_rad.tan(),
+        }
+    }
+
+    /// Shear capacity of one contact patch (N): `A c + W tan(phi)`.
+    #[inline(always)]
+    pub fn capacity_n(self, contact_area_m2: f64, load_n: f64) -> f64 {
+        contact_area_m2 * self.cohesion_pa + load_n * self.tan_friction
+    }
+}
+
 /// Shear capacity of one contact patch (N).
 pub fn shear_capacity_n(soil: &Soil, contact_area_m2: f64, load_n: f64) -> f64 {
-    contact_area_m2 * soil.cohesion_pa + load_n * soil.friction_angle_rad.tan()
+    ShearStrength::of(soil).capacity_n(contact_area_m2, load_n)
 }
 
 /// Capacity over demand, `None` when there is no demand, or a demand so small against the
 /// capacity that their ratio is beyond f64's range (unbounded either way).
 pub fn margin(capacity_n: f64, demand_n: f64) -> Option<f64> {
-    (demand_n > 0.0)
-        .then(|| capacity_n / demand_n)
-        .filter(|m| m.is_finite())
+    let m = margin_or_nan(capacity_n, demand_n);
+    (!m.is_nan()).then_some(m)
+}
+
+/// [`margin`] as a plain number, NaN for `None` (branch-free, for the sweep's loops).
+#[inline(always)]
+pub fn margin_or_nan(capacity_n: f64, demand_n: f64) -> f64 {
+    let m = capacity_n / demand_n;
+    if demand_n > 0.0 && m.is_finite() {
+        m
+    } else {
+        f64::NAN
+    }
 }
 
 #[cfg(test)]

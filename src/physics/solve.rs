@@ -7,7 +7,7 @@ use super::mass::{self, PointMass};
 use super::mobility;
 use super::model::{Machine, Pose, PoseVar, WheelId};
 use super::num::Sig;
-use super::stability::{self, Stability};
+use super::stability::{self, Edge, Stability};
 use super::statics::{self, Reactions, StaticsError, Support};
 use super::terra::{self, TerraError, TireState};
 use super::warning::{PoseWarning, Warning};
@@ -135,13 +135,14 @@ pub fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass
 
 /// Loads at the moment of tipping when there is no equilibrium: the whole normal weight on the
 /// tipping edge's two wheels, split by where the weight point projects onto that edge.
-fn tipping_reactions(
+#[inline]
+pub fn tipping_reactions(
     contacts: &[DVec2; 4],
-    stab: &Stability,
+    edge: Edge,
     normal_n: f64,
     point: DVec2,
 ) -> Reactions {
-    let (i, j) = (stab.tipping_edge.from.index(), stab.tipping_edge.to.index());
+    let (i, j) = (edge.from.index(), edge.to.index());
     let (a, b) = (contacts[i], contacts[j]);
     let t = ((point - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
     let mut load_n = [0.0; 4];
@@ -196,7 +197,12 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
                         edge: stab.tipping_edge,
                     },
                 });
-                tipping_reactions(&contacts, &stab, load.normal_n, load.point_in_truck)
+                tipping_reactions(
+                    &contacts,
+                    stab.tipping_edge,
+                    load.normal_n,
+                    load.point_in_truck,
+                )
             }
             Err(e) => return Err(e.into()),
         };
@@ -205,6 +211,7 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
             && reactions.compression_m.iter().all(|v| v.is_finite()),
         PoseQuantity::WheelLoads,
     )?;
+    let shear = mobility::ShearStrength::of(&machine.soil);
     let mut wheels = Vec::with_capacity(4);
     for w in WheelId::ALL {
         let i = w.index();
@@ -229,11 +236,7 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
             wheel: Some(w),
             warning: warning.clone(),
         }));
-        let cap = mobility::shear_capacity_n(
-            &machine.soil,
-            state.contact_area_m2,
-            reactions.load_n[i].max(0.0),
-        );
+        let cap = shear.capacity_n(state.contact_area_m2, reactions.load_n[i].max(0.0));
         wheels.push(WheelResult {
             id: w,
             normal_load_n: reactions.load_n[i].max(0.0),

@@ -67,13 +67,10 @@ fn wheel_list(in_contact: &[bool; 4]) -> String {
         .join(", ")
 }
 
-/// Solve the plane for the supports flagged in `active`.
-pub fn solve_set(
-    supports: &[Support; 4],
-    active: [bool; 4],
-    normal_n: f64,
-    point: DVec2,
-) -> Result<Reactions, StaticsError> {
+/// The statics matrix of a contact set: `Σ k r r^T` over the supports flagged in `active`,
+/// with `r = (1, x, y)`.
+#[inline]
+pub fn set_matrix(supports: &[Support; 4], active: [bool; 4]) -> DMat3 {
     let mut a = DMat3::ZERO;
     for (s, _) in supports.iter().zip(active).filter(|(_, on)| *on) {
         let k = s.stiffness_n_per_m;
@@ -81,9 +78,35 @@ pub fn solve_set(
         // Outer product k r r^T, column by column.
         a += DMat3::from_cols(r * (k * r.x), r * (k * r.y), r * (k * r.z));
     }
+    a
+}
+
+/// Whether a set matrix can be solved: its determinant is not negligible against the cube of
+/// its stiffness sum.
+#[inline]
+fn solvable(a: &DMat3) -> bool {
     let det = a.determinant();
     let scale = a.x_axis.x.powi(3).max(f64::MIN_POSITIVE);
-    if !(det.abs() > 1e-12 * scale) {
+    det.abs() > 1e-12 * scale
+}
+
+/// The inverse of [`set_matrix`], `None` when the set is degenerate (the case where
+/// [`solve_set`] fails with [`StaticsError::Degenerate`] or [`StaticsError::NoStiffness`]).
+#[inline]
+pub fn set_inverse(supports: &[Support; 4], active: [bool; 4]) -> Option<DMat3> {
+    let a = set_matrix(supports, active);
+    solvable(&a).then(|| a.inverse())
+}
+
+/// Solve the plane for the supports flagged in `active`.
+pub fn solve_set(
+    supports: &[Support; 4],
+    active: [bool; 4],
+    normal_n: f64,
+    point: DVec2,
+) -> Result<Reactions, StaticsError> {
+    let a = set_matrix(supports, active);
+    if !solvable(&a) {
         let limp = WheelId::ALL.into_iter().find(|w| {
             let k = supports[w.index()].stiffness_n_per_m;
             active[w.index()] && !(k > 0.0 && k.is_finite())
@@ -96,7 +119,8 @@ pub fn solve_set(
             None => StaticsError::Degenerate { in_contact: active },
         });
     }
-    let plane = a.inverse() * DVec3::new(normal_n, normal_n * point.x, normal_n * point.y);
+    let rhs = DVec3::new(normal_n, normal_n * point.x, normal_n * point.y);
+    let plane = a.inverse() * rhs;
     let mut load_n = [0.0; 4];
     let mut compression_m = [0.0; 4];
     for i in 0..4 {
@@ -114,8 +138,17 @@ pub fn solve_set(
     })
 }
 
-/// Relative tolerance below which a reaction or a lifted compression counts as zero.
-const SIGN_TOL: f64 = 1e-12;
+/// Relative tolerance below which a reaction (against the normal weight) or a lifted wheel's
+/// compression (against the largest compression of the solved plane) counts as zero.
+pub const SIGN_TOL: f64 = 1e-12;
+
+/// The five-set rule's test of one solved set: every wheel in contact pushes
+/// (`R >= -SIGN_TOL W`) and every lifted wheel is clear of the ground on the solved plane
+/// (`w <= SIGN_TOL max|w|`).
+#[inline]
+pub fn is_admissible(r: &Reactions, normal_n: f64) -> bool {
+    admissible(r, normal_n, compression_scale(r))
+}
 
 fn admissible(r: &Reactions, normal_n: f64, scale_m: f64) -> bool {
     (0..4).all(|i| {

@@ -20,6 +20,13 @@
 //! polygon (rollover: the tipping-edge loads of `solve_pose`), or a load falls where the tire
 //! table defers to the exact solve.
 //!
+//! One physics: what the kernel shares with `solve_pose` it takes from the physics module
+//! itself: the contact sets' matrices and inverses ([`set_inverse`]), the sign tolerance and
+//! the five-set test ([`SIGN_TOL`], [`is_admissible`]), the tipping-edge loads
+//! ([`tipping_reactions`]), the shear capacity ([`ShearStrength`]) and the mobility margins
+//! ([`margin_or_nan`]). Only the tabulated tire response ([`TireTable`]) and the linearisation
+//! in theta1 are its own.
+//!
 //! Agreement with [`direct`] (which is `physics::solve_pose` plus the per-pose interference
 //! test), checked by `tests/sweep_fast_vs_direct.rs` on a seeded random sample: loads and
 //! resistances within [`LOAD_TOL_REL`] of the normal weight and [`RX_TOL_REL`] relative, margins
@@ -34,9 +41,10 @@ use super::simd::{Body, SupportedIsa};
 use super::tire_table::TireTable;
 use crate::physics::kinematics::{forward, BoomState};
 use crate::physics::mass::{gravity_dir_in_truck, weight_load};
-use crate::physics::solve::{contact_points, posed_masses, supports};
+use crate::physics::mobility::{margin_or_nan, ShearStrength};
+use crate::physics::solve::{contact_points, posed_masses, supports, tipping_reactions};
 use crate::physics::stability::{nearest_edge, support_polygon};
-use crate::physics::statics::Support;
+use crate::physics::statics::{is_admissible, set_inverse, Reactions, Support, SIGN_TOL};
 use crate::physics::{solve_pose, Machine, Pose, PoseVar, WheelId};
 
 /// Stated bound on reaction differences, relative to the normal weight.
@@ -46,9 +54,6 @@ pub const LOAD_TOL_REL: f64 = 1e-9;
 pub const RX_TOL_REL: f64 = 1e-6;
 /// Stated bound on stability margin differences (m).
 pub const MARGIN_TOL_M: f64 = 1e-9;
-
-/// `statics::solve_exact`'s sign tolerance.
-const SIGN_TOL: f64 = 1e-12;
 
 /// What happened to one pose (one byte per pose in [`OuterBuf::status`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -124,8 +129,7 @@ pub struct Kernel<'a> {
     pub normal_n: f64,
     pub grade_abs_n: f64,
     pub side_abs_n: f64,
-    tan_phi: f64,
-    cohesion_pa: f64,
+    shear: ShearStrength,
     cos1: Vec<f64>,
     sin1: Vec<f64>,
     /// For each link, the outer axis positions it depends on.
@@ -135,18 +139,6 @@ pub struct Kernel<'a> {
     fixed_moment: Option<(DVec2, DVec3, f64)>,
     /// The instruction set the hot loops run on.
     pub isa: SupportedIsa,
-}
-
-fn inverse_rows(supports: &[Support; 4], active: [bool; 4]) -> Option<glam::DMat3> {
-    let mut a = glam::DMat3::ZERO;
-    for (s, _) in supports.iter().zip(active).filter(|(_, on)| *on) {
-        let k = s.stiffness_n_per_m;
-        let r = DVec3::new(1.0, s.at.x, s.at.y);
-        a += glam::DMat3::from_cols(r * (k * r.x), r * (k * r.y), r * (k * r.z));
-    }
-    let det = a.determinant();
-    let scale = a.x_axis.x.powi(3).max(f64::MIN_POSITIVE);
-    (det.abs() > 1e-12 * scale).then(|| a.inverse())
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -192,14 +184,14 @@ impl<'a> Kernel<'a> {
             let r = DVec3::new(1.0, sup[j].at.x, sup[j].at.y);
             inv.transpose() * r * scale
         };
-        let inv4 = inverse_rows(&sup, [true; 4]).ok_or(KernelError::Degenerate)?;
+        let inv4 = set_inverse(&sup, [true; 4]).ok_or(KernelError::Degenerate)?;
         let four = std::array::from_fn(|j| rows(inv4, j, sup[j].stiffness_n_per_m));
         let mut three = [[DVec3::ZERO; 4]; 4];
         for (i, set) in three.iter_mut().enumerate() {
             let mut active = [true; 4];
             active[i] = false;
             // A degenerate three-set never solves; rows of NaN make it inadmissible.
-            let inv = inverse_rows(&sup, active).unwrap_or(glam::DMat3::NAN);
+            let inv = set_inverse(&sup, active).unwrap_or(glam::DMat3::NAN);
             for (j, row) in set.iter_mut().enumerate() {
                 let k = if j == i {
                     1.0
@@ -297,8 +289,7 @@ impl<'a> Kernel<'a> {
             normal_n: load.normal_n,
             grade_abs_n: load.along_x_n.abs(),
             side_abs_n: load.along_y_n.abs(),
-            tan_phi: machine.soil.friction_angle_rad.tan(),
-            cohesion_pa: machine.soil.cohesion_pa,
+            shear: ShearStrength::of(&machine.soil),
             cos1: grid.theta1.values.iter().map(|t| t.cos()).collect(),
             sin1: grid.theta1.values.iter().map(|t| t.sin()).collect(),
             link_deps,
@@ -627,14 +618,9 @@ impl<'a> Kernel<'a> {
         buf.clean = !(any_interfering || any_roll || any_failed);
         // Pass 4, one pass: the sums over the wheels (from zero, in wheel order, as four
         // accumulating passes would add them) and the mobility margins.
-        let (cohesion, tan_phi) = (self.cohesion_pa, self.tan_phi);
+        let shear = self.shear;
         let driven: [f64; 4] = std::array::from_fn(|i| if self.driven[i] { 1.0 } else { 0.0 });
-        let grade = self.grade_abs_n;
-        let inv_side = if self.side_abs_n > 0.0 {
-            1.0 / self.side_abs_n
-        } else {
-            f64::NAN
-        };
+        let (grade, side) = (self.grade_abs_n, self.side_abs_n);
         {
             let [l0, l1, l2, l3] = &buf.load_n;
             let ld = [&l0[..n1], &l1[..n1], &l2[..n1], &l3[..n1]];
@@ -653,18 +639,13 @@ impl<'a> Kernel<'a> {
                 let mut cap_driven = 0.0;
                 for i in 0..4 {
                     r += rw[i][j];
-                    let cap = aw[i][j] * cohesion + ld[i][j] * tan_phi;
+                    let cap = shear.capacity_n(aw[i][j], ld[i][j]);
                     cap_all += cap;
                     cap_driven += driven[i] * cap;
                 }
                 rx[j] = r;
-                let demand = r + grade;
-                lon[j] = if demand > 0.0 {
-                    cap_driven / demand
-                } else {
-                    f64::NAN
-                };
-                lat[j] = cap_all * inv_side;
+                lon[j] = margin_or_nan(cap_driven, r + grade);
+                lat[j] = margin_or_nan(cap_all, side);
             }
         }
         buf
@@ -677,45 +658,42 @@ impl<'a> Kernel<'a> {
         let x = DVec3::new(1.0, pt.x, pt.y);
         if margin >= 0.0 {
             let four: [f64; 4] = std::array::from_fn(|i| w * self.four[i].dot(x));
-            if four.iter().all(|&l| l >= -SIGN_TOL * w) {
+            let all = Reactions {
+                load_n: four,
+                in_contact: [true; 4],
+                compression_m: [0.0; 4],
+                plane: DVec3::ZERO,
+            };
+            if is_admissible(&all, w) {
                 return (margin, four, 0b1111, false);
             }
             for i in 0..4 {
                 let v: [f64; 4] = std::array::from_fn(|j| w * self.three[i][j].dot(x));
-                // The compression scale of solve_exact: the largest |w| of the solved plane.
-                let comp: [f64; 4] = std::array::from_fn(|j| {
-                    if j == i {
-                        v[j]
-                    } else {
-                        v[j] / self.supports[j].stiffness_n_per_m
-                    }
-                });
-                let scale = comp
-                    .iter()
-                    .fold(0.0f64, |m, c| m.max(c.abs()))
-                    .max(f64::MIN_POSITIVE);
-                let ok = (0..4).all(|j| {
-                    if j == i {
-                        v[j] <= SIGN_TOL * scale
-                    } else {
-                        v[j] >= -SIGN_TOL * w
-                    }
-                });
-                if ok {
-                    let mut load = v;
-                    load[i] = 0.0;
-                    return (margin, load, 0b1111 & !(1 << i), false);
+                // The lifted wheel's row is its compression; the others' are reactions, whose
+                // compressions are R / k.
+                let mut three = Reactions {
+                    load_n: v,
+                    in_contact: [true; 4],
+                    compression_m: std::array::from_fn(|j| {
+                        if j == i {
+                            v[j]
+                        } else {
+                            v[j] / self.supports[j].stiffness_n_per_m
+                        }
+                    }),
+                    plane: DVec3::ZERO,
+                };
+                three.in_contact[i] = false;
+                three.load_n[i] = 0.0;
+                if is_admissible(&three, w) {
+                    return (margin, three.load_n, 0b1111 & !(1 << i), false);
                 }
             }
         }
         // No equilibrium: the tipping-edge loads of solve_pose.
+        let r = tipping_reactions(&self.contacts, edge, w, pt);
         let (i, j) = (edge.from.index(), edge.to.index());
-        let (a, b) = (self.contacts[i], self.contacts[j]);
-        let t = ((pt - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
-        let mut load = [0.0; 4];
-        load[i] = (1.0 - t) * w;
-        load[j] = t * w;
-        (margin, load, (1 << i) | (1 << j), margin < 0.0)
+        (margin, r.load_n, (1 << i) | (1 << j), margin < 0.0)
     }
 
     /// Bucket position at theta1 index `j` from a buffer's fit.
