@@ -373,6 +373,11 @@ pub struct ModelOptions {
     pub entry_arc: EntryArcModel,
     /// Bekker's bulldozing resistance (off by default, as in the reference study).
     pub bulldozing: bool,
+    /// Coupled sinkage (MODEL.md section 8): lower each ground point by its wheel's sinkage and
+    /// re-solve statics and tires to a fixed point. Off by default: the study computes the
+    /// loads on a hard surface.
+    #[serde(default)]
+    pub sinkage_in_statics: bool,
 }
 
 /// Everything about the machine and its situation that does not change with the pose.

@@ -1,15 +1,22 @@
 //! One pose, end to end: kinematics -> masses -> wheel loads -> stability -> tires -> margins.
+//!
+//! [`solve_pose_on`] solves on a [`Footing`]: the ground's attitude under the truck, each
+//! ground point's warp offset and the soil under each wheel (MODEL.md section 8).
+//! [`solve_pose`] is [`solve_pose_on`] with the machine's own uniform ground and soil. With
+//! [`ModelOptions::sinkage_in_statics`](super::model::ModelOptions) the ground points are
+//! lowered by the wheels' sinkage and the attitude refitted until the loads settle.
 
-use glam::{DVec2, DVec3};
+use glam::{DMat3, DVec2, DVec3};
 
 use super::kinematics::{self, BoomState};
 use super::mass::{self, PointMass};
 use super::mobility;
-use super::model::{Machine, Pose, PoseVar, WheelId};
+use super::model::{Ground, Machine, Pose, PoseVar, Soil, WheelId};
 use super::num::Sig;
 use super::stability::{self, Edge, Stability};
 use super::statics::{self, Reactions, StaticsError, Support};
 use super::terra::{self, TerraError, TireState};
+use super::terrain::attitude::{self, AttitudeError};
 use super::warning::{PoseWarning, Warning};
 
 /// One wheel's result.
@@ -46,6 +53,11 @@ pub struct PoseResult {
     pub longitudinal_margin: Option<f64>,
     pub lateral_margin: Option<f64>,
     pub warnings: Vec<PoseWarning>,
+    /// The ground plane the truck stood on: the machine's slope, or the attitude fitted to the
+    /// footing's ground points.
+    pub ground: Ground,
+    /// Each wheel's ground point above that plane, along its normal (m); zero on a plane.
+    pub ground_offset_m: [f64; 4],
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -65,6 +77,11 @@ pub enum SolveError {
         #[source]
         source: TerraError,
     },
+    #[error(transparent)]
+    Attitude(#[from] AttitudeError),
+    /// Coupled sinkage (`model.sinkage_in_statics`) found no fixed point.
+    #[error("sinkage in statics did not settle: after {steps} steps the wheel loads still changed by {} of the normal weight (limit {}); the soil is too soft for the coupled model here: turn model.sinkage_in_statics off, or use a stiffer soil", Sig(*change_rel), Sig(SINKAGE_TOL_REL))]
+    SinkageNotConverged { steps: usize, change_rel: f64 },
     /// A finite input gave a number outside f64's range (an input of absurd size).
     #[error("the {} is not a finite number (an input is too large for the model to evaluate)", quantity.describe())]
     NotFinite { quantity: PoseQuantity },
@@ -159,11 +176,158 @@ pub fn tipping_reactions(
     }
 }
 
-/// Solves one pose.
+/// Solves one pose on the machine's own uniform ground and soil.
 pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveError> {
+    solve_pose_on(machine, pose, &Footing::uniform(machine))
+}
+
+/// Solves one pose on a footing: its attitude, warp offsets and per-wheel soil replace the
+/// machine's `ground` and `soil`. With `machine.options.sinkage_in_statics` the ground points
+/// are lowered by the wheels' sinkage and the attitude refitted until the loads settle
+/// ([`SINKAGE_TOL_REL`], at most [`SINKAGE_MAX_STEPS`] steps).
+pub fn solve_pose_on(
+    machine: &Machine,
+    pose: &Pose,
+    footing: &Footing,
+) -> Result<PoseResult, SolveError> {
     check_pose(machine, pose)?;
     let (boom, masses) = posed_masses(machine, pose);
-    let load = mass::weight_load(&masses, &machine.ground);
+    if !machine.options.sinkage_in_statics {
+        return solve_posed(machine, pose, boom, &masses, footing);
+    }
+    let ground = footing.ground_points(machine);
+    // Under-relaxed fixed point on the sinkages: a wheel that sinks deeper loses compression
+    // and so load, which taken in full overshoots on soft soil (and can cycle between contact
+    // sets). The relaxation starts at one half and halves whenever the step's residual grows.
+    let mut sinkage_m = [0.0; 4];
+    let mut relax = SINKAGE_RELAXATION;
+    let mut prev: Option<([f64; 4], f64)> = None;
+    let mut change_rel = f64::INFINITY;
+    for _ in 0..SINKAGE_MAX_STEPS {
+        let lowered: [DVec3; 4] =
+            std::array::from_fn(|i| ground.points_in_world[i] - DVec3::Z * sinkage_m[i]);
+        let fitted = attitude::fit(&lowered, ground.heading_rad)?;
+        let here = Footing {
+            ground: fitted.ground,
+            offset_m: fitted.offset_m,
+            soil: footing.soil,
+            points: footing.points,
+        };
+        let r = solve_posed(machine, pose, boom.clone(), &masses, &here)?;
+        let loads = r.wheels.each_ref().map(|w| w.normal_load_n);
+        let residual_m = (0..4)
+            .map(|i| (r.wheels[i].tire.sinkage_m - sinkage_m[i]).abs())
+            .fold(0.0, f64::max);
+        if let Some((p, prev_residual_m)) = prev {
+            // The change a full step would make: this step's over the share it took.
+            change_rel = (0..4).map(|i| (loads[i] - p[i]).abs()).fold(0.0, f64::max)
+                / r.normal_weight_n
+                / relax;
+            if change_rel < SINKAGE_TOL_REL {
+                return Ok(r);
+            }
+            if residual_m > prev_residual_m {
+                relax = (relax * 0.5).max(SINKAGE_RELAXATION_MIN);
+            }
+        }
+        prev = Some((loads, residual_m));
+        for (z, w) in sinkage_m.iter_mut().zip(&r.wheels) {
+            *z += relax * (w.tire.sinkage_m - *z);
+        }
+    }
+    Err(SolveError::SinkageNotConverged {
+        steps: SINKAGE_MAX_STEPS,
+        change_rel,
+    })
+}
+
+/// Coupled sinkage stops when a full step would change no wheel load by more than this
+/// fraction of the normal weight.
+pub const SINKAGE_TOL_REL: f64 = 1e-9;
+/// Coupled sinkage gives up after this many statics-and-tire solves.
+pub const SINKAGE_MAX_STEPS: usize = 200;
+/// The share of each step's new sinkage taken at first (under-relaxation)...
+const SINKAGE_RELAXATION: f64 = 0.5;
+/// ...and the least share it halves down to.
+const SINKAGE_RELAXATION_MIN: f64 = 1.0 / 64.0;
+
+/// The ground under the four wheels for one solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Footing<'a> {
+    /// The ground plane under the truck (pitch and roll in its heading).
+    pub ground: Ground,
+    /// Each wheel's ground point above that plane along its normal (m), in
+    /// [`WheelId::index`] order ([`attitude::Attitude::offset_m`]).
+    pub offset_m: [f64; 4],
+    /// The soil under each wheel.
+    pub soil: [&'a Soil; 4],
+    /// The world ground points and heading the attitude was fitted from; `None` for a plane
+    /// given by its slope (coupled sinkage then places the contact points on it).
+    pub points: Option<GroundPoints>,
+}
+
+/// The four wheels' ground points in the world frame and the truck heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundPoints {
+    /// From +x (east), counter-clockwise (rad).
+    pub heading_rad: f64,
+    /// `(X_i, Y_i, H(X_i, Y_i))` in [`WheelId::index`] order (m).
+    pub points_in_world: [DVec3; 4],
+}
+
+impl<'a> Footing<'a> {
+    /// The machine's own slope and soil, no warp.
+    pub fn uniform(machine: &'a Machine) -> Footing<'a> {
+        Footing {
+            ground: machine.ground,
+            offset_m: [0.0; 4],
+            soil: [&machine.soil; 4],
+            points: None,
+        }
+    }
+
+    /// The footing on real ground: the attitude fitted to the four ground points.
+    pub fn on_terrain(
+        points: GroundPoints,
+        soil: [&'a Soil; 4],
+    ) -> Result<Footing<'a>, AttitudeError> {
+        let fitted = attitude::fit(&points.points_in_world, points.heading_rad)?;
+        Ok(Footing {
+            ground: fitted.ground,
+            offset_m: fitted.offset_m,
+            soil,
+            points: Some(points),
+        })
+    }
+
+    /// The ground points: the fitted ones, or the contact points on the slope's plane (heading
+    /// zero, the truck origin at the world origin), each raised by its offset.
+    pub fn ground_points(&self, machine: &Machine) -> GroundPoints {
+        if let Some(p) = self.points {
+            return p;
+        }
+        let r: DMat3 = attitude::world_from_truck(0.0, &self.ground);
+        let normal_z = r.z_axis.z;
+        GroundPoints {
+            heading_rad: 0.0,
+            points_in_world: WheelId::ALL.map(|w| {
+                let i = w.index();
+                r * machine.wheels[i].contact_in_truck.extend(0.0)
+                    + DVec3::Z * (self.offset_m[i] / normal_z)
+            }),
+        }
+    }
+}
+
+/// One solve on a fixed footing (no sinkage coupling).
+fn solve_posed(
+    machine: &Machine,
+    pose: &Pose,
+    boom: BoomState,
+    masses: &[PointMass],
+    footing: &Footing,
+) -> Result<PoseResult, SolveError> {
+    let load = mass::weight_load(masses, &footing.ground);
     finite_or(
         [
             load.mass_kg,
@@ -178,47 +342,50 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
             && load.point_in_truck.is_finite(),
         PoseQuantity::CentreOfGravity,
     )?;
-    let g_dir = mass::gravity_dir_in_truck(&machine.ground);
+    let g_dir = mass::gravity_dir_in_truck(&footing.ground);
     let contacts = contact_points(machine);
-    let stab = stability::assess(&contacts, load.point_in_truck, &masses, g_dir);
+    let stab = stability::assess(&contacts, load.point_in_truck, masses, g_dir);
     finite_or(
         stab.margin_m.is_finite() && stab.moment_ratio.is_none_or(f64::is_finite),
         PoseQuantity::Stability,
     )?;
     let mut warnings = Vec::new();
-    let reactions =
-        match statics::solve_exact(&supports(machine), load.normal_n, load.point_in_truck) {
-            Ok(r) if !stab.rollover => r,
-            Ok(_) | Err(StaticsError::NoEquilibrium) => {
-                warnings.push(PoseWarning {
-                    wheel: None,
-                    warning: Warning::Rollover {
-                        overhang_m: -stab.margin_m,
-                        edge: stab.tipping_edge,
-                    },
-                });
-                tipping_reactions(
-                    &contacts,
-                    stab.tipping_edge,
-                    load.normal_n,
-                    load.point_in_truck,
-                )
-            }
-            Err(e) => return Err(e.into()),
-        };
+    let reactions = match statics::solve_exact_offset(
+        &supports(machine),
+        load.normal_n,
+        load.point_in_truck,
+        &footing.offset_m,
+    ) {
+        Ok(r) if !stab.rollover => r,
+        Ok(_) | Err(StaticsError::NoEquilibrium) => {
+            warnings.push(PoseWarning {
+                wheel: None,
+                warning: Warning::Rollover {
+                    overhang_m: -stab.margin_m,
+                    edge: stab.tipping_edge,
+                },
+            });
+            tipping_reactions(
+                &contacts,
+                stab.tipping_edge,
+                load.normal_n,
+                load.point_in_truck,
+            )
+        }
+        Err(e) => return Err(e.into()),
+    };
     finite_or(
         reactions.load_n.iter().all(|v| v.is_finite())
             && reactions.compression_m.iter().all(|v| v.is_finite()),
         PoseQuantity::WheelLoads,
     )?;
-    let shear = mobility::ShearStrength::of(&machine.soil);
     let mut wheels = Vec::with_capacity(4);
     for w in WheelId::ALL {
         let i = w.index();
         let tire = machine.tire_of(w);
         let state = terra::solve_tire(
             tire,
-            &machine.soil,
+            footing.soil[i],
             reactions.load_n[i].max(0.0),
             &machine.options,
             machine.ground_clearance_m,
@@ -236,7 +403,8 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
             wheel: Some(w),
             warning: warning.clone(),
         }));
-        let cap = shear.capacity_n(state.contact_area_m2, reactions.load_n[i].max(0.0));
+        let cap = mobility::ShearStrength::of(footing.soil[i])
+            .capacity_n(state.contact_area_m2, reactions.load_n[i].max(0.0));
         wheels.push(WheelResult {
             id: w,
             normal_load_n: reactions.load_n[i].max(0.0),
@@ -285,6 +453,8 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
         longitudinal_margin,
         lateral_margin,
         warnings,
+        ground: footing.ground,
+        ground_offset_m: footing.offset_m,
     })
 }
 

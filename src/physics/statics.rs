@@ -16,6 +16,11 @@
 //! ([`solve_exact`]). [`solve_by_removal`] finds it the other way (drop the most negative wheel,
 //! re-solve); a test compares the two. With three supports the reactions no longer depend on the
 //! stiffnesses: they are the barycentric weights of the weight point in the triangle.
+//!
+//! On warped ground (MODEL.md section 8) each support's ground point stands `e_i` above the
+//! fitted plane, so `w_i = w0 + s_x x_i + s_y y_i + e_i`; the matrix is unchanged and the
+//! offsets move to the right-hand side ([`solve_set_offset`], [`solve_exact_offset`]). The
+//! functions without offsets are these with `e = 0`, bit for bit.
 
 use glam::{DMat3, DVec2, DVec3};
 
@@ -105,6 +110,22 @@ pub fn solve_set(
     normal_n: f64,
     point: DVec2,
 ) -> Result<Reactions, StaticsError> {
+    solve_set_offset(supports, active, normal_n, point, &NO_OFFSET)
+}
+
+/// No warp: every ground point on the plane.
+pub const NO_OFFSET: [f64; 4] = [0.0; 4];
+
+/// [`solve_set`] with each support's ground point `offset_m[i]` above the plane (m): the
+/// compressions are `w_i = w0 + s_x x_i + s_y y_i + e_i`, and the system
+/// `A (w0, s_x, s_y) = (W, W x_g, W y_g) - Σ_active k_i e_i (1, x_i, y_i)`.
+pub fn solve_set_offset(
+    supports: &[Support; 4],
+    active: [bool; 4],
+    normal_n: f64,
+    point: DVec2,
+    offset_m: &[f64; 4],
+) -> Result<Reactions, StaticsError> {
     let a = set_matrix(supports, active);
     if !solvable(&a) {
         let limp = WheelId::ALL.into_iter().find(|w| {
@@ -119,12 +140,22 @@ pub fn solve_set(
             None => StaticsError::Degenerate { in_contact: active },
         });
     }
-    let rhs = DVec3::new(normal_n, normal_n * point.x, normal_n * point.y);
+    let mut rhs = DVec3::new(normal_n, normal_n * point.x, normal_n * point.y);
+    // Skipped without offsets, so that the plane-ground solve keeps its bits.
+    for i in (0..4).filter(|&i| active[i] && offset_m[i] != 0.0) {
+        let s = &supports[i];
+        rhs -= DVec3::new(1.0, s.at.x, s.at.y) * (s.stiffness_n_per_m * offset_m[i]);
+    }
     let plane = a.inverse() * rhs;
     let mut load_n = [0.0; 4];
     let mut compression_m = [0.0; 4];
     for i in 0..4 {
-        let w = plane.x + plane.y * supports[i].at.x + plane.z * supports[i].at.y;
+        let on_plane = plane.x + plane.y * supports[i].at.x + plane.z * supports[i].at.y;
+        let w = if offset_m[i] != 0.0 {
+            on_plane + offset_m[i]
+        } else {
+            on_plane
+        };
         compression_m[i] = w;
         if active[i] {
             load_n[i] = supports[i].stiffness_n_per_m * w;
@@ -181,12 +212,23 @@ pub fn solve_exact(
     normal_n: f64,
     point: DVec2,
 ) -> Result<Reactions, StaticsError> {
-    let four = solve_set(supports, ALL_FOUR, normal_n, point)?;
+    solve_exact_offset(supports, normal_n, point, &NO_OFFSET)
+}
+
+/// [`solve_exact`] on warped ground (see [`solve_set_offset`]): a wheel over a hollow may hang
+/// free, a wheel on a hump carries more.
+pub fn solve_exact_offset(
+    supports: &[Support; 4],
+    normal_n: f64,
+    point: DVec2,
+    offset_m: &[f64; 4],
+) -> Result<Reactions, StaticsError> {
+    let four = solve_set_offset(supports, ALL_FOUR, normal_n, point, offset_m)?;
     if admissible(&four, normal_n, compression_scale(&four)) {
         return Ok(four);
     }
     for i in 0..4 {
-        if let Ok(r) = solve_set(supports, three_without(i), normal_n, point) {
+        if let Ok(r) = solve_set_offset(supports, three_without(i), normal_n, point, offset_m) {
             if admissible(&r, normal_n, compression_scale(&r)) {
                 return Ok(r);
             }
@@ -265,6 +307,44 @@ mod tests {
         assert!(
             r.compression_m[3] <= 0.0,
             "the lifted wheel is off the ground"
+        );
+    }
+
+    #[test]
+    fn offsets_enter_as_a_prescribed_compression() {
+        // A twist (+e, -e, -e, +e) on a square of equal springs with the weight at the centre:
+        // by symmetry the plane stays level (s_x = s_y = 0) and w0 = W / 4k, so each wheel
+        // carries W/4 + k e_i (the sum is unchanged: the twist is self-balanced).
+        let k = 2e5;
+        let sq: [Support; 4] = std::array::from_fn(|i| Support {
+            at: [
+                DVec2::new(2.0, 2.0),
+                DVec2::new(2.0, -2.0),
+                DVec2::new(-2.0, 2.0),
+                DVec2::new(-2.0, -2.0),
+            ][i],
+            stiffness_n_per_m: k,
+        });
+        let (w, e) = (40_000.0, 0.01);
+        let off = [e, -e, -e, e];
+        let r = solve_exact_offset(&sq, w, DVec2::ZERO, &off).unwrap();
+        for i in 0..4 {
+            let expect = w / 4.0 + k * off[i];
+            assert!((r.load_n[i] - expect).abs() < 1e-6, "{:?}", r.load_n);
+        }
+        // A twist larger than W / 4k lifts one diagonal pair... of which the five-set rule
+        // keeps three wheels: the lifted one hangs over its hollow (w <= 0).
+        let big = [0.2, -0.2, -0.2, 0.2];
+        let r = solve_exact_offset(&sq, w, DVec2::new(0.1, 0.05), &big).unwrap();
+        assert_eq!(r.in_contact.iter().filter(|c| **c).count(), 3, "{r:?}");
+        let lifted = r.in_contact.iter().position(|c| !c).unwrap();
+        assert!(r.compression_m[lifted] <= 0.0, "{r:?}");
+        assert!(r.load_n.iter().all(|&l| l >= 0.0), "{r:?}");
+        // Zero offsets are the plain solve, bit for bit.
+        let p = DVec2::new(0.3, -0.2);
+        assert_eq!(
+            solve_exact_offset(&sq, w, p, &NO_OFFSET),
+            solve_exact(&sq, w, p)
         );
     }
 

@@ -112,6 +112,9 @@ pub fn solve_fields(spec: &ScenarioSpec, e: &SolveError) -> (&'static str, Vec<F
             }
             ("input", largest(candidates))
         }
+        // Real ground and coupled sinkage have no scenario keys yet: nothing to name.
+        SolveError::Attitude(_) => ("terrain", Vec::new()),
+        SolveError::SinkageNotConverged { .. } => ("soil", Vec::new()),
     }
 }
 

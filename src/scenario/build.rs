@@ -611,6 +611,7 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
         options: ModelOptions {
             entry_arc: s.model.entry_arc,
             bulldozing: s.model.bulldozing,
+            sinkage_in_statics: false,
         },
     }
 }

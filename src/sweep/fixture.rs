@@ -118,6 +118,7 @@ pub fn reference_like_machine() -> Machine {
         options: ModelOptions {
             entry_arc: EntryArcModel::Paper,
             bulldozing: false,
+            sinkage_in_statics: false,
         },
     }
 }

@@ -145,6 +145,9 @@ pub struct Kernel<'a> {
 pub enum KernelError {
     #[error("the wheel layout is degenerate (collinear contact points or zero stiffness): fix truck.wheels")]
     Degenerate,
+    /// The kernel's loads are the hard-surface statics; coupled sinkage is per pose only.
+    #[error("the sweep does not couple sinkage into statics: turn model.sinkage_in_statics off to sweep, or solve single poses with it on")]
+    SinkageInStatics,
 }
 
 impl<'a> Kernel<'a> {
@@ -176,6 +179,9 @@ impl<'a> Kernel<'a> {
         tables: Option<Vec<TireTable>>,
         isa: SupportedIsa,
     ) -> Result<Kernel<'a>, KernelError> {
+        if machine.options.sinkage_in_statics {
+            return Err(KernelError::SinkageInStatics);
+        }
         let sup = supports(machine);
         let contacts = contact_points(machine);
         let hull = support_polygon(&contacts);

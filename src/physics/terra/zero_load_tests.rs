@@ -43,6 +43,7 @@ fn cases() -> Vec<(Tire, Soil, ModelOptions)> {
                     let options = ModelOptions {
                         entry_arc,
                         bulldozing: false,
+                        sinkage_in_statics: false,
                     };
                     out.push((t, soil.clone(), options));
                 }
@@ -186,6 +187,7 @@ fn with_bulldozing_the_coefficient_follows_the_cohesion_term() {
     let options = ModelOptions {
         entry_arc: EntryArcModel::Exact,
         bulldozing: true,
+        sinkage_in_statics: false,
     };
     let f = |soil: &Soil, w: f64| {
         solve_tire(&t, soil, w, &options, 0.3)
@@ -209,6 +211,7 @@ fn the_lift_off_load_of_the_issue_gives_finite_resistances() {
     let options = ModelOptions {
         entry_arc: EntryArcModel::Paper,
         bulldozing: false,
+        sinkage_in_statics: false,
     };
     let s = solve_tire(&t, &medium_soil(), 3.1e-12, &options, 0.3).unwrap();
     assert!(
