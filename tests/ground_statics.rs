@@ -306,3 +306,28 @@ fn the_sweep_refuses_coupled_sinkage() {
     assert_eq!(e, KernelError::SinkageInStatics);
     assert!(e.to_string().contains("model.sinkage_in_statics"), "{e}");
 }
+
+/// `model.sinkage_in_statics` in a scenario reaches the solve: on soft soil the coupled loads
+/// differ from the hard-surface ones but still carry the whole normal weight.
+#[test]
+fn the_scenario_key_turns_coupled_sinkage_on() {
+    let load = |on: bool| {
+        let sc = scenario::load(
+            "soft-soil-traction",
+            &[format!("model.sinkage_in_statics={on}")],
+        )
+        .expect("the preset loads with the key");
+        assert_eq!(sc.machine.options.sinkage_in_statics, on);
+        solve_pose(&sc.machine, &sc.pose).expect("solves")
+    };
+    let (hard, coupled) = (load(false), load(true));
+    let moved = (0..4)
+        .map(|i| (hard.wheels[i].normal_load_n - coupled.wheels[i].normal_load_n).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 1e-3 * hard.normal_weight_n,
+        "coupled sinkage changed no load by more than {moved} N"
+    );
+    let total: f64 = coupled.wheels.iter().map(|w| w.normal_load_n).sum();
+    assert!(rel(total, coupled.normal_weight_n, coupled.normal_weight_n) < 1e-9);
+}

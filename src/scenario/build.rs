@@ -626,7 +626,7 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
         options: ModelOptions {
             entry_arc: s.model.entry_arc,
             bulldozing: s.model.bulldozing,
-            sinkage_in_statics: false,
+            sinkage_in_statics: s.model.sinkage_in_statics,
         },
     }
 }

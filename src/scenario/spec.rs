@@ -432,6 +432,11 @@ pub struct ModelSpec {
     /// Bekker bulldozing resistance, default off.
     #[serde(default)]
     pub bulldozing: bool,
+    /// Coupled sinkage (MODEL.md section 8): statics and tire solve iterated to a fixed point
+    /// with each ground point lowered by its wheel's sinkage. Default off (the study's loads
+    /// are computed on a hard surface); the sweep refuses it.
+    #[serde(default)]
+    pub sinkage_in_statics: bool,
 }
 
 /// What a frame shows and how it is taken.
