@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+pub mod drive;
 pub mod finite;
 pub mod tree;
 

@@ -14,10 +14,12 @@
 //!   and each ground point's warp offset `e_i`.
 //! - [`route`]: route kinematics (rear-axle path following, heading, wheel ground points).
 //! - [`ruts`]: the rut field (deepest sinkage so far, sparse tiles) and the multi-pass rule.
+//! - [`drive`]: the drive loop (route pose, footing, statics, multi-pass, stamping) step by step.
 
 use glam::DVec2;
 
 pub mod attitude;
+pub mod drive;
 pub mod features;
 pub mod grid;
 pub mod route;

@@ -1,0 +1,338 @@
+//! Driving a route (MODEL.md section 8): the truck follows a [`Route`] over a [`Surface`],
+//! step by step, the boom posed by the animation clock, and leaves ruts that later wheels and
+//! later passes ride in.
+//!
+//! Each step at route distance `s` (0, `step`, `2 step`, ..., and the route's end):
+//!
+//! 1. the route pose (rear-axle centre, heading) and the four wheels' ground points
+//!    ([`wheel_ground_points`]);
+//! 2. the footing: the attitude fitted to those points ([`attitude::fit`]: pitch, roll and
+//!    each point's warp offset `e_i`), and each wheel's soil from the soil map at its ground
+//!    point, else the machine's soil;
+//! 3. statics and the tire model on that footing ([`solve_pose_on`]) for the boom pose at the
+//!    step's time (`start_time_s + s / speed` on the animation clock);
+//! 4. the multi-pass rule per wheel ([`pass_over_rut`]): the mean rut depth `z_prev` under the
+//!    wheel's footprint before the pass; compaction resistance from `z_prev` to the virgin
+//!    sinkage `z0` (0 in the rut); the wheel's sinkage, compaction and rolling resistance, the
+//!    total rolling resistance and the longitudinal margin of the result become the rut's;
+//! 5. the footprint is stamped into the [`RutField`] once the wheel has rolled clear of it
+//!    ([`WheelTrack`]): the rear duals read the front tires' ruts, a wheel never its own.
+//!
+//! Steps stream to a callback, so memory stays flat over a long route (the rut field grows with
+//! the tiles the wheels cross, nothing else). A rollover, a lifted wheel or an immobilised
+//! wheel is part of the step's result (`rollover`, `in_contact`, `immobilised`), not an error;
+//! a refusal of the model (a pose outside its limits, a tire the model cannot solve, a wheel
+//! off the terrain) is a [`DriveError`] naming the route distance.
+
+use glam::{DVec2, DVec3};
+
+use super::attitude::{self, AttitudeError};
+use super::route::{wheel_ground_points, Route, RouteError};
+use super::ruts::{pass_over_rut, Footprint, RutError, RutField, RutPass, WheelTrack};
+use super::soil_map::SoilMap;
+use super::Surface;
+use crate::physics::mobility;
+use crate::physics::num::Sig;
+use crate::physics::solve::{solve_pose_on, Footing, GroundPoints};
+use crate::physics::{Machine, Pose, PoseResult, PoseWarning, Soil, SolveError, Warning};
+
+/// Smallest route step accepted (m).
+pub const MIN_STEP_M: f64 = 1e-4;
+
+/// Why a drive stopped. Each names the route distance where it did.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DriveError {
+    #[error("route step {} m: give a finite step of at least {} m (0.01 m is the default)", Sig(*step_m), Sig(MIN_STEP_M))]
+    BadStep { step_m: f64 },
+    #[error("route start time {} s: give a finite time of 0 s or more", Sig(*start_time_s))]
+    BadStartTime { start_time_s: f64 },
+    #[error("route distance {} m is outside the route: give a distance from 0 to {} m", Sig(*distance_m), Sig(*length_m))]
+    Outside { distance_m: f64, length_m: f64 },
+    #[error("at route distance {} m: {source}", Sig(*distance_m))]
+    Route {
+        distance_m: f64,
+        #[source]
+        source: RouteError,
+    },
+    #[error("at route distance {} m: {source}", Sig(*distance_m))]
+    Attitude {
+        distance_m: f64,
+        #[source]
+        source: AttitudeError,
+    },
+    #[error("at route distance {} m: {source}", Sig(*distance_m))]
+    Solve {
+        distance_m: f64,
+        #[source]
+        source: SolveError,
+    },
+    #[error("at route distance {} m: {source}", Sig(*distance_m))]
+    Rut {
+        distance_m: f64,
+        #[source]
+        source: RutError,
+    },
+}
+
+/// What a drive needs: the machine, the ground, the route and the boom's clock.
+#[derive(Clone, Copy)]
+pub struct Drive<'a> {
+    pub machine: &'a Machine,
+    pub surface: &'a dyn Surface,
+    /// Soils by place; outside it (or without one) the machine's soil.
+    pub soil_map: Option<&'a SoilMap>,
+    pub route: &'a Route,
+    /// When the truck leaves the route's start, on the animation clock (s).
+    pub start_time_s: f64,
+    /// The boom pose at a time on the animation clock (the scenario's keyframes).
+    pub pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+}
+
+/// One wheel at one step: where it stands and what the rut did to it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveWheel<'a> {
+    /// `(X, Y, H(X, Y))` (m).
+    pub ground_point_in_world: DVec3,
+    pub soil: &'a Soil,
+    /// The ground point above the fitted plane, along its normal (m).
+    pub ground_offset_m: f64,
+    /// The multi-pass rule's verdict: `z0`, `z_prev` before the pass, the compaction paid.
+    pub pass: RutPass,
+}
+
+/// One step of a drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveStep<'a> {
+    /// Counted from 0.
+    pub index: usize,
+    pub route_distance_m: f64,
+    /// On the animation clock (s).
+    pub time_s: f64,
+    /// The truck frame origin (ground under the rear axle centre) on the fitted plane (m).
+    pub position_in_world: DVec3,
+    /// From +x (east), counter-clockwise (rad), unwrapped along the route.
+    pub heading_rad: f64,
+    /// Statics and tires on this footing, the wheels' sinkage, compaction and rolling
+    /// resistance (and the totals and longitudinal margin) after the multi-pass rule.
+    /// `result.ground` is the attitude: pitch `inclination_rad`, roll `side_tilt_rad`.
+    pub result: PoseResult,
+    /// In [`crate::physics::WheelId::index`] order.
+    pub wheels: [DriveWheel<'a>; 4],
+}
+
+/// The route distances a drive to `end_m` visits: `0, step, 2 step, ...` below `end_m`, then
+/// `end_m` itself (a multiple of the step within 1e-9 steps counts as the end).
+pub fn step_distances_m(step_m: f64, end_m: f64) -> impl Iterator<Item = f64> {
+    let n = (end_m / step_m - 1e-9).ceil().max(0.0) as usize;
+    (0..n)
+        .map(move |k| k as f64 * step_m)
+        .chain(std::iter::once(end_m))
+}
+
+/// Drives the whole route at `step_m`, rutting `ruts` (share it between calls for a second
+/// pass), each step handed to `on_step` as it is made; returns the number of steps.
+pub fn drive<'a, E: From<DriveError>>(
+    d: &Drive<'a>,
+    step_m: f64,
+    ruts: &mut RutField,
+    on_step: impl FnMut(&DriveStep<'a>) -> Result<(), E>,
+) -> Result<usize, E> {
+    drive_to(d, step_m, d.route.length_m(), ruts, on_step)
+}
+
+/// [`drive`], collecting the steps (a short route: memory grows with the step count).
+pub fn drive_collect<'a>(
+    d: &Drive<'a>,
+    step_m: f64,
+    ruts: &mut RutField,
+) -> Result<Vec<DriveStep<'a>>, DriveError> {
+    let mut steps = Vec::new();
+    drive(d, step_m, ruts, |s| {
+        steps.push(s.clone());
+        Ok::<(), DriveError>(())
+    })?;
+    Ok(steps)
+}
+
+/// The step at `distance_m`, driven there from the start over virgin ground at `step_m` (so
+/// that the rear wheels find the front wheels' ruts, as on the whole drive).
+pub fn drive_at<'a>(
+    d: &Drive<'a>,
+    step_m: f64,
+    distance_m: f64,
+) -> Result<DriveStep<'a>, DriveError> {
+    let length_m = d.route.length_m();
+    if !(distance_m >= 0.0 && distance_m <= length_m) {
+        return Err(DriveError::Outside {
+            distance_m,
+            length_m,
+        });
+    }
+    let mut ruts = RutField::new(RUT_CELL_M).map_err(|source| DriveError::Rut {
+        distance_m: 0.0,
+        source,
+    })?;
+    let mut last = None;
+    drive_to(d, step_m, distance_m, &mut ruts, |s| {
+        last = Some(s.clone());
+        Ok::<(), DriveError>(())
+    })?;
+    // `drive_to` always makes at least the step at `distance_m`.
+    last.ok_or(DriveError::BadStep { step_m })
+}
+
+/// The rut grid's cell (m): about 2 cm, finer than a contact patch (MODEL.md section 8).
+pub const RUT_CELL_M: f64 = 0.02;
+
+/// Drives from the start to `end_m` (at most the route's length).
+pub fn drive_to<'a, E: From<DriveError>>(
+    d: &Drive<'a>,
+    step_m: f64,
+    end_m: f64,
+    ruts: &mut RutField,
+    mut on_step: impl FnMut(&DriveStep<'a>) -> Result<(), E>,
+) -> Result<usize, E> {
+    if !(step_m.is_finite() && step_m >= MIN_STEP_M) {
+        return Err(DriveError::BadStep { step_m }.into());
+    }
+    if !(d.start_time_s.is_finite() && d.start_time_s >= 0.0) {
+        return Err(DriveError::BadStartTime {
+            start_time_s: d.start_time_s,
+        }
+        .into());
+    }
+    let contacts = d.machine.wheels.each_ref().map(|w| w.contact_in_truck);
+    let mut tracks: [WheelTrack; 4] = Default::default();
+    let mut count = 0;
+    for (index, distance_m) in step_distances_m(step_m, end_m).enumerate() {
+        let step = one_step(d, &contacts, index, distance_m, ruts, &mut tracks)?;
+        on_step(&step)?;
+        count += 1;
+    }
+    for t in &mut tracks {
+        t.flush(ruts);
+    }
+    Ok(count)
+}
+
+fn one_step<'a>(
+    d: &Drive<'a>,
+    contacts: &[DVec2; 4],
+    index: usize,
+    distance_m: f64,
+    ruts: &mut RutField,
+    tracks: &mut [WheelTrack; 4],
+) -> Result<DriveStep<'a>, DriveError> {
+    let at = |source| DriveError::Route { distance_m, source };
+    let route_pose = d.route.pose_at(distance_m).map_err(at)?;
+    let time_s = d.start_time_s + d.route.time_at_s(distance_m).map_err(at)?;
+    let points = wheel_ground_points(route_pose, contacts, d.surface).map_err(at)?;
+    let soil: [&'a Soil; 4] = points.map(|p| {
+        d.soil_map
+            .and_then(|m| m.soil_at(p.truncate()))
+            .unwrap_or(&d.machine.soil)
+    });
+    let fitted = attitude::fit(&points, route_pose.heading_rad)
+        .map_err(|source| DriveError::Attitude { distance_m, source })?;
+    let footing = Footing {
+        ground: fitted.ground,
+        offset_m: fitted.offset_m,
+        soil,
+        points: Some(GroundPoints {
+            heading_rad: route_pose.heading_rad,
+            points_in_world: points,
+        }),
+    };
+    let pose = (d.pose_at)(time_s);
+    let mut result = solve_pose_on(d.machine, &pose, &footing)
+        .map_err(|source| DriveError::Solve { distance_m, source })?;
+    let rut_err = |source| DriveError::Rut { distance_m, source };
+    let mut passes = [None; 4];
+    for (i, w) in result.wheels.iter_mut().enumerate() {
+        let centre = points[i].truncate();
+        let tire = &mut w.tire;
+        let footprint =
+            Footprint::of_tire(centre, route_pose.heading_rad, tire).map_err(rut_err)?;
+        tracks[i].release(ruts, &footprint);
+        let pass = if tire.contact_width_m > 0.0 && tire.contact_length_m > 0.0 {
+            let rut_depth_m = ruts.mean_depth_m(&footprint);
+            let pass = pass_over_rut(tire, soil[i], rut_depth_m).map_err(rut_err)?;
+            tracks[i]
+                .hold(footprint, pass.virgin_sinkage_m)
+                .map_err(rut_err)?;
+            pass
+        } else {
+            // A wheel off the ground touches no soil: no patch, no rut read, nothing stamped.
+            RutPass {
+                virgin_sinkage_m: 0.0,
+                rut_depth_m: ruts.depth_at_m(centre),
+                sinkage_m: 0.0,
+                compaction_resistance_n: 0.0,
+                in_rut: false,
+            }
+        };
+        tire.rolling_resistance_n = pass.rolling_resistance_n(tire);
+        tire.sinkage_m = pass.sinkage_m;
+        tire.compaction_resistance_n = pass.compaction_resistance_n;
+        if tire.normal_load_n > 0.0 {
+            tire.rolling_resistance_coefficient = tire.rolling_resistance_n / tire.normal_load_n;
+        }
+        passes[i] = Some(pass);
+    }
+    rut_totals(d.machine, &mut result);
+    let plane = fitted.plane_in_world;
+    let o = route_pose.origin_in_world;
+    let wheels = std::array::from_fn(|i| DriveWheel {
+        ground_point_in_world: points[i],
+        soil: soil[i],
+        ground_offset_m: fitted.offset_m[i],
+        pass: passes[i].unwrap_or(RutPass {
+            virgin_sinkage_m: 0.0,
+            rut_depth_m: 0.0,
+            sinkage_m: 0.0,
+            compaction_resistance_n: 0.0,
+            in_rut: false,
+        }),
+    });
+    Ok(DriveStep {
+        index,
+        route_distance_m: distance_m,
+        time_s,
+        position_in_world: DVec3::new(o.x, o.y, plane.x + plane.y * o.x + plane.z * o.y),
+        heading_rad: route_pose.heading_rad,
+        result,
+        wheels,
+    })
+}
+
+/// The total rolling resistance, the longitudinal margin and its warning after the wheels'
+/// resistances changed (the rule of `solve`: driven wheels' shear capacity over the rolling
+/// resistance plus the grade force).
+fn rut_totals(machine: &Machine, r: &mut PoseResult) {
+    r.total_rolling_resistance_n = r.wheels.iter().map(|w| w.tire.rolling_resistance_n).sum();
+    let driven_capacity: f64 = r
+        .wheels
+        .iter()
+        .filter(|w| machine.wheels[w.id.index()].driven)
+        .map(|w| w.shear_capacity_n)
+        .sum();
+    r.longitudinal_margin = mobility::margin(
+        driven_capacity,
+        r.total_rolling_resistance_n + r.grade_force_n.abs(),
+    );
+    let is_lost = |w: &PoseWarning| matches!(w.warning, Warning::LongitudinalMobilityLost { .. });
+    // In the place `solve` gives it: before the lateral margin's warning, if any.
+    let at = r
+        .warnings
+        .iter()
+        .position(|w| is_lost(w) || matches!(w.warning, Warning::LateralMobilityLost { .. }));
+    r.warnings.retain(|w| !is_lost(w));
+    if let Some(m) = r.longitudinal_margin.filter(|&m| m < 1.0) {
+        let warning = PoseWarning {
+            wheel: None,
+            warning: Warning::LongitudinalMobilityLost { margin: m },
+        };
+        let at = at.map_or(r.warnings.len(), |i| i.min(r.warnings.len()));
+        r.warnings.insert(at, warning);
+    }
+}
