@@ -30,6 +30,9 @@ pub enum FigureCommand {
     /// Stability and mobility margins over time: along a scenario's animation, or from a render
     /// run's frames.csv.
     Margins(MarginsArgs),
+    /// A drive along the scenario's route: elevation, wheel loads, R_x, sinkage and margin
+    /// against route distance, soil regions shaded.
+    Route(super::drive::RouteFigureArgs),
 }
 
 /// What every scenario figure takes: the scenario with its overrides (shared with the other
@@ -130,6 +133,7 @@ pub fn run(cmd: FigureCommand) -> anyhow::Result<()> {
         FigureCommand::Resistance(a) => run_tire(a, TireFigure::Resistance),
         FigureCommand::Sinkage(a) => run_tire(a, TireFigure::Sinkage),
         FigureCommand::Margins(a) => run_margins(a),
+        FigureCommand::Route(a) => super::drive::run_figure(a),
     }
 }
 

@@ -6,6 +6,7 @@ pub mod advise;
 pub mod check;
 pub mod common;
 pub mod demo;
+pub mod drive;
 pub mod figure;
 pub mod render;
 pub mod review;
@@ -26,6 +27,8 @@ pub struct Cli {
 pub enum Command {
     /// Solve one pose: wheel loads, tire-soil contact, resistance, margins.
     Solve(solve::SolveArgs),
+    /// Drive the scenario's route over its terrain: route.csv, route.json and a summary.
+    Drive(drive::DriveArgs),
     /// The tire-soil model alone at given loads (the layout of the reference study's Table 4).
     Tire(tire::TireArgs),
     /// Animate the scenario's keyframes and render PNG frames, an MP4 and per-frame data.
@@ -51,6 +54,7 @@ pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Solve(a) => solve::run(a),
+        Command::Drive(a) => drive::run(a),
         Command::Tire(a) => tire::run(a),
         Command::Render(a) => render::run(a),
         Command::Figure(a) => figure::run(a),

@@ -1,8 +1,11 @@
-//! `boomsim solve`: one pose, printed as a per-wheel table or as JSON.
+//! `boomsim solve`: one pose, printed as a per-wheel table or as JSON. With `--at-m` the pose
+//! is the one on the scenario's route at that distance, on its terrain and ruts.
 
+use anyhow::Context;
 use boomsim::physics::num::Fixed;
+use boomsim::report::drive;
 use boomsim::report::{ensure_finite, SolveRecord};
-use boomsim::scenario::blame;
+use boomsim::scenario::{blame, Scenario};
 
 use super::common::{margin_text, ScenarioArgs};
 
@@ -13,10 +16,20 @@ pub struct SolveArgs {
     /// Print JSON (SI units) instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Solve at this distance along the scenario's `[route]` (m): the truck on the terrain
+    /// there, the boom as `[animation]` has it then, the ruts of the drive up to there.
+    #[arg(long, value_name = "M")]
+    pub at_m: Option<f64>,
+    /// With `--at-m`: the route step of the drive there (m), as `boomsim drive --step-m`.
+    #[arg(long, value_name = "M", default_value_t = 0.01, requires = "at_m")]
+    pub step_m: f64,
 }
 
 pub fn run(args: SolveArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
+    if let Some(at_m) = args.at_m {
+        return run_at(&sc, at_m, args.step_m, args.json);
+    }
     let result = blame::solve_pose(&sc, &args.scenario.overrides())?;
     let rec = SolveRecord::from(&result);
     // Before anything is printed, JSON or table: a NaN must not pass as `null` or `NaN`.
@@ -25,18 +38,68 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&rec)?);
         return Ok(());
     }
-    let p = &rec.pose;
     let m = &sc.machine;
     println!("boomsim solve: {} ({})", sc.name, sc.origin);
+    let ground = format!(
+        "ground: side tilt {:.1} deg, inclination {:.1} deg; soil: {}",
+        m.ground.side_tilt_rad.to_degrees(),
+        m.ground.inclination_rad.to_degrees(),
+        m.soil.name,
+    );
+    print_table(&sc, &rec, &ground);
+    Ok(())
+}
+
+/// `solve --at-m`: the drive record at a route distance.
+fn run_at(sc: &Scenario, at_m: f64, step_m: f64, json: bool) -> anyhow::Result<()> {
+    let rec = drive::solve_at(sc, step_m, at_m)
+        .with_context(|| format!("solving {} on its route", sc.name))?;
+    ensure_finite(&rec)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rec)?);
+        return Ok(());
+    }
+    println!("boomsim solve: {} ({})", sc.name, sc.origin);
+    println!(
+        "route: {} m at {} s; position ({}, {}, {}) m, heading {} deg",
+        Fixed(rec.route_distance_m, 3),
+        Fixed(rec.time_s, 3),
+        Fixed(rec.position_m[0], 3),
+        Fixed(rec.position_m[1], 3),
+        Fixed(rec.position_m[2], 3),
+        Fixed(rec.heading_deg, 2)
+    );
+    for g in &rec.ground {
+        println!(
+            "  {:<12} ground {} m, offset {} mm, soil {}, rut before {} mm{}",
+            g.name,
+            Fixed(g.ground_elevation_m, 3),
+            Fixed(g.ground_offset_m * 1e3, 1),
+            g.soil,
+            Fixed(g.rut_depth_before_m * 1e3, 1),
+            if g.in_rut { " (rides in it)" } else { "" }
+        );
+    }
+    let ground = format!(
+        "ground: roll {:.2} deg, pitch {:.2} deg (fitted to the wheels' ground points)",
+        rec.roll_deg, rec.pitch_deg
+    );
+    print_table(sc, &rec.solve, &ground);
+    for e in &rec.events {
+        println!("event at this step: {}", e.event.message);
+    }
+    Ok(())
+}
+
+fn print_table(sc: &Scenario, rec: &SolveRecord, ground: &str) {
+    let p = &rec.pose;
+    let m = &sc.machine;
     println!(
         "pose: theta1 {:.1} deg, theta2 {:.1} deg, theta3 {:.1} deg, theta4 {:.1} deg, ext {:.3} m",
         p.theta1_deg, p.theta2_deg, p.theta3_deg, p.theta4_deg, p.ext_m
     );
     println!(
-        "ground: side tilt {:.1} deg, inclination {:.1} deg; soil: {}; entry arc: {}; bulldozing: {}",
-        m.ground.side_tilt_rad.to_degrees(),
-        m.ground.inclination_rad.to_degrees(),
-        m.soil.name,
+        "{ground}; entry arc: {}; bulldozing: {}",
         m.options.entry_arc.name(),
         if m.options.bulldozing { "on" } else { "off" }
     );
@@ -103,5 +166,4 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
             println!("  - {}", w.message);
         }
     }
-    Ok(())
 }

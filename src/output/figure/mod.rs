@@ -11,6 +11,7 @@
 //! - [`resistance`]: tire curves against load: motion resistance R_x and its coefficient f
 //!   ([`resistance::ResistancePlot`]), sinkage and contact patch ([`resistance::SinkagePlot`]).
 //! - [`margins`]: stability and mobility margins over time from a render run's `frames.csv`.
+//! - [`route`]: a drive along a scenario's route against route distance, soils shaded.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`canvas`]: plotters setup (embedded fonts, PNG via `image`, SVG) shared by all figures.
 //! - [`table`]: the CSV writer; [`files`]: atomic file output.
@@ -22,6 +23,7 @@ pub mod margins;
 pub mod range;
 pub mod reference;
 pub mod resistance;
+pub mod route;
 pub mod table;
 
 use std::path::PathBuf;

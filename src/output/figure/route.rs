@@ -1,0 +1,344 @@
+//! The route figure: a drive along a scenario's route against route distance, in five panels
+//! (ground elevation under each wheel, wheel loads, total rolling resistance R_x, sinkage, the
+//! stability margin), with the soil under the front axle shaded behind every panel. The data
+//! are the drive's records ([`crate::report::drive::DriveRecord`]), sampled into a
+//! [`RouteSeries`]; the CSV holds exactly what is drawn.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::canvas::{self, draw_err, Plot, Scale, Swatch};
+use super::table::{Cell, Table};
+use super::FigureError;
+use crate::physics::WheelId;
+use crate::report::drive::DriveRecord;
+
+/// Fill colours of the soil regions, in order of first appearance along the route.
+const SOIL_FILLS: [RGBColor; 5] = [
+    RGBColor(240, 228, 66),
+    RGBColor(86, 180, 233),
+    RGBColor(204, 121, 167),
+    RGBColor(0, 158, 115),
+    RGBColor(230, 159, 0),
+];
+
+/// A drive, one sample per plotted step.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RouteSeries {
+    pub route_distance_m: Vec<f64>,
+    /// Per wheel ([`WheelId::index`] order), per sample.
+    pub ground_elevation_m: [Vec<f64>; 4],
+    pub normal_load_n: [Vec<f64>; 4],
+    pub sinkage_m: [Vec<f64>; 4],
+    pub total_rolling_resistance_n: Vec<f64>,
+    pub stability_margin_m: Vec<f64>,
+    /// The soil under the front left wheel.
+    pub soil: Vec<String>,
+}
+
+impl RouteSeries {
+    /// Appends one drive record.
+    pub fn push(&mut self, r: &DriveRecord) {
+        self.route_distance_m.push(r.route_distance_m);
+        for w in WheelId::ALL {
+            let i = w.index();
+            let ground = r.ground.iter().find(|g| g.name == w.name());
+            let wheel = r.solve.wheels.iter().find(|x| x.name == w.name());
+            self.ground_elevation_m[i].push(ground.map_or(f64::NAN, |g| g.ground_elevation_m));
+            self.normal_load_n[i].push(wheel.map_or(f64::NAN, |x| x.normal_load_n));
+            self.sinkage_m[i].push(wheel.map_or(f64::NAN, |x| x.sinkage_m));
+        }
+        self.total_rolling_resistance_n
+            .push(r.solve.total_rolling_resistance_n);
+        self.stability_margin_m.push(r.solve.stability_margin_m);
+        self.soil.push(
+            r.ground
+                .iter()
+                .find(|g| g.name == WheelId::FrontLeft.name())
+                .map_or_else(String::new, |g| g.soil.clone()),
+        );
+    }
+
+    pub fn len(&self) -> usize {
+        self.route_distance_m.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.route_distance_m.is_empty()
+    }
+
+    /// The CSV beside the figure: one row per sample, per-wheel columns by wheel name.
+    pub fn to_table(&self) -> Result<Table, FigureError> {
+        let mut header = vec!["route_distance_m".to_string()];
+        for q in ["ground_elevation_m", "normal_load_n", "sinkage_m"] {
+            for w in WheelId::ALL {
+                header.push(format!("{}_{q}", w.name()));
+            }
+        }
+        header
+            .extend(["total_rolling_resistance_n", "stability_margin_m", "soil"].map(String::from));
+        let mut t = Table::new(header);
+        for k in 0..self.len() {
+            let mut row = vec![Cell::Num(self.route_distance_m[k])];
+            for q in [
+                &self.ground_elevation_m,
+                &self.normal_load_n,
+                &self.sinkage_m,
+            ] {
+                row.extend(q.iter().map(|v| Cell::Num(v[k])));
+            }
+            row.push(Cell::Num(self.total_rolling_resistance_n[k]));
+            row.push(Cell::Num(self.stability_margin_m[k]));
+            row.push(Cell::Text(&self.soil[k]));
+            t.push(&row)?;
+        }
+        Ok(t)
+    }
+
+    /// Stretches of the same soil: `(from_m, to_m, soil)`, each reaching halfway to its
+    /// neighbours' samples.
+    fn soil_bands(&self) -> Vec<(f64, f64, &str)> {
+        let d = &self.route_distance_m;
+        let mut out: Vec<(f64, f64, &str)> = Vec::new();
+        for k in 0..self.len() {
+            let lo = if k == 0 {
+                d[0]
+            } else {
+                0.5 * (d[k - 1] + d[k])
+            };
+            let hi = if k + 1 == d.len() {
+                d[k]
+            } else {
+                0.5 * (d[k] + d[k + 1])
+            };
+            match out.last_mut() {
+                Some(b) if b.2 == self.soil[k] => b.1 = hi,
+                _ => out.push((lo, hi, &self.soil[k])),
+            }
+        }
+        out
+    }
+
+    fn soils(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = Vec::new();
+        for s in &self.soil {
+            if !names.contains(&s.as_str()) {
+                names.push(s);
+            }
+        }
+        names
+    }
+}
+
+/// The route figure.
+pub struct RoutePlot<'a> {
+    pub series: &'a RouteSeries,
+    pub title: String,
+    pub subtitle: String,
+}
+
+struct Panel<'a> {
+    y_desc: &'a str,
+    lines: Vec<(RGBColor, Vec<(f64, f64)>)>,
+    /// A dashed horizontal reference line, if any.
+    limit: Option<f64>,
+}
+
+impl Plot for RoutePlot<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: Scale,
+    ) -> Result<(), FigureError> {
+        let d = self.series;
+        if d.len() < 2 {
+            return Err(FigureError::Draw("a route figure needs two steps".into()));
+        }
+        let soils = d.soils();
+        let fill_of = |name: &str| {
+            let i = soils.iter().position(|s| *s == name).unwrap_or(0);
+            SOIL_FILLS[i % SOIL_FILLS.len()]
+        };
+        let mut legend: Vec<(Swatch, String)> = WheelId::ALL
+            .iter()
+            .map(|w| {
+                (
+                    Swatch::Line(canvas::WHEEL_COLORS[w.index()]),
+                    w.name().replace('_', " "),
+                )
+            })
+            .collect();
+        legend.push((Swatch::Line(canvas::TEXT_COLOR), "whole truck".into()));
+        legend.push((Swatch::Dashed(canvas::ROLLOVER_FILL), "limit".into()));
+        for name in &soils {
+            legend.push((Swatch::Band(fill_of(name), 0.35), format!("soil: {name}")));
+        }
+        let body = canvas::frame(root, s, &self.title, &self.subtitle, &legend)?;
+        let x = &d.route_distance_m;
+        let per_wheel = |v: &[Vec<f64>; 4], scale: f64| {
+            WheelId::ALL
+                .iter()
+                .map(|w| {
+                    let i = w.index();
+                    let pts = x.iter().zip(&v[i]).map(|(a, b)| (*a, b * scale)).collect();
+                    (canvas::WHEEL_COLORS[i], pts)
+                })
+                .collect::<Vec<_>>()
+        };
+        let whole = |v: &[f64], scale: f64| {
+            vec![(
+                canvas::TEXT_COLOR,
+                x.iter().zip(v).map(|(a, b)| (*a, b * scale)).collect(),
+            )]
+        };
+        let panels = [
+            Panel {
+                y_desc: "ground (m)",
+                lines: per_wheel(&d.ground_elevation_m, 1.0),
+                limit: None,
+            },
+            Panel {
+                y_desc: "wheel load (kN)",
+                lines: per_wheel(&d.normal_load_n, 1e-3),
+                limit: Some(0.0),
+            },
+            Panel {
+                y_desc: "R_x (kN)",
+                lines: whole(&d.total_rolling_resistance_n, 1e-3),
+                limit: None,
+            },
+            Panel {
+                y_desc: "sinkage (mm)",
+                lines: per_wheel(&d.sinkage_m, 1e3),
+                limit: None,
+            },
+            Panel {
+                y_desc: "stab. margin (m)",
+                lines: whole(&d.stability_margin_m, 1.0),
+                limit: Some(0.0),
+            },
+        ];
+        let areas = body.split_evenly((panels.len(), 1));
+        let bands: Vec<(f64, f64, RGBColor)> = d
+            .soil_bands()
+            .into_iter()
+            .map(|(a, b, name)| (a, b, fill_of(name)))
+            .collect();
+        let (x0, x1) = (x[0], x[x.len() - 1]);
+        for (k, (area, p)) in areas.iter().zip(&panels).enumerate() {
+            let last = k + 1 == panels.len();
+            draw_panel(area, s, (x0, x1), p, &bands, last)?;
+        }
+        Ok(())
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: Scale,
+    (x0, x1): (f64, f64),
+    p: &Panel<'_>,
+    bands: &[(f64, f64, RGBColor)],
+    with_x_desc: bool,
+) -> Result<(), FigureError> {
+    let ys = p
+        .lines
+        .iter()
+        .flat_map(|(_, pts)| pts.iter().map(|q| q.1))
+        .chain(p.limit);
+    let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    let (lo, hi) = canvas::padded(lo, hi, 0.08);
+    let mut chart = ChartBuilder::on(area)
+        .margin(s.px(4.0))
+        .x_label_area_size(s.px(if with_x_desc { 40.0 } else { 18.0 }))
+        .y_label_area_size(s.px(70.0))
+        .build_cartesian_2d(x0..x1, lo..hi)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(if with_x_desc {
+            "route distance (m)"
+        } else {
+            ""
+        })
+        .y_desc(p.y_desc)
+        .y_labels(4)
+        .label_style(s.font(11.0))
+        .axis_desc_style(s.font(12.0))
+        .bold_line_style(canvas::GRID_COLOR.stroke_width(s.px(1.0)))
+        .light_line_style(TRANSPARENT)
+        .x_label_formatter(&canvas::tick)
+        .y_label_formatter(&canvas::tick)
+        .axis_style(BLACK.stroke_width(s.px(1.0)))
+        .draw()
+        .map_err(draw_err)?;
+    chart
+        .draw_series(
+            bands
+                .iter()
+                .map(|&(a, b, c)| Rectangle::new([(a, lo), (b, hi)], c.mix(0.35).filled())),
+        )
+        .map_err(draw_err)?;
+    if let Some(y) = p.limit {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x0, y), (x1, y)],
+                s.px(8.0),
+                s.px(5.0),
+                canvas::ROLLOVER_FILL.stroke_width(s.px(1.5)),
+            ))
+            .map_err(draw_err)?;
+    }
+    for (color, pts) in &p.lines {
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().copied(),
+                color.stroke_width(s.px(1.8)),
+            ))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn series() -> RouteSeries {
+        let mut s = RouteSeries {
+            route_distance_m: vec![0.0, 1.0, 2.0, 3.0],
+            total_rolling_resistance_n: vec![1.0; 4],
+            stability_margin_m: vec![0.5; 4],
+            soil: ["a", "a", "b", "a"].map(String::from).to_vec(),
+            ..Default::default()
+        };
+        for i in 0..4 {
+            s.ground_elevation_m[i] = vec![0.0; 4];
+            s.normal_load_n[i] = vec![1e4; 4];
+            s.sinkage_m[i] = vec![0.01; 4];
+        }
+        s
+    }
+
+    #[test]
+    fn soil_bands_meet_halfway_between_samples() {
+        let s = series();
+        assert_eq!(
+            s.soil_bands(),
+            vec![(0.0, 1.5, "a"), (1.5, 2.5, "b"), (2.5, 3.0, "a")]
+        );
+        assert_eq!(s.soils(), vec!["a", "b"]);
+    }
+
+    #[test]
+    fn the_table_has_a_row_per_sample_and_the_wheels_by_name() {
+        let csv = series().to_table().unwrap().to_csv();
+        let mut lines = csv.lines();
+        let header = lines.next().unwrap();
+        assert!(header.starts_with("route_distance_m,front_left_ground_elevation_m,"));
+        assert!(header.ends_with(",total_rolling_resistance_n,stability_margin_m,soil"));
+        assert_eq!(lines.count(), 4);
+    }
+}
