@@ -269,7 +269,6 @@ fn route_timing_one_km_at_one_cm() {
     use boomsim::physics::terrain::drive::{drive_to, step_distances_m, DriveError};
     use boomsim::physics::terrain::route::wheel_ground_points;
     use boomsim::report::drive::DriveRecord;
-    use std::time::Instant;
 
     let sc = load(DEMO, &[]).unwrap();
     let terrain = sc.terrain.as_deref().unwrap();
@@ -287,7 +286,20 @@ fn route_timing_one_km_at_one_cm() {
         pose_at: &pose_at,
     };
     let (step_m, end_m) = (0.01, 1000.0);
-    let per_s = |n: usize, t: Instant| n as f64 / t.elapsed().as_secs_f64();
+    // This thread's CPU time, so that other load on a shared machine does not count.
+    struct Instant(f64);
+    impl Instant {
+        fn now() -> Instant {
+            let mut ts = libc::timespec {
+                tv_sec: 0,
+                tv_nsec: 0,
+            };
+            // SAFETY: clock_gettime writes one timespec, which lives on this stack frame.
+            unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+            Instant(ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64)
+        }
+    }
+    let per_s = |n: usize, t: Instant| n as f64 / (Instant::now().0 - t.0);
 
     let t = Instant::now();
     let mut ruts = RutField::new(RUT_CELL_M).unwrap();
@@ -346,7 +358,9 @@ fn route_timing_one_km_at_one_cm() {
     let plane_solve = per_s(n, t);
     assert!(sink.is_finite());
     let us = |r: f64| 1e6 / r;
-    println!("route timing: {n} steps over {end_m} m at {step_m} m, {tiles} rut tiles");
+    println!(
+        "route timing (thread CPU time): {n} steps over {end_m} m at {step_m} m, {tiles} rut tiles"
+    );
     println!(
         "  drive loop (statics, tires, ruts): {full:.0} steps/s ({:.2} us/step)",
         us(full)

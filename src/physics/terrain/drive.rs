@@ -154,33 +154,6 @@ pub fn drive_collect<'a>(
     Ok(steps)
 }
 
-/// The step at `distance_m`, driven there from the start over virgin ground at `step_m` (so
-/// that the rear wheels find the front wheels' ruts, as on the whole drive).
-pub fn drive_at<'a>(
-    d: &Drive<'a>,
-    step_m: f64,
-    distance_m: f64,
-) -> Result<DriveStep<'a>, DriveError> {
-    let length_m = d.route.length_m();
-    if !(distance_m >= 0.0 && distance_m <= length_m) {
-        return Err(DriveError::Outside {
-            distance_m,
-            length_m,
-        });
-    }
-    let mut ruts = RutField::new(RUT_CELL_M).map_err(|source| DriveError::Rut {
-        distance_m: 0.0,
-        source,
-    })?;
-    let mut last = None;
-    drive_to(d, step_m, distance_m, &mut ruts, |s| {
-        last = Some(s.clone());
-        Ok::<(), DriveError>(())
-    })?;
-    // `drive_to` always makes at least the step at `distance_m`.
-    last.ok_or(DriveError::BadStep { step_m })
-}
-
 /// The rut grid's cell (m): about 2 cm, finer than a contact patch (MODEL.md section 8).
 pub const RUT_CELL_M: f64 = 0.02;
 
