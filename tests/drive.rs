@@ -376,3 +376,57 @@ fn route_timing_one_km_at_one_cm() {
         us(plane_solve)
     );
 }
+
+#[test]
+fn drive_and_figure_route_write_their_files() {
+    let dir = std::env::temp_dir().join(format!("boomsim-drive-test-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let run = boomsim(&["drive", DEMO, "--step-m", "0.5", "--out", out]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let printed = String::from_utf8_lossy(&run.stdout);
+    assert!(printed.contains("118 steps of 0.5 m"), "{printed}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("route.json")).unwrap()).unwrap();
+    let steps = json.as_array().unwrap();
+    assert_eq!(steps.len(), 118);
+    assert_eq!(steps[2]["route_distance_m"], 1.0);
+    let csv = std::fs::read_to_string(dir.join("route.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for column in [
+        "route_distance_m",
+        "position_z_m",
+        "pitch_deg",
+        "rear_left_rut_depth_before_m",
+        "front_right_soil",
+        "front_left_compaction_resistance_n",
+    ] {
+        assert!(header.split(',').any(|c| c == column), "{column}");
+    }
+    assert_eq!(csv.lines().count(), 119);
+    let figs = dir.join("figures");
+    let fig = boomsim(&[
+        "figure",
+        "route",
+        DEMO,
+        "--step-m",
+        "0.5",
+        "--out",
+        figs.to_str().unwrap(),
+    ]);
+    assert!(
+        fig.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fig.stderr)
+    );
+    for f in ["route.png", "route.svg"] {
+        assert!(std::fs::metadata(figs.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let table = std::fs::read_to_string(figs.join("route.csv")).unwrap();
+    assert!(table.starts_with("route_distance_m,front_left_ground_elevation_m,"));
+    assert_eq!(table.lines().count(), 119, "every step drawn at 0.5 m");
+    let _ = std::fs::remove_dir_all(&dir);
+}
