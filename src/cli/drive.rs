@@ -219,7 +219,7 @@ pub fn run_figure(args: RouteFigureArgs) -> anyhow::Result<()> {
             Fixed(summary.energy_per_m_j, 0)
         ),
     };
-    let files = figure::write_figure(&dir, "route", &plot, &series.to_table()?.to_csv())
+    let files = figure::write_figure(&dir, "route", &plot, &series.to_csv()?)
         .with_context(|| format!("writing the figure to {}", dir.display()))?;
     for p in [&files.png, &files.svg, &files.csv] {
         println!("wrote {}", p.display());

@@ -11,20 +11,30 @@
 //! - [`resistance`]: tire curves against load: motion resistance R_x and its coefficient f
 //!   ([`resistance::ResistancePlot`]), sinkage and contact patch ([`resistance::SinkagePlot`]).
 //! - [`margins`]: stability and mobility margins over time from a render run's `frames.csv`.
+//! - [`heatmap`]: heat maps over two pose variables; [`sweep`](mod@sweep): a sweep's files
+//!   (its heat maps, Pareto front, summary and shard file).
 //! - [`route`]: a drive along a scenario's route against route distance, soils shaded.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
+//! - [`jobs`]: the figure commands as library calls (a scenario in, files out).
 //! - [`canvas`]: plotters setup (embedded fonts, PNG via `image`, SVG) shared by all figures.
-//! - [`table`]: the CSV writer; [`files`]: atomic file output.
+//! - [`files`]: atomic file output.
+//!
+//! Every figure's CSV is written through the crate's one column table
+//! ([`crate::output::columns`]) from the records the figure was drawn from, so its columns are
+//! the JSON keys (`front_left_normal_load_n`, `normal_load_n`, ...); the input CSVs
+//! (`frames.csv`, reference points) are read through the same table's reader.
 
 pub mod canvas;
 pub mod files;
+pub mod heatmap;
+pub mod jobs;
 pub mod loads;
 pub mod margins;
 pub mod range;
 pub mod reference;
 pub mod resistance;
 pub mod route;
-pub mod table;
+pub mod sweep;
 
 use std::path::PathBuf;
 
@@ -70,12 +80,27 @@ pub enum FigureError {
     OutputIsDirectory { path: PathBuf },
     #[error("figure data `{what}` is not finite at point {index}; nothing was written")]
     NotFinite { what: String, index: usize },
-    #[error("{origin}, line {line}: {reason}")]
-    Csv {
-        origin: String,
-        line: usize,
+    #[error("the {what} figure has {points} points but {records} records; build its series from the solver's records")]
+    MissingRecords {
+        what: &'static str,
+        points: usize,
+        records: usize,
+    },
+    /// The sweep's numbers (a summary with a non-finite number, a shard file of another run).
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::report::ReportError),
+    /// Writing a figure's CSV, or reading an input CSV (the message names the file, the line
+    /// and the column).
+    #[error(transparent)]
+    Columns(#[from] crate::output::columns::ColumnsError),
+    #[error("{what}: {path} {reason}")]
+    Input {
+        what: &'static str,
+        path: PathBuf,
         reason: String,
     },
+    #[error("--step-s: {reason}")]
+    BadStep { reason: String },
     #[error("drawing the figure: {0}")]
     Draw(String),
     #[error("encoding the PNG: {0}")]

@@ -8,7 +8,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::canvas::{self, draw_err, Plot, Scale, Swatch};
-use super::table::{Cell, Table};
 use super::FigureError;
 use crate::physics::WheelId;
 use crate::report::drive::DriveRecord;
@@ -67,32 +66,28 @@ impl RouteSeries {
         self.route_distance_m.is_empty()
     }
 
-    /// The CSV beside the figure: one row per sample, per-wheel columns by wheel name.
-    pub fn to_table(&self) -> Result<Table, FigureError> {
-        let mut header = vec!["route_distance_m".to_string()];
-        for q in ["ground_elevation_m", "normal_load_n", "sinkage_m"] {
-            for w in WheelId::ALL {
-                header.push(format!("{}_{q}", w.name()));
-            }
-        }
-        header
-            .extend(["total_rolling_resistance_n", "stability_margin_m", "soil"].map(String::from));
-        let mut t = Table::new(header);
-        for k in 0..self.len() {
-            let mut row = vec![Cell::Num(self.route_distance_m[k])];
-            for q in [
-                &self.ground_elevation_m,
-                &self.normal_load_n,
-                &self.sinkage_m,
-            ] {
-                row.extend(q.iter().map(|v| Cell::Num(v[k])));
-            }
-            row.push(Cell::Num(self.total_rolling_resistance_n[k]));
-            row.push(Cell::Num(self.stability_margin_m[k]));
-            row.push(Cell::Text(&self.soil[k]));
-            t.push(&row)?;
-        }
-        Ok(t)
+    /// The CSV beside the figure, through the column table: one row per sample, the wheels'
+    /// columns by wheel name (`front_left_normal_load_n`, ...).
+    pub fn to_csv(&self) -> Result<String, FigureError> {
+        let rows = (0..self.len()).map(|k| RouteRow {
+            route_distance_m: self.route_distance_m[k],
+            wheels: WheelId::ALL
+                .iter()
+                .map(|w| {
+                    let i = w.index();
+                    WheelRow {
+                        name: w.name(),
+                        ground_elevation_m: self.ground_elevation_m[i][k],
+                        normal_load_n: self.normal_load_n[i][k],
+                        sinkage_m: self.sinkage_m[i][k],
+                    }
+                })
+                .collect(),
+            total_rolling_resistance_n: self.total_rolling_resistance_n[k],
+            stability_margin_m: self.stability_margin_m[k],
+            soil: &self.soil[k],
+        });
+        Ok(crate::output::columns::to_csv(rows)?)
     }
 
     /// Stretches of the same soil: `(from_m, to_m, soil)`, each reaching halfway to its
@@ -128,6 +123,24 @@ impl RouteSeries {
         }
         names
     }
+}
+
+/// One row of the route figure's CSV.
+#[derive(serde::Serialize)]
+struct RouteRow<'a> {
+    route_distance_m: f64,
+    wheels: Vec<WheelRow>,
+    total_rolling_resistance_n: f64,
+    stability_margin_m: f64,
+    soil: &'a str,
+}
+
+#[derive(serde::Serialize)]
+struct WheelRow {
+    name: &'static str,
+    ground_elevation_m: f64,
+    normal_load_n: f64,
+    sinkage_m: f64,
 }
 
 /// The route figure.
@@ -333,8 +346,8 @@ mod tests {
     }
 
     #[test]
-    fn the_table_has_a_row_per_sample_and_the_wheels_by_name() {
-        let csv = series().to_table().unwrap().to_csv();
+    fn the_csv_has_a_row_per_sample_and_the_wheels_by_name() {
+        let csv = series().to_csv().unwrap();
         let mut lines = csv.lines();
         let header = lines.next().unwrap();
         assert!(header.starts_with("route_distance_m,front_left_ground_elevation_m,"));
