@@ -13,6 +13,7 @@
 //! - [`margins`]: stability and mobility margins over time from a render run's `frames.csv`.
 //! - [`heatmap`]: heat maps over two pose variables; [`sweep`](mod@sweep): a sweep's files
 //!   (its heat maps, Pareto front, summary and shard file).
+//! - [`route`]: a drive along a scenario's route against route distance, soils shaded.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`jobs`]: the figure commands as library calls (a scenario in, files out).
 //! - [`canvas`]: plotters setup (embedded fonts, PNG via `image`, SVG) shared by all figures.
@@ -32,6 +33,7 @@ pub mod margins;
 pub mod range;
 pub mod reference;
 pub mod resistance;
+pub mod route;
 pub mod sweep;
 
 use std::path::PathBuf;
