@@ -1,16 +1,11 @@
 //! `boomsim drive`: drive the scenario's route, write `route.csv` and `route.json` (one record
 //! per step, streamed) into `out/<scenario name>/` (or `--out`), print a summary.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use boomsim::output::columns::CsvColumns;
-use boomsim::output::temp_path;
 use boomsim::physics::num::Fixed;
 use boomsim::report::drive::{self, AtDistance, DriveSummary};
-use boomsim::report::ensure_finite;
 
 use super::common::ScenarioArgs;
 
@@ -26,78 +21,15 @@ pub struct DriveArgs {
     pub out: Option<PathBuf>,
 }
 
-/// A file written to a temporary name and renamed into place when complete.
-struct Streamed {
-    path: PathBuf,
-    tmp: PathBuf,
-    out: BufWriter<File>,
-}
-
-impl Streamed {
-    fn create(path: PathBuf) -> anyhow::Result<Self> {
-        let tmp = temp_path(&path);
-        let f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        Ok(Self {
-            path,
-            tmp,
-            out: BufWriter::new(f),
-        })
-    }
-
-    fn write(&mut self, s: &str) -> anyhow::Result<()> {
-        self.out
-            .write_all(s.as_bytes())
-            .with_context(|| format!("writing {}", self.tmp.display()))
-    }
-
-    fn finish(mut self) -> anyhow::Result<PathBuf> {
-        self.out
-            .flush()
-            .with_context(|| format!("writing {}", self.tmp.display()))?;
-        std::fs::rename(&self.tmp, &self.path)
-            .with_context(|| format!("renaming {} into place", self.path.display()))?;
-        Ok(self.path)
-    }
-}
-
 pub fn run(args: DriveArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let summary = write_route(&sc, args.step_m, &out)?;
-    print_summary(&sc.name, &out, &summary);
+    let files = boomsim::output::drive::write_drive(&sc, args.step_m, &out)?;
+    print_summary(&sc.name, &out, &files.summary);
     Ok(())
-}
-
-fn write_route(
-    sc: &boomsim::scenario::Scenario,
-    step_m: f64,
-    out: &Path,
-) -> anyhow::Result<DriveSummary> {
-    let mut csv = Streamed::create(out.join("route.csv"))?;
-    let mut json = Streamed::create(out.join("route.json"))?;
-    let mut columns = CsvColumns::new();
-    json.write("[\n")?;
-    let mut ruts = drive::virgin_ground()?;
-    let mut first = true;
-    let summary = drive::drive_scenario(sc, step_m, &mut ruts, |rec| -> anyhow::Result<()> {
-        ensure_finite(rec)?;
-        csv.write(&columns.lines(&rec.csv_row())?)?;
-        if !first {
-            json.write(",\n")?;
-        }
-        first = false;
-        json.write(&serde_json::to_string(rec)?)?;
-        Ok(())
-    })
-    .with_context(|| format!("driving the route of {}", sc.name))?;
-    json.write("\n]\n")?;
-    csv.finish()?;
-    json.finish()?;
-    Ok(summary)
 }
 
 fn at_text(a: &Option<AtDistance>, scale: f64, digits: usize, unit: &str) -> String {

@@ -8,14 +8,12 @@
 //! Both are streamed to temporary files (memory stays flat however long the video) and
 //! renamed into place by [`FrameData::finish`].
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 
 use super::columns::CsvColumns;
-use super::{io_err, temp_path, OutputError};
+use super::{io_err, OutputError, StreamedFile};
 use crate::events::{Event, EventKind};
 use crate::physics::PoseResult;
 use crate::report::finite::check_tree;
@@ -74,40 +72,11 @@ impl FrameRecord {
     }
 }
 
-struct Stream {
-    path: PathBuf,
-    tmp: PathBuf,
-    out: BufWriter<File>,
-}
-
-impl Stream {
-    fn create(path: PathBuf) -> Result<Self, OutputError> {
-        let tmp = temp_path(&path);
-        let f = File::create(&tmp).map_err(io_err(&tmp))?;
-        Ok(Self {
-            path,
-            tmp,
-            out: BufWriter::new(f),
-        })
-    }
-
-    fn write(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
-        self.out.write_all(bytes).map_err(io_err(&self.tmp))
-    }
-
-    /// Flush, fsync, rename: the rule of [`super::write_atomic`], for a streamed file.
-    fn finish(mut self) -> Result<(), OutputError> {
-        self.out.flush().map_err(io_err(&self.tmp))?;
-        self.out.get_ref().sync_data().map_err(io_err(&self.tmp))?;
-        std::fs::rename(&self.tmp, &self.path).map_err(io_err(&self.path))
-    }
-}
-
 /// The two per-frame files being written.
 pub struct FrameData {
-    csv: Stream,
+    csv: StreamedFile,
     columns: CsvColumns,
-    json: Stream,
+    json: StreamedFile,
     /// The JSON text of the frame being pushed (kept to reuse its allocation).
     json_text: Vec<u8>,
     rows: usize,
@@ -115,8 +84,8 @@ pub struct FrameData {
 
 impl FrameData {
     pub fn create(dir: &Path) -> Result<Self, OutputError> {
-        let csv = Stream::create(dir.join("frames.csv"))?;
-        let mut json = Stream::create(dir.join("frames.json"))?;
+        let csv = StreamedFile::create(dir.join("frames.csv"))?;
+        let mut json = StreamedFile::create(dir.join("frames.json"))?;
         json.write(b"[\n")?;
         Ok(Self {
             csv,
@@ -136,11 +105,11 @@ impl FrameData {
         let invalid = |path: &Path, e: String| {
             io_err(path)(std::io::Error::new(std::io::ErrorKind::InvalidData, e))
         };
-        let tree = to_tree(r).map_err(|e| invalid(&self.json.path, e.to_string()))?;
+        let tree = to_tree(r).map_err(|e| invalid(self.json.path(), e.to_string()))?;
         check_tree(&tree).map_err(|mut source| {
             source.path = format!("[{}].{}", self.rows, source.path);
             OutputError::NonFinite {
-                path: self.json.path.clone(),
+                path: self.json.path().to_path_buf(),
                 source,
             }
         })?;
@@ -149,12 +118,12 @@ impl FrameData {
             self.json_text.extend_from_slice(b",\n");
         }
         write_json(&tree, &mut self.json_text)
-            .map_err(|e| invalid(&self.json.path, e.to_string()))?;
+            .map_err(|e| invalid(self.json.path(), e.to_string()))?;
         // The header comes with the first row; a later row with other columns is refused.
         let lines = self
             .columns
             .tree_lines(csv_row(tree))
-            .map_err(|e| invalid(&self.csv.path, e.to_string()))?;
+            .map_err(|e| invalid(self.csv.path(), e.to_string()))?;
         self.csv.write(lines.as_bytes())?;
         self.json.write(&self.json_text)?;
         self.rows += 1;
@@ -164,15 +133,7 @@ impl FrameData {
     pub fn finish(mut self) -> Result<(), OutputError> {
         self.json.write(b"\n]\n")?;
         self.csv.finish()?;
-        self.json.finish()
-    }
-}
-
-impl Drop for Stream {
-    fn drop(&mut self) {
-        // Unfinished (an error elsewhere): no partial file stays behind. After a finished
-        // rename the temporary name no longer exists and this does nothing.
-        let _ = std::fs::remove_file(&self.tmp);
+        self.json.finish().map(|_| ())
     }
 }
 

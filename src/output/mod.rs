@@ -16,6 +16,7 @@
 //! hour of rendering with half the outputs written.
 
 pub mod columns;
+pub mod drive;
 pub mod figure;
 pub mod frames_data;
 pub mod job;
@@ -75,6 +76,55 @@ pub fn temp_path(path: &Path) -> PathBuf {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
+}
+
+/// A file streamed to a temporary name and renamed into place by [`StreamedFile::finish`]:
+/// the rule of [`write_atomic`] (flush, fsync, rename) for a file too large to build in memory.
+/// Dropped unfinished (an error elsewhere), it removes its temporary file: no partial output.
+pub struct StreamedFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl StreamedFile {
+    /// Opens the temporary file beside `path`.
+    pub fn create(path: PathBuf) -> Result<Self, OutputError> {
+        let tmp = temp_path(&path);
+        let f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
+        Ok(Self {
+            path,
+            tmp,
+            out: std::io::BufWriter::new(f),
+        })
+    }
+
+    /// The final path (where [`StreamedFile::finish`] puts the file).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Appends bytes.
+    pub fn write(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        use std::io::Write;
+        self.out.write_all(bytes).map_err(io_err(&self.tmp))
+    }
+
+    /// Flush, fsync, rename; returns the final path.
+    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+        use std::io::Write;
+        self.out.flush().map_err(io_err(&self.tmp))?;
+        self.out.get_ref().sync_data().map_err(io_err(&self.tmp))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(io_err(&self.path))?;
+        Ok(self.path.clone())
+    }
+}
+
+impl Drop for StreamedFile {
+    fn drop(&mut self) {
+        // After a finished rename the temporary name no longer exists and this does nothing.
+        let _ = std::fs::remove_file(&self.tmp);
+    }
 }
 
 /// Writes `bytes` to `path` whole or not at all: to [`temp_path`], fsync, rename. The one
