@@ -430,3 +430,59 @@ fn drive_and_figure_route_write_their_files() {
     assert_eq!(table.lines().count(), 119, "every step drawn at 0.5 m");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The stepper a render uses makes the drive's own steps when given the drive's distances and
+/// times, holds a footprint once while the truck stands, and refuses to go back.
+#[test]
+fn the_stepper_repeats_the_drive_and_stands_still_in_flat_memory() {
+    use boomsim::physics::terrain::drive::{step_distances_m, DriveError, Driver};
+    let sc = load(DEMO, &[]).unwrap();
+    let route = boomsim::report::drive::route_of(&sc).unwrap();
+    let terrain = sc.terrain.as_deref().unwrap();
+    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let d = Drive {
+        machine: &sc.machine,
+        surface: terrain,
+        soil_map: sc.soil_map.as_deref(),
+        route: &route,
+        start_time_s: 1.0,
+        pose_at: &pose_at,
+    };
+    let step_m = 0.5;
+    let mut ruts_a = RutField::new(RUT_CELL_M).unwrap();
+    let want = drive_collect(&d, step_m, &mut ruts_a).unwrap();
+    let mut ruts_b = RutField::new(RUT_CELL_M).unwrap();
+    let mut driver = Driver::new(d).unwrap();
+    for (k, s) in step_distances_m(step_m, route.length_m()).enumerate() {
+        let t = d.start_time_s + route.time_at_s(s).unwrap();
+        let got = driver.step_at(s, t, &mut ruts_b).unwrap();
+        assert_eq!(got, want[k], "step {k} at {s} m");
+    }
+    let mut same = ruts_b.clone();
+    driver.clone().finish(&mut same);
+    assert!(same == ruts_a, "the stepper's ruts differ from the drive's");
+    // Standing at the end with the boom still: the footprints do not pile up.
+    let end = route.length_m();
+    let t_end = d.start_time_s + route.time_at_s(end).unwrap();
+    let first = driver.step_at(end, t_end + 100.0, &mut ruts_b).unwrap();
+    let held = driver.held_footprints();
+    for k in 0..50 {
+        let again = driver
+            .step_at(end, t_end + 100.0 + k as f64 * 0.01, &mut ruts_b)
+            .unwrap();
+        assert_eq!(again.result.wheels, first.result.wheels);
+    }
+    assert_eq!(driver.steps(), want.len() + 51);
+    assert_eq!(driver.held_footprints(), held);
+    let back = driver.step_at(end - 1.0, t_end + 200.0, &mut ruts_b);
+    assert!(
+        matches!(back, Err(DriveError::Backwards { .. })),
+        "{back:?}"
+    );
+    let outside = driver.step_at(end + 1.0, t_end + 200.0, &mut ruts_b);
+    assert!(
+        matches!(outside, Err(DriveError::Outside { .. })),
+        "{outside:?}"
+    );
+    driver.finish(&mut ruts_b);
+}

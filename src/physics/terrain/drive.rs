@@ -46,8 +46,12 @@ pub enum DriveError {
     BadStep { step_m: f64 },
     #[error("route start time {} s: give a finite time of 0 s or more", Sig(*start_time_s))]
     BadStartTime { start_time_s: f64 },
+    #[error("at route distance {} m: the clock time {} s is not a finite number", Sig(*distance_m), Sig(*time_s))]
+    BadTime { distance_m: f64, time_s: f64 },
     #[error("route distance {} m is outside the route: give a distance from 0 to {} m", Sig(*distance_m), Sig(*length_m))]
     Outside { distance_m: f64, length_m: f64 },
+    #[error("route distance {} m is behind the previous step's {} m: a drive only goes forward", Sig(*distance_m), Sig(*previous_m))]
+    Backwards { distance_m: f64, previous_m: f64 },
     #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Route {
         distance_m: f64,
@@ -168,24 +172,120 @@ pub fn drive_to<'a, E: From<DriveError>>(
     if !(step_m.is_finite() && step_m >= MIN_STEP_M) {
         return Err(DriveError::BadStep { step_m }.into());
     }
-    if !(d.start_time_s.is_finite() && d.start_time_s >= 0.0) {
-        return Err(DriveError::BadStartTime {
-            start_time_s: d.start_time_s,
-        }
-        .into());
-    }
-    let contacts = d.machine.wheels.each_ref().map(|w| w.contact_in_truck);
-    let mut tracks: [WheelTrack; 4] = Default::default();
-    let mut count = 0;
-    for (index, distance_m) in step_distances_m(step_m, end_m).enumerate() {
-        let step = one_step(d, &contacts, index, distance_m, ruts, &mut tracks)?;
+    let mut driver = Driver::new(*d)?;
+    for distance_m in step_distances_m(step_m, end_m) {
+        let time_s = d.start_time_s
+            + d.route
+                .time_at_s(distance_m)
+                .map_err(|source| DriveError::Route { distance_m, source })?;
+        let step = driver.step_at(distance_m, time_s, ruts)?;
         on_step(&step)?;
-        count += 1;
     }
-    for t in &mut tracks {
-        t.flush(ruts);
-    }
+    let count = driver.steps();
+    driver.finish(ruts);
     Ok(count)
+}
+
+/// A drive made one step at a time, at route distances and clock times the caller chooses: a
+/// render's frames, where the truck may stand at the route's start or end while the boom
+/// moves. Given the distances of [`step_distances_m`] and the times of the route's clock it
+/// makes exactly the steps of [`drive_to`] (which is built on it).
+///
+/// Distances must not decrease (the ruts behind a wheel are stamped as it rolls clear).
+/// Standing still at one distance with an unchanged footprint holds that footprint once, so
+/// memory stays flat however long the truck stands.
+#[derive(Debug, Clone)]
+pub struct Driver<'a> {
+    drive: Drive<'a>,
+    contacts: [DVec2; 4],
+    tracks: [WheelTrack; 4],
+    steps: usize,
+    last_distance_m: f64,
+}
+
+impl std::fmt::Debug for Drive<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Drive")
+            .field("route_length_m", &self.route.length_m())
+            .field("start_time_s", &self.start_time_s)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Driver<'a> {
+    /// A driver at the route's start; refuses a start time that is not finite and >= 0.
+    pub fn new(drive: Drive<'a>) -> Result<Driver<'a>, DriveError> {
+        if !(drive.start_time_s.is_finite() && drive.start_time_s >= 0.0) {
+            return Err(DriveError::BadStartTime {
+                start_time_s: drive.start_time_s,
+            });
+        }
+        Ok(Driver {
+            contacts: drive.machine.wheels.each_ref().map(|w| w.contact_in_truck),
+            drive,
+            tracks: Default::default(),
+            steps: 0,
+            last_distance_m: 0.0,
+        })
+    }
+
+    /// The step with the truck at `distance_m` along the route and the boom at `time_s` on the
+    /// animation clock, rutting `ruts`. `distance_m` must lie on the route and not be below
+    /// the previous step's.
+    pub fn step_at(
+        &mut self,
+        distance_m: f64,
+        time_s: f64,
+        ruts: &mut RutField,
+    ) -> Result<DriveStep<'a>, DriveError> {
+        let length_m = self.drive.route.length_m();
+        if !(distance_m >= 0.0 && distance_m <= length_m) {
+            return Err(DriveError::Outside {
+                distance_m,
+                length_m,
+            });
+        }
+        if distance_m < self.last_distance_m {
+            return Err(DriveError::Backwards {
+                distance_m,
+                previous_m: self.last_distance_m,
+            });
+        }
+        if !time_s.is_finite() {
+            return Err(DriveError::BadStartTime {
+                start_time_s: time_s,
+            });
+        }
+        let step = one_step(
+            &self.drive,
+            &self.contacts,
+            self.steps,
+            distance_m,
+            time_s,
+            ruts,
+            &mut self.tracks,
+        )?;
+        self.steps += 1;
+        self.last_distance_m = distance_m;
+        Ok(step)
+    }
+
+    /// Steps made so far.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Footprints held back, not yet stamped, over the four wheels.
+    pub fn held_footprints(&self) -> usize {
+        self.tracks.iter().map(WheelTrack::held_count).sum()
+    }
+
+    /// Stamps the footprints the wheels still stand on (the end of a pass).
+    pub fn finish(mut self, ruts: &mut RutField) {
+        for t in &mut self.tracks {
+            t.flush(ruts);
+        }
+    }
 }
 
 fn one_step<'a>(
@@ -193,12 +293,12 @@ fn one_step<'a>(
     contacts: &[DVec2; 4],
     index: usize,
     distance_m: f64,
+    time_s: f64,
     ruts: &mut RutField,
     tracks: &mut [WheelTrack; 4],
 ) -> Result<DriveStep<'a>, DriveError> {
     let at = |source| DriveError::Route { distance_m, source };
     let route_pose = d.route.pose_at(distance_m).map_err(at)?;
-    let time_s = d.start_time_s + d.route.time_at_s(distance_m).map_err(at)?;
     let points = wheel_ground_points(route_pose, contacts, d.surface).map_err(at)?;
     let soil: [&'a Soil; 4] = points.map(|p| {
         d.soil_map

@@ -447,7 +447,11 @@ impl WheelTrack {
                 value_m: z0_m,
             });
         }
-        self.held.push_back((footprint, z0_m));
+        // Standing still: the same footprint again is held once, with the deeper sinkage.
+        match self.held.back_mut() {
+            Some((last, z)) if *last == footprint => *z = z.max(z0_m),
+            _ => self.held.push_back((footprint, z0_m)),
+        }
         Ok(())
     }
 
