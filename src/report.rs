@@ -92,33 +92,6 @@ impl WheelRecord {
     pub fn from_wheel(w: &WheelResult) -> Self {
         Self::from_tire(w.id.name(), w.in_contact, &w.tire)
     }
-
-    /// CSV header matching [`WheelRecord::csv_row`].
-    pub const CSV_HEADER: &'static str = "name,normal_load_n,in_contact,mode_predicted,mode_used,critical_pressure_pa,deflection_m,contact_width_m,contact_length_m,contact_area_m2,ground_pressure_pa,sinkage_m,compaction_resistance_n,flexing_resistance_n,bulldozing_resistance_n,rolling_resistance_n,rolling_resistance_coefficient,immobilised";
-
-    pub fn csv_row(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.name,
-            self.normal_load_n,
-            self.in_contact,
-            self.mode_predicted,
-            self.mode_used,
-            self.critical_pressure_pa,
-            self.deflection_m,
-            self.contact_width_m,
-            self.contact_length_m,
-            self.contact_area_m2,
-            self.ground_pressure_pa,
-            self.sinkage_m,
-            self.compaction_resistance_n,
-            self.flexing_resistance_n,
-            self.bulldozing_resistance_n,
-            self.rolling_resistance_n,
-            self.rolling_resistance_coefficient,
-            self.immobilised
-        )
-    }
 }
 
 /// One row of `tire --json`: the wheel record and the tire's warnings at that load.

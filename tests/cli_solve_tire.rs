@@ -121,8 +121,30 @@ fn tire_csv_has_a_header_and_one_row_per_load() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<&str> = text.lines().collect();
-    assert!(lines[0].starts_with("name,normal_load_n,"));
     assert_eq!(lines.len(), 1 + 3, "9, 16, 23 kN");
+    // The columns are `tire --json`'s keys (serde_json sorts them), and the cells its values.
+    let json = boomsim(&[
+        "tire",
+        "paper-fig4",
+        "--tire",
+        "rear",
+        "--loads-kn",
+        "9:23:7",
+        "--json",
+    ]);
+    assert!(json.status.success());
+    let rows: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let first = rows[0].as_object().unwrap();
+    let keys: Vec<&str> = first.keys().map(String::as_str).collect();
+    let mut columns: Vec<&str> = lines[0].split(',').collect();
+    let cells: Vec<&str> = lines[1].split(',').collect();
+    let column = |name: &str| columns.iter().position(|k| *k == name).unwrap();
+    let at = column("rolling_resistance_n");
+    assert_eq!(cells[column("name")], "\"rear\"");
+    columns.sort_unstable();
+    assert_eq!(columns, keys);
+    let want = first["rolling_resistance_n"].as_f64().unwrap();
+    assert_eq!(cells[at].parse::<f64>().unwrap(), want);
 }
 
 #[test]

@@ -4,7 +4,7 @@
 use anyhow::{bail, Context};
 use boomsim::physics::num::Sig;
 use boomsim::physics::Warning;
-use boomsim::report::{ensure_finite, TireRecord, WheelRecord};
+use boomsim::report::{ensure_finite, TireRecord};
 use boomsim::scenario::blame;
 
 use super::common::ScenarioArgs;
@@ -90,10 +90,8 @@ pub fn run(args: TireArgs) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else if args.csv {
-        println!("{}", WheelRecord::CSV_HEADER);
-        for r in &rows {
-            println!("{}", r.wheel.csv_row());
-        }
+        // The columns of `tire --json`'s keys, by the one column table.
+        print!("{}", boomsim::output::columns::to_csv(&rows)?);
     } else {
         println!(
             "tire `{}` on {} (entry arc {}), mode setting {}",
