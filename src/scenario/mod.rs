@@ -52,6 +52,14 @@ pub const PRESETS: &[(&str, &str)] = &[
         "safe-morphing",
         include_str!("../../assets/scenarios/safe-morphing.toml"),
     ),
+    (
+        "right-of-way",
+        include_str!("../../assets/scenarios/right-of-way.toml"),
+    ),
+    (
+        "second-pass",
+        include_str!("../../assets/scenarios/second-pass.toml"),
+    ),
 ];
 
 /// A loaded, validated scenario.
