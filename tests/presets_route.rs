@@ -290,3 +290,44 @@ fn second_pass_costs_less_in_the_first_laps_ruts() {
         "saved {saved} N, compaction {rc1} - {rc2} N"
     );
 }
+
+/// `drive_to` solves batches of steps in parallel and applies the rut rule in order: its
+/// steps and ruts are those of the stepper made one step at a time, bit for bit, over several
+/// batches, with the rear wheels in the front wheels' ruts and a second lap in the first's.
+#[test]
+fn the_parallel_drive_equals_the_sequential_stepper() {
+    use boomsim::physics::terrain::drive::{drive_collect, BATCH_STEPS};
+    for name in ["right-of-way", "second-pass"] {
+        let sc = load(name, &[]).unwrap();
+        let route = route_of(&sc).unwrap();
+        let flat = Terrain::default();
+        let pose_at = |t: f64| sc.animation.pose_at(t);
+        let d = Drive {
+            machine: &sc.machine,
+            surface: sc.terrain.as_deref().unwrap_or(&flat),
+            soil_map: sc.soil_map.as_deref(),
+            route: &route,
+            start_time_s: sc.route.as_ref().unwrap().start_time_s,
+            pose_at: &pose_at,
+        };
+        let step_m = 0.04;
+        let mut ruts_par = RutField::new(RUT_CELL_M).unwrap();
+        let parallel = drive_collect(&d, step_m, &mut ruts_par).unwrap();
+        assert!(
+            parallel.len() > 3 * BATCH_STEPS,
+            "{name}: {}",
+            parallel.len()
+        );
+        let mut ruts_seq = RutField::new(RUT_CELL_M).unwrap();
+        let mut driver = Driver::new(d).unwrap();
+        for (k, s) in step_distances_m(step_m, route.length_m()).enumerate() {
+            let t = d.start_time_s + route.time_at_s(s).unwrap();
+            let one = driver.step_at(s, t, &mut ruts_seq).unwrap();
+            assert_eq!(one, parallel[k], "{name}: step {k} at {s} m");
+        }
+        assert_eq!(driver.steps(), parallel.len());
+        driver.finish(&mut ruts_seq);
+        assert!(ruts_seq == ruts_par, "{name}: the ruts differ");
+        assert!(ruts_par.tile_count() > 0);
+    }
+}

@@ -170,6 +170,41 @@ fn incomplete_beta_near_one(a: f64, b: f64, y: f64) -> f64 {
 /// Number of samples used to check that eq. 10 with eq. 9 is monotonic before trusting a root.
 const MONOTONIC_SAMPLES: usize = 64;
 
+/// Whether eq. 10's balance with eq. 9 is non-decreasing on `[0, p_hi]` at
+/// [`MONOTONIC_SAMPLES`] + 1 evenly spaced pressures (the check made before trusting a root
+/// where [`paper_balance_is_monotonic`] cannot say so from the soil alone).
+fn sampled_monotonic(balance: &impl Fn(f64) -> f64, p_hi: f64) -> bool {
+    let mut prev = balance(0.0);
+    for i in 1..=MONOTONIC_SAMPLES {
+        let v = balance(p_hi * i as f64 / MONOTONIC_SAMPLES as f64);
+        if v < prev {
+            return false;
+        }
+        prev = v;
+    }
+    true
+}
+
+/// Whether eq. 10 with eq. 9 is increasing in `p_gr` for every load and tire on this soil,
+/// known in closed form: for `0 < n <= 1` with positive moduli (`kc/l + kphi` of eq. 9 and
+/// `kc/d + kphi` of eq. 7). Then the sampled check ([`sampled_monotonic`]) cannot fail and
+/// is skipped (it is 65 evaluations of eq. 10, four times the root finder's).
+///
+/// Proof: `z0` grows with `p_gr` (eq. 7), and eq. 9 is `c g(h)`, `c > 0`, `h = z0 + delta`,
+/// `g(h) = h^(n-1) B(h)`, `B = (3-n)(h^(3/2) - delta^(3/2)) - 3 (h - delta) delta^(1/2)`.
+/// `B(delta) = 0` and `B' = (3/2)(3-n) h^(1/2) - 3 delta^(1/2) >= (3/2)(1-n) delta^(1/2) >= 0`,
+/// so `B >= 0`. `g' = h^(n-2) ((n-1) B + h B')`; with `t = (delta/h)^(1/2)` in `(0, 1]`
+/// the bracket over `h^(3/2)` is `F(t) = (3-n)(1/2+n) - 3 n t - n (1-n) t^3`, decreasing in
+/// `t` for `0 <= n <= 1`, so `F >= F(1) = (3/2)(1-n) >= 0`. The flat-section term `b p l`
+/// rises by `W / 64` per sample, far above rounding. (`tests::closed_form_monotonic_agrees_
+/// with_the_samples` checks the two agree.)
+fn paper_balance_is_monotonic(soil: &Soil, length_m: f64, divisor_m: f64) -> bool {
+    soil.n > 0.0
+        && soil.n <= 1.0
+        && soil.kc / length_m + soil.kphi > 0.0
+        && soil.modulus(divisor_m) > 0.0
+}
+
 pub fn solve(
     tire: &Tire,
     soil: &Soil,
@@ -211,19 +246,15 @@ pub fn solve(
             });
         }
     }
-    if model == EntryArcModel::Paper {
-        let mut prev = balance(0.0);
-        for i in 1..=MONOTONIC_SAMPLES {
-            let v = balance(p_hi * i as f64 / MONOTONIC_SAMPLES as f64);
-            if v < prev {
-                return Err(TerraError::NotMonotonic {
-                    tire: tire.name.clone(),
-                    load_n,
-                    n: soil.n,
-                });
-            }
-            prev = v;
-        }
+    if model == EntryArcModel::Paper
+        && !paper_balance_is_monotonic(soil, l, divisor)
+        && !sampled_monotonic(&balance, p_hi)
+    {
+        return Err(TerraError::NotMonotonic {
+            tire: tire.name.clone(),
+            load_n,
+            n: soil.n,
+        });
     }
     // Solve on u = p / p_hi in [0, 1] so the tolerances are relative.
     let f = |u: f64| balance(u * p_hi);
@@ -288,6 +319,77 @@ pub fn residual(tire: &Tire, soil: &Soil, load_n: f64, model: EntryArcModel, c: 
 mod tests {
     use super::super::testdata::*;
     use super::*;
+
+    /// Where the closed form says eq. 10 with eq. 9 is monotonic, the 65 samples agree, over
+    /// n from 0.05 to 1, moduli spanning Wong's table (and kc = 0), both tires, 0.2 to 40 kN;
+    /// and it never claims a soil with n > 1.
+    #[test]
+    fn closed_form_monotonic_agrees_with_the_samples() {
+        let mut claimed = 0;
+        for front in [true, false] {
+            let t = tire(front);
+            for ni in 1..=20 {
+                let n = 0.05 * ni as f64;
+                for (kc, kphi) in [
+                    (0.0, 5.88e6),
+                    (0.06e3, 5.88e6),
+                    (102e3, 5.3e6),
+                    (29.76e3, 2.083e6),
+                    (52.5e3, 43.1e3),
+                    (0.77e3, 51.9e3),
+                    (16.4e3, 1.72e6),
+                ] {
+                    let soil = Soil {
+                        n,
+                        kc,
+                        kphi,
+                        ..medium_soil()
+                    };
+                    for w in [200.0, 2.5e3, 11e3, 23e3, 40e3] {
+                        let delta = deflection_m(&t, w).unwrap();
+                        let b = contact_width_m(&t, w, delta);
+                        let l = contact_length_m(t.diameter_m, delta);
+                        let divisor = kc_divisor(b, l);
+                        let balance = |p: f64| {
+                            let z0 = sinkage_m(&soil, divisor, p);
+                            (b * p * l
+                                + entry_arc_reaction_n(
+                                    EntryArcModel::Paper,
+                                    &soil,
+                                    b,
+                                    l,
+                                    t.diameter_m,
+                                    delta,
+                                    z0,
+                                ))
+                                / w
+                                - 1.0
+                        };
+                        let mut p_hi = w / (b * l);
+                        while balance(p_hi) < 0.0 {
+                            p_hi *= 2.0;
+                        }
+                        assert!(paper_balance_is_monotonic(&soil, l, divisor), "n {n}");
+                        assert!(
+                            sampled_monotonic(&balance, p_hi),
+                            "n {n} kc {kc} kphi {kphi} W {w}"
+                        );
+                        claimed += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(claimed, 2 * 20 * 7 * 5);
+        for n in [1.01, 1.1, 1.6] {
+            let soil = Soil { n, ..medium_soil() };
+            assert!(!paper_balance_is_monotonic(&soil, 0.3, 0.2));
+        }
+        let negative = Soil {
+            kc: -1e6,
+            ..medium_soil()
+        };
+        assert!(!paper_balance_is_monotonic(&negative, 0.3, 0.2));
+    }
 
     #[test]
     fn eq10_residual_is_below_1e9() {

@@ -162,6 +162,12 @@ pub fn drive_collect<'a>(
 pub const RUT_CELL_M: f64 = 0.02;
 
 /// Drives from the start to `end_m` (at most the route's length).
+///
+/// Without `model.sinkage_in_statics` a step's statics and tire solve do not depend on the
+/// ruts (only the multi-pass rule after them does), so they are made for [`BATCH_STEPS`]
+/// steps at a time in parallel (rayon), then the rut rule is applied to them in order: the
+/// steps are bit-identical to [`Driver::step_at`]'s one at a time (a test). An error in a
+/// step stops the drive there, after the steps before it were handed over, as sequentially.
 pub fn drive_to<'a, E: From<DriveError>>(
     d: &Drive<'a>,
     step_m: f64,
@@ -173,18 +179,44 @@ pub fn drive_to<'a, E: From<DriveError>>(
         return Err(DriveError::BadStep { step_m }.into());
     }
     let mut driver = Driver::new(*d)?;
-    for distance_m in step_distances_m(step_m, end_m) {
-        let time_s = d.start_time_s
+    let time_at = |distance_m: f64| -> Result<f64, DriveError> {
+        Ok(d.start_time_s
             + d.route
                 .time_at_s(distance_m)
-                .map_err(|source| DriveError::Route { distance_m, source })?;
-        let step = driver.step_at(distance_m, time_s, ruts)?;
-        on_step(&step)?;
+                .map_err(|source| DriveError::Route { distance_m, source })?)
+    };
+    let distances: Vec<f64> = step_distances_m(step_m, end_m).collect();
+    if d.machine.options.sinkage_in_statics {
+        for &distance_m in &distances {
+            let step = driver.step_at(distance_m, time_at(distance_m)?, ruts)?;
+            on_step(&step)?;
+        }
+    } else {
+        use rayon::prelude::*;
+        for batch in distances.chunks(BATCH_STEPS) {
+            let solved: Vec<Result<Solved<'a>, DriveError>> = batch
+                .par_iter()
+                .map(|&distance_m| {
+                    let time_s = time_at(distance_m)?;
+                    driver.check(distance_m, time_s)?;
+                    solve_step(d, &driver.contacts, distance_m, time_s)
+                })
+                .collect();
+            for s in solved {
+                let step = driver.finish_solved(s?, ruts)?;
+                on_step(&step)?;
+            }
+        }
     }
     let count = driver.steps();
     driver.finish(ruts);
     Ok(count)
 }
+
+/// Steps solved in parallel at a time by [`drive_to`]: large enough that rayon's overhead
+/// is small against their solves (about 10 us each), small enough that a drive stopped by
+/// an error or its caller wastes little.
+pub const BATCH_STEPS: usize = 512;
 
 /// A drive made one step at a time, at route distances and clock times the caller chooses: a
 /// render's frames, where the truck may stand at the route's start or end while the boom
@@ -238,6 +270,13 @@ impl<'a> Driver<'a> {
         time_s: f64,
         ruts: &mut RutField,
     ) -> Result<DriveStep<'a>, DriveError> {
+        self.check(distance_m, time_s)?;
+        let solved = solve_step(&self.drive, &self.contacts, distance_m, time_s)?;
+        self.finish_solved(solved, ruts)
+    }
+
+    /// Refuses a distance off the route or behind the last step's, a time that is not finite.
+    fn check(&self, distance_m: f64, time_s: f64) -> Result<(), DriveError> {
         let length_m = self.drive.route.length_m();
         if !(distance_m >= 0.0 && distance_m <= length_m) {
             return Err(DriveError::Outside {
@@ -256,15 +295,18 @@ impl<'a> Driver<'a> {
                 start_time_s: time_s,
             });
         }
-        let step = one_step(
-            &self.drive,
-            &self.contacts,
-            self.steps,
-            distance_m,
-            time_s,
-            ruts,
-            &mut self.tracks,
-        )?;
+        Ok(())
+    }
+
+    /// The rut rule on a solved step, in order: the step's wheels read and stamp the ruts.
+    fn finish_solved(
+        &mut self,
+        solved: Solved<'a>,
+        ruts: &mut RutField,
+    ) -> Result<DriveStep<'a>, DriveError> {
+        let distance_m = solved.distance_m;
+        self.check(distance_m, solved.time_s)?;
+        let step = rut_step(&self.drive, solved, self.steps, ruts, &mut self.tracks)?;
         self.steps += 1;
         self.last_distance_m = distance_m;
         Ok(step)
@@ -288,15 +330,24 @@ impl<'a> Driver<'a> {
     }
 }
 
-fn one_step<'a>(
-    d: &Drive<'a>,
-    contacts: &[DVec2; 4],
-    index: usize,
+/// A step's part that does not depend on the ruts: where the wheels stand, the footing and
+/// the statics and tire solve on it.
+struct Solved<'a> {
     distance_m: f64,
     time_s: f64,
-    ruts: &mut RutField,
-    tracks: &mut [WheelTrack; 4],
-) -> Result<DriveStep<'a>, DriveError> {
+    route_pose: super::route::RoutePose,
+    points: [DVec3; 4],
+    soil: [&'a Soil; 4],
+    fitted: attitude::Attitude,
+    result: PoseResult,
+}
+
+fn solve_step<'a>(
+    d: &Drive<'a>,
+    contacts: &[DVec2; 4],
+    distance_m: f64,
+    time_s: f64,
+) -> Result<Solved<'a>, DriveError> {
     let at = |source| DriveError::Route { distance_m, source };
     let route_pose = d.route.pose_at(distance_m).map_err(at)?;
     let points = wheel_ground_points(route_pose, contacts, d.surface).map_err(at)?;
@@ -317,8 +368,35 @@ fn one_step<'a>(
         }),
     };
     let pose = (d.pose_at)(time_s);
-    let mut result = solve_pose_on(d.machine, &pose, &footing)
+    let result = solve_pose_on(d.machine, &pose, &footing)
         .map_err(|source| DriveError::Solve { distance_m, source })?;
+    Ok(Solved {
+        distance_m,
+        time_s,
+        route_pose,
+        points,
+        soil,
+        fitted,
+        result,
+    })
+}
+
+fn rut_step<'a>(
+    d: &Drive<'a>,
+    solved: Solved<'a>,
+    index: usize,
+    ruts: &mut RutField,
+    tracks: &mut [WheelTrack; 4],
+) -> Result<DriveStep<'a>, DriveError> {
+    let Solved {
+        distance_m,
+        time_s,
+        route_pose,
+        points,
+        soil,
+        fitted,
+        mut result,
+    } = solved;
     let rut_err = |source| DriveError::Rut { distance_m, source };
     let mut passes = [None; 4];
     for (i, w) in result.wheels.iter_mut().enumerate() {
