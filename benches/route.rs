@@ -8,6 +8,11 @@
 //! are not part of this cost). Prints the median and the best of several runs of each variant:
 //! the kinematics alone, a first pass over virgin ground (it allocates the tiles), and a second
 //! pass over the ruts of the first.
+//!
+//! Then the whole drive loop (statics, tires and ruts: `drive::drive_to`) on the route of
+//! `tests/drive.rs`'s timing test: 1 km of laps of a rounded square on the terrain demo (its
+//! grid, ditch, soil map and boom keyframes), wall clock, with rayon's threads (set
+//! `RAYON_NUM_THREADS`) and one step at a time (`Driver::step_at`, the same steps).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -19,6 +24,8 @@ use boomsim::physics::terrain::route::{wheel_ground_points, Route};
 use boomsim::physics::terrain::ruts::{pass_over_rut, Footprint, RutField, WheelTrack};
 use boomsim::physics::terrain::Surface;
 use glam::DVec2;
+
+use boomsim::physics::terrain::drive::{drive_to, step_distances_m, Drive, DriveError, Driver};
 
 const STEP_M: f64 = 0.01;
 const CELL_M: f64 = 0.02;
@@ -166,4 +173,54 @@ fn main() {
         work_first / 1e3,
         work_second / 1e3,
     );
+    drive_loop();
+}
+
+/// The whole drive loop on the terrain demo, parallel and one step at a time.
+fn drive_loop() {
+    let sc = boomsim::scenario::load("assets/scenarios/terrain-demo.toml", &[])
+        .expect("the terrain demo loads (run from the crate root)");
+    let terrain = sc.terrain.as_deref().expect("the demo has a terrain");
+    let lap = [(12.0, 12.0), (52.0, 12.0), (52.0, 52.0), (12.0, 52.0)];
+    let waypoints: Vec<DVec2> = (0..8 * 4 + 1).map(|i| DVec2::from(lap[i % 4])).collect();
+    let route = Route::new(&waypoints, 6.0, 1.5).expect("a valid route");
+    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let d = Drive {
+        machine: &sc.machine,
+        surface: terrain,
+        soil_map: sc.soil_map.as_deref(),
+        route: &route,
+        start_time_s: 2.0,
+        pose_at: &pose_at,
+    };
+    let (step_m, end_m) = (0.01, 1000.0);
+    println!(
+        "drive loop: {end_m} m of the terrain demo at {step_m} m, {} rayon threads",
+        rayon::current_num_threads()
+    );
+    let (mut par, mut seq) = (Vec::new(), Vec::new());
+    let mut steps = 0;
+    for _ in 0..3 {
+        let mut ruts = RutField::new(CELL_M).expect("a valid cell size");
+        let start = Instant::now();
+        steps = drive_to(&d, step_m, end_m, &mut ruts, |s| {
+            black_box(s.result.total_rolling_resistance_n);
+            Ok::<(), DriveError>(())
+        })
+        .expect("the demo drives");
+        par.push(start.elapsed().as_secs_f64());
+
+        let mut ruts = RutField::new(CELL_M).expect("a valid cell size");
+        let start = Instant::now();
+        let mut driver = Driver::new(d).expect("a valid start");
+        for s in step_distances_m(step_m, end_m) {
+            let t = d.start_time_s + route.time_at_s(s).expect("on the route");
+            let step = driver.step_at(s, t, &mut ruts).expect("the demo drives");
+            black_box(step.result.total_rolling_resistance_n);
+        }
+        driver.finish(&mut ruts);
+        seq.push(start.elapsed().as_secs_f64());
+    }
+    report("drive_to (parallel batches)", &mut par, steps);
+    report("Driver::step_at (one thread)", &mut seq, steps);
 }

@@ -139,6 +139,42 @@ pub fn entry_arc_reaction_n(
     }
 }
 
+/// Eq. 9 (`paper`) at one tire state, its factors that do not depend on the sinkage
+/// computed once: [`PaperArc::reaction_n`] is [`entry_arc_reaction_n`] with
+/// [`EntryArcModel::Paper`], bit for bit, wherever `z0 + delta >= TINY_ARC_M`.
+struct PaperArc {
+    n: f64,
+    delta_m: f64,
+    /// `b (kc/l + kphi) sqrt(D)`.
+    scale: f64,
+    /// `(3 - n) delta^(3/2)`.
+    delta_term: f64,
+    sqrt_delta: f64,
+}
+
+impl PaperArc {
+    fn new(soil: &Soil, width_m: f64, length_m: f64, diameter_m: f64, delta_m: f64) -> Self {
+        let n = soil.n;
+        let k = soil.kc / length_m + soil.kphi;
+        PaperArc {
+            n,
+            delta_m,
+            scale: width_m * k * diameter_m.sqrt(),
+            delta_term: (3.0 - n) * delta_m.powf(1.5),
+            sqrt_delta: delta_m.sqrt(),
+        }
+    }
+
+    fn reaction_n(&self, z0_m: f64) -> f64 {
+        let n = self.n;
+        let h = z0_m + self.delta_m;
+        self.scale
+            * h.powf(n - 1.0)
+            * ((3.0 - n) * h.powf(1.5) - self.delta_term - 3.0 * z0_m * self.sqrt_delta)
+            / 3.0
+    }
+}
+
 /// Below this `1 - x = delta / h` the incomplete beta function of eq. 9' is taken from its
 /// complement series instead of `puruspe::betai`, whose continued fraction loses its way as x
 /// approaches 1: measured against the series, its relative error is about 1e-12 down to
@@ -227,10 +263,20 @@ pub fn solve(
     let b = contact_width_m(tire, load_n, delta);
     let l = contact_length_m(d, delta);
     let divisor = kc_divisor(b, l);
-    // Eq. 10 divided by W: zero at the answer, -1 at p = 0.
+    // Eq. 10 divided by W: zero at the answer, -1 at p = 0. The root finder evaluates it
+    // a dozen times: what does not change with p is computed once, in the same floating-point
+    // operations as `sinkage_m` and `entry_arc_reaction_n`, so the values are theirs bit for
+    // bit (a test).
+    let modulus = soil.modulus(divisor);
+    let inv_n = 1.0 / soil.n;
+    let paper = PaperArc::new(soil, b, l, d, delta);
     let balance = |p: f64| {
-        let z0 = sinkage_m(soil, divisor, p);
-        (b * p * l + entry_arc_reaction_n(model, soil, b, l, d, delta, z0)) / load_n - 1.0
+        let z0 = (p / modulus).powf(inv_n);
+        let r = match model {
+            EntryArcModel::Paper if z0 + delta >= TINY_ARC_M => paper.reaction_n(z0),
+            _ => entry_arc_reaction_n(model, soil, b, l, d, delta, z0),
+        };
+        (b * p * l + r) / load_n - 1.0
     };
     // At p = W/(b l) the flat section alone carries W; with R_zAB >= 0 (always for `exact`)
     // the root is below. Eq. 9 can go negative for n > 1: widen then.
@@ -319,6 +365,44 @@ pub fn residual(tire: &Tire, soil: &Soil, load_n: f64, model: EntryArcModel, c: 
 mod tests {
     use super::super::testdata::*;
     use super::*;
+
+    /// The hoisted eq. 9 is the formula's value bit for bit, and so is the sinkage.
+    #[test]
+    fn paper_arc_is_eq9_bit_for_bit() {
+        for n in [0.11, 0.5, 0.8, 1.0, 1.1, 1.6] {
+            let soil = Soil { n, ..medium_soil() };
+            for front in [true, false] {
+                let t = tire(front);
+                for w in [300.0, 11e3, 23e3, 40e3] {
+                    let delta = deflection_m(&t, w).unwrap();
+                    let b = contact_width_m(&t, w, delta);
+                    let l = contact_length_m(t.diameter_m, delta);
+                    let arc = PaperArc::new(&soil, b, l, t.diameter_m, delta);
+                    let divisor = kc_divisor(b, l);
+                    let (modulus, inv_n) = (soil.modulus(divisor), 1.0 / soil.n);
+                    for i in 0..200 {
+                        let p = 2e3 * i as f64;
+                        let z0 = (p / modulus).powf(inv_n);
+                        assert_eq!(z0.to_bits(), sinkage_m(&soil, divisor, p).to_bits());
+                        let want = entry_arc_reaction_n(
+                            EntryArcModel::Paper,
+                            &soil,
+                            b,
+                            l,
+                            t.diameter_m,
+                            delta,
+                            z0,
+                        );
+                        assert_eq!(
+                            arc.reaction_n(z0).to_bits(),
+                            want.to_bits(),
+                            "n {n} W {w} p {p}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     /// Where the closed form says eq. 10 with eq. 9 is monotonic, the 65 samples agree, over
     /// n from 0.05 to 1, moduli spanning Wong's table (and kc = 0), both tires, 0.2 to 40 kN;

@@ -165,9 +165,10 @@ pub const RUT_CELL_M: f64 = 0.02;
 ///
 /// Without `model.sinkage_in_statics` a step's statics and tire solve do not depend on the
 /// ruts (only the multi-pass rule after them does), so they are made for [`BATCH_STEPS`]
-/// steps at a time in parallel (rayon), then the rut rule is applied to them in order: the
-/// steps are bit-identical to [`Driver::step_at`]'s one at a time (a test). An error in a
-/// step stops the drive there, after the steps before it were handed over, as sequentially.
+/// steps at a time in parallel (rayon, on a helper thread), while this thread applies the
+/// rut rule, in order, to the batch before and hands its steps to `on_step`: the steps are
+/// bit-identical to [`Driver::step_at`]'s one at a time (a test). An error in a step stops
+/// the drive there, after the steps before it were handed over, as sequentially.
 pub fn drive_to<'a, E: From<DriveError>>(
     d: &Drive<'a>,
     step_m: f64,
@@ -192,20 +193,42 @@ pub fn drive_to<'a, E: From<DriveError>>(
             on_step(&step)?;
         }
     } else {
-        use rayon::prelude::*;
-        for batch in distances.chunks(BATCH_STEPS) {
-            let solved: Vec<Result<Solved<'a>, DriveError>> = batch
+        // A pipeline: while this thread applies the rut rule to one batch (and hands its
+        // steps to `on_step`), a helper thread has rayon solve the next.
+        let length_m = d.route.length_m();
+        let contacts = driver.contacts;
+        let solve_batch = |batch: &[f64]| -> Vec<Result<Solved<'a>, DriveError>> {
+            use rayon::prelude::*;
+            batch
                 .par_iter()
                 .map(|&distance_m| {
                     let time_s = time_at(distance_m)?;
-                    driver.check(distance_m, time_s)?;
-                    solve_step(d, &driver.contacts, distance_m, time_s)
+                    on_route(length_m, distance_m, time_s)?;
+                    solve_step(d, &contacts, distance_m, time_s)
                 })
-                .collect();
-            for s in solved {
-                let step = driver.finish_solved(s?, ruts)?;
-                on_step(&step)?;
-            }
+                .collect()
+        };
+        let mut batches = distances.chunks(BATCH_STEPS);
+        let mut solved = batches.next().map(solve_batch);
+        while let Some(current) = solved.take() {
+            let next_batch = batches.next();
+            let ruts = &mut *ruts;
+            let driver = &mut driver;
+            let on_step = &mut on_step;
+            let (rutted, next) = std::thread::scope(|scope| {
+                let next = next_batch.map(|b| scope.spawn(move || solve_batch(b)));
+                let rutted = (|| -> Result<(), E> {
+                    for s in current {
+                        let step = driver.finish_solved(s?, ruts)?;
+                        on_step(&step)?;
+                    }
+                    Ok(())
+                })();
+                let next = next.map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+                (rutted, next)
+            });
+            rutted?;
+            solved = next;
         }
     }
     let count = driver.steps();
@@ -290,12 +313,7 @@ impl<'a> Driver<'a> {
                 previous_m: self.last_distance_m,
             });
         }
-        if !time_s.is_finite() {
-            return Err(DriveError::BadStartTime {
-                start_time_s: time_s,
-            });
-        }
-        Ok(())
+        on_route(length_m, distance_m, time_s)
     }
 
     /// The rut rule on a solved step, in order: the step's wheels read and stamp the ruts.
@@ -328,6 +346,23 @@ impl<'a> Driver<'a> {
             t.flush(ruts);
         }
     }
+}
+
+/// [`Driver`]'s checks that do not depend on the steps before: a distance on the route, a
+/// finite time.
+fn on_route(length_m: f64, distance_m: f64, time_s: f64) -> Result<(), DriveError> {
+    if !(distance_m >= 0.0 && distance_m <= length_m) {
+        return Err(DriveError::Outside {
+            distance_m,
+            length_m,
+        });
+    }
+    if !time_s.is_finite() {
+        return Err(DriveError::BadStartTime {
+            start_time_s: time_s,
+        });
+    }
+    Ok(())
 }
 
 /// A step's part that does not depend on the ruts: where the wheels stand, the footing and

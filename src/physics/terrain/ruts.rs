@@ -303,10 +303,16 @@ impl RutField {
             match tile {
                 Some(tile) => {
                     let at = run.row * TILE_CELLS;
+                    // Cells hold finite depths >= 0 (`stamp` and `hold` check them), so these
+                    // comparisons are `f64::min` and `max` without their NaN handling.
                     for &z in &tile[at + run.first..=at + run.last] {
                         sum += z;
-                        min = min.min(z);
-                        max = max.max(z);
+                        if z < min {
+                            min = z;
+                        }
+                        if z > max {
+                            max = z;
+                        }
                     }
                 }
                 None => {
@@ -351,7 +357,7 @@ impl RutField {
     }
 
     fn index(&self, coordinate_m: f64) -> i64 {
-        (coordinate_m / self.cell_m).floor() as i64
+        floor_i64(coordinate_m / self.cell_m)
     }
 
     fn for_each_run(&self, footprint: &Footprint, f: impl FnMut(Run)) {
@@ -363,16 +369,16 @@ impl RutField {
         let c = fp.centre_in_world;
         let half_y = fp.half_length_m * fp.along.y.abs() + fp.half_width_m * fp.along.x.abs();
         // Cell k's centre is at (k + 0.5) cell_m.
-        let first_row = ((c.y - half_y) / cell_m - 0.5).ceil() as i64;
-        let last_row = ((c.y + half_y) / cell_m - 0.5).floor() as i64;
+        let first_row = ceil_i64((c.y - half_y) / cell_m - 0.5);
+        let last_row = floor_i64((c.y + half_y) / cell_m - 0.5);
         let mut any = false;
         for j in first_row..=last_row {
             let dy = (j as f64 + 0.5) * cell_m - c.y;
             let Some((lo, hi)) = fp.row_span(dy) else {
                 continue;
             };
-            let first_col = ((c.x + lo) / cell_m - 0.5).ceil() as i64;
-            let last_col = ((c.x + hi) / cell_m - 0.5).floor() as i64;
+            let first_col = ceil_i64((c.x + lo) / cell_m - 0.5);
+            let last_col = floor_i64((c.x + hi) / cell_m - 0.5);
             let mut i = first_col;
             while i <= last_col {
                 let (tile, row, col) = split(i, j);
@@ -388,8 +394,8 @@ impl RutField {
             }
         }
         if !any {
-            let i = (c.x / cell_m).floor() as i64;
-            let j = (c.y / cell_m).floor() as i64;
+            let i = floor_i64(c.x / cell_m);
+            let j = floor_i64(c.y / cell_m);
             let (tile, row, col) = split(i, j);
             f(Run {
                 tile,
@@ -398,6 +404,29 @@ impl RutField {
                 last: col,
             });
         }
+    }
+}
+
+/// `x.floor() as i64`, without the libm call that `floor` is on x86-64's baseline (no
+/// rounding instruction): the same value for every `f64` (a test).
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+/// `x.ceil() as i64`, as [`floor_i64`].
+#[inline]
+fn ceil_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) < x {
+        t.saturating_add(1)
+    } else {
+        t
     }
 }
 
@@ -634,6 +663,51 @@ mod tests {
         });
         cells.sort_by_key(|&(i, j)| (j, i));
         cells
+    }
+
+    #[test]
+    fn floor_and_ceil_to_integers_are_those_of_std() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            2.0 - 1e-16,
+            -2.0 + 1e-16,
+            1e-300,
+            -1e-300,
+            4503599627370495.5,
+            -4503599627370495.5,
+            9007199254740993.0,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            f64::EPSILON,
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            xs.push((unit - 0.5) * 2e6);
+            xs.push(f64::from_bits(state));
+        }
+        for x in xs {
+            assert_eq!(floor_i64(x), x.floor() as i64, "floor {x:e}");
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "ceil {x:e}");
+        }
     }
 
     #[test]
