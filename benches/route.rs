@@ -199,19 +199,22 @@ fn drive_loop() {
         rayon::current_num_threads()
     );
     let (mut par, mut seq) = (Vec::new(), Vec::new());
+    let (mut par_cpu, mut par_main_cpu, mut seq_cpu) = (Vec::new(), Vec::new(), Vec::new());
     let mut steps = 0;
     for _ in 0..3 {
         let mut ruts = RutField::new(CELL_M).expect("a valid cell size");
-        let start = Instant::now();
+        let (start, cpu, main_cpu) = (Instant::now(), cpu_s(PROCESS), cpu_s(THREAD));
         steps = drive_to(&d, step_m, end_m, &mut ruts, |s| {
             black_box(s.result.total_rolling_resistance_n);
             Ok::<(), DriveError>(())
         })
         .expect("the demo drives");
         par.push(start.elapsed().as_secs_f64());
+        par_cpu.push(cpu_s(PROCESS) - cpu);
+        par_main_cpu.push(cpu_s(THREAD) - main_cpu);
 
         let mut ruts = RutField::new(CELL_M).expect("a valid cell size");
-        let start = Instant::now();
+        let (start, cpu) = (Instant::now(), cpu_s(THREAD));
         let mut driver = Driver::new(d).expect("a valid start");
         for s in step_distances_m(step_m, end_m) {
             let t = d.start_time_s + route.time_at_s(s).expect("on the route");
@@ -220,7 +223,36 @@ fn drive_loop() {
         }
         driver.finish(&mut ruts);
         seq.push(start.elapsed().as_secs_f64());
+        seq_cpu.push(cpu_s(THREAD) - cpu);
     }
+    println!("wall clock (shared machine: see the load average):");
     report("drive_to (parallel batches)", &mut par, steps);
     report("Driver::step_at (one thread)", &mut seq, steps);
+    println!("CPU time (not counting other processes' load):");
+    report("drive_to, all threads", &mut par_cpu, steps);
+    report("drive_to, calling thread", &mut par_main_cpu, steps);
+    report("Driver::step_at", &mut seq_cpu, steps);
+    par_cpu.sort_by(f64::total_cmp);
+    par_main_cpu.sort_by(f64::total_cmp);
+    let cores = 2.0;
+    let bound_s = (par_cpu[1] / cores).max(par_main_cpu[1]);
+    println!(
+        "on {cores} idle cores drive_to would take at least max(all CPU / {cores}, the calling thread's CPU) = {:.1} ms: {:.3e} steps/s",
+        bound_s * 1e3,
+        steps as f64 / bound_s
+    );
+}
+
+const PROCESS: libc::clockid_t = libc::CLOCK_PROCESS_CPUTIME_ID;
+const THREAD: libc::clockid_t = libc::CLOCK_THREAD_CPUTIME_ID;
+
+/// CPU time of this process or thread (s).
+fn cpu_s(clock: libc::clockid_t) -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec, which lives on this stack frame.
+    unsafe { libc::clock_gettime(clock, &mut ts) };
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
 }

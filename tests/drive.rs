@@ -301,13 +301,34 @@ fn route_timing_one_km_at_one_cm() {
     }
     let per_s = |n: usize, t: Instant| n as f64 / (Instant::now().0 - t.0);
 
-    let t = Instant::now();
+    // drive_to solves on other threads too: its CPU time is the process's, and its wall clock
+    // says what the threads gave together (on a shared machine, with the others' load).
+    let process_cpu_s = || {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: clock_gettime writes one timespec, which lives on this stack frame.
+        unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+        ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
+    };
+    let (t, wall) = (process_cpu_s(), std::time::Instant::now());
     let mut ruts = RutField::new(RUT_CELL_M).unwrap();
     let n = drive_to(&d, step_m, end_m, &mut ruts, |_| Ok::<(), DriveError>(())).unwrap();
-    let full = per_s(n, t);
+    let full = n as f64 / (process_cpu_s() - t);
+    let full_wall = n as f64 / wall.elapsed().as_secs_f64();
     let tiles = ruts.tile_count();
-
+    // The same steps one at a time on this thread.
     let t = Instant::now();
+    let mut ruts = RutField::new(RUT_CELL_M).unwrap();
+    let mut driver = boomsim::physics::terrain::drive::Driver::new(d).unwrap();
+    for s in step_distances_m(step_m, end_m) {
+        let time_s = d.start_time_s + route.time_at_s(s).unwrap();
+        driver.step_at(s, time_s, &mut ruts).unwrap();
+    }
+    let one_thread = per_s(n, t);
+
+    let t = process_cpu_s();
     let mut ruts = RutField::new(RUT_CELL_M).unwrap();
     let mut sink = 0.0;
     drive_to(&d, step_m, end_m, &mut ruts, |s| {
@@ -315,7 +336,7 @@ fn route_timing_one_km_at_one_cm() {
         Ok::<(), DriveError>(())
     })
     .unwrap();
-    let with_records = per_s(n, t);
+    let with_records = n as f64 / (process_cpu_s() - t);
 
     let contacts = sc.machine.wheels.each_ref().map(|w| w.contact_in_truck);
     let footing_at = |s: f64| {
@@ -359,18 +380,23 @@ fn route_timing_one_km_at_one_cm() {
     assert!(sink.is_finite());
     let us = |r: f64| 1e6 / r;
     println!(
-        "route timing (thread CPU time): {n} steps over {end_m} m at {step_m} m, {tiles} rut tiles"
+        "route timing (CPU time): {n} steps over {end_m} m at {step_m} m, {tiles} rut tiles, {} rayon threads",
+        rayon::current_num_threads()
     );
     println!(
-        "  drive loop (statics, tires, ruts): {full:.0} steps/s ({:.2} us/step)",
+        "  drive_to (statics, tires, ruts), all threads' CPU: {full:.0} steps/s ({:.2} us/step); wall clock {full_wall:.0} steps/s",
         us(full)
     );
     println!(
-        "  + records (SolveRecord etc.):      {with_records:.0} steps/s ({:.2} us/step)",
+        "  + records (SolveRecord etc.), all threads' CPU:    {with_records:.0} steps/s ({:.2} us/step)",
         us(with_records)
     );
-    println!("  split, cumulative us/step: route + ground points {:.2}, + attitude fit {:.2}, + solve_pose_on {:.2}; ruts the rest ({:.2})",
-        us(kinematics), us(fitted), us(solved), us(full) - us(solved));
+    println!(
+        "  one step at a time (Driver::step_at), this thread: {one_thread:.0} steps/s ({:.2} us/step)",
+        us(one_thread)
+    );
+    println!("  split, cumulative us/step (this thread): route + ground points {:.2}, + attitude fit {:.2}, + solve_pose_on {:.2}; ruts the rest of one step ({:.2})",
+        us(kinematics), us(fitted), us(solved), us(one_thread) - us(solved));
     println!(
         "  solve_pose on the plane alone: {:.2} us/pose",
         us(plane_solve)

@@ -210,15 +210,33 @@ struct Run {
 }
 
 /// The deepest sinkage so far on a sparse grid of square cells.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RutField {
     cell_m: f64,
+    /// Tile index to its place in `cells`.
     tiles: Tiles,
+    /// The allocated tiles, in the order they were first written.
+    cells: Vec<Box<Tile>>,
+}
+
+/// Two fields are equal when they hold the same depths: the same tiles with the same cells,
+/// whatever order the tiles were allocated in.
+impl PartialEq for RutField {
+    fn eq(&self, other: &RutField) -> bool {
+        self.cell_m == other.cell_m
+            && self.tiles.len() == other.tiles.len()
+            && self.tiles.iter().all(|(key, &at)| {
+                other
+                    .tiles
+                    .get(key)
+                    .is_some_and(|&o| self.cells[at] == other.cells[o])
+            })
+    }
 }
 
 type Tile = [f64; TILE_LEN];
 
-type Tiles = HashMap<(i64, i64), Box<Tile>, BuildHasherDefault<TileHasher>>;
+type Tiles = HashMap<(i64, i64), usize, BuildHasherDefault<TileHasher>>;
 
 /// A multiply-rotate hash for tile indices (the FxHash recipe): the keys are small integers
 /// chosen by the route, not by an adversary, and the default SipHash was a large share of a
@@ -257,6 +275,7 @@ impl RutField {
         Ok(RutField {
             cell_m,
             tiles: Tiles::default(),
+            cells: Vec::new(),
         })
     }
 
@@ -280,7 +299,7 @@ impl RutField {
         let (tile, row, col) = split(i, j);
         self.tiles
             .get(&tile)
-            .map_or(0.0, |t| t[row * TILE_CELLS + col])
+            .map_or(0.0, |&t| self.cells[t][row * TILE_CELLS + col])
     }
 
     /// Mean `z_prev` over the cells of a footprint (unwritten cells count as 0).
@@ -295,7 +314,7 @@ impl RutField {
             let tile = match cached {
                 Some((key, tile)) if key == run.tile => tile,
                 _ => {
-                    let tile = self.tiles.get(&run.tile).map(|t| &**t);
+                    let tile = self.tiles.get(&run.tile).map(|&t| &*self.cells[t]);
                     cached = Some((run.tile, tile));
                     tile
                 }
@@ -303,17 +322,20 @@ impl RutField {
             match tile {
                 Some(tile) => {
                     let at = run.row * TILE_CELLS;
+                    // In registers over the run (the same additions in the same order).
                     // Cells hold finite depths >= 0 (`stamp` and `hold` check them), so these
                     // comparisons are `f64::min` and `max` without their NaN handling.
+                    let (mut s, mut lo, mut hi) = (sum, min, max);
                     for &z in &tile[at + run.first..=at + run.last] {
-                        sum += z;
-                        if z < min {
-                            min = z;
+                        s += z;
+                        if z < lo {
+                            lo = z;
                         }
-                        if z > max {
-                            max = z;
+                        if z > hi {
+                            hi = z;
                         }
                     }
+                    (sum, min, max) = (s, lo, hi);
                 }
                 None => {
                     min = min.min(0.0);
@@ -344,11 +366,22 @@ impl RutField {
         if z0_m == 0.0 {
             return;
         }
-        let tiles = &mut self.tiles;
+        let (tiles, cells) = (&mut self.tiles, &mut self.cells);
+        // Successive runs mostly fall in the tile before: look it up once.
+        let mut cached: Option<((i64, i64), usize)> = None;
         Self::runs(self.cell_m, footprint, |run| {
-            let tile = tiles
-                .entry(run.tile)
-                .or_insert_with(|| Box::new([0.0; TILE_LEN]));
+            let place = match cached {
+                Some((key, place)) if key == run.tile => place,
+                _ => {
+                    let place = *tiles.entry(run.tile).or_insert_with(|| {
+                        cells.push(Box::new([0.0; TILE_LEN]));
+                        cells.len() - 1
+                    });
+                    cached = Some((run.tile, place));
+                    place
+                }
+            };
+            let tile = &mut cells[place];
             let at = run.row * TILE_CELLS;
             for z in &mut tile[at + run.first..=at + run.last] {
                 *z = z.max(z0_m);
