@@ -18,6 +18,10 @@
 //! 5. the footprint is stamped into the [`RutField`] once the wheel has rolled clear of it
 //!    ([`WheelTrack`]): the rear duals read the front tires' ruts, a wheel never its own.
 //!
+//! Steps 1 to 3 do not depend on the ruts (unless `model.sinkage_in_statics` couples the
+//! sinkage into the statics): [`drive_to`] makes them for a batch of steps in parallel, then
+//! steps 4 and 5 in order, with the same results as one step at a time.
+//!
 //! Steps stream to a callback, so memory stays flat over a long route (the rut field grows with
 //! the tiles the wheels cross, nothing else). A rollover, a lifted wheel or an immobilised
 //! wheel is part of the step's result (`rollover`, `in_contact`, `immobilised`), not an error;
