@@ -18,6 +18,10 @@
 //! 5. the footprint is stamped into the [`RutField`] once the wheel has rolled clear of it
 //!    ([`WheelTrack`]): the rear duals read the front tires' ruts, a wheel never its own.
 //!
+//! Steps 1 to 3 do not depend on the ruts (unless `model.sinkage_in_statics` couples the
+//! sinkage into the statics): [`drive_to`] makes them for a batch of steps in parallel, then
+//! steps 4 and 5 in order, with the same results as one step at a time.
+//!
 //! Steps stream to a callback, so memory stays flat over a long route (the rut field grows with
 //! the tiles the wheels cross, nothing else). A rollover, a lifted wheel or an immobilised
 //! wheel is part of the step's result (`rollover`, `in_contact`, `immobilised`), not an error;
@@ -162,6 +166,13 @@ pub fn drive_collect<'a>(
 pub const RUT_CELL_M: f64 = 0.02;
 
 /// Drives from the start to `end_m` (at most the route's length).
+///
+/// Without `model.sinkage_in_statics` a step's statics and tire solve do not depend on the
+/// ruts (only the multi-pass rule after them does), so they are made for [`BATCH_STEPS`]
+/// steps at a time in parallel (rayon, on a helper thread), while this thread applies the
+/// rut rule, in order, to the batch before and hands its steps to `on_step`: the steps are
+/// bit-identical to [`Driver::step_at`]'s one at a time (a test). An error in a step stops
+/// the drive there, after the steps before it were handed over, as sequentially.
 pub fn drive_to<'a, E: From<DriveError>>(
     d: &Drive<'a>,
     step_m: f64,
@@ -173,18 +184,66 @@ pub fn drive_to<'a, E: From<DriveError>>(
         return Err(DriveError::BadStep { step_m }.into());
     }
     let mut driver = Driver::new(*d)?;
-    for distance_m in step_distances_m(step_m, end_m) {
-        let time_s = d.start_time_s
+    let time_at = |distance_m: f64| -> Result<f64, DriveError> {
+        Ok(d.start_time_s
             + d.route
                 .time_at_s(distance_m)
-                .map_err(|source| DriveError::Route { distance_m, source })?;
-        let step = driver.step_at(distance_m, time_s, ruts)?;
-        on_step(&step)?;
+                .map_err(|source| DriveError::Route { distance_m, source })?)
+    };
+    let distances: Vec<f64> = step_distances_m(step_m, end_m).collect();
+    if d.machine.options.sinkage_in_statics {
+        for &distance_m in &distances {
+            let step = driver.step_at(distance_m, time_at(distance_m)?, ruts)?;
+            on_step(&step)?;
+        }
+    } else {
+        // A pipeline: while this thread applies the rut rule to one batch (and hands its
+        // steps to `on_step`), a helper thread has rayon solve the next.
+        let length_m = d.route.length_m();
+        let contacts = driver.contacts;
+        let solve_batch = |batch: &[f64]| -> Vec<Result<Solved<'a>, DriveError>> {
+            use rayon::prelude::*;
+            batch
+                .par_iter()
+                .map(|&distance_m| {
+                    let time_s = time_at(distance_m)?;
+                    on_route(length_m, distance_m, time_s)?;
+                    solve_step(d, &contacts, distance_m, time_s)
+                })
+                .collect()
+        };
+        let mut batches = distances.chunks(BATCH_STEPS);
+        let mut solved = batches.next().map(solve_batch);
+        while let Some(current) = solved.take() {
+            let next_batch = batches.next();
+            let ruts = &mut *ruts;
+            let driver = &mut driver;
+            let on_step = &mut on_step;
+            let (rutted, next) = std::thread::scope(|scope| {
+                let next = next_batch.map(|b| scope.spawn(move || solve_batch(b)));
+                let rutted = (|| -> Result<(), E> {
+                    for s in current {
+                        let step = driver.finish_solved(s?, ruts)?;
+                        on_step(&step)?;
+                    }
+                    Ok(())
+                })();
+                let next = next.map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+                (rutted, next)
+            });
+            rutted?;
+            solved = next;
+        }
     }
     let count = driver.steps();
     driver.finish(ruts);
     Ok(count)
 }
+
+/// Steps solved in parallel at a time by [`drive_to`]: large enough that rayon's overhead
+/// is small against their solves (about 10 us each), small enough that a drive stopped by
+/// an error or its caller wastes little.
+pub const BATCH_STEPS: usize = 512;
 
 /// A drive made one step at a time, at route distances and clock times the caller chooses: a
 /// render's frames, where the truck may stand at the route's start or end while the boom
@@ -238,6 +297,13 @@ impl<'a> Driver<'a> {
         time_s: f64,
         ruts: &mut RutField,
     ) -> Result<DriveStep<'a>, DriveError> {
+        self.check(distance_m, time_s)?;
+        let solved = solve_step(&self.drive, &self.contacts, distance_m, time_s)?;
+        self.finish_solved(solved, ruts)
+    }
+
+    /// Refuses a distance off the route or behind the last step's, a time that is not finite.
+    fn check(&self, distance_m: f64, time_s: f64) -> Result<(), DriveError> {
         let length_m = self.drive.route.length_m();
         if !(distance_m >= 0.0 && distance_m <= length_m) {
             return Err(DriveError::Outside {
@@ -251,20 +317,18 @@ impl<'a> Driver<'a> {
                 previous_m: self.last_distance_m,
             });
         }
-        if !time_s.is_finite() {
-            return Err(DriveError::BadStartTime {
-                start_time_s: time_s,
-            });
-        }
-        let step = one_step(
-            &self.drive,
-            &self.contacts,
-            self.steps,
-            distance_m,
-            time_s,
-            ruts,
-            &mut self.tracks,
-        )?;
+        on_route(length_m, distance_m, time_s)
+    }
+
+    /// The rut rule on a solved step, in order: the step's wheels read and stamp the ruts.
+    fn finish_solved(
+        &mut self,
+        solved: Solved<'a>,
+        ruts: &mut RutField,
+    ) -> Result<DriveStep<'a>, DriveError> {
+        let distance_m = solved.distance_m;
+        self.check(distance_m, solved.time_s)?;
+        let step = rut_step(&self.drive, solved, self.steps, ruts, &mut self.tracks)?;
         self.steps += 1;
         self.last_distance_m = distance_m;
         Ok(step)
@@ -288,15 +352,41 @@ impl<'a> Driver<'a> {
     }
 }
 
-fn one_step<'a>(
-    d: &Drive<'a>,
-    contacts: &[DVec2; 4],
-    index: usize,
+/// [`Driver`]'s checks that do not depend on the steps before: a distance on the route, a
+/// finite time.
+fn on_route(length_m: f64, distance_m: f64, time_s: f64) -> Result<(), DriveError> {
+    if !(distance_m >= 0.0 && distance_m <= length_m) {
+        return Err(DriveError::Outside {
+            distance_m,
+            length_m,
+        });
+    }
+    if !time_s.is_finite() {
+        return Err(DriveError::BadStartTime {
+            start_time_s: time_s,
+        });
+    }
+    Ok(())
+}
+
+/// A step's part that does not depend on the ruts: where the wheels stand, the footing and
+/// the statics and tire solve on it.
+struct Solved<'a> {
     distance_m: f64,
     time_s: f64,
-    ruts: &mut RutField,
-    tracks: &mut [WheelTrack; 4],
-) -> Result<DriveStep<'a>, DriveError> {
+    route_pose: super::route::RoutePose,
+    points: [DVec3; 4],
+    soil: [&'a Soil; 4],
+    fitted: attitude::Attitude,
+    result: PoseResult,
+}
+
+fn solve_step<'a>(
+    d: &Drive<'a>,
+    contacts: &[DVec2; 4],
+    distance_m: f64,
+    time_s: f64,
+) -> Result<Solved<'a>, DriveError> {
     let at = |source| DriveError::Route { distance_m, source };
     let route_pose = d.route.pose_at(distance_m).map_err(at)?;
     let points = wheel_ground_points(route_pose, contacts, d.surface).map_err(at)?;
@@ -317,8 +407,35 @@ fn one_step<'a>(
         }),
     };
     let pose = (d.pose_at)(time_s);
-    let mut result = solve_pose_on(d.machine, &pose, &footing)
+    let result = solve_pose_on(d.machine, &pose, &footing)
         .map_err(|source| DriveError::Solve { distance_m, source })?;
+    Ok(Solved {
+        distance_m,
+        time_s,
+        route_pose,
+        points,
+        soil,
+        fitted,
+        result,
+    })
+}
+
+fn rut_step<'a>(
+    d: &Drive<'a>,
+    solved: Solved<'a>,
+    index: usize,
+    ruts: &mut RutField,
+    tracks: &mut [WheelTrack; 4],
+) -> Result<DriveStep<'a>, DriveError> {
+    let Solved {
+        distance_m,
+        time_s,
+        route_pose,
+        points,
+        soil,
+        fitted,
+        mut result,
+    } = solved;
     let rut_err = |source| DriveError::Rut { distance_m, source };
     let mut passes = [None; 4];
     for (i, w) in result.wheels.iter_mut().enumerate() {
