@@ -921,6 +921,18 @@ mod tests {
         k.theta3_deg = Some(1.0);
         k.theta4_deg = Some(1.0);
         k.ext_m = Some(1.0);
+        s.boom.rates = Some(crate::scenario::plan::RatesSpec {
+            theta1_deg_per_s: Some(6.0),
+            theta2_deg_per_s: Some(4.5),
+            theta3_deg_per_s: Some(4.5),
+            theta4_deg_per_s: Some(6.0),
+            ext_m_per_s: Some(0.15),
+        });
+        s.plan = Some(crate::scenario::plan::PlanSpec {
+            stage_m: Some(0.5),
+            min_margin_m: Some(0.3),
+            lattice: Some("theta1=15".into()),
+        });
         s.render.camera.eye_m = Some([10.0, 10.0, 5.0]);
         s.render.camera.target_m = Some([0.0, 0.0, 1.0]);
         s.render.color_range = Some([0.0, 1000.0]);

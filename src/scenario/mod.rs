@@ -10,6 +10,7 @@ pub mod blame;
 pub mod build;
 pub mod locate;
 pub mod overrides;
+pub mod plan;
 pub mod ranges;
 pub mod settings;
 pub mod soils;

@@ -44,6 +44,9 @@ pub struct ScenarioSpec {
     /// Thresholds for events and checks.
     #[serde(default)]
     pub safety: SafetySpec,
+    /// Defaults of `boomsim plan` (docs/plan.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan: Option<super::plan::PlanSpec>,
 }
 
 /// The truck: origin on the ground plane below the rear axle centre, x forwards, y to the
@@ -118,6 +121,9 @@ pub struct BoomSpec {
     #[serde(default)]
     pub rated_platform_load_kg: f64,
     pub limits: LimitsSpec,
+    /// Joint rates for `boomsim plan` (docs/plan.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rates: Option<super::plan::RatesSpec>,
     /// Links in chain order, from the turntable outwards.
     pub links: Vec<LinkSpec>,
 }
