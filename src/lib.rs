@@ -27,6 +27,7 @@ pub mod events;
 pub mod input;
 pub mod output;
 pub mod physics;
+pub mod plan;
 pub mod render;
 pub mod report;
 pub mod scenario;

@@ -8,6 +8,7 @@ pub mod common;
 pub mod demo;
 pub mod drive;
 pub mod figure;
+pub mod plan;
 pub mod render;
 pub mod review;
 pub mod solve;
@@ -38,6 +39,8 @@ pub enum Command {
     Figure(figure::FigureCommand),
     /// Sweep the whole pose space.
     Sweep(sweep::SweepArgs),
+    /// Plan the boom's morphing along the route: plan.json, the planned scenario, a comparison.
+    Plan(plan::PlanArgs),
     /// Find the pose that best meets a goal.
     Advise(advise::AdviseArgs),
     /// Stability-standard check over the whole pose space.
@@ -59,6 +62,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
         Command::Figure(a) => figure::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Plan(a) => plan::run(a),
         Command::Advise(a) => advise::run(a),
         Command::Check(a) => check::run(a),
         Command::Review(a) => review::run(a),

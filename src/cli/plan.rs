@@ -1,0 +1,227 @@
+//! `boomsim plan`: the boom-morphing plan along the scenario's route (docs/plan.md). Parses,
+//! calls `boomsim::plan`, writes `plan.json` and the planned scenario, prints the comparison.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use boomsim::physics::num::Fixed;
+use boomsim::plan::fast::{Constraints, Envelope};
+use boomsim::plan::verify::{EventRun, Totals};
+use boomsim::plan::{files, Goal, Plan, PlanOptions};
+use boomsim::report::drive::AtDistance;
+
+use super::common::ScenarioArgs;
+
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// What to optimise.
+    #[arg(long, value_enum)]
+    pub goal: Goal,
+    /// W of the weighted goal (N): J of energy worth one metre of stability margin held over
+    /// one metre of route.
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1000.0,
+        allow_negative_numbers = true
+    )]
+    pub weight_margin: f64,
+    /// Distance between stages (m) [default: the scenario's plan.stage_m, else 0.5].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub stage_m: Option<f64>,
+    /// Least stability margin at every stage and move (m) [default: plan.min_margin_m, else
+    /// 0.3].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub min_margin_m: Option<f64>,
+    /// Travel envelope: `tip-height-m=H` (bucket at most H m above the ground plane) and/or
+    /// `inside-outline` (bucket inside the truck's plan outline), comma-separated.
+    #[arg(long, value_name = "SPEC")]
+    pub travel_envelope: Option<String>,
+    /// Pose lattice: VAR=STEP pairs (deg for theta1..theta4, m for ext); the other variables
+    /// stay at the travel pose [default: plan.lattice, else theta1=15,theta3=10].
+    #[arg(long, value_name = "SPEC")]
+    pub lattice: Option<String>,
+    /// Print plan.json to stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Output folder [default: out/<scenario name>/plan].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+fn parse_envelope(s: &str) -> anyhow::Result<Envelope> {
+    let mut e = Envelope::default();
+    for item in s.split(',').map(str::trim).filter(|x| !x.is_empty()) {
+        if item == "inside-outline" {
+            e.bucket_inside_outline = true;
+        } else if let Some(h) = item.strip_prefix("tip-height-m=") {
+            let h: f64 = h.trim().parse().with_context(|| {
+                format!("--travel-envelope `{item}`: tip-height-m takes a number of metres")
+            })?;
+            e.max_tip_height_m = Some(h);
+        } else {
+            anyhow::bail!(
+                "--travel-envelope `{item}`: write tip-height-m=H and/or inside-outline, comma-separated"
+            );
+        }
+    }
+    Ok(e)
+}
+
+pub fn run(args: PlanArgs) -> anyhow::Result<()> {
+    let sc = args.scenario.load()?;
+    let settings = boomsim::scenario::plan::settings(&sc);
+    let envelope = match &args.travel_envelope {
+        Some(s) => parse_envelope(s)?,
+        None => Envelope::default(),
+    };
+    let opts = PlanOptions {
+        goal: args.goal,
+        weight_margin_n: args.weight_margin,
+        stage_m: args.stage_m.unwrap_or(settings.stage_m),
+        constraints: Constraints {
+            min_margin_m: args.min_margin_m.unwrap_or(settings.min_margin_m),
+            envelope,
+        },
+        lattice: args.lattice.clone().unwrap_or(settings.lattice.clone()),
+        rates: settings.rates,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let plan = boomsim::plan::plan_scenario(&sc, &opts)
+        .with_context(|| format!("planning the route of {}", sc.name))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("plan"));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let json = files::plan_json(&plan);
+    let json_path = out.join("plan.json");
+    boomsim::output::write_atomic(&json_path, json.as_bytes())
+        .with_context(|| format!("writing {}", json_path.display()))?;
+    let toml_path = out.join(format!("{}.toml", files::planned_name(&sc)));
+    let text = files::planned_scenario_toml(&sc, &plan)?;
+    boomsim::output::write_atomic(&toml_path, text.as_bytes())
+        .with_context(|| format!("writing {}", toml_path.display()))?;
+    if args.json {
+        println!("{json}");
+    } else {
+        print_table(&sc.name, &plan, &settings.rates_from_file);
+        println!("wrote {} and {}", json_path.display(), toml_path.display());
+    }
+    if !plan.verification.ok {
+        for v in &plan.verification.violations {
+            eprintln!(
+                "verification: at {} m{}: the direct solve finds {} (fast model: {})",
+                Fixed(v.route_distance_m, 2),
+                v.stage.map(|k| format!(" (stage {k})")).unwrap_or_default(),
+                v.constraints,
+                v.fast.as_deref().unwrap_or("not evaluated between stages")
+            );
+        }
+        anyhow::bail!(
+            "the plan breaks a constraint at {} of {} points the direct model checked (listed above): refine --lattice or --stage-m",
+            plan.verification.violations.len(),
+            plan.verification.points_checked
+        );
+    }
+    Ok(())
+}
+
+fn at(a: &Option<AtDistance>, digits: usize) -> String {
+    match a {
+        Some(a) => format!(
+            "{} at {} m",
+            Fixed(a.value, digits),
+            Fixed(a.route_distance_m, 1)
+        ),
+        None => "none".into(),
+    }
+}
+
+fn events(e: &[EventRun]) -> String {
+    if e.is_empty() {
+        return "none".into();
+    }
+    e.iter()
+        .map(|r| {
+            format!(
+                "{}{} {}-{} m",
+                r.kind,
+                r.wheel.map(|w| format!(" ({w})")).unwrap_or_default(),
+                Fixed(r.from_m, 1),
+                Fixed(r.to_m, 1)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn print_table(name: &str, p: &Plan, rates_from_file: &bool) {
+    let c = &p.comparison;
+    println!(
+        "boomsim plan: {name}, goal {:?}, {} m in {} stages of {} m, lattice {} ({} poses, {} move offsets, moves up to {} stages)",
+        p.options.goal,
+        Fixed(p.route_length_m, 1),
+        p.stages,
+        p.options.stage_m,
+        p.lattice,
+        p.lattice_poses,
+        p.move_offsets,
+        p.longest_move_stages
+    );
+    if !rates_from_file {
+        println!("(boom.rates: defaults filled the rates the scenario leaves out; docs/plan.md)");
+    }
+    let row = |label: &str, f: &dyn Fn(&Totals) -> String| {
+        println!("{label:<34} {:>26} {:>26}", f(&c.fixed), f(&c.planned));
+    };
+    println!("{:<34} {:>26} {:>26}", "", "fixed travel pose", "plan");
+    row("energy (kJ)", &|t| Fixed(t.energy_j / 1e3, 3).to_string());
+    row("  rolling resistance (kJ)", &|t| {
+        Fixed(t.rolling_energy_j / 1e3, 3).to_string()
+    });
+    row("  grade (kJ)", &|t| {
+        Fixed(t.grade_energy_j / 1e3, 3).to_string()
+    });
+    row("peak R_x (N)", &|t| {
+        at(&Some(t.peak_rolling_resistance_n.clone()), 1)
+    });
+    row("least stability margin (m)", &|t| {
+        at(&Some(t.min_stability_margin_m.clone()), 3)
+    });
+    row("least longitudinal margin", &|t| {
+        at(&t.min_longitudinal_margin, 3)
+    });
+    row("least lateral margin", &|t| at(&t.min_lateral_margin, 3));
+    println!(
+        "objective ({}): plan {}, fixed {}",
+        p.objective.describe,
+        Fixed(p.objective.planned, 3),
+        p.objective
+            .fixed
+            .map(|v| Fixed(v, 3).to_string())
+            .unwrap_or_else(|| "infeasible".into())
+    );
+    println!("events of the fixed pose: {}", events(&c.fixed.events));
+    println!("events the plan avoids: {}", events(&c.avoided));
+    println!("events the plan keeps: {}", events(&c.remaining));
+    println!(
+        "verified: {} points re-solved directly, {}; {} keyframes; {:.2} s (footings {:.2}, tables {:.2}, posing {:.2}, DP {:.2}, verify {:.2})",
+        p.verification.points_checked,
+        if p.verification.ok {
+            "all meet the constraints".to_string()
+        } else {
+            format!("{} break one", p.verification.violations.len())
+        },
+        p.keyframes.len(),
+        p.timings.footings_s + p.timings.tables_s + p.timings.posing_s + p.timings.dp_s + p.timings.verify_s,
+        p.timings.footings_s,
+        p.timings.tables_s,
+        p.timings.posing_s,
+        p.timings.dp_s,
+        p.timings.verify_s
+    );
+}

@@ -1,0 +1,376 @@
+//! The planner's fast evaluation of a pose on a footing, and the constraint flags it shares
+//! with the direct check.
+//!
+//! Per pose, once (it does not depend on the ground): the centre of gravity in the truck frame,
+//! the bucket and the interference test ([`Posed`]). Per footing, once: gravity's direction,
+//! the normal weight and the grade force, and the warp offsets' share of each wheel's reaction
+//! ([`StageCtx`]). Per pose and footing: the weight point, the stability margin, the wheel
+//! reactions of the four-wheel set (a dot product each; a lifted wheel or a tip takes the exact
+//! five-set solve of `physics::statics`), then each tire from its soil's [`TireTable`] (built
+//! once per soil and tire) and the load above which it is immobilised (found once per soil and
+//! tire with the exact tire model).
+//!
+//! One physics: the contact sets' matrices, the sign tolerance, the five-set solve, the
+//! stability margin, the tipping loads and the shear strength are the physics module's own.
+
+use glam::{DMat3, DVec2, DVec3};
+use rayon::prelude::*;
+
+use crate::physics::kinematics::forward;
+use crate::physics::mass::{self, gravity_dir_in_truck, ground_point_of};
+use crate::physics::solve::{contact_points, posed_masses, supports, tipping_reactions, Footing};
+use crate::physics::stability::{nearest_edge, support_polygon};
+use crate::physics::statics::{set_inverse, solve_exact_offset, Support, SIGN_TOL};
+use crate::physics::terra::solve_tire;
+use crate::physics::{Machine, Pose, PoseResult, Soil, WheelId};
+use crate::sweep::interference::Interference;
+use crate::sweep::kernel::{bucket_of, KernelError};
+use crate::sweep::tire_table::TireTable;
+
+/// Constraint flags of one point (a bit each).
+pub mod flag {
+    /// Stability margin below the least allowed (or the floor of a max-margin plan).
+    pub const MARGIN: u8 = 1;
+    pub const ROLLOVER: u8 = 2;
+    pub const INTERFERENCE: u8 = 4;
+    pub const IMMOBILISED: u8 = 8;
+    /// Outside the travel envelope (tip height, bucket outside the truck's outline).
+    pub const ENVELOPE: u8 = 16;
+    /// The model refused the pose (a tire it cannot solve).
+    pub const MODEL: u8 = 32;
+    pub const ALL: [(u8, &str); 6] = [
+        (MARGIN, "stability margin below the minimum"),
+        (ROLLOVER, "rollover"),
+        (INTERFERENCE, "interference"),
+        (IMMOBILISED, "immobilised wheel"),
+        (ENVELOPE, "outside the travel envelope"),
+        (MODEL, "model refused the pose"),
+    ];
+
+    /// The flags' names, joined.
+    pub fn describe(bits: u8) -> String {
+        let v: Vec<&str> = ALL
+            .iter()
+            .filter(|(b, _)| bits & b != 0)
+            .map(|(_, n)| *n)
+            .collect();
+        if v.is_empty() {
+            "none".into()
+        } else {
+            v.join(", ")
+        }
+    }
+}
+
+/// The optional travel envelope.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Envelope {
+    /// Highest bucket above the ground plane, truck frame z (m).
+    pub max_tip_height_m: Option<f64>,
+    /// The bucket inside the truck's plan outline (the x-y box of its parts and wheels).
+    pub bucket_inside_outline: bool,
+}
+
+/// What every point of a plan must meet.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Constraints {
+    pub min_margin_m: f64,
+    pub envelope: Envelope,
+}
+
+/// A pose's part that does not depend on the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Posed {
+    pub cog_in_truck: DVec3,
+    pub bucket_in_truck: DVec3,
+    pub interfering: bool,
+}
+
+/// Kinematics, centre of gravity, bucket and interference of one pose.
+pub fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Posed {
+    let (boom, masses) = posed_masses(machine, pose);
+    let (_, cog) = mass::centre_of_gravity(&masses);
+    let boom = if boom.truck_from_link.is_empty() {
+        forward(&machine.boom, pose)
+    } else {
+        boom
+    };
+    Posed {
+        cog_in_truck: cog,
+        bucket_in_truck: bucket_of(&boom),
+        interfering: !interference.pose_hits(&boom).is_empty(),
+    }
+}
+
+/// One footing, prepared.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageCtx {
+    pub distance_m: f64,
+    g_dir: DVec3,
+    normal_n: f64,
+    /// The grade force the truck drives against: minus gravity's in-plane x part (N).
+    pub grade_resist_n: f64,
+    offset_m: [f64; 4],
+    /// Each wheel's reaction from the warp offsets, for the four-wheel set (N).
+    c4: [f64; 4],
+    soil: [u16; 4],
+}
+
+/// One pose on one footing, fast.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    pub rx_n: f64,
+    pub margin_m: f64,
+    pub load_n: [f64; 4],
+    pub flags: u8,
+}
+
+/// The fast model of one machine over a set of soils.
+pub struct FastModel<'a> {
+    pub machine: &'a Machine,
+    pub soils: Vec<Soil>,
+    /// `tables[soil][tire]`.
+    tables: Vec<Vec<TireTable>>,
+    /// `immobile_above_n[soil][tire]`: loads above it sink the wheel past its limit.
+    immobile_above_n: Vec<Vec<f64>>,
+    supports: [Support; 4],
+    contacts: [DVec2; 4],
+    hull: Vec<(WheelId, DVec2)>,
+    four: [DVec3; 4],
+    inv4: DMat3,
+    weight_n: f64,
+    wheel_tire: [usize; 4],
+    outline: (DVec2, DVec2),
+    pub constraints: Constraints,
+}
+
+/// The load above which `tire` on `soil` is immobilised (infinite if never below `max_n`).
+fn immobile_above_n(machine: &Machine, tire: usize, soil: &Soil, max_n: f64) -> f64 {
+    let t = &machine.tires[tire];
+    let stuck = |w: f64| {
+        solve_tire(t, soil, w, &machine.options, machine.ground_clearance_m)
+            .map(|s| s.immobilised)
+            .unwrap_or(true)
+    };
+    if !stuck(max_n) {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (0.0, max_n);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if stuck(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    lo
+}
+
+/// The x-y box of the truck's parts and wheels.
+pub fn outline(machine: &Machine) -> (DVec2, DVec2) {
+    let mut lo = DVec2::splat(f64::INFINITY);
+    let mut hi = DVec2::splat(f64::NEG_INFINITY);
+    for p in &machine.parts {
+        lo = lo.min(p.box_min.truncate());
+        hi = hi.max(p.box_max.truncate());
+    }
+    for w in &machine.wheels {
+        lo = lo.min(w.contact_in_truck);
+        hi = hi.max(w.contact_in_truck);
+    }
+    (lo, hi)
+}
+
+/// The envelope flag of a bucket position.
+pub fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> u8 {
+    let high = env.max_tip_height_m.is_some_and(|h| !(bucket.z <= h));
+    let b = bucket.truncate();
+    let out = env.bucket_inside_outline && !(b.cmpge(outline.0).all() && b.cmple(outline.1).all());
+    if high || out {
+        flag::ENVELOPE
+    } else {
+        0
+    }
+}
+
+/// The flags of a direct solve (`physics::solve_pose_on`) of a posed pose.
+pub fn direct_flags(r: &PoseResult, p: &Posed, c: &Constraints, outline: (DVec2, DVec2)) -> u8 {
+    let mut f = 0;
+    if !(r.stability.margin_m >= c.min_margin_m) {
+        f |= flag::MARGIN;
+    }
+    if r.rollover {
+        f |= flag::ROLLOVER;
+    }
+    if p.interfering {
+        f |= flag::INTERFERENCE;
+    }
+    if r.wheels.iter().any(|w| w.tire.immobilised) {
+        f |= flag::IMMOBILISED;
+    }
+    f | envelope_flag(&c.envelope, outline, p.bucket_in_truck)
+}
+
+impl<'a> FastModel<'a> {
+    /// Tabulates every tire on every soil (in parallel).
+    pub fn new(
+        machine: &'a Machine,
+        any_pose: &Pose,
+        soils: Vec<Soil>,
+        constraints: Constraints,
+    ) -> Result<FastModel<'a>, KernelError> {
+        if machine.options.sinkage_in_statics {
+            return Err(KernelError::SinkageInStatics);
+        }
+        let sup = supports(machine);
+        let inv4 = set_inverse(&sup, [true; 4]).ok_or(KernelError::Degenerate)?;
+        let four = std::array::from_fn(|j| {
+            let r = DVec3::new(1.0, sup[j].at.x, sup[j].at.y);
+            inv4.transpose() * r * sup[j].stiffness_n_per_m
+        });
+        // The weight does not depend on the pose.
+        let (_, masses) = posed_masses(machine, any_pose);
+        let weight_n = mass::weight_load(&masses, &crate::physics::Ground::default()).weight_n;
+        let jobs: Vec<(usize, usize)> = (0..soils.len())
+            .flat_map(|s| (0..machine.tires.len()).map(move |t| (s, t)))
+            .collect();
+        let built: Vec<(TireTable, f64)> = jobs
+            .par_iter()
+            .map(|&(s, t)| {
+                let table = TireTable::build(
+                    &machine.tires[t],
+                    &soils[s],
+                    &machine.options,
+                    machine.ground_clearance_m,
+                    weight_n,
+                );
+                (table, immobile_above_n(machine, t, &soils[s], weight_n))
+            })
+            .collect();
+        let nt = machine.tires.len();
+        let mut tables: Vec<Vec<TireTable>> = (0..soils.len()).map(|_| Vec::new()).collect();
+        let mut immobile = vec![Vec::new(); soils.len()];
+        for ((s, _), (table, w)) in jobs.iter().zip(built) {
+            tables[*s].push(table);
+            immobile[*s].push(w);
+        }
+        debug_assert!(tables.iter().all(|t| t.len() == nt));
+        let contacts = contact_points(machine);
+        Ok(FastModel {
+            machine,
+            soils,
+            tables,
+            immobile_above_n: immobile,
+            supports: sup,
+            contacts,
+            hull: support_polygon(&contacts),
+            four,
+            inv4,
+            weight_n,
+            wheel_tire: WheelId::ALL.map(|w| machine.wheels[w.index()].tire),
+            outline: outline(machine),
+            constraints,
+        })
+    }
+
+    pub fn outline(&self) -> (DVec2, DVec2) {
+        self.outline
+    }
+
+    /// The distinct soils of a set of footings, in order of first appearance.
+    pub fn soils_of(footings: &[Footing]) -> Vec<Soil> {
+        let mut v: Vec<Soil> = Vec::new();
+        for f in footings {
+            for s in f.soil {
+                if !v.contains(s) {
+                    v.push(s.clone());
+                }
+            }
+        }
+        v
+    }
+
+    /// Prepares one footing (its soils must be among the model's).
+    pub fn ctx(&self, distance_m: f64, f: &Footing) -> StageCtx {
+        let g_dir = gravity_dir_in_truck(&f.ground);
+        let normal_n = -g_dir.z * self.weight_n;
+        let mut s = DVec3::ZERO;
+        for i in 0..4 {
+            let k = self.supports[i].stiffness_n_per_m;
+            let r = DVec3::new(1.0, self.supports[i].at.x, self.supports[i].at.y);
+            s += r * (k * f.offset_m[i]);
+        }
+        let q = self.inv4 * s;
+        let c4 = std::array::from_fn(|j| {
+            let sj = &self.supports[j];
+            let r = DVec3::new(1.0, sj.at.x, sj.at.y);
+            sj.stiffness_n_per_m * (f.offset_m[j] - r.dot(q))
+        });
+        let soil = f.soil.map(|s| {
+            self.soils
+                .iter()
+                .position(|x| x == s)
+                .expect("the footing's soils were collected") as u16
+        });
+        StageCtx {
+            distance_m,
+            g_dir,
+            normal_n,
+            grade_resist_n: -g_dir.x * self.weight_n,
+            offset_m: f.offset_m,
+            c4,
+            soil,
+        }
+    }
+
+    /// One pose on one footing.
+    #[inline]
+    pub fn eval(&self, c: &StageCtx, p: &Posed) -> Point {
+        let w = c.normal_n;
+        let pt = ground_point_of(p.cog_in_truck, c.g_dir);
+        let (edge, margin_m) = nearest_edge(&self.hull, pt);
+        let mut flags = 0u8;
+        if !(margin_m >= self.constraints.min_margin_m) {
+            flags |= flag::MARGIN;
+        }
+        if p.interfering {
+            flags |= flag::INTERFERENCE;
+        }
+        flags |= envelope_flag(&self.constraints.envelope, self.outline, p.bucket_in_truck);
+        let x = DVec3::new(1.0, pt.x, pt.y);
+        let mut load_n: [f64; 4] = std::array::from_fn(|i| w * self.four[i].dot(x) + c.c4[i]);
+        let lifts = load_n.iter().any(|&l| l < -SIGN_TOL * w);
+        if margin_m < 0.0 {
+            flags |= flag::ROLLOVER;
+            load_n = tipping_reactions(&self.contacts, edge, w, pt).load_n;
+        } else if lifts {
+            match solve_exact_offset(&self.supports, w, pt, &c.offset_m) {
+                Ok(r) => load_n = r.load_n,
+                Err(_) => {
+                    flags |= flag::ROLLOVER;
+                    load_n = tipping_reactions(&self.contacts, edge, w, pt).load_n;
+                }
+            }
+        }
+        let mut rx_n = 0.0;
+        for i in 0..4 {
+            let l = load_n[i].max(0.0);
+            load_n[i] = l;
+            let (s, t) = (c.soil[i] as usize, self.wheel_tire[i]);
+            match self.tables[s][t].response(l) {
+                Ok(r) => rx_n += r.rolling_resistance_n,
+                Err(_) => flags |= flag::MODEL,
+            }
+            if l > self.immobile_above_n[s][t] {
+                flags |= flag::IMMOBILISED;
+            }
+        }
+        Point {
+            rx_n,
+            margin_m,
+            load_n,
+            flags,
+        }
+    }
+}

@@ -1,0 +1,498 @@
+//! `boomsim plan`: the boom-morphing plan along a route (MODEL.md section 9).
+//!
+//! Stages every `stage_m` along the route; at each stage the footing as the drive finds it
+//! ([`ground`], virgin soil: the plan ignores ruts); a lattice of poses over the free pose
+//! variables ([`lattice`]); every lattice pose and every pose inside a move evaluated on every
+//! footing by the fast model ([`fast`]: tabulated tires per soil, the statics set matrices
+//! once); exact dynamic programming over stages x poses ([`dp`]) for the goal: least energy
+//! (`sum (total rolling resistance + grade force) x ds`), the largest least stability margin
+//! (then the least energy at that margin), or a weighted sum (`energy - W x integral of the
+//! margin`); then every stage pose and ten points inside every segment re-solved directly
+//! ([`verify`]) and compared with holding the travel pose (`[pose]`).
+//!
+//! Constraints at every stage point and every half-stage point of the plan: stability margin
+//! at least the minimum, no rollover, no interference, no immobilised wheel, the optional
+//! travel envelope, a pose the model can solve; joint rates bound every move. No I/O here:
+//! `output::plan` writes the files.
+
+pub mod dp;
+pub mod fast;
+pub mod files;
+pub mod ground;
+pub mod lattice;
+pub mod problem;
+pub mod verify;
+
+use std::time::Instant;
+
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::physics::num::Sig;
+use crate::physics::solve::{Footing, SolveError};
+use crate::physics::terrain::drive::{step_distances_m, DriveError};
+use crate::physics::terrain::Terrain;
+use crate::physics::{Pose, PoseVar};
+use crate::report::drive::{route_of, DriveRunError};
+use crate::scenario::plan::BoomRates;
+use crate::scenario::Scenario;
+use crate::sweep::interference::Interference;
+use crate::sweep::kernel::KernelError;
+use dp::{Cost, Path, Problem};
+use fast::{flag, Constraints, FastModel};
+use ground::RouteGround;
+use lattice::{lerp_pose, Lattice, LatticeError, Moves};
+use problem::{trapezoid_weights, Model, Stages};
+use verify::{Comparison, StageRecord, Verification};
+
+/// What to optimise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Goal {
+    /// Least work against rolling resistance and grade.
+    MinEnergy,
+    /// Largest least stability margin over the route (then least energy at it).
+    MaxMargin,
+    /// Least `energy - W x integral of the stability margin over the route`.
+    Weighted,
+}
+
+impl Goal {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Goal::MinEnergy => "energy (J), lower is better",
+            Goal::MaxMargin => "least stability margin (m), higher is better",
+            Goal::Weighted => "energy - W x margin integral (J), lower is better",
+        }
+    }
+}
+
+/// How to plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanOptions {
+    pub goal: Goal,
+    /// W of the weighted goal (N: J per metre of margin per metre of route).
+    pub weight_margin_n: f64,
+    pub stage_m: f64,
+    pub constraints: Constraints,
+    /// `theta1=15,theta3=10` (deg or m).
+    pub lattice: String,
+    pub rates: BoomRates,
+    #[serde(skip)]
+    pub progress: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("--stage-m {}: give a finite stage length in [0.05, 100] m", Sig(*stage_m))]
+    BadStage { stage_m: f64 },
+    #[error("--min-margin-m {}: give a finite margin in [0, 5] m", Sig(*min_margin_m))]
+    BadMargin { min_margin_m: f64 },
+    #[error("--weight-margin {}: give a finite weight in [0, 1e9] N", Sig(*weight_margin_n))]
+    BadWeight { weight_margin_n: f64 },
+    #[error("--travel-envelope: the tip height {} m must be finite and in [0, 30] m", Sig(*tip_height_m))]
+    BadEnvelope { tip_height_m: f64 },
+    #[error(transparent)]
+    Lattice(#[from] LatticeError),
+    #[error(transparent)]
+    Kernel(#[from] KernelError),
+    #[error(transparent)]
+    NoRoute(#[from] DriveRunError),
+    #[error(transparent)]
+    Drive(#[from] DriveError),
+    #[error("at route distance {} m: the direct solve refused the pose: {source}", Sig(*distance_m))]
+    Solve {
+        distance_m: f64,
+        #[source]
+        source: SolveError,
+    },
+    #[error("writing the planned scenario as TOML: {0}")]
+    Toml(String),
+    /// No plan on the lattice meets the constraints.
+    #[error("no plan on the lattice meets the constraints: {0}")]
+    Infeasible(String),
+}
+
+/// The objective of the plan and of holding the travel pose, in the fast model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Objective {
+    pub goal: Goal,
+    pub describe: &'static str,
+    pub planned: f64,
+    /// `None` where holding the travel pose breaks a constraint.
+    pub fixed: Option<f64>,
+}
+
+/// Where the time went (s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Timings {
+    pub footings_s: f64,
+    pub tables_s: f64,
+    pub posing_s: f64,
+    pub dp_s: f64,
+    pub verify_s: f64,
+}
+
+/// A plan, verified and compared.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    pub options: PlanOptions,
+    pub lattice: String,
+    pub lattice_poses: usize,
+    pub move_offsets: usize,
+    pub longest_move_stages: usize,
+    pub route_length_m: f64,
+    pub stages: usize,
+    pub objective: Objective,
+    /// The planned pose at every stage.
+    #[serde(skip)]
+    pub poses: Vec<Pose>,
+    /// `(time_s, pose)` on the `[animation]` clock: the plan as keyframes.
+    #[serde(skip)]
+    pub keyframes: Vec<(f64, Pose)>,
+    pub records: Vec<StageRecord>,
+    pub comparison: Comparison,
+    pub verification: Verification,
+    pub timings: Timings,
+}
+
+/// What the plan drives: the ground, the travel pose and the clock.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanInput<'a> {
+    pub ground: RouteGround<'a>,
+    pub travel_pose: Pose,
+    /// When the truck leaves the route's start, on the `[animation]` clock (s).
+    pub start_time_s: f64,
+}
+
+fn validate(o: &PlanOptions) -> Result<(), PlanError> {
+    if !(o.stage_m.is_finite() && (0.05..=100.0).contains(&o.stage_m)) {
+        return Err(PlanError::BadStage { stage_m: o.stage_m });
+    }
+    let m = o.constraints.min_margin_m;
+    if !(m.is_finite() && (0.0..=5.0).contains(&m)) {
+        return Err(PlanError::BadMargin { min_margin_m: m });
+    }
+    if !(o.weight_margin_n.is_finite() && (0.0..=1e9).contains(&o.weight_margin_n)) {
+        return Err(PlanError::BadWeight {
+            weight_margin_n: o.weight_margin_n,
+        });
+    }
+    if let Some(h) = o.constraints.envelope.max_tip_height_m {
+        if !(h.is_finite() && (0.0..=30.0).contains(&h)) {
+            return Err(PlanError::BadEnvelope { tip_height_m: h });
+        }
+    }
+    Ok(())
+}
+
+/// The per-point cost of an additive goal.
+fn cost_of(goal: Goal, w: f64) -> impl Fn(&Cost) -> f64 + Sync {
+    move |c: &Cost| match goal {
+        Goal::Weighted => c.energy_j - w * c.margin_m * c.weight_m,
+        _ => c.energy_j,
+    }
+}
+
+/// The plan's pose at every stage: rest points, and moves interpolated between them.
+pub fn stage_poses(lattice: &Lattice, path: &Path) -> (Vec<Pose>, Vec<bool>) {
+    let n = path.rest.last().map_or(0, |r| r.0 + 1);
+    let mut poses = vec![lattice.base; n];
+    let mut rest = vec![false; n];
+    for w in path.rest.windows(2) {
+        let ((k0, p0, _), (k1, p1, _)) = (w[0], w[1]);
+        let (a, b) = (lattice.pose(p0), lattice.pose(p1));
+        for k in k0..=k1 {
+            poses[k] = lerp_pose(&a, &b, (k - k0) as f64 / (k1 - k0) as f64);
+        }
+        rest[k0] = true;
+        rest[k1] = true;
+    }
+    if let Some(&(k, p, _)) = path.rest.first() {
+        poses[k] = lattice.pose(p);
+        rest[k] = true;
+    }
+    (poses, rest)
+}
+
+/// Keyframes of the plan: the first and last rest points and every rest point where a move
+/// starts or ends (a run of holds needs only its ends), at `start_time_s + s / speed`; a
+/// keyframe at 0 s with the first pose when the drive starts later.
+pub fn keyframes(
+    lattice: &Lattice,
+    path: &Path,
+    distance_m: &[f64],
+    speed_m_per_s: f64,
+    start_time_s: f64,
+) -> Vec<(f64, Pose)> {
+    let r = &path.rest;
+    let mut out: Vec<(f64, Pose)> = Vec::new();
+    for (i, &(k, p, d)) in r.iter().enumerate() {
+        let next_holds = r.get(i + 1).is_some_and(|x| x.2 == 0);
+        let keep = i == 0 || i + 1 == r.len() || d != 0 || !next_holds;
+        if keep {
+            out.push((
+                start_time_s + distance_m[k] / speed_m_per_s,
+                lattice.pose(p),
+            ));
+        }
+    }
+    if start_time_s > 0.0 {
+        if let Some(&(_, p)) = out.first() {
+            out.insert(0, (0.0, p));
+        }
+    }
+    out
+}
+
+fn infeasible_message(model: &Model, path: &Path, floor_m: f64, stages: &Stages) -> String {
+    // The stage where no lattice pose passes, if any.
+    let n = model.n_stages();
+    let mut blocked = None;
+    for k in 0..n {
+        let mut counts = [0usize; 6];
+        let mut any_ok = false;
+        for p in 0..model.n_poses() {
+            let c = model.rest(k, p);
+            let f = c.flags
+                | if c.margin_m >= floor_m {
+                    0
+                } else {
+                    flag::MARGIN
+                };
+            if f == 0 {
+                any_ok = true;
+                break;
+            }
+            for (i, (b, _)) in flag::ALL.iter().enumerate() {
+                if f & b != 0 {
+                    counts[i] += 1;
+                }
+            }
+        }
+        if !any_ok {
+            let why: Vec<String> = flag::ALL
+                .iter()
+                .zip(counts)
+                .filter(|(_, c)| *c > 0)
+                .map(|((_, name), c)| format!("{name}: {c} of {} poses", model.n_poses()))
+                .collect();
+            blocked = Some(format!(
+                "at stage {k} (route distance {} m) no lattice pose is feasible ({}); ",
+                Sig(stages.distance_m[k]),
+                why.join(", ")
+            ));
+            break;
+        }
+    }
+    // What the best infeasible plan breaks.
+    let mut bad: Vec<(f64, u8)> = Vec::new();
+    let mut k = 0usize;
+    let mut last_stage = None;
+    path.points(model, &mut |c| {
+        let f = c.flags
+            | if c.margin_m >= floor_m {
+                0
+            } else {
+                flag::MARGIN
+            };
+        // Rest and stage points carry weight; half-stage points none.
+        let d = if c.weight_m > 0.0 || last_stage.is_none() {
+            let d = stages.distance_m[k.min(n - 1)];
+            last_stage = Some(k);
+            k += 1;
+            d
+        } else {
+            0.5 * (stages.distance_m[k.saturating_sub(1)] + stages.distance_m[k.min(n - 1)])
+        };
+        if f != 0 {
+            bad.push((d, f));
+        }
+    });
+    let list: Vec<String> = bad
+        .iter()
+        .take(5)
+        .map(|(d, f)| format!("{} m: {}", Sig(*d), flag::describe(*f)))
+        .collect();
+    format!(
+        "{}the best infeasible plan (fewest infeasible points, then least energy) breaks a constraint at {} points: {}{}; relax --min-margin-m or the travel envelope, refine --lattice, or raise boom.rates",
+        blocked.unwrap_or_default(),
+        bad.len(),
+        list.join("; "),
+        if bad.len() > 5 { "; ..." } else { "" }
+    )
+}
+
+/// Plans the morphing of the boom along the route.
+pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
+    validate(o)?;
+    let rg = &input.ground;
+    let machine = rg.machine;
+    let t0 = Instant::now();
+    let length_m = rg.route.length_m();
+    let distance_m: Vec<f64> = step_distances_m(o.stage_m, length_m).collect();
+    let n = distance_m.len();
+    let halves: Vec<f64> = distance_m.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let footings: Vec<Footing> = distance_m
+        .par_iter()
+        .map(|&d| rg.footing_at(d))
+        .collect::<Result<_, _>>()?;
+    let half_footings: Vec<Footing> = halves
+        .par_iter()
+        .map(|&d| rg.footing_at(d))
+        .collect::<Result<_, _>>()?;
+    let t_foot = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let mut all = footings.clone();
+    all.extend(half_footings.iter().cloned());
+    let fast = FastModel::new(
+        machine,
+        &input.travel_pose,
+        FastModel::soils_of(&all),
+        o.constraints,
+    )?;
+    let t_tables = t1.elapsed().as_secs_f64();
+    let short_last = n >= 2 && distance_m[n - 1] - distance_m[n - 2] < o.stage_m * (1.0 - 1e-9);
+    let stages = Stages {
+        ctx: footings
+            .iter()
+            .zip(&distance_m)
+            .map(|(f, &d)| fast.ctx(d, f))
+            .collect(),
+        half: half_footings
+            .iter()
+            .zip(&halves)
+            .map(|(f, &d)| fast.ctx(d, f))
+            .collect(),
+        weight_m: trapezoid_weights(&distance_m),
+        distance_m: distance_m.clone(),
+        short_last,
+    };
+    let lattice = Lattice::parse(&o.lattice, machine, &input.travel_pose)?;
+    let stage_dt_s = o.stage_m / rg.route.speed_m_per_s();
+    let moves = Moves::new(&lattice, &o.rates, stage_dt_s)?;
+    let t2 = Instant::now();
+    let interference = Interference::new(machine);
+    let model = Model::new(machine, &interference, &fast, &lattice, &moves, &stages);
+    let t_pose = t2.elapsed().as_secs_f64();
+    let t3 = Instant::now();
+    let passes = if o.goal == Goal::MaxMargin { 2 } else { 1 };
+    let pb = if o.progress {
+        ProgressBar::with_draw_target(
+            Some((n * passes) as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        )
+    } else {
+        ProgressBar::hidden()
+    };
+    let tick = || pb.inc(1);
+    let min_m = o.constraints.min_margin_m;
+    let energy = cost_of(Goal::MinEnergy, 0.0);
+    let cost = cost_of(o.goal, o.weight_margin_n);
+    let fixed_path = Path::hold(n, lattice.base_index());
+    let found: Option<(Path, f64, Option<f64>)> = match o.goal {
+        Goal::MaxMargin => dp::bottleneck(&model, &tick).and_then(|(_, b)| {
+            let (path, _) = dp::additive(&model, &energy, b, false, &tick)?;
+            let fixed = dp::path_bottleneck(&model, &fixed_path);
+            let fixed = (fixed >= min_m).then_some(fixed);
+            Some((path, b, fixed))
+        }),
+        _ => dp::additive(&model, &cost, min_m, false, &tick).map(|(path, (_, v))| {
+            let fixed = dp::path_additive(&model, &fixed_path, &cost, min_m, false).map(|x| x.1);
+            (path, v, fixed)
+        }),
+    };
+    // A max-margin plan below the minimum margin is infeasible too.
+    let found = found.filter(|(_, v, _)| o.goal != Goal::MaxMargin || *v >= min_m);
+    pb.finish_and_clear();
+    let Some((path, value, fixed_value)) = found else {
+        let (best, _) = dp::additive(&model, &energy, min_m, true, &|| {})
+            .expect("a relaxed plan always exists");
+        return Err(PlanError::Infeasible(infeasible_message(
+            &model, &best, min_m, &stages,
+        )));
+    };
+    let t_dp = t3.elapsed().as_secs_f64();
+    let t4 = Instant::now();
+    let (poses, rest) = stage_poses(&lattice, &path);
+    let fast_flags: Vec<u8> = poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let posed = fast::posed(machine, &interference, p);
+            fast.eval(&stages.ctx[k], &posed).flags
+        })
+        .collect();
+    let (records, verification, comparison) = verify::verify(
+        rg,
+        &interference,
+        &o.constraints,
+        &stages,
+        &footings,
+        &poses,
+        &fast_flags,
+        &input.travel_pose,
+        &rest,
+        input.start_time_s,
+    )?;
+    let t_verify = t4.elapsed().as_secs_f64();
+    let keyframes = keyframes(
+        &lattice,
+        &path,
+        &distance_m,
+        rg.route.speed_m_per_s(),
+        input.start_time_s,
+    );
+    Ok(Plan {
+        options: o.clone(),
+        lattice: lattice.describe(),
+        lattice_poses: lattice.n_poses,
+        move_offsets: moves.n_deltas(),
+        longest_move_stages: moves.max_stages,
+        route_length_m: length_m,
+        stages: n,
+        objective: Objective {
+            goal: o.goal,
+            describe: o.goal.describe(),
+            planned: value,
+            fixed: fixed_value,
+        },
+        poses,
+        keyframes,
+        records,
+        comparison,
+        verification,
+        timings: Timings {
+            footings_s: t_foot,
+            tables_s: t_tables,
+            posing_s: t_pose,
+            dp_s: t_dp,
+            verify_s: t_verify,
+        },
+    })
+}
+
+/// Plans a scenario's route: its machine, terrain (or the plane `z = 0`), soil map, route and
+/// `[pose]` as the travel pose.
+pub fn plan_scenario(sc: &Scenario, o: &PlanOptions) -> Result<Plan, PlanError> {
+    let route = route_of(sc)?;
+    let flat = Terrain::default();
+    let surface: &Terrain = sc.terrain.as_deref().unwrap_or(&flat);
+    let input = PlanInput {
+        ground: RouteGround {
+            machine: &sc.machine,
+            surface,
+            soil_map: sc.soil_map.as_deref(),
+            route: &route,
+        },
+        travel_pose: sc.pose,
+        start_time_s: sc.route.as_ref().map_or(0.0, |r| r.start_time_s),
+    };
+    plan(&input, o)
+}
+
+/// The pose as `[animation]` keyframe values in user units (deg, m).
+pub fn pose_user(p: &Pose) -> [f64; 5] {
+    PoseVar::ALL.map(|v| p.get_user(v))
+}

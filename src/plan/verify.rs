@@ -1,0 +1,359 @@
+//! The chosen plan and the fixed travel pose re-solved with the direct model
+//! (`physics::solve_pose_on` and the per-pose interference test): every stage pose, and ten
+//! points inside every stage segment of the plan; the per-stage records, the totals, the
+//! events and the comparison of the two.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::fast::{direct_flags, flag, posed, Constraints};
+use super::ground::RouteGround;
+use super::lattice::lerp_pose;
+use super::problem::Stages;
+use super::PlanError;
+use crate::physics::solve::{solve_pose_on, Footing};
+use crate::physics::{Pose, PoseResult};
+use crate::report::drive::AtDistance;
+use crate::report::SolveRecord;
+use crate::sweep::interference::Interference;
+
+/// Points checked inside every stage segment of the plan.
+pub const INNER_CHECKS: usize = 10;
+/// Stated agreement of the fast and direct stability margins (m): the sweep kernel's bound.
+pub const MARGIN_TOL_M: f64 = crate::sweep::kernel::MARGIN_TOL_M;
+
+/// One stage as `plan.json` writes it: the planned pose and the travel pose, each solved
+/// directly (the keys of `solve --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageRecord {
+    pub stage: usize,
+    pub route_distance_m: f64,
+    /// On the `[animation]` clock of the planned scenario (s).
+    pub time_s: f64,
+    /// A lattice pose where a move starts or ends (false: inside a move).
+    pub rest: bool,
+    pub planned: SolveRecord,
+    pub fixed: SolveRecord,
+}
+
+/// A constraint the direct model finds broken on the plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Violation {
+    pub route_distance_m: f64,
+    /// The stage, for a stage pose; `None` inside a segment.
+    pub stage: Option<usize>,
+    pub constraints: String,
+    /// What the fast model said there (stage poses only).
+    pub fast: Option<String>,
+}
+
+/// The direct check of the plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verification {
+    pub points_checked: usize,
+    pub violations: Vec<Violation>,
+    /// No violation: the fast model and the direct solve agree that the plan is feasible.
+    pub ok: bool,
+}
+
+/// A run of stages with one event.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventRun {
+    pub kind: &'static str,
+    pub wheel: Option<&'static str>,
+    pub first_stage: usize,
+    pub last_stage: usize,
+    pub from_m: f64,
+    pub to_m: f64,
+}
+
+/// One side of the comparison, over the stages, from the direct solves.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Totals {
+    /// Work against rolling resistance and grade (J), trapezoidal over the stages.
+    pub energy_j: f64,
+    pub rolling_energy_j: f64,
+    pub grade_energy_j: f64,
+    pub peak_rolling_resistance_n: AtDistance,
+    pub min_stability_margin_m: AtDistance,
+    pub min_longitudinal_margin: Option<AtDistance>,
+    pub min_lateral_margin: Option<AtDistance>,
+    pub events: Vec<EventRun>,
+}
+
+/// The plan against holding the travel pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    pub planned: Totals,
+    pub fixed: Totals,
+    /// `fixed - planned` (J): positive when the plan saves energy.
+    pub energy_saved_j: f64,
+    /// The travel pose's events that the plan has nowhere on the same stages.
+    pub avoided: Vec<EventRun>,
+    /// The plan's own events.
+    pub remaining: Vec<EventRun>,
+}
+
+fn solve_at(
+    rg: &RouteGround,
+    interference: &Interference,
+    c: &Constraints,
+    pose: &Pose,
+    footing: &Footing,
+    distance_m: f64,
+) -> Result<(PoseResult, u8), PlanError> {
+    let r = solve_pose_on(rg.machine, pose, footing)
+        .map_err(|source| PlanError::Solve { distance_m, source })?;
+    let p = posed(rg.machine, interference, pose);
+    let f = direct_flags(&r, &p, c, super::fast::outline(rg.machine));
+    Ok((r, f))
+}
+
+/// What one direct check at stage `k` gave.
+struct Checked {
+    planned: PoseResult,
+    planned_flags: u8,
+    fixed: PoseResult,
+    inner: Vec<(f64, u8)>,
+}
+
+/// Re-solves the plan (`poses[k]` at stage k) and the travel pose at every stage, and the plan
+/// at [`INNER_CHECKS`] points inside every segment.
+#[allow(clippy::too_many_arguments)]
+pub fn verify(
+    rg: &RouteGround,
+    interference: &Interference,
+    c: &Constraints,
+    stages: &Stages,
+    footings: &[Footing],
+    poses: &[Pose],
+    fast_flags: &[u8],
+    travel: &Pose,
+    rest: &[bool],
+    start_time_s: f64,
+) -> Result<(Vec<StageRecord>, Verification, Comparison), PlanError> {
+    let n = poses.len();
+    let checked: Vec<Checked> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let d = stages.distance_m[k];
+            let (planned, planned_flags) =
+                solve_at(rg, interference, c, &poses[k], &footings[k], d)?;
+            let (fixed, _) = solve_at(rg, interference, c, travel, &footings[k], d)?;
+            let mut inner = Vec::new();
+            if k + 1 < n {
+                let d1 = stages.distance_m[k + 1];
+                for i in 1..=INNER_CHECKS {
+                    let u = i as f64 / (INNER_CHECKS + 1) as f64;
+                    let du = d + u * (d1 - d);
+                    let f = rg.footing_at(du)?;
+                    let pose = lerp_pose(&poses[k], &poses[k + 1], u);
+                    let flags = match solve_at(rg, interference, c, &pose, &f, du) {
+                        Ok((_, fl)) => fl,
+                        Err(_) => flag::MODEL,
+                    };
+                    inner.push((du, flags));
+                }
+            }
+            Ok(Checked {
+                planned,
+                planned_flags,
+                fixed,
+                inner,
+            })
+        })
+        .collect::<Result<_, PlanError>>()?;
+    let speed = rg.route.speed_m_per_s();
+    let mut violations = Vec::new();
+    let mut points = 0;
+    let mut records = Vec::with_capacity(n);
+    for (k, ch) in checked.iter().enumerate() {
+        points += 1 + ch.inner.len();
+        let d = stages.distance_m[k];
+        // Within the stated agreement of the margins, the direct margin meets the minimum.
+        let mut f = ch.planned_flags;
+        if f == flag::MARGIN && ch.planned.stability.margin_m >= c.min_margin_m - MARGIN_TOL_M {
+            f = 0;
+        }
+        if f != 0 {
+            violations.push(Violation {
+                route_distance_m: d,
+                stage: Some(k),
+                constraints: flag::describe(f),
+                fast: Some(flag::describe(fast_flags[k])),
+            });
+        }
+        for &(du, fl) in &ch.inner {
+            if fl != 0 {
+                violations.push(Violation {
+                    route_distance_m: du,
+                    stage: None,
+                    constraints: flag::describe(fl),
+                    fast: None,
+                });
+            }
+        }
+        records.push(StageRecord {
+            stage: k,
+            route_distance_m: d,
+            time_s: start_time_s + d / speed,
+            rest: rest[k],
+            planned: SolveRecord::from(&ch.planned),
+            fixed: SolveRecord::from(&ch.fixed),
+        });
+    }
+    let planned: Vec<&PoseResult> = checked.iter().map(|c| &c.planned).collect();
+    let fixed: Vec<&PoseResult> = checked.iter().map(|c| &c.fixed).collect();
+    let tp = totals(&planned, stages, c, interference, rg);
+    let tf = totals(&fixed, stages, c, interference, rg);
+    let avoided = tf
+        .events
+        .iter()
+        .filter(|e| {
+            !tp.events.iter().any(|p| {
+                p.kind == e.kind
+                    && p.wheel == e.wheel
+                    && p.first_stage <= e.last_stage
+                    && e.first_stage <= p.last_stage
+            })
+        })
+        .cloned()
+        .collect();
+    let comparison = Comparison {
+        energy_saved_j: tf.energy_j - tp.energy_j,
+        avoided,
+        remaining: tp.events.clone(),
+        planned: tp,
+        fixed: tf,
+    };
+    let ok = violations.is_empty();
+    Ok((
+        records,
+        Verification {
+            points_checked: points,
+            violations,
+            ok,
+        },
+        comparison,
+    ))
+}
+
+/// The events of one direct solve: `(kind, wheel)`.
+fn events_of(
+    r: &PoseResult,
+    c: &Constraints,
+    interference: &Interference,
+    rg: &RouteGround,
+) -> Vec<(&'static str, Option<&'static str>)> {
+    let mut e = Vec::new();
+    if r.rollover {
+        e.push(("rollover", None));
+    }
+    if r.stability.margin_m < c.min_margin_m {
+        e.push(("margin_below_min", None));
+    }
+    for w in &r.wheels {
+        if !w.in_contact && !r.rollover {
+            e.push(("lift_off", Some(w.id.name())));
+        }
+        if w.tire.immobilised {
+            e.push(("immobilised", Some(w.id.name())));
+        }
+    }
+    if r.longitudinal_margin.is_some_and(|m| m < 1.0) {
+        e.push(("longitudinal_mobility_lost", None));
+    }
+    if r.lateral_margin.is_some_and(|m| m < 1.0) {
+        e.push(("lateral_mobility_lost", None));
+    }
+    let p = posed(rg.machine, interference, &r.pose);
+    if p.interfering {
+        e.push(("interference", None));
+    }
+    if super::fast::envelope_flag(
+        &c.envelope,
+        super::fast::outline(rg.machine),
+        p.bucket_in_truck,
+    ) != 0
+    {
+        e.push(("outside_travel_envelope", None));
+    }
+    e
+}
+
+fn at(value: f64, d: f64) -> AtDistance {
+    AtDistance {
+        value,
+        route_distance_m: d,
+        wheel: None,
+    }
+}
+
+fn totals(
+    rs: &[&PoseResult],
+    stages: &Stages,
+    c: &Constraints,
+    interference: &Interference,
+    rg: &RouteGround,
+) -> Totals {
+    let (mut e, mut roll, mut grade) = (0.0, 0.0, 0.0);
+    let mut peak = at(f64::NEG_INFINITY, 0.0);
+    let mut low = at(f64::INFINITY, 0.0);
+    let mut lon: Option<AtDistance> = None;
+    let mut lat: Option<AtDistance> = None;
+    let mut runs: Vec<EventRun> = Vec::new();
+    for (k, r) in rs.iter().enumerate() {
+        let d = stages.distance_m[k];
+        let w = stages.weight_m[k];
+        let g = -r.grade_force_n;
+        roll += r.total_rolling_resistance_n * w;
+        grade += g * w;
+        e += (r.total_rolling_resistance_n + g) * w;
+        if r.total_rolling_resistance_n > peak.value {
+            peak = at(r.total_rolling_resistance_n, d);
+        }
+        if r.stability.margin_m < low.value {
+            low = at(r.stability.margin_m, d);
+        }
+        if let Some(m) = r.longitudinal_margin {
+            if lon.as_ref().is_none_or(|x| m < x.value) {
+                lon = Some(at(m, d));
+            }
+        }
+        if let Some(m) = r.lateral_margin {
+            if lat.as_ref().is_none_or(|x| m < x.value) {
+                lat = Some(at(m, d));
+            }
+        }
+        for (kind, wheel) in events_of(r, c, interference, rg) {
+            match runs
+                .iter_mut()
+                .rev()
+                .find(|x| x.kind == kind && x.wheel == wheel && x.last_stage + 1 == k)
+            {
+                Some(run) => {
+                    run.last_stage = k;
+                    run.to_m = d;
+                }
+                None => runs.push(EventRun {
+                    kind,
+                    wheel,
+                    first_stage: k,
+                    last_stage: k,
+                    from_m: d,
+                    to_m: d,
+                }),
+            }
+        }
+    }
+    Totals {
+        energy_j: e,
+        rolling_energy_j: roll,
+        grade_energy_j: grade,
+        peak_rolling_resistance_n: peak,
+        min_stability_margin_m: low,
+        min_longitudinal_margin: lon,
+        min_lateral_margin: lat,
+        events: runs,
+    }
+}
