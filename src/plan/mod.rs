@@ -188,7 +188,7 @@ fn validate(o: &PlanOptions) -> Result<(), PlanError> {
 }
 
 /// The per-point cost of an additive goal.
-fn cost_of(goal: Goal, w: f64) -> impl Fn(&Cost) -> f64 + Sync {
+pub fn cost_of(goal: Goal, w: f64) -> impl Fn(&Cost) -> f64 + Sync {
     move |c: &Cost| match goal {
         Goal::Weighted => c.energy_j - w * c.margin_m * c.weight_m,
         _ => c.energy_j,
@@ -324,8 +324,22 @@ fn infeasible_message(model: &Model, path: &Path, floor_m: f64, stages: &Stages)
     )
 }
 
-/// Plans the morphing of the boom along the route.
-pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
+/// Everything the DP and the verification need, built once for a plan.
+pub struct Prepared<'m> {
+    pub model: &'m Model<'m>,
+    pub footings: &'m [Footing<'m>],
+    pub interference: &'m Interference,
+    /// Footings, tables and posing (s).
+    pub setup_s: [f64; 3],
+}
+
+/// Builds the footings, the fast model, the lattice, the moves and the posed poses for
+/// `input` and `o`, and hands them to `f`.
+pub fn with_model<T>(
+    input: &PlanInput,
+    o: &PlanOptions,
+    f: impl FnOnce(&Prepared) -> Result<T, PlanError>,
+) -> Result<T, PlanError> {
     validate(o)?;
     let rg = &input.ground;
     let machine = rg.machine;
@@ -366,7 +380,7 @@ pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
             .map(|(f, &d)| fast.ctx(d, f))
             .collect(),
         weight_m: trapezoid_weights(&distance_m),
-        distance_m: distance_m.clone(),
+        distance_m,
         short_last,
     };
     let lattice = Lattice::parse(&o.lattice, machine, &input.travel_pose)?;
@@ -376,6 +390,56 @@ pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
     let interference = Interference::new(machine);
     let model = Model::new(machine, &interference, &fast, &lattice, &moves, &stages);
     let t_pose = t2.elapsed().as_secs_f64();
+    f(&Prepared {
+        model: &model,
+        footings: &footings,
+        interference: &interference,
+        setup_s: [t_foot, t_tables, t_pose],
+    })
+}
+
+/// Plans the morphing of the boom along the route.
+pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
+    with_model(input, o, |pre| plan_on(input, o, pre))
+}
+
+/// The DP for the goal: the plan, its value and the travel pose's value (`None` where
+/// holding it breaks a constraint); `None` where no plan passes.
+pub fn solve_dp(
+    model: &Model,
+    o: &PlanOptions,
+    tick: &(dyn Fn() + Sync),
+) -> Option<(Path, f64, Option<f64>)> {
+    let n = model.n_stages();
+    let min_m = o.constraints.min_margin_m;
+    let energy = cost_of(Goal::MinEnergy, 0.0);
+    let cost = cost_of(o.goal, o.weight_margin_n);
+    let fixed_path = Path::hold(n, model.lattice.base_index());
+    let found = match o.goal {
+        Goal::MaxMargin => dp::bottleneck(model, tick).and_then(|(_, b)| {
+            // A max-margin plan below the minimum margin is infeasible too.
+            if b < min_m {
+                return None;
+            }
+            let (path, _) = dp::additive(model, &energy, b, false, tick)?;
+            let fixed = dp::path_bottleneck(model, &fixed_path);
+            Some((path, b, (fixed >= min_m).then_some(fixed)))
+        }),
+        _ => dp::additive(model, &cost, min_m, false, tick).map(|(path, (_, v))| {
+            let fixed = dp::path_additive(model, &fixed_path, &cost, min_m, false).map(|x| x.1);
+            (path, v, fixed)
+        }),
+    };
+    found
+}
+
+fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, PlanError> {
+    let rg = &input.ground;
+    let machine = rg.machine;
+    let model = pre.model;
+    let stages = model.stages;
+    let lattice = model.lattice;
+    let n = model.n_stages();
     let t3 = Instant::now();
     let passes = if o.goal == Goal::MaxMargin { 2 } else { 1 };
     let pb = if o.progress {
@@ -386,50 +450,34 @@ pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
     } else {
         ProgressBar::hidden()
     };
-    let tick = || pb.inc(1);
-    let min_m = o.constraints.min_margin_m;
-    let energy = cost_of(Goal::MinEnergy, 0.0);
-    let cost = cost_of(o.goal, o.weight_margin_n);
-    let fixed_path = Path::hold(n, lattice.base_index());
-    let found: Option<(Path, f64, Option<f64>)> = match o.goal {
-        Goal::MaxMargin => dp::bottleneck(&model, &tick).and_then(|(_, b)| {
-            let (path, _) = dp::additive(&model, &energy, b, false, &tick)?;
-            let fixed = dp::path_bottleneck(&model, &fixed_path);
-            let fixed = (fixed >= min_m).then_some(fixed);
-            Some((path, b, fixed))
-        }),
-        _ => dp::additive(&model, &cost, min_m, false, &tick).map(|(path, (_, v))| {
-            let fixed = dp::path_additive(&model, &fixed_path, &cost, min_m, false).map(|x| x.1);
-            (path, v, fixed)
-        }),
-    };
-    // A max-margin plan below the minimum margin is infeasible too.
-    let found = found.filter(|(_, v, _)| o.goal != Goal::MaxMargin || *v >= min_m);
+    let found = solve_dp(model, o, &|| pb.inc(1));
     pb.finish_and_clear();
+    let min_m = o.constraints.min_margin_m;
     let Some((path, value, fixed_value)) = found else {
-        let (best, _) = dp::additive(&model, &energy, min_m, true, &|| {})
+        let energy = cost_of(Goal::MinEnergy, 0.0);
+        let (best, _) = dp::additive(model, &energy, min_m, true, &|| {})
             .expect("a relaxed plan always exists");
         return Err(PlanError::Infeasible(infeasible_message(
-            &model, &best, min_m, &stages,
+            model, &best, min_m, stages,
         )));
     };
     let t_dp = t3.elapsed().as_secs_f64();
     let t4 = Instant::now();
-    let (poses, rest) = stage_poses(&lattice, &path);
+    let (poses, rest) = stage_poses(lattice, &path);
     let fast_flags: Vec<u8> = poses
         .iter()
         .enumerate()
         .map(|(k, p)| {
-            let posed = fast::posed(machine, &interference, p);
-            fast.eval(&stages.ctx[k], &posed).flags
+            let posed = fast::posed(machine, pre.interference, p);
+            model.fast.eval(&stages.ctx[k], &posed).flags
         })
         .collect();
     let (records, verification, comparison) = verify::verify(
         rg,
-        &interference,
+        pre.interference,
         &o.constraints,
-        &stages,
-        &footings,
+        stages,
+        pre.footings,
         &poses,
         &fast_flags,
         &input.travel_pose,
@@ -438,9 +486,9 @@ pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
     )?;
     let t_verify = t4.elapsed().as_secs_f64();
     let keyframes = keyframes(
-        &lattice,
+        lattice,
         &path,
-        &distance_m,
+        &stages.distance_m,
         rg.route.speed_m_per_s(),
         input.start_time_s,
     );
@@ -448,9 +496,9 @@ pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
         options: o.clone(),
         lattice: lattice.describe(),
         lattice_poses: lattice.n_poses,
-        move_offsets: moves.n_deltas(),
-        longest_move_stages: moves.max_stages,
-        route_length_m: length_m,
+        move_offsets: model.moves.n_deltas(),
+        longest_move_stages: model.moves.max_stages,
+        route_length_m: rg.route.length_m(),
         stages: n,
         objective: Objective {
             goal: o.goal,
@@ -464,18 +512,21 @@ pub fn plan(input: &PlanInput, o: &PlanOptions) -> Result<Plan, PlanError> {
         comparison,
         verification,
         timings: Timings {
-            footings_s: t_foot,
-            tables_s: t_tables,
-            posing_s: t_pose,
+            footings_s: pre.setup_s[0],
+            tables_s: pre.setup_s[1],
+            posing_s: pre.setup_s[2],
             dp_s: t_dp,
             verify_s: t_verify,
         },
     })
 }
 
-/// Plans a scenario's route: its machine, terrain (or the plane `z = 0`), soil map, route and
-/// `[pose]` as the travel pose.
-pub fn plan_scenario(sc: &Scenario, o: &PlanOptions) -> Result<Plan, PlanError> {
+/// The scenario's plan input: its machine, terrain (or the plane `z = 0`), soil map, route
+/// and `[pose]` as the travel pose, handed to `f`.
+pub fn with_scenario_input<T>(
+    sc: &Scenario,
+    f: impl FnOnce(&PlanInput) -> Result<T, PlanError>,
+) -> Result<T, PlanError> {
     let route = route_of(sc)?;
     let flat = Terrain::default();
     let surface: &Terrain = sc.terrain.as_deref().unwrap_or(&flat);
@@ -489,7 +540,12 @@ pub fn plan_scenario(sc: &Scenario, o: &PlanOptions) -> Result<Plan, PlanError> 
         travel_pose: sc.pose,
         start_time_s: sc.route.as_ref().map_or(0.0, |r| r.start_time_s),
     };
-    plan(&input, o)
+    f(&input)
+}
+
+/// Plans a scenario's route (see [`with_scenario_input`]).
+pub fn plan_scenario(sc: &Scenario, o: &PlanOptions) -> Result<Plan, PlanError> {
+    with_scenario_input(sc, |input| plan(input, o))
 }
 
 /// The pose as `[animation]` keyframe values in user units (deg, m).
