@@ -415,7 +415,7 @@ pub fn solve_dp(
     let energy = cost_of(Goal::MinEnergy, 0.0);
     let cost = cost_of(o.goal, o.weight_margin_n);
     let fixed_path = Path::hold(n, model.lattice.base_index());
-    let found = match o.goal {
+    match o.goal {
         Goal::MaxMargin => dp::bottleneck(model, tick).and_then(|(_, b)| {
             // A max-margin plan below the minimum margin is infeasible too.
             if b < min_m {
@@ -429,8 +429,7 @@ pub fn solve_dp(
             let fixed = dp::path_additive(model, &fixed_path, &cost, min_m, false).map(|x| x.1);
             (path, v, fixed)
         }),
-    };
-    found
+    }
 }
 
 fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, PlanError> {
