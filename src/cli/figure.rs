@@ -26,6 +26,9 @@ pub enum FigureCommand {
     /// A drive along the scenario's route: elevation, wheel loads, R_x, sinkage and margin
     /// against route distance, soil regions shaded.
     Route(super::drive::RouteFigureArgs),
+    /// A boom plan along the route against the fixed travel pose: R_x work, R_x, stability
+    /// margin and the planned pose against route distance (docs/plan.md).
+    Plan(super::plan::PlanFigureArgs),
 }
 
 /// What every scenario figure takes: the scenario with its overrides (shared with the other
@@ -93,6 +96,7 @@ pub fn run(cmd: FigureCommand) -> anyhow::Result<()> {
         FigureCommand::Sinkage(a) => run_tire(a, TireFigure::Sinkage),
         FigureCommand::Margins(a) => run_margins(a),
         FigureCommand::Route(a) => super::drive::run_figure(a),
+        FigureCommand::Plan(a) => super::plan::run_figure(a),
     }
 }
 

@@ -13,8 +13,9 @@ use boomsim::report::drive::AtDistance;
 
 use super::common::ScenarioArgs;
 
+/// What a plan takes (shared by `plan` and `figure plan`).
 #[derive(Debug, clap::Args)]
-pub struct PlanArgs {
+pub struct PlanSetup {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// What to optimise.
@@ -44,10 +45,26 @@ pub struct PlanArgs {
     /// stay at the travel pose [default: plan.lattice, else theta1=15,theta3=10].
     #[arg(long, value_name = "SPEC")]
     pub lattice: Option<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub setup: PlanSetup,
     /// Print plan.json to stdout instead of the table.
     #[arg(long)]
     pub json: bool,
     /// Output folder [default: out/<scenario name>/plan].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `boomsim figure plan`: the plan against the fixed pose along the route.
+#[derive(Debug, clap::Args)]
+pub struct PlanFigureArgs {
+    #[command(flatten)]
+    pub setup: PlanSetup,
+    /// Output folder [default: out/<scenario name>/figures].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
@@ -71,27 +88,33 @@ fn parse_envelope(s: &str) -> anyhow::Result<Envelope> {
     Ok(e)
 }
 
-pub fn run(args: PlanArgs) -> anyhow::Result<()> {
-    let sc = args.scenario.load()?;
+/// Loads the scenario and plans it.
+fn make_plan(a: &PlanSetup) -> anyhow::Result<(boomsim::scenario::Scenario, Plan, bool)> {
+    let sc = a.scenario.load()?;
     let settings = boomsim::scenario::plan::settings(&sc);
-    let envelope = match &args.travel_envelope {
+    let envelope = match &a.travel_envelope {
         Some(s) => parse_envelope(s)?,
         None => Envelope::default(),
     };
     let opts = PlanOptions {
-        goal: args.goal,
-        weight_margin_n: args.weight_margin,
-        stage_m: args.stage_m.unwrap_or(settings.stage_m),
+        goal: a.goal,
+        weight_margin_n: a.weight_margin,
+        stage_m: a.stage_m.unwrap_or(settings.stage_m),
         constraints: Constraints {
-            min_margin_m: args.min_margin_m.unwrap_or(settings.min_margin_m),
+            min_margin_m: a.min_margin_m.unwrap_or(settings.min_margin_m),
             envelope,
         },
-        lattice: args.lattice.clone().unwrap_or(settings.lattice.clone()),
+        lattice: a.lattice.clone().unwrap_or(settings.lattice.clone()),
         rates: settings.rates,
         progress: std::io::stderr().is_terminal(),
     };
     let plan = boomsim::plan::plan_scenario(&sc, &opts)
         .with_context(|| format!("planning the route of {}", sc.name))?;
+    Ok((sc, plan, settings.rates_from_file))
+}
+
+pub fn run(args: PlanArgs) -> anyhow::Result<()> {
+    let (sc, plan, rates_from_file) = make_plan(&args.setup)?;
     let out = args
         .out
         .clone()
@@ -108,9 +131,14 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
     if args.json {
         println!("{json}");
     } else {
-        print_table(&sc.name, &plan, &settings.rates_from_file);
+        print_table(&sc.name, &plan, &rates_from_file);
         println!("wrote {} and {}", json_path.display(), toml_path.display());
     }
+    verified(&plan)
+}
+
+/// Lists the plan's violations and fails if there is one.
+fn verified(plan: &Plan) -> anyhow::Result<()> {
     if !plan.verification.ok {
         for v in &plan.verification.violations {
             eprintln!(
@@ -224,4 +252,38 @@ fn print_table(name: &str, p: &Plan, rates_from_file: &bool) {
         p.timings.dp_s,
         p.timings.verify_s
     );
+}
+
+pub fn run_figure(args: PlanFigureArgs) -> anyhow::Result<()> {
+    use boomsim::output::figure::{self, plan as fig};
+    let (sc, plan, _) = make_plan(&args.setup)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("figures"));
+    figure::check_targets(&dir, "plan")?;
+    let rows = fig::rows(&plan.records);
+    let c = &plan.comparison;
+    let p = fig::PlanPlot {
+        rows: &rows,
+        min_margin_m: plan.options.constraints.min_margin_m,
+        title: format!("Boom plan along the route of {} ({:?})", sc.name, plan.options.goal),
+        subtitle: format!(
+            "{} stages of {} m, lattice {}; energy {} kJ planned vs {} kJ fixed (grade {} kJ in both); least margin {} m vs {} m",
+            plan.stages,
+            plan.options.stage_m,
+            plan.lattice,
+            Fixed(c.planned.energy_j / 1e3, 1),
+            Fixed(c.fixed.energy_j / 1e3, 1),
+            Fixed(c.planned.grade_energy_j / 1e3, 1),
+            Fixed(c.planned.min_stability_margin_m.value, 3),
+            Fixed(c.fixed.min_stability_margin_m.value, 3)
+        ),
+    };
+    let files = figure::write_figure(&dir, "plan", &p, &fig::to_csv(&rows)?)
+        .with_context(|| format!("writing the figure to {}", dir.display()))?;
+    for f in [&files.png, &files.svg, &files.csv] {
+        println!("wrote {}", f.display());
+    }
+    verified(&plan)
 }

@@ -13,6 +13,7 @@
 //! - [`margins`]: stability and mobility margins over time from a render run's `frames.csv`.
 //! - [`heatmap`]: heat maps over two pose variables; [`sweep`](mod@sweep): a sweep's files
 //!   (its heat maps, Pareto front, summary and shard file).
+//! - [`plan`]: a boom plan against the fixed travel pose along a route (`boomsim plan`).
 //! - [`route`]: a drive along a scenario's route against route distance, soils shaded.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`jobs`]: the figure commands as library calls (a scenario in, files out).
@@ -30,6 +31,7 @@ pub mod heatmap;
 pub mod jobs;
 pub mod loads;
 pub mod margins;
+pub mod plan;
 pub mod range;
 pub mod reference;
 pub mod resistance;
