@@ -43,7 +43,7 @@ pub fn rows(records: &[StageRecord]) -> Vec<PlanRow> {
                         * (r.route_distance_m - d0)
             });
             SideRow {
-                pose: s.pose.clone(),
+                pose: s.pose,
                 total_rolling_resistance_n: s.total_rolling_resistance_n,
                 stability_margin_m: s.stability_margin_m,
                 rolling_energy_j: e,
