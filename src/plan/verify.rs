@@ -88,7 +88,7 @@ pub struct Comparison {
     pub fixed: Totals,
     /// `fixed - planned` (J): positive when the plan saves energy.
     pub energy_saved_j: f64,
-    /// The travel pose's events that the plan has nowhere on the same stages.
+    /// The travel pose's events at the stages where the plan does not have them.
     pub avoided: Vec<EventRun>,
     /// The plan's own events.
     pub remaining: Vec<EventRun>,
@@ -204,21 +204,15 @@ pub fn verify(
     }
     let planned: Vec<&PoseResult> = checked.iter().map(|c| &c.planned).collect();
     let fixed: Vec<&PoseResult> = checked.iter().map(|c| &c.fixed).collect();
-    let tp = totals(&planned, stages, c, interference, rg);
-    let tf = totals(&fixed, stages, c, interference, rg);
-    let avoided = tf
-        .events
+    let (tp, ep) = totals(&planned, stages, c, interference, rg);
+    let (tf, ef) = totals(&fixed, stages, c, interference, rg);
+    // Stage by stage: the travel pose's events that the plan does not have there.
+    let only_fixed: Vec<Vec<Event>> = ef
         .iter()
-        .filter(|e| {
-            !tp.events.iter().any(|p| {
-                p.kind == e.kind
-                    && p.wheel == e.wheel
-                    && p.first_stage <= e.last_stage
-                    && e.first_stage <= p.last_stage
-            })
-        })
-        .cloned()
+        .zip(&ep)
+        .map(|(f, p)| f.iter().filter(|e| !p.contains(e)).copied().collect())
         .collect();
+    let avoided = runs_of(&only_fixed, stages);
     let comparison = Comparison {
         energy_saved_j: tf.energy_j - tp.energy_j,
         avoided,
@@ -238,13 +232,45 @@ pub fn verify(
     ))
 }
 
-/// The events of one direct solve: `(kind, wheel)`.
+/// An event: `(kind, wheel)`.
+type Event = (&'static str, Option<&'static str>);
+
+/// Runs of consecutive stages with the same event.
+fn runs_of(events: &[Vec<Event>], stages: &Stages) -> Vec<EventRun> {
+    let mut runs: Vec<EventRun> = Vec::new();
+    for (k, here) in events.iter().enumerate() {
+        let d = stages.distance_m[k];
+        for &(kind, wheel) in here {
+            match runs
+                .iter_mut()
+                .rev()
+                .find(|x| x.kind == kind && x.wheel == wheel && x.last_stage + 1 == k)
+            {
+                Some(run) => {
+                    run.last_stage = k;
+                    run.to_m = d;
+                }
+                None => runs.push(EventRun {
+                    kind,
+                    wheel,
+                    first_stage: k,
+                    last_stage: k,
+                    from_m: d,
+                    to_m: d,
+                }),
+            }
+        }
+    }
+    runs
+}
+
+/// The events of one direct solve.
 fn events_of(
     r: &PoseResult,
     c: &Constraints,
     interference: &Interference,
     rg: &RouteGround,
-) -> Vec<(&'static str, Option<&'static str>)> {
+) -> Vec<Event> {
     let mut e = Vec::new();
     if r.rollover {
         e.push(("rollover", None));
@@ -295,13 +321,13 @@ fn totals(
     c: &Constraints,
     interference: &Interference,
     rg: &RouteGround,
-) -> Totals {
+) -> (Totals, Vec<Vec<Event>>) {
     let (mut e, mut roll, mut grade) = (0.0, 0.0, 0.0);
     let mut peak = at(f64::NEG_INFINITY, 0.0);
     let mut low = at(f64::INFINITY, 0.0);
     let mut lon: Option<AtDistance> = None;
     let mut lat: Option<AtDistance> = None;
-    let mut runs: Vec<EventRun> = Vec::new();
+    let mut events = Vec::with_capacity(rs.len());
     for (k, r) in rs.iter().enumerate() {
         let d = stages.distance_m[k];
         let w = stages.weight_m[k];
@@ -325,28 +351,9 @@ fn totals(
                 lat = Some(at(m, d));
             }
         }
-        for (kind, wheel) in events_of(r, c, interference, rg) {
-            match runs
-                .iter_mut()
-                .rev()
-                .find(|x| x.kind == kind && x.wheel == wheel && x.last_stage + 1 == k)
-            {
-                Some(run) => {
-                    run.last_stage = k;
-                    run.to_m = d;
-                }
-                None => runs.push(EventRun {
-                    kind,
-                    wheel,
-                    first_stage: k,
-                    last_stage: k,
-                    from_m: d,
-                    to_m: d,
-                }),
-            }
-        }
+        events.push(events_of(r, c, interference, rg));
     }
-    Totals {
+    let t = Totals {
         energy_j: e,
         rolling_energy_j: roll,
         grade_energy_j: grade,
@@ -354,6 +361,7 @@ fn totals(
         min_stability_margin_m: low,
         min_longitudinal_margin: lon,
         min_lateral_margin: lat,
-        events: runs,
-    }
+        events: runs_of(&events, stages),
+    };
+    (t, events)
 }
