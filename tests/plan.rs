@@ -417,3 +417,26 @@ fn bad_options_and_an_infeasible_case_give_clear_errors() {
         "{stderr}"
     );
 }
+
+#[test]
+fn the_plan_figure_csv_has_a_row_per_stage_with_both_sides() {
+    let sc = demo();
+    let p = plan::plan_scenario(&sc, &demo_options(Goal::MinEnergy)).unwrap();
+    let rows = boomsim::output::figure::plan::rows(&p.records);
+    let csv = boomsim::output::figure::plan::to_csv(&rows).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("route_distance_m,planned_pose_theta1_deg,"),
+        "{header}"
+    );
+    assert!(header.contains(",fixed_stability_margin_m,"), "{header}");
+    assert_eq!(lines.count(), p.records.len());
+    // The work so far grows with R_x > 0 and ends at the trapezoid sum of the records.
+    let last = rows.last().unwrap();
+    assert!(rows
+        .windows(2)
+        .all(|w| w[1].planned.rolling_energy_j > w[0].planned.rolling_energy_j));
+    let total = p.comparison.planned.rolling_energy_j;
+    assert!((last.planned.rolling_energy_j - total).abs() <= 1e-9 * total);
+}
