@@ -259,7 +259,11 @@ impl Moves {
                     stages: stages.min(1e9) as usize,
                 });
             }
-            let r = ((rate * stage_dt_s / min_step) + 1e-9).floor().max(1.0);
+            // In lattice steps as given: the travel value's extra point may make one step
+            // much shorter, which must not widen the box everywhere.
+            let r = ((rate * stage_dt_s / a.step.max(min_step)) + 1e-9)
+                .floor()
+                .max(1.0);
             reach.push(r.min((a.values.len() - 1) as f64) as i32);
         }
         let n_deltas: usize = reach.iter().map(|r| (2 * r + 1) as usize).product();
