@@ -190,8 +190,8 @@ fn events(e: &[EventRun]) -> String {
 fn print_table(name: &str, p: &Plan, rates_from_file: &bool) {
     let c = &p.comparison;
     println!(
-        "boomsim plan: {name}, goal {:?}, {} m in {} stages of {} m, lattice {} ({} poses, {} move offsets, moves up to {} stages)",
-        p.options.goal,
+        "boomsim plan: {name}, goal {}, {} m in {} stages of {} m, lattice {} ({} poses, {} move offsets, moves up to {} stages)",
+        p.options.goal.name(),
         Fixed(p.route_length_m, 1),
         p.stages,
         p.options.stage_m,
@@ -267,7 +267,11 @@ pub fn run_figure(args: PlanFigureArgs) -> anyhow::Result<()> {
     let p = fig::PlanPlot {
         rows: &rows,
         min_margin_m: plan.options.constraints.min_margin_m,
-        title: format!("Boom plan along the route of {} ({:?})", sc.name, plan.options.goal),
+        title: format!(
+            "Boom plan along the route of {} ({})",
+            sc.name,
+            plan.options.goal.name()
+        ),
         subtitle: format!(
             "{} stages of {} m, lattice {}; energy {} kJ planned vs {} kJ fixed (grade {} kJ in both); least margin {} m vs {} m",
             plan.stages,

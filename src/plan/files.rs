@@ -23,8 +23,12 @@ pub fn planned_scenario_toml(sc: &Scenario, plan: &Plan) -> Result<String, PlanE
     let mut spec = sc.spec.clone();
     spec.name = planned_name(sc);
     spec.description = format!(
-        "{} -- boom plan ({:?}, lattice {}, {} stages of {} m) from `boomsim plan`",
-        sc.spec.description, plan.options.goal, plan.lattice, plan.stages, plan.options.stage_m
+        "{} -- boom plan ({}, lattice {}, {} stages of {} m) from `boomsim plan`",
+        sc.spec.description,
+        plan.options.goal.name(),
+        plan.lattice,
+        plan.stages,
+        plan.options.stage_m
     );
     let base = crate::scenario::terrain::base_dir(&sc.origin);
     let abs = |f: &mut Option<String>| {

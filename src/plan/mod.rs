@@ -59,6 +59,15 @@ pub enum Goal {
 }
 
 impl Goal {
+    /// The goal as `--goal` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Goal::MinEnergy => "min-energy",
+            Goal::MaxMargin => "max-margin",
+            Goal::Weighted => "weighted",
+        }
+    }
+
     pub fn describe(self) -> &'static str {
         match self {
             Goal::MinEnergy => "energy (J), lower is better",
