@@ -120,7 +120,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("plan"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let json = files::plan_json(&plan);
+    let json = files::plan_json(&plan)?;
     let json_path = out.join("plan.json");
     boomsim::output::write_atomic(&json_path, json.as_bytes())
         .with_context(|| format!("writing {}", json_path.display()))?;

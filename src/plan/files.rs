@@ -8,8 +8,8 @@ use crate::scenario::spec::{AnimationSpec, KeyframeSpec};
 use crate::scenario::Scenario;
 
 /// `plan.json`.
-pub fn plan_json(plan: &Plan) -> String {
-    serde_json::to_string_pretty(plan).unwrap_or_default()
+pub fn plan_json(plan: &Plan) -> Result<String, PlanError> {
+    serde_json::to_string_pretty(plan).map_err(|e| PlanError::Json(e.to_string()))
 }
 
 /// The planned scenario's name: `<name>-plan`.

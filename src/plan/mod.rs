@@ -116,6 +116,8 @@ pub enum PlanError {
         #[source]
         source: SolveError,
     },
+    #[error("writing plan.json: {0}")]
+    Json(String),
     #[error("writing the planned scenario as TOML: {0}")]
     Toml(String),
     /// No plan on the lattice meets the constraints.
