@@ -440,3 +440,46 @@ fn the_plan_figure_csv_has_a_row_per_stage_with_both_sides() {
     let total = p.comparison.planned.rolling_energy_j;
     assert!((last.planned.rolling_energy_j - total).abs() <= 1e-9 * total);
 }
+
+#[test]
+fn the_fast_model_agrees_with_the_direct_solve_on_every_stage_and_pose() {
+    let sc = bumpy(7, 4.0);
+    let o = options(Goal::MinEnergy, "theta1=60,theta3=30", 0.5, 0.3);
+    plan::with_scenario_input(&sc, |input| {
+        plan::with_model(input, &o, |pre| {
+            let m = pre.model;
+            let mut compared = 0;
+            for k in 0..m.n_stages() {
+                for p in 0..m.n_poses() {
+                    let pose = m.lattice.pose(p);
+                    let fast = m.fast.eval(&m.stages.ctx[k], &m.posed[p]);
+                    let r = solve_pose_on(&sc.machine, &pose, &pre.footings[k]).unwrap();
+                    assert!((fast.margin_m - r.stability.margin_m).abs() <= 1e-9);
+                    if r.rollover {
+                        continue;
+                    }
+                    compared += 1;
+                    for (i, w) in r.wheels.iter().enumerate() {
+                        assert!(
+                            (fast.load_n[i] - w.normal_load_n).abs() <= 1e-9 * r.normal_weight_n
+                        );
+                    }
+                    let rx = r.total_rolling_resistance_n;
+                    assert!(
+                        (fast.rx_n - rx).abs() <= boomsim::sweep::kernel::RX_TOL_REL * rx,
+                        "stage {k} pose {p}: {} vs {rx}",
+                        fast.rx_n
+                    );
+                    let stuck = r.wheels.iter().any(|w| w.tire.immobilised);
+                    assert_eq!(
+                        fast.flags & boomsim::plan::fast::flag::IMMOBILISED != 0,
+                        stuck
+                    );
+                }
+            }
+            assert!(compared > 100, "{compared}");
+            Ok(())
+        })
+    })
+    .unwrap();
+}

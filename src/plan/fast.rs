@@ -136,6 +136,9 @@ pub struct FastModel<'a> {
     supports: [Support; 4],
     contacts: [DVec2; 4],
     hull: Vec<(WheelId, DVec2)>,
+    /// Signed distance to each hull edge's line as `. (1, x, y)` (inside: the margin is their
+    /// least, as `stability::nearest_edge` finds it).
+    edges: Vec<DVec3>,
     four: [DVec3; 4],
     inv4: DMat3,
     weight_n: f64,
@@ -257,6 +260,16 @@ impl<'a> FastModel<'a> {
         }
         debug_assert!(tables.iter().all(|t| t.len() == nt));
         let contacts = contact_points(machine);
+        let hull = support_polygon(&contacts);
+        let edges = (0..hull.len())
+            .map(|e| {
+                let (a, b) = (hull[e].1, hull[(e + 1) % hull.len()].1);
+                // (b - a) x (p - a) / |b - a|, as stability::signed_distance_to_edge.
+                let d = b - a;
+                let len = d.length();
+                DVec3::new(-d.perp_dot(a) / len, -d.y / len, d.x / len)
+            })
+            .collect();
         Ok(FastModel {
             machine,
             soils,
@@ -264,7 +277,8 @@ impl<'a> FastModel<'a> {
             immobile_above_n: immobile,
             supports: sup,
             contacts,
-            hull: support_polygon(&contacts),
+            hull,
+            edges,
             four,
             inv4,
             weight_n,
@@ -329,7 +343,19 @@ impl<'a> FastModel<'a> {
     pub fn eval(&self, c: &StageCtx, p: &Posed) -> Point {
         let w = c.normal_n;
         let pt = ground_point_of(p.cog_in_truck, c.g_dir);
-        let (edge, margin_m) = nearest_edge(&self.hull, pt);
+        let x = DVec3::new(1.0, pt.x, pt.y);
+        let inside_m = self
+            .edges
+            .iter()
+            .map(|e| e.dot(x))
+            .fold(f64::INFINITY, f64::min);
+        // Outside (a tip): the distance to the polygon and the tipping edge, exactly.
+        let (edge, margin_m) = if inside_m >= 0.0 {
+            (None, inside_m)
+        } else {
+            let (e, m) = nearest_edge(&self.hull, pt);
+            (Some(e), m)
+        };
         let mut flags = 0u8;
         if !(margin_m >= self.constraints.min_margin_m) {
             flags |= flag::MARGIN;
@@ -338,18 +364,21 @@ impl<'a> FastModel<'a> {
             flags |= flag::INTERFERENCE;
         }
         flags |= envelope_flag(&self.constraints.envelope, self.outline, p.bucket_in_truck);
-        let x = DVec3::new(1.0, pt.x, pt.y);
         let mut load_n: [f64; 4] = std::array::from_fn(|i| w * self.four[i].dot(x) + c.c4[i]);
         let lifts = load_n.iter().any(|&l| l < -SIGN_TOL * w);
+        let tipping = |edge: Option<crate::physics::stability::Edge>| {
+            let e = edge.unwrap_or_else(|| nearest_edge(&self.hull, pt).0);
+            tipping_reactions(&self.contacts, e, w, pt).load_n
+        };
         if margin_m < 0.0 {
             flags |= flag::ROLLOVER;
-            load_n = tipping_reactions(&self.contacts, edge, w, pt).load_n;
+            load_n = tipping(edge);
         } else if lifts {
             match solve_exact_offset(&self.supports, w, pt, &c.offset_m) {
                 Ok(r) => load_n = r.load_n,
                 Err(_) => {
                     flags |= flag::ROLLOVER;
-                    load_n = tipping_reactions(&self.contacts, edge, w, pt).load_n;
+                    load_n = tipping(edge);
                 }
             }
         }
