@@ -31,5 +31,7 @@ pub mod render;
 pub mod report;
 pub mod scenario;
 pub mod scene;
+pub mod shard_env;
 pub mod sweep;
+pub mod uncertainty;
 pub mod units;

@@ -13,6 +13,7 @@ pub mod review;
 pub mod solve;
 pub mod sweep;
 pub mod tire;
+pub mod uncertainty;
 
 /// Utility truck with a morphing boom on soft soil: wheel loads, terramechanics, stability,
 /// headless rendering.
@@ -38,6 +39,8 @@ pub enum Command {
     Figure(figure::FigureCommand),
     /// Sweep the whole pose space.
     Sweep(sweep::SweepArgs),
+    /// Soil uncertainty: probabilities of getting stuck, slipping or tipping (Monte-Carlo).
+    Uncertainty(uncertainty::UncertaintyArgs),
     /// Find the pose that best meets a goal.
     Advise(advise::AdviseArgs),
     /// Stability-standard check over the whole pose space.
@@ -59,6 +62,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
         Command::Figure(a) => figure::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Uncertainty(a) => uncertainty::run(a),
         Command::Advise(a) => advise::run(a),
         Command::Check(a) => check::run(a),
         Command::Review(a) => review::run(a),

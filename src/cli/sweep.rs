@@ -20,8 +20,10 @@ pub struct SweepArgs {
     pub scenario: Option<ScenarioArgs>,
     #[command(flatten)]
     pub grid: GridArgs,
-    /// Sweep only shard i of N (`0/4`); merge the shard files with `boomsim sweep merge`.
-    #[arg(long, value_name = "i/N")]
+    /// Sweep only shard i of N (`0/4`); `env` or `env/N` read the index (and count) from a
+    /// Slurm array or a Kubernetes Indexed Job (docs/cluster.md); merge the shard files with
+    /// `boomsim sweep merge`.
+    #[arg(long, value_name = "i/N|env|env/N")]
     pub shard: Option<String>,
     /// Output folder (default `out/<scenario>/sweep`).
     #[arg(long)]
@@ -133,7 +135,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let shard = match &args.shard {
-        Some(s) => Shard::parse(s)?,
+        Some(s) => {
+            let (i, n) = boomsim::shard_env::resolve(s, &boomsim::shard_env::process_env)?;
+            Shard::new(i, n)?
+        }
         None => Shard::WHOLE,
     };
     args.grid.check_work(&sc.machine, Some(shard.count))?;

@@ -15,6 +15,7 @@ pub mod settings;
 pub mod soils;
 pub mod spec;
 pub mod terrain;
+pub mod uncertainty;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -78,6 +79,8 @@ pub struct Scenario {
     pub soil_map: Option<Arc<crate::physics::terrain::soil_map::SoilMap>>,
     /// `[route]`, validated, inside the terrain's extent with the wheels' reach to spare.
     pub route: Option<crate::physics::terrain::RouteSpec>,
+    /// `[soil.uncertainty]`, validated: the soil's scatter for `boomsim uncertainty`.
+    pub uncertainty: Option<crate::uncertainty::Scatter>,
     /// Legal but unusual values (outside the usual range of [`ranges::RANGES`]), each naming
     /// the place (`file:line` or `--set ARG`), the field and the usual range. Printing them is
     /// the command's business.
@@ -451,6 +454,7 @@ fn build_scenario(
     let render = settings::render(&mut c, &spec.render);
     let safety = settings::safety(&spec.safety);
     let ground = terrain::ground(&mut c, &spec, &terrain::base_dir(origin), &machine);
+    let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
     if c.issues.is_empty() {
         build::check_machine(&mut c, &machine, &pose, &animation.keyframes);
     }
@@ -499,6 +503,7 @@ fn build_scenario(
         terrain: ground.terrain.map(Arc::new),
         soil_map: ground.soil_map.map(Arc::new),
         route: ground.route,
+        uncertainty: scatter,
         warnings,
     })
 }

@@ -245,6 +245,9 @@ pub struct SoilSpec {
     /// Bulk unit weight (kN/m^3), 1 to 30; used only by bulldozing.
     #[serde(default)]
     pub unit_weight_kn_per_m3: Option<f64>,
+    /// `[soil.uncertainty]`: the scatter of these parameters (docs/uncertainty.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<super::uncertainty::UncertaintySpec>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

@@ -1,0 +1,203 @@
+//! A study run end to end, and its files: `summary.json` (the [`Summary`], every pose),
+//! `poses.csv` (one row per pose, through the column table `output::columns`),
+//! `shard-i-of-N.json` (the mergeable [`StudyState`]) and, for a pose grid, the probability
+//! maps (PNG heat maps drawn by `output::figure::heatmap`). Every file is written whole or not
+//! at all (`output::write_atomic`).
+
+use std::path::{Path, PathBuf};
+
+use super::eval::{EvalError, Study};
+use super::report::{summarise, Summary};
+use super::state::{MergeError, Over, StudyState};
+use super::study::{fig4_poses, grid_poses, maps, StudyError};
+use crate::output::{finite_json, write_atomic, OutputError};
+use crate::scenario::Scenario;
+
+#[derive(Debug, thiserror::Error)]
+pub enum FilesError {
+    #[error("scenario `{0}` has no [soil.uncertainty]: give the soil a scatter (docs/uncertainty.md), e.g. --set soil.uncertainty.n.distribution=normal --set soil.uncertainty.n.sd=0.05")]
+    NoScatter(String),
+    #[error("--samples must be at least 1")]
+    NoSamples,
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error("{path}: {message}")]
+    Read { path: PathBuf, message: String },
+    #[error("{0}")]
+    Figure(String),
+}
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    pub over: Over,
+    /// Replace the scenario's `samples` and `seed`.
+    pub samples: Option<u64>,
+    pub seed: Option<u64>,
+    /// Pose grid step (deg).
+    pub step_deg: f64,
+    /// `(index, count)`.
+    pub shard: (u64, u64),
+    /// Requested 95% half-width for the sample-count estimate.
+    pub half_width: f64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            over: Over::Fig4,
+            samples: None,
+            seed: None,
+            step_deg: 1.0,
+            shard: (0, 1),
+            half_width: 0.01,
+        }
+    }
+}
+
+/// Progress: called with the samples done and the samples of the run.
+pub type Progress<'a> = &'a (dyn Fn(u64, u64) + Sync);
+
+/// Runs one shard (or the whole study) of a scenario and returns its state.
+pub fn run_state(
+    sc: &Scenario,
+    o: &RunOptions,
+    progress: Progress,
+) -> Result<StudyState, FilesError> {
+    let mut scatter = sc
+        .uncertainty
+        .clone()
+        .ok_or_else(|| FilesError::NoScatter(sc.name.clone()))?;
+    if let Some(n) = o.samples {
+        scatter.samples = n;
+    }
+    if let Some(s) = o.seed {
+        scatter.seed = s;
+    }
+    if scatter.samples == 0 {
+        return Err(FilesError::NoSamples);
+    }
+    let poses = match o.over {
+        Over::Fig4 => fig4_poses(&sc.machine, &sc.pose),
+        Over::PoseGrid => grid_poses(&sc.machine, &sc.pose, o.step_deg)?,
+    };
+    let study = Study::new(&sc.machine, &scatter, poses.poses)?;
+    let total = {
+        let [a, b] = super::state::sample_range(scatter.samples, o.shard.0, o.shard.1);
+        b - a
+    };
+    let mut s = StudyState::run(
+        &study,
+        &sc.name,
+        &sc.resolved_toml(),
+        o.over,
+        o.shard.0,
+        o.shard.1,
+        &|done| progress(done, total),
+    );
+    s.grid_deg = poses.grid_deg;
+    Ok(s)
+}
+
+/// The shard file name.
+pub fn shard_file(index: u64, count: u64) -> String {
+    format!("shard-{index}-of-{count}.json")
+}
+
+/// Runs and writes: a shard writes only its shard file (`None`); a whole run writes every
+/// output and returns the summary.
+pub fn run_study(
+    sc: &Scenario,
+    o: &RunOptions,
+    dir: &Path,
+    progress: Progress,
+) -> Result<Option<Summary>, FilesError> {
+    let shard_path = dir.join(shard_file(o.shard.0, o.shard.1));
+    crate::output::preflight(std::slice::from_ref(&shard_path))?;
+    let s = run_state(sc, o, progress)?;
+    if o.shard.1 > 1 {
+        write_json(&shard_path, &s)?;
+        return Ok(None);
+    }
+    write_all(&s, o.half_width, dir).map(Some)
+}
+
+fn write_json(path: &Path, v: &impl serde::Serialize) -> Result<(), FilesError> {
+    let text = finite_json(path, v)?;
+    write_atomic(path, text.as_bytes())?;
+    Ok(())
+}
+
+/// Writes every output of a whole state to `dir`.
+pub fn write_all(s: &StudyState, half_width: f64, dir: &Path) -> Result<Summary, FilesError> {
+    let summary = summarise(s, half_width);
+    let csv = crate::output::columns::to_csv(&summary.poses)
+        .map_err(|e| FilesError::Figure(format!("poses.csv: {e}")))?;
+    let mut pngs = Vec::new();
+    if let Some((t1, t3)) = &s.grid_deg {
+        for m in maps(&summary, t1, t3) {
+            let map = crate::output::figure::heatmap::HeatMap::new(&m)
+                .map_err(|e| FilesError::Figure(e.to_string()))?;
+            let png = crate::output::figure::canvas::to_png_at(&map, 1.0, 1)
+                .map_err(|e| FilesError::Figure(e.to_string()))?;
+            pngs.push((m.file, png));
+        }
+    }
+    let mut targets: Vec<PathBuf> = ["summary.json", "poses.csv", &shard_file(0, 1)]
+        .iter()
+        .map(|f| dir.join(f))
+        .collect();
+    targets.extend(pngs.iter().map(|(f, _)| dir.join(f)));
+    crate::output::preflight(&targets)?;
+    write_json(&dir.join("summary.json"), &summary)?;
+    write_atomic(&dir.join("poses.csv"), csv.as_bytes())?;
+    write_json(&dir.join(shard_file(0, 1)), s)?;
+    for (f, png) in &pngs {
+        write_atomic(&dir.join(f), png)?;
+    }
+    Ok(summary)
+}
+
+/// Reads shard files.
+pub fn read_states(files: &[PathBuf]) -> Result<Vec<(String, StudyState)>, FilesError> {
+    files
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).map_err(|e| FilesError::Read {
+                path: p.clone(),
+                message: e.to_string(),
+            })?;
+            let s: StudyState = serde_json::from_str(&text).map_err(|e| FilesError::Read {
+                path: p.clone(),
+                message: format!("not an uncertainty shard file: {e}"),
+            })?;
+            Ok((p.display().to_string(), s))
+        })
+        .collect()
+}
+
+/// Merges shard files and writes every output (to `out`, default the first file's folder).
+pub fn merge_files(
+    files: &[PathBuf],
+    out: Option<&Path>,
+    half_width: f64,
+) -> Result<Summary, FilesError> {
+    let states = read_states(files)?;
+    let merged = StudyState::merge(&states)?;
+    let dir = out
+        .map(Path::to_path_buf)
+        .or_else(|| {
+            files
+                .first()
+                .and_then(|f| f.parent())
+                .map(Path::to_path_buf)
+        })
+        .unwrap_or_default();
+    write_all(&merged, half_width, &dir)
+}

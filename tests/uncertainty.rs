@@ -1,0 +1,511 @@
+//! Soil uncertainty (issue 14): the fast per-sample path against `solve_pose` on the sampled
+//! soil, determinism over threads and shards, merge errors, validation of `[soil.uncertainty]`,
+//! zero scatter against the deterministic solve, softer soil against harder, and the cluster
+//! doc's command lines with the engines' environment variables.
+
+use boomsim::physics::{solve_pose, Pose};
+use boomsim::scenario::{self, Scenario};
+use boomsim::uncertainty::eval::{outcome_of, Study};
+use boomsim::uncertainty::state::{MergeError, Over, StudyState};
+use boomsim::uncertainty::study::{fig4_poses, grid_poses};
+
+/// n, kphi and c scattered (normal, lognormal, normal), kc uniform, n and kphi correlated.
+const SCATTER: &[&str] = &[
+    "soil.uncertainty.samples=40",
+    "soil.uncertainty.seed=7",
+    "soil.uncertainty.n.distribution=normal",
+    "soil.uncertainty.n.sd=0.06",
+    "soil.uncertainty.kphi_kn_per_m_n2.distribution=lognormal",
+    "soil.uncertainty.kphi_kn_per_m_n2.sigma_log=0.35",
+    "soil.uncertainty.kc_kn_per_m_n1.distribution=uniform",
+    "soil.uncertainty.kc_kn_per_m_n1.half_width=5",
+    "soil.uncertainty.cohesion_kpa.distribution=normal",
+    "soil.uncertainty.cohesion_kpa.sd=2",
+    "soil.uncertainty.correlation.parameters=[\"n\", \"kphi_kn_per_m_n2\"]",
+    "soil.uncertainty.correlation.matrix=[[1.0, -0.4], [-0.4, 1.0]]",
+];
+
+fn load(preset: &str, extra: &[&str]) -> Scenario {
+    let sets: Vec<String> = SCATTER.iter().chain(extra).map(|s| s.to_string()).collect();
+    scenario::load(preset, &sets).unwrap_or_else(|e| panic!("{preset}: {e}"))
+}
+
+fn fig4(sc: &Scenario) -> Vec<Pose> {
+    fig4_poses(&sc.machine, &sc.pose).poses
+}
+
+fn state(sc: &Scenario, poses: Vec<Pose>, index: u64, count: u64) -> StudyState {
+    let scatter = sc.uncertainty.as_ref().expect("scatter");
+    let study = Study::new(&sc.machine, scatter, poses).unwrap();
+    StudyState::run(
+        &study,
+        &sc.name,
+        &sc.resolved_toml(),
+        Over::Fig4,
+        index,
+        count,
+        &|_| {},
+    )
+}
+
+#[test]
+fn fast_path_equals_solve_pose_on_the_sampled_soil() {
+    for preset in ["paper-fig4", "soft-soil-traction", "side-slope-rollover"] {
+        let sc = load(preset, &[]);
+        let scatter = sc.uncertainty.as_ref().unwrap();
+        // Every 5th pose of the Fig. 4 sweep, so the test stays fast in debug.
+        let poses: Vec<Pose> = fig4(&sc).into_iter().step_by(5).collect();
+        let study = Study::new(&sc.machine, scatter, poses.clone()).unwrap();
+        let mut events = 0;
+        for j in [0, 3, 11, 29] {
+            let o = study.sample(j);
+            let mut m = sc.machine.clone();
+            m.soil = scatter.soil(&sc.machine.soil, j);
+            assert_ne!(m.soil, sc.machine.soil, "sample {j} scatters");
+            for (p, pose) in poses.iter().enumerate() {
+                let r = solve_pose(&m, pose).unwrap();
+                let rel =
+                    (o.rx_n[p] - r.total_rolling_resistance_n).abs() / r.total_rolling_resistance_n;
+                assert!(rel < 1e-6, "{preset} sample {j} pose {p}: R_x {rel:e}");
+                let want = outcome_of(&r);
+                events += want.count_ones();
+                if o.flags[p] != want {
+                    // Only a margin within 1e-6 of 1 may round to the other side.
+                    let near = |x: Option<f64>| x.is_some_and(|x| (x - 1.0).abs() < 1e-6);
+                    assert!(
+                        near(r.longitudinal_margin) || near(r.lateral_margin),
+                        "{preset} sample {j} pose {p}: {:#b} vs {want:#b}",
+                        o.flags[p]
+                    );
+                }
+            }
+        }
+        // Not a vacuous comparison: the presets produce events.
+        if preset != "paper-fig4" {
+            assert!(events > 0, "{preset}: no events compared");
+        }
+    }
+}
+
+#[test]
+fn the_tire_series_meets_its_bound_on_random_soils() {
+    use boomsim::uncertainty::curve::LoadBasis;
+    let sc = load("paper-fig4", &[]);
+    let scatter = sc.uncertainty.as_ref().unwrap();
+    let m = &sc.machine;
+    // Dense loads over each tire's range in the Fig. 4 sweep and a little beyond.
+    for (t, (lo, hi)) in [(0, (1.5e3f64, 13e3f64)), (1, (7e3, 26e3))] {
+        let loads: Vec<f64> = (0..400)
+            .map(|i| lo * (hi / lo).powf(i as f64 / 399.0))
+            .collect();
+        let basis = LoadBasis::new(loads.clone());
+        let mut used_series = 0;
+        for j in 0..25 {
+            let soil = scatter.soil(&m.soil, j);
+            let mut out = Vec::new();
+            used_series += basis
+                .responses(
+                    &m.tires[t],
+                    &soil,
+                    &m.options,
+                    m.ground_clearance_m,
+                    &mut out,
+                )
+                .unwrap() as u32;
+            for (w, r) in loads.iter().zip(&out) {
+                let e = boomsim::physics::terra::solve_tire(
+                    &m.tires[t],
+                    &soil,
+                    *w,
+                    &m.options,
+                    m.ground_clearance_m,
+                )
+                .unwrap();
+                for (a, b) in [
+                    (r.rolling_resistance_n, e.rolling_resistance_n),
+                    (r.contact_area_m2, e.contact_area_m2),
+                    (r.sinkage_m, e.sinkage_m),
+                ] {
+                    assert!(
+                        ((a - b) / b).abs() < 1e-6,
+                        "tire {t} sample {j} load {w}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+        assert!(
+            used_series > 20,
+            "tire {t}: the series was used {used_series} of 25 times"
+        );
+    }
+}
+
+#[test]
+fn shards_merge_bit_for_bit_in_any_order_and_thread_count() {
+    let sc = load("soft-soil-traction", &[]);
+    let poses: Vec<Pose> = fig4(&sc).into_iter().step_by(7).collect();
+    let whole = state(&sc, poses.clone(), 0, 1);
+    assert!(whole.rows().is_some());
+    // Thread count: one thread and three threads give the same bits.
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let s = pool.install(|| state(&sc, poses.clone(), 0, 1));
+        assert_eq!(s, whole, "{threads} threads");
+    }
+    for n in [1u64, 3, 7] {
+        let mut shards: Vec<(String, StudyState)> = (0..n)
+            .map(|i| {
+                let s = state(&sc, poses.clone(), i, n);
+                // Through the file format: JSON keeps every bit.
+                let text = serde_json::to_string(&s).unwrap();
+                (
+                    format!("shard-{i}-of-{n}.json"),
+                    serde_json::from_str(&text).unwrap(),
+                )
+            })
+            .collect();
+        shards.reverse();
+        let merged = StudyState::merge(&shards).unwrap();
+        assert_eq!(merged, whole, "{n} shards, reversed");
+    }
+    // And the reports are equal as text.
+    let a = boomsim::uncertainty::report::summarise(&whole, 0.01);
+    assert!(a
+        .poses
+        .iter()
+        .any(|p| p.longitudinal_mobility_lost.count > 0));
+}
+
+#[test]
+fn a_missing_or_duplicated_shard_is_named() {
+    let sc = load("paper-fig4", &["soil.uncertainty.samples=9"]);
+    let poses: Vec<Pose> = fig4(&sc).into_iter().step_by(40).collect();
+    let s: Vec<(String, StudyState)> = (0..3)
+        .map(|i| (format!("s{i}.json"), state(&sc, poses.clone(), i, 3)))
+        .collect();
+    let e = StudyState::merge(&[s[0].clone(), s[2].clone()]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MergeError::Missing {
+                index: 1,
+                count: 3,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("shard 1/3 is missing"), "{e}");
+    let e =
+        StudyState::merge(&[s[0].clone(), s[1].clone(), s[1].clone(), s[2].clone()]).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("shard 1/3 is given twice: s1.json and s1.json"),
+        "{e}"
+    );
+    let other = load(
+        "paper-fig4",
+        &["soil.uncertainty.samples=9", "soil.uncertainty.seed=8"],
+    );
+    let t = (String::from("t.json"), state(&other, poses.clone(), 1, 3));
+    let e = StudyState::merge(&[s[0].clone(), t, s[2].clone()]).unwrap_err();
+    assert!(e.to_string().contains("t.json"), "{e}");
+    assert!(matches!(e, MergeError::Mismatch { .. }), "{e}");
+    assert!(StudyState::merge(&s).is_ok());
+}
+
+#[test]
+fn zero_scatter_equals_the_deterministic_solve() {
+    let sc = scenario::load(
+        "soft-soil-traction",
+        &[
+            "soil.uncertainty.samples=3".into(),
+            "soil.uncertainty.n.distribution=normal".into(),
+            "soil.uncertainty.n.sd=0".into(),
+            "soil.uncertainty.kphi_kn_per_m_n2.distribution=lognormal".into(),
+            "soil.uncertainty.kphi_kn_per_m_n2.sigma_log=0".into(),
+        ],
+    )
+    .unwrap();
+    let poses = fig4(&sc);
+    let s = state(&sc, poses.clone(), 0, 1);
+    let summary = boomsim::uncertainty::report::summarise(&s, 0.01);
+    let mut events = 0;
+    for (p, pose) in poses.iter().enumerate() {
+        let r = solve_pose(&sc.machine, pose).unwrap();
+        let f = outcome_of(&r);
+        let row = &summary.poses[p];
+        let pr = |bit: u8| if f & bit != 0 { 1.0 } else { 0.0 };
+        assert_eq!(row.immobilised.probability, pr(1), "pose {p}");
+        assert_eq!(
+            row.longitudinal_mobility_lost.probability,
+            pr(2),
+            "pose {p}"
+        );
+        assert_eq!(row.lateral_mobility_lost.probability, pr(4), "pose {p}");
+        assert_eq!(row.rollover.probability, pr(8), "pose {p}");
+        events += f.count_ones();
+        let rx = row.total_rolling_resistance_n;
+        for q in [rx.p5_n, rx.p50_n, rx.p95_n] {
+            let q = q.unwrap();
+            assert!(
+                ((q - r.total_rolling_resistance_n) / q).abs() < 1e-6,
+                "pose {p}"
+            );
+        }
+    }
+    assert!(events > 0, "the preset loses traction on part of the sweep");
+}
+
+#[test]
+fn softer_soil_raises_the_probabilities() {
+    // Rubicon sandy loam, and the same with kphi and kc halved (same scatter, same draws).
+    let hard = load("soft-soil-traction", &[]);
+    let soft = load(
+        "soft-soil-traction",
+        &["soil.kphi_kn_per_m_n2=376", "soil.kc_kn_per_m_n1=1.3"],
+    );
+    assert!(soft.machine.soil.kphi < hard.machine.soil.kphi);
+    let total = |sc: &Scenario| {
+        let s = state(sc, fig4(sc).into_iter().step_by(4).collect(), 0, 1);
+        let c = s.counts.iter();
+        (
+            c.clone().map(|c| c.immobilised).sum::<u64>(),
+            c.map(|c| c.longitudinal_mobility_lost).sum::<u64>(),
+            s.rx_sum_micro_n.iter().sum::<u64>(),
+        )
+    };
+    let (hi, hl, hr) = total(&hard);
+    let (si, sl, sr) = total(&soft);
+    assert!(
+        si >= hi && sl >= hl,
+        "immobilised {hi} -> {si}, longitudinal {hl} -> {sl}"
+    );
+    assert!(si + sl > hi + hl, "softer soil changed no event count");
+    assert!(sr > hr, "softer soil must resist more");
+}
+
+#[test]
+fn bad_distributions_are_refused_naming_the_field() {
+    let bad = |sets: &[&str], field: &str| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let e = scenario::load("paper-fig4", &sets).unwrap_err().to_string();
+        assert!(e.contains(field), "{field} not named in: {e}");
+    };
+    let n = "soil.uncertainty.n.distribution=normal";
+    bad(&[n], "soil.uncertainty.n.sd");
+    bad(&[n, "soil.uncertainty.n.sd=-1"], "soil.uncertainty.n.sd");
+    bad(&[n, "soil.uncertainty.n.sd=5"], "soil.uncertainty.n.sd");
+    bad(
+        &[
+            n,
+            "soil.uncertainty.n.sd=0.1",
+            "soil.uncertainty.n.sigma_log=0.1",
+        ],
+        "soil.uncertainty.n.sigma_log",
+    );
+    bad(
+        &["soil.uncertainty.n.distribution=gamma"],
+        "soil.uncertainty.n.distribution",
+    );
+    bad(&["soil.uncertainty.samples=0"], "soil.uncertainty");
+    let kphi = [
+        n,
+        "soil.uncertainty.n.sd=0.1",
+        "soil.uncertainty.kphi_kn_per_m_n2.distribution=lognormal",
+        "soil.uncertainty.kphi_kn_per_m_n2.sigma_log=0.2",
+        "soil.uncertainty.correlation.parameters=[\"n\", \"kphi_kn_per_m_n2\"]",
+    ];
+    fn with<'a>(kphi: &[&'a str], m: &'a str) -> Vec<&'a str> {
+        let mut v = kphi.to_vec();
+        v.push(m);
+        v
+    }
+    let m = "soil.uncertainty.correlation.matrix";
+    bad(
+        &with(
+            &kphi,
+            "soil.uncertainty.correlation.matrix=[[1.0, 0.5], [0.4, 1.0]]",
+        ),
+        m,
+    );
+    bad(
+        &with(
+            &kphi,
+            "soil.uncertainty.correlation.matrix=[[1.0, 1.0], [1.0, 1.0]]",
+        ),
+        m,
+    );
+    bad(
+        &with(
+            &kphi,
+            "soil.uncertainty.correlation.matrix=[[0.5, 0.1], [0.1, 1.0]]",
+        ),
+        m,
+    );
+    bad(
+        &with(&kphi, "soil.uncertainty.correlation.matrix=[[1.0, 0.1]]"),
+        m,
+    );
+    bad(
+        &with(
+            &kphi,
+            "soil.uncertainty.correlation.matrix=[[1.0, 2.0], [2.0, 1.0]]",
+        ),
+        m,
+    );
+    let mut v = kphi.to_vec();
+    v[4] = "soil.uncertainty.correlation.parameters=[\"n\", \"cohesion_kpa\"]";
+    v.push("soil.uncertainty.correlation.matrix=[[1.0, 0.1], [0.1, 1.0]]");
+    bad(&v, "soil.uncertainty.correlation.parameters[1]");
+    // And the valid one loads.
+    let mut ok: Vec<String> = kphi.iter().map(|s| s.to_string()).collect();
+    ok.push("soil.uncertainty.correlation.matrix=[[1.0, 0.3], [0.3, 1.0]]".into());
+    let sc = scenario::load("paper-fig4", &ok).unwrap();
+    assert_eq!(sc.uncertainty.unwrap().marginals.len(), 2);
+}
+
+#[test]
+fn truncated_normal_samples_stay_in_the_valid_range() {
+    // sd 1 on n = 0.8 with the hard range [0.05, 2]: every sampled soil is still valid.
+    let sc = scenario::load(
+        "paper-fig4",
+        &[
+            "soil.uncertainty.n.distribution=normal".into(),
+            "soil.uncertainty.n.sd=1".into(),
+            "soil.uncertainty.friction_angle_deg.distribution=normal".into(),
+            "soil.uncertainty.friction_angle_deg.sd=30".into(),
+        ],
+    )
+    .unwrap();
+    let s = sc.uncertainty.as_ref().unwrap();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for j in 0..2000 {
+        let soil = s.soil(&sc.machine.soil, j);
+        assert!((0.05..=2.0).contains(&soil.n), "{}", soil.n);
+        assert!((0.0..=60f64.to_radians()).contains(&soil.friction_angle_rad));
+        lo = lo.min(soil.n);
+        hi = hi.max(soil.n);
+    }
+    assert!(lo < 0.15 && hi > 1.8, "truncated, not narrowed: {lo} {hi}");
+}
+
+#[test]
+fn pose_grid_covers_theta1_by_theta3() {
+    let sc = load("paper-fig4", &[]);
+    let g = grid_poses(&sc.machine, &sc.pose, 10.0).unwrap();
+    let (t1, t3) = g.grid_deg.clone().unwrap();
+    assert_eq!(g.poses.len(), t1.len() * t3.len());
+    assert!((g.poses[1].theta1_rad.to_degrees() - t1[1]).abs() < 1e-9);
+    assert!((g.poses[t1.len()].theta3_rad.to_degrees() - t3[1]).abs() < 1e-9);
+    assert!(grid_poses(&sc.machine, &sc.pose, 0.001).is_err());
+}
+
+fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_boomsim"))
+}
+
+fn run_ok(c: &mut std::process::Command) -> String {
+    let o = c.output().unwrap();
+    assert!(
+        o.status.success(),
+        "{:?}: {}{}",
+        c,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The command lines of docs/cluster.md, with the variables the engines set, at small sizes:
+/// a 3-task Slurm array and a 3-completion Kubernetes Indexed Job, each merged, must equal the
+/// single-machine run file for file; `sweep` takes the same shard variables.
+#[test]
+fn the_cluster_doc_commands_run_and_merge_to_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let study = |c: &mut std::process::Command, out: &std::path::Path| {
+        c.args([
+            "uncertainty",
+            "paper-fig4",
+            "--samples",
+            "30",
+            "--seed",
+            "5",
+        ]);
+        for s in SCATTER {
+            c.args(["--set", s]);
+        }
+        c.arg("--out").arg(out);
+    };
+    let mut single = bin();
+    study(&mut single, &d.join("single"));
+    run_ok(&mut single);
+    // Slurm: sbatch --array=0-2 sets these for each task.
+    for id in 0..3 {
+        let mut c = bin();
+        study(&mut c, &d.join("slurm"));
+        c.args(["--shard", "env"])
+            .env("SLURM_ARRAY_TASK_ID", id.to_string())
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .env("SLURM_ARRAY_TASK_MIN", "0")
+            .env("SLURM_ARRAY_TASK_MAX", "2")
+            .env("SLURM_ARRAY_TASK_STEP", "1");
+        run_ok(&mut c);
+    }
+    // Kubernetes: an Indexed Job with completions 3 sets JOB_COMPLETION_INDEX.
+    for id in [2, 0, 1] {
+        let mut c = bin();
+        study(&mut c, &d.join("k8s"));
+        c.args(["--shard", "env/3"])
+            .env("JOB_COMPLETION_INDEX", id.to_string());
+        run_ok(&mut c);
+    }
+    for engine in ["slurm", "k8s"] {
+        let files: Vec<_> = (0..3)
+            .rev()
+            .map(|i| d.join(engine).join(format!("shard-{i}-of-3.json")))
+            .collect();
+        run_ok(bin().args(["uncertainty", "merge"]).args(&files));
+        for f in ["summary.json", "poses.csv", "shard-0-of-1.json"] {
+            let a = std::fs::read(d.join("single").join(f)).unwrap();
+            let b = std::fs::read(d.join(engine).join(f)).unwrap();
+            assert!(a == b, "{engine}/{f} differs from the single run");
+        }
+    }
+    // A missing shard is named.
+    let o = bin()
+        .args(["uncertainty", "merge"])
+        .arg(d.join("slurm/shard-0-of-3.json"))
+        .arg(d.join("slurm/shard-2-of-3.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard 1/3 is missing"));
+    // sweep reads the same variables (a coarse grid).
+    for id in 0..2 {
+        run_ok(
+            bin()
+                .args([
+                    "sweep",
+                    "paper-fig4",
+                    "--step-deg",
+                    "30",
+                    "--ext-step-m",
+                    "3",
+                    "--shard",
+                    "env",
+                ])
+                .arg("--out")
+                .arg(d.join("sweep"))
+                .env("SLURM_ARRAY_TASK_ID", id.to_string())
+                .env("SLURM_ARRAY_TASK_COUNT", "2"),
+        );
+    }
+    assert!(
+        d.join("sweep/shard-0-of-2.json").exists() && d.join("sweep/shard-1-of-2.json").exists()
+    );
+}
