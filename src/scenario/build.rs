@@ -897,6 +897,7 @@ mod tests {
         s.soil.cohesion_kpa = Some(8.62);
         s.soil.friction_angle_deg = Some(22.5);
         s.soil.unit_weight_kn_per_m3 = Some(16.0);
+        s.soil.uncertainty = Some(crate::scenario::uncertainty::full_spec_for_tests());
         for t in s.tires.values_mut() {
             t.carcass_pressure_kpa = 20.0;
             t.deflection_table = Some(DeflectionTableSpec {

@@ -174,8 +174,8 @@ pub const RANGES: &[FieldRange] = &[
       "uniform: at most the width of the parameter's own range (checked per parameter)"),
     r("soil.uncertainty.*.sigma_log", (0.0, 5.0), (0.0, 1.0), "",
       "lognormal: sd of ln x; 1 is a factor e of scatter, 5 a factor 150"),
-    r("soil.uncertainty.correlation.matrix[][]", (-1.0, 1.0), (-0.95, 0.95), "",
-      "correlation coefficients"),
+    r("soil.uncertainty.correlation.matrix[][]", (-1.0, 1.0), (-1.0, 1.0), "",
+      "correlation coefficients (diagonal 1; symmetry and positive definiteness checked as a whole)"),
     // --- ground
     r("ground.side_tilt_deg", (-45.0, 45.0), (-30.0, 30.0), "deg",
       "beyond 30 deg no wheeled truck stands; 45 deg is the model's limit"),

@@ -244,3 +244,30 @@ pub(crate) fn scatter(
         seed: u.seed,
     })
 }
+
+/// A `[soil.uncertainty]` with every number written (for the range-table tests).
+#[cfg(test)]
+pub(crate) fn full_spec_for_tests() -> UncertaintySpec {
+    let d = |distribution, sd, sigma_log, half_width| {
+        Some(DistSpec {
+            distribution,
+            sd,
+            sigma_log,
+            half_width,
+        })
+    };
+    UncertaintySpec {
+        samples: 1000,
+        seed: 1,
+        n: d(DistKind::Normal, Some(0.05), None, None),
+        kc_kn_per_m_n1: d(DistKind::Uniform, None, None, Some(5.0)),
+        kphi_kn_per_m_n2: d(DistKind::Lognormal, None, Some(0.3), None),
+        cohesion_kpa: None,
+        friction_angle_deg: None,
+        unit_weight_kn_per_m3: None,
+        correlation: Some(CorrelationSpec {
+            parameters: vec!["n".into(), "kphi_kn_per_m_n2".into()],
+            matrix: vec![vec![1.0, 0.5], vec![0.5, 1.0]],
+        }),
+    }
+}
