@@ -8,23 +8,25 @@
 //! so the series is evaluated at the same loads for every sample: the Chebyshev basis at the
 //! loads is computed once ([`LoadBasis`]) and each sample's curve is a small matrix product.
 //!
-//! Acceptance: the series of [`NODES_FIRST`] nodes, then of [`NODES_SECOND`], is accepted when
-//! its last two coefficients are below [`TAIL_REL`] of the largest value at the nodes, for
-//! R_x, the contact area and the sinkage; a kink (the kc divisor switching from width to
-//! length) or a jump (an `auto` mode change) inside the load range fails that test and the
-//! loads are solved exactly. The claimed bound, relative error below 1e-6 at every load, is
+//! Acceptance: a series of [`NODE_COUNTS`] nodes (10, then 16) is accepted when its last two
+//! coefficients are below [`TAIL_REL`] of the largest value at the nodes, for R_x, the contact
+//! area and the sinkage. A kink (the kc divisor switching from width to length) or a jump (an
+//! `auto` mode change) inside the load range fails that test: the range is then cut into
+//! [`PIECES`] equal pieces in ln W, each tried the same way, and the loads of a piece that
+//! still fails are solved exactly. The claimed bound, relative error below 1e-6 at every load, is
 //! measured by the tests on random soils and dense loads.
 
 use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
-/// Nodes of the first series tried.
-pub const NODES_FIRST: usize = 16;
-/// Nodes of the second series, when the first's tail is too large.
-pub const NODES_SECOND: usize = 32;
+/// Node counts of the series tried on a segment, in order.
+pub const NODE_COUNTS: [usize; 2] = [10, 16];
 /// A series is accepted when its last two coefficients are below this fraction of the largest
 /// value at its nodes.
 pub const TAIL_REL: f64 = 1e-10;
+/// Where the whole range fails, it is cut into this many equal pieces in ln W, each tried
+/// again (a kink or a jump then costs exact solves only in its own piece).
+pub const PIECES: usize = 4;
 
 /// One load's response (what the study needs of a tire).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -34,16 +36,25 @@ pub struct Response {
     pub sinkage_m: f64,
 }
 
-/// The Chebyshev basis at a fixed set of positive loads, for both series lengths.
+/// A range of ln W with the loads inside it and the Chebyshev basis at them.
+#[derive(Debug, Clone)]
+struct Segment {
+    ln_lo: f64,
+    ln_hi: f64,
+    /// Indices into [`LoadBasis::loads_n`].
+    loads: Vec<usize>,
+    /// `basis[s][i * n + k]`: T_k at the segment's load i, for `NODE_COUNTS[s]` nodes.
+    basis: Vec<Vec<f64>>,
+}
+
+/// The Chebyshev bases at a fixed set of positive loads: the whole range and its pieces.
 #[derive(Debug, Clone)]
 pub struct LoadBasis {
     pub loads_n: Vec<f64>,
-    ln_lo: f64,
-    ln_hi: f64,
-    /// `basis[s][i * n + k]`: T_k at load i, for series s of n nodes.
-    basis: [Vec<f64>; 2],
+    whole: Segment,
+    pieces: Vec<Segment>,
     /// `dct[s][k * n + j]`: cos(pi k (j + 1/2) / n), the node-to-coefficient transform.
-    dct: [Vec<f64>; 2],
+    dct: Vec<Vec<f64>>,
 }
 
 fn nodes(n: usize) -> Vec<f64> {
@@ -64,39 +75,23 @@ fn cheb_row(x: f64, n: usize, out: &mut Vec<f64>) {
     }
 }
 
-impl LoadBasis {
-    /// The basis at `loads_n` (each positive and finite).
-    pub fn new(loads_n: Vec<f64>) -> LoadBasis {
-        let (lo, hi) = loads_n
+impl Segment {
+    fn new(loads_n: &[f64], ln_lo: f64, ln_hi: f64, loads: Vec<usize>) -> Segment {
+        let basis = NODE_COUNTS
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &w| {
-                (a.min(w), b.max(w))
-            });
-        let (ln_lo, ln_hi) = if loads_n.is_empty() {
-            (0.0, 1.0)
-        } else {
-            (lo.ln(), hi.ln())
-        };
-        let mut basis = [Vec::new(), Vec::new()];
-        let mut dct = [Vec::new(), Vec::new()];
-        for (s, n) in [NODES_FIRST, NODES_SECOND].into_iter().enumerate() {
-            for &w in &loads_n {
-                cheb_row(Self::x_of(ln_lo, ln_hi, w), n, &mut basis[s]);
-            }
-            for k in 0..n {
-                for j in 0..n {
-                    dct[s].push(
-                        (std::f64::consts::PI * k as f64 * (j as f64 + 0.5) / n as f64).cos(),
-                    );
+            .map(|&n| {
+                let mut b = Vec::with_capacity(loads.len() * n);
+                for &i in &loads {
+                    cheb_row(Self::x_of(ln_lo, ln_hi, loads_n[i]), n, &mut b);
                 }
-            }
-        }
-        LoadBasis {
-            loads_n,
+                b
+            })
+            .collect();
+        Segment {
             ln_lo,
             ln_hi,
+            loads,
             basis,
-            dct,
         }
     }
 
@@ -111,9 +106,65 @@ impl LoadBasis {
     fn load_at(&self, x: f64) -> f64 {
         (self.ln_lo + (x + 1.0) * 0.5 * (self.ln_hi - self.ln_lo)).exp()
     }
+}
 
-    /// The responses at every load for one soil, and whether the series was used (false:
-    /// every load solved exactly).
+impl LoadBasis {
+    /// The bases at `loads_n` (each positive and finite).
+    pub fn new(loads_n: Vec<f64>) -> LoadBasis {
+        let (lo, hi) = loads_n
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &w| {
+                (a.min(w), b.max(w))
+            });
+        let (ln_lo, ln_hi) = if loads_n.is_empty() {
+            (0.0, 1.0)
+        } else {
+            (lo.ln(), hi.ln())
+        };
+        let whole = Segment::new(&loads_n, ln_lo, ln_hi, (0..loads_n.len()).collect());
+        let width = (ln_hi - ln_lo) / PIECES as f64;
+        let mut members = vec![Vec::new(); PIECES];
+        for (i, &w) in loads_n.iter().enumerate() {
+            let k = if width > 0.0 {
+                (((w.ln() - ln_lo) / width) as usize).min(PIECES - 1)
+            } else {
+                0
+            };
+            members[k].push(i);
+        }
+        let pieces = members
+            .into_iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let a = ln_lo + k as f64 * width;
+                let b = if k + 1 == PIECES { ln_hi } else { a + width };
+                Segment::new(&loads_n, a, b, m)
+            })
+            .collect();
+        let dct = NODE_COUNTS
+            .iter()
+            .map(|&n| {
+                let mut d = Vec::with_capacity(n * n);
+                for k in 0..n {
+                    for j in 0..n {
+                        d.push(
+                            (std::f64::consts::PI * k as f64 * (j as f64 + 0.5) / n as f64).cos(),
+                        );
+                    }
+                }
+                d
+            })
+            .collect();
+        LoadBasis {
+            loads_n,
+            whole,
+            pieces,
+            dct,
+        }
+    }
+
+    /// The responses at every load for one soil, and whether a series was used for all of
+    /// them (false: some or all loads were solved exactly).
     pub fn responses(
         &self,
         tire: &Tire,
@@ -123,6 +174,7 @@ impl LoadBasis {
         out: &mut Vec<Response>,
     ) -> Result<bool, TerraError> {
         out.clear();
+        out.resize(self.loads_n.len(), Response::default());
         let exact = |w: f64| -> Result<Response, TerraError> {
             let s = solve_tire(tire, soil, w, options, ground_clearance_m)?;
             Ok(Response {
@@ -131,47 +183,64 @@ impl LoadBasis {
                 sinkage_m: s.sinkage_m,
             })
         };
-        // Few loads, or one: solving them is cheaper than any series.
-        if self.loads_n.len() <= NODES_FIRST || self.ln_hi <= self.ln_lo {
-            for &w in &self.loads_n {
-                out.push(exact(w)?);
-            }
-            return Ok(false);
+        if self.fit(&self.whole, &exact, out) {
+            return Ok(true);
         }
-        for (s, n) in [NODES_FIRST, NODES_SECOND].into_iter().enumerate() {
-            if n >= self.loads_n.len() {
-                break;
+        let mut all = true;
+        for seg in &self.pieces {
+            if !self.fit(seg, &exact, out) {
+                all = false;
+                for &i in &seg.loads {
+                    out[i] = exact(self.loads_n[i])?;
+                }
             }
-            let Some(coef) = self.series(s, n, &exact) else {
+        }
+        Ok(all)
+    }
+
+    /// Fills the segment's loads from an accepted series; false if none is accepted (or the
+    /// segment has no more loads than nodes, when solving them is cheaper).
+    fn fit(
+        &self,
+        seg: &Segment,
+        exact: &dyn Fn(f64) -> Result<Response, TerraError>,
+        out: &mut [Response],
+    ) -> bool {
+        if seg.ln_hi <= seg.ln_lo {
+            return false;
+        }
+        for (s, &n) in NODE_COUNTS.iter().enumerate() {
+            if n >= seg.loads.len() {
+                return false;
+            }
+            let Some(coef) = self.series(seg, s, n, exact) else {
                 continue;
             };
-            let b = &self.basis[s];
-            for i in 0..self.loads_n.len() {
-                let row = &b[i * n..(i + 1) * n];
+            let b = &seg.basis[s];
+            for (row_i, &i) in seg.loads.iter().enumerate() {
+                let row = &b[row_i * n..(row_i + 1) * n];
                 let mut r = [0.0; 3];
                 for (k, &t) in row.iter().enumerate() {
                     for (m, acc) in r.iter_mut().enumerate() {
                         *acc += coef[m][k] * t;
                     }
                 }
-                out.push(Response {
+                out[i] = Response {
                     rolling_resistance_n: r[0],
                     contact_area_m2: r[1],
                     sinkage_m: r[2],
-                });
+                };
             }
-            return Ok(true);
+            return true;
         }
-        for &w in &self.loads_n {
-            out.push(exact(w)?);
-        }
-        Ok(false)
+        false
     }
 
-    /// The series of `n` nodes for R_x, area and sinkage, or `None` if a node fails or the
-    /// tail is too large.
+    /// The series of `n` nodes on a segment for R_x, area and sinkage, or `None` if a node
+    /// fails or the tail is too large.
     fn series(
         &self,
+        seg: &Segment,
         s: usize,
         n: usize,
         exact: &dyn Fn(f64) -> Result<Response, TerraError>,
@@ -179,7 +248,7 @@ impl LoadBasis {
         let xs = nodes(n);
         let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         for (j, &x) in xs.iter().enumerate() {
-            let r = exact(self.load_at(x)).ok()?;
+            let r = exact(seg.load_at(x)).ok()?;
             f[0][j] = r.rolling_resistance_n;
             f[1][j] = r.contact_area_m2;
             f[2][j] = r.sinkage_m;

@@ -1,7 +1,8 @@
 //! A study run end to end, and its files: `summary.json` (the [`Summary`], every pose),
 //! `poses.csv` (one row per pose, through the column table `output::columns`),
-//! `shard-i-of-N.json` (the mergeable [`StudyState`]) and, for a pose grid, the probability
-//! maps (PNG heat maps drawn by `output::figure::heatmap`). Every file is written whole or not
+//! `shard-i-of-N.json` (the mergeable [`StudyState`]), for a pose grid the probability maps
+//! (PNG heat maps drawn by `output::figure::heatmap`), for the Fig. 4 sweep the figure with
+//! Wilson bands (`uncertainty_theta1.png` and `.svg`, [`super::figure`]). Every file is written whole or not
 //! at all (`output::write_atomic`).
 
 use std::path::{Path, PathBuf};
@@ -146,20 +147,34 @@ pub fn write_all(s: &StudyState, half_width: f64, dir: &Path) -> Result<Summary,
                 .map_err(|e| FilesError::Figure(e.to_string()))?;
             let png = crate::output::figure::canvas::to_png_at(&map, 1.0, 1)
                 .map_err(|e| FilesError::Figure(e.to_string()))?;
-            pngs.push((m.file, png));
+            pngs.push((m.file.to_string(), png));
         }
+    }
+    let mut svg = None;
+    if s.over == Over::Fig4 && summary.poses.len() > 1 {
+        let r = crate::output::figure::render(&super::figure::BandsPlot { summary: &summary })
+            .map_err(|e| FilesError::Figure(e.to_string()))?;
+        pngs.push((format!("{}.png", super::figure::STEM), r.png));
+        svg = Some(r.svg);
     }
     let mut targets: Vec<PathBuf> = ["summary.json", "poses.csv", &shard_file(0, 1)]
         .iter()
         .map(|f| dir.join(f))
         .collect();
     targets.extend(pngs.iter().map(|(f, _)| dir.join(f)));
+    let svg_path = dir.join(format!("{}.svg", super::figure::STEM));
+    if svg.is_some() {
+        targets.push(svg_path.clone());
+    }
     crate::output::preflight(&targets)?;
     write_json(&dir.join("summary.json"), &summary)?;
     write_atomic(&dir.join("poses.csv"), csv.as_bytes())?;
     write_json(&dir.join(shard_file(0, 1)), s)?;
     for (f, png) in &pngs {
         write_atomic(&dir.join(f), png)?;
+    }
+    if let Some(svg) = svg {
+        write_atomic(&svg_path, svg.as_bytes())?;
     }
     Ok(summary)
 }

@@ -15,9 +15,11 @@ use super::eval::{Study, FAILED, IMMOBILISED, LATERAL, LONGITUDINAL, ROLLOVER};
 
 /// Format tag of shard files.
 pub const FORMAT: &str = "boomsim-uncertainty-1";
-/// Most pose-samples whose per-sample rows a state keeps (8e7: 720 MB of rows at most; the
-/// Fig. 4 sweep at 1e4 samples is 3.9e6).
-pub const MAX_PER_SAMPLE: u64 = 80_000_000;
+/// Most pose-samples whose per-sample rows a state keeps (9 bytes each, 240 MB of base64 at
+/// most; the Fig. 4 sweep at 1e4 samples is 3.9e6, at 5e4 samples 1.9e7). Past it a state
+/// keeps the counts and the R_x sums only: probabilities, intervals and mean R_x, no
+/// percentiles or convergence table.
+pub const MAX_PER_SAMPLE: u64 = 20_000_000;
 
 /// Which poses a study covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
