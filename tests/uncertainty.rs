@@ -100,6 +100,7 @@ fn the_tire_series_meets_its_bound_on_random_soils() {
             .collect();
         let basis = LoadBasis::new(loads.clone());
         let mut used_series = 0;
+        let mut worst = 0.0f64;
         for j in 0..25 {
             let soil = scatter.soil(&m.soil, j);
             let mut out = Vec::new();
@@ -126,6 +127,7 @@ fn the_tire_series_meets_its_bound_on_random_soils() {
                     (r.contact_area_m2, e.contact_area_m2),
                     (r.sinkage_m, e.sinkage_m),
                 ] {
+                    worst = worst.max(((a - b) / b).abs());
                     assert!(
                         ((a - b) / b).abs() < 1e-6,
                         "tire {t} sample {j} load {w}: {a} vs {b}"
@@ -133,6 +135,7 @@ fn the_tire_series_meets_its_bound_on_random_soils() {
                 }
             }
         }
+        eprintln!("tire {t}: largest relative error {worst:e}");
         assert!(
             used_series > 20,
             "tire {t}: the series was used {used_series} of 25 times"
@@ -508,4 +511,28 @@ fn the_cluster_doc_commands_run_and_merge_to_the_single_run() {
     assert!(
         d.join("sweep/shard-0-of-2.json").exists() && d.join("sweep/shard-1-of-2.json").exists()
     );
+}
+
+#[test]
+fn coupled_sinkage_solves_every_sample_and_makes_rollover_soil_dependent() {
+    let sc = load(
+        "side-slope-rollover",
+        &[
+            "soil.uncertainty.samples=3",
+            "model.sinkage_in_statics=true",
+        ],
+    );
+    let scatter = sc.uncertainty.as_ref().unwrap();
+    let poses: Vec<Pose> = fig4(&sc).into_iter().step_by(48).collect();
+    let study = Study::new(&sc.machine, scatter, poses.clone()).unwrap();
+    let o = study.sample(2);
+    let mut m = sc.machine.clone();
+    m.soil = scatter.soil(&sc.machine.soil, 2);
+    for (p, pose) in poses.iter().enumerate() {
+        let r = solve_pose(&m, pose).unwrap();
+        assert_eq!(o.flags[p], outcome_of(&r), "pose {p}");
+        assert_eq!(o.rx_n[p], r.total_rolling_resistance_n, "pose {p}");
+    }
+    let s = state(&sc, poses, 0, 1);
+    assert!(boomsim::uncertainty::report::summarise(&s, 0.01).rollover_soil_dependent);
 }

@@ -8,9 +8,11 @@
 //! so the series is evaluated at the same loads for every sample: the Chebyshev basis at the
 //! loads is computed once ([`LoadBasis`]) and each sample's curve is a small matrix product.
 //!
-//! Acceptance: a series of [`NODE_COUNTS`] nodes (10, then 16) is accepted when its last two
-//! coefficients are below [`TAIL_REL`] of the largest value at the nodes, for R_x, the contact
-//! area and the sinkage. A kink (the kc divisor switching from width to length) or a jump (an
+//! Acceptance: a series of [`NODE_COUNTS`] nodes (12, then 16) is accepted when its last two
+//! coefficients are below [`TAIL_REL`] (1e-7) of the largest value at the nodes, for R_x, the
+//! contact area and the sinkage; the coefficients of these curves fall by about 7x per degree
+//! (measured on the paper preset: 7.8e-8 at 12 nodes, 1.8e-9 at 14, 2.9e-11 at 16), so the
+//! truncation error is a fraction of that tail, an order below the 1e-6 bound. A kink (the kc divisor switching from width to length) or a jump (an
 //! `auto` mode change) inside the load range fails that test: the range is then cut into
 //! [`PIECES`] equal pieces in ln W, each tried the same way, and the loads of a piece that
 //! still fails are solved exactly. The claimed bound, relative error below 1e-6 at every load, is
@@ -20,10 +22,10 @@ use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
 /// Node counts of the series tried on a segment, in order.
-pub const NODE_COUNTS: [usize; 2] = [10, 16];
+pub const NODE_COUNTS: [usize; 2] = [12, 16];
 /// A series is accepted when its last two coefficients are below this fraction of the largest
 /// value at its nodes.
-pub const TAIL_REL: f64 = 1e-10;
+pub const TAIL_REL: f64 = 1e-7;
 /// Where the whole range fails, it is cut into this many equal pieces in ln W, each tried
 /// again (a kink or a jump then costs exact solves only in its own piece).
 pub const PIECES: usize = 4;
