@@ -536,3 +536,61 @@ fn coupled_sinkage_solves_every_sample_and_makes_rollover_soil_dependent() {
     let s = state(&sc, poses, 0, 1);
     assert!(boomsim::uncertainty::report::summarise(&s, 0.01).rollover_soil_dependent);
 }
+
+fn terrain_demo(extra: &[&str]) -> Scenario {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenarios/terrain-demo.toml"
+    );
+    let sets: Vec<String> = SCATTER.iter().chain(extra).map(|s| s.to_string()).collect();
+    scenario::load(path, &sets).unwrap()
+}
+
+#[test]
+fn a_route_study_equals_the_drive_without_scatter_and_shards_merge() {
+    use boomsim::uncertainty::route::RouteStudy;
+    // Zero scatter: each stage is `boomsim drive`'s step at the stage length.
+    let zero = terrain_demo(&[
+        "soil.uncertainty.samples=2",
+        "soil.uncertainty.n.sd=0",
+        "soil.uncertainty.kphi_kn_per_m_n2.sigma_log=0",
+        "soil.uncertainty.kc_kn_per_m_n1.half_width=0",
+        "soil.uncertainty.cohesion_kpa.sd=0",
+    ]);
+    let scatter = zero.uncertainty.as_ref().unwrap();
+    let study = RouteStudy::new(&zero, scatter, 2.0).unwrap();
+    let (records, _) = boomsim::report::drive::drive_scenario_collect(&zero, 2.0).unwrap();
+    assert_eq!(records.len(), study.poses.len());
+    let o = boomsim::uncertainty::eval::Sampler::sample(&study, 1);
+    for (k, r) in records.iter().enumerate() {
+        assert_eq!(o.rx_n[k], r.solve.total_rolling_resistance_n, "stage {k}");
+        let long = r.solve.longitudinal_margin.is_some_and(|m| m < 1.0);
+        assert_eq!(o.flags[k] & 2 != 0, long, "stage {k}");
+        assert_eq!(o.flags[k] & 8 != 0, r.solve.rollover, "stage {k}");
+    }
+    // Scattered: the soil map's soils move too (the route crosses them), and 3 shards merge.
+    let sc = terrain_demo(&["soil.uncertainty.samples=6"]);
+    let scatter = sc.uncertainty.as_ref().unwrap();
+    let study = RouteStudy::new(&sc, scatter, 2.0).unwrap();
+    let run = |i, n| StudyState::run(&study, &sc.name, "", Over::Route, i, n, &|_| {});
+    let whole = run(0, 1);
+    let shards: Vec<(String, StudyState)> =
+        (0..3).rev().map(|i| (format!("s{i}"), run(i, 3))).collect();
+    assert_eq!(StudyState::merge(&shards).unwrap(), whole);
+    let sums: u64 = whole.rx_sum_micro_n.iter().sum();
+    let zero_state = StudyState::run(
+        &RouteStudy::new(&zero, zero.uncertainty.as_ref().unwrap(), 2.0).unwrap(),
+        &zero.name,
+        "",
+        Over::Route,
+        0,
+        1,
+        &|_| {},
+    );
+    assert_ne!(sums / 6, zero_state.rx_sum_micro_n.iter().sum::<u64>() / 2);
+    // No route: refused.
+    let e = RouteStudy::new(&load("paper-fig4", &[]), scatter, 1.0)
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("has no [route]"), "{e}");
+}

@@ -24,13 +24,17 @@ pub struct UncertaintyArgs {
     /// Seed of the counter-based generator (default: `soil.uncertainty.seed`, else 0).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// The poses: `fig4` (theta1 over its limits by 1 deg, the rest at [pose]) or `pose-grid`
-    /// (theta1 x theta3 of the sweep's grid at --step-deg, the rest at [pose]; heat maps).
+    /// The poses: `fig4` (theta1 over its limits by 1 deg, the rest at [pose]), `pose-grid`
+    /// (theta1 x theta3 of the sweep's grid at --step-deg, the rest at [pose]; heat maps) or
+    /// `route` (the scenario's [route], one point per drive stage of --stage-m).
     #[arg(long, value_enum, default_value_t = Over::Fig4)]
     pub over: Over,
     /// Angle step of `--over pose-grid` (deg), in (0, 90].
     #[arg(long, default_value_t = 1.0)]
     pub step_deg: f64,
+    /// Stage length of `--over route` (m): the drive's step, at least 1e-4.
+    #[arg(long, default_value_t = 1.0)]
+    pub stage_m: f64,
     /// Run only shard i of N of the samples (`0/4`); `env` or `env/N` read the index (and
     /// count) from a Slurm array or a Kubernetes Indexed Job (docs/cluster.md). Merge the shard
     /// files with `boomsim uncertainty merge`.
@@ -102,6 +106,7 @@ pub fn run(args: UncertaintyArgs) -> anyhow::Result<()> {
         samples: args.samples,
         seed: args.seed,
         step_deg: args.step_deg,
+        stage_m: args.stage_m,
         shard,
         half_width: args.half_width,
     };
@@ -156,11 +161,12 @@ fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {
     );
     for w in &s.worst {
         println!(
-            "  worst P({}) = {:.4} [{:.4}, {:.4}] at theta1 {:.1} deg, theta3 {:.1} deg",
+            "  worst P({}) = {:.4} [{:.4}, {:.4}] at point {}: theta1 {:.1} deg, theta3 {:.1} deg",
             w.event,
             w.probability.probability,
             w.probability.wilson_lo,
             w.probability.wilson_hi,
+            w.pose_index,
             w.pose.theta1_deg,
             w.pose.theta3_deg
         );

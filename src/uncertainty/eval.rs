@@ -55,6 +55,30 @@ pub struct Study<'a> {
     bases: Vec<LoadBasis>,
 }
 
+/// What a study samples: per sample, the outcome at each of its points (poses or route stages).
+pub trait Sampler: Sync {
+    fn scatter(&self) -> &Scatter;
+    fn machine(&self) -> &Machine;
+    /// The boom pose of each point.
+    fn poses(&self) -> &[Pose];
+    fn sample(&self, sample: u64) -> SampleOutcome;
+}
+
+impl Sampler for Study<'_> {
+    fn scatter(&self) -> &Scatter {
+        self.scatter
+    }
+    fn machine(&self) -> &Machine {
+        self.machine
+    }
+    fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+    fn sample(&self, sample: u64) -> SampleOutcome {
+        Study::sample(self, sample)
+    }
+}
+
 /// One sample's outcome at every pose.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SampleOutcome {

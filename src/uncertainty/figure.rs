@@ -9,8 +9,10 @@ use super::report::Summary;
 use crate::output::figure::canvas::{self, draw_err, Plot, Scale, Swatch};
 use crate::output::figure::FigureError;
 
-/// The figure's file stem.
+/// The figure's file stem (`uncertainty_route` for a route).
 pub const STEM: &str = "uncertainty_theta1";
+/// The route figure's file stem.
+pub const ROUTE_STEM: &str = "uncertainty_route";
 
 /// The Fig. 4 study figure.
 pub struct BandsPlot<'a> {
@@ -31,7 +33,18 @@ impl Plot for BandsPlot<'_> {
         s: Scale,
     ) -> Result<(), FigureError> {
         let sm = self.summary;
-        let xs: Vec<f64> = sm.poses.iter().map(|p| p.pose.theta1_deg).collect();
+        let x_of =
+            |p: &super::report::PoseUncertainty| p.route_distance_m.unwrap_or(p.pose.theta1_deg);
+        let route = sm
+            .poses
+            .first()
+            .is_some_and(|p| p.route_distance_m.is_some());
+        let x_desc = if route {
+            "route distance (m)"
+        } else {
+            "theta1 (deg)"
+        };
+        let xs: Vec<f64> = sm.poses.iter().map(x_of).collect();
         if xs.len() < 2 {
             return Err(FigureError::Draw("a study of fewer than two poses".into()));
         }
@@ -57,8 +70,9 @@ impl Plot for BandsPlot<'_> {
             }
         );
         let title = format!(
-            "{}: soil uncertainty along the turntable sweep",
-            sm.scenario
+            "{}: soil uncertainty along the {}",
+            sm.scenario,
+            if route { "route" } else { "turntable sweep" }
         );
         let body = canvas::frame(root, s, &title, &subtitle, &legend)?;
         let panels = body.split_evenly((2, 1));
@@ -69,7 +83,7 @@ impl Plot for BandsPlot<'_> {
             .y_label_area_size(s.px(64.0))
             .build_cartesian_2d(x0..x1, -0.02..1.02)
             .map_err(draw_err)?;
-        mesh(&mut top, s, "probability")?;
+        mesh(&mut top, s, x_desc, "probability")?;
         let events = |p: &super::report::PoseUncertainty| {
             [
                 p.immobilised,
@@ -82,13 +96,13 @@ impl Plot for BandsPlot<'_> {
             let lo: Vec<(f64, f64)> = sm
                 .poses
                 .iter()
-                .map(|p| (p.pose.theta1_deg, events(p)[e].wilson_lo))
+                .map(|p| (x_of(p), events(p)[e].wilson_lo))
                 .collect();
             let hi: Vec<(f64, f64)> = sm
                 .poses
                 .iter()
                 .rev()
-                .map(|p| (p.pose.theta1_deg, events(p)[e].wilson_hi))
+                .map(|p| (x_of(p), events(p)[e].wilson_hi))
                 .collect();
             let band: Vec<(f64, f64)> = lo.into_iter().chain(hi).collect();
             top.draw_series(std::iter::once(Polygon::new(
@@ -97,9 +111,7 @@ impl Plot for BandsPlot<'_> {
             )))
             .map_err(draw_err)?;
             top.draw_series(LineSeries::new(
-                sm.poses
-                    .iter()
-                    .map(|p| (p.pose.theta1_deg, events(p)[e].probability)),
+                sm.poses.iter().map(|p| (x_of(p), events(p)[e].probability)),
                 color.stroke_width(s.px(2.0)),
             ))
             .map_err(draw_err)?;
@@ -109,7 +121,7 @@ impl Plot for BandsPlot<'_> {
             .iter()
             .filter_map(|p| {
                 let r = p.total_rolling_resistance_n;
-                Some((p.pose.theta1_deg, r.p5_n?, r.p50_n?, r.p95_n?))
+                Some((x_of(p), r.p5_n?, r.p50_n?, r.p95_n?))
             })
             .collect();
         if rx.is_empty() {
@@ -127,7 +139,7 @@ impl Plot for BandsPlot<'_> {
             .y_label_area_size(s.px(64.0))
             .build_cartesian_2d(x0..x1, lo..hi)
             .map_err(draw_err)?;
-        mesh(&mut bottom, s, "total R_x (N)")?;
+        mesh(&mut bottom, s, x_desc, "total R_x (N)")?;
         let band: Vec<(f64, f64)> = rx
             .iter()
             .map(|r| (r.0, r.1))
@@ -155,11 +167,12 @@ fn mesh<DB: DrawingBackend>(
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
     s: Scale,
+    x_desc: &str,
     y_desc: &str,
 ) -> Result<(), FigureError> {
     chart
         .configure_mesh()
-        .x_desc("theta1 (deg)")
+        .x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(s.font(13.0))
         .axis_desc_style(s.font(14.0))

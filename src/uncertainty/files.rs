@@ -25,6 +25,8 @@ pub enum FilesError {
     #[error(transparent)]
     Eval(#[from] EvalError),
     #[error(transparent)]
+    Route(#[from] super::route::RouteStudyError),
+    #[error(transparent)]
     Merge(#[from] MergeError),
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -43,6 +45,8 @@ pub struct RunOptions {
     pub seed: Option<u64>,
     /// Pose grid step (deg).
     pub step_deg: f64,
+    /// Route stage step (m).
+    pub stage_m: f64,
     /// `(index, count)`.
     pub shard: (u64, u64),
     /// Requested 95% half-width for the sample-count estimate.
@@ -56,6 +60,7 @@ impl Default for RunOptions {
             samples: None,
             seed: None,
             step_deg: 1.0,
+            stage_m: 1.0,
             shard: (0, 1),
             half_width: 0.01,
         }
@@ -84,24 +89,33 @@ pub fn run_state(
     if scatter.samples == 0 {
         return Err(FilesError::NoSamples);
     }
-    let poses = match o.over {
-        Over::Fig4 => fig4_poses(&sc.machine, &sc.pose),
-        Over::PoseGrid => grid_poses(&sc.machine, &sc.pose, o.step_deg)?,
-    };
-    let study = Study::new(&sc.machine, &scatter, poses.poses)?;
     let total = {
         let [a, b] = super::state::sample_range(scatter.samples, o.shard.0, o.shard.1);
         b - a
     };
-    let mut s = StudyState::run(
-        &study,
-        &sc.name,
-        &sc.resolved_toml(),
-        o.over,
-        o.shard.0,
-        o.shard.1,
-        &|done| progress(done, total),
-    );
+    let run = |study: &dyn super::eval::Sampler| {
+        StudyState::run(
+            study,
+            &sc.name,
+            &sc.resolved_toml(),
+            o.over,
+            o.shard.0,
+            o.shard.1,
+            &|done| progress(done, total),
+        )
+    };
+    if o.over == Over::Route {
+        let study = super::route::RouteStudy::new(sc, &scatter, o.stage_m)?;
+        let mut s = run(&study);
+        s.route_m = Some(study.distances_m.clone());
+        return Ok(s);
+    }
+    let poses = match o.over {
+        Over::PoseGrid => grid_poses(&sc.machine, &sc.pose, o.step_deg)?,
+        _ => fig4_poses(&sc.machine, &sc.pose),
+    };
+    let study = Study::new(&sc.machine, &scatter, poses.poses)?;
+    let mut s = run(&study);
     s.grid_deg = poses.grid_deg;
     Ok(s)
 }
@@ -151,10 +165,15 @@ pub fn write_all(s: &StudyState, half_width: f64, dir: &Path) -> Result<Summary,
         }
     }
     let mut svg = None;
-    if s.over == Over::Fig4 && summary.poses.len() > 1 {
+    let stem = if s.over == Over::Route {
+        super::figure::ROUTE_STEM
+    } else {
+        super::figure::STEM
+    };
+    if s.over != Over::PoseGrid && summary.poses.len() > 1 {
         let r = crate::output::figure::render(&super::figure::BandsPlot { summary: &summary })
             .map_err(|e| FilesError::Figure(e.to_string()))?;
-        pngs.push((format!("{}.png", super::figure::STEM), r.png));
+        pngs.push((format!("{stem}.png"), r.png));
         svg = Some(r.svg);
     }
     let mut targets: Vec<PathBuf> = ["summary.json", "poses.csv", &shard_file(0, 1)]
@@ -162,7 +181,7 @@ pub fn write_all(s: &StudyState, half_width: f64, dir: &Path) -> Result<Summary,
         .map(|f| dir.join(f))
         .collect();
     targets.extend(pngs.iter().map(|(f, _)| dir.join(f)));
-    let svg_path = dir.join(format!("{}.svg", super::figure::STEM));
+    let svg_path = dir.join(format!("{stem}.svg"));
     if svg.is_some() {
         targets.push(svg_path.clone());
     }

@@ -19,6 +19,7 @@ pub mod figure;
 pub mod files;
 pub mod report;
 pub mod rng;
+pub mod route;
 pub mod scatter;
 pub mod state;
 pub mod stats;

@@ -26,6 +26,8 @@ pub struct RxStats {
 pub struct PoseUncertainty {
     pub pose_index: usize,
     pub pose: PoseRecord,
+    /// The stage's route distance (m) for `--over route`, else `null`.
+    pub route_distance_m: Option<f64>,
     /// Samples where the model solved the pose (the probabilities' denominator).
     pub samples: u64,
     pub failed: u64,
@@ -151,6 +153,7 @@ pub fn summarise(s: &StudyState, half_width: f64) -> Summary {
         poses.push(PoseUncertainty {
             pose_index: p,
             pose: PoseRecord::from(&pose_of(&s.poses[p])),
+            route_distance_m: s.route_m.as_ref().map(|r| r[p]),
             samples: n,
             failed: c.failed,
             immobilised: wilson(c.immobilised, n),

@@ -11,7 +11,7 @@
 use base64::Engine;
 use serde::{Deserialize, Serialize};
 
-use super::eval::{Study, FAILED, IMMOBILISED, LATERAL, LONGITUDINAL, ROLLOVER};
+use super::eval::{Sampler, FAILED, IMMOBILISED, LATERAL, LONGITUDINAL, ROLLOVER};
 
 /// Format tag of shard files.
 pub const FORMAT: &str = "boomsim-uncertainty-1";
@@ -29,6 +29,8 @@ pub enum Over {
     Fig4,
     /// The sweep's grid in theta1 and theta3 (its steps), the rest at `[pose]`.
     PoseGrid,
+    /// The scenario's `[route]`, one point per drive stage.
+    Route,
 }
 
 impl Over {
@@ -36,6 +38,7 @@ impl Over {
         match self {
             Over::Fig4 => "fig4",
             Over::PoseGrid => "pose-grid",
+            Over::Route => "route",
         }
     }
 }
@@ -84,6 +87,8 @@ pub struct StudyState {
     pub coupled_sinkage: bool,
     /// For a pose grid, its theta1 and theta3 values (deg); pose `i1 + n1 * i3`.
     pub grid_deg: Option<(Vec<f64>, Vec<f64>)>,
+    /// For a route, each stage's route distance (m).
+    pub route_m: Option<Vec<f64>>,
     pub samples: u64,
     pub seed: u64,
     /// `[index, count]` of the shard; a merged or unsharded state is `[0, 1]`.
@@ -152,7 +157,7 @@ impl StudyState {
     /// Runs shard `index` of `count` of a study (all samples for `0, 1`), in parallel over
     /// samples; `progress` is called with the samples done so far.
     pub fn run(
-        study: &Study,
+        study: &dyn Sampler,
         scenario: &str,
         scenario_toml: &str,
         over: Over,
@@ -162,9 +167,9 @@ impl StudyState {
     ) -> StudyState {
         use rayon::prelude::*;
         use std::sync::atomic::{AtomicU64, Ordering};
-        let scatter = study.scatter;
+        let scatter = study.scatter();
         let [start, end] = sample_range(scatter.samples, index, count);
-        let n_poses = study.poses.len();
+        let n_poses = study.poses().len();
         let keep = (scatter.samples as u128 * n_poses as u128) <= MAX_PER_SAMPLE as u128;
         const CHUNK: u64 = 32;
         let done = AtomicU64::new(0);
@@ -180,7 +185,7 @@ impl StudyState {
                 let mut rx = Vec::new();
                 for j in a..b {
                     let o = study.sample(j);
-                    let tires = study.machine.tires.len() as u64;
+                    let tires = study.machine().tires.len() as u64;
                     part.tire_series += o.series_tires as u64;
                     part.tire_exact += tires - o.series_tires as u64;
                     for p in 0..n_poses {
@@ -216,24 +221,25 @@ impl StudyState {
         scenario: &str,
         scenario_toml: &str,
         over: Over,
-        study: &Study,
+        study: &dyn Sampler,
         index: u64,
         count: u64,
     ) -> StudyState {
-        let n = study.poses.len();
+        let n = study.poses().len();
         StudyState {
             format: FORMAT.into(),
             scenario: scenario.into(),
             scenario_toml: scenario_toml.into(),
             over,
-            coupled_sinkage: study.machine.options.sinkage_in_statics,
+            coupled_sinkage: study.machine().options.sinkage_in_statics,
             grid_deg: None,
-            samples: study.scatter.samples,
-            seed: study.scatter.seed,
+            route_m: None,
+            samples: study.scatter().samples,
+            seed: study.scatter().seed,
             shard: [index, count],
             sample_range: [0, 0],
             poses: study
-                .poses
+                .poses()
                 .iter()
                 .map(|p| {
                     [
@@ -300,7 +306,7 @@ impl StudyState {
             }
             let what = if s.scenario_toml != first.scenario_toml {
                 Some("the resolved scenario")
-            } else if s.over != first.over || s.poses != first.poses {
+            } else if s.over != first.over || s.poses != first.poses || s.route_m != first.route_m {
                 Some("the poses (--over and the grid)")
             } else if s.samples != first.samples {
                 Some("the sample count")
