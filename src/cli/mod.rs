@@ -14,6 +14,7 @@ pub mod review;
 pub mod solve;
 pub mod sweep;
 pub mod tire;
+pub mod uncertainty;
 
 /// Utility truck with a morphing boom on soft soil: wheel loads, terramechanics, stability,
 /// headless rendering.
@@ -41,6 +42,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Plan the boom's morphing along the route: plan.json, the planned scenario, a comparison.
     Plan(plan::PlanArgs),
+    /// Soil uncertainty: probabilities of getting stuck, slipping or tipping (Monte-Carlo).
+    Uncertainty(uncertainty::UncertaintyArgs),
     /// Find the pose that best meets a goal.
     Advise(advise::AdviseArgs),
     /// Stability-standard check over the whole pose space.
@@ -63,6 +66,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Figure(a) => figure::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Uncertainty(a) => uncertainty::run(a),
         Command::Advise(a) => advise::run(a),
         Command::Check(a) => check::run(a),
         Command::Review(a) => review::run(a),
