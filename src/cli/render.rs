@@ -129,7 +129,7 @@ pub fn render_scenario(
     max_frames: usize,
 ) -> anyhow::Result<RunRecord> {
     let render = &sc.render;
-    let count = job::checked_frame_count(sc.animation.duration_s(), render.fps(), max_frames)
+    let count = job::checked_frame_count(job::render_duration_s(sc)?, render.fps(), max_frames)
         .with_context(|| format!("rendering `{}`", sc.name))?;
     eprintln!(
         "boomsim render: {} ({}), {} frames at {} fps, {}x{} MSAA {} -> {}",
@@ -190,7 +190,7 @@ fn bench(
     max_frames: usize,
 ) -> anyhow::Result<()> {
     let spec = &sc.render;
-    let count = job::checked_frame_count(sc.animation.duration_s(), spec.fps(), max_frames)?;
+    let count = job::checked_frame_count(job::render_duration_s(sc)?, spec.fps(), max_frames)?;
     let (a, b) = frames.unwrap_or((0, Some(count.min(60))));
     let b = b.unwrap_or(count);
     if a >= b || b > count {

@@ -15,19 +15,30 @@ use serde::Serialize;
 use super::columns::CsvColumns;
 use super::{io_err, OutputError, StreamedFile};
 use crate::events::{Event, EventKind};
+use crate::physics::terrain::drive::DriveStep;
 use crate::physics::PoseResult;
+use crate::report::drive::{wheel_ground_records, RoutePlaceRecord, WheelGroundRecord};
 use crate::report::finite::check_tree;
 use crate::report::tree::{to_tree, Node};
 use crate::report::SolveRecord;
 
 /// One frame, as written to `frames.json`: its index and time, then exactly the keys of
 /// `solve --json` ([`SolveRecord`], flattened), then the events that fire at this frame.
+///
+/// A frame of a route render also carries where the truck stands, with the keys of
+/// `route.json` ([`RoutePlaceRecord`], flattened after `time_s`: `route_distance_m`,
+/// `position_m`, `heading_deg`, `pitch_deg`, `roll_deg`) and each wheel's ground
+/// ([`WheelGroundRecord`]s, `ground`, before `events`); frames without a route have neither.
 #[derive(Debug, Clone, Serialize)]
 pub struct FrameRecord {
     pub frame: usize,
     pub time_s: f64,
     #[serde(flatten)]
+    pub route: Option<RoutePlaceRecord>,
+    #[serde(flatten)]
     pub solve: SolveRecord,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground: Option<Vec<WheelGroundRecord>>,
     /// The events that fire at this frame.
     pub events: Vec<EventRecord>,
 }
@@ -61,7 +72,21 @@ impl FrameRecord {
         Self {
             frame,
             time_s,
+            route: None,
             solve: SolveRecord::from(r),
+            ground: None,
+            events: Vec::new(),
+        }
+    }
+
+    /// The frame of a route render: the step's result, place and wheels' ground.
+    pub fn on_route(frame: usize, step: &DriveStep<'_>) -> Self {
+        Self {
+            frame,
+            time_s: step.time_s,
+            route: Some(RoutePlaceRecord::of(step)),
+            solve: SolveRecord::from(&step.result),
+            ground: Some(wheel_ground_records(step)),
             events: Vec::new(),
         }
     }

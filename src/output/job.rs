@@ -28,10 +28,15 @@ use super::png;
 use super::video::VideoEncoder;
 use super::{write_atomic, OutputError};
 use crate::events::{Event, EventDetector};
+use crate::physics::terrain::drive::{Drive, DriveError, DriveStep, Driver};
+use crate::physics::terrain::ruts::RutField;
+use crate::physics::terrain::Terrain;
 use crate::physics::{solve_pose, Machine, Pose, SolveError};
 use crate::render::{AdapterChoice, AdapterSummary, RenderError, RenderOptions, Renderer};
+use crate::report::drive::{route_of, virgin_ground, DriveRunError};
 use crate::scenario::{ColorBy, Colormap, RenderSettings, Scenario};
 use crate::scene::colormap::{quantity, wheel_value, ColorScale};
+use crate::scene::terrain::TerrainScene;
 use crate::scene::{event_banner, Banner, SceneBuilder, SceneSettings};
 
 /// How long the banner of a hazard event stays up (s of video).
@@ -65,6 +70,15 @@ pub enum JobError {
     },
     #[error("the PNG writer stopped unexpectedly")]
     WorkerGone,
+    #[error("frame {frame} (t = {time_s:.3} s): {source}")]
+    Drive {
+        frame: usize,
+        time_s: f64,
+        #[source]
+        source: DriveError,
+    },
+    #[error(transparent)]
+    Route(#[from] DriveRunError),
 }
 
 /// Everything a render needs, in plain data (the CLI fills it from a scenario).
@@ -290,19 +304,104 @@ fn output_paths(job: &RenderJob<'_>, frames_dir: &Path, first: usize, end: usize
     paths
 }
 
-fn solve_at(
-    job: &RenderJob<'_>,
-    frame: usize,
+/// The route distance of a route render at clock time `t_s`: the truck stands at the start
+/// before the route's start time and at the end after it,
+/// `clamp((t - start_time_s) * speed, 0, length)`.
+pub fn route_distance_at_m(d: &Drive<'_>, t_s: f64) -> f64 {
+    let length = d.route.length_m();
+    ((t_s - d.start_time_s).max(0.0) * d.route.speed_m_per_s()).min(length)
+}
+
+/// How long a scenario's render lasts (s): its animation (the last keyframe's time); with a
+/// route, at least until the truck reaches the route's end (start time + length / speed,
+/// the length with the corners rounded).
+pub fn render_duration_s(sc: &Scenario) -> Result<f64, JobError> {
+    let animation_s = sc.animation.duration_s();
+    let Some(spec) = &sc.route else {
+        return Ok(animation_s);
+    };
+    let route = route_of(sc)?;
+    Ok(animation_s.max(spec.start_time_s + route.duration_s()))
+}
+
+/// One frame's physics: the pose alone, or a route step (one at a time: their sizes do not
+/// matter).
+#[allow(clippy::large_enum_variant)]
+enum Solved<'a> {
+    Pose(crate::physics::PoseResult),
+    Route(DriveStep<'a>),
+}
+
+impl Solved<'_> {
+    fn result(&self) -> &crate::physics::PoseResult {
+        match self {
+            Solved::Pose(r) => r,
+            Solved::Route(s) => &s.result,
+        }
+    }
+}
+
+/// Solves the frames of a render in order from 0: [`solve_at`], or one
+/// [`Driver::step_at`] per frame along the route (the ruts kept here).
+struct Frames<'a> {
     fps: f64,
-) -> Result<(f64, crate::physics::PoseResult), JobError> {
-    let t = frame as f64 / fps;
-    let pose = (job.pose_at)(t);
-    let r = solve_pose(job.machine, &pose).map_err(|source| JobError::Solve {
-        frame,
-        time_s: t,
-        source,
-    })?;
-    Ok((t, r))
+    machine: &'a Machine,
+    pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+    route: Option<(Drive<'a>, Driver<'a>, RutField)>,
+}
+
+impl<'a> Frames<'a> {
+    fn new(
+        fps: f64,
+        machine: &'a Machine,
+        pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+        route: Option<&Drive<'a>>,
+    ) -> Result<Self, JobError> {
+        let route = match route {
+            None => None,
+            Some(d) => {
+                let driver = Driver::new(*d).map_err(|source| JobError::Drive {
+                    frame: 0,
+                    time_s: 0.0,
+                    source,
+                })?;
+                Some((*d, driver, virgin_ground()?))
+            }
+        };
+        Ok(Self {
+            fps,
+            machine,
+            pose_at,
+            route,
+        })
+    }
+
+    /// Frame `frame` (the next in order).
+    fn solve(&mut self, frame: usize) -> Result<(f64, Solved<'a>), JobError> {
+        let t = frame as f64 / self.fps;
+        let Some((d, driver, ruts)) = &mut self.route else {
+            let r =
+                solve_pose(self.machine, &(self.pose_at)(t)).map_err(|source| JobError::Solve {
+                    frame,
+                    time_s: t,
+                    source,
+                })?;
+            return Ok((t, Solved::Pose(r)));
+        };
+        let s = route_distance_at_m(d, t);
+        let step = driver
+            .step_at(s, t, ruts)
+            .map_err(|source| JobError::Drive {
+                frame,
+                time_s: t,
+                source,
+            })?;
+        Ok((t, Solved::Route(step)))
+    }
+
+    fn ruts(&self) -> Option<&RutField> {
+        self.route.as_ref().map(|r| &r.2)
+    }
 }
 
 /// Finds the colour scale of a render: the scenario's fixed range, or the range of the
@@ -355,14 +454,20 @@ impl ScaleFinder {
 
 /// The colour scale: the scenario's fixed range, or the whole animation's range of the
 /// colour-by value over the wheels in contact (so that it is the same for any `--frames`).
-fn color_scale(job: &RenderJob<'_>, count: usize, fps: f64) -> Result<ColorScale, JobError> {
+fn color_scale(
+    job: &RenderJob<'_>,
+    route: Option<&Drive<'_>>,
+    count: usize,
+    fps: f64,
+) -> Result<ColorScale, JobError> {
     if let Some(scale) = ScaleFinder::fixed(&job.render) {
         return Ok(scale);
     }
     let mut finder = ScaleFinder::new(&job.render);
+    let mut frames = Frames::new(fps, job.machine, job.pose_at, route)?;
     for i in 0..count {
-        let (_, r) = solve_at(job, i, fps)?;
-        finder.add(&r);
+        let (_, r) = frames.solve(i)?;
+        finder.add(r.result());
     }
     Ok(finder.scale())
 }
@@ -474,6 +579,35 @@ fn render_scenario_keeping(
     opts: &JobOptions<'_>,
     keep: bool,
 ) -> Result<RenderRecords, JobError> {
+    with_scenario_drive(sc, |drive| render_scenario_on(sc, opts, keep, drive))?
+}
+
+/// Runs `f` with the scenario's [`Drive`] (its terrain or the plane `z = 0`, soil map, route,
+/// start time and `[animation]` keyframes), `None` for a scenario without a `[route]`.
+fn with_scenario_drive<T>(
+    sc: &Scenario,
+    f: impl FnOnce(Option<&Drive<'_>>) -> T,
+) -> Result<T, JobError> {
+    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let route = sc.route.as_ref().map(|_| route_of(sc)).transpose()?;
+    let flat = Terrain::default();
+    let drive = route.as_ref().map(|route| Drive {
+        machine: &sc.machine,
+        surface: sc.terrain.as_deref().unwrap_or(&flat),
+        soil_map: sc.soil_map.as_deref(),
+        route,
+        start_time_s: sc.route.as_ref().map_or(0.0, |r| r.start_time_s),
+        pose_at: &pose_at,
+    });
+    Ok(f(drive.as_ref()))
+}
+
+fn render_scenario_on(
+    sc: &Scenario,
+    opts: &JobOptions<'_>,
+    keep: bool,
+    drive: Option<&Drive<'_>>,
+) -> Result<RenderRecords, JobError> {
     let pose_at = |t: f64| sc.animation.pose_at(t);
     let job = RenderJob {
         name: sc.name.clone(),
@@ -482,7 +616,7 @@ fn render_scenario_keeping(
         machine: &sc.machine,
         render: sc.render,
         margin_threshold_m: sc.safety.margin_threshold_m(),
-        duration_s: sc.animation.duration_s(),
+        duration_s: render_duration_s(sc)?,
         creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
         pose_at: &pose_at,
         frames: opts.frames,
@@ -490,7 +624,7 @@ fn render_scenario_keeping(
         adapter: opts.adapter,
         video: opts.video,
     };
-    run_job(&job, opts.max_frames, opts.progress, keep)
+    run_job(&job, drive, opts.max_frames, opts.progress, keep)
 }
 
 /// Runs the job, refusing an animation of more than `max_frames` frames before any work,
@@ -500,12 +634,13 @@ pub fn run_reporting(
     max_frames: usize,
     progress: Progress<'_>,
 ) -> Result<RunRecord, JobError> {
-    run_job(job, max_frames, progress, false).map(|r| r.run)
+    run_job(job, None, max_frames, progress, false).map(|r| r.run)
 }
 
 /// The job; with `keep`, the frames' records and the event frames' thumbnails are kept.
 fn run_job(
     job: &RenderJob<'_>,
+    route: Option<&Drive<'_>>,
     max_frames: usize,
     progress: Progress<'_>,
     keep: bool,
@@ -534,8 +669,8 @@ fn run_job(
     for dir in [&job.out_dir, &frames_dir] {
         super::remove_stale_partials(dir)?;
     }
-    let scale = color_scale(job, count, fps)?;
-    let mut builder = SceneBuilder::new(
+    let scale = color_scale(job, route, count, fps)?;
+    let builder = SceneBuilder::new(
         job.machine,
         SceneSettings {
             color: scale,
@@ -545,6 +680,11 @@ fn run_job(
             margin_threshold_m: job.margin_threshold_m,
         },
     );
+    let mut builder = match route {
+        Some(d) => builder.with_terrain(TerrainScene::for_drive(d)),
+        None => builder,
+    };
+    let mut solver = Frames::new(fps, job.machine, job.pose_at, route)?;
     let (w, h) = (spec.width_px(), spec.height_px());
     // Which frames need drawing; the GPU opens only if some do.
     let missing: Vec<bool> = (first..end)
@@ -587,9 +727,9 @@ fn run_job(
     let loop_result = (|| -> Result<(), JobError> {
         // Replay the history before the range so that the ruts are right.
         for i in 0..first {
-            let (t, r) = solve_at(job, i, fps)?;
-            builder.advance(t, &r);
-            track.step(i, t, &r);
+            let (t, solved) = solver.solve(i)?;
+            advance(&mut builder, t, &solved);
+            track.step(i, t, solved.result());
         }
         // One frame in flight: frame i is drawn while frame i-1 is read back, overlaid and
         // handed to the encoders.
@@ -622,10 +762,15 @@ fn run_job(
         };
         for i in first..end {
             let t0 = Instant::now();
-            let (t, r) = solve_at(job, i, fps)?;
-            builder.advance(t, &r);
-            let fired = track.step(i, t, &r);
-            let record = FrameRecord::new(i, t, &r).with_events(&fired);
+            let (t, solved) = solver.solve(i)?;
+            advance(&mut builder, t, &solved);
+            let r = solved.result();
+            let fired = track.step(i, t, r);
+            let record = match &solved {
+                Solved::Route(step) => FrameRecord::on_route(i, step),
+                Solved::Pose(r) => FrameRecord::new(i, t, r),
+            }
+            .with_events(&fired);
             events.extend(record.events.iter().cloned());
             data.push(&record)?;
             let thumb = keep && !record.events.is_empty();
@@ -637,7 +782,10 @@ fn run_job(
             let path = png::frame_path(&frames_dir, i);
             match (&mut renderer, missing[i - first]) {
                 (Some(renderer), true) => {
-                    let mut scene = builder.scene(t, &r);
+                    let mut scene = match (&solved, solver.ruts()) {
+                        (Solved::Route(step), Some(ruts)) => builder.scene_on_route(step, ruts),
+                        _ => builder.scene(t, r),
+                    };
                     scene.overlay.banner = track.banner_at(i);
                     let t2 = Instant::now();
                     times.scene += t2 - t1;
@@ -741,6 +889,14 @@ fn run_job(
     })
 }
 
+/// Moves the builder to this frame: the soil patches, or the route's paint and chase camera.
+fn advance(builder: &mut SceneBuilder, t: f64, solved: &Solved<'_>) {
+    match solved {
+        Solved::Pose(r) => builder.advance(t, r),
+        Solved::Route(step) => builder.advance_on_route(step),
+    }
+}
+
 /// What [`render_alone`] measured.
 #[derive(Debug, Clone)]
 pub struct RenderAlone {
@@ -790,6 +946,15 @@ pub fn render_alone(
     frames: std::ops::Range<usize>,
     adapter: AdapterChoice,
 ) -> Result<RenderAlone, JobError> {
+    with_scenario_drive(sc, |drive| render_alone_on(sc, frames, adapter, drive))?
+}
+
+fn render_alone_on(
+    sc: &Scenario,
+    frames: std::ops::Range<usize>,
+    adapter: AdapterChoice,
+    drive: Option<&Drive<'_>>,
+) -> Result<RenderAlone, JobError> {
     let spec = &sc.render;
     let mut renderer = Renderer::new(RenderOptions {
         width_px: spec.width_px(),
@@ -798,38 +963,41 @@ pub fn render_alone(
         adapter,
     })?;
     let scale = ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0);
-    let mut builder = SceneBuilder::new(
+    let builder = SceneBuilder::new(
         &sc.machine,
         SceneSettings {
             color: scale,
             camera: *spec.camera(),
             creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
-            duration_s: sc.animation.duration_s(),
+            duration_s: render_duration_s(sc)?,
             margin_threshold_m: sc.safety.margin_threshold_m(),
         },
     );
-    let solve = |i: usize| {
-        let t = i as f64 / spec.fps();
-        solve_pose(&sc.machine, &sc.animation.pose_at(t))
-            .map(|r| (t, r))
-            .map_err(|source| JobError::Solve {
-                frame: i,
-                time_s: t,
-                source,
-            })
+    let mut builder = match drive {
+        Some(d) => builder.with_terrain(TerrainScene::for_drive(d)),
+        None => builder,
+    };
+    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let mut solver = Frames::new(spec.fps(), &sc.machine, &pose_at, drive)?;
+    let scene_of = |builder: &SceneBuilder, solver: &Frames<'_>, t: f64, solved: &Solved<'_>| match (
+        solved,
+        solver.ruts(),
+    ) {
+        (Solved::Route(step), Some(ruts)) => builder.scene_on_route(step, ruts),
+        _ => builder.scene(t, solved.result()),
     };
     // Warm up: the first frame compiles the pipelines (hundreds of ms on lavapipe).
-    let (_, r0) = solve(0)?;
-    builder.advance(0.0, &r0);
-    std::hint::black_box(renderer.render_3d(&builder.scene(0.0, &r0))?);
+    let (t0, s0) = solver.solve(0)?;
+    advance(&mut builder, t0, &s0);
+    std::hint::black_box(renderer.render_3d(&scene_of(&builder, &solver, t0, &s0))?);
     let mut render_s = 0.0;
     let mut triangles = 0;
     let cpu0 = process_cpu_s();
     let t_all = Instant::now();
     for i in frames {
-        let (t, r) = solve(i)?;
-        builder.advance(t, &r);
-        let scene = builder.scene(t, &r);
+        let (t, solved) = solver.solve(i)?;
+        advance(&mut builder, t, &solved);
+        let scene = scene_of(&builder, &solver, t, &solved);
         triangles = scene.triangle_count();
         let t0 = Instant::now();
         let img = renderer.render_3d(&scene)?;

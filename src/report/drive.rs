@@ -75,32 +75,66 @@ pub struct DriveRecord {
     pub events: Vec<EventRecord>,
 }
 
-impl DriveRecord {
-    pub fn new(s: &DriveStep<'_>, events: &[Event]) -> Self {
+/// Where the truck stands at a route step, as [`DriveRecord`] and the frames of a route render
+/// (`frames.json`) name it: the one builder of these keys.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoutePlaceRecord {
+    pub route_distance_m: f64,
+    /// The truck frame origin (ground under the rear axle centre), world x, y, z (m).
+    pub position_m: [f64; 3],
+    /// From east, counter-clockwise (deg), unwrapped along the route.
+    pub heading_deg: f64,
+    /// The fitted plane's inclination: positive nose up (deg).
+    pub pitch_deg: f64,
+    /// The fitted plane's side tilt: positive when the left side is lower (deg).
+    pub roll_deg: f64,
+}
+
+impl RoutePlaceRecord {
+    pub fn of(s: &DriveStep<'_>) -> Self {
         Self {
-            step: s.index,
             route_distance_m: s.route_distance_m,
-            time_s: s.time_s,
             position_m: s.position_in_world.to_array(),
             heading_deg: s.heading_rad.to_degrees(),
             pitch_deg: s.result.ground.inclination_rad.to_degrees(),
             roll_deg: s.result.ground.side_tilt_rad.to_degrees(),
+        }
+    }
+}
+
+/// The four wheels' ground records of a step, in [`WheelId::ALL`] order (`route.json`'s and
+/// `frames.json`'s `ground`).
+pub fn wheel_ground_records(s: &DriveStep<'_>) -> Vec<WheelGroundRecord> {
+    WheelId::ALL
+        .iter()
+        .map(|&w| {
+            let g = &s.wheels[w.index()];
+            WheelGroundRecord {
+                name: w.name(),
+                ground_elevation_m: g.ground_point_in_world.z,
+                soil: g.soil.name.clone(),
+                rut_depth_before_m: g.pass.rut_depth_m,
+                ground_offset_m: g.ground_offset_m,
+                virgin_sinkage_m: g.pass.virgin_sinkage_m,
+                in_rut: g.pass.in_rut,
+            }
+        })
+        .collect()
+}
+
+impl DriveRecord {
+    pub fn new(s: &DriveStep<'_>, events: &[Event]) -> Self {
+        let place = RoutePlaceRecord::of(s);
+        Self {
+            step: s.index,
+            route_distance_m: place.route_distance_m,
+            time_s: s.time_s,
+            position_m: place.position_m,
+            heading_deg: place.heading_deg,
+            pitch_deg: place.pitch_deg,
+            roll_deg: place.roll_deg,
             solve: SolveRecord::from(&s.result),
-            ground: WheelId::ALL
-                .iter()
-                .map(|&w| {
-                    let g = &s.wheels[w.index()];
-                    WheelGroundRecord {
-                        name: w.name(),
-                        ground_elevation_m: g.ground_point_in_world.z,
-                        soil: g.soil.name.clone(),
-                        rut_depth_before_m: g.pass.rut_depth_m,
-                        ground_offset_m: g.ground_offset_m,
-                        virgin_sinkage_m: g.pass.virgin_sinkage_m,
-                        in_rut: g.pass.in_rut,
-                    }
-                })
-                .collect(),
+            ground: wheel_ground_records(s),
             events: events.iter().cloned().map(EventRecord::from).collect(),
         }
     }

@@ -24,9 +24,13 @@ use super::camera::{camera_for, Framing};
 use super::colormap::{quantity, wheel_value, ColorScale};
 use super::mesh::{Layer, Material, Mesh};
 use super::soil::{ground_mesh, Imprint, Patch, Rect};
+use super::terrain::TerrainScene;
+use super::Camera;
 use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
 use crate::events::{Event, EventKind};
 use crate::physics::stability::support_polygon;
+use crate::physics::terrain::drive::DriveStep;
+use crate::physics::terrain::ruts::{Footprint, RutField};
 use crate::physics::{Machine, PoseResult, ShapeKind, Solid, WheelId, WheelResult};
 use crate::scenario::settings::CameraSettings;
 
@@ -81,6 +85,39 @@ pub struct SceneBuilder {
     /// Rotation of the ground slope: world_from_ground.
     world_from_ground: Mat3,
     travel_m: f32,
+    /// A route render's terrain, ruts and chase camera.
+    route: Option<RouteScene>,
+}
+
+/// The world-placed half of a route render's scene.
+#[derive(Debug, Clone)]
+struct RouteScene {
+    terrain: TerrainScene,
+    /// The chase camera's smoothed target (world, m) and heading (rad), and the clock of the
+    /// last step.
+    chase: Option<(Vec3, f32, f64)>,
+}
+
+/// How fast the chase camera follows (s): exponential smoothing of its target and heading.
+pub const CHASE_TAU_S: f64 = 0.8;
+
+/// Where a route step puts the scene's ground frame (the truck frame before the body's drop):
+/// `translate(position) * rot_z(heading) * attitude(pitch, roll)`, the attitude as the physics
+/// has it ([`world_from_ground`]).
+pub fn world_from_step(step: &DriveStep<'_>) -> Affine3A {
+    let rot = DMat3::from_rotation_z(step.heading_rad) * world_from_ground(&step.result.ground);
+    Affine3A::from_mat3_translation(rot.as_mat3(), step.position_in_world.as_vec3())
+}
+
+/// What places a frame in the world (a route frame).
+struct Placement<'s> {
+    world_from_ground: Affine3A,
+    /// Each wheel's ground point above the fitted plane, `e_i` (m).
+    offsets_m: [f32; 4],
+    /// Wheel turn (rad): route distance over the rolling radius, per wheel.
+    turned_rad: [f32; 4],
+    ruts: &'s RutField,
+    camera: Camera,
 }
 
 fn v3(d: DVec3) -> Vec3 {
@@ -216,7 +253,115 @@ impl SceneBuilder {
             },
             world_from_ground,
             travel_m: 0.0,
+            route: None,
         }
+    }
+
+    /// A builder for a route render: the scene is placed in the world on `terrain` (see
+    /// [`SceneBuilder::advance_on_route`] and [`SceneBuilder::scene_on_route`]).
+    pub fn with_terrain(mut self, terrain: TerrainScene) -> Self {
+        self.route = Some(RouteScene {
+            terrain,
+            chase: None,
+        });
+        self
+    }
+
+    /// The route render's terrain, if any.
+    pub fn terrain(&self) -> Option<&TerrainScene> {
+        self.route.as_ref().map(|r| &r.terrain)
+    }
+
+    /// A route frame's step, in order from frame 0 (drawn or not): paints the wheels'
+    /// footprints with their colour-by value and moves the chase camera.
+    pub fn advance_on_route(&mut self, step: &DriveStep<'_>) {
+        let color_by = self.settings.color.color_by;
+        let framing = self.framing;
+        let Some(route) = self.route.as_mut() else {
+            return;
+        };
+        for (w, g) in step.result.wheels.iter().zip(&step.wheels) {
+            if !(w.in_contact && w.tire.contact_length_m > 0.0 && w.tire.contact_width_m > 0.0) {
+                continue;
+            }
+            if let Ok(fp) = Footprint::of_tire(
+                g.ground_point_in_world.truncate(),
+                step.heading_rad,
+                &w.tire,
+            ) {
+                route
+                    .terrain
+                    .paint(&fp, w.tire.sinkage_m, wheel_value(color_by, w));
+            }
+        }
+        let target = chase_target(&framing, step);
+        let heading = step.heading_rad as f32;
+        route.chase = Some(match route.chase {
+            None => (target, heading, step.time_s),
+            Some((t0, h0, time0)) => {
+                let dt = (step.time_s - time0).max(0.0);
+                let a = (1.0 - (-dt / CHASE_TAU_S).exp()) as f32;
+                (t0 + (target - t0) * a, h0 + (heading - h0) * a, step.time_s)
+            }
+        });
+    }
+
+    /// The scene of a route frame: the truck placed in the world by `step`, on the terrain
+    /// with `ruts` cut into it, seen by the chase camera ([`SceneBuilder::advance_on_route`]
+    /// must have had this step). A builder without terrain draws the step's result alone.
+    pub fn scene_on_route(&self, step: &DriveStep<'_>, ruts: &RutField) -> Scene {
+        let Some(route) = self.route.as_ref() else {
+            return self.scene(step.time_s, &step.result);
+        };
+        let (target, heading, _) = route.chase.unwrap_or((
+            chase_target(&self.framing, step),
+            step.heading_rad as f32,
+            step.time_s,
+        ));
+        let fov = (self.settings.camera.fov_deg() as f32).to_radians();
+        let dist = self.framing.radius_m / (0.5 * fov).sin() * 0.66;
+        let back = Vec3::new(-1.0, -0.7, 0.55).normalize();
+        let offset = Quat::from_rotation_z(heading) * back * dist;
+        let camera = Camera {
+            eye: target + offset,
+            target,
+            up: Vec3::Z,
+            fov_y_rad: fov,
+            near_m: 0.1,
+            far_m: 600.0,
+        };
+        let turned_rad = std::array::from_fn(|i| {
+            let id = WheelId::ALL[i];
+            let r = self.machine.tire_of(id).radius_m();
+            let w = &step.result.wheels[id.index()];
+            // The rolling radius: the centre's height over the contact flat.
+            let rolling = (r - w.tire.deflection_m).max(0.2 * r);
+            (step.route_distance_m / rolling) as f32
+        });
+        let place = Placement {
+            world_from_ground: world_from_step(step),
+            offsets_m: step.wheels.map(|w| w.ground_offset_m as f32),
+            turned_rad,
+            ruts,
+            camera,
+        };
+        self.compose(step.time_s, &step.result, Some(place))
+    }
+
+    /// The drawn contact point of each wheel in the world (the tire's lowest point: the ground
+    /// point sunk by the sinkage) at a route step, in [`WheelId::ALL`] order; `None` for a
+    /// lifted wheel.
+    pub fn wheel_contacts_on_route(&self, step: &DriveStep<'_>) -> [Option<Vec3>; 4] {
+        let wfg = world_from_step(step);
+        std::array::from_fn(|i| {
+            let w = &step.result.wheels[i];
+            if !w.in_contact {
+                return None;
+            }
+            let c = self.machine.wheels[w.id.index()].contact_in_truck.as_vec2();
+            let e = step.wheels[w.id.index()].ground_offset_m as f32;
+            Some(wfg.transform_point3(Vec3::new(c.x, c.y, e - w.tire.sinkage_m as f32)))
+        })
     }
 
     pub fn settings(&self) -> &SceneSettings {
@@ -263,24 +408,31 @@ impl SceneBuilder {
 
     /// The scene of one frame.
     pub fn scene(&self, t_s: f64, result: &PoseResult) -> Scene {
+        self.compose(t_s, result, None)
+    }
+
+    fn compose(&self, t_s: f64, result: &PoseResult, place: Option<Placement<'_>>) -> Scene {
         let mut ground = Mesh::new(Layer::Ground);
         let mut solid = Mesh::new(Layer::Solid);
         let mut overlay = Mesh::new(Layer::Overlay);
         let mut labels = Vec::new();
         let scale = self.settings.color;
-        let stain = |v: f32| scale.linear(v as f64);
-        for p in &self.patches {
-            p.mesh(lin(SOIL_SRGB), &stain, &mut ground);
+        if place.is_none() {
+            let stain = |v: f32| scale.linear(v as f64);
+            for p in &self.patches {
+                p.mesh(lin(SOIL_SRGB), &stain, &mut ground);
+            }
+            let holes: Vec<Rect> = self.patches.iter().map(|p| p.rect).collect();
+            ground_mesh(
+                &holes,
+                150.0,
+                self.framing.centre,
+                lin(GROUND_SRGB),
+                &mut ground,
+            );
         }
-        let holes: Vec<Rect> = self.patches.iter().map(|p| p.rect).collect();
-        ground_mesh(
-            &holes,
-            150.0,
-            self.framing.centre,
-            lin(GROUND_SRGB),
-            &mut ground,
-        );
-        let world_from_truck = self.world_from_truck(result);
+        let offsets = place.as_ref().map_or([0.0; 4], |p| p.offsets_m);
+        let world_from_truck = self.world_from_truck(result, &offsets);
         for part in &self.machine.parts {
             add_solid(&mut solid, world_from_truck, part);
         }
@@ -298,6 +450,7 @@ impl SceneBuilder {
             );
         }
         for w in &result.wheels {
+            let i = w.id.index();
             self.add_wheel(
                 &mut solid,
                 &mut overlay,
@@ -305,6 +458,7 @@ impl SceneBuilder {
                 world_from_truck,
                 w,
                 result,
+                (offsets[i], place.as_ref().map(|p| p.turned_rad[i])),
             );
         }
         self.add_cog_and_polygon(&mut overlay, world_from_truck, result);
@@ -341,6 +495,36 @@ impl SceneBuilder {
         });
         let mut meshes = vec![ground, solid, overlay];
         meshes.extend(ghost);
+        if let Some(place) = place {
+            let root = place.world_from_ground;
+            for m in &mut meshes {
+                for v in &mut m.vertices {
+                    v.position = root.transform_point3(Vec3::from(v.position)).to_array();
+                    v.normal = root.transform_vector3(Vec3::from(v.normal)).to_array();
+                }
+            }
+            for l in &mut labels {
+                l.at_world = root.transform_point3(l.at_world);
+            }
+            if let Some(route) = &self.route {
+                let near = place.camera.target.truncate().as_dvec2();
+                meshes[0] = (**route.terrain.static_mesh()).clone();
+                meshes.push(route.terrain.rut_mesh(place.ruts, &scale, near));
+            }
+            let shadow_centre = root.transform_point3(self.framing.centre);
+            return Scene {
+                meshes,
+                camera: place.camera,
+                lighting: Lighting::default(),
+                shadow_bounds: (shadow_centre, self.framing.radius_m * 1.1),
+                overlay: Overlay {
+                    panel: self.panel(t_s, result, tipping.as_ref()),
+                    banner: None,
+                    labels,
+                    color_bar: Some(self.color_bar()),
+                },
+            };
+        }
         let root = self.world_from_ground;
         for m in &mut meshes {
             for v in &mut m.vertices {
@@ -414,14 +598,16 @@ impl SceneBuilder {
 
     /// Ground frame from truck frame: creep translation, then the body lowered and tilted onto
     /// the plane through the drops (sinkage + deflection) of the wheels in contact.
-    fn world_from_truck(&self, result: &PoseResult) -> Affine3A {
+    /// On a route, `offsets_m` (`e_i`) raise each wheel's ground point off the plane.
+    fn world_from_truck(&self, result: &PoseResult, offsets_m: &[f32; 4]) -> Affine3A {
         let pts: Vec<(f32, f32, f32)> = result
             .wheels
             .iter()
             .filter(|w| w.in_contact)
             .map(|w| {
                 let c = self.machine.wheels[w.id.index()].contact_in_truck.as_vec2();
-                (c.x, c.y, (w.tire.sinkage_m + w.tire.deflection_m) as f32)
+                let drop = (w.tire.sinkage_m + w.tire.deflection_m) as f32;
+                (c.x, c.y, drop - offsets_m[w.id.index()])
             })
             .collect();
         let (a, b, c) = fit_plane(&pts);
@@ -438,12 +624,13 @@ impl SceneBuilder {
         world_from_truck: Affine3A,
         w: &WheelResult,
         result: &PoseResult,
+        (offset_m, turned_rad): (f32, Option<f32>),
     ) {
         let wheel = &self.machine.wheels[w.id.index()];
         let tire = self.machine.tire_of(w.id);
         let r = tire.radius_m() as f32;
         let c = wheel.contact_in_truck.as_vec2();
-        let ground_contact = Vec3::new(c.x + self.travel_m, c.y, 0.0);
+        let ground_contact = Vec3::new(c.x + self.travel_m, c.y, offset_m);
         let (centre, deflection) = if w.in_contact {
             let drop = (w.tire.sinkage_m + w.tire.deflection_m) as f32;
             (
@@ -468,7 +655,15 @@ impl SceneBuilder {
             vec![0.0]
         };
         for dy in offsets {
-            solid.add_tire(centre + Vec3::Y * dy, r, sw, deflection, tread, 40);
+            solid.add_tire_turned(
+                centre + Vec3::Y * dy,
+                r,
+                sw,
+                deflection,
+                tread,
+                40,
+                turned_rad,
+            );
         }
         let outward = if c.y >= 0.0 { 1.0 } else { -1.0 };
         let side = Vec3::Y * outward * (0.5 * outer_width_m(tire) + 0.18);
@@ -712,8 +907,14 @@ fn add_box_edges(mesh: &mut Mesh, world_from_local: Affine3A, s: &Solid) {
     }
 }
 
+/// What the chase camera looks at: the truck's framing centre, a little up, placed by the step.
+fn chase_target(framing: &Framing, step: &DriveStep<'_>) -> Vec3 {
+    let up = Vec3::Z * 0.18 * framing.radius_m;
+    world_from_step(step).transform_point3(framing.centre) + up
+}
+
 /// Width of the position's outer tire edges (m): a dual pair is two tires and a gap.
-fn outer_width_m(tire: &crate::physics::Tire) -> f32 {
+pub(super) fn outer_width_m(tire: &crate::physics::Tire) -> f32 {
     let sw = tire.single_section_width_m as f32;
     if tire.dual {
         2.0 * sw + DUAL_GAP_M

@@ -225,6 +225,31 @@ impl Mesh {
         tread_rgb: [f32; 3],
         segments: u32,
     ) {
+        self.add_tire_turned(
+            centre,
+            radius_m,
+            width_m,
+            deflection_m,
+            tread_rgb,
+            segments,
+            None,
+        );
+    }
+
+    /// [`Mesh::add_tire`]; with `turned_rad`, five dark spokes on each rim disc, turned by that
+    /// angle about the axle (positive: the top moves towards +x, rolling forward), so that the
+    /// wheel is seen to roll.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_tire_turned(
+        &mut self,
+        centre: Vec3,
+        radius_m: f32,
+        width_m: f32,
+        deflection_m: f32,
+        tread_rgb: [f32; 3],
+        segments: u32,
+        turned_rad: Option<f32>,
+    ) {
         let flat = (radius_m - deflection_m.max(0.0)).max(0.2 * radius_m);
         // Local frame: x forward, y = -(world z) so the profile lies in world x-z, z = world y.
         let world_from_local = Affine3A::from_cols(
@@ -269,6 +294,24 @@ impl Mesh {
                 (Vec3::new(r * c, r * s, 0.0), Vec3::new(c, s, 0.0))
             };
             self.add_prism(local, -0.003, 0.003, 20, disc, rim, Material::Lit);
+            if let Some(angle) = turned_rad {
+                let hub = centre + Vec3::Y * side * (hw + 0.012);
+                for k in 0..5 {
+                    let a = angle + std::f32::consts::TAU * k as f32 / 5.0;
+                    let dir = Vec3::new(a.sin(), 0.0, a.cos());
+                    self.add_bar(
+                        hub + dir * 0.08 * radius_m,
+                        hub + dir * (r - 0.02),
+                        0.035,
+                        [0.03, 0.03, 0.035],
+                        Material::Lit,
+                    );
+                }
+                // The tread: a pale block on the tire's side, turning with it.
+                let dir = Vec3::new(angle.sin(), 0.0, angle.cos());
+                let at = centre + Vec3::Y * side * (hw + 0.006) + dir * (0.85 * radius_m);
+                self.add_marker(at, 0.06, [0.85, 0.85, 0.8], Material::Lit);
+            }
         }
     }
 

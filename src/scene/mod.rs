@@ -15,6 +15,7 @@ pub mod camera;
 pub mod colormap;
 pub mod mesh;
 pub mod soil;
+pub mod terrain;
 
 pub use build::{
     event_banner, SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_HYPOTHETICAL_SRGB,

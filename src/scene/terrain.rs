@@ -1,0 +1,391 @@
+//! The ground of a route render: the terrain as a heightfield mesh coloured by the soil map,
+//! and the ruts cut into it along the wheels' tracks.
+//!
+//! [`TerrainScene::build`] samples the [`Surface`] once per render on a coarse grid (cells of
+//! [`COARSE_CELL_M`], or coarser so that a side has at most [`MAX_COARSE_CELLS`] cells) over the
+//! route's swept band plus [`MARGIN_M`], clipped to the terrain's extent. Vertex colours are the
+//! soil's ([`soil_linear_rgb`]: one deterministic colour per soil name; the scenario's soil
+//! outside the map), shaded a little by slope ([`slope_shade`]).
+//!
+//! The coarse cells the wheels will cross (known from the route before the first frame) are
+//! left out of that static mesh: the rut mesh fills them every frame with
+//! [`FINE_PER_COARSE`]² finer cells whose corners are at `H(x, y)` (the exact surface inside a
+//! coarse cell, the coarse edge's straight line on its border so that there are no cracks)
+//! minus the [`RutField`]'s depth there (the physics' deepest sinkage, read, never
+//! recomputed). A fine cell a wheel has pressed is coloured by the colour-by value (rolling
+//! resistance by default) of the deepest pass over it, painted from each step's footprint
+//! ([`TerrainScene::paint`]): a scene-side record of results, not physics. Only track cells
+//! within [`NEAR_M`] of the truck get the fine rut mesh; farther ones are one quad each.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use glam::{DVec2, Vec3};
+
+use super::colormap::ColorScale;
+use super::mesh::{Layer, Material, Mesh};
+use crate::physics::terrain::drive::Drive;
+use crate::physics::terrain::route::Route;
+use crate::physics::terrain::ruts::{Footprint, RutField};
+use crate::physics::terrain::soil_map::SoilMap;
+use crate::physics::terrain::Surface;
+
+/// Coarse terrain cell (m).
+pub const COARSE_CELL_M: f64 = 0.5;
+/// At most this many coarse cells along a side (a larger band gets coarser cells).
+pub const MAX_COARSE_CELLS: usize = 1024;
+/// Fine rut cells per coarse cell along a side.
+pub const FINE_PER_COARSE: usize = 5;
+/// Terrain drawn around the route's swept band (m).
+pub const MARGIN_M: f64 = 15.0;
+/// Track cells nearer than this to the truck get the fine rut mesh (m).
+pub const NEAR_M: f64 = 45.0;
+/// Route samples for the track band, at most this far apart (m).
+const TRACK_SAMPLE_M: f64 = 0.25;
+
+/// FNV-1a of a name: the seed of its colour.
+fn name_hash(name: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in name.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// The colour of a soil, by name (linear RGB): an earthy hue (brown to olive), the same for
+/// the same name in every render.
+pub fn soil_linear_rgb(name: &str) -> [f32; 3] {
+    let h = name_hash(name);
+    let unit = |shift: u32| ((h >> shift) & 0xffff) as f32 / 65535.0;
+    let hue = 15.0 + 95.0 * unit(0);
+    let sat = 0.28 + 0.30 * unit(16);
+    let val = 0.42 + 0.30 * unit(32);
+    let srgb = hsv_to_srgb(hue, sat, val);
+    super::colormap::srgb_to_linear(srgb)
+}
+
+fn hsv_to_srgb(hue_deg: f32, s: f32, v: f32) -> [u8; 3] {
+    let c = v * s;
+    let hp = hue_deg / 60.0;
+    let x = c * (1.0 - (hp % 2.0 - 1.0).abs());
+    let (r, g, b) = match hp as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = v - c;
+    [r, g, b].map(|k| ((k + m) * 255.0).round().clamp(0.0, 255.0) as u8)
+}
+
+/// The subtle slope shading of the terrain's colour: 1 on the level, darker on steeper ground
+/// (`normal_z` the unit normal's vertical component).
+pub fn slope_shade(normal_z: f32) -> f32 {
+    0.80 + 0.20 * normal_z.clamp(0.0, 1.0).powi(4)
+}
+
+/// The terrain and its rut cells for one render.
+#[derive(Debug, Clone)]
+pub struct TerrainScene {
+    /// World XY of coarse node (0, 0) (m).
+    origin: DVec2,
+    /// Coarse cell side (m).
+    cell_m: f64,
+    /// Coarse cells along x and y.
+    cols: usize,
+    rows: usize,
+    /// The static mesh: every coarse cell but the track's.
+    mesh: Arc<Mesh>,
+    /// The track's coarse cells, with their fine nodes' base heights and colours.
+    track: Vec<TrackCell>,
+    /// Deepest pass painted per fine cell: (colour-by value, sinkage (m)).
+    paint: HashMap<(i64, i64), (f32, f32)>,
+}
+
+#[derive(Debug, Clone)]
+struct TrackCell {
+    col: usize,
+    row: usize,
+    /// `(FINE_PER_COARSE + 1)²` nodes, row-major from the cell's min corner: base height (m).
+    base_m: Vec<f32>,
+    /// Soil colour (linear RGB, shaded) per fine cell, row-major.
+    rgb: Vec<[f32; 3]>,
+}
+
+impl TerrainScene {
+    /// The terrain around `route` (wheel contacts `contacts_in_truck`, each with the half
+    /// width of its tire position `half_widths_m`), sampled once.
+    pub fn build(
+        surface: &dyn Surface,
+        soil_map: Option<&SoilMap>,
+        default_soil: &str,
+        route: &Route,
+        contacts_in_truck: &[DVec2; 4],
+        half_widths_m: &[f64; 4],
+    ) -> TerrainScene {
+        // The swept band: wheel points along the route.
+        let length = route.length_m();
+        let samples = ((length / TRACK_SAMPLE_M).ceil() as usize).clamp(1, 400_000);
+        let mut points: Vec<(DVec2, f64)> = Vec::with_capacity(4 * (samples + 1));
+        for k in 0..=samples {
+            let s = (length * k as f64 / samples as f64).min(length);
+            if let Ok(p) = route.pose_at(s) {
+                for (c, hw) in contacts_in_truck.iter().zip(half_widths_m) {
+                    points.push((p.point_in_world(*c), *hw));
+                }
+            }
+        }
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for (p, _) in &points {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if !lo.is_finite() {
+            lo = DVec2::ZERO;
+            hi = DVec2::ZERO;
+        }
+        lo -= DVec2::splat(MARGIN_M);
+        hi += DVec2::splat(MARGIN_M);
+        if let Some((a, b)) = surface.extent() {
+            lo = lo.max(a);
+            hi = hi.min(b);
+        }
+        let span = (hi - lo).max(DVec2::splat(COARSE_CELL_M));
+        let cell_m = COARSE_CELL_M.max(span.max_element() / MAX_COARSE_CELLS as f64);
+        let cols = ((span.x / cell_m).floor() as usize).max(1);
+        let rows = ((span.y / cell_m).floor() as usize).max(1);
+        let origin = lo;
+        let colour_at = |p: DVec2| -> [f32; 3] {
+            let name = soil_map
+                .and_then(|m| m.soil_at(p))
+                .map_or(default_soil, |s| s.name.as_str());
+            soil_linear_rgb(name)
+        };
+        let normal_at = |p: DVec2| -> Vec3 {
+            let g = surface.gradient(p);
+            Vec3::new(-g.x as f32, -g.y as f32, 1.0).normalize()
+        };
+        // Which coarse cells the wheels cross.
+        let mut in_track = vec![false; cols * rows];
+        for (p, hw) in &points {
+            let r = hw + 0.3;
+            let c0 = ((p.x - r - origin.x) / cell_m).floor().max(0.0) as usize;
+            let c1 = (((p.x + r - origin.x) / cell_m).floor().max(0.0) as usize).min(cols - 1);
+            let r0 = ((p.y - r - origin.y) / cell_m).floor().max(0.0) as usize;
+            let r1 = (((p.y + r - origin.y) / cell_m).floor().max(0.0) as usize).min(rows - 1);
+            for row in r0..=r1 {
+                for col in c0..=c1 {
+                    let min = origin + DVec2::new(col as f64, row as f64) * cell_m;
+                    let nearest = p.clamp(min, min + DVec2::splat(cell_m));
+                    if (nearest - *p).length() <= r {
+                        in_track[row * cols + col] = true;
+                    }
+                }
+            }
+        }
+        // The static mesh, nodes shared.
+        let node = |col: usize, row: usize| origin + DVec2::new(col as f64, row as f64) * cell_m;
+        let mut mesh = Mesh::new(Layer::Ground);
+        mesh.vertices.reserve((cols + 1) * (rows + 1));
+        let mut heights = Vec::with_capacity((cols + 1) * (rows + 1));
+        for row in 0..=rows {
+            for col in 0..=cols {
+                let p = node(col, row);
+                let z = surface.elevation_m(p);
+                heights.push(z);
+                let n = normal_at(p);
+                let shade = slope_shade(n.z);
+                let rgb = colour_at(p).map(|c| c * shade);
+                mesh.push_vertex(
+                    Vec3::new(p.x as f32, p.y as f32, z as f32),
+                    n,
+                    rgb,
+                    Material::Ground,
+                );
+            }
+        }
+        let id = |col: usize, row: usize| (row * (cols + 1) + col) as u32;
+        let mut track = Vec::new();
+        for row in 0..rows {
+            for col in 0..cols {
+                if !in_track[row * cols + col] {
+                    let (a, b, c, d) = (
+                        id(col, row),
+                        id(col + 1, row),
+                        id(col + 1, row + 1),
+                        id(col, row + 1),
+                    );
+                    mesh.indices.extend_from_slice(&[a, b, c, a, c, d]);
+                    continue;
+                }
+                let f = FINE_PER_COARSE;
+                let corner = |dc: usize, dr: usize| heights[(row + dr) * (cols + 1) + col + dc];
+                let mut base_m = Vec::with_capacity((f + 1) * (f + 1));
+                for j in 0..=f {
+                    for i in 0..=f {
+                        let (u, v) = (i as f64 / f as f64, j as f64 / f as f64);
+                        let border = i == 0 || j == 0 || i == f || j == f;
+                        let z = if border {
+                            // On the coarse edge: its straight line (the neighbours' triangles).
+                            (1.0 - u) * (1.0 - v) * corner(0, 0)
+                                + u * (1.0 - v) * corner(1, 0)
+                                + u * v * corner(1, 1)
+                                + (1.0 - u) * v * corner(0, 1)
+                        } else {
+                            surface.elevation_m(node(col, row) + DVec2::new(u, v) * cell_m)
+                        };
+                        base_m.push(z as f32);
+                    }
+                }
+                let mut rgb = Vec::with_capacity(f * f);
+                for j in 0..f {
+                    for i in 0..f {
+                        let p = node(col, row)
+                            + DVec2::new(i as f64 + 0.5, j as f64 + 0.5) * (cell_m / f as f64);
+                        rgb.push(colour_at(p).map(|c| c * slope_shade(normal_at(p).z)));
+                    }
+                }
+                track.push(TrackCell {
+                    col,
+                    row,
+                    base_m,
+                    rgb,
+                });
+            }
+        }
+        TerrainScene {
+            origin,
+            cell_m,
+            cols,
+            rows,
+            mesh: Arc::new(mesh),
+            track,
+            paint: HashMap::new(),
+        }
+    }
+
+    /// The terrain of a drive: its surface, soil map (the machine's soil elsewhere) and route,
+    /// the band of the machine's wheels.
+    pub fn for_drive(d: &Drive<'_>) -> TerrainScene {
+        let m = d.machine;
+        let contacts = m.wheels.each_ref().map(|w| w.contact_in_truck);
+        let half_widths = m
+            .wheels
+            .each_ref()
+            .map(|w| 0.5 * f64::from(super::build::outer_width_m(m.tire_of(w.id))));
+        TerrainScene::build(
+            d.surface,
+            d.soil_map,
+            &m.soil.name,
+            d.route,
+            &contacts,
+            &half_widths,
+        )
+    }
+
+    /// The static terrain mesh (built once).
+    pub fn static_mesh(&self) -> &Arc<Mesh> {
+        &self.mesh
+    }
+
+    /// The coarse cell size (m) and the number of cells along x and y.
+    pub fn grid(&self) -> (f64, usize, usize) {
+        (self.cell_m, self.cols, self.rows)
+    }
+
+    /// World XY of the terrain's min corner (m).
+    pub fn origin(&self) -> DVec2 {
+        self.origin
+    }
+
+    fn fine_m(&self) -> f64 {
+        self.cell_m / FINE_PER_COARSE as f64
+    }
+
+    /// Paints the fine cells under `footprint` with `value_si` (the colour-by value of the
+    /// wheel's pass) where this pass sinks at least as deep as the one painted before.
+    pub fn paint(&mut self, footprint: &Footprint, sinkage_m: f64, value_si: f64) {
+        if !value_si.is_finite() {
+            return;
+        }
+        let fine = self.fine_m();
+        let c = footprint.centre_in_world();
+        let r = 0.5 * footprint.length_m().hypot(footprint.width_m());
+        let i0 = ((c.x - r - self.origin.x) / fine).floor() as i64;
+        let i1 = ((c.x + r - self.origin.x) / fine).ceil() as i64;
+        let j0 = ((c.y - r - self.origin.y) / fine).floor() as i64;
+        let j1 = ((c.y + r - self.origin.y) / fine).ceil() as i64;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let p = self.origin + DVec2::new(i as f64 + 0.5, j as f64 + 0.5) * fine;
+                if footprint.contains(p) {
+                    let e = self.paint.entry((i, j)).or_insert((value_si as f32, -1.0));
+                    if sinkage_m as f32 >= e.1 {
+                        *e = (value_si as f32, sinkage_m as f32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Fine cells painted so far.
+    pub fn painted_cells(&self) -> usize {
+        self.paint.len()
+    }
+
+    /// The rut mesh of this frame: the track's cells, near `near_in_world` fine and lowered by
+    /// the rut depth, farther ones one quad each.
+    pub fn rut_mesh(&self, ruts: &RutField, scale: &ColorScale, near_in_world: DVec2) -> Mesh {
+        let mut mesh = Mesh::new(Layer::Ground);
+        let f = FINE_PER_COARSE;
+        let fine = self.fine_m();
+        for cell in &self.track {
+            let min = self.origin + DVec2::new(cell.col as f64, cell.row as f64) * self.cell_m;
+            let centre = min + DVec2::splat(0.5 * self.cell_m);
+            let node = |i: usize, j: usize| min + DVec2::new(i as f64, j as f64) * fine;
+            if (centre - near_in_world).length() > NEAR_M {
+                let corners = [(0, 0), (f, 0), (f, f), (0, f)].map(|(i, j)| {
+                    let p = node(i, j);
+                    Vec3::new(p.x as f32, p.y as f32, cell.base_m[j * (f + 1) + i])
+                });
+                let n = (corners[1] - corners[0])
+                    .cross(corners[3] - corners[0])
+                    .normalize_or_zero();
+                mesh.quad(corners, n, cell.rgb[(f / 2) * f + f / 2], Material::Ground);
+                continue;
+            }
+            let z: Vec<f32> = (0..=f)
+                .flat_map(|j| (0..=f).map(move |i| (i, j)))
+                .map(|(i, j)| cell.base_m[j * (f + 1) + i] - ruts.depth_at_m(node(i, j)) as f32)
+                .collect();
+            let gi0 = (cell.col * f) as i64;
+            let gj0 = (cell.row * f) as i64;
+            for j in 0..f {
+                for i in 0..f {
+                    let at = |i: usize, j: usize| {
+                        let p = node(i, j);
+                        Vec3::new(p.x as f32, p.y as f32, z[j * (f + 1) + i])
+                    };
+                    let corners = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+                    let n = (corners[2] - corners[0])
+                        .cross(corners[3] - corners[1])
+                        .normalize_or_zero();
+                    let key = (gi0 + i as i64, gj0 + j as i64);
+                    let rgb = match self.paint.get(&key) {
+                        Some(&(v, _)) => {
+                            let soil = cell.rgb[j * f + i];
+                            let c = scale.linear(f64::from(v));
+                            [0, 1, 2].map(|k| 0.8 * c[k] + 0.2 * soil[k])
+                        }
+                        None => cell.rgb[j * f + i],
+                    };
+                    mesh.quad(corners, n, rgb, Material::Lit);
+                }
+            }
+        }
+        mesh
+    }
+}
