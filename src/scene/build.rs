@@ -96,7 +96,12 @@ struct RouteScene {
     /// The chase camera's smoothed target (world, m) and heading (rad), and the clock of the
     /// last step.
     chase: Option<(Vec3, f32, f64)>,
+    /// Each wheel's ground point at the last step (world XY, m).
+    last_points: Option<[glam::DVec2; 4]>,
 }
+
+/// The longest stretch between two steps that one wheel's paint sweeps over (m).
+const MAX_SWEEP_M: f64 = 3.0;
 
 /// How fast the chase camera follows (s): exponential smoothing of its target and heading.
 pub const CHASE_TAU_S: f64 = 0.8;
@@ -263,6 +268,7 @@ impl SceneBuilder {
         self.route = Some(RouteScene {
             terrain,
             chase: None,
+            last_points: None,
         });
         self
     }
@@ -273,27 +279,35 @@ impl SceneBuilder {
     }
 
     /// A route frame's step, in order from frame 0 (drawn or not): paints the wheels'
-    /// footprints with their colour-by value and moves the chase camera.
+    /// footprints, swept from the last step's (at most [`MAX_SWEEP_M`]), with their colour-by
+    /// value, and moves the chase camera.
     pub fn advance_on_route(&mut self, step: &DriveStep<'_>) {
         let color_by = self.settings.color.color_by;
         let framing = self.framing;
         let Some(route) = self.route.as_mut() else {
             return;
         };
-        for (w, g) in step.result.wheels.iter().zip(&step.wheels) {
+        let points = step.wheels.map(|g| g.ground_point_in_world.truncate());
+        for (i, (w, now)) in step.result.wheels.iter().zip(points).enumerate() {
             if !(w.in_contact && w.tire.contact_length_m > 0.0 && w.tire.contact_width_m > 0.0) {
                 continue;
             }
-            if let Ok(fp) = Footprint::of_tire(
-                g.ground_point_in_world.truncate(),
-                step.heading_rad,
-                &w.tire,
-            ) {
+            let before = route.last_points.map_or(now, |p| p[i]);
+            let moved = now - before;
+            let sweep_m = moved.length();
+            let (centre, heading, extra_m) = if sweep_m > 1e-6 && sweep_m <= MAX_SWEEP_M {
+                (0.5 * (now + before), moved.to_angle(), sweep_m)
+            } else {
+                (now, step.heading_rad, 0.0)
+            };
+            let length_m = w.tire.contact_length_m + extra_m;
+            if let Ok(fp) = Footprint::new(centre, heading, length_m, w.tire.contact_width_m) {
                 route
                     .terrain
                     .paint(&fp, w.tire.sinkage_m, wheel_value(color_by, w));
             }
         }
+        route.last_points = Some(points);
         let target = chase_target(&framing, step);
         let heading = step.heading_rad as f32;
         route.chase = Some(match route.chase {

@@ -4,7 +4,7 @@
 //! [`TerrainScene::build`] samples the [`Surface`] once per render on a coarse grid (cells of
 //! [`COARSE_CELL_M`], or coarser so that a side has at most [`MAX_COARSE_CELLS`] cells) over the
 //! route's swept band plus [`MARGIN_M`], clipped to the terrain's extent. Vertex colours are the
-//! soil's ([`soil_linear_rgb`]: one deterministic colour per soil name; the scenario's soil
+//! soil's ([`SoilColours`]: one deterministic colour per soil name; the scenario's soil
 //! outside the map), shaded a little by slope ([`slope_shade`]).
 //!
 //! The coarse cells the wheels will cross (known from the route before the first frame) are
@@ -43,42 +43,54 @@ pub const NEAR_M: f64 = 45.0;
 /// Route samples for the track band, at most this far apart (m).
 const TRACK_SAMPLE_M: f64 = 0.25;
 
-/// FNV-1a of a name: the seed of its colour.
-fn name_hash(name: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in name.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
+/// The soil colours (sRGB), in the order soils are named: the scenario's soil first, then the
+/// soil map's in the order of its regions (or legend). Earthy and far apart.
+pub const SOIL_PALETTE_SRGB: [[u8; 3]; 8] = [
+    [128, 142, 88],  // olive: the scenario's soil (the field)
+    [196, 170, 118], // sand
+    [112, 78, 58],   // wet clay brown
+    [160, 100, 70],  // red earth
+    [190, 150, 70],  // ochre
+    [138, 128, 112], // grey-brown
+    [78, 66, 54],    // peat
+    [172, 168, 156], // gravel grey
+];
+
+/// The soils of a render and their colours (linear RGB): the scenario's soil, then the soil
+/// map's in order, each name once; colour `i` is [`SOIL_PALETTE_SRGB`]`[i % 8]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoilColours {
+    names: Vec<(String, [f32; 3])>,
+}
+
+impl SoilColours {
+    pub fn new(default_soil: &str, soil_map: Option<&SoilMap>) -> Self {
+        let mut order: Vec<&str> = vec![default_soil];
+        match soil_map {
+            Some(SoilMap::Regions(r)) => order.extend(r.iter().map(|r| r.soil.name.as_str())),
+            Some(SoilMap::Labels { legend, .. }) => {
+                order.extend(legend.iter().map(|s| s.name.as_str()))
+            }
+            None => {}
+        }
+        let mut names: Vec<(String, [f32; 3])> = Vec::new();
+        for n in order {
+            if !names.iter().any(|(m, _)| m == n) {
+                let srgb = SOIL_PALETTE_SRGB[names.len() % SOIL_PALETTE_SRGB.len()];
+                names.push((n.to_string(), super::colormap::srgb_to_linear(srgb)));
+            }
+        }
+        Self { names }
     }
-    h
-}
 
-/// The colour of a soil, by name (linear RGB): an earthy hue (brown to olive), the same for
-/// the same name in every render.
-pub fn soil_linear_rgb(name: &str) -> [f32; 3] {
-    let h = name_hash(name);
-    let unit = |shift: u32| ((h >> shift) & 0xffff) as f32 / 65535.0;
-    let hue = 15.0 + 95.0 * unit(0);
-    let sat = 0.28 + 0.30 * unit(16);
-    let val = 0.42 + 0.30 * unit(32);
-    let srgb = hsv_to_srgb(hue, sat, val);
-    super::colormap::srgb_to_linear(srgb)
-}
-
-fn hsv_to_srgb(hue_deg: f32, s: f32, v: f32) -> [u8; 3] {
-    let c = v * s;
-    let hp = hue_deg / 60.0;
-    let x = c * (1.0 - (hp % 2.0 - 1.0).abs());
-    let (r, g, b) = match hp as u32 {
-        0 => (c, x, 0.0),
-        1 => (x, c, 0.0),
-        2 => (0.0, c, x),
-        3 => (0.0, x, c),
-        4 => (x, 0.0, c),
-        _ => (c, 0.0, x),
-    };
-    let m = v - c;
-    [r, g, b].map(|k| ((k + m) * 255.0).round().clamp(0.0, 255.0) as u8)
+    /// The colour of a soil by name (the scenario's soil's for a name not in the list).
+    pub fn linear_rgb(&self, name: &str) -> [f32; 3] {
+        self.names
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or(&self.names[0])
+            .1
+    }
 }
 
 /// The subtle slope shading of the terrain's colour: 1 on the level, darker on steeper ground
@@ -103,6 +115,7 @@ pub struct TerrainScene {
     track: Vec<TrackCell>,
     /// Deepest pass painted per fine cell: (colour-by value, sinkage (m)).
     paint: HashMap<(i64, i64), (f32, f32)>,
+    colours: SoilColours,
 }
 
 #[derive(Debug, Clone)]
@@ -158,11 +171,12 @@ impl TerrainScene {
         let cols = ((span.x / cell_m).floor() as usize).max(1);
         let rows = ((span.y / cell_m).floor() as usize).max(1);
         let origin = lo;
+        let colours = SoilColours::new(default_soil, soil_map);
         let colour_at = |p: DVec2| -> [f32; 3] {
             let name = soil_map
                 .and_then(|m| m.soil_at(p))
                 .map_or(default_soil, |s| s.name.as_str());
-            soil_linear_rgb(name)
+            colours.linear_rgb(name)
         };
         let normal_at = |p: DVec2| -> Vec3 {
             let g = surface.gradient(p);
@@ -264,6 +278,7 @@ impl TerrainScene {
             mesh: Arc::new(mesh),
             track,
             paint: HashMap::new(),
+            colours,
         }
     }
 
@@ -284,6 +299,11 @@ impl TerrainScene {
             &contacts,
             &half_widths,
         )
+    }
+
+    /// The soils' colours of this terrain.
+    pub fn soil_colours(&self) -> &SoilColours {
+        &self.colours
     }
 
     /// The static terrain mesh (built once).
@@ -387,5 +407,54 @@ impl TerrainScene {
             }
         }
         mesh
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn soils_get_distinct_colours_in_order_and_unknown_names_the_scenarios() {
+        let mut clay = crate::physics::reference::medium_mineral_soil();
+        clay.name = "clay".into();
+        let mut sand = clay.clone();
+        sand.name = "sand".into();
+        let square = |x: f64| {
+            crate::physics::terrain::soil_map::Polygon::new(
+                vec![
+                    DVec2::new(x, 0.0),
+                    DVec2::new(x + 1.0, 0.0),
+                    DVec2::new(x + 1.0, 1.0),
+                    DVec2::new(x, 1.0),
+                ],
+                vec![],
+            )
+            .unwrap()
+        };
+        let region =
+            |soil: &crate::physics::Soil, x| crate::physics::terrain::soil_map::SoilRegion {
+                soil: soil.clone(),
+                polygon: square(x),
+            };
+        let map = SoilMap::Regions(vec![
+            region(&clay, 0.0),
+            region(&sand, 2.0),
+            region(&clay, 4.0),
+        ]);
+        let c = SoilColours::new("field", Some(&map));
+        let lin = |i: usize| super::super::colormap::srgb_to_linear(SOIL_PALETTE_SRGB[i]);
+        assert_eq!(c.linear_rgb("field"), lin(0));
+        assert_eq!(c.linear_rgb("clay"), lin(1));
+        assert_eq!(c.linear_rgb("sand"), lin(2));
+        assert_eq!(c.linear_rgb("nowhere"), lin(0));
+        assert_eq!(c, SoilColours::new("field", Some(&map)));
+    }
+
+    #[test]
+    fn slope_shading_is_subtle_and_darkens_steeper_ground() {
+        assert_eq!(slope_shade(1.0), 1.0);
+        assert!(slope_shade(0.9) < 1.0 && slope_shade(0.9) > 0.8);
+        assert!(slope_shade(0.5) < slope_shade(0.9));
     }
 }
