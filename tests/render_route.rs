@@ -281,14 +281,22 @@ fn the_terrain_has_the_soil_maps_colours() {
     let w = world();
     let (builder, _, _, _) = drive_scenes(&w, 1.0, 1);
     let terrain = builder.terrain().unwrap();
-    let mesh = terrain.static_mesh();
-    assert_eq!(mesh.layer, Layer::Ground);
+    assert!(terrain.chunk_count() > 1);
     let clay = terrain.soil_colours().linear_rgb("test-clay");
     let plain = terrain.soil_colours().linear_rgb(&w.machine.soil.name);
     assert_ne!(clay, plain);
     let (mut in_clay, mut outside) = (0, 0);
-    for v in &mesh.vertices {
+    let vertices = terrain.chunk_meshes(0).flat_map(|m| {
+        assert_eq!(m.layer, Layer::Ground);
+        m.vertices.iter()
+    });
+    for v in vertices {
         let p = DVec2::new(f64::from(v.position[0]), f64::from(v.position[1]));
+        let z = w.terrain.elevation_m(p);
+        if f64::from(v.position[2]) < z - 0.01 {
+            // A skirt's foot, hanging below the border.
+            continue;
+        }
         let want = if w.soils.soil_at(p).is_some() {
             in_clay += 1;
             clay
@@ -304,7 +312,6 @@ fn the_terrain_has_the_soil_maps_colours() {
                 v.color
             );
         }
-        let z = w.terrain.elevation_m(p);
         assert!((f64::from(v.position[2]) - z).abs() < 1e-4, "{p}");
     }
     assert!(in_clay > 100 && outside > 100, "{in_clay} {outside}");

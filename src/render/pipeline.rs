@@ -2,6 +2,8 @@
 //! translucent ghost (the tipping illustration) and the overlay x-ray pass, drawing one
 //! [`Scene`]'s meshes into [`Targets`].
 
+use std::collections::HashMap;
+
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
@@ -52,7 +54,22 @@ pub struct Pipelines {
     sampler: wgpu::Sampler,
     vertices: Option<wgpu::Buffer>,
     indices: Option<wgpu::Buffer>,
+    /// The scenes' static meshes on the GPU, by id, and the frame each was last drawn at.
+    statics: HashMap<u64, StaticBuffers>,
+    frame: u64,
 }
+
+/// A static mesh's buffers ([`crate::scene::StaticMesh`]): uploaded once, drawn again.
+struct StaticBuffers {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+    last_frame: u64,
+}
+
+/// A static mesh not drawn for this many frames is dropped from the GPU (memory stays flat
+/// however long the route; one seen again is uploaded again).
+pub const STATIC_EVICT_FRAMES: u64 = 120;
 
 fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     const ATTRS: [wgpu::VertexAttribute; 3] =
@@ -263,7 +280,52 @@ impl Pipelines {
             sampler,
             vertices: None,
             indices: None,
+            statics: HashMap::new(),
+            frame: 0,
         }
+    }
+
+    /// Static meshes cached on the GPU now.
+    pub fn static_count(&self) -> usize {
+        self.statics.len()
+    }
+
+    /// Uploads the scene's static meshes not on the GPU yet, marks them drawn at this frame
+    /// and drops those not drawn for [`STATIC_EVICT_FRAMES`].
+    fn upload_statics(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) {
+        self.frame += 1;
+        let frame = self.frame;
+        for st in &scene.statics {
+            let entry = self.statics.entry(st.id).or_insert_with(|| {
+                let buffer = |bytes: &[u8], usage: wgpu::BufferUsages| {
+                    let b = device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("static"),
+                        size: (bytes.len() as u64).max(64).next_multiple_of(4),
+                        usage: usage | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    });
+                    if !bytes.is_empty() {
+                        queue.write_buffer(&b, 0, bytes);
+                    }
+                    b
+                };
+                StaticBuffers {
+                    vertices: buffer(
+                        bytemuck::cast_slice(&st.mesh.vertices),
+                        wgpu::BufferUsages::VERTEX,
+                    ),
+                    indices: buffer(
+                        bytemuck::cast_slice(&st.mesh.indices),
+                        wgpu::BufferUsages::INDEX,
+                    ),
+                    count: st.mesh.indices.len() as u32,
+                    last_frame: frame,
+                }
+            });
+            entry.last_frame = frame;
+        }
+        self.statics
+            .retain(|_, b| frame - b.last_frame <= STATIC_EVICT_FRAMES);
     }
 
     /// The bind group of the colour passes for `targets` (it samples their shadow map).
@@ -386,6 +448,7 @@ impl Pipelines {
         slot: usize,
     ) -> wgpu::SubmissionIndex {
         let [solid, ground, overlay, ghost] = self.upload(device, queue, scene);
+        self.upload_statics(device, queue, scene);
         self.write_globals(queue, scene, targets.width as f32 / targets.height as f32);
         let mut encoder = device.create_command_encoder(&Default::default());
         let (Some(vb), Some(ib)) = (self.vertices.as_ref(), self.indices.as_ref()) else {
@@ -439,6 +502,20 @@ impl Pipelines {
             // Solids first, so that the ground behind them fails the depth test early.
             pass.draw_indexed(solid.start..overlay.end, 0, 0..1);
             debug_assert!(solid.end == ground.start && ground.end == overlay.start);
+            // The static ground (terrain chunks) from its own buffers, then the frame's again.
+            let mut rebind = false;
+            for st in &scene.statics {
+                if let Some(b) = self.statics.get(&st.id).filter(|b| b.count > 0) {
+                    pass.set_vertex_buffer(0, b.vertices.slice(..));
+                    pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..b.count, 0, 0..1);
+                    rebind = true;
+                }
+            }
+            if rebind {
+                pass.set_vertex_buffer(0, vb.slice(..));
+                pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+            }
             // The sky last, at the far plane: it shades only what nothing covers.
             pass.set_pipeline(&self.sky);
             pass.draw(0..3, 0..1);

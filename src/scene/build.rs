@@ -342,7 +342,7 @@ impl SceneBuilder {
             up: Vec3::Z,
             fov_y_rad: fov,
             near_m: 0.1,
-            far_m: 600.0,
+            far_m: 1500.0,
         };
         let turned_rad = std::array::from_fn(|i| {
             let id = WheelId::ALL[i];
@@ -520,14 +520,17 @@ impl SceneBuilder {
             for l in &mut labels {
                 l.at_world = root.transform_point3(l.at_world);
             }
+            let mut statics = Vec::new();
             if let Some(route) = &self.route {
                 let near = place.camera.target.truncate().as_dvec2();
-                meshes[0] = (**route.terrain.static_mesh()).clone();
-                meshes.push(route.terrain.rut_mesh(place.ruts, &scale, near));
+                let visible = route.terrain.visible(&place.camera);
+                statics = route.terrain.statics(&visible);
+                meshes.push(route.terrain.rut_mesh(place.ruts, &scale, near, &visible));
             }
             let shadow_centre = root.transform_point3(self.framing.centre);
             return Scene {
                 meshes,
+                statics,
                 camera: place.camera,
                 lighting: Lighting::default(),
                 shadow_bounds: (shadow_centre, self.framing.radius_m * 1.1),
@@ -559,6 +562,7 @@ impl SceneBuilder {
         let shadow_centre = root * (framing.centre + Vec3::X * self.travel_m);
         Scene {
             meshes,
+            statics: Vec::new(),
             camera,
             lighting: Lighting::default(),
             shadow_bounds: (shadow_centre, framing.radius_m * 1.1),

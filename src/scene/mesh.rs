@@ -18,7 +18,7 @@ pub enum Material {
 }
 
 impl Material {
-    fn code(self) -> f32 {
+    pub(crate) fn code(self) -> f32 {
         match self {
             Material::Lit => 1.0,
             Material::Unlit => 0.0,

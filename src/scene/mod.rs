@@ -6,6 +6,7 @@
 //! - [`mesh`]: vertices, triangle meshes and primitives.
 //! - [`colormap`]: perceptual colour maps and the fixed colour scale.
 //! - [`soil`]: deformable soil patches and the ground around them.
+//! - [`terrain`]: a route render's terrain (chunks, levels of detail) and ruts.
 //! - [`camera`]: presets and free placement.
 //! - [`build`]: [`SceneBuilder`], the machine + result to [`Scene`] step; the event banner and,
 //!   at a rollover, the ghosted tipping illustration.
@@ -23,6 +24,8 @@ pub use build::{
 };
 pub use camera::Camera;
 pub use mesh::{Layer, Material, Mesh, Vertex};
+
+use std::sync::Arc;
 
 use glam::Vec3;
 
@@ -97,10 +100,21 @@ impl Default for Lighting {
     }
 }
 
+/// A mesh that stays the same over a render (a terrain chunk at one level of detail), shared,
+/// with an id that names it for the whole process: the renderer uploads it to the GPU once and
+/// draws it again from its buffers. Static meshes are ground (they receive shadows, cast none).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticMesh {
+    pub id: u64,
+    pub mesh: Arc<Mesh>,
+}
+
 /// What the renderer draws: meshes, camera, light, overlays. Plain data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     pub meshes: Vec<Mesh>,
+    /// Drawn as ground after `meshes`' ground (empty but for route renders).
+    pub statics: Vec<StaticMesh>,
     pub camera: Camera,
     pub lighting: Lighting,
     /// A sphere that holds every solid that should cast a shadow (centre, radius).
@@ -110,6 +124,11 @@ pub struct Scene {
 
 impl Scene {
     pub fn triangle_count(&self) -> usize {
-        self.meshes.iter().map(Mesh::triangle_count).sum()
+        self.meshes.iter().map(Mesh::triangle_count).sum::<usize>()
+            + self
+                .statics
+                .iter()
+                .map(|s| s.mesh.triangle_count())
+                .sum::<usize>()
     }
 }

@@ -18,12 +18,14 @@
 //! within [`NEAR_M`] of the truck get the fine rut mesh; farther ones are one quad each.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-use glam::{DVec2, Vec3};
+use glam::{DVec2, Mat4, Vec3};
 
 use super::colormap::ColorScale;
-use super::mesh::{Layer, Material, Mesh};
+use super::mesh::{Layer, Material, Mesh, Vertex};
+use super::{Camera, StaticMesh};
 use crate::physics::terrain::drive::Drive;
 use crate::physics::terrain::route::Route;
 use crate::physics::terrain::ruts::{Footprint, RutField};
@@ -40,6 +42,22 @@ pub const FINE_PER_COARSE: usize = 5;
 pub const MARGIN_M: f64 = 15.0;
 /// Track cells nearer than this to the truck get the fine rut mesh (m).
 pub const NEAR_M: f64 = 45.0;
+/// Coarse cells along a chunk's side.
+pub const CHUNK_CELLS: usize = 32;
+/// Levels of detail per chunk: node strides 1, 2, 4, 8.
+pub const LOD_LEVELS: usize = 4;
+/// A chunk nearer the eye than `LOD_DISTANCES_M[k]` is drawn at level `k` (m); farther, at the
+/// coarsest.
+pub const LOD_DISTANCES_M: [f32; 3] = [60.0, 130.0, 260.0];
+/// The widest frame the frustum culling allows for (width / height).
+pub const MAX_ASPECT: f32 = 2.4;
+/// Depth of the skirts that hang from every chunk's border and close the cracks between
+/// levels of detail (m).
+pub const SKIRT_M: f32 = 0.4;
+
+/// Serial numbers of terrains, for their static meshes' ids.
+static NEXT_TERRAIN: AtomicU64 = AtomicU64::new(1);
+
 /// Route samples for the track band, at most this far apart (m).
 const TRACK_SAMPLE_M: f64 = 0.25;
 
@@ -99,6 +117,107 @@ pub fn slope_shade(normal_z: f32) -> f32 {
     0.80 + 0.20 * normal_z.clamp(0.0, 1.0).powi(4)
 }
 
+/// One chunk: its bounds (skirts included) and its meshes by level of detail.
+#[derive(Debug, Clone)]
+struct Chunk {
+    lo: Vec3,
+    hi: Vec3,
+    lods: Vec<StaticMesh>,
+}
+
+/// The node grid a chunk's meshes are cut from.
+struct ChunkGrid<'a> {
+    nodes: &'a [Vertex],
+    stride_nodes: usize,
+    in_track: &'a [bool],
+    stride_cells: usize,
+}
+
+impl ChunkGrid<'_> {
+    /// The mesh of the `nc` x `nr` cells from (`c0`, `r0`), every `step`-th node (and the
+    /// last), track cells left out at step 1, with skirts along the border.
+    fn mesh(&self, c0: usize, r0: usize, nc: usize, nr: usize, step: usize) -> Mesh {
+        let picks = |n: usize| -> Vec<usize> {
+            let mut v: Vec<usize> = (0..n).step_by(step).collect();
+            v.push(n);
+            v
+        };
+        let (xs, ys) = (picks(nc), picks(nr));
+        let mut mesh = Mesh::new(Layer::Ground);
+        let at = |i: usize, j: usize| self.nodes[(r0 + ys[j]) * self.stride_nodes + c0 + xs[i]];
+        for j in 0..ys.len() {
+            for i in 0..xs.len() {
+                mesh.vertices.push(at(i, j));
+            }
+        }
+        let id = |i: usize, j: usize| (j * xs.len() + i) as u32;
+        let track = |i: usize, j: usize| {
+            step == 1 && self.in_track[(r0 + ys[j]) * self.stride_cells + c0 + xs[i]]
+        };
+        for j in 0..ys.len() - 1 {
+            for i in 0..xs.len() - 1 {
+                if track(i, j) {
+                    continue;
+                }
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                mesh.indices.extend_from_slice(&[a, b, c, a, c, d]);
+            }
+        }
+        // Skirts: (node, node, the cell inside) along each border.
+        let (ni, nj) = (xs.len() - 1, ys.len() - 1);
+        let mut border: Vec<[(usize, usize); 3]> = Vec::new();
+        for i in 0..ni {
+            border.push([(i, 0), (i + 1, 0), (i, 0)]);
+            border.push([(i, nj), (i + 1, nj), (i, nj - 1)]);
+        }
+        for j in 0..nj {
+            border.push([(0, j), (0, j + 1), (0, j)]);
+            border.push([(ni, j), (ni, j + 1), (ni - 1, j)]);
+        }
+        for [a, b, cell] in border {
+            if track(cell.0, cell.1) {
+                continue;
+            }
+            let (va, vb) = (at(a.0, a.1), at(b.0, b.1));
+            let base = mesh.vertices.len() as u32;
+            let down = |mut v: Vertex| {
+                v.position[2] -= SKIRT_M;
+                v
+            };
+            mesh.vertices
+                .extend_from_slice(&[va, vb, down(vb), down(va)]);
+            mesh.indices
+                .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+        }
+        mesh
+    }
+}
+
+/// Whether the box `lo`..`hi` lies wholly outside one of the view's six planes.
+fn outside_view(view_proj: &Mat4, lo: Vec3, hi: Vec3) -> bool {
+    let corners: Vec<glam::Vec4> = (0..8)
+        .map(|k| {
+            let p = Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            *view_proj * p.extend(1.0)
+        })
+        .collect();
+    let planes: [fn(&glam::Vec4) -> f32; 6] = [
+        |c| c.x + c.w,
+        |c| c.w - c.x,
+        |c| c.y + c.w,
+        |c| c.w - c.y,
+        |c| c.z,
+        |c| c.w - c.z,
+    ];
+    planes
+        .iter()
+        .any(|plane| corners.iter().all(|c| plane(c) < 0.0))
+}
+
 /// The terrain and its rut cells for one render.
 #[derive(Debug, Clone)]
 pub struct TerrainScene {
@@ -109,8 +228,9 @@ pub struct TerrainScene {
     /// Coarse cells along x and y.
     cols: usize,
     rows: usize,
-    /// The static mesh: every coarse cell but the track's.
-    mesh: Arc<Mesh>,
+    /// The terrain in chunks of [`CHUNK_CELLS`]² coarse cells, each at [`LOD_LEVELS`] levels
+    /// of detail; level 0 leaves out the track's cells (the rut mesh draws them).
+    chunks: Vec<Chunk>,
     /// The track's coarse cells, with their fine nodes' base heights and colours.
     track: Vec<TrackCell>,
     /// Deepest pass painted per fine cell: (colour-by value, sinkage (m)).
@@ -122,6 +242,8 @@ pub struct TerrainScene {
 struct TrackCell {
     col: usize,
     row: usize,
+    /// The chunk it lies in.
+    chunk: u32,
     /// `(FINE_PER_COARSE + 1)²` nodes, row-major from the cell's min corner: base height (m).
     base_m: Vec<f32>,
     /// Soil colour (linear RGB, shaded) per fine cell, row-major.
@@ -200,10 +322,9 @@ impl TerrainScene {
                 }
             }
         }
-        // The static mesh, nodes shared.
+        // Every node once: position, normal and shaded soil colour.
         let node = |col: usize, row: usize| origin + DVec2::new(col as f64, row as f64) * cell_m;
-        let mut mesh = Mesh::new(Layer::Ground);
-        mesh.vertices.reserve((cols + 1) * (rows + 1));
+        let mut nodes: Vec<Vertex> = Vec::with_capacity((cols + 1) * (rows + 1));
         let mut heights = Vec::with_capacity((cols + 1) * (rows + 1));
         for row in 0..=rows {
             for col in 0..=cols {
@@ -211,28 +332,55 @@ impl TerrainScene {
                 let z = surface.elevation_m(p);
                 heights.push(z);
                 let n = normal_at(p);
-                let shade = slope_shade(n.z);
-                let rgb = colour_at(p).map(|c| c * shade);
-                mesh.push_vertex(
-                    Vec3::new(p.x as f32, p.y as f32, z as f32),
-                    n,
-                    rgb,
-                    Material::Ground,
-                );
+                let rgb = colour_at(p).map(|c| c * slope_shade(n.z));
+                nodes.push(Vertex {
+                    position: [p.x as f32, p.y as f32, z as f32],
+                    normal: n.to_array(),
+                    color: [rgb[0], rgb[1], rgb[2], Material::Ground.code()],
+                });
             }
         }
-        let id = |col: usize, row: usize| (row * (cols + 1) + col) as u32;
+        let serial = NEXT_TERRAIN.fetch_add(1, Ordering::Relaxed);
+        let mut chunks = Vec::new();
+        let mut chunk_of_cell = vec![0u32; cols * rows];
+        for r0 in (0..rows).step_by(CHUNK_CELLS) {
+            for c0 in (0..cols).step_by(CHUNK_CELLS) {
+                let (nc, nr) = ((cols - c0).min(CHUNK_CELLS), (rows - r0).min(CHUNK_CELLS));
+                let index = chunks.len();
+                for row in r0..r0 + nr {
+                    for col in c0..c0 + nc {
+                        chunk_of_cell[row * cols + col] = index as u32;
+                    }
+                }
+                let grid = ChunkGrid {
+                    nodes: &nodes,
+                    stride_nodes: cols + 1,
+                    in_track: &in_track,
+                    stride_cells: cols,
+                };
+                let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+                for row in r0..=r0 + nr {
+                    for col in c0..=c0 + nc {
+                        let p = Vec3::from(nodes[row * (cols + 1) + col].position);
+                        lo = lo.min(p);
+                        hi = hi.max(p);
+                    }
+                }
+                lo.z -= SKIRT_M;
+                let lods = (0..LOD_LEVELS)
+                    .map(|lod| StaticMesh {
+                        id: (serial << 32) | ((index as u64) << 3) | lod as u64,
+                        mesh: Arc::new(grid.mesh(c0, r0, nc, nr, 1 << lod)),
+                    })
+                    .collect();
+                chunks.push(Chunk { lo, hi, lods });
+            }
+        }
+        drop(nodes);
         let mut track = Vec::new();
         for row in 0..rows {
             for col in 0..cols {
                 if !in_track[row * cols + col] {
-                    let (a, b, c, d) = (
-                        id(col, row),
-                        id(col + 1, row),
-                        id(col + 1, row + 1),
-                        id(col, row + 1),
-                    );
-                    mesh.indices.extend_from_slice(&[a, b, c, a, c, d]);
                     continue;
                 }
                 let f = FINE_PER_COARSE;
@@ -265,6 +413,7 @@ impl TerrainScene {
                 track.push(TrackCell {
                     col,
                     row,
+                    chunk: chunk_of_cell[row * cols + col],
                     base_m,
                     rgb,
                 });
@@ -275,7 +424,7 @@ impl TerrainScene {
             cell_m,
             cols,
             rows,
-            mesh: Arc::new(mesh),
+            chunks,
             track,
             paint: HashMap::new(),
             colours,
@@ -306,9 +455,46 @@ impl TerrainScene {
         &self.colours
     }
 
-    /// The static terrain mesh (built once).
-    pub fn static_mesh(&self) -> &Arc<Mesh> {
-        &self.mesh
+    /// Every chunk's mesh at level of detail `lod` (0 the finest, without the track's cells).
+    pub fn chunk_meshes(&self, lod: usize) -> impl Iterator<Item = &Arc<Mesh>> {
+        self.chunks
+            .iter()
+            .filter_map(move |c| c.lods.get(lod).map(|s| &s.mesh))
+    }
+
+    /// Number of chunks.
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// What `camera` sees of the terrain: each chunk inside its view (for any aspect up to
+    /// [`MAX_ASPECT`]) at the level of detail of its distance from the eye
+    /// ([`LOD_DISTANCES_M`]), as (chunk, level).
+    pub fn visible(&self, camera: &Camera) -> Vec<(usize, usize)> {
+        let view_proj = camera.view_proj(MAX_ASPECT);
+        let eye = camera.eye;
+        self.chunks
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !outside_view(&view_proj, c.lo, c.hi))
+            .map(|(i, c)| {
+                let d = (eye.clamp(c.lo, c.hi) - eye).length();
+                let lod = LOD_DISTANCES_M
+                    .iter()
+                    .position(|&l| d < l)
+                    .unwrap_or(LOD_DISTANCES_M.len())
+                    .min(LOD_LEVELS - 1);
+                (i, lod)
+            })
+            .collect()
+    }
+
+    /// The static meshes of `visible` ([`TerrainScene::visible`]).
+    pub fn statics(&self, visible: &[(usize, usize)]) -> Vec<StaticMesh> {
+        visible
+            .iter()
+            .map(|&(c, lod)| self.chunks[c].lods[lod].clone())
+            .collect()
     }
 
     /// The coarse cell size (m) and the number of cells along x and y.
@@ -358,11 +544,26 @@ impl TerrainScene {
 
     /// The rut mesh of this frame: the track's cells, near `near_in_world` fine and lowered by
     /// the rut depth, farther ones one quad each.
-    pub fn rut_mesh(&self, ruts: &RutField, scale: &ColorScale, near_in_world: DVec2) -> Mesh {
+    ///
+    /// Only the cells of chunks drawn at level 0 (`visible`, from [`TerrainScene::visible`]):
+    /// the coarser levels cover the track themselves.
+    pub fn rut_mesh(
+        &self,
+        ruts: &RutField,
+        scale: &ColorScale,
+        near_in_world: DVec2,
+        visible: &[(usize, usize)],
+    ) -> Mesh {
         let mut mesh = Mesh::new(Layer::Ground);
         let f = FINE_PER_COARSE;
         let fine = self.fine_m();
-        for cell in &self.track {
+        let mut level0 = vec![false; self.chunks.len()];
+        for &(c, lod) in visible {
+            if lod == 0 {
+                level0[c] = true;
+            }
+        }
+        for cell in self.track.iter().filter(|c| level0[c.chunk as usize]) {
             let min = self.origin + DVec2::new(cell.col as f64, cell.row as f64) * self.cell_m;
             let centre = min + DVec2::splat(0.5 * self.cell_m);
             let node = |i: usize, j: usize| min + DVec2::new(i as f64, j as f64) * fine;
@@ -449,6 +650,58 @@ mod tests {
         assert_eq!(c.linear_rgb("sand"), lin(2));
         assert_eq!(c.linear_rgb("nowhere"), lin(0));
         assert_eq!(c, SoilColours::new("field", Some(&map)));
+    }
+
+    /// A long straight route on the plane: chunks behind the eye are culled, near ones are at
+    /// level 0, far ones coarser, and coarser levels have fewer triangles.
+    #[test]
+    fn chunks_are_culled_by_the_view_and_coarser_with_distance() {
+        let flat = crate::physics::terrain::Terrain::default();
+        let route = Route::new(&[DVec2::ZERO, DVec2::new(400.0, 0.0)], 0.0, 1.0).unwrap();
+        let contacts = [
+            DVec2::new(4.0, 0.9),
+            DVec2::new(4.0, -0.9),
+            DVec2::new(0.0, 0.9),
+            DVec2::new(0.0, -0.9),
+        ];
+        let t = TerrainScene::build(&flat, None, "field", &route, &contacts, &[0.2; 4]);
+        assert!(t.chunk_count() > 20);
+        let tris = |lod: usize| {
+            t.chunk_meshes(lod)
+                .map(|m| m.triangle_count())
+                .sum::<usize>()
+        };
+        assert!(tris(0) > tris(1) && tris(1) > tris(2) && tris(2) > tris(3));
+        // At x = 100 m looking east along the route.
+        let camera = Camera {
+            eye: Vec3::new(100.0, -8.0, 6.0),
+            target: Vec3::new(110.0, 0.0, 1.0),
+            up: Vec3::Z,
+            fov_y_rad: 0.8,
+            near_m: 0.1,
+            far_m: 1500.0,
+        };
+        let visible = t.visible(&camera);
+        assert!(!visible.is_empty() && visible.len() < t.chunk_count());
+        let centre_x = |c: usize| 0.5 * (t.chunks[c].lo.x + t.chunks[c].hi.x);
+        for &(c, lod) in &visible {
+            assert!(
+                t.chunks[c].hi.x > 100.0 - 16.0,
+                "chunk behind the eye drawn"
+            );
+            let d = (centre_x(c) - 100.0).abs();
+            if d < 30.0 {
+                assert_eq!(lod, 0, "near chunk at level {lod}");
+            }
+            if d > 300.0 {
+                assert!(lod >= 2, "far chunk at level {lod}");
+            }
+        }
+        let statics = t.statics(&visible);
+        assert_eq!(statics.len(), visible.len());
+        let mut ids: Vec<u64> = statics.iter().map(|s| s.id).collect();
+        ids.dedup();
+        assert_eq!(ids.len(), visible.len(), "ids unique");
     }
 
     #[test]
