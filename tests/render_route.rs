@@ -408,3 +408,162 @@ fn a_small_route_frame_shows_the_terrain_and_the_truck() {
         "terrain pixels in the lower third {ground} of {n}"
     );
 }
+
+/// Resident and peak memory of this process (kB), from /proc/self/status.
+fn rss_kb() -> (u64, u64) {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let field = |name: &str| {
+        status
+            .lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0)
+    };
+    (field("VmRSS:"), field("VmHWM:"))
+}
+
+/// The speed benchmark of docs/rendering.md ("Route renders: speed"): a 1024 x 1024 height
+/// grid (0.5 m cells, 512 m square, rolling hills and roughness, two soil regions), the
+/// paper-fig4 truck driving a 650 m route across it at 1.5 m/s, 1280 x 720 MSAA 4 on the CPU
+/// adapter, one frame in flight as in `boomsim render`. Prints the frames/s of solve, scene,
+/// render and readback, and the resident memory at frame 100 and at the end.
+/// `BOOMSIM_BENCH_FRAMES` sets the frame count (2000). Run with
+/// `cargo test --release --test render_route -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn bench_route_render_on_a_1024_grid() {
+    use boomsim::physics::terrain::grid::HeightGrid;
+    let frames: usize = std::env::var("BOOMSIM_BENCH_FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000);
+    let n = 1024;
+    let cell = 0.5;
+    let heights: Vec<f64> = (0..n * n)
+        .map(|k| {
+            let (x, y) = ((k % n) as f64 * cell, (k / n) as f64 * cell);
+            1.5 * (x / 60.0).sin() * (y / 45.0).cos() + 0.02 * x
+        })
+        .collect();
+    let terrain = Terrain {
+        grid: Some(HeightGrid::new(n, n, cell, DVec2::ZERO, heights).unwrap()),
+        features: vec![Feature::Roughness {
+            seed: 3,
+            wavelength_m: 1.5,
+            amplitude_m: 0.02,
+        }],
+    };
+    let sc = load("paper-fig4", &[]).unwrap();
+    let mut soft = sc.machine.soil.clone();
+    soft.name = "soft".into();
+    soft.kphi *= 0.5;
+    let square = |x: f64, y: f64, side: f64| {
+        Polygon::new(
+            vec![
+                DVec2::new(x, y),
+                DVec2::new(x + side, y),
+                DVec2::new(x + side, y + side),
+                DVec2::new(x, y + side),
+            ],
+            vec![],
+        )
+        .unwrap()
+    };
+    let soils = SoilMap::Regions(vec![
+        SoilRegion {
+            soil: soft.clone(),
+            polygon: square(30.0, 20.0, 40.0),
+        },
+        SoilRegion {
+            soil: soft,
+            polygon: square(200.0, 200.0, 80.0),
+        },
+    ]);
+    let route = Route::new(
+        &[
+            DVec2::new(20.0, 30.0),
+            DVec2::new(250.0, 60.0),
+            DVec2::new(490.0, 480.0),
+        ],
+        20.0,
+        1.5,
+    )
+    .unwrap();
+    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let d = Drive {
+        machine: &sc.machine,
+        surface: &terrain,
+        soil_map: Some(&soils),
+        route: &route,
+        start_time_s: 0.0,
+        pose_at: &pose_at,
+    };
+    let (w, h) = (1280, 720);
+    let Some(mut r) = renderer(w, h, 4) else {
+        return;
+    };
+    let t_build = std::time::Instant::now();
+    let terrain_scene = TerrainScene::for_drive(&d);
+    let build_s = t_build.elapsed().as_secs_f64();
+    let (cell_m, cols, rows) = terrain_scene.grid();
+    let mut builder = SceneBuilder::new(
+        &sc.machine,
+        settings(
+            CameraPreset::Iso,
+            ColorBy::RollingResistanceN,
+            [0.0, 4000.0],
+        ),
+    )
+    .with_terrain(terrain_scene);
+    let mut driver = Driver::new(d).unwrap();
+    let mut ruts = RutField::new(RUT_CELL_M).unwrap();
+    let fps = 30.0;
+    let mut pending = None;
+    let mut rss_100 = (0, 0);
+    let mut triangles = 0;
+    let t0 = std::time::Instant::now();
+    let mut t_100 = t0;
+    for i in 0..frames {
+        let t = i as f64 / fps;
+        let step = driver
+            .step_at(route_distance_at_m(&d, t), t, &mut ruts)
+            .unwrap();
+        builder.advance_on_route(&step);
+        let scene = builder.scene_on_route(&step, &ruts);
+        triangles = scene.triangle_count();
+        let next = r.submit(&scene);
+        if let Some(p) = pending.replace(next) {
+            std::hint::black_box(r.collect(p).unwrap());
+        }
+        if i == 100 {
+            rss_100 = rss_kb();
+            t_100 = std::time::Instant::now();
+        }
+    }
+    if let Some(p) = pending.take() {
+        std::hint::black_box(r.collect(p).unwrap());
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let steady = t_100.elapsed().as_secs_f64();
+    let rss_end = rss_kb();
+    println!(
+        "terrain {cols} x {rows} cells of {cell_m} m, built in {build_s:.2} s; {frames} frames at {w}x{h} MSAA 4 on {}",
+        r.adapter()
+    );
+    println!(
+        "solve + scene + render + readback: {:.1} frames/s over all frames, {:.1} frames/s after frame 100; last frame {triangles} triangles",
+        frames as f64 / wall,
+        (frames - 101) as f64 / steady.max(1e-9)
+    );
+    println!(
+        "resident memory: frame 100 {:.0} MB, end {:.0} MB; peak {:.0} MB; rut tiles {}",
+        rss_100.0 as f64 / 1024.0,
+        rss_end.0 as f64 / 1024.0,
+        rss_end.1 as f64 / 1024.0,
+        ruts.tile_count()
+    );
+    if let Ok(load) = std::fs::read_to_string("/proc/loadavg") {
+        println!("load average: {}", load.trim());
+    }
+}
