@@ -521,21 +521,28 @@ fn bench_route_render_on_a_1024_grid() {
     let fps = 30.0;
     let mut pending = None;
     let mut rss_100 = (0, 0);
+    let (mut solve_s, mut scene_s, mut render_s) = (0.0, 0.0, 0.0);
     let mut triangles = 0;
     let t0 = std::time::Instant::now();
     let mut t_100 = t0;
     for i in 0..frames {
         let t = i as f64 / fps;
+        let c0 = std::time::Instant::now();
         let step = driver
             .step_at(route_distance_at_m(&d, t), t, &mut ruts)
             .unwrap();
+        let c1 = std::time::Instant::now();
         builder.advance_on_route(&step);
         let scene = builder.scene_on_route(&step, &ruts);
         triangles = scene.triangle_count();
+        let c2 = std::time::Instant::now();
         let next = r.submit(&scene);
         if let Some(p) = pending.replace(next) {
             std::hint::black_box(r.collect(p).unwrap());
         }
+        solve_s += (c1 - c0).as_secs_f64();
+        scene_s += (c2 - c1).as_secs_f64();
+        render_s += c2.elapsed().as_secs_f64();
         if i == 100 {
             rss_100 = rss_kb();
             t_100 = std::time::Instant::now();
@@ -555,6 +562,13 @@ fn bench_route_render_on_a_1024_grid() {
         "solve + scene + render + readback: {:.1} frames/s over all frames, {:.1} frames/s after frame 100; last frame {triangles} triangles",
         frames as f64 / wall,
         (frames - 101) as f64 / steady.max(1e-9)
+    );
+    let ms = |x: f64| x * 1e3 / frames as f64;
+    println!(
+        "per frame: solve {:.2} ms, scene {:.1} ms, render + readback {:.1} ms",
+        ms(solve_s),
+        ms(scene_s),
+        ms(render_s)
     );
     println!(
         "resident memory: frame 100 {:.0} MB, end {:.0} MB; peak {:.0} MB; rut tiles {}",

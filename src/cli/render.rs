@@ -34,7 +34,8 @@ pub struct RenderArgs {
     /// Frames per second (1 to 120).
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Camera preset: iso, side, rear, top or follow.
+    /// Camera preset: iso, side, rear, top or follow (a scenario with a [route] is always seen
+    /// by the chase camera that follows the truck; docs/rendering.md).
     #[arg(long)]
     pub camera: Option<String>,
     /// Use the CPU (software) adapter even when a GPU exists (also: BOOMSIM_FORCE_CPU=1).

@@ -3,6 +3,11 @@
 //! per-frame data and `run.json`.
 //!
 //! Frame `i` is at `t = i / fps`; an animation of `d` seconds has `floor(d * fps) + 1` frames.
+//! A scenario with a `[route]` is driven instead of solved in place: each frame is one
+//! [`Driver::step_at`] at [`route_distance_at_m`] (the truck stands at the start before the
+//! route's start time and at the end after it), its scene placed in the world on the terrain
+//! ([`TerrainScene`], built once) with the ruts of every earlier step, its record carrying the
+//! route keys of `route.json`; the render lasts [`render_duration_s`].
 //! A frame whose PNG already exists whole is not rendered again (its image is read back for
 //! the video), so an interrupted render resumes where it stopped. The soil's rut history is
 //! rebuilt from the physics of every earlier frame, drawn or not, so a resumed frame is the

@@ -14,8 +14,8 @@
 //! minus the [`RutField`]'s depth there (the physics' deepest sinkage, read, never
 //! recomputed). A fine cell a wheel has pressed is coloured by the colour-by value (rolling
 //! resistance by default) of the deepest pass over it, painted from each step's footprint
-//! ([`TerrainScene::paint`]): a scene-side record of results, not physics. Only track cells
-//! within [`NEAR_M`] of the truck get the fine rut mesh; farther ones are one quad each.
+//! ([`TerrainScene::paint`]): a scene-side record of results, not physics. Only pressed track
+//! cells within [`NEAR_M`] of the truck get the fine rut mesh; the others are one quad each.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -567,7 +567,20 @@ impl TerrainScene {
             let min = self.origin + DVec2::new(cell.col as f64, cell.row as f64) * self.cell_m;
             let centre = min + DVec2::splat(0.5 * self.cell_m);
             let node = |i: usize, j: usize| min + DVec2::new(i as f64, j as f64) * fine;
-            if (centre - near_in_world).length() > NEAR_M {
+            let gi0 = (cell.col * f) as i64;
+            let gj0 = (cell.row * f) as i64;
+            // A cell no wheel has pressed yet is one quad (its border is the coarse edges'
+            // straight lines either way).
+            let pressed = || {
+                (0..f as i64)
+                    .any(|j| (0..f as i64).any(|i| self.paint.contains_key(&(gi0 + i, gj0 + j))))
+                    || [(0, 0), (f, 0), (f, f), (0, f)]
+                        .iter()
+                        .map(|&(i, j)| node(i, j))
+                        .chain([centre])
+                        .any(|p| ruts.depth_at_m(p) > 0.0)
+            };
+            if (centre - near_in_world).length() > NEAR_M || !pressed() {
                 let corners = [(0, 0), (f, 0), (f, f), (0, f)].map(|(i, j)| {
                     let p = node(i, j);
                     Vec3::new(p.x as f32, p.y as f32, cell.base_m[j * (f + 1) + i])
@@ -582,8 +595,6 @@ impl TerrainScene {
                 .flat_map(|j| (0..=f).map(move |i| (i, j)))
                 .map(|(i, j)| cell.base_m[j * (f + 1) + i] - ruts.depth_at_m(node(i, j)) as f32)
                 .collect();
-            let gi0 = (cell.col * f) as i64;
-            let gj0 = (cell.row * f) as i64;
             for j in 0..f {
                 for i in 0..f {
                     let at = |i: usize, j: usize| {
