@@ -41,14 +41,14 @@ pub const FINE_PER_COARSE: usize = 5;
 /// Terrain drawn around the route's swept band (m).
 pub const MARGIN_M: f64 = 15.0;
 /// Track cells nearer than this to the truck get the fine rut mesh (m).
-pub const NEAR_M: f64 = 45.0;
+pub const NEAR_M: f64 = 35.0;
 /// Coarse cells along a chunk's side.
 pub const CHUNK_CELLS: usize = 32;
-/// Levels of detail per chunk: node strides 1, 2, 4, 8.
-pub const LOD_LEVELS: usize = 4;
+/// Levels of detail per chunk: node strides 1, 2, 4, 8, 16.
+pub const LOD_LEVELS: usize = 5;
 /// A chunk nearer the eye than `LOD_DISTANCES_M[k]` is drawn at level `k` (m); farther, at the
 /// coarsest.
-pub const LOD_DISTANCES_M: [f32; 3] = [60.0, 130.0, 260.0];
+pub const LOD_DISTANCES_M: [f32; 4] = [40.0, 80.0, 160.0, 320.0];
 /// The widest frame the frustum culling allows for (width / height).
 pub const MAX_ASPECT: f32 = 2.4;
 /// Depth of the skirts that hang from every chunk's border and close the cracks between
