@@ -512,12 +512,23 @@ impl TerrainScene {
     }
 
     /// Paints the fine cells under `footprint` with `value_si` (the colour-by value of the
-    /// wheel's pass) where this pass sinks at least as deep as the one painted before.
+    /// wheel's pass) where this pass sinks at least as deep as the one painted before. A cell
+    /// counts as under it when it overlaps it (its centre within the footprint grown by half a
+    /// cell's diagonal), so that every cell the rut lowers is painted.
     pub fn paint(&mut self, footprint: &Footprint, sinkage_m: f64, value_si: f64) {
         if !value_si.is_finite() {
             return;
         }
         let fine = self.fine_m();
+        let grow = fine * std::f64::consts::FRAC_1_SQRT_2;
+        let Ok(footprint) = Footprint::new(
+            footprint.centre_in_world(),
+            footprint.heading_rad(),
+            footprint.length_m() + 2.0 * grow,
+            footprint.width_m() + 2.0 * grow,
+        ) else {
+            return;
+        };
         let c = footprint.centre_in_world();
         let r = 0.5 * footprint.length_m().hypot(footprint.width_m());
         let i0 = ((c.x - r - self.origin.x) / fine).floor() as i64;
