@@ -334,7 +334,7 @@ impl SceneBuilder {
         ));
         let fov = (self.settings.camera.fov_deg() as f32).to_radians();
         let dist = self.framing.radius_m / (0.5 * fov).sin() * 0.66;
-        let back = Vec3::new(-1.0, -0.7, 0.55).normalize();
+        let back = Vec3::new(-1.0, -0.7, 0.75).normalize();
         let offset = Quat::from_rotation_z(heading) * back * dist;
         let camera = Camera {
             eye: target + offset,
@@ -927,7 +927,7 @@ fn add_box_edges(mesh: &mut Mesh, world_from_local: Affine3A, s: &Solid) {
 
 /// What the chase camera looks at: the truck's framing centre, a little up, placed by the step.
 fn chase_target(framing: &Framing, step: &DriveStep<'_>) -> Vec3 {
-    let up = Vec3::Z * 0.18 * framing.radius_m;
+    let up = Vec3::Z * 0.25 * framing.radius_m;
     world_from_step(step).transform_point3(framing.centre) + up
 }
 
