@@ -33,7 +33,8 @@ pub enum Command {
     Drive(drive::DriveArgs),
     /// The tire-soil model alone at given loads (the layout of the reference study's Table 4).
     Tire(tire::TireArgs),
-    /// Animate the scenario's keyframes and render PNG frames, an MP4 and per-frame data.
+    /// Animate the scenario's keyframes (driving its route, if it has one, over the terrain)
+    /// and render PNG frames, an MP4 and per-frame data.
     Render(render::RenderArgs),
     /// Publication figures (PNG + SVG + CSV).
     #[command(subcommand)]
