@@ -22,6 +22,7 @@ pub mod frames_data;
 pub mod job;
 pub mod png;
 pub mod review;
+pub mod side_by_side;
 pub mod still;
 pub mod video;
 

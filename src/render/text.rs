@@ -25,6 +25,16 @@ impl Fonts {
             bold: parse(BOLD)?,
         })
     }
+
+    /// DejaVu Sans.
+    pub fn regular(&self) -> &FontRef<'static> {
+        &self.regular
+    }
+
+    /// DejaVu Sans Bold.
+    pub fn bold(&self) -> &FontRef<'static> {
+        &self.bold
+    }
 }
 
 fn blend(img: &mut RgbaImage, x: i32, y: i32, rgb: [u8; 3], alpha: f32) {
