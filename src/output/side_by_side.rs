@@ -191,7 +191,7 @@ pub fn render_side_by_side(
     let fixed_dir = out_dir.join("fixed");
     let planned_dir = out_dir.join("planned");
     let video = out_dir.join("side-by-side.mp4");
-    super::preflight(&[video.clone()])?;
+    super::preflight(std::slice::from_ref(&video))?;
     let render = |sc: &Scenario, dir: &Path| {
         let mut o = JobOptions::new(dir);
         o.frames = opts.frames;
