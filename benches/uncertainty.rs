@@ -35,12 +35,26 @@ fn load(preset: &str, samples: u64) -> scenario::Scenario {
     scenario::load(preset, &sets).unwrap()
 }
 
+/// CPU seconds of this process so far (user + system, all threads; Linux `/proc/self/stat`,
+/// 100 ticks per second): on a loaded machine the wall time includes waiting for a core.
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let tick = |i: usize| {
+        f.get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (tick(11) + tick(12)) / 100.0
+}
+
 fn median(mut v: Vec<f64>) -> (f64, f64) {
     v.sort_by(f64::total_cmp);
     (v[v.len() / 2], v[0])
 }
 
-fn run_fig4(sc: &scenario::Scenario, threads: usize) -> (f64, f64, u64, u64) {
+fn run_fig4(sc: &scenario::Scenario, threads: usize) -> (f64, f64, f64, u64, u64) {
     let scatter = sc.uncertainty.as_ref().unwrap();
     let study = Study::new(
         &sc.machine,
@@ -53,19 +67,46 @@ fn run_fig4(sc: &scenario::Scenario, threads: usize) -> (f64, f64, u64, u64) {
         .build()
         .unwrap();
     let mut times = Vec::new();
+    let mut cpu = Vec::new();
     let mut last = None;
     for _ in 0..3 {
-        let t = Instant::now();
+        let (t, c) = (Instant::now(), cpu_s());
         let s = pool.install(|| StudyState::run(&study, &sc.name, "", Over::Fig4, 0, 1, &|_| {}));
         times.push(t.elapsed().as_secs_f64());
+        cpu.push(cpu_s() - c);
         last = Some(s);
     }
     let s = last.unwrap();
     let (m, b) = median(times);
-    (m, b, s.tire_series, s.tire_exact)
+    (m, b, median(cpu).0, s.tire_series, s.tire_exact)
+}
+
+/// `UNCERTAINTY_PROFILE=N cargo bench --bench uncertainty`: only N samples of `paper-fig4`'s
+/// Fig. 4 study on one thread, for `valgrind --tool=callgrind` (instruction counts).
+fn profile(n: u64) {
+    let sc = load("paper-fig4", n);
+    let scatter = sc.uncertainty.as_ref().unwrap();
+    let study = Study::new(
+        &sc.machine,
+        scatter,
+        fig4_poses(&sc.machine, &sc.pose).poses,
+    )
+    .unwrap();
+    let mut rx = 0.0;
+    for j in 0..n {
+        let o = std::hint::black_box(study.sample(j));
+        rx += o.rx_n.iter().sum::<f64>();
+    }
+    println!("profile: {n} samples, sum of R_x {rx:.6e} N");
 }
 
 fn main() {
+    if let Some(n) = std::env::var("UNCERTAINTY_PROFILE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        return profile(n);
+    }
     println!(
         "cores available: {:?}",
         std::thread::available_parallelism().map(|n| n.get())
@@ -73,10 +114,11 @@ fn main() {
     for preset in ["paper-fig4", "soft-soil-traction"] {
         let sc = load(preset, 10_000);
         for threads in [2, 1] {
-            let (m, b, series, exact) = run_fig4(&sc, threads);
+            let (m, b, cpu, series, exact) = run_fig4(&sc, threads);
             println!(
-                "fig4 {preset}: 1e4 samples x 386 poses, {threads} thread(s): median {m:.3} s, best {b:.3} s ({:.1} us per sample per thread; tire series {series}, load by load {exact})",
-                m * threads as f64 / 1e4 * 1e6
+                "fig4 {preset}: 1e4 samples x 386 poses, {threads} thread(s): median {m:.3} s, best {b:.3} s ({:.1} us per sample per thread); CPU time median {cpu:.2} s ({:.1} us per sample); tire series {series}, load by load {exact}",
+                m * threads as f64 / 1e4 * 1e6,
+                cpu / 1e4 * 1e6
             );
         }
     }
@@ -137,10 +179,18 @@ fn main() {
         bases[1].loads_n.len()
     );
 
-    // Pose grid, 1 deg.
-    let g = grid_poses(m, &sc.pose, 1.0).unwrap();
+    // The whole pose grid (`--over pose-grid`) at its default steps, 100 samples.
+    let spec = boomsim::sweep::grid::GridSpec {
+        step_deg: boomsim::uncertainty::study::DEFAULT_STEP_DEG,
+        ext_step_m: boomsim::uncertainty::study::DEFAULT_EXT_STEP_M,
+    };
+    let g = grid_poses(m, spec, boomsim::uncertainty::study::DEFAULT_MAX_POSES).unwrap();
     let n_poses = g.poses.len();
-    let study = Study::new(m, scatter, g.poses).unwrap();
+    let grid_samples = 1000.0;
+    let sc_grid = load("paper-fig4", grid_samples as u64);
+    let t = Instant::now();
+    let study = Study::new(m, sc_grid.uncertainty.as_ref().unwrap(), g.poses).unwrap();
+    let setup_s = t.elapsed().as_secs_f64();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
@@ -148,13 +198,15 @@ fn main() {
     let t = Instant::now();
     let s = pool.install(|| StudyState::run(&study, &sc.name, "", Over::PoseGrid, 0, 1, &|_| {}));
     let grid_s = t.elapsed().as_secs_f64();
-    let per_pose_ns = grid_s * 2.0 / (100.0 * n_poses as f64) * 1e9;
+    let per_pose_ns = grid_s * 2.0 / (grid_samples * n_poses as f64) * 1e9;
     let full = boomsim::sweep::grid::PoseGrid::new(m, Default::default())
         .unwrap()
         .n_poses() as f64;
     let proj_core_h = per_pose_ns * 1e-9 * full * 1e3 / 3600.0;
     println!(
-        "pose grid: 100 samples x {n_poses} poses, 2 threads: {grid_s:.2} s ({per_pose_ns:.0} ns per pose-sample per thread; series {}, load by load {})",
+        "pose grid (whole, {} deg, {} m): 1e3 samples x {n_poses} poses, 2 threads: {grid_s:.2} s ({per_pose_ns:.0} ns per pose-sample per thread; nominal set-up {setup_s:.3} s; series {}, load by load {})",
+        spec.step_deg,
+        spec.ext_step_m,
         s.tire_series, s.tire_exact
     );
     println!(

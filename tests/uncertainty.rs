@@ -34,6 +34,15 @@ fn fig4(sc: &Scenario) -> Vec<Pose> {
     fig4_poses(&sc.machine, &sc.pose).poses
 }
 
+/// The sweep's whole grid at 30 deg and 1 m (`--over pose-grid --step-deg 30 --ext-step-m 1`).
+fn grid(sc: &Scenario) -> Vec<Pose> {
+    let spec = boomsim::sweep::grid::GridSpec {
+        step_deg: 30.0,
+        ext_step_m: 1.0,
+    };
+    grid_poses(&sc.machine, spec, 1_000_000).unwrap().poses
+}
+
 fn state(sc: &Scenario, poses: Vec<Pose>, index: u64, count: u64) -> StudyState {
     let scatter = sc.uncertainty.as_ref().expect("scatter");
     let study = Study::new(&sc.machine, scatter, poses).unwrap();
@@ -53,8 +62,10 @@ fn fast_path_equals_solve_pose_on_the_sampled_soil() {
     for preset in ["paper-fig4", "soft-soil-traction", "side-slope-rollover"] {
         let sc = load(preset, &[]);
         let scatter = sc.uncertainty.as_ref().unwrap();
-        // Every 5th pose of the Fig. 4 sweep, so the test stays fast in debug.
-        let poses: Vec<Pose> = fig4(&sc).into_iter().step_by(5).collect();
+        // Every 5th pose of the Fig. 4 sweep and every 7th of the whole pose grid at 30 deg
+        // (theta2, theta4 and ext moved too), so the test stays fast in debug.
+        let mut poses: Vec<Pose> = fig4(&sc).into_iter().step_by(5).collect();
+        poses.extend(grid(&sc).into_iter().step_by(7));
         let study = Study::new(&sc.machine, scatter, poses.clone()).unwrap();
         let mut events = 0;
         for j in [0, 3, 11, 29] {
@@ -146,34 +157,43 @@ fn the_tire_series_meets_its_bound_on_random_soils() {
 #[test]
 fn shards_merge_bit_for_bit_in_any_order_and_thread_count() {
     let sc = load("soft-soil-traction", &[]);
-    let poses: Vec<Pose> = fig4(&sc).into_iter().step_by(7).collect();
-    let whole = state(&sc, poses.clone(), 0, 1);
-    assert!(whole.rows().is_some());
-    // Thread count: one thread and three threads give the same bits.
-    for threads in [1, 3] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let s = pool.install(|| state(&sc, poses.clone(), 0, 1));
-        assert_eq!(s, whole, "{threads} threads");
+    // The Fig. 4 sweep and the whole pose grid (every 5th pose of it at 30 deg, 1 m).
+    for (what, poses) in [
+        (
+            "fig4",
+            fig4(&sc).into_iter().step_by(7).collect::<Vec<Pose>>(),
+        ),
+        ("pose-grid", grid(&sc).into_iter().step_by(5).collect()),
+    ] {
+        let whole = state(&sc, poses.clone(), 0, 1);
+        assert!(whole.rows().is_some());
+        // Thread count: one thread and three threads give the same bits.
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let s = pool.install(|| state(&sc, poses.clone(), 0, 1));
+            assert_eq!(s, whole, "{what}: {threads} threads");
+        }
+        for n in [1u64, 3, 7] {
+            let mut shards: Vec<(String, StudyState)> = (0..n)
+                .map(|i| {
+                    let s = state(&sc, poses.clone(), i, n);
+                    // Through the file format: JSON keeps every bit.
+                    let text = serde_json::to_string(&s).unwrap();
+                    (
+                        format!("shard-{i}-of-{n}.json"),
+                        serde_json::from_str(&text).unwrap(),
+                    )
+                })
+                .collect();
+            shards.reverse();
+            let merged = StudyState::merge(&shards).unwrap();
+            assert_eq!(merged, whole, "{what}: {n} shards, reversed");
+        }
     }
-    for n in [1u64, 3, 7] {
-        let mut shards: Vec<(String, StudyState)> = (0..n)
-            .map(|i| {
-                let s = state(&sc, poses.clone(), i, n);
-                // Through the file format: JSON keeps every bit.
-                let text = serde_json::to_string(&s).unwrap();
-                (
-                    format!("shard-{i}-of-{n}.json"),
-                    serde_json::from_str(&text).unwrap(),
-                )
-            })
-            .collect();
-        shards.reverse();
-        let merged = StudyState::merge(&shards).unwrap();
-        assert_eq!(merged, whole, "{n} shards, reversed");
-    }
+    let whole = state(&sc, fig4(&sc).into_iter().step_by(7).collect(), 0, 1);
     // And the reports are equal as text.
     let a = boomsim::uncertainty::report::summarise(&whole, 0.01);
     assert!(a
@@ -397,14 +417,52 @@ fn truncated_normal_samples_stay_in_the_valid_range() {
 }
 
 #[test]
-fn pose_grid_covers_theta1_by_theta3() {
+fn pose_grid_is_the_sweeps_whole_grid_and_is_bounded() {
+    use boomsim::sweep::grid::{GridSpec, PoseGrid};
+    use boomsim::uncertainty::study::DEFAULT_MAX_POSES;
     let sc = load("paper-fig4", &[]);
-    let g = grid_poses(&sc.machine, &sc.pose, 10.0).unwrap();
+    let spec = GridSpec {
+        step_deg: 30.0,
+        ext_step_m: 1.0,
+    };
+    let g = grid_poses(&sc.machine, spec, DEFAULT_MAX_POSES).unwrap();
+    let sweep = PoseGrid::new(&sc.machine, spec).unwrap();
+    assert_eq!(g.poses.len() as u64, sweep.n_poses());
+    for (i, p) in g.poses.iter().enumerate() {
+        assert_eq!(*p, sweep.pose_of_index(i as u64), "pose {i}");
+    }
+    // Every one of the five variables takes more than one value (not theta1 x theta3 only).
+    let distinct = |f: &dyn Fn(&boomsim::physics::Pose) -> f64| {
+        let mut v: Vec<f64> = g.poses.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v.len()
+    };
     let (t1, t3) = g.grid_deg.clone().unwrap();
-    assert_eq!(g.poses.len(), t1.len() * t3.len());
-    assert!((g.poses[1].theta1_rad.to_degrees() - t1[1]).abs() < 1e-9);
-    assert!((g.poses[t1.len()].theta3_rad.to_degrees() - t3[1]).abs() < 1e-9);
-    assert!(grid_poses(&sc.machine, &sc.pose, 0.001).is_err());
+    assert_eq!(distinct(&|p| p.theta1_rad), t1.len());
+    assert_eq!(distinct(&|p| p.theta3_rad), t3.len());
+    // Every variable with a range (not only theta1 and theta3) is swept.
+    let mut swept = 0;
+    for var in boomsim::physics::PoseVar::ALL {
+        let [lo, hi] = sc.machine.boom.limits.get(var);
+        if hi > lo {
+            assert!(distinct(&|p| p.get(var)) > 1, "{var:?} is not swept");
+            swept += 1;
+        }
+    }
+    assert!(swept > 2, "only {swept} variables have a range");
+    assert!(g.poses.len() > t1.len() * t3.len());
+    // Bounded: refused before any pose is made, naming the flags.
+    let e = grid_poses(&sc.machine, spec, g.poses.len() as u64 - 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--max-poses") && e.contains("--step-deg"), "{e}");
+    assert!(grid_poses(&sc.machine, spec, g.poses.len() as u64).is_ok());
+    let bad = GridSpec {
+        step_deg: 0.0,
+        ..spec
+    };
+    assert!(grid_poses(&sc.machine, bad, DEFAULT_MAX_POSES).is_err());
 }
 
 fn bin() -> std::process::Command {
@@ -488,6 +546,51 @@ fn the_cluster_doc_commands_run_and_merge_to_the_single_run() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("shard 1/3 is missing"));
+    // The doc's `--over pose-grid` (the sweep's whole grid, coarse here): a 3-task array
+    // merged equals the single run, and the maps are drawn.
+    let grid_study = |c: &mut std::process::Command, out: &std::path::Path| {
+        study(c, out);
+        c.args([
+            "--over",
+            "pose-grid",
+            "--step-deg",
+            "45",
+            "--ext-step-m",
+            "3",
+        ]);
+    };
+    let mut single = bin();
+    grid_study(&mut single, &d.join("grid-single"));
+    run_ok(&mut single);
+    for id in [1, 2, 0] {
+        let mut c = bin();
+        grid_study(&mut c, &d.join("grid-slurm"));
+        c.args(["--shard", "env"])
+            .env("SLURM_ARRAY_TASK_ID", id.to_string())
+            .env("SLURM_ARRAY_TASK_COUNT", "3");
+        run_ok(&mut c);
+    }
+    let files: Vec<_> = (0..3)
+        .map(|i| d.join("grid-slurm").join(format!("shard-{i}-of-3.json")))
+        .collect();
+    run_ok(bin().args(["uncertainty", "merge"]).args(&files));
+    for f in ["summary.json", "poses.csv", "shard-0-of-1.json"] {
+        let a = std::fs::read(d.join("grid-single").join(f)).unwrap();
+        let b = std::fs::read(d.join("grid-slurm").join(f)).unwrap();
+        assert!(a == b, "pose grid {f} differs from the single run");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("grid-single/summary.json")).unwrap())
+            .unwrap();
+    let poses = summary["poses"].as_array().unwrap();
+    let ext: std::collections::BTreeSet<String> = poses
+        .iter()
+        .map(|p| p["pose"]["ext_m"].to_string())
+        .collect();
+    assert!(ext.len() > 1, "the whole grid moves ext too");
+    for f in boomsim::uncertainty::study::MAP_FILES {
+        assert!(d.join("grid-slurm").join(f).exists(), "{f}");
+    }
     // sweep reads the same variables (a coarse grid).
     for id in 0..2 {
         run_ok(

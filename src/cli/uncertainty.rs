@@ -25,13 +25,22 @@ pub struct UncertaintyArgs {
     #[arg(long)]
     pub seed: Option<u64>,
     /// The poses: `fig4` (theta1 over its limits by 1 deg, the rest at [pose]), `pose-grid`
-    /// (theta1 x theta3 of the sweep's grid at --step-deg, the rest at [pose]; heat maps) or
-    /// `route` (the scenario's [route], one point per drive stage of --stage-m).
+    /// (the sweep's whole grid, every joint by --step-deg and ext by --ext-step-m; heat maps
+    /// over theta1 x theta3, each cell the worst over the other variables) or `route` (the
+    /// scenario's [route], one point per drive stage of --stage-m).
     #[arg(long, value_enum, default_value_t = Over::Fig4)]
     pub over: Over,
-    /// Angle step of `--over pose-grid` (deg), in (0, 90].
-    #[arg(long, default_value_t = 1.0)]
+    /// Angle step of `--over pose-grid` (deg), in (0, 90] (coarse by default: every pose is
+    /// evaluated on every sample; the sweep's 1 deg grid is 1e8 poses).
+    #[arg(long, default_value_t = boomsim::uncertainty::study::DEFAULT_STEP_DEG)]
     pub step_deg: f64,
+    /// Extension step of `--over pose-grid` (m), in (0, 10].
+    #[arg(long, default_value_t = boomsim::uncertainty::study::DEFAULT_EXT_STEP_M)]
+    pub ext_step_m: f64,
+    /// Most poses of `--over pose-grid` per sample, counted from the grid before any work
+    /// (about 0.3 s per 1e6 pose-samples per core, docs/uncertainty.md).
+    #[arg(long, default_value_t = boomsim::uncertainty::study::DEFAULT_MAX_POSES, value_name = "N", value_parser = super::common::parse_count)]
+    pub max_poses: u64,
     /// Stage length of `--over route` (m): the drive's step, at least 1e-4.
     #[arg(long, default_value_t = 1.0)]
     pub stage_m: f64,
@@ -106,6 +115,8 @@ pub fn run(args: UncertaintyArgs) -> anyhow::Result<()> {
         samples: args.samples,
         seed: args.seed,
         step_deg: args.step_deg,
+        ext_step_m: args.ext_step_m,
+        max_poses: args.max_poses,
         stage_m: args.stage_m,
         shard,
         half_width: args.half_width,
@@ -161,14 +172,17 @@ fn print_summary(s: &Summary, json: bool) -> anyhow::Result<()> {
     );
     for w in &s.worst {
         println!(
-            "  worst P({}) = {:.4} [{:.4}, {:.4}] at point {}: theta1 {:.1} deg, theta3 {:.1} deg",
+            "  worst P({}) = {:.4} [{:.4}, {:.4}] at point {}: theta1 {:.1}, theta2 {:.1}, theta3 {:.1}, theta4 {:.1} deg, ext {:.2} m",
             w.event,
             w.probability.probability,
             w.probability.wilson_lo,
             w.probability.wilson_hi,
             w.pose_index,
             w.pose.theta1_deg,
-            w.pose.theta3_deg
+            w.pose.theta2_deg,
+            w.pose.theta3_deg,
+            w.pose.theta4_deg,
+            w.pose.ext_m
         );
     }
     if !s.rollover_soil_dependent {

@@ -30,6 +30,74 @@ pub const TAIL_REL: f64 = 1e-7;
 /// again (a kink or a jump then costs exact solves only in its own piece).
 pub const PIECES: usize = 4;
 
+/// The most nodes of a series ([`NODE_COUNTS`]).
+const MAX_NODES: usize = 16;
+/// A series' coefficients for R_x, area and sinkage (the first n of each row used).
+type Coefficients = [[f64; MAX_NODES]; 3];
+
+/// [`eval_rows`] in 256-bit lanes where the CPU has AVX2 (detected at run time), else in
+/// SSE2's 128-bit lanes. No fused multiply-add is used either way and the partial sums are
+/// the same, so both give the same bits (the shards of a study may run on different CPUs).
+fn eval_dispatch<const N: usize>(
+    b: &[f64],
+    loads: &[usize],
+    coef: &Coefficients,
+    out: &mut [Response],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        unsafe { eval_rows_avx2::<N>(b, loads, coef, out) };
+        return;
+    }
+    eval_rows::<N>(b, loads, coef, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn eval_rows_avx2<const N: usize>(
+    b: &[f64],
+    loads: &[usize],
+    coef: &Coefficients,
+    out: &mut [Response],
+) {
+    eval_rows::<N>(b, loads, coef, out)
+}
+
+/// Evaluates a series of `N` coefficients at a segment's loads: `b` holds the basis rows (N
+/// values each, in the order of `loads`). Four partial sums per value, so the loop runs in
+/// SIMD lanes (N is a multiple of 4); the order of the sums is fixed, so results do not depend
+/// on the machine beyond its f64 arithmetic.
+#[inline(always)]
+fn eval_rows<const N: usize>(
+    b: &[f64],
+    loads: &[usize],
+    coef: &Coefficients,
+    out: &mut [Response],
+) {
+    let mut c = [[0.0; N]; 3];
+    for m in 0..3 {
+        c[m].copy_from_slice(&coef[m][..N]);
+    }
+    for (row, &i) in b.chunks_exact(N).zip(loads) {
+        let mut acc = [[0.0f64; 4]; 3];
+        for k in (0..N).step_by(4) {
+            for l in 0..4 {
+                let t = row[k + l];
+                acc[0][l] += c[0][k + l] * t;
+                acc[1][l] += c[1][k + l] * t;
+                acc[2][l] += c[2][k + l] * t;
+            }
+        }
+        let sum = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+        out[i] = Response {
+            rolling_resistance_n: sum(acc[0]),
+            contact_area_m2: sum(acc[1]),
+            sinkage_m: sum(acc[2]),
+        };
+    }
+}
+
 /// One load's response (what the study needs of a tire).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Response {
@@ -57,6 +125,8 @@ pub struct LoadBasis {
     pieces: Vec<Segment>,
     /// `dct[s][k * n + j]`: cos(pi k (j + 1/2) / n), the node-to-coefficient transform.
     dct: Vec<Vec<f64>>,
+    /// `nodes[s]`: the Chebyshev nodes of `NODE_COUNTS[s]` points in [-1, 1].
+    nodes: Vec<Vec<f64>>,
 }
 
 fn nodes(n: usize) -> Vec<f64> {
@@ -162,6 +232,7 @@ impl LoadBasis {
             whole,
             pieces,
             dct,
+            nodes: NODE_COUNTS.iter().map(|&n| nodes(n)).collect(),
         }
     }
 
@@ -177,6 +248,20 @@ impl LoadBasis {
     ) -> Result<bool, TerraError> {
         out.clear();
         out.resize(self.loads_n.len(), Response::default());
+        self.responses_into(tire, soil, options, ground_clearance_m, out)
+    }
+
+    /// [`LoadBasis::responses`] into a slice of exactly `loads_n.len()` entries (a part of a
+    /// larger array: no copy).
+    pub fn responses_into(
+        &self,
+        tire: &Tire,
+        soil: &Soil,
+        options: &ModelOptions,
+        ground_clearance_m: f64,
+        out: &mut [Response],
+    ) -> Result<bool, TerraError> {
+        assert_eq!(out.len(), self.loads_n.len(), "one response per load");
         let exact = |w: f64| -> Result<Response, TerraError> {
             let s = solve_tire(tire, soil, w, options, ground_clearance_m)?;
             Ok(Response {
@@ -219,48 +304,38 @@ impl LoadBasis {
                 continue;
             };
             let b = &seg.basis[s];
-            for (row_i, &i) in seg.loads.iter().enumerate() {
-                let row = &b[row_i * n..(row_i + 1) * n];
-                let mut r = [0.0; 3];
-                for (k, &t) in row.iter().enumerate() {
-                    for (m, acc) in r.iter_mut().enumerate() {
-                        *acc += coef[m][k] * t;
-                    }
-                }
-                out[i] = Response {
-                    rolling_resistance_n: r[0],
-                    contact_area_m2: r[1],
-                    sinkage_m: r[2],
-                };
+            match n {
+                12 => eval_dispatch::<12>(b, &seg.loads, &coef, out),
+                16 => eval_dispatch::<16>(b, &seg.loads, &coef, out),
+                _ => unreachable!("NODE_COUNTS are 12 and 16"),
             }
             return true;
         }
         false
     }
 
-    /// The series of `n` nodes on a segment for R_x, area and sinkage, or `None` if a node
-    /// fails or the tail is too large.
+    /// The series of `n` nodes on a segment for R_x, area and sinkage (coefficients in the
+    /// first `n` entries), or `None` if a node fails or the tail is too large.
     fn series(
         &self,
         seg: &Segment,
         s: usize,
         n: usize,
         exact: &dyn Fn(f64) -> Result<Response, TerraError>,
-    ) -> Option<[Vec<f64>; 3]> {
-        let xs = nodes(n);
-        let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        for (j, &x) in xs.iter().enumerate() {
+    ) -> Option<Coefficients> {
+        let mut f = [[0.0; MAX_NODES]; 3];
+        for (j, &x) in self.nodes[s].iter().enumerate() {
             let r = exact(seg.load_at(x)).ok()?;
             f[0][j] = r.rolling_resistance_n;
             f[1][j] = r.contact_area_m2;
             f[2][j] = r.sinkage_m;
         }
-        let mut coef = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut coef = [[0.0; MAX_NODES]; 3];
         for m in 0..3 {
-            let scale = f[m].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let scale = f[m][..n].iter().fold(0.0f64, |a, v| a.max(v.abs()));
             for k in 0..n {
                 let row = &self.dct[s][k * n..(k + 1) * n];
-                let sum: f64 = row.iter().zip(&f[m]).map(|(c, v)| c * v).sum();
+                let sum: f64 = row.iter().zip(&f[m][..n]).map(|(c, v)| c * v).sum();
                 coef[m][k] = sum * if k == 0 { 1.0 } else { 2.0 } / n as f64;
             }
             let tail = coef[m][n - 1].abs().max(coef[m][n - 2].abs());
@@ -269,5 +344,68 @@ impl LoadBasis {
             }
         }
         Some(coef)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data<const N: usize>(rows: usize) -> (Vec<f64>, Vec<usize>, Coefficients) {
+        let mut x = 0.37f64;
+        let mut next = || {
+            x = (x * 3.9 * (1.0 - x)).clamp(1e-3, 1.0 - 1e-3);
+            x - 0.5
+        };
+        let b: Vec<f64> = (0..rows * N).map(|_| next()).collect();
+        let mut c = [[0.0; MAX_NODES]; 3];
+        for row in c.iter_mut() {
+            for v in row.iter_mut().take(N) {
+                *v = next() * 1e3;
+            }
+        }
+        (b, (0..rows).rev().collect(), c)
+    }
+
+    fn check<const N: usize>() {
+        let rows = 37;
+        let (b, loads, c) = data::<N>(rows);
+        let mut out = vec![Response::default(); rows];
+        eval_rows::<N>(&b, &loads, &c, &mut out);
+        for (r, &i) in loads.iter().enumerate() {
+            let row = &b[r * N..(r + 1) * N];
+            let want: [f64; 3] =
+                std::array::from_fn(|m| row.iter().zip(&c[m]).map(|(t, k)| t * k).sum());
+            let got = [
+                out[i].rolling_resistance_n,
+                out[i].contact_area_m2,
+                out[i].sinkage_m,
+            ];
+            for m in 0..3 {
+                assert!(
+                    (got[m] - want[m]).abs() <= 1e-12 * 1e3 * N as f64,
+                    "row {r} value {m}: {} vs {}",
+                    got[m],
+                    want[m]
+                );
+            }
+        }
+        // The dispatched (AVX2 where present) evaluation gives the same bits.
+        let mut fast = vec![Response::default(); rows];
+        eval_dispatch::<N>(&b, &loads, &c, &mut fast);
+        for (a, f) in out.iter().zip(&fast) {
+            assert_eq!(
+                a.rolling_resistance_n.to_bits(),
+                f.rolling_resistance_n.to_bits()
+            );
+            assert_eq!(a.contact_area_m2.to_bits(), f.contact_area_m2.to_bits());
+            assert_eq!(a.sinkage_m.to_bits(), f.sinkage_m.to_bits());
+        }
+    }
+
+    #[test]
+    fn lane_evaluation_is_the_dot_product_and_the_same_bits_with_avx2() {
+        check::<12>();
+        check::<16>();
     }
 }

@@ -11,7 +11,7 @@
 
 use super::curve::{LoadBasis, Response};
 use super::scatter::Scatter;
-use crate::physics::mobility::{margin, ShearStrength};
+use crate::physics::mobility::{margin_or_nan, ShearStrength};
 use crate::physics::{solve_pose, Machine, Pose, SolveError, WheelId};
 
 /// Outcome bits of one pose in one sample.
@@ -41,16 +41,36 @@ struct Nominal {
     side_abs_n: f64,
 }
 
-/// Where wheel w of pose p finds its response: tire index and load index, or unloaded.
-type Slot = Option<(usize, usize)>;
+/// [`FastPose::response`] of an unloaded wheel.
+const UNLOADED: u32 = u32::MAX;
+
+/// One pose as a sample evaluates it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FastPose {
+    /// Per wheel, the index of its response in a sample's flat array (tire 0's loads, then
+    /// tire 1's, ...), or [`UNLOADED`].
+    response: [u32; 4],
+    /// Sums of the loads of the driven wheels and of all wheels (N).
+    driven_load_n: f64,
+    all_load_n: f64,
+    grade_abs_n: f64,
+    side_abs_n: f64,
+    /// [`ROLLOVER`] or 0.
+    rollover: u8,
+}
 
 /// A study: a machine, its soil's scatter and a list of poses, prepared for sampling.
 pub struct Study<'a> {
     pub machine: &'a Machine,
     pub scatter: &'a Scatter,
     pub poses: Vec<Pose>,
-    nominal: Vec<Nominal>,
-    slots: Vec<[Slot; 4]>,
+    /// Per pose, what a sample needs of its nominal solve.
+    fast: Vec<FastPose>,
+    /// Per wheel (`WheelId::index`), the sinkage beyond which it is immobilised: its tire's
+    /// radius or the ground clearance, the smaller.
+    limit_m: [f64; 4],
+    /// Per wheel, whether it is driven.
+    driven: [bool; 4],
     /// Per tire of the machine, the positive loads it sees and their basis.
     bases: Vec<LoadBasis>,
 }
@@ -136,17 +156,61 @@ impl<'a> Study<'a> {
             });
             slots.push(s);
         }
+        let mut offset = vec![0usize; loads.len()];
+        for t in 1..loads.len() {
+            offset[t] = offset[t - 1] + loads[t - 1].len();
+        }
+        let fast = nominal
+            .iter()
+            .zip(&slots)
+            .map(|(nom, slot)| {
+                let mut response = [UNLOADED; 4];
+                let (mut driven_load_n, mut all_load_n) = (0.0, 0.0);
+                for i in 0..4 {
+                    if let Some((t, k)) = slot[i] {
+                        response[i] = (offset[t] + k) as u32;
+                    }
+                    all_load_n += nom.loads_n[i];
+                    if machine.wheels[i].driven {
+                        driven_load_n += nom.loads_n[i];
+                    }
+                }
+                FastPose {
+                    response,
+                    driven_load_n,
+                    all_load_n,
+                    grade_abs_n: nom.grade_abs_n,
+                    side_abs_n: nom.side_abs_n,
+                    rollover: if nom.rollover { ROLLOVER } else { 0 },
+                }
+            })
+            .collect();
+        let limit_m = WheelId::ALL.map(|w| {
+            machine
+                .tire_of(w)
+                .radius_m()
+                .min(machine.ground_clearance_m)
+        });
+        let driven = WheelId::ALL.map(|w| machine.wheels[w.index()].driven);
         Ok(Study {
             machine,
             scatter,
             poses,
-            nominal,
-            slots,
+            fast,
+            limit_m,
+            driven,
             bases: loads.into_iter().map(LoadBasis::new).collect(),
         })
     }
 
     /// Sample j's outcome at every pose.
+    ///
+    /// Per sample: each tire's responses at all of its study loads (a series, see
+    /// [`super::curve`]; a tire whose series or pieces fail on this soil is solved load by
+    /// load, a load the model refuses marking its poses failed), in one flat array; then per
+    /// pose the events from the precomputed loads, limits and driven wheels. The shear
+    /// capacities are summed as `c sum(A) + tan(phi) sum(W)` (equal to `solve_pose`'s sum of
+    /// `A c + W tan(phi)` up to rounding).
     pub fn sample(&self, sample: u64) -> SampleOutcome {
         let soil = self.scatter.soil(&self.machine.soil, sample);
         if self.machine.options.sinkage_in_statics {
@@ -154,90 +218,78 @@ impl<'a> Study<'a> {
         }
         let m = self.machine;
         let mut series_tires = 0;
-        let mut resp: Vec<Result<Vec<Response>, ()>> = Vec::with_capacity(self.bases.len());
+        let total_loads: usize = self.bases.iter().map(|b| b.loads_n.len()).sum();
+        let mut flat = vec![Response::default(); total_loads];
+        let mut at = 0;
         for (t, b) in self.bases.iter().enumerate() {
-            let mut out = Vec::new();
-            match b.responses(
-                &m.tires[t],
-                &soil,
-                &m.options,
-                m.ground_clearance_m,
-                &mut out,
-            ) {
-                Ok(used) => {
-                    series_tires += used as u32;
-                    resp.push(Ok(out));
+            let tire = &m.tires[t];
+            let out = &mut flat[at..at + b.loads_n.len()];
+            at += b.loads_n.len();
+            match b.responses_into(tire, &soil, &m.options, m.ground_clearance_m, out) {
+                Ok(used) => series_tires += used as u32,
+                // A load the model refuses on this soil: solve load by load, NaN where refused.
+                Err(_) => {
+                    for (r, &w) in out.iter_mut().zip(&b.loads_n) {
+                        *r = match crate::physics::terra::solve_tire(
+                            tire,
+                            &soil,
+                            w,
+                            &m.options,
+                            m.ground_clearance_m,
+                        ) {
+                            Ok(s) => Response {
+                                rolling_resistance_n: s.rolling_resistance_n,
+                                contact_area_m2: s.contact_area_m2,
+                                sinkage_m: s.sinkage_m,
+                            },
+                            Err(_) => Response {
+                                rolling_resistance_n: f64::NAN,
+                                contact_area_m2: f64::NAN,
+                                sinkage_m: f64::NAN,
+                            },
+                        };
+                    }
                 }
-                // A load the model refuses on this soil: solve pose by pose below.
-                Err(_) => resp.push(Err(())),
             }
         }
         let shear = ShearStrength::of(&soil);
         let n = self.poses.len();
-        let mut flags = vec![0u8; n];
-        let mut rx_n = vec![f64::NAN; n];
-        for p in 0..n {
-            let nom = &self.nominal[p];
-            let mut r = [Response::default(); 4];
-            let mut ok = true;
+        let mut flags = Vec::with_capacity(n);
+        let mut rx_n = Vec::with_capacity(n);
+        for fp in &self.fast {
+            let (mut total, mut driven_area, mut all_area) = (0.0, 0.0, 0.0);
+            let mut f = fp.rollover;
             for i in 0..4 {
-                if let Some((t, k)) = self.slots[p][i] {
-                    match &resp[t] {
-                        Ok(v) => r[i] = v[k],
-                        Err(()) => {
-                            match crate::physics::terra::solve_tire(
-                                &m.tires[t],
-                                &soil,
-                                nom.loads_n[i],
-                                &m.options,
-                                m.ground_clearance_m,
-                            ) {
-                                Ok(s) => {
-                                    r[i] = Response {
-                                        rolling_resistance_n: s.rolling_resistance_n,
-                                        contact_area_m2: s.contact_area_m2,
-                                        sinkage_m: s.sinkage_m,
-                                    }
-                                }
-                                Err(_) => ok = false,
-                            }
-                        }
-                    }
+                let ix = fp.response[i];
+                if ix == UNLOADED {
+                    continue;
                 }
-            }
-            if !ok {
-                flags[p] = FAILED;
-                continue;
-            }
-            let mut f = 0u8;
-            let mut total = 0.0;
-            let (mut driven_cap, mut all_cap) = (0.0, 0.0);
-            for w in WheelId::ALL {
-                let i = w.index();
-                let tire = m.tire_of(w);
-                if self.slots[p][i].is_some()
-                    && r[i].sinkage_m > tire.radius_m().min(m.ground_clearance_m)
-                {
+                let r = &flat[ix as usize];
+                if r.sinkage_m > self.limit_m[i] {
                     f |= IMMOBILISED;
                 }
-                total += r[i].rolling_resistance_n;
-                let cap = shear.capacity_n(r[i].contact_area_m2, nom.loads_n[i]);
-                if m.wheels[i].driven {
-                    driven_cap += cap;
+                total += r.rolling_resistance_n;
+                all_area += r.contact_area_m2;
+                if self.driven[i] {
+                    driven_area += r.contact_area_m2;
                 }
-                all_cap += cap;
             }
-            if margin(driven_cap, total + nom.grade_abs_n).is_some_and(|x| x < 1.0) {
+            if total.is_nan() {
+                flags.push(FAILED);
+                rx_n.push(f64::NAN);
+                continue;
+            }
+            let driven_cap =
+                shear.cohesion_pa * driven_area + shear.tan_friction * fp.driven_load_n;
+            let all_cap = shear.cohesion_pa * all_area + shear.tan_friction * fp.all_load_n;
+            if margin_or_nan(driven_cap, total + fp.grade_abs_n) < 1.0 {
                 f |= LONGITUDINAL;
             }
-            if margin(all_cap, nom.side_abs_n).is_some_and(|x| x < 1.0) {
+            if margin_or_nan(all_cap, fp.side_abs_n) < 1.0 {
                 f |= LATERAL;
             }
-            if nom.rollover {
-                f |= ROLLOVER;
-            }
-            flags[p] = f;
-            rx_n[p] = total;
+            flags.push(f);
+            rx_n.push(total);
         }
         SampleOutcome {
             flags,

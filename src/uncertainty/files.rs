@@ -43,8 +43,10 @@ pub struct RunOptions {
     /// Replace the scenario's `samples` and `seed`.
     pub samples: Option<u64>,
     pub seed: Option<u64>,
-    /// Pose grid step (deg).
+    /// Pose grid steps (deg, m) and the most poses it may hold.
     pub step_deg: f64,
+    pub ext_step_m: f64,
+    pub max_poses: u64,
     /// Route stage step (m).
     pub stage_m: f64,
     /// `(index, count)`.
@@ -59,7 +61,9 @@ impl Default for RunOptions {
             over: Over::Fig4,
             samples: None,
             seed: None,
-            step_deg: 1.0,
+            step_deg: super::study::DEFAULT_STEP_DEG,
+            ext_step_m: super::study::DEFAULT_EXT_STEP_M,
+            max_poses: super::study::DEFAULT_MAX_POSES,
             stage_m: 1.0,
             shard: (0, 1),
             half_width: 0.01,
@@ -111,7 +115,14 @@ pub fn run_state(
         return Ok(s);
     }
     let poses = match o.over {
-        Over::PoseGrid => grid_poses(&sc.machine, &sc.pose, o.step_deg)?,
+        Over::PoseGrid => grid_poses(
+            &sc.machine,
+            crate::sweep::grid::GridSpec {
+                step_deg: o.step_deg,
+                ext_step_m: o.ext_step_m,
+            },
+            o.max_poses,
+        )?,
         _ => fig4_poses(&sc.machine, &sc.pose),
     };
     let study = Study::new(&sc.machine, &scatter, poses.poses)?;

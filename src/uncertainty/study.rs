@@ -1,23 +1,31 @@
-//! The poses a study covers (`--over fig4`, `--over pose-grid`) and the pose-grid maps.
+//! The poses a study covers (`--over fig4`; `--over pose-grid`: the sweep's whole grid) and the
+//! pose-grid maps.
 
 use super::report::Summary;
-use crate::physics::{Machine, Pose};
-use crate::sweep::grid::{axis_len, axis_values};
+use crate::physics::{Machine, Pose, PoseVar};
+use crate::sweep::grid::{axis_values, GridSpec, PoseCap, PoseGrid};
 use crate::sweep::report::MapData;
 
-/// Most poses a study evaluates per sample (the pose grid in theta1 x theta3 at 0.1 deg).
-pub const MAX_POSES: f64 = 2e6;
+/// Default of `--max-poses` for `uncertainty --over pose-grid`: the most poses one sample
+/// evaluates (each pose is then solved once on the nominal soil and once per sample).
+pub const DEFAULT_MAX_POSES: u64 = 2_000_000;
+
+/// Default angle step of `--over pose-grid` (deg): the sweep's whole five-dimensional grid at
+/// this step is 1,088 poses on the paper preset (docs/uncertainty.md; the sweep's own 1 deg
+/// grid is 1.07e8 poses per sample).
+pub const DEFAULT_STEP_DEG: f64 = 15.0;
+/// Default extension step of `--over pose-grid` (m).
+pub const DEFAULT_EXT_STEP_M: f64 = 0.5;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StudyError {
-    #[error("--step-deg {0} must be in (0, 90]")]
-    BadStep(f64),
-    #[error("the pose grid would have {poses:.3e} poses (theta1 x theta3 at --step-deg {step_deg}), more than {MAX_POSES:e}: take a coarser --step-deg")]
-    TooManyPoses { poses: f64, step_deg: f64 },
+    /// The grid's own error (it names `--max-poses`, `--step-deg` and `--ext-step-m`).
+    #[error(transparent)]
+    Grid(#[from] crate::sweep::grid::GridError),
 }
 
-/// The poses of a study, and for a pose grid its axes (degrees; pose index
-/// `i1 + theta1.len() * i3`).
+/// The poses of a study, and for a pose grid its theta1 and theta3 values (degrees), the axes
+/// of its maps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyPoses {
     pub poses: Vec<Pose>,
@@ -41,35 +49,30 @@ pub fn fig4_poses(machine: &Machine, base: &Pose) -> StudyPoses {
     }
 }
 
-/// The sweep's grid in theta1 and theta3 (each joint range by `step_deg`, both ends included,
-/// as `boomsim sweep` makes it), theta2, theta4 and ext at `base`.
-pub fn grid_poses(machine: &Machine, base: &Pose, step_deg: f64) -> Result<StudyPoses, StudyError> {
-    if !(step_deg > 0.0 && step_deg <= 90.0) {
-        return Err(StudyError::BadStep(step_deg));
-    }
-    let step = step_deg.to_radians();
-    let l = &machine.boom.limits;
-    let n = axis_len(l.theta1_rad[0], l.theta1_rad[1], step)
-        * axis_len(l.theta3_rad[0], l.theta3_rad[1], step);
-    if !(n <= MAX_POSES) {
-        return Err(StudyError::TooManyPoses { poses: n, step_deg });
-    }
-    let t1 = axis_values(l.theta1_rad[0], l.theta1_rad[1], step);
-    let t3 = axis_values(l.theta3_rad[0], l.theta3_rad[1], step);
-    let mut poses = Vec::with_capacity(t1.len() * t3.len());
-    for &b in &t3 {
-        for &a in &t1 {
-            poses.push(Pose {
-                theta1_rad: a,
-                theta3_rad: b,
-                ..*base
-            });
-        }
-    }
-    let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect();
+/// The sweep's whole grid ([`PoseGrid`]: every joint range by `spec.step_deg`, the extension
+/// by `spec.ext_step_m`, both ends included, as `boomsim sweep` makes it), in the sweep's pose
+/// order (theta1 fastest, then the other variables, slowest first). Refused, before any pose
+/// is made, above `max_poses` poses (the flag `--max-poses`) or with a bad step.
+pub fn grid_poses(
+    machine: &Machine,
+    spec: GridSpec,
+    max_poses: u64,
+) -> Result<StudyPoses, StudyError> {
+    let cap = PoseCap {
+        max_poses,
+        flag: "--max-poses",
+        step_flags: "--step-deg, --ext-step-m",
+    };
+    let g = PoseGrid::new_capped(machine, spec, cap)?;
+    let poses = (0..g.n_poses()).map(|i| g.pose_of_index(i)).collect();
+    let t1 = g.theta1.values.iter().map(|v| v.to_degrees()).collect();
+    let t3 = match g.outer_axis(PoseVar::Theta3) {
+        Some((_, a)) => a.values.iter().map(|v| v.to_degrees()).collect(),
+        None => vec![machine.boom.limits.theta3_rad[0].to_degrees()],
+    };
     Ok(StudyPoses {
         poses,
-        grid_deg: Some((deg(t1), deg(t3))),
+        grid_deg: Some((t1, t3)),
     })
 }
 
@@ -81,7 +84,9 @@ pub const MAP_FILES: [&str; 4] = [
     "p_rollover_theta1_theta3.png",
 ];
 
-/// The probability maps of a pose-grid study (cells without a solved sample empty).
+/// The probability maps of a pose-grid study over theta1 x theta3: each cell the largest
+/// probability over the poses of the cell (the other variables, theta2, theta4 and ext, of the
+/// grid: the worst case over them), empty where no pose of the cell solved a sample.
 pub fn maps(s: &Summary, theta1_deg: &[f64], theta3_deg: &[f64]) -> Vec<MapData> {
     let titles = [
         "P(immobilised)",
@@ -89,11 +94,39 @@ pub fn maps(s: &Summary, theta1_deg: &[f64], theta3_deg: &[f64]) -> Vec<MapData>
         "P(loss of lateral mobility)",
         "P(rollover)",
     ];
+    let (n1, n3) = (theta1_deg.len(), theta3_deg.len());
+    let nearest = |axis: &[f64], v: f64| {
+        let mut best = 0;
+        for (i, a) in axis.iter().enumerate() {
+            if (a - v).abs() < (axis[best] - v).abs() {
+                best = i;
+            }
+        }
+        best
+    };
+    let mut cells = vec![[None::<f64>; 4]; n1 * n3];
+    for p in &s.poses {
+        if p.samples == 0 || n1 == 0 || n3 == 0 {
+            continue;
+        }
+        let c =
+            nearest(theta1_deg, p.pose.theta1_deg) + n1 * nearest(theta3_deg, p.pose.theta3_deg);
+        let pr = [
+            &p.immobilised,
+            &p.longitudinal_mobility_lost,
+            &p.lateral_mobility_lost,
+            &p.rollover,
+        ];
+        for e in 0..4 {
+            let v = pr[e].probability;
+            cells[c][e] = Some(cells[c][e].map_or(v, |x: f64| x.max(v)));
+        }
+    }
     (0..4)
         .map(|e| MapData {
             file: MAP_FILES[e],
             title: format!(
-                "{}: {} over theta1 x theta3, {} soil samples",
+                "{}: {} over theta1 x theta3 (largest over theta2, theta4, ext), {} soil samples",
                 s.scenario, titles[e], s.samples
             ),
             x_label: "theta1 (deg)".into(),
@@ -101,19 +134,7 @@ pub fn maps(s: &Summary, theta1_deg: &[f64], theta3_deg: &[f64]) -> Vec<MapData>
             unit: "probability",
             xs: theta1_deg.to_vec(),
             ys: theta3_deg.to_vec(),
-            cells: s
-                .poses
-                .iter()
-                .map(|p| {
-                    let pr = [
-                        &p.immobilised,
-                        &p.longitudinal_mobility_lost,
-                        &p.lateral_mobility_lost,
-                        &p.rollover,
-                    ][e];
-                    (p.samples > 0).then_some(pr.probability)
-                })
-                .collect(),
+            cells: cells.iter().map(|c| c[e]).collect(),
         })
         .collect()
 }
