@@ -14,8 +14,9 @@
 //! (measured on the paper preset: 7.8e-8 at 12 nodes, 1.8e-9 at 14, 2.9e-11 at 16), so the
 //! truncation error is a fraction of that tail, an order below the 1e-6 bound. A kink (the kc divisor switching from width to length) or a jump (an
 //! `auto` mode change) inside the load range fails that test: the range is then cut into
-//! [`PIECES`] equal pieces in ln W, each tried the same way, and the loads of a piece that
-//! still fails are solved exactly. The claimed bound, relative error below 1e-6 at every load, is
+//! [`PIECES`] equal pieces in ln W, each tried the same way; a piece that still fails is
+//! halved, up to [`HALVINGS`] times, and only the loads of a smallest failing piece are solved
+//! exactly. The claimed bound, relative error below 1e-6 at every load, is
 //! measured by the tests on random soils and dense loads.
 
 use crate::physics::terra::{solve_tire, TerraError};
@@ -29,6 +30,10 @@ pub const TAIL_REL: f64 = 1e-7;
 /// Where the whole range fails, it is cut into this many equal pieces in ln W, each tried
 /// again (a kink or a jump then costs exact solves only in its own piece).
 pub const PIECES: usize = 4;
+/// A piece that still fails is halved in ln W, each half tried again, down to this many
+/// levels of halving (pieces of 1/32 of the range); only the loads of a smallest piece that
+/// fails (or of a piece with no more loads than nodes) are solved exactly.
+pub const HALVINGS: usize = 3;
 
 /// The most nodes of a series ([`NODE_COUNTS`]).
 const MAX_NODES: usize = 16;
@@ -122,7 +127,9 @@ struct Segment {
 pub struct LoadBasis {
     pub loads_n: Vec<f64>,
     whole: Segment,
-    pieces: Vec<Segment>,
+    /// `pieces[l]`: the range cut into `PIECES << l` equal pieces in ln W (l = 0 to
+    /// [`HALVINGS`]); piece k of level l is pieces 2k and 2k + 1 of level l + 1.
+    pieces: Vec<Vec<Segment>>,
     /// `dct[s][k * n + j]`: cos(pi k (j + 1/2) / n), the node-to-coefficient transform.
     dct: Vec<Vec<f64>>,
     /// `nodes[s]`: the Chebyshev nodes of `NODE_COUNTS[s]` points in [-1, 1].
@@ -194,24 +201,8 @@ impl LoadBasis {
             (lo.ln(), hi.ln())
         };
         let whole = Segment::new(&loads_n, ln_lo, ln_hi, (0..loads_n.len()).collect());
-        let width = (ln_hi - ln_lo) / PIECES as f64;
-        let mut members = vec![Vec::new(); PIECES];
-        for (i, &w) in loads_n.iter().enumerate() {
-            let k = if width > 0.0 {
-                (((w.ln() - ln_lo) / width) as usize).min(PIECES - 1)
-            } else {
-                0
-            };
-            members[k].push(i);
-        }
-        let pieces = members
-            .into_iter()
-            .enumerate()
-            .map(|(k, m)| {
-                let a = ln_lo + k as f64 * width;
-                let b = if k + 1 == PIECES { ln_hi } else { a + width };
-                Segment::new(&loads_n, a, b, m)
-            })
+        let pieces = (0..=HALVINGS)
+            .map(|l| Self::cut(&loads_n, ln_lo, ln_hi, PIECES << l))
             .collect();
         let dct = NODE_COUNTS
             .iter()
@@ -234,6 +225,53 @@ impl LoadBasis {
             dct,
             nodes: NODE_COUNTS.iter().map(|&n| nodes(n)).collect(),
         }
+    }
+
+    /// The range cut into `count` equal pieces in ln W, each with its loads and bases.
+    fn cut(loads_n: &[f64], ln_lo: f64, ln_hi: f64, count: usize) -> Vec<Segment> {
+        let width = (ln_hi - ln_lo) / count as f64;
+        let mut members = vec![Vec::new(); count];
+        for (i, &w) in loads_n.iter().enumerate() {
+            let k = if width > 0.0 {
+                (((w.ln() - ln_lo) / width) as usize).min(count - 1)
+            } else {
+                0
+            };
+            members[k].push(i);
+        }
+        members
+            .into_iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let a = ln_lo + k as f64 * width;
+                let b = if k + 1 == count { ln_hi } else { a + width };
+                Segment::new(loads_n, a, b, m)
+            })
+            .collect()
+    }
+
+    /// Fills piece k of level l: its series, else its halves, else exact solves. True if
+    /// every load came from a series.
+    fn fill(
+        &self,
+        l: usize,
+        k: usize,
+        exact: &dyn Fn(f64) -> Result<Response, TerraError>,
+        out: &mut [Response],
+    ) -> Result<bool, TerraError> {
+        let seg = &self.pieces[l][k];
+        if seg.loads.is_empty() || self.fit(seg, exact, out) {
+            return Ok(true);
+        }
+        if l < HALVINGS && seg.loads.len() > 2 * NODE_COUNTS[0] {
+            let a = self.fill(l + 1, 2 * k, exact, out)?;
+            let b = self.fill(l + 1, 2 * k + 1, exact, out)?;
+            return Ok(a && b);
+        }
+        for &i in &seg.loads {
+            out[i] = exact(self.loads_n[i])?;
+        }
+        Ok(false)
     }
 
     /// The responses at every load for one soil, and whether a series was used for all of
@@ -274,13 +312,8 @@ impl LoadBasis {
             return Ok(true);
         }
         let mut all = true;
-        for seg in &self.pieces {
-            if !self.fit(seg, &exact, out) {
-                all = false;
-                for &i in &seg.loads {
-                    out[i] = exact(self.loads_n[i])?;
-                }
-            }
+        for k in 0..PIECES {
+            all &= self.fill(0, k, &exact, out)?;
         }
         Ok(all)
     }
