@@ -697,3 +697,54 @@ fn a_route_study_equals_the_drive_without_scatter_and_shards_merge() {
         .unwrap();
     assert!(e.to_string().contains("has no [route]"), "{e}");
 }
+
+/// A pose-grid map cell is the largest probability over the cell's poses (theta2, theta4 and
+/// ext varied), computed here independently from the per-pose report.
+#[test]
+fn pose_grid_map_cells_are_the_worst_over_the_other_variables() {
+    let sc = load("side-slope-rollover", &["soil.uncertainty.samples=6"]);
+    let spec = boomsim::sweep::grid::GridSpec {
+        step_deg: 45.0,
+        ext_step_m: 2.0,
+    };
+    let g = grid_poses(&sc.machine, spec, 1_000_000).unwrap();
+    let (t1, t3) = g.grid_deg.clone().unwrap();
+    let s = state(&sc, g.poses.clone(), 0, 1);
+    let summary = boomsim::uncertainty::report::summarise(&s, 0.01);
+    let maps = boomsim::uncertainty::study::maps(&summary, &t1, &t3);
+    let mut nonzero = 0;
+    for (e, map) in maps.iter().enumerate() {
+        assert_eq!(map.cells.len(), t1.len() * t3.len());
+        for (i3, &b) in t3.iter().enumerate() {
+            for (i1, &a) in t1.iter().enumerate() {
+                let want = summary
+                    .poses
+                    .iter()
+                    .filter(|p| {
+                        (p.pose.theta1_deg - a).abs() < 1e-9 && (p.pose.theta3_deg - b).abs() < 1e-9
+                    })
+                    .map(|p| {
+                        [
+                            &p.immobilised,
+                            &p.longitudinal_mobility_lost,
+                            &p.lateral_mobility_lost,
+                            &p.rollover,
+                        ][e]
+                            .probability
+                    })
+                    .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+                assert_eq!(
+                    map.cells[i1 + t1.len() * i3],
+                    want,
+                    "event {e} cell {i1},{i3}"
+                );
+                nonzero += want.is_some_and(|v| v > 0.0) as usize;
+            }
+        }
+    }
+    assert!(
+        nonzero > 0,
+        "no event on any cell: the comparison would be vacuous"
+    );
+    assert!(g.poses.len() > t1.len() * t3.len());
+}
