@@ -4,10 +4,15 @@
 //!    `soft-soil-traction`, on 2 threads and on 1 (median and best of 3 runs).
 //! 2. Per-sample set-up: one tire's series through the study's loads (16 or 32 exact solves
 //!    and the product with the basis) against the sweep's full `TireTable` for the same soil.
-//! 3. The pose grid (theta1 x theta3 at 1 deg, 36,670 poses): cost per pose-sample, and 1e3
+//! 3. The pose grid (`--over pose-grid` at its defaults: the sweep's whole grid at 15 deg and
+//!    0.5 m, 13,608 poses on `paper-fig4`, 1e3 samples): cost per pose-sample, and 1e3
 //!    samples over the sweep's whole default grid (1.07e8 poses each) projected two ways: this
 //!    per-pose path, and the sweep kernel rebuilt per sample (one full sweep measured on a
 //!    sampled soil); with the number of 2-core machines that makes each an hour.
+//!
+//! Wall times and CPU times (`/proc/self/stat`) are printed: on a loaded machine only the
+//! latter are comparable between runs. `UNCERTAINTY_PROFILE=N` runs only N samples of the
+//! Fig. 4 study on one thread, for `valgrind --tool=callgrind`.
 
 use std::time::Instant;
 
