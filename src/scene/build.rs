@@ -186,6 +186,17 @@ fn world_from_ground(g: &crate::physics::model::Ground) -> DMat3 {
     DMat3::from_rotation_y(-g.inclination_rad) * DMat3::from_rotation_x(-g.side_tilt_rad)
 }
 
+/// A margin ratio for the panel: two decimals, "-" where it does not apply, "> 100" above 100
+/// (a ratio far above 1 says "no danger"; a level truck's lateral margin is the inverse of a
+/// vanishing side force, and its digits say nothing more).
+fn ratio_text(ratio: Option<f64>) -> String {
+    match ratio {
+        None => "-".to_string(),
+        Some(v) if v > 100.0 => "> 100".to_string(),
+        Some(v) => format!("{v:.2}"),
+    }
+}
+
 /// The tipping illustration of a rollover pose.
 struct Tipping {
     /// Rotation about the tipping edge (on the ground, in the frame before the slope tilt).
@@ -820,7 +831,7 @@ impl SceneBuilder {
                 false,
             ));
         }
-        let opt = |m: Option<f64>| m.map_or("-".to_string(), |v| format!("{v:.2}"));
+        let opt = ratio_text;
         out.push(line(
             format!(
                 "stability margin {:+.3} m ({})   moment ratio {}",
@@ -1064,6 +1075,14 @@ mod tests {
                 "{phi_deg} {theta_deg}: {physics}"
             );
         }
+    }
+
+    #[test]
+    fn the_panel_caps_huge_ratios_and_keeps_the_rest() {
+        assert_eq!(ratio_text(None), "-");
+        assert_eq!(ratio_text(Some(1.214)), "1.21");
+        assert_eq!(ratio_text(Some(100.0)), "100.00");
+        assert_eq!(ratio_text(Some(5.4e16)), "> 100");
     }
 
     #[test]
