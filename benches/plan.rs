@@ -62,10 +62,16 @@ fn main() {
         stage_m: 0.5,
         constraints: Constraints {
             min_margin_m: 0.3,
+            min_longitudinal_margin: None,
             envelope: Envelope::default(),
         },
         lattice: "theta1=3.85,theta3=0.95".into(),
         rates: settings.rates,
+        margins: Default::default(),
+        refine_sweeps: std::env::var("BENCH_PLAN_REFINE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0),
         progress: false,
     };
     let t = Instant::now();
@@ -83,8 +89,8 @@ fn main() {
         rayon::current_num_threads()
     );
     println!(
-        "total {total:.2} s: footings {:.3} s, tire tables {:.3} s, posing {:.2} s, DP {:.2} s, verification {:.2} s",
-        tm.footings_s, tm.tables_s, tm.posing_s, tm.dp_s, tm.verify_s
+        "total {total:.2} s: footings {:.3} s, tire tables {:.3} s, posing {:.2} s, DP {:.2} s, refinement {:.2} s, verification {:.2} s",
+        tm.footings_s, tm.tables_s, tm.posing_s, tm.dp_s, tm.refine_s, tm.verify_s
     );
     println!(
         "energy planned {:.1} kJ vs fixed {:.1} kJ; least margin planned {:.3} m vs fixed {:.3} m; verified {}",

@@ -5,7 +5,7 @@
 use boomsim::physics::solve::solve_pose_on;
 use boomsim::physics::Pose;
 use boomsim::plan::dp::{self, Problem};
-use boomsim::plan::fast::{Constraints, Envelope};
+use boomsim::plan::fast::{Constraints, Envelope, Margins};
 use boomsim::plan::lattice::lerp_pose;
 use boomsim::plan::{self, Goal, PlanError, PlanOptions};
 use boomsim::scenario::{self, plan::BoomRates, Scenario};
@@ -67,10 +67,13 @@ fn options(goal: Goal, lattice: &str, stage_m: f64, min_margin_m: f64) -> PlanOp
         stage_m,
         constraints: Constraints {
             min_margin_m,
+            min_longitudinal_margin: None,
             envelope: Envelope::default(),
         },
         lattice: lattice.into(),
         rates: fast_rates(),
+        margins: Margins::default(),
+        refine_sweeps: 0,
         progress: false,
     }
 }
@@ -470,6 +473,17 @@ fn the_fast_model_agrees_with_the_direct_solve_on_every_stage_and_pose() {
                         "stage {k} pose {p}: {} vs {rx}",
                         fast.rx_n
                     );
+                    let mobility = [
+                        (fast.longitudinal, r.longitudinal_margin),
+                        (fast.lateral, r.lateral_margin),
+                    ];
+                    for (f, d) in mobility {
+                        let d = d.unwrap_or(f64::INFINITY);
+                        assert!(
+                            f == d || (f - d).abs() <= boomsim::sweep::kernel::RX_TOL_REL * d,
+                            "stage {k} pose {p}: mobility margin {f} vs {d}"
+                        );
+                    }
                     let stuck = r.wheels.iter().any(|w| w.tire.immobilised);
                     assert_eq!(
                         fast.flags & boomsim::plan::fast::flag::IMMOBILISED != 0,
@@ -482,4 +496,258 @@ fn the_fast_model_agrees_with_the_direct_solve_on_every_stage_and_pose() {
         })
     })
     .unwrap();
+}
+
+/// Every stage pose of `p` and ten points inside every segment, re-solved directly, meet the
+/// constraints (stability margin, rollover, immobilised wheel, interference, and the
+/// longitudinal minimum where one is set).
+fn assert_meets_constraints(sc: &Scenario, p: &plan::Plan) {
+    let c = p.options.constraints;
+    let route = boomsim::report::drive::route_of(sc).unwrap();
+    let rg = boomsim::plan::ground::RouteGround {
+        machine: &sc.machine,
+        surface: sc.terrain.as_deref().unwrap(),
+        soil_map: sc.soil_map.as_deref(),
+        route: &route,
+    };
+    let interference = Interference::new(&sc.machine);
+    let check = |pose: &Pose, d: f64| {
+        let f = rg.footing_at(d).unwrap();
+        let r = solve_pose_on(&sc.machine, pose, &f).unwrap();
+        assert!(
+            r.stability.margin_m >= c.min_margin_m - 1e-9,
+            "margin {} at {d} m",
+            r.stability.margin_m
+        );
+        assert!(!r.rollover, "rollover at {d} m");
+        assert!(
+            r.wheels.iter().all(|w| !w.tire.immobilised),
+            "immobilised at {d} m"
+        );
+        if let (Some(min), Some(m)) = (c.min_longitudinal_margin, r.longitudinal_margin) {
+            assert!(m >= min * (1.0 - 1e-6), "longitudinal {m} at {d} m");
+        }
+        let boom = boomsim::physics::kinematics::forward(&sc.machine.boom, pose);
+        assert!(
+            interference.pose_hits(&boom).is_empty(),
+            "interference at {d} m"
+        );
+        for v in boomsim::physics::PoseVar::ALL {
+            let [lo, hi] = sc.machine.boom.limits.get(v);
+            assert!(
+                (lo..=hi).contains(&pose.get(v)),
+                "{v:?} off its limits at {d} m"
+            );
+        }
+    };
+    let d: Vec<f64> = p.records.iter().map(|r| r.route_distance_m).collect();
+    for k in 0..p.poses.len() {
+        check(&p.poses[k], d[k]);
+        if k + 1 < p.poses.len() {
+            for i in 1..=10 {
+                let u = i as f64 / 11.0;
+                check(
+                    &lerp_pose(&p.poses[k], &p.poses[k + 1], u),
+                    d[k] + u * (d[k + 1] - d[k]),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_refined_plan_is_never_worse_than_the_dp_plan_and_breaks_no_constraint() {
+    let sc = demo();
+    let route = boomsim::report::drive::route_of(&sc).unwrap();
+    for goal in [Goal::MinEnergy, Goal::MaxMargin, Goal::Weighted] {
+        let o = demo_options(goal);
+        let dp_plan = plan::plan_scenario(&sc, &o).unwrap();
+        assert!(dp_plan.refinement.is_none());
+        let mut o = o;
+        o.refine_sweeps = 4;
+        let p = plan::plan_scenario(&sc, &o).unwrap();
+        let r = p.refinement.as_ref().expect("a refinement");
+        assert!(r.accepted, "{goal:?}: {:?}", r.note);
+        assert!(p.verification.ok, "{:?}", p.verification.violations);
+        // The refinement evaluates the DP's plan as the DP does.
+        let dp_value = dp_plan.objective.planned;
+        assert!(
+            (r.dp.objective - dp_value).abs() <= 1e-9 * (1.0 + dp_value.abs()),
+            "{goal:?}: {} vs the DP's {dp_value}",
+            r.dp.objective
+        );
+        // Never worse in the goal's objective (max-margin: the bottleneck, then the energy).
+        match goal {
+            Goal::MaxMargin => {
+                assert!(r.refined.bottleneck >= r.dp.bottleneck, "{goal:?}");
+                assert!(
+                    r.refined.bottleneck > r.dp.bottleneck || r.refined.energy_j <= r.dp.energy_j,
+                    "{goal:?}"
+                );
+            }
+            _ => assert!(r.refined.objective <= r.dp.objective, "{goal:?}"),
+        }
+        assert!(r.gain >= 0.0);
+        assert_eq!(p.objective.planned, r.refined.objective);
+        // Within the rates, segment by segment, and the limits; verified directly.
+        assert!(r.max_rate_use <= 1.0 + 1e-9, "{}", r.max_rate_use);
+        for (k, w) in p.poses.windows(2).enumerate() {
+            let dt = (p.records[k + 1].route_distance_m - p.records[k].route_distance_m)
+                / route.speed_m_per_s();
+            for v in boomsim::physics::PoseVar::ALL {
+                let rate = o.rates.get(v);
+                assert!((w[1].get(v) - w[0].get(v)).abs() <= rate * dt * (1.0 + 1e-9));
+            }
+        }
+        assert_meets_constraints(&sc, &p);
+        if goal == Goal::MinEnergy {
+            // It does move the poses off the lattice, for less energy.
+            assert!(r.gain > 0.0 && r.stages_moved > 0, "{r:?}");
+            let l = plan::lattice::Lattice::parse(&o.lattice, &sc.machine, &sc.pose).unwrap();
+            let off_lattice = |q: &Pose| {
+                l.axes.iter().any(|a| {
+                    let x = q.get(a.var);
+                    !a.values.iter().any(|v| (v - x).abs() < 1e-12)
+                })
+            };
+            assert!(p.poses.iter().any(off_lattice), "no pose off the lattice");
+            assert!(p.poses.iter().zip(&dp_plan.poses).any(|(a, b)| a != b));
+        }
+    }
+}
+
+#[test]
+fn the_refined_plan_replays_as_keyframes() {
+    let sc = demo();
+    let mut o = demo_options(Goal::MinEnergy);
+    o.refine_sweeps = 3;
+    let p = plan::plan_scenario(&sc, &o).unwrap();
+    assert!(p.refinement.as_ref().is_some_and(|r| r.accepted));
+    let text = plan::files::planned_scenario_toml(&sc, &p).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("terrain-demo-plan.toml");
+    std::fs::write(&path, text).unwrap();
+    let replay = scenario::load(path.to_str().unwrap(), &[]).unwrap();
+    let (records, _) = boomsim::report::drive::drive_scenario_collect(&replay, 1.0).unwrap();
+    assert_eq!(records.len(), p.records.len());
+    for (d, r) in records.iter().zip(&p.records) {
+        let (a, b) = (&d.solve.pose, &r.planned.pose);
+        for (x, y) in [
+            (a.theta1_deg, b.theta1_deg),
+            (a.theta2_deg, b.theta2_deg),
+            (a.theta3_deg, b.theta3_deg),
+            (a.theta4_deg, b.theta4_deg),
+            (a.ext_m, b.ext_m),
+        ] {
+            assert!(
+                (x - y).abs() <= 1e-6,
+                "at {} m: {x} vs {y}",
+                r.route_distance_m
+            );
+        }
+    }
+}
+
+#[test]
+fn the_dp_equals_a_brute_force_with_mobility_margins_and_a_longitudinal_minimum() {
+    let chosen = [
+        "stability,longitudinal",
+        "longitudinal,lateral",
+        "stability,longitudinal,lateral",
+    ];
+    for (seed, lattice, margins, min_lon) in [
+        (4, "theta1=180,ext=3.683", chosen[0], None),
+        (5, "theta3=45", chosen[1], Some(0.6)),
+        (6, "theta1=180,theta3=90", chosen[2], Some(0.5)),
+    ] {
+        let sc = bumpy(seed, 2.0);
+        let mut o = options(Goal::MaxMargin, lattice, 0.5, 0.3);
+        o.margins = Margins::parse(margins).unwrap();
+        o.constraints.min_longitudinal_margin = min_lon;
+        plan::with_scenario_input(&sc, |input| {
+            plan::with_model(input, &o, |pre| {
+                let m = pre.model;
+                let energy = plan::cost_of(Goal::MinEnergy, 0.0);
+                // Brute force: the largest bottleneck, then the least energy at it.
+                let mut best: Option<(f64, f64)> = None;
+                let mut scores_differ = false;
+                dp::for_each_path(m, &mut |p| {
+                    let b = dp::path_bottleneck(m, p);
+                    p.points(m, &mut |c| scores_differ |= c.score != c.margin_m);
+                    if b == f64::NEG_INFINITY {
+                        return;
+                    }
+                    let (_, e) = dp::path_additive(m, p, &energy, b, false).unwrap();
+                    let better = best.is_none_or(|(bb, be)| b > bb || (b == bb && e < be));
+                    if better {
+                        best = Some((b, e));
+                    }
+                });
+                assert!(
+                    scores_differ,
+                    "{margins}: the score is the stability margin"
+                );
+                let got = plan::solve_dp(m, &o, &|| {});
+                match (got, best) {
+                    (Some((path, b, _)), Some((bb, be))) => {
+                        assert!(close(b, bb), "{margins}: DP {b} brute force {bb}");
+                        let (_, e) = dp::path_additive(m, &path, &energy, b, false).unwrap();
+                        assert!(close(e, be), "{margins}: DP energy {e} brute force {be}");
+                    }
+                    (None, None) => {}
+                    (g, b) => panic!("{margins}: DP {:?} brute force {b:?}", g.map(|x| x.1)),
+                }
+                Ok(())
+            })
+        })
+        .unwrap();
+    }
+}
+
+#[test]
+fn counting_the_longitudinal_margin_changes_the_max_margin_plan() {
+    let sc = demo();
+    let stab = plan::plan_scenario(&sc, &demo_options(Goal::MaxMargin)).unwrap();
+    let mut o = demo_options(Goal::MaxMargin);
+    o.margins = Margins::parse("stability,longitudinal").unwrap();
+    let both = plan::plan_scenario(&sc, &o).unwrap();
+    assert!(stab.verification.ok && both.verification.ok);
+    assert_ne!(stab.poses, both.poses, "the same plan");
+    let lon = |p: &plan::Plan| {
+        p.comparison
+            .planned
+            .min_longitudinal_margin
+            .clone()
+            .unwrap()
+    };
+    let stability = |p: &plan::Plan| p.comparison.planned.min_stability_margin_m.value;
+    // Each plan is the better in what it counts (direct solves at the stages).
+    assert!(
+        lon(&both).value > lon(&stab).value,
+        "{:?} {:?}",
+        lon(&both),
+        lon(&stab)
+    );
+    assert!(stability(&stab) >= stability(&both));
+    // And the longitudinal margin as a constraint: a minimum the max-margin plan reaches
+    // holds at every point of the min-energy plan, at some energy; one above it cannot hold.
+    let b = both.objective.planned;
+    assert!(
+        b < stability(&both) / 0.3,
+        "the bottleneck is the longitudinal margin: {b}"
+    );
+    let free = plan::plan_scenario(&sc, &demo_options(Goal::MinEnergy)).unwrap();
+    let mut o = demo_options(Goal::MinEnergy);
+    o.constraints.min_longitudinal_margin = Some(0.99 * b);
+    let held = plan::plan_scenario(&sc, &o).unwrap();
+    assert!(held.verification.ok, "{:?}", held.verification.violations);
+    assert!(held.objective.planned >= free.objective.planned);
+    assert!(lon(&free).value < 0.99 * b, "the constraint binds");
+    assert_meets_constraints(&sc, &held);
+    o.constraints.min_longitudinal_margin = Some(1.01 * b);
+    let e = plan::plan_scenario(&sc, &o).unwrap_err().to_string();
+    assert!(e.contains("longitudinal margin below the minimum"), "{e}");
+    o.constraints.min_longitudinal_margin = Some(f64::NAN);
+    let e = plan::plan_scenario(&sc, &o).unwrap_err().to_string();
+    assert!(e.contains("--min-longitudinal-margin NaN"), "{e}");
 }

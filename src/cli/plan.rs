@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use boomsim::physics::num::Fixed;
-use boomsim::plan::fast::{Constraints, Envelope};
+use boomsim::plan::fast::{Constraints, Envelope, Margins};
 use boomsim::plan::verify::{EventRun, Totals};
 use boomsim::plan::{files, Goal, Plan, PlanOptions};
 use boomsim::report::drive::AtDistance;
@@ -37,6 +37,20 @@ pub struct PlanSetup {
     /// 0.3].
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub min_margin_m: Option<f64>,
+    /// The margins max-margin keeps high, comma-separated: stability (m, against
+    /// --min-margin-m), longitudinal, lateral (mobility ratios, 1 = slip); the bottleneck is
+    /// the least of them, each as a ratio to its threshold [default: stability].
+    #[arg(long, value_name = "LIST", value_parser = parse_margins)]
+    pub margins: Option<Margins>,
+    /// Least longitudinal mobility margin (driven wheels' shear capacity over rolling
+    /// resistance plus grade) at every stage and move, as a constraint [default: none].
+    #[arg(long, value_name = "RATIO", allow_negative_numbers = true)]
+    pub min_longitudinal_margin: Option<f64>,
+    /// Most sweeps of local refinement of the DP's poses off the lattice (coordinate and
+    /// golden-section search within the rate limits, per phase; stops early when a sweep
+    /// changes nothing; re-verified directly; 0: off).
+    #[arg(long, value_name = "SWEEPS", default_value_t = 10)]
+    pub refine: usize,
     /// Travel envelope: `tip-height-m=H` (bucket at most H m above the ground plane) and/or
     /// `inside-outline` (bucket inside the truck's plan outline), comma-separated.
     #[arg(long, value_name = "SPEC")]
@@ -67,6 +81,10 @@ pub struct PlanFigureArgs {
     /// Output folder [default: out/<scenario name>/figures].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+fn parse_margins(s: &str) -> Result<Margins, String> {
+    Margins::parse(s)
 }
 
 fn parse_envelope(s: &str) -> anyhow::Result<Envelope> {
@@ -102,10 +120,13 @@ fn make_plan(a: &PlanSetup) -> anyhow::Result<(boomsim::scenario::Scenario, Plan
         stage_m: a.stage_m.unwrap_or(settings.stage_m),
         constraints: Constraints {
             min_margin_m: a.min_margin_m.unwrap_or(settings.min_margin_m),
+            min_longitudinal_margin: a.min_longitudinal_margin,
             envelope,
         },
         lattice: a.lattice.clone().unwrap_or(settings.lattice.clone()),
         rates: settings.rates,
+        margins: a.margins.unwrap_or_default(),
+        refine_sweeps: a.refine,
         progress: std::io::stderr().is_terminal(),
     };
     let plan = boomsim::plan::plan_scenario(&sc, &opts)
@@ -233,11 +254,31 @@ fn print_table(name: &str, p: &Plan, rates_from_file: &bool) {
             .map(|v| Fixed(v, 3).to_string())
             .unwrap_or_else(|| "infeasible".into())
     );
+    if let Some(r) = &p.refinement {
+        let unit = match p.options.goal {
+            Goal::MaxMargin => p.options.margins.unit(),
+            _ => "J",
+        };
+        println!(
+            "refinement: {} sweeps, {} stages moved, objective {} -> {} (gain {} {unit}; energy {} -> {} kJ), fastest segment at {}% of a rate, {:.2} s{}{}",
+            r.sweeps,
+            r.stages_moved,
+            Fixed(r.dp.objective, 3),
+            Fixed(r.refined.objective, 3),
+            Fixed(r.gain, 3),
+            Fixed(r.dp.energy_j / 1e3, 3),
+            Fixed(r.refined.energy_j / 1e3, 3),
+            Fixed(100.0 * r.max_rate_use, 1),
+            r.time_s,
+            if r.accepted { "" } else { "; not taken" },
+            r.note.as_deref().map(|n| format!(": {n}")).unwrap_or_default()
+        );
+    }
     println!("events of the fixed pose: {}", events(&c.fixed.events));
     println!("events the plan avoids: {}", events(&c.avoided));
     println!("events the plan keeps: {}", events(&c.remaining));
     println!(
-        "verified: {} points re-solved directly, {}; {} keyframes; {:.2} s (footings {:.2}, tables {:.2}, posing {:.2}, DP {:.2}, verify {:.2})",
+        "verified: {} points re-solved directly, {}; {} keyframes; {:.2} s (footings {:.2}, tables {:.2}, posing {:.2}, DP {:.2}, refine {:.2}, verify {:.2})",
         p.verification.points_checked,
         if p.verification.ok {
             "all meet the constraints".to_string()
@@ -245,11 +286,17 @@ fn print_table(name: &str, p: &Plan, rates_from_file: &bool) {
             format!("{} break one", p.verification.violations.len())
         },
         p.keyframes.len(),
-        p.timings.footings_s + p.timings.tables_s + p.timings.posing_s + p.timings.dp_s + p.timings.verify_s,
+        p.timings.footings_s
+            + p.timings.tables_s
+            + p.timings.posing_s
+            + p.timings.dp_s
+            + p.timings.refine_s
+            + p.timings.verify_s,
         p.timings.footings_s,
         p.timings.tables_s,
         p.timings.posing_s,
         p.timings.dp_s,
+        p.timings.refine_s,
         p.timings.verify_s
     );
 }

@@ -5,12 +5,13 @@
 //! `n` half-stage points strictly between its ends ([`Problem::inner`]). Every point counts:
 //! its energy and margin enter the objective, its flags the constraints.
 //!
-//! - [`additive`]: least sum of a per-point cost, every point feasible (flags clear, margin at
+//! - [`additive`]: least sum of a per-point cost, every point feasible (flags clear, score at
 //!   least a floor); `relaxed` counts the infeasible points instead of refusing them and
 //!   minimises (count, cost) lexicographically (the best infeasible plan). Both are exact:
 //!   the sums are over the points of a path, and (count, cost) pairs add and order
 //!   compatibly.
-//! - [`bottleneck`]: the largest least margin over a path of feasible points.
+//! - [`bottleneck`]: the largest least score (the margins the goal counts) over a path of
+//!   feasible points.
 //!
 //! Memory: the values of the last `max_stages + 1` stages (a ring) and one `u16` back-pointer
 //! (the move's offset index) per stage and pose.
@@ -22,7 +23,11 @@ use rayon::prelude::*;
 pub struct Cost {
     /// Work against the rolling resistance and the grade over the point's share of the route (J).
     pub energy_j: f64,
+    /// The stability margin (m): the weighted goal's margin.
     pub margin_m: f64,
+    /// The max-margin goal's score of the point (`fast::Margins::score`): the stability
+    /// margin (m) by default, else the least of the chosen margins, normalised.
+    pub score: f64,
     /// The route length the point stands for (m); 0 for a half-stage point.
     pub weight_m: f64,
     pub flags: u8,
@@ -71,7 +76,7 @@ impl Path {
 
 const NONE: u16 = u16::MAX;
 
-/// The hard/relaxed value of a point under `cost` with margin floor `floor_m`:
+/// The hard/relaxed value of a point under `cost` with score floor `floor_m`:
 /// `None` where a hard plan cannot pass.
 #[inline]
 fn point_value(
@@ -80,7 +85,7 @@ fn point_value(
     floor_m: f64,
     relaxed: bool,
 ) -> Option<(u32, f64)> {
-    let bad = c.flags != 0 || !(c.margin_m >= floor_m);
+    let bad = c.flags != 0 || !(c.score >= floor_m);
     match (bad, relaxed) {
         (true, false) => None,
         (b, _) => Some((b as u32, cost(c))),
@@ -169,13 +174,13 @@ pub fn additive(
     Some((trace(pr, &back, n - 1, best_p), best))
 }
 
-/// The plan with the largest least margin over its points (all feasible), and that margin.
+/// The plan with the largest least score over its points (all feasible), and that score.
 pub fn bottleneck(pr: &dyn Problem, progress: &(dyn Fn() + Sync)) -> Option<(Path, f64)> {
     let (n, p, nd) = (pr.n_stages(), pr.n_poses(), pr.n_deltas());
     let ring = pr.max_stages() + 1;
     let val = |c: &Cost| {
         if c.flags == 0 {
-            c.margin_m
+            c.score
         } else {
             f64::NEG_INFINITY
         }
@@ -266,12 +271,12 @@ pub fn path_additive(
     acc
 }
 
-/// The least margin over a path's points (minus infinity if one is infeasible).
+/// The least score over a path's points (minus infinity if one is infeasible).
 pub fn path_bottleneck(pr: &dyn Problem, path: &Path) -> f64 {
     let mut m = f64::INFINITY;
     path.points(pr, &mut |c| {
         m = m.min(if c.flags == 0 {
-            c.margin_m
+            c.score
         } else {
             f64::NEG_INFINITY
         })

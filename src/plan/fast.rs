@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use crate::physics::kinematics::forward;
 use crate::physics::mass::{self, gravity_dir_in_truck, ground_point_of};
+use crate::physics::mobility::{margin, ShearStrength};
 use crate::physics::solve::{contact_points, posed_masses, supports, tipping_reactions, Footing};
 use crate::physics::stability::{nearest_edge, support_polygon};
 use crate::physics::statics::{set_inverse, solve_exact_offset, Support, SIGN_TOL};
@@ -38,13 +39,16 @@ pub mod flag {
     pub const ENVELOPE: u8 = 16;
     /// The model refused the pose (a tire it cannot solve).
     pub const MODEL: u8 = 32;
-    pub const ALL: [(u8, &str); 6] = [
+    /// Longitudinal mobility margin below `--min-longitudinal-margin`.
+    pub const LONGITUDINAL: u8 = 64;
+    pub const ALL: [(u8, &str); 7] = [
         (MARGIN, "stability margin below the minimum"),
         (ROLLOVER, "rollover"),
         (INTERFERENCE, "interference"),
         (IMMOBILISED, "immobilised wheel"),
         (ENVELOPE, "outside the travel envelope"),
         (MODEL, "model refused the pose"),
+        (LONGITUDINAL, "longitudinal margin below the minimum"),
     ];
 
     /// The flags' names, joined.
@@ -75,7 +79,120 @@ pub struct Envelope {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Constraints {
     pub min_margin_m: f64,
+    /// Least longitudinal mobility margin (capacity over demand; 1: the truck starts to
+    /// slip), if it is a constraint. An unbounded margin (no demand) always passes.
+    pub min_longitudinal_margin: Option<f64>,
     pub envelope: Envelope,
+}
+
+impl Constraints {
+    /// The longitudinal flag of a margin (`None`: unbounded).
+    #[inline]
+    pub fn longitudinal_flag(&self, m: Option<f64>) -> u8 {
+        match (self.min_longitudinal_margin, m) {
+            (Some(min), Some(m)) if !(m >= min) => flag::LONGITUDINAL,
+            _ => 0,
+        }
+    }
+}
+
+/// Which margins the max-margin goal's bottleneck counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Margins {
+    pub stability: bool,
+    pub longitudinal: bool,
+    pub lateral: bool,
+}
+
+impl Default for Margins {
+    /// The stability margin only.
+    fn default() -> Self {
+        Margins {
+            stability: true,
+            longitudinal: false,
+            lateral: false,
+        }
+    }
+}
+
+impl Margins {
+    /// Parses `stability,longitudinal,lateral` (any non-empty subset, comma-separated).
+    pub fn parse(text: &str) -> Result<Margins, String> {
+        let mut m = Margins {
+            stability: false,
+            longitudinal: false,
+            lateral: false,
+        };
+        for item in text.split(',').map(str::trim) {
+            match item {
+                "stability" => m.stability = true,
+                "longitudinal" => m.longitudinal = true,
+                "lateral" => m.lateral = true,
+                _ => {
+                    return Err(format!(
+                        "--margins `{text}`: `{item}` is not a margin; write a comma-separated subset of stability, longitudinal, lateral"
+                    ))
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// `stability,longitudinal`, as `--margins` takes it.
+    pub fn describe(&self) -> String {
+        let v: Vec<&str> = [
+            (self.stability, "stability"),
+            (self.longitudinal, "longitudinal"),
+            (self.lateral, "lateral"),
+        ]
+        .iter()
+        .filter(|x| x.0)
+        .map(|x| x.1)
+        .collect();
+        v.join(",")
+    }
+
+    /// Only the stability margin: the score is that margin in m.
+    pub fn stability_only(&self) -> bool {
+        *self == Margins::default()
+    }
+
+    /// The bottleneck score of one point: with the stability margin alone, that margin (m);
+    /// otherwise the least of the chosen margins, each normalised so that 1 is its threshold:
+    /// the stability margin over `min_margin_m` (over 1 m where that is 0), the mobility
+    /// margins as they are (capacity over demand). An unbounded mobility margin (no demand)
+    /// counts as infinite; with none chosen or all unbounded the score is infinite.
+    #[inline]
+    pub fn score(&self, margin_m: f64, longitudinal: f64, lateral: f64, min_margin_m: f64) -> f64 {
+        if self.stability_only() {
+            return margin_m;
+        }
+        let mut s = f64::INFINITY;
+        if self.stability {
+            let r = if min_margin_m > 0.0 {
+                min_margin_m
+            } else {
+                1.0
+            };
+            s = s.min(margin_m / r);
+        }
+        if self.longitudinal {
+            s = s.min(longitudinal);
+        }
+        if self.lateral {
+            s = s.min(lateral);
+        }
+        s
+    }
+
+    /// What the score of [`Margins::score`] is, for the objective's description.
+    pub fn unit(&self) -> &'static str {
+        if self.stability_only() {
+            "m"
+        } else {
+            "ratio to its threshold"
+        }
+    }
 }
 
 /// A pose's part that does not depend on the ground.
@@ -111,6 +228,10 @@ pub struct StageCtx {
     /// The grade force the truck drives against: minus gravity's in-plane x part (N).
     pub grade_resist_n: f64,
     offset_m: [f64; 4],
+    /// |gravity's in-plane x and y parts| (N): the grade and side demands of the mobility
+    /// margins.
+    grade_abs_n: f64,
+    side_abs_n: f64,
     /// Each wheel's reaction from the warp offsets, for the four-wheel set (N).
     c4: [f64; 4],
     soil: [u16; 4],
@@ -121,6 +242,9 @@ pub struct StageCtx {
 pub struct Point {
     pub rx_n: f64,
     pub margin_m: f64,
+    /// Longitudinal and lateral mobility margins (`solve_pose`'s), infinite where unbounded.
+    pub longitudinal: f64,
+    pub lateral: f64,
     pub load_n: [f64; 4],
     pub flags: u8,
 }
@@ -143,6 +267,9 @@ pub struct FastModel<'a> {
     inv4: DMat3,
     weight_n: f64,
     wheel_tire: [usize; 4],
+    driven: [bool; 4],
+    /// Each soil's Mohr-Coulomb strength (the mobility margins).
+    shear: Vec<ShearStrength>,
     outline: (DVec2, DVec2),
     pub constraints: Constraints,
 }
@@ -212,6 +339,7 @@ pub fn direct_flags(r: &PoseResult, p: &Posed, c: &Constraints, outline: (DVec2,
     if r.wheels.iter().any(|w| w.tire.immobilised) {
         f |= flag::IMMOBILISED;
     }
+    f |= c.longitudinal_flag(r.longitudinal_margin);
     f | envelope_flag(&c.envelope, outline, p.bucket_in_truck)
 }
 
@@ -270,6 +398,7 @@ impl<'a> FastModel<'a> {
                 DVec3::new(-d.perp_dot(a) / len, -d.y / len, d.x / len)
             })
             .collect();
+        let shear: Vec<ShearStrength> = soils.iter().map(ShearStrength::of).collect();
         Ok(FastModel {
             machine,
             soils,
@@ -283,6 +412,8 @@ impl<'a> FastModel<'a> {
             inv4,
             weight_n,
             wheel_tire: WheelId::ALL.map(|w| machine.wheels[w.index()].tire),
+            driven: WheelId::ALL.map(|w| machine.wheels[w.index()].driven),
+            shear,
             outline: outline(machine),
             constraints,
         })
@@ -333,6 +464,8 @@ impl<'a> FastModel<'a> {
             normal_n,
             grade_resist_n: -g_dir.x * self.weight_n,
             offset_m: f.offset_m,
+            grade_abs_n: (g_dir.x * self.weight_n).abs(),
+            side_abs_n: (g_dir.y * self.weight_n).abs(),
             c4,
             soil,
         }
@@ -383,23 +516,79 @@ impl<'a> FastModel<'a> {
             }
         }
         let mut rx_n = 0.0;
+        let (mut cap_all, mut cap_driven) = (0.0, 0.0);
         for i in 0..4 {
             let l = load_n[i].max(0.0);
             load_n[i] = l;
             let (s, t) = (c.soil[i] as usize, self.wheel_tire[i]);
             match self.tables[s][t].response(l) {
-                Ok(r) => rx_n += r.rolling_resistance_n,
+                Ok(r) => {
+                    rx_n += r.rolling_resistance_n;
+                    let cap = self.shear[s].capacity_n(r.contact_area_m2, l);
+                    cap_all += cap;
+                    if self.driven[i] {
+                        cap_driven += cap;
+                    }
+                }
                 Err(_) => flags |= flag::MODEL,
             }
             if l > self.immobile_above_n[s][t] {
                 flags |= flag::IMMOBILISED;
             }
         }
+        let unbounded = |m: Option<f64>| m.unwrap_or(f64::INFINITY);
+        let lon = margin(cap_driven, rx_n + c.grade_abs_n);
+        flags |= self.constraints.longitudinal_flag(lon);
         Point {
             rx_n,
             margin_m,
+            longitudinal: unbounded(lon),
+            lateral: unbounded(margin(cap_all, c.side_abs_n)),
             load_n,
             flags,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn margins_parse_and_normalise_to_their_thresholds() {
+        let only = Margins::parse("stability").unwrap();
+        assert!(only.stability_only());
+        // The stability margin alone: in metres, as it is.
+        assert_eq!(only.score(0.6, 0.2, 0.1, 0.3), 0.6);
+        let all = Margins::parse("stability, longitudinal,lateral").unwrap();
+        assert_eq!(all.describe(), "stability,longitudinal,lateral");
+        // 0.6 m against 0.3 m is 2; the longitudinal ratio 1.5 is the least.
+        assert_eq!(all.score(0.6, 1.5, 3.0, 0.3), 1.5);
+        assert_eq!(all.score(0.3, 1.5, 3.0, 0.3), 1.0);
+        // No minimum: the stability margin against 1 m; unbounded mobility margins.
+        assert_eq!(all.score(0.6, f64::INFINITY, f64::INFINITY, 0.0), 0.6);
+        let lon = Margins::parse("longitudinal").unwrap();
+        assert_eq!(lon.score(0.01, 1.2, 0.5, 0.3), 1.2);
+        let e = Margins::parse("stability,yaw").unwrap_err();
+        assert!(e.contains("`yaw` is not a margin"), "{e}");
+        assert!(Margins::parse("").is_err());
+    }
+
+    #[test]
+    fn the_longitudinal_minimum_flags_below_it_and_passes_unbounded() {
+        let c = Constraints {
+            min_margin_m: 0.3,
+            min_longitudinal_margin: Some(1.0),
+            envelope: Envelope::default(),
+        };
+        assert_eq!(c.longitudinal_flag(Some(0.99)), flag::LONGITUDINAL);
+        assert_eq!(c.longitudinal_flag(Some(f64::NAN)), flag::LONGITUDINAL);
+        assert_eq!(c.longitudinal_flag(Some(1.0)), 0);
+        assert_eq!(c.longitudinal_flag(None), 0);
+        let free = Constraints {
+            min_longitudinal_margin: None,
+            ..c
+        };
+        assert_eq!(free.longitudinal_flag(Some(0.1)), 0);
     }
 }

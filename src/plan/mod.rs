@@ -21,6 +21,7 @@ pub mod files;
 pub mod ground;
 pub mod lattice;
 pub mod problem;
+pub mod refine;
 pub mod verify;
 
 use std::time::Instant;
@@ -40,10 +41,11 @@ use crate::scenario::Scenario;
 use crate::sweep::interference::Interference;
 use crate::sweep::kernel::KernelError;
 use dp::{Cost, Path, Problem};
-use fast::{flag, Constraints, FastModel};
+use fast::{flag, Constraints, FastModel, Margins};
 use ground::RouteGround;
 use lattice::{lerp_pose, Lattice, LatticeError, Moves};
 use problem::{trapezoid_weights, Model, Stages};
+use refine::{Refinement, Refiner};
 use verify::{Comparison, StageRecord, Verification};
 
 /// What to optimise.
@@ -52,7 +54,8 @@ use verify::{Comparison, StageRecord, Verification};
 pub enum Goal {
     /// Least work against rolling resistance and grade.
     MinEnergy,
-    /// Largest least stability margin over the route (then least energy at it).
+    /// Largest least margin over the route (the stability margin, or the margins
+    /// `--margins` names), then least energy at it.
     MaxMargin,
     /// Least `energy - W x integral of the stability margin over the route`.
     Weighted,
@@ -68,11 +71,17 @@ impl Goal {
         }
     }
 
-    pub fn describe(self) -> &'static str {
+    pub fn describe(self, margins: &Margins) -> String {
         match self {
-            Goal::MinEnergy => "energy (J), lower is better",
-            Goal::MaxMargin => "least stability margin (m), higher is better",
-            Goal::Weighted => "energy - W x margin integral (J), lower is better",
+            Goal::MinEnergy => "energy (J), lower is better".into(),
+            Goal::MaxMargin if margins.stability_only() => {
+                "least stability margin (m), higher is better".into()
+            }
+            Goal::MaxMargin => format!(
+                "least of the {} margins (each as a ratio to its threshold), higher is better",
+                margins.describe()
+            ),
+            Goal::Weighted => "energy - W x stability margin integral (J), lower is better".into(),
         }
     }
 }
@@ -88,6 +97,10 @@ pub struct PlanOptions {
     /// `theta1=15,theta3=10` (deg or m).
     pub lattice: String,
     pub rates: BoomRates,
+    /// The margins the max-margin goal's bottleneck counts.
+    pub margins: Margins,
+    /// Sweeps of the local refinement off the lattice after the DP (0: none).
+    pub refine_sweeps: usize,
     #[serde(skip)]
     pub progress: bool,
 }
@@ -100,6 +113,10 @@ pub enum PlanError {
     BadMargin { min_margin_m: f64 },
     #[error("--weight-margin {}: give a finite weight in [0, 1e9] N", Sig(*weight_margin_n))]
     BadWeight { weight_margin_n: f64 },
+    #[error("--min-longitudinal-margin {}: give a finite ratio in [0, 100]", Sig(*margin))]
+    BadLongitudinal { margin: f64 },
+    #[error("--refine {sweeps}: give at most 100 sweeps")]
+    BadRefine { sweeps: usize },
     #[error("--travel-envelope: the tip height {} m must be finite and in [0, 30] m", Sig(*tip_height_m))]
     BadEnvelope { tip_height_m: f64 },
     #[error(transparent)]
@@ -129,7 +146,7 @@ pub enum PlanError {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Objective {
     pub goal: Goal,
-    pub describe: &'static str,
+    pub describe: String,
     pub planned: f64,
     /// `None` where holding the travel pose breaks a constraint.
     pub fixed: Option<f64>,
@@ -142,6 +159,7 @@ pub struct Timings {
     pub tables_s: f64,
     pub posing_s: f64,
     pub dp_s: f64,
+    pub refine_s: f64,
     pub verify_s: f64,
 }
 
@@ -163,6 +181,8 @@ pub struct Plan {
     #[serde(skip)]
     pub keyframes: Vec<(f64, Pose)>,
     pub records: Vec<StageRecord>,
+    /// The local refinement off the lattice (`None`: not asked for).
+    pub refinement: Option<Refinement>,
     pub comparison: Comparison,
     pub verification: Verification,
     pub timings: Timings,
@@ -188,6 +208,16 @@ fn validate(o: &PlanOptions) -> Result<(), PlanError> {
     if !(o.weight_margin_n.is_finite() && (0.0..=1e9).contains(&o.weight_margin_n)) {
         return Err(PlanError::BadWeight {
             weight_margin_n: o.weight_margin_n,
+        });
+    }
+    if let Some(m) = o.constraints.min_longitudinal_margin {
+        if !(m.is_finite() && (0.0..=100.0).contains(&m)) {
+            return Err(PlanError::BadLongitudinal { margin: m });
+        }
+    }
+    if o.refine_sweeps > 100 {
+        return Err(PlanError::BadRefine {
+            sweeps: o.refine_sweeps,
         });
     }
     if let Some(h) = o.constraints.envelope.max_tip_height_m {
@@ -257,21 +287,49 @@ pub fn keyframes(
     out
 }
 
+/// Keyframes of a plan given as a pose at every stage (a refined plan): the first and last
+/// stages and every stage where the motion changes (the poses on either side are not on one
+/// line), at `start_time_s + s / speed`; and which stages carry one (the plan's rest points).
+pub fn pose_keyframes(
+    poses: &[Pose],
+    distance_m: &[f64],
+    speed_m_per_s: f64,
+    start_time_s: f64,
+) -> (Vec<(f64, Pose)>, Vec<bool>) {
+    let n = poses.len();
+    let straight = |k: usize| {
+        PoseVar::ALL.iter().all(|&v| {
+            let (a, b, c) = (poses[k - 1].get(v), poses[k].get(v), poses[k + 1].get(v));
+            let (ta, tb, tc) = (distance_m[k - 1], distance_m[k], distance_m[k + 1]);
+            let on_line = a + (c - a) * (tb - ta) / (tc - ta);
+            (b - on_line).abs() <= 1e-12 * (1.0 + b.abs())
+        })
+    };
+    let rest: Vec<bool> = (0..n)
+        .map(|k| k == 0 || k + 1 == n || !straight(k))
+        .collect();
+    let mut out: Vec<(f64, Pose)> = (0..n)
+        .filter(|&k| rest[k])
+        .map(|k| (start_time_s + distance_m[k] / speed_m_per_s, poses[k]))
+        .collect();
+    if start_time_s > 0.0 {
+        if let Some(&(_, p)) = out.first() {
+            out.insert(0, (0.0, p));
+        }
+    }
+    (out, rest)
+}
+
 fn infeasible_message(model: &Model, path: &Path, floor_m: f64, stages: &Stages) -> String {
     // The stage where no lattice pose passes, if any.
     let n = model.n_stages();
     let mut blocked = None;
     for k in 0..n {
-        let mut counts = [0usize; 6];
+        let mut counts = [0usize; flag::ALL.len()];
         let mut any_ok = false;
         for p in 0..model.n_poses() {
             let c = model.rest(k, p);
-            let f = c.flags
-                | if c.margin_m >= floor_m {
-                    0
-                } else {
-                    flag::MARGIN
-                };
+            let f = c.flags | if c.score >= floor_m { 0 } else { flag::MARGIN };
             if f == 0 {
                 any_ok = true;
                 break;
@@ -302,12 +360,7 @@ fn infeasible_message(model: &Model, path: &Path, floor_m: f64, stages: &Stages)
     let mut k = 0usize;
     let mut last_stage = None;
     path.points(model, &mut |c| {
-        let f = c.flags
-            | if c.margin_m >= floor_m {
-                0
-            } else {
-                flag::MARGIN
-            };
+        let f = c.flags | if c.score >= floor_m { 0 } else { flag::MARGIN };
         // Rest and stage points carry weight; half-stage points none.
         let d = if c.weight_m > 0.0 || last_stage.is_none() {
             let d = stages.distance_m[k.min(n - 1)];
@@ -399,7 +452,8 @@ pub fn with_model<T>(
     let moves = Moves::new(&lattice, &o.rates, stage_dt_s)?;
     let t2 = Instant::now();
     let interference = Interference::new(machine);
-    let model = Model::new(machine, &interference, &fast, &lattice, &moves, &stages);
+    let mut model = Model::new(machine, &interference, &fast, &lattice, &moves, &stages);
+    model.margins = o.margins;
     let t_pose = t2.elapsed().as_secs_f64();
     f(&Prepared {
         model: &model,
@@ -422,22 +476,19 @@ pub fn solve_dp(
     tick: &(dyn Fn() + Sync),
 ) -> Option<(Path, f64, Option<f64>)> {
     let n = model.n_stages();
-    let min_m = o.constraints.min_margin_m;
+    // The constraints (the minimum margins among them) are in the points' flags.
+    let no_floor = f64::NEG_INFINITY;
     let energy = cost_of(Goal::MinEnergy, 0.0);
     let cost = cost_of(o.goal, o.weight_margin_n);
     let fixed_path = Path::hold(n, model.lattice.base_index());
     match o.goal {
         Goal::MaxMargin => dp::bottleneck(model, tick).and_then(|(_, b)| {
-            // A max-margin plan below the minimum margin is infeasible too.
-            if b < min_m {
-                return None;
-            }
             let (path, _) = dp::additive(model, &energy, b, false, tick)?;
             let fixed = dp::path_bottleneck(model, &fixed_path);
-            Some((path, b, (fixed >= min_m).then_some(fixed)))
+            Some((path, b, (fixed > f64::NEG_INFINITY).then_some(fixed)))
         }),
-        _ => dp::additive(model, &cost, min_m, false, tick).map(|(path, (_, v))| {
-            let fixed = dp::path_additive(model, &fixed_path, &cost, min_m, false).map(|x| x.1);
+        _ => dp::additive(model, &cost, no_floor, false, tick).map(|(path, (_, v))| {
+            let fixed = dp::path_additive(model, &fixed_path, &cost, no_floor, false).map(|x| x.1);
             (path, v, fixed)
         }),
     }
@@ -462,46 +513,139 @@ fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, P
     };
     let found = solve_dp(model, o, &|| pb.inc(1));
     pb.finish_and_clear();
-    let min_m = o.constraints.min_margin_m;
+    let no_floor = f64::NEG_INFINITY;
     let Some((path, value, fixed_value)) = found else {
         let energy = cost_of(Goal::MinEnergy, 0.0);
-        let (best, _) = dp::additive(model, &energy, min_m, true, &|| {})
+        let (best, _) = dp::additive(model, &energy, no_floor, true, &|| {})
             .expect("a relaxed plan always exists");
         return Err(PlanError::Infeasible(infeasible_message(
-            model, &best, min_m, stages,
+            model, &best, no_floor, stages,
         )));
     };
     let t_dp = t3.elapsed().as_secs_f64();
-    let t4 = Instant::now();
-    let (poses, rest) = stage_poses(lattice, &path);
-    let fast_flags: Vec<u8> = poses
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let posed = fast::posed(machine, pre.interference, p);
-            model.fast.eval(&stages.ctx[k], &posed).flags
-        })
-        .collect();
-    let (records, verification, comparison) = verify::verify(
-        rg,
-        pre.interference,
-        &o.constraints,
-        stages,
-        pre.footings,
-        &poses,
-        &fast_flags,
-        &input.travel_pose,
-        &rest,
-        input.start_time_s,
-    )?;
-    let t_verify = t4.elapsed().as_secs_f64();
-    let keyframes = keyframes(
+    let (dp_poses, dp_rest) = stage_poses(lattice, &path);
+    let speed = rg.route.speed_m_per_s();
+    let dp_keyframes = keyframes(
         lattice,
         &path,
         &stages.distance_m,
-        rg.route.speed_m_per_s(),
+        speed,
         input.start_time_s,
     );
+    let check = |poses: &[Pose], rest: &[bool]| {
+        let fast_flags: Vec<u8> = poses
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let posed = fast::posed(machine, pre.interference, p);
+                model.fast.eval(&stages.ctx[k], &posed).flags
+            })
+            .collect();
+        verify::verify(
+            rg,
+            pre.interference,
+            &o.constraints,
+            stages,
+            pre.footings,
+            poses,
+            &fast_flags,
+            &input.travel_pose,
+            rest,
+            input.start_time_s,
+        )
+    };
+    // The local refinement off the lattice, then the direct check of the refined plan.
+    let t5 = Instant::now();
+    let mut refined = None;
+    let mut refinement = None;
+    if o.refine_sweeps > 0 {
+        let r = Refiner::new(
+            model,
+            pre.interference,
+            o.goal,
+            o.weight_margin_n,
+            &o.rates,
+            speed,
+        );
+        let phases = if o.goal == Goal::MaxMargin { 2 } else { 1 };
+        let pb = if o.progress {
+            ProgressBar::with_draw_target(
+                Some((o.refine_sweeps * phases) as u64),
+                indicatif::ProgressDrawTarget::stderr(),
+            )
+        } else {
+            ProgressBar::hidden()
+        };
+        let mut poses = dp_poses.clone();
+        let out = r.refine(&mut poses, o.refine_sweeps, &|| pb.inc(1));
+        pb.finish_and_clear();
+        let report = |dp: refine::Value, after: refine::Value, evals, run, poses: &[Pose], note| {
+            Refinement {
+                sweeps: run,
+                candidates: evals,
+                stages_moved: poses.iter().zip(&dp_poses).filter(|(a, b)| a != b).count(),
+                dp,
+                refined: after,
+                gain: r.gain(&dp, &after),
+                max_rate_use: r.max_rate_use(poses),
+                accepted: true,
+                note,
+                time_s: 0.0,
+            }
+        };
+        match out {
+            Some((before, after, evals, run)) => {
+                let rep = report(before, after, evals, run, &poses, None);
+                refined = Some(poses);
+                refinement = Some(rep);
+            }
+            None => {
+                let v = refine::Value {
+                    energy_j: f64::NAN,
+                    objective: f64::NAN,
+                    bottleneck: f64::NAN,
+                };
+                refinement = Some(Refinement {
+                    note: Some(
+                        "the DP plan does not pass the refinement's evaluation (its points re-evaluated off the move tables): kept as it is".into(),
+                    ),
+                    ..report(v, v, 0, 0, &dp_poses, None)
+                });
+            }
+        }
+    }
+    let t_refine = t5.elapsed().as_secs_f64();
+    let t4 = Instant::now();
+    let mut chosen = None;
+    if let Some(poses) = refined {
+        let (frames, rest) = pose_keyframes(&poses, &stages.distance_m, speed, input.start_time_s);
+        let checked = check(&poses, &rest)?;
+        if checked.1.ok {
+            chosen = Some((poses, rest, frames, checked));
+        } else if let Some(r) = refinement.as_mut() {
+            r.accepted = false;
+            r.note = Some(format!(
+                "the direct check found {} broken constraint(s) on the refined plan: the DP plan is kept",
+                checked.1.violations.len()
+            ));
+        }
+    }
+    let refined_value = chosen
+        .as_ref()
+        .and(refinement.as_ref())
+        .map(|r| r.refined.objective);
+    let (poses, _, keyframes, (records, verification, comparison)) = match chosen {
+        Some(c) => c,
+        None => {
+            let checked = check(&dp_poses, &dp_rest)?;
+            (dp_poses, dp_rest, dp_keyframes, checked)
+        }
+    };
+    let value = refined_value.unwrap_or(value);
+    let t_verify = t4.elapsed().as_secs_f64();
+    if let Some(r) = refinement.as_mut() {
+        r.time_s = t_refine;
+    }
     Ok(Plan {
         options: o.clone(),
         lattice: lattice.describe(),
@@ -512,13 +656,14 @@ fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, P
         stages: n,
         objective: Objective {
             goal: o.goal,
-            describe: o.goal.describe(),
+            describe: o.goal.describe(&o.margins),
             planned: value,
             fixed: fixed_value,
         },
         poses,
         keyframes,
         records,
+        refinement,
         comparison,
         verification,
         timings: Timings {
@@ -526,6 +671,7 @@ fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, P
             tables_s: pre.setup_s[1],
             posing_s: pre.setup_s[2],
             dp_s: t_dp,
+            refine_s: t_refine,
             verify_s: t_verify,
         },
     })

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::dp::{Cost, Problem};
-use super::fast::{posed, FastModel, Posed, StageCtx};
+use super::fast::{posed, FastModel, Margins, Point, Posed, StageCtx};
 use super::lattice::{lerp_pose, Lattice, Moves};
 use crate::physics::Machine;
 use crate::sweep::interference::Interference;
@@ -45,6 +45,8 @@ pub struct Model<'a> {
     pub moves: &'a Moves,
     pub stages: &'a Stages,
     pub posed: Vec<Posed>,
+    /// The margins the max-margin score counts (default: the stability margin).
+    pub margins: Margins,
     /// Per (pose, offset) pair: the offsets into `inner_posed` (`pairs + 1` entries).
     inner_at: Vec<u32>,
     /// Per pair with stages `n`: the poses at `i / n` (i = 1..n-1), then at `(i + 1/2) / n`
@@ -96,9 +98,21 @@ impl<'a> Model<'a> {
             moves,
             stages,
             posed: posed_all,
+            margins: Margins::default(),
             inner_at,
             inner_posed,
         }
+    }
+
+    /// The max-margin score of a fast point.
+    #[inline]
+    pub fn score(&self, pt: &Point) -> f64 {
+        self.margins.score(
+            pt.margin_m,
+            pt.longitudinal,
+            pt.lateral,
+            self.fast.constraints.min_margin_m,
+        )
     }
 
     /// The fast point of a posed pose at stage `k`.
@@ -110,6 +124,7 @@ impl<'a> Model<'a> {
         Cost {
             energy_j: (pt.rx_n + c.grade_resist_n) * w,
             margin_m: pt.margin_m,
+            score: self.score(&pt),
             weight_m: w,
             flags: pt.flags,
         }
@@ -122,6 +137,7 @@ impl<'a> Model<'a> {
         Cost {
             energy_j: 0.0,
             margin_m: pt.margin_m,
+            score: self.score(&pt),
             weight_m: 0.0,
             flags: pt.flags,
         }

@@ -21,6 +21,9 @@ use crate::sweep::interference::Interference;
 pub const INNER_CHECKS: usize = 10;
 /// Stated agreement of the fast and direct stability margins (m): the sweep kernel's bound.
 pub const MARGIN_TOL_M: f64 = crate::sweep::kernel::MARGIN_TOL_M;
+/// Stated relative agreement of the fast and direct longitudinal margins: the tire table's
+/// (rolling resistance and contact area).
+pub const LONGITUDINAL_TOL_REL: f64 = crate::sweep::kernel::RX_TOL_REL;
 
 /// One stage as `plan.json` writes it: the planned pose and the travel pose, each solved
 /// directly (the keys of `solve --json`).
@@ -172,8 +175,14 @@ pub fn verify(
         let d = stages.distance_m[k];
         // Within the stated agreement of the margins, the direct margin meets the minimum.
         let mut f = ch.planned_flags;
-        if f == flag::MARGIN && ch.planned.stability.margin_m >= c.min_margin_m - MARGIN_TOL_M {
-            f = 0;
+        if f & flag::MARGIN != 0 && ch.planned.stability.margin_m >= c.min_margin_m - MARGIN_TOL_M {
+            f &= !flag::MARGIN;
+        }
+        // And the longitudinal margin within the tire table's stated agreement.
+        if let (Some(min), Some(m)) = (c.min_longitudinal_margin, ch.planned.longitudinal_margin) {
+            if f & flag::LONGITUDINAL != 0 && m >= min * (1.0 - LONGITUDINAL_TOL_REL) {
+                f &= !flag::LONGITUDINAL;
+            }
         }
         if f != 0 {
             violations.push(Violation {
