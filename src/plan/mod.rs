@@ -600,12 +600,9 @@ fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, P
                 refinement = Some(rep);
             }
             None => {
-                let v = refine::Value {
-                    energy_j: f64::NAN,
-                    objective: f64::NAN,
-                    bottleneck: f64::NAN,
-                };
+                let (v, _) = r.evaluate(&dp_poses);
                 refinement = Some(Refinement {
+                    accepted: false,
                     note: Some(
                         "the DP plan does not pass the refinement's evaluation (its points re-evaluated off the move tables): kept as it is".into(),
                     ),
@@ -619,15 +616,22 @@ fn plan_on(input: &PlanInput, o: &PlanOptions, pre: &Prepared) -> Result<Plan, P
     let mut chosen = None;
     if let Some(poses) = refined {
         let (frames, rest) = pose_keyframes(&poses, &stages.distance_m, speed, input.start_time_s);
-        let checked = check(&poses, &rest)?;
-        if checked.1.ok {
-            chosen = Some((poses, rest, frames, checked));
-        } else if let Some(r) = refinement.as_mut() {
-            r.accepted = false;
-            r.note = Some(format!(
+        let why = match check(&poses, &rest) {
+            Ok(checked) if checked.1.ok => {
+                chosen = Some((poses, rest, frames, checked));
+                None
+            }
+            Ok(checked) => Some(format!(
                 "the direct check found {} broken constraint(s) on the refined plan: the DP plan is kept",
                 checked.1.violations.len()
-            ));
+            )),
+            Err(e) => Some(format!(
+                "the direct check refused the refined plan ({e}): the DP plan is kept"
+            )),
+        };
+        if let (Some(why), Some(r)) = (why, refinement.as_mut()) {
+            r.accepted = false;
+            r.note = Some(why);
         }
     }
     let refined_value = chosen

@@ -188,27 +188,30 @@ impl<'a> Refiner<'a> {
 
     /// The plan's value (`None` where a point breaks a constraint).
     pub fn value(&self, poses: &[Pose]) -> Option<Value> {
+        let (v, ok) = self.evaluate(poses);
+        ok.then_some(v)
+    }
+
+    /// The plan's value over all its points, and whether every point meets the constraints.
+    pub fn evaluate(&self, poses: &[Pose]) -> (Value, bool) {
         let n = poses.len();
         let mut energy = 0.0;
         let mut cost = 0.0;
         let mut least = f64::INFINITY;
+        let mut ok = true;
         for k in 0..n {
             let s = self.stage_point(k, &poses[k]);
-            if s.flags != 0 {
-                return None;
-            }
+            ok &= s.flags == 0;
             energy += s.energy_j;
             cost += self.cost(&s);
             least = least.min(s.score);
             if k + 1 < n {
                 let h = self.half_point(k, &poses[k], &poses[k + 1]);
-                if h.flags != 0 {
-                    return None;
-                }
+                ok &= h.flags == 0;
                 least = least.min(h.score);
             }
         }
-        Some(Value {
+        let v = Value {
             energy_j: energy,
             objective: if self.goal == Goal::MaxMargin {
                 least
@@ -216,7 +219,8 @@ impl<'a> Refiner<'a> {
                 cost
             },
             bottleneck: least,
-        })
+        };
+        (v, ok)
     }
 
     /// The largest share of a rate any segment uses.
