@@ -33,7 +33,8 @@ pub struct StageRecord {
     pub route_distance_m: f64,
     /// On the `[animation]` clock of the planned scenario (s).
     pub time_s: f64,
-    /// A lattice pose where a move starts or ends (false: inside a move).
+    /// A lattice pose where a move starts or ends (false: inside a move); of a refined plan, a
+    /// stage with a keyframe (the motion changes there).
     pub rest: bool,
     pub planned: SolveRecord,
     pub fixed: SolveRecord,
