@@ -447,7 +447,9 @@ fn the_plan_figure_csv_has_a_row_per_stage_with_both_sides() {
 #[test]
 fn the_fast_model_agrees_with_the_direct_solve_on_every_stage_and_pose() {
     let sc = bumpy(7, 4.0);
-    let o = options(Goal::MinEnergy, "theta1=60,theta3=30", 0.5, 0.3);
+    let mut o = options(Goal::MinEnergy, "theta1=60,theta3=30", 0.5, 0.3);
+    // The mobility margins are formed where a margin set or constraint asks for them.
+    o.margins = Margins::parse("stability,longitudinal,lateral").unwrap();
     plan::with_scenario_input(&sc, |input| {
         plan::with_model(input, &o, |pre| {
             let m = pre.model;

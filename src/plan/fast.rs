@@ -242,7 +242,8 @@ pub struct StageCtx {
 pub struct Point {
     pub rx_n: f64,
     pub margin_m: f64,
-    /// Longitudinal and lateral mobility margins (`solve_pose`'s), infinite where unbounded.
+    /// Longitudinal and lateral mobility margins (`solve_pose`'s), infinite where unbounded;
+    /// NaN where the model does not form them ([`FastModel::mobility`] false).
     pub longitudinal: f64,
     pub lateral: f64,
     pub load_n: [f64; 4],
@@ -272,6 +273,9 @@ pub struct FastModel<'a> {
     shear: Vec<ShearStrength>,
     outline: (DVec2, DVec2),
     pub constraints: Constraints,
+    /// Form the mobility margins at every point (true unless the plan needs neither them
+    /// nor their constraint: the planner turns it off to save the work).
+    pub mobility: bool,
 }
 
 /// The load above which `tire` on `soil` is immobilised (infinite if never below `max_n`).
@@ -416,6 +420,7 @@ impl<'a> FastModel<'a> {
             shear,
             outline: outline(machine),
             constraints,
+            mobility: true,
         })
     }
 
@@ -524,10 +529,12 @@ impl<'a> FastModel<'a> {
             match self.tables[s][t].response(l) {
                 Ok(r) => {
                     rx_n += r.rolling_resistance_n;
-                    let cap = self.shear[s].capacity_n(r.contact_area_m2, l);
-                    cap_all += cap;
-                    if self.driven[i] {
-                        cap_driven += cap;
+                    if self.mobility {
+                        let cap = self.shear[s].capacity_n(r.contact_area_m2, l);
+                        cap_all += cap;
+                        if self.driven[i] {
+                            cap_driven += cap;
+                        }
                     }
                 }
                 Err(_) => flags |= flag::MODEL,
@@ -536,14 +543,19 @@ impl<'a> FastModel<'a> {
                 flags |= flag::IMMOBILISED;
             }
         }
-        let unbounded = |m: Option<f64>| m.unwrap_or(f64::INFINITY);
-        let lon = margin(cap_driven, rx_n + c.grade_abs_n);
-        flags |= self.constraints.longitudinal_flag(lon);
+        let (longitudinal, lateral) = if self.mobility {
+            let unbounded = |m: Option<f64>| m.unwrap_or(f64::INFINITY);
+            let lon = margin(cap_driven, rx_n + c.grade_abs_n);
+            flags |= self.constraints.longitudinal_flag(lon);
+            (unbounded(lon), unbounded(margin(cap_all, c.side_abs_n)))
+        } else {
+            (f64::NAN, f64::NAN)
+        };
         Point {
             rx_n,
             margin_m,
-            longitudinal: unbounded(lon),
-            lateral: unbounded(margin(cap_all, c.side_abs_n)),
+            longitudinal,
+            lateral,
             load_n,
             flags,
         }

@@ -424,12 +424,15 @@ pub fn with_model<T>(
     let t1 = Instant::now();
     let mut all = footings.clone();
     all.extend(half_footings.iter().cloned());
-    let fast = FastModel::new(
+    let mut fast = FastModel::new(
         machine,
         &input.travel_pose,
         FastModel::soils_of(&all),
         o.constraints,
     )?;
+    fast.mobility = o.margins.longitudinal
+        || o.margins.lateral
+        || o.constraints.min_longitudinal_margin.is_some();
     let t_tables = t1.elapsed().as_secs_f64();
     let short_last = n >= 2 && distance_m[n - 1] - distance_m[n - 2] < o.stage_m * (1.0 - 1e-9);
     let stages = Stages {
