@@ -2,7 +2,7 @@
 //! calls `boomsim::plan`, writes `plan.json` and the planned scenario, prints the comparison.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use boomsim::physics::num::Fixed;
@@ -71,6 +71,10 @@ pub struct PlanArgs {
     /// Output folder [default: out/<scenario name>/plan].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Also render the fixed travel pose and the plan (into OUT/fixed, OUT/planned) and put
+    /// them side by side in OUT/side-by-side.mp4, each half under its running totals.
+    #[arg(long)]
+    pub side_by_side: bool,
 }
 
 /// `boomsim figure plan`: the plan against the fixed pose along the route.
@@ -155,7 +159,35 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
         print_table(&sc.name, &plan, &rates_from_file);
         println!("wrote {} and {}", json_path.display(), toml_path.display());
     }
+    if args.side_by_side {
+        side_by_side(&sc, &toml_path, &out)?;
+    }
     verified(&plan)
+}
+
+/// Renders the fixed pose and the planned scenario, then the video of both side by side.
+fn side_by_side(
+    sc: &boomsim::scenario::Scenario,
+    planned: &Path,
+    out: &Path,
+) -> anyhow::Result<()> {
+    use boomsim::output::job::{self, JobOptions, Progress};
+    let text = planned.to_string_lossy();
+    let planned_sc = boomsim::scenario::load(&text, &[])
+        .with_context(|| format!("loading the planned scenario {text}"))?;
+    let bar = job::frame_progress_bar();
+    let mut opts = JobOptions::new(out);
+    opts.progress = Progress::Bar(&bar);
+    let files = boomsim::output::side_by_side::render_side_by_side(sc, &planned_sc, out, &opts)
+        .with_context(|| format!("rendering {} side by side", sc.name))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "wrote {} (from {} and {})",
+        files.video.display(),
+        files.fixed_dir.display(),
+        files.planned_dir.display()
+    );
+    Ok(())
 }
 
 /// Lists the plan's violations and fails if there is one.

@@ -179,9 +179,11 @@ pub struct SideBySideFiles {
     pub video: PathBuf,
 }
 
-/// Renders `fixed` into `out_dir/fixed` and `planned` into `out_dir/planned` (frames and data,
-/// as `render` writes them, without their own videos) with `opts`' frame range, adapter, limit
-/// and progress, then puts them side by side in `out_dir/side-by-side.mp4`.
+/// Renders `planned` into `out_dir/planned` and `fixed` into `out_dir/fixed` (frames and data,
+/// as `render` writes them, without their own videos) with `opts`' adapter, limit and progress,
+/// the plan over `opts`' frame range and the fixed pose over the same frames (where the fixed
+/// scenario's animation goes on after the plan's, that part is not compared), then puts them
+/// side by side in `out_dir/side-by-side.mp4`.
 pub fn render_side_by_side(
     fixed: &Scenario,
     planned: &Scenario,
@@ -192,17 +194,20 @@ pub fn render_side_by_side(
     let planned_dir = out_dir.join("planned");
     let video = out_dir.join("side-by-side.mp4");
     super::preflight(std::slice::from_ref(&video))?;
-    let render = |sc: &Scenario, dir: &Path| {
+    let render = |sc: &Scenario, dir: &Path, frames| {
         let mut o = JobOptions::new(dir);
-        o.frames = opts.frames;
+        o.frames = frames;
         o.adapter = opts.adapter;
         o.video = false;
         o.max_frames = opts.max_frames;
         o.progress = opts.progress;
         render_scenario_records(sc, &o)
     };
-    let left = render(fixed, &fixed_dir)?;
-    let right = render(planned, &planned_dir)?;
+    // The plan covers the route; the fixed scenario may go on after it (a set-up at the end),
+    // so the fixed render stops where the plan's does.
+    let right = render(planned, &planned_dir, opts.frames)?;
+    let range = Some((right.run.frames_first, Some(right.run.frames_end)));
+    let left = render(fixed, &fixed_dir, range)?;
     write_side_by_side(
         &Half {
             title: "fixed travel pose",
