@@ -908,13 +908,33 @@ mod tests {
         for p in &mut s.truck.parts {
             p.com_m = Some(std::array::from_fn(|i| 0.5 * (p.min_m[i] + p.max_m[i])));
             p.color_rgb = Some([0.5; 3]);
+            p.mesh_transform = Some(crate::scenario::video::MeshTransformSpec {
+                translation_m: [0.1; 3],
+                rotation_deg: [90.0; 3],
+                scale: 0.01,
+            });
         }
         for l in &mut s.boom.links {
             l.axis = Some(l.axis.unwrap_or([0.0, 0.0, 1.0]));
             l.com_m = Some(std::array::from_fn(|i| 0.5 * (l.min_m[i] + l.max_m[i])));
             l.color_rgb = Some([0.5; 3]);
             l.offset_deg = 1.0;
+            l.mesh_transform = Some(Default::default());
         }
+        let card = crate::scenario::video::CardSpec {
+            enable: true,
+            duration_s: 3.0,
+            title: None,
+            subtitle: None,
+        };
+        s.render.title_card = Some(card.clone());
+        s.render.end_card = Some(card);
+        s.captions = vec![crate::scenario::video::CaptionSpec {
+            start_s: 1.0,
+            end_s: 2.0,
+            text: "a caption".into(),
+            position: Default::default(),
+        }];
         let a = s.animation.as_mut().unwrap();
         a.creep_speed_m_per_s = 0.1;
         let k = &mut a.keyframes[1];

@@ -17,6 +17,7 @@ pub mod soils;
 pub mod spec;
 pub mod terrain;
 pub mod uncertainty;
+pub mod video;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -90,6 +91,8 @@ pub struct Scenario {
     pub route: Option<crate::physics::terrain::RouteSpec>,
     /// `[soil.uncertainty]`, validated: the soil's scatter for `boomsim uncertainty`.
     pub uncertainty: Option<crate::uncertainty::Scatter>,
+    /// `[[captions]]`, the title and end cards and the parts' and links' meshes, validated.
+    pub video: video::VideoSettings,
     /// Legal but unusual values (outside the usual range of [`ranges::RANGES`]), each naming
     /// the place (`file:line` or `--set ARG`), the field and the usual range. Printing them is
     /// the command's business.
@@ -464,6 +467,13 @@ fn build_scenario(
     let safety = settings::safety(&spec.safety);
     let ground = terrain::ground(&mut c, &spec, &terrain::base_dir(origin), &machine);
     let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
+    let video = video::video(
+        &mut c,
+        &spec,
+        animation.duration_s(),
+        &terrain::base_dir(origin),
+        &video::today_utc(),
+    );
     if c.issues.is_empty() {
         build::check_machine(&mut c, &machine, &pose, &animation.keyframes);
     }
@@ -513,6 +523,7 @@ fn build_scenario(
         soil_map: ground.soil_map.map(Arc::new),
         route: ground.route,
         uncertainty: scatter,
+        video,
         warnings,
     })
 }

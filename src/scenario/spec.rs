@@ -47,6 +47,9 @@ pub struct ScenarioSpec {
     /// Defaults of `boomsim plan` (docs/plan.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plan: Option<super::plan::PlanSpec>,
+    /// `[[captions]]`: timed lower-thirds for training videos (docs/rendering.md).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub captions: Vec<super::video::CaptionSpec>,
 }
 
 /// The truck: origin on the ground plane below the rear axle centre, x forwards, y to the
@@ -106,6 +109,13 @@ pub struct PartSpec {
     /// Display colour, linear RGB in 0..1.
     #[serde(default)]
     pub color_rgb: Option<[f32; 3]>,
+    /// A glTF 2.0 file (`.glb`/`.gltf`, relative to the scenario file) drawn instead of the
+    /// box; the mass model keeps the box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    /// Where the mesh sits in this frame (scale, rotation, translation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh_transform: Option<super::video::MeshTransformSpec>,
 }
 
 /// The boom as a serial chain mounted on the bed.
@@ -178,6 +188,13 @@ pub struct LinkSpec {
     /// The bucket: the payload sits at this link's centre of mass.
     #[serde(default)]
     pub carries_payload: bool,
+    /// A glTF 2.0 file (`.glb`/`.gltf`, relative to the scenario file) drawn instead of the
+    /// box; the mass model keeps the box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    /// Where the mesh sits in this frame (scale, rotation, translation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh_transform: Option<super::video::MeshTransformSpec>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -474,6 +491,12 @@ pub struct RenderSpec {
     /// Fixed colour-bar range in the unit of `color_by`; default: the whole run's range.
     #[serde(default)]
     pub color_range: Option<[f64; 2]>,
+    /// A card before the run (docs/rendering.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title_card: Option<super::video::CardSpec>,
+    /// A card after the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_card: Option<super::video::CardSpec>,
 }
 
 fn default_width() -> u32 {
@@ -500,6 +523,8 @@ impl Default for RenderSpec {
             color_by: ColorBy::default(),
             colormap: Colormap::default(),
             color_range: None,
+            title_card: None,
+            end_card: None,
         }
     }
 }

@@ -7,12 +7,16 @@
 //! - [`colormap`]: perceptual colour maps and the fixed colour scale.
 //! - [`soil`]: deformable soil patches and the ground around them.
 //! - [`camera`]: presets and free placement.
+//! - [`gltf_mesh`]: user meshes read from glTF 2.0 files.
+//! - [`captions`]: event captions and the layout of all captions over time.
 //! - [`build`]: [`SceneBuilder`], the machine + result to [`Scene`] step; the event banner and,
 //!   at a rollover, the ghosted tipping illustration.
 
 pub mod build;
 pub mod camera;
+pub mod captions;
 pub mod colormap;
+pub mod gltf_mesh;
 pub mod mesh;
 pub mod soil;
 

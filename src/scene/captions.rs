@@ -1,0 +1,221 @@
+//! Captions over time: the run's events turned into short captions ("rear right wheel lifts
+//! off", "rollover towards the left side"), and all captions, the user's and the events',
+//! laid out so that no two are drawn over each other.
+//!
+//! Layout rule (the one labels follow): captions are placed in order (the user's first, as
+//! written, then the events' by time); each takes the lowest free row at its position, row 0
+//! being the lowest strip of a lower third (the top strip grows downwards). A row is free when
+//! no caption already placed there overlaps the new one in time. The user's captions never
+//! overlap one another at one position (the loader refuses it), so they all sit on row 0; an
+//! event caption that finds all [`MAX_ROWS`] rows taken is left out and counted.
+//!
+//! Pure functions of the events and the captions: nothing is drawn here.
+
+use crate::events::{Event, EventKind};
+use crate::scenario::video::{Caption, CaptionPosition};
+
+/// How long an event caption stays up (s).
+pub const EVENT_CAPTION_S: f64 = 3.0;
+
+/// Most caption rows stacked at one position.
+pub const MAX_ROWS: usize = 3;
+
+/// Where a caption comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CaptionSource {
+    /// `[[captions]]` in the scenario.
+    User,
+    /// Generated from an event of the run.
+    Event(EventKind),
+}
+
+/// A caption with its time range and its place on the frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimedCaption {
+    pub start_s: f64,
+    pub end_s: f64,
+    pub text: String,
+    pub position: CaptionPosition,
+    /// 0 for the strip nearest the frame's edge, then stacked inwards.
+    pub row: usize,
+    pub source: CaptionSource,
+}
+
+impl TimedCaption {
+    /// Shown at `t_s` (from the start, up to but not including the end).
+    pub fn shown_at(&self, t_s: f64) -> bool {
+        self.start_s <= t_s && t_s < self.end_s
+    }
+
+    fn overlaps(&self, other: &TimedCaption) -> bool {
+        self.position == other.position
+            && self.row == other.row
+            && self.start_s < other.end_s
+            && other.start_s < self.end_s
+    }
+}
+
+/// All captions of a run, laid out.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CaptionLayout {
+    pub captions: Vec<TimedCaption>,
+    /// Event captions left out: every row at their position was taken.
+    pub dropped: usize,
+}
+
+impl CaptionLayout {
+    /// The captions shown at `t_s`.
+    pub fn at(&self, t_s: f64) -> impl Iterator<Item = &TimedCaption> {
+        self.captions.iter().filter(move |c| c.shown_at(t_s))
+    }
+}
+
+/// A wheel's name in words (`rear_right` -> `rear right`).
+fn wheel_words(w: Option<&str>) -> String {
+    w.unwrap_or("a").replace('_', " ")
+}
+
+/// The caption of one event, or `None` for events not captioned: hypothetical ones (what
+/// the static model says after a rollover is not what happens to a truck on its side).
+pub fn event_text(e: &Event) -> Option<String> {
+    if e.hypothetical {
+        return None;
+    }
+    let w = wheel_words(e.wheel);
+    Some(match e.kind {
+        EventKind::LiftOff => format!("{w} wheel lifts off"),
+        EventKind::TouchDown => format!("{w} wheel back on the ground"),
+        EventKind::MarginLow => format!("stability margin low: {:.2} m", e.stability_margin_m),
+        EventKind::MarginRecovered => "stability margin recovered".into(),
+        EventKind::Rollover => {
+            // The detector's message: "ROLLOVER over the {edge} edge".
+            let edge = e
+                .message
+                .strip_prefix("ROLLOVER over the ")
+                .and_then(|m| m.strip_suffix(" edge"));
+            match edge {
+                Some(edge) => format!("rollover towards the {edge}"),
+                None => "rollover".into(),
+            }
+        }
+        EventKind::RolloverEnded => "back on four wheels".into(),
+        EventKind::LateralMobilityLost => "sideways grip lost".into(),
+        EventKind::LateralMobilityRegained => "sideways grip regained".into(),
+        EventKind::LongitudinalMobilityLost => "traction lost".into(),
+        EventKind::LongitudinalMobilityRegained => "traction regained".into(),
+        EventKind::Immobilised => format!("{w} wheel stuck"),
+        EventKind::Freed => format!("{w} wheel free again"),
+    })
+}
+
+/// The captions of a run's events: each from its time for [`EVENT_CAPTION_S`], cut at
+/// `duration_s`, at the lower third's centre, in event order. Rows are not assigned yet.
+pub fn event_captions(events: &[Event], duration_s: f64) -> Vec<TimedCaption> {
+    events
+        .iter()
+        .filter_map(|e| {
+            let text = event_text(e)?;
+            let start_s = e.time_s;
+            // An event at the very end still shows for one instant's worth: a frame.
+            let end_s = (start_s + EVENT_CAPTION_S).min(duration_s.max(start_s));
+            let end_s = if end_s > start_s {
+                end_s
+            } else {
+                start_s + EVENT_CAPTION_S
+            };
+            Some(TimedCaption {
+                start_s,
+                end_s,
+                text,
+                position: CaptionPosition::LowerCentre,
+                row: 0,
+                source: CaptionSource::Event(e.kind),
+            })
+        })
+        .collect()
+}
+
+/// Lays out the user's captions and the event captions (see the module docs).
+pub fn layout(user: &[Caption], events: Vec<TimedCaption>) -> CaptionLayout {
+    let mut placed: Vec<TimedCaption> = Vec::with_capacity(user.len() + events.len());
+    let mut dropped = 0;
+    let mut events = events;
+    events.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    let user = user.iter().map(|c| TimedCaption {
+        start_s: c.start_s,
+        end_s: c.end_s,
+        text: c.text.clone(),
+        position: c.position,
+        row: 0,
+        source: CaptionSource::User,
+    });
+    for mut c in user.chain(events) {
+        let free = (0..MAX_ROWS).find(|&row| {
+            c.row = row;
+            !placed.iter().any(|p| p.overlaps(&c))
+        });
+        match free {
+            Some(row) => {
+                c.row = row;
+                placed.push(c);
+            }
+            None => dropped += 1,
+        }
+    }
+    placed.sort_by(|a, b| {
+        a.start_s
+            .total_cmp(&b.start_s)
+            .then(a.position.cmp(&b.position))
+            .then(a.row.cmp(&b.row))
+    });
+    CaptionLayout {
+        captions: placed,
+        dropped,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ev(kind: EventKind, t: f64, wheel: Option<&'static str>, message: &str) -> Event {
+        Event {
+            frame: 0,
+            time_s: t,
+            kind,
+            wheel,
+            stability_margin_m: 0.1,
+            message: message.into(),
+            hypothetical: false,
+        }
+    }
+
+    #[test]
+    fn wheel_and_rollover_texts() {
+        let e = ev(EventKind::LiftOff, 1.0, Some("rear_right"), "");
+        assert_eq!(
+            event_text(&e).as_deref(),
+            Some("rear right wheel lifts off")
+        );
+        let e = ev(
+            EventKind::Rollover,
+            1.0,
+            None,
+            "ROLLOVER over the left side edge",
+        );
+        assert_eq!(
+            event_text(&e).as_deref(),
+            Some("rollover towards the left side")
+        );
+        let mut e = ev(EventKind::TouchDown, 1.0, Some("front_left"), "");
+        e.hypothetical = true;
+        assert_eq!(event_text(&e), None);
+    }
+
+    #[test]
+    fn event_captions_are_cut_at_the_end() {
+        let c = event_captions(&[ev(EventKind::MarginLow, 9.0, None, "")], 10.0);
+        assert_eq!(c.len(), 1);
+        assert_eq!((c[0].start_s, c[0].end_s), (9.0, 10.0));
+    }
+}

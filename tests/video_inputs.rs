@@ -1,0 +1,361 @@
+//! Training-video inputs: `[[captions]]`, title and end cards, user glTF meshes on parts and
+//! links (issue 15), and the layout of user and event captions.
+
+use boomsim::events::{Event, EventKind};
+use boomsim::scenario::video::{Caption, CaptionPosition};
+use boomsim::scenario::{self, ScenarioError};
+use boomsim::scene::captions::{self, CaptionSource, TimedCaption};
+use boomsim::scene::gltf_mesh::{self, GltfMeshError};
+
+/// A GLB with one triangle-list mesh: `tris` triangles side by side in the glTF x-y plane,
+/// no normals, one material with the base colour `rgb`, under a node moved by `move_y` along
+/// glTF +Y.
+fn glb(tris: usize, rgb: [f32; 3], move_y: f32) -> Vec<u8> {
+    let mut bin = Vec::new();
+    for t in 0..tris {
+        let x = t as f32;
+        for p in [[x, 0.0, 0.0], [x + 1.0, 0.0, 0.0], [x, 1.0, 0.0]] {
+            for v in p {
+                bin.extend_from_slice(&f32::to_le_bytes(v));
+            }
+        }
+    }
+    let n = tris * 3;
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+"nodes":[{{"mesh":0,"translation":[0,{move_y},0]}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"material":0}}]}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[{},{},{},1]}}}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":{n},"type":"VEC3",
+"min":[0,0,0],"max":[{},1,0]}}],
+"bufferViews":[{{"buffer":0,"byteLength":{}}}],
+"buffers":[{{"byteLength":{}}}]}}"#,
+        rgb[0],
+        rgb[1],
+        rgb[2],
+        tris,
+        bin.len(),
+        bin.len()
+    );
+    let mut json = json.into_bytes();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    out.extend_from_slice(&bin);
+    out
+}
+
+#[test]
+fn a_tiny_glb_loads_in_truck_axes_with_its_colour_and_face_normals() {
+    let m = gltf_mesh::from_bytes("t.glb", &glb(2, [0.2, 0.4, 0.6], 0.5), None).unwrap();
+    assert_eq!(m.triangle_count(), 2);
+    assert_eq!(
+        m.vertices.len(),
+        6,
+        "flat shading: three vertices a triangle"
+    );
+    // glTF (x, y, z) is truck (z, x, y): the node's +0.5 along glTF y is truck z.
+    let v0 = m.vertices[0].position;
+    assert_eq!(v0, [0.0, 0.0, 0.5]);
+    // The triangle lies in glTF's x-y plane (normal glTF +z): truck +x.
+    for v in &m.vertices {
+        let n = v.normal;
+        assert!(
+            (n[0] - 1.0).abs() < 1e-6 && n[1].abs() < 1e-6 && n[2].abs() < 1e-6,
+            "{n:?}"
+        );
+        assert_eq!(&v.color[..3], &[0.2, 0.4, 0.6]);
+    }
+}
+
+#[test]
+fn malformed_truncated_and_empty_glbs_are_refused_by_name() {
+    let good = glb(1, [1.0, 1.0, 1.0], 0.0);
+    for (bytes, what) in [
+        (b"not a gltf at all".to_vec(), "text"),
+        (good[..good.len() - 10].to_vec(), "truncated"),
+    ] {
+        let e = gltf_mesh::from_bytes("bad.glb", &bytes, None).unwrap_err();
+        assert!(matches!(e, GltfMeshError::Malformed { .. }), "{what}: {e}");
+        assert!(e.to_string().starts_with("bad.glb: "), "{what}: {e}");
+    }
+    // An accessor of no elements (the gltf reader would panic on it).
+    let e = gltf_mesh::from_bytes("none.glb", &glb(0, [1.0; 3], 0.0), None).unwrap_err();
+    assert!(matches!(e, GltfMeshError::Malformed { .. }), "{e}");
+}
+
+#[test]
+fn a_glb_over_the_triangle_limit_is_refused() {
+    let e = gltf_mesh::from_bytes(
+        "big.glb",
+        &glb(gltf_mesh::MAX_TRIANGLES + 1, [1.0; 3], 0.0),
+        None,
+    )
+    .unwrap_err();
+    assert!(matches!(e, GltfMeshError::TooManyTriangles { .. }), "{e}");
+}
+
+/// The liftoff preset with `edit` applied to its table, loaded as if from `dir/scn.toml`.
+fn load_edited(
+    dir: &std::path::Path,
+    edit: impl FnOnce(&mut toml::Table),
+) -> Result<scenario::Scenario, ScenarioError> {
+    let (_, text) = scenario::read_source("liftoff").unwrap();
+    let mut t: toml::Table = text.parse().unwrap();
+    edit(&mut t);
+    let origin = dir.join("scn.toml");
+    scenario::from_text(origin.to_str().unwrap(), &toml::to_string(&t).unwrap(), &[])
+}
+
+fn caption(start: f64, end: f64, text: &str, position: &str) -> toml::Value {
+    let mut c = toml::Table::new();
+    c.insert("start_s".into(), start.into());
+    c.insert("end_s".into(), end.into());
+    c.insert("text".into(), text.into());
+    c.insert("position".into(), position.into());
+    toml::Value::Table(c)
+}
+
+fn issues_of(r: Result<scenario::Scenario, ScenarioError>) -> Vec<(String, String)> {
+    match r {
+        Err(ScenarioError::Invalid { issues, .. }) => {
+            issues.into_iter().map(|i| (i.field, i.message)).collect()
+        }
+        Err(e) => panic!("expected field issues, got {e}"),
+        Ok(_) => panic!("expected field issues, got a scenario"),
+    }
+}
+
+#[test]
+fn captions_load_sorted_and_bad_ones_name_their_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = load_edited(dir.path(), |t| {
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![
+                caption(2.0, 4.0, "boom rises", "lower_left"),
+                caption(0.5, 3.0, "outriggers up", "lower_centre"),
+                caption(1.0, 2.0, "same time, other place", "top"),
+            ]),
+        );
+    })
+    .unwrap();
+    let d = sc.animation.duration_s();
+    assert!(d >= 4.0, "the preset's animation is long enough: {d}");
+    let starts: Vec<f64> = sc.video.captions.iter().map(|c| c.start_s).collect();
+    assert_eq!(starts, [0.5, 1.0, 2.0]);
+
+    let issues = issues_of(load_edited(dir.path(), |t| {
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![
+                caption(0.0, d + 1.0, "too long a range", "lower_left"),
+                caption(1.0, 3.0, "", "lower_right"),
+                caption(1.0, 3.0, "first", "top"),
+                caption(2.0, 4.0, "overlaps the first", "top"),
+                caption(3.0, 2.0, "ends before it starts", "lower_centre"),
+            ]),
+        );
+    }));
+    let fields: Vec<&str> = issues.iter().map(|(f, _)| f.as_str()).collect();
+    for want in [
+        "captions[0].end_s",
+        "captions[1].text",
+        "captions[3].start_s",
+        "captions[4].end_s",
+    ] {
+        assert!(fields.contains(&want), "{want} not in {issues:?}");
+    }
+    let overlap = &issues
+        .iter()
+        .find(|(f, _)| f == "captions[3].start_s")
+        .unwrap()
+        .1;
+    assert!(overlap.contains("captions[2]"), "{overlap}");
+}
+
+#[test]
+fn cards_default_to_the_name_date_and_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = load_edited(dir.path(), |t| {
+        let r = t
+            .entry("render")
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        let r = r.as_table_mut().unwrap();
+        let mut card = toml::Table::new();
+        card.insert("duration_s".into(), 2.0.into());
+        r.insert("title_card".into(), toml::Value::Table(card));
+        let mut end = toml::Table::new();
+        end.insert("enable".into(), false.into());
+        r.insert("end_card".into(), toml::Value::Table(end));
+    })
+    .unwrap();
+    let title = sc.video.title_card.as_ref().expect("a title card");
+    assert_eq!(title.title, sc.name);
+    assert_eq!(title.duration_s, 2.0);
+    assert_eq!(sc.video.lead_in_s(), 2.0);
+    assert!(sc.video.end_card.is_none(), "disabled");
+    assert_eq!(sc.video.lead_out_s(), 0.0);
+    assert!(
+        title.subtitle[0].len() == 10 && title.subtitle[0].as_bytes()[4] == b'-',
+        "a date first: {:?}",
+        title.subtitle
+    );
+    assert!(title.subtitle.iter().any(|l| l.contains("payload")));
+
+    let issues = issues_of(load_edited(dir.path(), |t| {
+        let r = t
+            .entry("render")
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        let mut card = toml::Table::new();
+        card.insert("duration_s".into(), 100.0.into());
+        card.insert("title".into(), "x".repeat(200).into());
+        r.as_table_mut()
+            .unwrap()
+            .insert("end_card".into(), toml::Value::Table(card));
+    }));
+    let fields: Vec<&str> = issues.iter().map(|(f, _)| f.as_str()).collect();
+    assert!(fields.contains(&"render.end_card.duration_s"), "{issues:?}");
+    assert!(fields.contains(&"render.end_card.title"), "{issues:?}");
+}
+
+fn set_part_mesh(t: &mut toml::Table, file: &str, scale: Option<f64>) {
+    let part = t["truck"]["parts"].as_array().unwrap()[0].clone();
+    let mut part = part.as_table().unwrap().clone();
+    part.insert("mesh".into(), file.into());
+    if let Some(s) = scale {
+        let mut tr = toml::Table::new();
+        tr.insert("scale".into(), s.into());
+        tr.insert(
+            "translation_m".into(),
+            toml::Value::Array(vec![1.0.into(), 0.0.into(), 0.0.into()]),
+        );
+        part.insert("mesh_transform".into(), toml::Value::Table(tr));
+    }
+    t["truck"].as_table_mut().unwrap()["parts"]
+        .as_array_mut()
+        .unwrap()[0] = toml::Value::Table(part);
+}
+
+#[test]
+fn a_part_mesh_loads_beside_the_scenario_and_the_mass_model_keeps_the_box() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("cab.glb"), glb(1, [0.9, 0.1, 0.1], 0.0)).unwrap();
+    let plain = load_edited(dir.path(), |_| {}).unwrap();
+    let sc = load_edited(dir.path(), |t| set_part_mesh(t, "cab.glb", Some(2.0))).unwrap();
+    let m = sc.video.part_meshes[0]
+        .as_ref()
+        .expect("part 0 has its mesh");
+    assert_eq!(m.file, "cab.glb");
+    assert_eq!(m.mesh.triangle_count(), 1);
+    // Scaled by 2 then moved 1 m forwards: the glTF point (1, 0, 0) is truck (0, 1, 0) -> (1, 2, 0).
+    let p = m.mesh.vertices[1].position;
+    assert!(
+        (p[0] - 1.0).abs() < 1e-6 && (p[1] - 2.0).abs() < 1e-6,
+        "{p:?}"
+    );
+    assert!(sc.video.part_meshes[1..].iter().all(Option::is_none));
+    // The machine (boxes, masses) is the same with or without a mesh.
+    assert_eq!(format!("{:?}", sc.machine), format!("{:?}", plain.machine));
+}
+
+#[test]
+fn missing_malformed_and_misnamed_meshes_name_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.glb"), b"glTF garbage").unwrap();
+    for (file, says) in [
+        ("missing.glb", "missing.glb"),
+        ("bad.glb", "not a valid glTF"),
+        ("cab.obj", ".glb or .gltf"),
+    ] {
+        let issues = issues_of(load_edited(dir.path(), |t| set_part_mesh(t, file, None)));
+        assert_eq!(issues.len(), 1, "{issues:?}");
+        assert_eq!(issues[0].0, "truck.parts[0].mesh");
+        assert!(issues[0].1.contains(says), "{file}: {}", issues[0].1);
+    }
+}
+
+fn user(start: f64, end: f64, position: CaptionPosition) -> Caption {
+    Caption {
+        start_s: start,
+        end_s: end,
+        text: format!("user {start}"),
+        position,
+    }
+}
+
+fn event(kind: EventKind, t: f64, wheel: Option<&'static str>) -> Event {
+    Event {
+        frame: 0,
+        time_s: t,
+        kind,
+        wheel,
+        stability_margin_m: 0.2,
+        message: String::new(),
+        hypothetical: false,
+    }
+}
+
+fn assert_no_overlap(cs: &[TimedCaption]) {
+    for (i, a) in cs.iter().enumerate() {
+        for b in &cs[i + 1..] {
+            let clash = a.position == b.position
+                && a.row == b.row
+                && a.start_s < b.end_s
+                && b.start_s < a.end_s;
+            assert!(!clash, "{a:?} overlaps {b:?}");
+        }
+    }
+}
+
+#[test]
+fn overlapping_user_and_event_captions_are_laid_out_without_overlap() {
+    let users = [
+        user(0.0, 5.0, CaptionPosition::LowerCentre),
+        user(1.0, 2.0, CaptionPosition::Top),
+    ];
+    let events = captions::event_captions(
+        &[
+            event(EventKind::LiftOff, 1.0, Some("rear_right")),
+            event(EventKind::LiftOff, 1.0, Some("front_right")),
+            event(EventKind::MarginLow, 1.5, None),
+            event(EventKind::TouchDown, 4.5, Some("rear_right")),
+        ],
+        20.0,
+    );
+    assert_eq!(events.len(), 4);
+    assert_eq!(events[0].text, "rear right wheel lifts off");
+    let l = captions::layout(&users, events);
+    assert_no_overlap(&l.captions);
+    // The user's caption keeps the lowest strip; the events stack above it.
+    let u = l
+        .captions
+        .iter()
+        .find(|c| c.source == CaptionSource::User && c.position == CaptionPosition::LowerCentre)
+        .unwrap();
+    assert_eq!(u.row, 0);
+    let rows_at_1_5: Vec<usize> = l
+        .at(1.6)
+        .filter(|c| c.position == CaptionPosition::LowerCentre)
+        .map(|c| c.row)
+        .collect();
+    assert_eq!(rows_at_1_5.len(), captions::MAX_ROWS, "{l:?}");
+    // Four captions wanted three rows at once: one event caption left out, and counted.
+    assert_eq!(l.dropped, 1);
+    assert_eq!(l.captions.len(), 2 + 4 - 1);
+    // The touch-down at 4.5 s still finds a row.
+    assert!(l
+        .captions
+        .iter()
+        .any(|c| c.text == "rear right wheel back on the ground"));
+}
