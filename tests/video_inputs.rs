@@ -359,3 +359,95 @@ fn overlapping_user_and_event_captions_are_laid_out_without_overlap() {
         .iter()
         .any(|c| c.text == "rear right wheel back on the ground"));
 }
+
+fn shown(text: &str, position: CaptionPosition, row: usize) -> TimedCaption {
+    TimedCaption {
+        start_s: 0.0,
+        end_s: 1.0,
+        text: text.into(),
+        position,
+        row,
+        source: CaptionSource::User,
+    }
+}
+
+#[test]
+fn a_caption_is_a_translucent_strip_with_text_in_the_lower_third() {
+    use boomsim::render::text::{self, Fonts};
+    let fonts = Fonts::load().unwrap();
+    let (w, h) = (640u32, 360u32);
+    let white = image::Rgba([255, 255, 255, 255]);
+    let mut img = image::RgbaImage::from_pixel(w, h, white);
+    let low = shown(
+        "rear right wheel lifts off",
+        CaptionPosition::LowerCentre,
+        0,
+    );
+    let above = shown("a second line", CaptionPosition::LowerCentre, 1);
+    text::draw_captions(&mut img, &fonts, &[&low, &above], None);
+    let strip = |v: u8| {
+        let a = text::CAPTION_STRIP_ALPHA;
+        (v as f32 * (1.0 - a) + text::CAPTION_STRIP_SRGB[0] as f32 * a).round() as u8
+    };
+    let ([x, y, sw, sh], _, drawn) = text::caption_rect(&fonts, w as f32, h as f32, w as f32, &low);
+    assert_eq!(drawn, low.text, "fits: not cut");
+    assert!(y > 2.0 * h as f32 / 3.0, "in the lower third: y = {y}");
+    assert!(((x + 0.5 * sw) - 0.5 * w as f32).abs() <= 1.0, "centred");
+    // The strip's corner (inside its padding, where no glyph is) is the strip blended on white.
+    let (cx, cy) = (x as u32 + 1, y as u32 + 1);
+    assert_eq!(img.get_pixel(cx, cy).0[0], strip(255));
+    // Text: some pixels in the strip are much lighter than the strip.
+    let lit = (y as u32..(y + sh) as u32)
+        .flat_map(|yy| (x as u32..(x + sw) as u32).map(move |xx| (xx, yy)))
+        .filter(|&(xx, yy)| img.get_pixel(xx, yy).0[0] > 200)
+        .count();
+    assert!(lit > 50, "text drawn: {lit} light pixels");
+    // Outside the strips: untouched, left and right of it and below it.
+    assert_eq!(*img.get_pixel(x as u32 - 3, cy), white);
+    assert_eq!(*img.get_pixel((x + sw) as u32 + 3, cy), white);
+    assert_eq!(*img.get_pixel(w / 2, h - 2), white);
+    // The second row sits above the first, not on it.
+    let ([_, y1, _, sh1], _, _) = text::caption_rect(&fonts, w as f32, h as f32, w as f32, &above);
+    assert!(y1 + sh1 < y, "row 1 ({y1} + {sh1}) above row 0 ({y})");
+}
+
+#[test]
+fn lower_right_captions_keep_clear_of_the_colour_bar_and_long_ones_are_cut() {
+    use boomsim::render::text::{self, Fonts};
+    let fonts = Fonts::load().unwrap();
+    let long = shown(
+        &"very long caption ".repeat(6),
+        CaptionPosition::LowerRight,
+        0,
+    );
+    let ([x, _, sw, _], px, drawn) = text::caption_rect(&fonts, 640.0, 360.0, 300.0, &long);
+    assert!(
+        x + sw <= 300.0,
+        "ends left of the bar at 300 px: {}",
+        x + sw
+    );
+    assert!(x >= 0.0);
+    assert!(drawn.ends_with('\u{2026}'), "{drawn}");
+    assert!(px < text::font_px(360) * 1.2, "drawn smaller");
+}
+
+#[test]
+fn a_card_darkens_the_frame_and_writes_its_title() {
+    use boomsim::render::text::{self, Fonts};
+    use boomsim::scenario::video::Card;
+    let fonts = Fonts::load().unwrap();
+    let mut img = image::RgbaImage::from_pixel(640, 360, image::Rgba([255, 255, 255, 255]));
+    let card = Card {
+        duration_s: 3.0,
+        title: "liftoff".into(),
+        subtitle: vec!["2026-12-16".into()],
+    };
+    text::draw_card(&mut img, &fonts, &card);
+    let dark = (255.0 * 0.12 + text::CAPTION_STRIP_SRGB[0] as f32 * 0.88).round() as u8;
+    assert_eq!(img.get_pixel(5, 5).0[0], dark, "corner darkened");
+    let light_top_half = (0..180)
+        .flat_map(|y| (0..640).map(move |x| (x, y)))
+        .filter(|&(x, y)| img.get_pixel(x, y).0[0] > 200)
+        .count();
+    assert!(light_top_half > 200, "title drawn: {light_top_half}");
+}

@@ -1,5 +1,6 @@
 //! The 2D overlay, drawn on the CPU into the read-back frame: the text panel, labels pinned to
-//! world points, the event banner under the panel, and the colour bar. Glyphs are rasterised with ab_glyph from the embedded
+//! world points, the event banner under the panel, the colour bar, the captions (lower-thirds,
+//! [`draw_captions`]) and the title and end cards ([`draw_card`]). Glyphs are rasterised with ab_glyph from the embedded
 //! DejaVu fonts, so the text is the same on every adapter.
 
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
@@ -262,19 +263,25 @@ fn tick(v: f64) -> String {
     }
 }
 
-fn draw_color_bar(img: &mut RgbaImage, fonts: &Fonts, size: f32, bar: &ColorBar) {
-    let (w, h) = (img.width() as f32, img.height() as f32);
+/// The colour bar's left edge `box_x` and the bar's left edge `x0` (px).
+fn color_bar_left(fonts: &Fonts, size: f32, bar: &ColorBar, w: f32) -> (f32, f32) {
     let bar_w = (size * 1.1).round();
-    let bar_h = (h * 0.42).round();
     let label_w = text_width(&fonts.regular, size, &tick(bar.max)).max(text_width(
         &fonts.regular,
         size,
         &tick(bar.min),
     ));
     let x0 = w - bar_w - label_w - 2.0 * size;
-    let y0 = h - bar_h - 2.2 * size;
     let title_w = text_width(&fonts.bold, size, &bar.title);
-    let box_x = (x0 - 0.6 * size).min(w - title_w - 1.2 * size);
+    ((x0 - 0.6 * size).min(w - title_w - 1.2 * size), x0)
+}
+
+fn draw_color_bar(img: &mut RgbaImage, fonts: &Fonts, size: f32, bar: &ColorBar) {
+    let (w, h) = (img.width() as f32, img.height() as f32);
+    let bar_w = (size * 1.1).round();
+    let bar_h = (h * 0.42).round();
+    let (box_x, x0) = color_bar_left(fonts, size, bar, w);
+    let y0 = h - bar_h - 2.2 * size;
     fill_rect(
         img,
         box_x as i32,
@@ -323,5 +330,146 @@ fn draw_color_bar(img: &mut RgbaImage, fonts: &Fonts, size: f32, bar: &ColorBar)
             [255, 255, 255],
             &[],
         );
+    }
+}
+
+/// sRGB of a caption's strip (drawn at [`CAPTION_STRIP_ALPHA`]) and of its text.
+pub const CAPTION_STRIP_SRGB: [u8; 3] = [18, 20, 24];
+pub const CAPTION_STRIP_ALPHA: f32 = 0.72;
+pub const CAPTION_TEXT_SRGB: [u8; 3] = [255, 255, 255];
+
+/// A caption's strip on a `w` x `h` frame: `(x, y, width, height)` in pixels, and the font
+/// size its text is drawn at. Lower thirds stack upwards from the bottom edge by row, the top
+/// strip downwards from the top edge; lower-right strips end left of the colour bar
+/// (`bar_left_px`, the frame's width without one). Text too wide for the room is drawn
+/// smaller, down to 0.6 of the size, then cut with an ellipsis.
+pub fn caption_rect(
+    fonts: &Fonts,
+    w: f32,
+    h: f32,
+    bar_left_px: f32,
+    c: &crate::scene::captions::TimedCaption,
+) -> ([f32; 4], f32, String) {
+    use crate::scenario::video::CaptionPosition as P;
+    let size = font_px(h as u32) * 1.2;
+    let pad = (size * 0.5).round();
+    let margin = (h * 0.04).round().max(2.0);
+    let room = match c.position {
+        P::LowerRight => bar_left_px - 2.0 * margin,
+        _ => w - 2.0 * margin,
+    }
+    .max(4.0 * size);
+    let full = text_width(&fonts.bold, size, &c.text);
+    let mut px = size;
+    let mut text = c.text.clone();
+    if full + 2.0 * pad > room {
+        px = (size * (room - 2.0 * pad) / full).max(0.6 * size);
+        let chars: Vec<char> = c.text.chars().collect();
+        let mut n = chars.len();
+        while n > 1 && text_width(&fonts.bold, px, &text) + 2.0 * pad > room {
+            n -= 1;
+            let kept: String = chars[..n].iter().collect();
+            text = format!("{}\u{2026}", kept.trim_end());
+        }
+    }
+    let tw = text_width(&fonts.bold, px, &text);
+    let sw = (tw + 2.0 * pad).min(room);
+    let sh = (size * 1.6).ceil();
+    let step = sh + (0.3 * size).round();
+    let x = match c.position {
+        P::LowerLeft => margin,
+        P::LowerCentre | P::Top => 0.5 * (w - sw),
+        P::LowerRight => bar_left_px - margin - sw,
+    };
+    let y = match c.position {
+        P::Top => margin + c.row as f32 * step,
+        _ => h - margin - sh - c.row as f32 * step,
+    };
+    ([x.round(), y.round(), sw.round(), sh], px, text)
+}
+
+/// Draws the captions shown on a frame: each a translucent dark strip with bold white text.
+/// Frames under [`SMALL_FRAME_PX`] get the strips without words. `bar` is the frame's colour
+/// bar, which lower-right captions keep clear of.
+pub fn draw_captions(
+    img: &mut RgbaImage,
+    fonts: &Fonts,
+    captions: &[&crate::scene::captions::TimedCaption],
+    bar: Option<&ColorBar>,
+) {
+    let (w, h) = (img.width() as f32, img.height() as f32);
+    let bar_left = bar.map_or(w, |b| color_bar_left(fonts, font_px(h as u32), b, w).0);
+    for c in captions {
+        let ([x, y, sw, sh], px, text) = caption_rect(fonts, w, h, bar_left, c);
+        fill_rect(
+            img,
+            x as i32,
+            y as i32,
+            sw as i32,
+            sh as i32,
+            CAPTION_STRIP_SRGB,
+            CAPTION_STRIP_ALPHA,
+        );
+        if img.height() >= SMALL_FRAME_PX {
+            let tw = text_width(&fonts.bold, px, &text);
+            draw_text(
+                img,
+                &fonts.bold,
+                px,
+                x + 0.5 * (sw - tw),
+                y + 0.5 * (sh - px * 1.15),
+                &text,
+                CAPTION_TEXT_SRGB,
+                &[],
+            );
+        }
+    }
+}
+
+/// Draws a title or end card over a frame: the frame darkened to [`CAPTION_STRIP_SRGB`] at
+/// 0.88, the title large and centred a little above the middle, the subtitle lines below.
+pub fn draw_card(img: &mut RgbaImage, fonts: &Fonts, card: &crate::scenario::video::Card) {
+    let (w, h) = (img.width() as f32, img.height() as f32);
+    fill_rect(img, 0, 0, w as i32, h as i32, CAPTION_STRIP_SRGB, 0.88);
+    if img.height() < SMALL_FRAME_PX {
+        return;
+    }
+    let size = font_px(h as u32);
+    let fit = |font: &FontRef<'_>, want: f32, text: &str| {
+        let tw = text_width(font, want, text);
+        if tw > 0.9 * w {
+            want * 0.9 * w / tw
+        } else {
+            want
+        }
+    };
+    let big = fit(&fonts.bold, size * 2.6, &card.title);
+    let tw = text_width(&fonts.bold, big, &card.title);
+    let mut y = 0.40 * h - big;
+    draw_text(
+        img,
+        &fonts.bold,
+        big,
+        0.5 * (w - tw),
+        y,
+        &card.title,
+        CAPTION_TEXT_SRGB,
+        &[],
+    );
+    y += big * 1.8;
+    for line in &card.subtitle {
+        let px = fit(&fonts.regular, size * 1.3, line);
+        let lw = text_width(&fonts.regular, px, line);
+        draw_text(
+            img,
+            &fonts.regular,
+            px,
+            0.5 * (w - lw),
+            y,
+            line,
+            [205, 210, 218],
+            &[],
+        );
+        y += px * 1.6;
     }
 }
