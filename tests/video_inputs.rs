@@ -451,3 +451,28 @@ fn a_card_darkens_the_frame_and_writes_its_title() {
         .count();
     assert!(light_top_half > 200, "title drawn: {light_top_half}");
 }
+
+#[test]
+fn the_streamed_track_places_captions_as_the_whole_layout_does() {
+    let users = [user(0.0, 5.0, CaptionPosition::LowerCentre)];
+    let evs = [
+        event(EventKind::LiftOff, 1.0, Some("rear_right")),
+        event(EventKind::MarginLow, 1.5, None),
+        event(EventKind::LiftOff, 2.0, Some("front_right")),
+        event(EventKind::TouchDown, 6.0, Some("rear_right")),
+    ];
+    let whole = captions::layout(&users, captions::event_captions(&evs, 20.0));
+    let mut track = captions::CaptionTrack::new(&users, 20.0);
+    for e in &evs {
+        track.push_events(std::slice::from_ref(e));
+    }
+    for t in [0.5, 1.2, 1.7, 2.5, 4.9, 6.5] {
+        let mut a: Vec<_> = whole.at(t).map(|c| (c.text.clone(), c.row)).collect();
+        let mut b: Vec<_> = track.at(t).into_iter().map(|c| (c.text, c.row)).collect();
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "at {t} s");
+    }
+    assert_eq!(track.layout().dropped, whole.dropped);
+    assert_eq!(whole.dropped, 1, "three rows at 2 s, four captions");
+}

@@ -135,31 +135,81 @@ pub fn event_captions(events: &[Event], duration_s: f64) -> Vec<TimedCaption> {
         .collect()
 }
 
-/// Lays out the user's captions and the event captions (see the module docs).
-pub fn layout(user: &[Caption], events: Vec<TimedCaption>) -> CaptionLayout {
-    let mut placed: Vec<TimedCaption> = Vec::with_capacity(user.len() + events.len());
-    let mut dropped = 0;
-    let mut events = events;
-    events.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
-    let user = user.iter().map(|c| TimedCaption {
+/// Places `c` on the lowest row free of `placed` at its position; `false` when none is.
+fn place(placed: &mut Vec<TimedCaption>, mut c: TimedCaption) -> bool {
+    let free = (0..MAX_ROWS).find(|&row| {
+        c.row = row;
+        !placed.iter().any(|p| p.overlaps(&c))
+    });
+    match free {
+        Some(row) => {
+            c.row = row;
+            placed.push(c);
+            true
+        }
+        None => false,
+    }
+}
+
+fn user_timed(user: &[Caption]) -> impl Iterator<Item = TimedCaption> + '_ {
+    user.iter().map(|c| TimedCaption {
         start_s: c.start_s,
         end_s: c.end_s,
         text: c.text.clone(),
         position: c.position,
         row: 0,
         source: CaptionSource::User,
-    });
-    for mut c in user.chain(events) {
-        let free = (0..MAX_ROWS).find(|&row| {
-            c.row = row;
-            !placed.iter().any(|p| p.overlaps(&c))
-        });
-        match free {
-            Some(row) => {
-                c.row = row;
-                placed.push(c);
+    })
+}
+
+/// The layout built frame by frame, as a render streams its events: the same rows as
+/// [`layout`] of all the events, since placement goes in time order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaptionTrack {
+    layout: CaptionLayout,
+    duration_s: f64,
+}
+
+impl CaptionTrack {
+    /// The user's captions placed; `duration_s` cuts event captions at the end.
+    pub fn new(user: &[Caption], duration_s: f64) -> Self {
+        let mut layout = CaptionLayout::default();
+        for c in user_timed(user) {
+            if !place(&mut layout.captions, c) {
+                layout.dropped += 1;
             }
-            None => dropped += 1,
+        }
+        Self { layout, duration_s }
+    }
+
+    /// Places the captions of events that fired at one frame (events come in time order).
+    pub fn push_events(&mut self, events: &[Event]) {
+        for c in event_captions(events, self.duration_s) {
+            if !place(&mut self.layout.captions, c) {
+                self.layout.dropped += 1;
+            }
+        }
+    }
+
+    /// The captions shown at `t_s`, in time order.
+    pub fn at(&self, t_s: f64) -> Vec<TimedCaption> {
+        self.layout.at(t_s).cloned().collect()
+    }
+
+    pub fn layout(&self) -> &CaptionLayout {
+        &self.layout
+    }
+}
+
+/// Lays out the user's captions and the event captions (see the module docs).
+pub fn layout(user: &[Caption], events: Vec<TimedCaption>) -> CaptionLayout {
+    let mut placed: Vec<TimedCaption> = Vec::with_capacity(user.len() + events.len());
+    let mut dropped = 0;
+    let mut events = events;
+    events.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    for c in user_timed(user).chain(events) {
+        if !place(&mut placed, c) {
+            dropped += 1;
         }
     }
     placed.sort_by(|a, b| {

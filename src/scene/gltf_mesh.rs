@@ -429,9 +429,56 @@ impl Walk<'_> {
     }
 }
 
+/// Appends `src` to `dst`, placed by `world_from_local` (normals turned with it; a mirroring
+/// transform flips the winding so that faces stay outward).
+pub fn append_placed(dst: &mut Mesh, src: &Mesh, world_from_local: glam::Affine3A) {
+    let m = Mat4::from(world_from_local);
+    let normal_m = m.inverse().transpose();
+    let mirrored = m.determinant() < 0.0;
+    let base = dst.vertices.len() as u32;
+    dst.vertices.extend(src.vertices.iter().map(|v| {
+        let mut v = *v;
+        v.position = m.transform_point3(Vec3::from(v.position)).to_array();
+        v.normal = normal_m
+            .transform_vector3(Vec3::from(v.normal))
+            .normalize_or(Vec3::Z)
+            .to_array();
+        v
+    }));
+    for t in src.indices.chunks_exact(3) {
+        let t = if mirrored {
+            [t[0], t[2], t[1]]
+        } else {
+            [t[0], t[1], t[2]]
+        };
+        dst.indices.extend(t.map(|i| base + i));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn placed_meshes_move_and_keep_their_faces_outward() {
+        let mut src = Mesh::new(Layer::Solid);
+        for p in [Vec3::ZERO, Vec3::X, Vec3::Y] {
+            src.push_vertex(p, Vec3::Z, [1.0; 3], Material::Lit);
+        }
+        src.indices.extend([0, 1, 2]);
+        let mut dst = Mesh::new(Layer::Solid);
+        append_placed(&mut dst, &src, glam::Affine3A::from_translation(Vec3::Z));
+        append_placed(
+            &mut dst,
+            &src,
+            glam::Affine3A::from_scale(Vec3::new(1.0, 1.0, -1.0)),
+        );
+        assert_eq!(dst.vertices[0].position, [0.0, 0.0, 1.0]);
+        assert_eq!(&dst.indices[..3], &[0, 1, 2]);
+        // Mirrored in z: the normal points down and the winding is flipped to match.
+        assert_eq!(dst.vertices[3].normal, [0.0, 0.0, -1.0]);
+        assert_eq!(&dst.indices[3..], &[3, 5, 4]);
+    }
 
     #[test]
     fn percent_escapes_are_decoded() {
