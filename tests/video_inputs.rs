@@ -476,3 +476,65 @@ fn the_streamed_track_places_captions_as_the_whole_layout_does() {
     assert_eq!(track.layout().dropped, whole.dropped);
     assert_eq!(whole.dropped, 1, "three rows at 2 s, four captions");
 }
+
+/// A `.gltf` (JSON) with its buffer as a `data:` URI: one indexed triangle with normals
+/// (glTF +Y) and no material; `stride` is the positions' byteStride.
+fn gltf_json(index: u16, stride: usize) -> String {
+    use base64::Engine as _;
+    let mut bin = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0] {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    for _ in 0..3 {
+        for v in [0.0f32, 1.0, 0.0] {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    for i in [0u16, index, 2] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    bin.extend_from_slice(&[0, 0]);
+    let uri = base64::engine::general_purpose::STANDARD.encode(&bin);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"NORMAL":1}},"indices":2}}]}}],
+"accessors":[
+ {{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,0,1]}},
+ {{"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"}},
+ {{"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"}}],
+"bufferViews":[
+ {{"buffer":0,"byteOffset":0,"byteLength":36,"byteStride":{stride}}},
+ {{"buffer":0,"byteOffset":36,"byteLength":36}},
+ {{"buffer":0,"byteOffset":72,"byteLength":6}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{uri}"}}]}}"#,
+        bin.len()
+    )
+}
+
+#[test]
+fn a_gltf_with_an_embedded_buffer_keeps_its_normals_in_truck_axes() {
+    let m = gltf_mesh::from_bytes("t.gltf", gltf_json(1, 12).as_bytes(), None).unwrap();
+    assert_eq!(m.triangle_count(), 1);
+    assert_eq!(
+        m.vertices.len(),
+        3,
+        "indexed, with normals: shared vertices"
+    );
+    // glTF +Y (up) is truck +z.
+    assert_eq!(m.vertices[0].normal, [0.0, 0.0, 1.0]);
+    // glTF (0, 0, 1) is truck (1, 0, 0).
+    assert_eq!(m.vertices[2].position, [1.0, 0.0, 0.0]);
+}
+
+#[test]
+fn an_index_past_the_vertices_or_a_short_stride_is_malformed() {
+    for (json, says) in [
+        (gltf_json(7, 12), "index 7"),
+        (gltf_json(1, 4), "byteStride"),
+    ] {
+        let e = gltf_mesh::from_bytes("t.gltf", json.as_bytes(), None).unwrap_err();
+        assert!(
+            matches!(e, GltfMeshError::Malformed { .. }) && e.to_string().contains(says),
+            "{says}: {e}"
+        );
+    }
+}

@@ -160,6 +160,8 @@ pub fn draw_overlay(img: &mut RgbaImage, fonts: &Fonts, overlay: &Overlay, camer
         if let Some(b) = &overlay.banner {
             fill_rect(img, 0, 0, w as i32, (h as i32 / 14).max(3), b.rgb, 1.0);
         }
+        let shown: Vec<_> = overlay.captions.iter().collect();
+        draw_captions(img, fonts, &shown, None);
         return;
     }
     for l in &overlay.labels {
@@ -219,6 +221,8 @@ pub fn draw_overlay(img: &mut RgbaImage, fonts: &Fonts, overlay: &Overlay, camer
     if let Some(bar) = &overlay.color_bar {
         draw_color_bar(img, fonts, size, bar);
     }
+    let shown: Vec<_> = overlay.captions.iter().collect();
+    draw_captions(img, fonts, &shown, overlay.color_bar.as_ref());
 }
 
 /// The banner: an opaque strip in its colour, bold text, just under the panel.

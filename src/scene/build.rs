@@ -369,6 +369,7 @@ impl SceneBuilder {
                 banner: None,
                 labels,
                 color_bar: Some(self.color_bar()),
+                captions: Vec::new(),
             },
         }
     }

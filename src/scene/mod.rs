@@ -74,6 +74,8 @@ pub struct Overlay {
     pub banner: Option<Banner>,
     pub labels: Vec<Label>,
     pub color_bar: Option<ColorBar>,
+    /// Captions shown on this frame, laid out ([`captions::CaptionTrack::at`]).
+    pub captions: Vec<captions::TimedCaption>,
 }
 
 /// A sun for the shadow map and the sky colours.
