@@ -538,3 +538,159 @@ fn an_index_past_the_vertices_or_a_short_stride_is_malformed() {
         );
     }
 }
+
+mod render_support;
+
+/// A GLB of one unit triangle in the glTF x-y plane, twice (both windings: seen from both
+/// sides), with the base colour `rgb`.
+fn two_sided(rgb: [f32; 3]) -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in [
+        [0.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+    ] {
+        for v in p {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"material":0}}]}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[{},{},{},1]}}}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":6,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+"bufferViews":[{{"buffer":0,"byteLength":72}}],"buffers":[{{"byteLength":72}}]}}"#,
+        rgb[0], rgb[1], rgb[2]
+    );
+    let mut json = json.into_bytes();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    out.extend_from_slice(&bin);
+    out
+}
+
+fn small_render(t: &mut toml::Table, w: i64, h: i64) {
+    let r = t
+        .entry("render")
+        .or_insert_with(|| toml::Value::Table(Default::default()))
+        .as_table_mut()
+        .unwrap();
+    r.insert("width_px".into(), w.into());
+    r.insert("height_px".into(), h.into());
+    r.insert("msaa".into(), 1.into());
+}
+
+/// Pixels of a saturated pure red (nothing else in a stable pose's frame is).
+fn red_pixels(img: &image::RgbaImage) -> usize {
+    img.pixels()
+        .filter(|p| {
+            let [r, g, b, _] = p.0;
+            r > 120 && g < 30 && b < 30
+        })
+        .count()
+}
+
+#[test]
+fn a_glb_part_is_drawn_in_the_render() {
+    use boomsim::output::still::render_still;
+    use boomsim::render::{AdapterChoice, RenderError};
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("panel.glb"), two_sided([1.0, 0.0, 0.0])).unwrap();
+    let plain = load_edited(dir.path(), |t| small_render(t, 320, 180)).unwrap();
+    let with = load_edited(dir.path(), |t| {
+        small_render(t, 320, 180);
+        // 6 m: it stands out of the body, above and to the left of the truck.
+        set_part_mesh(t, "panel.glb", Some(6.0));
+    })
+    .unwrap();
+    let still = |sc: &scenario::Scenario| {
+        render_still(sc, &sc.pose, sc.render.camera(), AdapterChoice::Cpu)
+    };
+    let a = match still(&plain) {
+        Ok(img) => img,
+        Err(boomsim::output::still::StillError::Render(e @ RenderError::NoAdapter)) => {
+            render_support::no_adapter(&e.to_string());
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    let b = still(&with).unwrap();
+    let (before, after) = (red_pixels(&a), red_pixels(&b));
+    assert!(before < 20, "no red without the mesh: {before}");
+    assert!(after > 300, "the red panel is drawn: {after} pixels");
+}
+
+#[test]
+fn a_rendered_frame_carries_its_caption_strip() {
+    use boomsim::output::job::{render_scenario, JobOptions};
+    use boomsim::render::text::{self, Fonts};
+    use boomsim::render::AdapterChoice;
+    let dir = tempfile::tempdir().unwrap();
+    let frame = |captioned: bool, out: &str| -> Option<image::RgbaImage> {
+        let sc = load_edited(dir.path(), |t| {
+            small_render(t, 320, 240);
+            if captioned {
+                t.insert(
+                    "captions".into(),
+                    toml::Value::Array(vec![caption(0.0, 1.0, "boom up", "lower_left")]),
+                );
+            }
+        })
+        .unwrap();
+        let mut o = JobOptions::new(dir.path().join(out));
+        o.frames = Some((0, Some(1)));
+        o.adapter = AdapterChoice::Cpu;
+        o.video = false;
+        match render_scenario(&sc, &o) {
+            Ok(_) => {}
+            Err(e) if e.to_string().contains("no graphics adapter") => {
+                render_support::no_adapter(&e.to_string());
+                return None;
+            }
+            Err(e) => panic!("{e}"),
+        }
+        Some(
+            image::open(dir.path().join(out).join("frames/frame_00000.png"))
+                .unwrap()
+                .to_rgba8(),
+        )
+    };
+    let Some(plain) = frame(false, "plain") else {
+        return;
+    };
+    let with = frame(true, "captioned").unwrap();
+    let fonts = Fonts::load().unwrap();
+    let c = shown("boom up", CaptionPosition::LowerLeft, 0);
+    let ([x, y, sw, sh], _, _) = text::caption_rect(&fonts, 320.0, 240.0, 320.0, &c);
+    // The strip's padding: darkened to at most the strip blended on white.
+    let ceiling =
+        255.0 * (1.0 - text::CAPTION_STRIP_ALPHA) + 18.0 * text::CAPTION_STRIP_ALPHA + 1.0;
+    for (px, py) in [(x + 1.0, y + 1.0), (x + sw - 2.0, y + sh - 2.0)] {
+        let p = with.get_pixel(px as u32, py as u32).0;
+        assert!(
+            p[..3].iter().all(|&v| (v as f32) <= ceiling),
+            "strip at ({px}, {py}): {p:?}"
+        );
+        let q = plain.get_pixel(px as u32, py as u32).0;
+        assert!(
+            q[..3].iter().any(|&v| (v as f32) > ceiling),
+            "the frame without the caption is lighter there: {q:?}"
+        );
+    }
+    // Far from the strip the two frames are the same.
+    assert_eq!(with.get_pixel(300, 10), plain.get_pixel(300, 10));
+}

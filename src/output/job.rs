@@ -39,7 +39,9 @@ use crate::physics::terrain::Terrain;
 use crate::physics::{solve_pose, Machine, Pose, SolveError};
 use crate::render::{AdapterChoice, AdapterSummary, RenderError, RenderOptions, Renderer};
 use crate::report::drive::{route_of, virgin_ground, DriveRunError};
+use crate::scenario::video::{Card, VideoSettings};
 use crate::scenario::{ColorBy, Colormap, RenderSettings, Scenario};
+use crate::scene::captions::CaptionTrack;
 use crate::scene::colormap::{quantity, wheel_value, ColorScale};
 use crate::scene::terrain::TerrainScene;
 use crate::scene::{event_banner, Banner, SceneBuilder, SceneSettings};
@@ -133,6 +135,11 @@ pub struct RunRecord {
     pub frames_end: usize,
     pub frames_rendered: usize,
     pub frames_reused: usize,
+    /// Title-card frames at the start of `video.mp4`, before frame 0 (`[render.title_card]`):
+    /// video frame `k` shows frame `k - video_lead_in_frames`. Not in `frames/` or the data.
+    pub video_lead_in_frames: usize,
+    /// End-card frames at the end of `video.mp4`, after the last frame.
+    pub video_lead_out_frames: usize,
     /// Events in the frame range (listed in `events.json`).
     pub event_count: usize,
     /// Of which hazards (lift-off, low margin, rollover, lost mobility, immobilised).
@@ -629,7 +636,14 @@ fn render_scenario_on(
         adapter: opts.adapter,
         video: opts.video,
     };
-    run_job(&job, drive, opts.max_frames, opts.progress, keep)
+    run_job(
+        &job,
+        drive,
+        opts.max_frames,
+        opts.progress,
+        keep,
+        Some(&sc.video),
+    )
 }
 
 /// Runs the job, refusing an animation of more than `max_frames` frames before any work,
@@ -639,7 +653,7 @@ pub fn run_reporting(
     max_frames: usize,
     progress: Progress<'_>,
 ) -> Result<RunRecord, JobError> {
-    run_job(job, None, max_frames, progress, false).map(|r| r.run)
+    run_job(job, None, max_frames, progress, false, None).map(|r| r.run)
 }
 
 /// The job; with `keep`, the frames' records and the event frames' thumbnails are kept.
@@ -649,6 +663,7 @@ fn run_job(
     max_frames: usize,
     progress: Progress<'_>,
     keep: bool,
+    inputs: Option<&VideoSettings>,
 ) -> Result<RenderRecords, JobError> {
     let started = Instant::now();
     let spec = &job.render;
@@ -689,6 +704,13 @@ fn run_job(
         Some(d) => builder.with_terrain(TerrainScene::for_drive(d)),
         None => builder,
     };
+    if let Some(v) = inputs {
+        let (parts, links) = v.scene_meshes();
+        builder = builder.with_user_meshes(parts, links);
+    }
+    // Captions: the user's, and the events' as they fire (with `render.event_captions`).
+    let mut captions = CaptionTrack::new(inputs.map_or(&[][..], |v| &v.captions), job.duration_s);
+    let event_captions = inputs.is_some_and(|v| v.event_captions);
     let mut solver = Frames::new(fps, job.machine, job.pose_at, route)?;
     let (w, h) = (spec.width_px(), spec.height_px());
     // Which frames need drawing; the GPU opens only if some do.
@@ -713,6 +735,18 @@ fn run_job(
     } else {
         None
     };
+    // Cards: extra video frames before frame 0 and after the last frame, only when the range
+    // starts at 0 / ends at the end; frames/ and the data keep their numbering.
+    let title_card = inputs
+        .and_then(|v| v.title_card.as_ref())
+        .filter(|_| first == 0);
+    let end_card = inputs
+        .and_then(|v| v.end_card.as_ref())
+        .filter(|_| end == count);
+    let mut lead_frames = [0usize; 2];
+    if let (Some(v), Some(card)) = (&video, title_card) {
+        lead_frames[0] = push_card(v, w, h, fps, card)?;
+    }
     let (png_tx, png_rx) = sync_channel::<(PathBuf, Arc<RgbaImage>)>(3);
     let png_worker = std::thread::spawn(move || -> Result<(), OutputError> {
         for (path, img) in png_rx {
@@ -734,7 +768,10 @@ fn run_job(
         for i in 0..first {
             let (t, solved) = solver.solve(i)?;
             advance(&mut builder, t, &solved);
-            track.step(i, t, solved.result());
+            let fired = track.step(i, t, solved.result());
+            if event_captions {
+                captions.push_events(&fired);
+            }
         }
         // One frame in flight: frame i is drawn while frame i-1 is read back, overlaid and
         // handed to the encoders.
@@ -771,6 +808,9 @@ fn run_job(
             advance(&mut builder, t, &solved);
             let r = solved.result();
             let fired = track.step(i, t, r);
+            if event_captions {
+                captions.push_events(&fired);
+            }
             let record = match &solved {
                 Solved::Route(step) => FrameRecord::on_route(i, step),
                 Solved::Pose(r) => FrameRecord::new(i, t, r),
@@ -792,6 +832,7 @@ fn run_job(
                         _ => builder.scene(t, r),
                     };
                     scene.overlay.banner = track.banner_at(i);
+                    scene.overlay.captions = captions.at(t);
                     let t2 = Instant::now();
                     times.scene += t2 - t1;
                     let pending = renderer.submit(&scene);
@@ -854,6 +895,9 @@ fn run_job(
     };
     write_events(&job.out_dir, &events_file)?;
     if let Some(v) = video {
+        if let Some(card) = end_card {
+            lead_frames[1] = push_card(&v, w, h, fps, card)?;
+        }
         v.finish()?;
     }
     times.encoder_wait += t_wait.elapsed();
@@ -873,6 +917,8 @@ fn run_job(
         frames_end: end,
         frames_rendered: rendered,
         frames_reused: reused,
+        video_lead_in_frames: lead_frames[0],
+        video_lead_out_frames: lead_frames[1],
         event_count,
         hazard_event_count,
         video: job.video.then(|| video_path.display().to_string()),
@@ -1022,6 +1068,19 @@ fn render_alone_on(
 
 fn write_run_record(dir: &Path, record: &RunRecord) -> Result<(), OutputError> {
     write_json(&dir.join("run.json"), record)
+}
+
+/// Pushes a card's frames (its duration at `fps`, at least one) to the video; returns how many.
+fn push_card(v: &VideoEncoder, w: u32, h: u32, fps: f64, card: &Card) -> Result<usize, JobError> {
+    let fonts = crate::render::text::Fonts::load()?;
+    let mut img = RgbaImage::from_pixel(w, h, image::Rgba([0, 0, 0, 255]));
+    crate::render::text::draw_card(&mut img, &fonts, card);
+    let img = Arc::new(img);
+    let n = ((card.duration_s * fps).round() as usize).max(1);
+    for _ in 0..n {
+        v.push(img.clone())?;
+    }
+    Ok(n)
 }
 
 fn write_events(dir: &Path, file: &EventsFile) -> Result<(), OutputError> {

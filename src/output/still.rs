@@ -72,6 +72,8 @@ pub fn render_still_with(
             margin_threshold_m,
         },
     );
+    let (parts, links) = sc.video.scene_meshes();
+    builder = builder.with_user_meshes(parts, links);
     builder.advance(0.0, &r);
     let mut scene = builder.scene(0.0, &r);
     let events = EventDetector::new(margin_threshold_m).step(0, 0.0, &r);

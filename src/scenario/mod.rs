@@ -467,10 +467,20 @@ fn build_scenario(
     let safety = settings::safety(&spec.safety);
     let ground = terrain::ground(&mut c, &spec, &terrain::base_dir(origin), &machine);
     let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
+    // Captions run on the video's clock: the animation, or the route's drive when longer.
+    let route_end_s = ground.route.as_ref().and_then(|r| {
+        crate::physics::terrain::route::Route::new(
+            &r.waypoints_m,
+            r.corner_radius_m.unwrap_or(0.0),
+            r.speed_m_per_s,
+        )
+        .ok()
+        .map(|route| r.start_time_s + route.duration_s())
+    });
     let video = video::video(
         &mut c,
         &spec,
-        animation.duration_s(),
+        animation.duration_s().max(route_end_s.unwrap_or(0.0)),
         &terrain::base_dir(origin),
         &video::today_utc(),
     );

@@ -491,6 +491,10 @@ pub struct RenderSpec {
     /// Fixed colour-bar range in the unit of `color_by`; default: the whole run's range.
     #[serde(default)]
     pub color_range: Option<[f64; 2]>,
+    /// Captions generated from the run's events ("rear right wheel lifts off"), laid out
+    /// with the `[[captions]]`; default off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub event_captions: bool,
     /// A card before the run (docs/rendering.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub title_card: Option<super::video::CardSpec>,
@@ -523,6 +527,7 @@ impl Default for RenderSpec {
             color_by: ColorBy::default(),
             colormap: Colormap::default(),
             color_range: None,
+            event_captions: false,
             title_card: None,
             end_card: None,
         }

@@ -52,9 +52,9 @@ pub enum CaptionPosition {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaptionSpec {
-    /// Shown from (s), 0 to the animation's end, before `end_s`.
+    /// Shown from (s), 0 to the run's end, before `end_s`.
     pub start_s: f64,
-    /// Hidden at (s), after `start_s`, at most the animation's end.
+    /// Hidden at (s), after `start_s`, at most the run's end.
     pub end_s: f64,
     /// One line, 1 to 120 characters.
     pub text: String,
@@ -158,6 +158,9 @@ pub struct UserMesh {
     pub mesh: Arc<Mesh>,
 }
 
+/// Per part (or link), by index: its user mesh, or `None` for its box.
+pub type MeshSlots = Vec<Option<Arc<Mesh>>>;
+
 /// The validated training-video inputs of a scenario.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct VideoSettings {
@@ -169,6 +172,8 @@ pub struct VideoSettings {
     pub part_meshes: Vec<Option<UserMesh>>,
     /// Per `boom.links[i]`: its mesh, if it names one.
     pub link_meshes: Vec<Option<UserMesh>>,
+    /// `render.event_captions`: captions from the run's events too.
+    pub event_captions: bool,
 }
 
 impl VideoSettings {
@@ -180,6 +185,21 @@ impl VideoSettings {
     /// Seconds of card frames after the run.
     pub fn lead_out_s(&self) -> f64 {
         self.end_card.as_ref().map_or(0.0, |c| c.duration_s)
+    }
+
+    /// The meshes for [`crate::scene::SceneBuilder::with_user_meshes`]: parts, links.
+    pub fn scene_meshes(&self) -> (MeshSlots, MeshSlots) {
+        let of = |v: &[Option<UserMesh>]| {
+            v.iter()
+                .map(|m| m.as_ref().map(|m| m.mesh.clone()))
+                .collect()
+        };
+        (of(&self.part_meshes), of(&self.link_meshes))
+    }
+
+    /// Whether any caption can show (user captions, or event captions turned on).
+    pub fn has_captions(&self) -> bool {
+        self.event_captions || !self.captions.is_empty()
     }
 }
 
@@ -232,6 +252,7 @@ pub(crate) fn video(
         end_card,
         part_meshes,
         link_meshes,
+        event_captions: spec.render.event_captions,
     }
 }
 
@@ -272,7 +293,7 @@ fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64) -> Vec<Captio
             c.fail(
                 format!("{p}.start_s"),
                 format!(
-                    "must be from 0 to before the animation's end, {} s (got {})",
+                    "must be from 0 to before the run's end, {} s (got {})",
                     num(duration_s),
                     num(s.start_s)
                 ),
@@ -283,7 +304,7 @@ fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64) -> Vec<Captio
             c.fail(
                 format!("{p}.end_s"),
                 format!(
-                    "must be after start_s ({}) and at most the animation's end, {} s (got {})",
+                    "must be after start_s ({}) and at most the run's end, {} s (got {})",
                     num(s.start_s),
                     num(duration_s),
                     num(s.end_s)

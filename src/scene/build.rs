@@ -87,6 +87,10 @@ pub struct SceneBuilder {
     travel_m: f32,
     /// A route render's terrain, ruts and chase camera.
     route: Option<RouteScene>,
+    /// User meshes drawn instead of the boxes, per part and per link, in the owner's frame
+    /// ([`SceneBuilder::with_user_meshes`]).
+    part_meshes: Vec<Option<std::sync::Arc<Mesh>>>,
+    link_meshes: Vec<Option<std::sync::Arc<Mesh>>>,
 }
 
 /// The world-placed half of a route render's scene.
@@ -259,6 +263,8 @@ impl SceneBuilder {
             world_from_ground,
             travel_m: 0.0,
             route: None,
+            part_meshes: Vec::new(),
+            link_meshes: Vec::new(),
         }
     }
 
@@ -421,6 +427,19 @@ impl SceneBuilder {
     }
 
     /// The scene of one frame.
+    /// Draws these meshes (in the part's or link's frame, by index; `None`: its box) instead
+    /// of the boxes: `Scenario::video.part_meshes` / `link_meshes`. The framing and the
+    /// tipping ghost keep the boxes.
+    pub fn with_user_meshes(
+        mut self,
+        parts: Vec<Option<std::sync::Arc<Mesh>>>,
+        links: Vec<Option<std::sync::Arc<Mesh>>>,
+    ) -> Self {
+        self.part_meshes = parts;
+        self.link_meshes = links;
+        self
+    }
+
     pub fn scene(&self, t_s: f64, result: &PoseResult) -> Scene {
         self.compose(t_s, result, None)
     }
@@ -447,21 +466,25 @@ impl SceneBuilder {
         }
         let offsets = place.as_ref().map_or([0.0; 4], |p| p.offsets_m);
         let world_from_truck = self.world_from_truck(result, &offsets);
-        for part in &self.machine.parts {
-            add_solid(&mut solid, world_from_truck, part);
+        for (i, part) in self.machine.parts.iter().enumerate() {
+            match self.part_meshes.get(i).and_then(Option::as_ref) {
+                Some(m) => super::gltf_mesh::append_placed(&mut solid, m, world_from_truck),
+                None => add_solid(&mut solid, world_from_truck, part),
+            }
         }
-        for (link, truck_from_link) in self
+        for (i, (link, truck_from_link)) in self
             .machine
             .boom
             .links
             .iter()
             .zip(&result.boom.truck_from_link)
+            .enumerate()
         {
-            add_solid(
-                &mut solid,
-                world_from_truck * affine(truck_from_link),
-                &link.solid,
-            );
+            let at = world_from_truck * affine(truck_from_link);
+            match self.link_meshes.get(i).and_then(Option::as_ref) {
+                Some(m) => super::gltf_mesh::append_placed(&mut solid, m, at),
+                None => add_solid(&mut solid, at, &link.solid),
+            }
         }
         for w in &result.wheels {
             let i = w.id.index();
@@ -539,6 +562,7 @@ impl SceneBuilder {
                     banner: None,
                     labels,
                     color_bar: Some(self.color_bar()),
+                    captions: Vec::new(),
                 },
             };
         }
