@@ -694,3 +694,67 @@ fn a_rendered_frame_carries_its_caption_strip() {
     // Far from the strip the two frames are the same.
     assert_eq!(with.get_pixel(300, 10), plain.get_pixel(300, 10));
 }
+
+#[test]
+fn title_and_end_cards_are_extra_video_frames_outside_the_numbered_frames() {
+    use boomsim::output::job::{render_scenario, JobOptions};
+    use boomsim::render::AdapterChoice;
+    if std::process::Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_err()
+    {
+        eprintln!("SKIPPED: ffmpeg is not installed (Debian package `ffmpeg`)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sc = load_edited(dir.path(), |t| {
+        small_render(t, 64, 48);
+        let r = t["render"].as_table_mut().unwrap();
+        r.insert("fps".into(), 1.into());
+        for (key, s) in [("title_card", 2.0), ("end_card", 3.0)] {
+            let mut card = toml::Table::new();
+            card.insert("duration_s".into(), s.into());
+            r.insert(key.into(), toml::Value::Table(card));
+        }
+    })
+    .unwrap();
+    let mut o = JobOptions::new(dir.path().join("out"));
+    o.adapter = AdapterChoice::Cpu;
+    let run = match render_scenario(&sc, &o) {
+        Ok(run) => run,
+        Err(e) if e.to_string().contains("no graphics adapter") => {
+            render_support::no_adapter(&e.to_string());
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    let frames = (sc.animation.duration_s() * 1.0).floor() as usize + 1;
+    assert_eq!(run.frame_count, frames);
+    assert_eq!(
+        (run.video_lead_in_frames, run.video_lead_out_frames),
+        (2, 3)
+    );
+    let pngs = std::fs::read_dir(dir.path().join("out/frames"))
+        .unwrap()
+        .count();
+    assert_eq!(pngs, frames, "cards are not in frames/");
+    let probe = std::process::Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-count_frames",
+            "-select_streams",
+            "v:0",
+            "-show_entries",
+            "stream=nb_read_frames",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(dir.path().join("out/video.mp4"))
+        .output();
+    if let Ok(p) = probe {
+        let n: usize = String::from_utf8_lossy(&p.stdout).trim().parse().unwrap();
+        assert_eq!(n, frames + 5, "the video holds the cards' frames");
+    }
+}
