@@ -289,6 +289,10 @@ fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64) -> Vec<Captio
     for (i, s) in specs.iter().enumerate() {
         let p = format!("captions[{i}]");
         let mut ok = true;
+        if !(s.start_s.is_finite() && s.end_s.is_finite()) {
+            // The range table has said so, naming the field.
+            continue;
+        }
         if !(s.start_s >= 0.0 && s.start_s < duration_s) {
             c.fail(
                 format!("{p}.start_s"),
