@@ -758,3 +758,42 @@ fn title_and_end_cards_are_extra_video_frames_outside_the_numbered_frames() {
         assert_eq!(n, frames + 5, "the video holds the cards' frames");
     }
 }
+
+#[test]
+fn long_strips_at_two_positions_and_the_panel_are_not_covered() {
+    use boomsim::render::text::{self, Fonts};
+    let fonts = Fonts::load().unwrap();
+    let long = "a caption long enough to reach the middle of the frame";
+    let left = shown(long, CaptionPosition::LowerLeft, 0);
+    let centre = shown(
+        "rear right wheel lifts off",
+        CaptionPosition::LowerCentre,
+        0,
+    );
+    let top = shown("watch the rear right wheel", CaptionPosition::Top, 0);
+    let panel = [6.0, 6.0, 560.0, 180.0];
+    let (w, h) = (1280.0, 720.0);
+    // Alone, each sits where caption_rect puts it, and two of them would meet.
+    let r = |c: &TimedCaption| text::caption_rect(&fonts, w, h, w, c).0;
+    let meets = |a: &[f32; 4], b: &[f32; 4]| {
+        a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3]
+    };
+    assert!(
+        meets(&r(&left), &r(&centre)),
+        "the test needs strips that meet"
+    );
+    assert!(
+        meets(&r(&top), &panel),
+        "the test needs a top strip over the panel"
+    );
+    let placed = text::placed_caption_rects(&fonts, w, h, w, &[&left, &centre, &top], &[panel]);
+    let rects: Vec<[f32; 4]> = placed.iter().map(|p| p.0).collect();
+    for (i, a) in rects.iter().enumerate() {
+        assert!(!meets(a, &panel), "{a:?} covers the panel");
+        assert!(a[0] >= 0.0 && a[0] + a[2] <= w && a[1] >= 0.0 && a[1] + a[3] <= h);
+        for b in &rects[i + 1..] {
+            assert!(!meets(a, b), "{a:?} meets {b:?}");
+        }
+    }
+    assert_eq!(rects[0], r(&left), "the first keeps its place");
+}

@@ -179,6 +179,8 @@ pub fn draw_overlay(img: &mut RgbaImage, fonts: &Fonts, overlay: &Overlay, camer
         }
     }
     let mut panel_bottom = 0.0;
+    // What the captions keep clear of: the panel and the banner.
+    let mut obstacles: Vec<[f32; 4]> = Vec::new();
     if !overlay.panel.is_empty() {
         let line_h = (size * 1.3).ceil();
         let pad = (size * 0.6).round();
@@ -214,19 +216,21 @@ pub fn draw_overlay(img: &mut RgbaImage, fonts: &Fonts, overlay: &Overlay, camer
             draw_text(img, font, size, pad * 1.5, y, &l.text, l.rgb, &tabs);
         }
         panel_bottom = pad * 0.5 + panel_h;
+        obstacles.push([pad * 0.5, pad * 0.5, width + 2.0 * pad, panel_h]);
     }
     if let Some(b) = &overlay.banner {
-        draw_banner(img, fonts, size, panel_bottom, b);
+        obstacles.push(draw_banner(img, fonts, size, panel_bottom, b));
     }
     if let Some(bar) = &overlay.color_bar {
         draw_color_bar(img, fonts, size, bar);
     }
     let shown: Vec<_> = overlay.captions.iter().collect();
-    draw_captions(img, fonts, &shown, overlay.color_bar.as_ref());
+    draw_captions_clear_of(img, fonts, &shown, overlay.color_bar.as_ref(), &obstacles);
 }
 
 /// The banner: an opaque strip in its colour, bold text, just under the panel.
-fn draw_banner(img: &mut RgbaImage, fonts: &Fonts, size: f32, top: f32, b: &Banner) {
+/// Returns the strip's `(x, y, width, height)`.
+fn draw_banner(img: &mut RgbaImage, fonts: &Fonts, size: f32, top: f32, b: &Banner) -> [f32; 4] {
     let big = size * 1.25;
     let pad = (size * 0.6).round();
     let tw = text_width(&fonts.bold, big, &b.text);
@@ -252,6 +256,7 @@ fn draw_banner(img: &mut RgbaImage, fonts: &Fonts, size: f32, top: f32, b: &Bann
         b.text_rgb,
         &[],
     );
+    [x0, y0, strip_w, strip_h]
 }
 
 fn tick(v: f64) -> String {
@@ -401,10 +406,68 @@ pub fn draw_captions(
     captions: &[&crate::scene::captions::TimedCaption],
     bar: Option<&ColorBar>,
 ) {
+    draw_captions_clear_of(img, fonts, captions, bar, &[]);
+}
+
+fn intersects(a: &[f32; 4], b: &[f32; 4]) -> bool {
+    a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3]
+}
+
+/// Where each caption is drawn: [`caption_rect`], then, where the strip would cover one
+/// already placed or one of `obstacles` (the panel, the banner), slid right of what it covers
+/// when it fits there, else moved a row further from its edge; the same rule as the layout's,
+/// in pixels, since strips at two positions can meet when their texts are long.
+pub fn placed_caption_rects(
+    fonts: &Fonts,
+    w: f32,
+    h: f32,
+    bar_left_px: f32,
+    captions: &[&crate::scene::captions::TimedCaption],
+    obstacles: &[[f32; 4]],
+) -> Vec<([f32; 4], f32, String)> {
+    let margin = (h * 0.04).round().max(2.0);
+    let mut placed: Vec<([f32; 4], f32, String)> = Vec::with_capacity(captions.len());
+    for c in captions {
+        let mut c = (*c).clone();
+        let mut r = caption_rect(fonts, w, h, bar_left_px, &c);
+        for _ in 0..8 {
+            let hit = obstacles
+                .iter()
+                .chain(placed.iter().map(|p| &p.0))
+                .filter(|o| intersects(&r.0, o))
+                .map(|o| o[0] + o[2])
+                .fold(None, |m: Option<f32>, v| Some(m.map_or(v, |m| m.max(v))));
+            let Some(right) = hit else { break };
+            let slid = [right + margin, r.0[1], r.0[2], r.0[3]];
+            let clear = slid[0] + slid[2] <= w - margin
+                && !obstacles
+                    .iter()
+                    .chain(placed.iter().map(|p| &p.0))
+                    .any(|o| intersects(&slid, o));
+            if clear {
+                r.0 = slid;
+                break;
+            }
+            c.row += 1;
+            r = caption_rect(fonts, w, h, bar_left_px, &c);
+        }
+        placed.push(r);
+    }
+    placed
+}
+
+fn draw_captions_clear_of(
+    img: &mut RgbaImage,
+    fonts: &Fonts,
+    captions: &[&crate::scene::captions::TimedCaption],
+    bar: Option<&ColorBar>,
+    obstacles: &[[f32; 4]],
+) {
     let (w, h) = (img.width() as f32, img.height() as f32);
     let bar_left = bar.map_or(w, |b| color_bar_left(fonts, font_px(h as u32), b, w).0);
-    for c in captions {
-        let ([x, y, sw, sh], px, text) = caption_rect(fonts, w, h, bar_left, c);
+    for ([x, y, sw, sh], px, text) in
+        placed_caption_rects(fonts, w, h, bar_left, captions, obstacles)
+    {
         fill_rect(
             img,
             x as i32,
