@@ -8,12 +8,16 @@
 //! - [`soil`]: deformable soil patches and the ground around them.
 //! - [`terrain`]: a route render's terrain (chunks, levels of detail) and ruts.
 //! - [`camera`]: presets and free placement.
+//! - [`gltf_mesh`]: user meshes read from glTF 2.0 files.
+//! - [`captions`]: event captions and the layout of all captions over time.
 //! - [`build`]: [`SceneBuilder`], the machine + result to [`Scene`] step; the event banner and,
 //!   at a rollover, the ghosted tipping illustration.
 
 pub mod build;
 pub mod camera;
+pub mod captions;
 pub mod colormap;
+pub mod gltf_mesh;
 pub mod mesh;
 pub mod soil;
 pub mod terrain;
@@ -74,6 +78,8 @@ pub struct Overlay {
     pub banner: Option<Banner>,
     pub labels: Vec<Label>,
     pub color_bar: Option<ColorBar>,
+    /// Captions shown on this frame, laid out ([`captions::CaptionTrack::at`]).
+    pub captions: Vec<captions::TimedCaption>,
 }
 
 /// A sun for the shadow map and the sky colours.
