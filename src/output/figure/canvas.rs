@@ -217,6 +217,51 @@ pub fn frame<DB: DrawingBackend>(
     Ok(body)
 }
 
+/// A chart of one quantity against route distance, stacked with others in a column (the route
+/// and plan figures): `x` metres by `y`, the axis text "route distance (m)" only on the panel
+/// that shows it (`with_x_desc`), four y labels, the figures' grid and ticks.
+pub fn distance_panel<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    s: Scale,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    with_x_desc: bool,
+    y_desc: &str,
+) -> Result<
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    FigureError,
+> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(s.px(4.0))
+        .x_label_area_size(s.px(if with_x_desc { 40.0 } else { 18.0 }))
+        .y_label_area_size(s.px(70.0))
+        .build_cartesian_2d(x, y)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(if with_x_desc {
+            "route distance (m)"
+        } else {
+            ""
+        })
+        .y_desc(y_desc)
+        .y_labels(4)
+        .label_style(s.font(11.0))
+        .axis_desc_style(s.font(12.0))
+        .bold_line_style(GRID_COLOR.stroke_width(s.px(1.0)))
+        .light_line_style(TRANSPARENT)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .axis_style(BLACK.stroke_width(s.px(1.0)))
+        .draw()
+        .map_err(draw_err)?;
+    Ok(chart)
+}
+
 /// One legend entry per row, top down, in the given column. A label too wide for the column
 /// is wrapped at spaces onto further lines under it.
 pub fn draw_legend<DB: DrawingBackend>(

@@ -204,30 +204,7 @@ fn draw_panel<DB: DrawingBackend>(
     } else {
         (0.0, 1.0)
     };
-    let mut chart = ChartBuilder::on(area)
-        .margin(s.px(4.0))
-        .x_label_area_size(s.px(if with_x_desc { 40.0 } else { 18.0 }))
-        .y_label_area_size(s.px(70.0))
-        .build_cartesian_2d(x0..x1, lo..hi)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_desc(if with_x_desc {
-            "route distance (m)"
-        } else {
-            ""
-        })
-        .y_desc(y_desc)
-        .y_labels(4)
-        .label_style(s.font(11.0))
-        .axis_desc_style(s.font(12.0))
-        .bold_line_style(canvas::GRID_COLOR.stroke_width(s.px(1.0)))
-        .light_line_style(TRANSPARENT)
-        .x_label_formatter(&canvas::tick)
-        .y_label_formatter(&canvas::tick)
-        .axis_style(BLACK.stroke_width(s.px(1.0)))
-        .draw()
-        .map_err(draw_err)?;
+    let mut chart = canvas::distance_panel(area, s, x0..x1, lo..hi, with_x_desc, y_desc)?;
     if let Some(y) = limit {
         chart
             .draw_series(DashedLineSeries::new(
