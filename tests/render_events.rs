@@ -254,6 +254,7 @@ fn a_rollover_pose_has_the_tipping_ghost_and_a_stable_pose_has_none() {
             creep_speed_m_per_s: 0.0,
             duration_s: sc.animation.duration_s(),
             margin_threshold_m: sc.safety.margin_threshold_m(),
+            look: boomsim::scene::Look::from_render(spec),
         },
     );
     let scene_at = |builder: &mut SceneBuilder, t: f64| {

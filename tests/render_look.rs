@@ -35,6 +35,7 @@ fn preset_frames_for_people_to_look_at() {
                 creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
                 duration_s: sc.animation.duration_s(),
                 margin_threshold_m: sc.safety.margin_threshold_m(),
+                look: boomsim::scene::Look::from_render(spec),
             },
         );
         b.advance(t, &res);

@@ -698,6 +698,7 @@ fn run_job(
             creep_speed_m_per_s: job.creep_speed_m_per_s,
             duration_s: job.duration_s,
             margin_threshold_m: job.margin_threshold_m,
+            look: crate::scene::Look::from_render(spec),
         },
     );
     let mut builder = match route {
@@ -1022,6 +1023,7 @@ fn render_alone_on(
             creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
             duration_s: render_duration_s(sc)?,
             margin_threshold_m: sc.safety.margin_threshold_m(),
+            look: crate::scene::Look::from_render(spec),
         },
     );
     let mut builder = match drive {

@@ -70,6 +70,7 @@ pub fn render_still_with(
             creep_speed_m_per_s: 0.0,
             duration_s: 0.0,
             margin_threshold_m,
+            look: crate::scene::Look::from_render(&sc.render),
         },
     );
     let (parts, links) = sc.video.scene_meshes();

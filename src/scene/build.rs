@@ -45,6 +45,8 @@ pub struct SceneSettings {
     pub duration_s: f64,
     /// A stability margin below this (m) draws the support polygon amber.
     pub margin_threshold_m: f64,
+    /// How the truck, the ground and the overlays are drawn ([`super::Look`]).
+    pub look: super::Look,
 }
 
 /// Gap between the two tires of a dual pair (m).

@@ -10,6 +10,7 @@
 //! - [`camera`]: presets and free placement.
 //! - [`gltf_mesh`]: user meshes read from glTF 2.0 files.
 //! - [`captions`]: event captions and the layout of all captions over time.
+//! - [`truck`]: the procedural shapes of the truck and the boom drawn over the mass model's boxes.
 //! - [`build`]: [`SceneBuilder`], the machine + result to [`Scene`] step; the event banner and,
 //!   at a rollover, the ghosted tipping illustration.
 
@@ -21,6 +22,7 @@ pub mod gltf_mesh;
 pub mod mesh;
 pub mod soil;
 pub mod terrain;
+pub mod truck;
 
 pub use build::{
     event_banner, SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_HYPOTHETICAL_SRGB,
@@ -32,6 +34,42 @@ pub use mesh::{Layer, Material, Mesh, Vertex};
 use std::sync::Arc;
 
 use glam::Vec3;
+
+use crate::scenario::settings::RenderSettings;
+
+/// How a scene is drawn, from the validated `[render]` settings: the truck's shapes, the
+/// ground's surface and the overlays. Fixed for a whole video.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Look {
+    /// The truck's and the boom's drawn shapes.
+    pub truck: truck::TruckLook,
+    /// The ground and soil surface.
+    pub ground: soil::GroundLook,
+    /// The legend, the text panel and the labels.
+    pub overlay: OverlayLook,
+}
+
+impl Look {
+    /// The look a scenario's `[render]` settings ask for.
+    pub fn from_render(render: &RenderSettings) -> Self {
+        Self {
+            truck: truck::TruckLook::from_render(render),
+            ground: soil::GroundLook::from_render(render),
+            overlay: OverlayLook::from_render(render),
+        }
+    }
+}
+
+/// How the overlays (colour legend, text panel, labels) are drawn.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OverlayLook {}
+
+impl OverlayLook {
+    /// The overlay look of `[render]`.
+    pub fn from_render(_render: &RenderSettings) -> Self {
+        Self {}
+    }
+}
 
 /// A line of the text panel.
 #[derive(Debug, Clone, PartialEq)]

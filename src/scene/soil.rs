@@ -7,6 +7,18 @@
 use glam::Vec3;
 
 use super::mesh::{Material, Mesh};
+use crate::scenario::settings::RenderSettings;
+
+/// How the ground and the soil patches are drawn.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GroundLook {}
+
+impl GroundLook {
+    /// The ground look of `[render]`.
+    pub fn from_render(_render: &RenderSettings) -> Self {
+        Self {}
+    }
+}
 
 /// One imprint: where a wheel presses the soil, how deep, and what it encodes.
 #[derive(Debug, Clone, Copy, PartialEq)]

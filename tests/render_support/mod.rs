@@ -161,6 +161,7 @@ pub fn settings(preset: CameraPreset, color_by: ColorBy, range_si: [f64; 2]) -> 
         creep_speed_m_per_s: 0.0,
         duration_s: 1.0,
         margin_threshold_m: 0.15,
+        look: boomsim::scene::Look::default(),
     }
 }
 
