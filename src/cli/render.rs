@@ -34,8 +34,9 @@ pub struct RenderArgs {
     /// Frames per second (1 to 120).
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Camera preset: iso, side, rear, top or follow (a scenario with a [route] is always seen
-    /// by the chase camera that follows the truck; docs/rendering.md).
+    /// Camera preset: iso, side, rear, top or follow, replacing the scenario's camera path if
+    /// it has one (a scenario with a [route] is always seen by the chase camera that follows
+    /// the truck; docs/rendering.md).
     #[arg(long)]
     pub camera: Option<String>,
     /// Use the CPU (software) adapter even when a GPU exists (also: BOOMSIM_FORCE_CPU=1).
@@ -84,6 +85,11 @@ impl RenderArgs {
         push("height_px", self.height.map(|v| v.to_string()));
         push("msaa", self.msaa.map(|v| v.to_string()));
         push("fps", self.fps.map(|v| v.to_string()));
+        // A preset asked for on the command line replaces the file's camera path.
+        push(
+            "camera.path",
+            self.camera.as_ref().map(|_| "[]".to_string()),
+        );
         push("camera.preset", self.camera.clone());
         set
     }

@@ -355,6 +355,24 @@ impl Solved<'_> {
 
 /// Solves the frames of a render in order from 0: [`solve_at`], or one
 /// [`Driver::step_at`] per frame along the route (the ruts kept here).
+/// The animation's frames at [`crate::scene::camera::sample_frames`], solved, for the camera's
+/// auto-framing ([`SceneBuilder::framed_on`]); a frame that does not solve is left out (the job
+/// stops with its error when it gets there).
+fn framing_samples(
+    machine: &Machine,
+    pose_at: &(dyn Fn(f64) -> Pose + Sync),
+    count: usize,
+    fps: f64,
+) -> Vec<(f64, crate::physics::PoseResult)> {
+    crate::scene::camera::sample_frames(count)
+        .into_iter()
+        .filter_map(|i| {
+            let t = i as f64 / fps;
+            solve_pose(machine, &pose_at(t)).ok().map(|r| (t, r))
+        })
+        .collect()
+}
+
 struct Frames<'a> {
     fps: f64,
     machine: &'a Machine,
@@ -709,6 +727,10 @@ fn run_job(
         let (parts, links) = v.scene_meshes();
         builder = builder.with_user_meshes(parts, links);
     }
+    if route.is_none() {
+        let samples = framing_samples(job.machine, job.pose_at, count, fps);
+        builder = builder.framed_on(&samples, spec.width_px() as f32 / spec.height_px() as f32);
+    }
     // Captions: the user's, and the events' as they fire (with `render.event_captions`).
     let mut captions = CaptionTrack::new(inputs.map_or(&[][..], |v| &v.captions), job.duration_s);
     let event_captions = inputs.is_some_and(|v| v.event_captions);
@@ -1031,6 +1053,11 @@ fn render_alone_on(
         None => builder,
     };
     let pose_at = |t: f64| sc.animation.pose_at(t);
+    if drive.is_none() {
+        let count = checked_frame_count(render_duration_s(sc)?, spec.fps(), usize::MAX)?;
+        let samples = framing_samples(&sc.machine, &pose_at, count, spec.fps());
+        builder = builder.framed_on(&samples, spec.width_px() as f32 / spec.height_px() as f32);
+    }
     let mut solver = Frames::new(spec.fps(), &sc.machine, &pose_at, drive)?;
     let scene_of = |builder: &SceneBuilder, solver: &Frames<'_>, t: f64, solved: &Solved<'_>| match (
         solved,

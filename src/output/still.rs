@@ -75,6 +75,8 @@ pub fn render_still_with(
     );
     let (parts, links) = sc.video.scene_meshes();
     builder = builder.with_user_meshes(parts, links);
+    let (w, h) = renderer.size();
+    builder = builder.framed_on(&[(0.0, r.clone())], w as f32 / h as f32);
     builder.advance(0.0, &r);
     let mut scene = builder.scene(0.0, &r);
     let events = EventDetector::new(margin_threshold_m).step(0, 0.0, &r);

@@ -956,6 +956,14 @@ mod tests {
         });
         s.render.camera.eye_m = Some([10.0, 10.0, 5.0]);
         s.render.camera.target_m = Some([0.0, 0.0, 1.0]);
+        s.render.camera.path = vec![crate::scenario::spec::CameraKeySpec {
+            time_s: 1.0,
+            azimuth_deg: -50.0,
+            elevation_deg: 25.0,
+            distance: 1.2,
+            target_m: Some([0.0, 0.0, 0.5]),
+            fov_deg: Some(35.0),
+        }];
         s.render.color_range = Some([0.0, 1000.0]);
         s.terrain = Some(TerrainSpec {
             file: Some("field.png".into()),

@@ -26,7 +26,7 @@ use crate::physics::{Machine, Pose, PoseVar};
 use build::{Check, FieldIssue};
 use ranges::{num, tame, MAX_FILE_BYTES};
 pub use settings::{
-    CameraPreset, CameraSettings, ColorBy, Colormap, RenderSettings, SafetySettings,
+    CameraFrame, CameraPreset, CameraSettings, ColorBy, Colormap, RenderSettings, SafetySettings,
 };
 use spec::{AnimationSpec, ScenarioSpec};
 
@@ -463,7 +463,6 @@ fn build_scenario(
     }
     let pose = build::pose(&mut c, "pose", &spec.pose, &spec.boom.limits);
     let animation = animation(&mut c, &spec, &pose, &machine);
-    let render = settings::render(&mut c, &spec.render);
     let safety = settings::safety(&spec.safety);
     let ground = terrain::ground(&mut c, &spec, &terrain::base_dir(origin), &machine);
     let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
@@ -477,6 +476,13 @@ fn build_scenario(
         .ok()
         .map(|route| r.start_time_s + route.duration_s())
     });
+    // A camera path runs on the animation's clock (a route render refuses one).
+    let render = settings::render(
+        &mut c,
+        &spec.render,
+        animation.duration_s(),
+        spec.route.is_some(),
+    );
     let video = video::video(
         &mut c,
         &spec,

@@ -4,7 +4,8 @@
 //! the range table ([`super::ranges::RANGES`]) and the checks below have passed, so a value of
 //! these types is always in range: a frame size of 16 to 7680 by 16 to 4320 px, MSAA 1 or 4,
 //! 1 to 120 fps, a finite increasing colour range, a camera with a field of view of 5 to 120
-//! degrees whose eye is not its target. Their fields are private; the only ways to make one are
+//! degrees whose eye is not its target, and a camera path of at most [`MAX_CAMERA_KEYS`]
+//! keyframes at strictly increasing times within the render. Their fields are private; the only ways to make one are
 //! the loader and the always-valid constructors ([`CameraSettings::preset`],
 //! [`Default`]). Every CLI override (`--width`, `--fps`, ...) is a `--set` through the loader.
 
@@ -12,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::build::{Check, FieldIssue};
 use super::ranges::num;
-use super::spec::{CameraSpec, RenderSpec, SafetySpec};
+use super::spec::{CameraKeySpec, CameraSpec, RenderSpec, SafetySpec};
 
 /// The camera presets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -24,6 +25,61 @@ pub enum CameraPreset {
     Rear,
     Top,
     Follow,
+}
+
+/// Where the camera is placed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraFrame {
+    /// In the world: up is world +z, so gravity points down the screen, the horizon is level
+    /// and, on a slope, the ground and the truck are seen tilted.
+    #[default]
+    World,
+    /// In the truck frame: the camera rides with the ground plane (the truck looks level, the
+    /// horizon tilts by the slope).
+    Truck,
+}
+
+/// Most keyframes of a camera path.
+pub const MAX_CAMERA_KEYS: usize = 32;
+
+/// A validated camera-path keyframe (`[[render.camera.path]]`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CameraKey {
+    /// On the animation clock (s).
+    pub time_s: f64,
+    /// Around the vertical, from the truck's forward towards its left (deg), as written.
+    pub azimuth_deg: f64,
+    /// Above the horizontal (deg), -89 to 89.
+    pub elevation_deg: f64,
+    /// Over the auto-framed distance, 0.05 to 20.
+    pub distance: f64,
+    /// Added to the auto-framed target (m, in the camera's frame).
+    pub target_offset_m: [f64; 3],
+    /// Vertical field of view (deg), the camera's when the key gives none.
+    pub fov_deg: f64,
+}
+
+/// A validated camera path: keyframes at strictly increasing times (none: no path). Held
+/// inline so that the settings stay plain copyable values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraPath {
+    keys: [CameraKey; MAX_CAMERA_KEYS],
+    len: usize,
+}
+
+impl CameraPath {
+    /// The keyframes, by time.
+    pub fn keys(&self) -> &[CameraKey] {
+        &self.keys[..self.len]
+    }
+
+    fn empty() -> Self {
+        Self {
+            keys: [CameraKey::default(); MAX_CAMERA_KEYS],
+            len: 0,
+        }
+    }
 }
 
 /// What colours soil and tires.
@@ -49,24 +105,29 @@ pub enum Colormap {
     Cividis,
 }
 
-/// A validated camera: a preset, optionally placed freely (eye and/or target in the truck
-/// frame at time 0, m), and a vertical field of view.
+/// A validated camera: a preset, optionally placed freely (eye and/or target, m, in the frame
+/// of [`CameraSettings::frame`]) or moved along a path, and a vertical field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraSettings {
     preset: CameraPreset,
+    frame: CameraFrame,
     eye_m: Option<[f64; 3]>,
     target_m: Option<[f64; 3]>,
     fov_deg: f64,
+    path: CameraPath,
 }
 
 impl CameraSettings {
-    /// A preset with the default field of view (40 degrees), placed by the preset alone.
+    /// A preset with the default field of view (40 degrees), placed in the world by the preset
+    /// alone.
     pub fn preset(preset: CameraPreset) -> Self {
         Self {
             preset,
+            frame: CameraFrame::World,
             eye_m: None,
             target_m: None,
             fov_deg: 40.0,
+            path: CameraPath::empty(),
         }
     }
 
@@ -75,16 +136,27 @@ impl CameraSettings {
         Self { preset, ..self }
     }
 
+    /// The same camera placed in another frame (free coordinates are then read in that frame).
+    pub fn with_frame(self, frame: CameraFrame) -> Self {
+        Self { frame, ..self }
+    }
+
     pub fn camera_preset(&self) -> CameraPreset {
         self.preset
     }
 
-    /// Free eye position (truck frame, m), overriding the preset's.
+    /// Where the camera is placed: the world (default) or the truck frame.
+    pub fn frame(&self) -> CameraFrame {
+        self.frame
+    }
+
+    /// Free eye position (m, in the frame of [`Self::frame`], at time 0), overriding the
+    /// preset's.
     pub fn eye_m(&self) -> Option<[f64; 3]> {
         self.eye_m
     }
 
-    /// Free target (truck frame, m), overriding the preset's.
+    /// Free target (m, in the frame of [`Self::frame`], at time 0), overriding the preset's.
     pub fn target_m(&self) -> Option<[f64; 3]> {
         self.target_m
     }
@@ -92,6 +164,11 @@ impl CameraSettings {
     /// Vertical field of view (deg), 5 to 120.
     pub fn fov_deg(&self) -> f64 {
         self.fov_deg
+    }
+
+    /// The camera path's keyframes (empty: the preset or free placement holds all along).
+    pub fn path(&self) -> &[CameraKey] {
+        self.path.keys()
     }
 }
 
@@ -182,11 +259,98 @@ impl Default for SafetySettings {
 }
 
 fn camera_from(spec: &CameraSpec) -> CameraSettings {
+    let mut path = CameraPath::empty();
+    for (slot, k) in path.keys.iter_mut().zip(&spec.path) {
+        *slot = key_from(k, spec.fov_deg);
+    }
+    path.len = spec.path.len().min(MAX_CAMERA_KEYS);
     CameraSettings {
         preset: spec.preset,
+        frame: spec.frame,
         eye_m: spec.eye_m,
         target_m: spec.target_m,
         fov_deg: spec.fov_deg,
+        path,
+    }
+}
+
+fn key_from(k: &CameraKeySpec, fov_deg: f64) -> CameraKey {
+    CameraKey {
+        time_s: k.time_s,
+        azimuth_deg: k.azimuth_deg,
+        elevation_deg: k.elevation_deg,
+        distance: k.distance,
+        target_offset_m: k.target_m.unwrap_or([0.0; 3]),
+        fov_deg: k.fov_deg.unwrap_or(fov_deg),
+    }
+}
+
+/// What the range table cannot say about `render.camera.path`: how many keys, times strictly
+/// increasing and within the render (`run_end_s`, the animation's end), not with free
+/// placement, not on a route (whose chase camera follows the truck).
+fn camera_path(c: &mut Check, cam: &CameraSpec, run_end_s: f64, on_route: bool) {
+    if cam.path.is_empty() {
+        return;
+    }
+    let mut fail = |path: String, message: String| c.issues.push(FieldIssue { path, message });
+    if cam.path.len() > MAX_CAMERA_KEYS {
+        fail(
+            "render.camera.path".into(),
+            format!(
+                "has {} keyframes, more than the {MAX_CAMERA_KEYS} allowed",
+                cam.path.len()
+            ),
+        );
+    }
+    if on_route {
+        fail(
+            "render.camera.path".into(),
+            "is not available on a route render: its chase camera follows the truck (remove \
+             the path, or the [route])"
+                .into(),
+        );
+    }
+    for field in [("eye_m", cam.eye_m), ("target_m", cam.target_m)] {
+        if field.1.is_some() {
+            fail(
+                format!("render.camera.{}", field.0),
+                "free placement and render.camera.path exclude each other (the path places \
+                 the camera)"
+                    .into(),
+            );
+        }
+    }
+    let mut last: Option<f64> = None;
+    for (k, key) in cam.path.iter().enumerate() {
+        let t = key.time_s;
+        // Non-finite numbers are the range table's (it names the field).
+        if !t.is_finite() {
+            continue;
+        }
+        if let Some(prev) = last {
+            if !(t > prev) {
+                fail(
+                    format!("render.camera.path[{k}].time_s"),
+                    format!(
+                        "must be greater than the previous keyframe's {} s: times strictly \
+                         increasing (got {})",
+                        num(prev),
+                        num(t)
+                    ),
+                );
+            }
+        }
+        if !(0.0..=run_end_s).contains(&t) {
+            fail(
+                format!("render.camera.path[{k}].time_s"),
+                format!(
+                    "must be in [0, {}] s, within the render (the animation's end) (got {})",
+                    num(run_end_s),
+                    num(t)
+                ),
+            );
+        }
+        last = Some(t);
     }
 }
 
@@ -203,11 +367,18 @@ fn from_spec(r: &RenderSpec) -> RenderSettings {
     }
 }
 
-/// What the range table cannot say (a discrete msaa, a camera that looks somewhere, a colour
-/// range that is a range), then the settings. The range table's checks of `[render]` (sizes,
-/// fps, field of view, finite coordinates) are made by the caller before; the result is used
-/// only when neither found an issue.
-pub(crate) fn render(c: &mut Check, spec: &RenderSpec) -> RenderSettings {
+/// What the range table cannot say (a discrete msaa, a camera that looks somewhere, a camera
+/// path in order within the render's `run_end_s`, and not `on_route`, a colour range that is a
+/// range), then the settings. The range table's checks of `[render]` (sizes, fps, field of
+/// view, finite coordinates, the path's numbers) are made by the caller before; the result is
+/// used only when neither found an issue.
+pub(crate) fn render(
+    c: &mut Check,
+    spec: &RenderSpec,
+    run_end_s: f64,
+    on_route: bool,
+) -> RenderSettings {
+    camera_path(c, &spec.camera, run_end_s, on_route);
     let r = spec;
     let mut fail = |path: &str, message: String| {
         c.issues.push(FieldIssue {
@@ -332,6 +503,97 @@ mod tests {
         .unwrap_err();
         assert!(
             e.contains("render.camera.eye_m") && e.contains("distinct"),
+            "{e}"
+        );
+    }
+
+    const PATH: &str = "render.camera.path=[\
+        {time_s = 0.0, azimuth_deg = -50.0, elevation_deg = 25.0}, \
+        {time_s = 6.0, azimuth_deg = 40.0, elevation_deg = 15.0, distance = 0.8, \
+         target_m = [0.0, 0.0, 1.0], fov_deg = 30.0}]";
+
+    #[test]
+    fn the_camera_frame_and_path_are_read_and_resolved() {
+        let sc = load(&[PATH, "render.camera.frame=\"truck\""]).unwrap();
+        let c = sc.render.camera();
+        assert_eq!(c.frame(), CameraFrame::Truck);
+        let keys = c.path();
+        assert_eq!(keys.len(), 2);
+        assert_eq!((keys[0].distance, keys[0].fov_deg), (1.0, 40.0));
+        assert_eq!(keys[0].target_offset_m, [0.0; 3]);
+        assert_eq!(
+            (keys[1].time_s, keys[1].azimuth_deg, keys[1].distance),
+            (6.0, 40.0, 0.8)
+        );
+        assert_eq!(
+            (keys[1].target_offset_m, keys[1].fov_deg),
+            ([0.0, 0.0, 1.0], 30.0)
+        );
+        let d = load(&[]).unwrap();
+        assert_eq!(d.render.camera().frame(), CameraFrame::World);
+        assert!(d.render.camera().path().is_empty());
+    }
+
+    #[test]
+    fn a_bad_camera_path_is_refused_naming_the_key_and_the_range() {
+        let key = |t: f64, el: f64| {
+            format!("{{time_s = {t:?}, azimuth_deg = 0.0, elevation_deg = {el:?}}}")
+        };
+        let path = |keys: &[String]| format!("render.camera.path=[{}]", keys.join(", "));
+        // paper-fig4's animation runs 12 s.
+        for (keys, field, says) in [
+            (
+                vec![key(0.0, 20.0), key(3.0, 20.0), key(3.0, 30.0)],
+                "render.camera.path[2].time_s",
+                "strictly increasing",
+            ),
+            (
+                vec![key(0.0, 20.0), key(12.5, 20.0)],
+                "render.camera.path[1].time_s",
+                "[0, 12] s",
+            ),
+            (
+                vec![key(0.0, 20.0), key(4.0, 95.0)],
+                "render.camera.path[1].elevation_deg",
+                "[-89, 89]",
+            ),
+            (
+                vec![key(-1.0, 20.0)],
+                "render.camera.path[0].time_s",
+                "[0, 100000]",
+            ),
+        ] {
+            let set = path(&keys);
+            let e = load(&[&set]).unwrap_err();
+            assert!(e.contains(&format!("field `{field}`")), "{set}: {e}");
+            assert!(e.contains(says), "{set}: {e}");
+        }
+        let e = load(&[
+            "render.camera.path=[{time_s = 0.0, azimuth_deg = 0.0, elevation_deg = 20.0, distance = 0.0}]",
+        ])
+        .unwrap_err();
+        assert!(
+            e.contains("render.camera.path[0].distance") && e.contains("[0.05, 20]"),
+            "{e}"
+        );
+        let e = load(&[PATH, "render.camera.eye_m=[9.0, -4.0, 6.0]"]).unwrap_err();
+        assert!(
+            e.contains("render.camera.eye_m") && e.contains("exclude each other"),
+            "{e}"
+        );
+        let many = path(
+            &(0..40)
+                .map(|k| key(k as f64 * 0.25, 20.0))
+                .collect::<Vec<_>>(),
+        );
+        let e = load(&[&many]).unwrap_err();
+        assert!(e.contains("40 keyframes") && e.contains("32"), "{e}");
+        let sets = vec![PATH.to_string()];
+        let e = crate::scenario::load("right-of-way", &sets)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("field `render.camera.path`") && e.contains("route"),
             "{e}"
         );
     }

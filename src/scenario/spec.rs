@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use super::settings::{CameraPreset, ColorBy, Colormap};
+pub use super::settings::{CameraFrame, CameraPreset, ColorBy, Colormap};
 
 /// A whole study: machine, soil, ground, pose, animation, rendering.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -539,7 +539,14 @@ impl Default for RenderSpec {
 pub struct CameraSpec {
     #[serde(default)]
     pub preset: CameraPreset,
-    /// Free placement: eye and target in the truck frame (m); overrides the preset.
+    /// `world` (default): placed in the world, gravity down the screen (level horizon, the
+    /// ground and the truck tilted by the slope); `truck`: riding in the truck frame (the
+    /// truck level on the screen, the horizon tilted by the slope).
+    #[serde(default)]
+    pub frame: CameraFrame,
+    /// Free placement: eye and target (m), in the frame of `frame` (world: the world frame,
+    /// origin at the truck's origin at time 0; truck: the truck frame at time 0); overrides
+    /// the preset.
     #[serde(default)]
     pub eye_m: Option<[f64; 3]>,
     #[serde(default)]
@@ -547,6 +554,40 @@ pub struct CameraSpec {
     /// Vertical field of view (deg), 5 to 120.
     #[serde(default = "default_fov")]
     pub fov_deg: f64,
+    /// `[[render.camera.path]]`: orbit and dolly keyframes for training videos (at most
+    /// [`super::settings::MAX_CAMERA_KEYS`]), times strictly increasing within the render.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub path: Vec<CameraKeySpec>,
+}
+
+/// One keyframe of a camera path: where the eye is around the auto-framed target at
+/// `time_s`. Between keys the camera moves smoothly (monotone cubic in time on the azimuth,
+/// the elevation, the log of the distance, the target offset and the field of view); it holds
+/// the first key before it and the last after it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraKeySpec {
+    /// On the animation clock (s), 0 to the render's end, strictly increasing.
+    pub time_s: f64,
+    /// Around the vertical (deg), -720 to 720, taken as written (0 to 360 is a whole orbit):
+    /// 0 in front of the truck, 90 on its left, -90 on its right, 180 behind.
+    pub azimuth_deg: f64,
+    /// Above the horizontal (deg), -89 to 89.
+    pub elevation_deg: f64,
+    /// Eye distance over the auto-framed distance for this view, 0.05 to 20 (default 1:
+    /// the machine fills the frame; 0.5 is twice as close).
+    #[serde(default = "default_distance")]
+    pub distance: f64,
+    /// Moves the auto-framed target (m, in the camera's frame), each within 1000 m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_m: Option<[f64; 3]>,
+    /// Vertical field of view (deg), 5 to 120; default `render.camera.fov_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fov_deg: Option<f64>,
+}
+
+fn default_distance() -> f64 {
+    1.0
 }
 
 fn default_fov() -> f64 {
@@ -557,9 +598,11 @@ impl Default for CameraSpec {
     fn default() -> Self {
         Self {
             preset: CameraPreset::default(),
+            frame: CameraFrame::default(),
             eye_m: None,
             target_m: None,
             fov_deg: default_fov(),
+            path: Vec::new(),
         }
     }
 }

@@ -4,8 +4,10 @@
 //! solver's own `truck_from_link`; the wheels stand at the wheel positions with the tire
 //! diameter and section widths, flattened by the computed deflection and sunk by the computed
 //! sinkage. The body is lowered and tilted onto the plane through its wheels' drop (display
-//! only; the statics are the solver's). The whole scene is then tilted by the ground slope so
-//! that gravity points down the screen.
+//! only; the statics are the solver's). The whole scene is then tilted by the ground slope, and
+//! the camera ([`super::camera::CameraRig`], auto-framed on the machine over the animation's
+//! sampled frames, [`SceneBuilder::framed_on`]) is placed in the world by default, so that
+//! gravity points down the screen and the truck is seen leaning on the sloping ground.
 //!
 //! Call [`SceneBuilder::advance`] for every frame in order (also for frames that are not drawn)
 //! so that the ruts record the whole load history, then [`SceneBuilder::scene`].
@@ -20,7 +22,7 @@
 
 use glam::{Affine3A, DAffine3, DMat3, DVec3, Mat3, Quat, Vec3};
 
-use super::camera::{camera_for, Framing};
+use super::camera::{CameraRig, FramePoint, Framing};
 use super::colormap::{quantity, wheel_value, ColorScale};
 use super::mesh::{Layer, Material, Mesh};
 use super::soil::{ground_mesh, Imprint, Patch, Rect};
@@ -89,6 +91,10 @@ pub struct SceneBuilder {
     travel_m: f32,
     /// A route render's terrain, ruts and chase camera.
     route: Option<RouteScene>,
+    /// The scene camera of a render without a route, auto-framed on `framing`.
+    rig: CameraRig,
+    /// Draws the solids alone (for [`SceneBuilder::framed_on`]'s probe).
+    solids_only: bool,
     /// User meshes drawn instead of the boxes, per part and per link, in the owner's frame
     /// ([`SceneBuilder::with_user_meshes`]).
     part_meshes: Vec<Option<std::sync::Arc<Mesh>>>,
@@ -264,21 +270,65 @@ impl SceneBuilder {
             .into_iter()
             .map(Patch::new)
             .collect();
+        let framing = Framing {
+            centre,
+            radius_m: radius.max(1.0),
+            travel_m: 0.0,
+            points: reach_points(machine, travel_total).into(),
+            aspect: 16.0 / 9.0,
+        };
+        let rig = CameraRig::new(&settings.camera, &framing, world_from_ground);
         Self {
             machine: machine.clone(),
             settings,
             patches,
-            framing: Framing {
-                centre,
-                radius_m: radius.max(1.0),
-                travel_m: 0.0,
-            },
+            framing,
             world_from_ground,
             travel_m: 0.0,
             route: None,
+            rig,
+            solids_only: false,
             part_meshes: Vec::new(),
             link_meshes: Vec::new(),
         }
+    }
+
+    /// Auto-frames the camera on the machine as drawn at `samples` (time, that frame's result:
+    /// the animation's poses, e.g. at [`super::camera::sample_frames`]) in a frame `aspect`
+    /// wide per unit of height: every solid vertex of those frames projects inside the frame
+    /// ([`super::camera::fit`]). Call it after [`SceneBuilder::with_user_meshes`]. Without it
+    /// (or with no samples) the camera frames the boxes over the whole of `boom.limits` at 16:9.
+    pub fn framed_on(mut self, samples: &[(f64, PoseResult)], aspect: f32) -> Self {
+        let mut points = Vec::new();
+        if !samples.is_empty() {
+            let mut probe = self.clone();
+            probe.route = None;
+            probe.solids_only = true;
+            let ground_from_world = self.world_from_ground.transpose();
+            for (t_s, result) in samples {
+                probe.travel_m = (self.settings.creep_speed_m_per_s.max(0.0) * t_s.max(0.0)) as f32;
+                let scene = probe.compose(*t_s, result, None);
+                for m in scene.meshes.iter().filter(|m| m.layer == Layer::Solid) {
+                    points.extend(m.vertices.iter().map(|v| FramePoint {
+                        at_m: ground_from_world * Vec3::from(v.position),
+                        travel_m: probe.travel_m,
+                    }));
+                }
+            }
+        }
+        if !points.is_empty() {
+            self.framing.points = points.into();
+        }
+        if aspect.is_finite() && aspect > 0.0 {
+            self.framing.aspect = aspect;
+        }
+        self.rig = CameraRig::new(&self.settings.camera, &self.framing, self.world_from_ground);
+        self
+    }
+
+    /// The points the camera frames ([`SceneBuilder::framed_on`]).
+    pub fn framing(&self) -> &Framing {
+        &self.framing
     }
 
     /// A builder for a route render: the scene is placed in the world on `terrain` (see
@@ -302,7 +352,7 @@ impl SceneBuilder {
     /// value, and moves the chase camera.
     pub fn advance_on_route(&mut self, step: &DriveStep<'_>) {
         let color_by = self.settings.color.color_by;
-        let framing = self.framing;
+        let framing = self.framing.clone();
         let Some(route) = self.route.as_mut() else {
             return;
         };
@@ -463,7 +513,7 @@ impl SceneBuilder {
         let mut overlay = Mesh::new(Layer::Overlay);
         let mut labels = Vec::new();
         let scale = self.settings.color;
-        if place.is_none() {
+        if place.is_none() && !self.solids_only {
             let stain = |v: f32| scale.linear(v as f64);
             for p in &self.patches {
                 p.mesh(lin(SOIL_SRGB), &stain, &mut ground);
@@ -589,20 +639,14 @@ impl SceneBuilder {
         for l in &mut labels {
             l.at_world = root * l.at_world;
         }
-        let framing = Framing {
-            travel_m: self.travel_m,
-            ..self.framing
-        };
-        let mut camera = camera_for(&self.settings.camera, &framing);
-        camera.eye = root * camera.eye;
-        camera.target = root * camera.target;
-        let shadow_centre = root * (framing.centre + Vec3::X * self.travel_m);
+        let camera = self.rig.camera(t_s, self.travel_m);
+        let shadow_centre = root * (self.framing.centre + Vec3::X * self.travel_m);
         Scene {
             meshes,
             statics: Vec::new(),
             camera,
             lighting: Lighting::default(),
-            shadow_bounds: (shadow_centre, framing.radius_m * 1.1),
+            shadow_bounds: (shadow_centre, self.framing.radius_m * 1.1),
             overlay: Overlay {
                 panel: self.panel(t_s, result, tipping.as_ref()),
                 banner: None,
@@ -961,6 +1005,76 @@ fn add_box_edges(mesh: &mut Mesh, world_from_local: Affine3A, s: &Solid) {
             }
         }
     }
+}
+
+/// The machine's box corners over the whole of `boom.limits` (the turntable in 16 steps, each
+/// articulation at its ends and at zero, the telescope out) and its wheels, at the start and,
+/// creeping, at the end of the travel: what the camera frames before
+/// [`SceneBuilder::framed_on`].
+fn reach_points(machine: &Machine, travel_total_m: f32) -> Vec<FramePoint> {
+    let mut pts: Vec<Vec3> = Vec::new();
+    let corners = |pts: &mut Vec<Vec3>, t: &DAffine3, s: &Solid| {
+        for i in 0..8usize {
+            let c = DVec3::new(
+                if i & 1 == 0 { s.box_min.x } else { s.box_max.x },
+                if i & 2 == 0 { s.box_min.y } else { s.box_max.y },
+                if i & 4 == 0 { s.box_min.z } else { s.box_max.z },
+            );
+            pts.push(v3(t.transform_point3(c)));
+        }
+    };
+    for p in &machine.parts {
+        corners(&mut pts, &DAffine3::IDENTITY, p);
+    }
+    for w in &machine.wheels {
+        let tire = machine.tire_of(w.id);
+        let (r, hw) = (tire.radius_m() as f32, 0.5 * outer_width_m(tire));
+        let c = w.contact_in_truck.as_vec2();
+        for (dx, dy, z) in [
+            (-r, -hw, 0.0),
+            (r, hw, 2.0 * r),
+            (-r, hw, 2.0 * r),
+            (r, -hw, 0.0),
+        ] {
+            pts.push(Vec3::new(c.x + dx, c.y + dy, z));
+        }
+    }
+    let l = machine.boom.limits;
+    let ends = |r: [f64; 2]| [r[0], 0.0f64.clamp(r[0], r[1]), r[1]];
+    for k in 0..16 {
+        let theta1 = l.theta1_rad[0] + (l.theta1_rad[1] - l.theta1_rad[0]) * k as f64 / 15.0;
+        for theta2 in ends(l.theta2_rad) {
+            for theta3 in ends(l.theta3_rad) {
+                for theta4 in ends(l.theta4_rad) {
+                    let pose = crate::physics::Pose {
+                        theta1_rad: theta1,
+                        theta2_rad: theta2,
+                        theta3_rad: theta3,
+                        theta4_rad: theta4,
+                        ext_m: l.ext_m[1],
+                    };
+                    let posed = crate::physics::kinematics::forward(&machine.boom, &pose);
+                    for (link, t) in machine.boom.links.iter().zip(&posed.truck_from_link) {
+                        corners(&mut pts, t, &link.solid);
+                    }
+                }
+            }
+        }
+    }
+    let mut out: Vec<FramePoint> = pts
+        .iter()
+        .map(|&at_m| FramePoint {
+            at_m,
+            travel_m: 0.0,
+        })
+        .collect();
+    if travel_total_m > 0.0 {
+        out.extend(pts.iter().map(|&p| FramePoint {
+            at_m: p + Vec3::X * travel_total_m,
+            travel_m: travel_total_m,
+        }));
+    }
+    out
 }
 
 /// What the chase camera looks at: the truck's framing centre, a little up, placed by the step.
