@@ -195,7 +195,10 @@ fn the_default_iso_camera_fills_the_frame_with_paper_fig4_and_keeps_it_inside() 
     let d = sc.animation.duration_s();
     let mut b = framed_scenario(&sc, *sc.render.camera());
     let fill = framing_fill(&mut b, &sc.machine, &pose_at, &check_times(d));
-    eprintln!("paper-fig4, iso: the machine covers at least {fill:.3} of the frame height");
+    eprintln!(
+        "paper-fig4, iso: the machine covers at least {fill:.3} of the frame height ({} framing points)",
+        b.framing().points.len()
+    );
     assert!(fill >= 0.4, "{fill}");
 }
 

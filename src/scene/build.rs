@@ -308,12 +308,20 @@ impl SceneBuilder {
             for (t_s, result) in samples {
                 probe.travel_m = (self.settings.creep_speed_m_per_s.max(0.0) * t_s.max(0.0)) as f32;
                 let scene = probe.compose(*t_s, result, None);
-                for m in scene.meshes.iter().filter(|m| m.layer == Layer::Solid) {
-                    points.extend(m.vertices.iter().map(|v| FramePoint {
-                        at_m: ground_from_world * Vec3::from(v.position),
-                        travel_m: probe.travel_m,
-                    }));
-                }
+                // Each corner once (a flat-shaded mesh repeats it per face).
+                let mut at: Vec<[u32; 3]> = scene
+                    .meshes
+                    .iter()
+                    .filter(|m| m.layer == Layer::Solid)
+                    .flat_map(|m| &m.vertices)
+                    .map(|v| v.position.map(f32::to_bits))
+                    .collect();
+                at.sort_unstable();
+                at.dedup();
+                points.extend(at.iter().map(|p| FramePoint {
+                    at_m: ground_from_world * Vec3::from(p.map(f32::from_bits)),
+                    travel_m: probe.travel_m,
+                }));
             }
         }
         if !points.is_empty() {
