@@ -273,7 +273,6 @@ impl SceneBuilder {
         let framing = Framing {
             centre,
             radius_m: radius.max(1.0),
-            travel_m: 0.0,
             points: reach_points(machine, travel_total).into(),
             aspect: 16.0 / 9.0,
         };

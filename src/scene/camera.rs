@@ -83,15 +83,13 @@ pub struct FramePoint {
     pub travel_m: f32,
 }
 
-/// What the camera frames: the machine over the animation, and where it is now.
+/// What the camera frames: the machine over the animation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Framing {
     /// Centre of the machine's footprint at time 0 (ground frame).
     pub centre: Vec3,
     /// Radius that holds the truck and the boom at full reach (shadows, the chase camera).
     pub radius_m: f32,
-    /// How far the truck has crept forward (m), along the ground's x.
-    pub travel_m: f32,
     /// The machine's points over the sampled animation; the auto-framing fits them all.
     pub points: std::sync::Arc<[FramePoint]>,
     /// Frame width over height.
@@ -448,7 +446,6 @@ mod tests {
         Framing {
             centre: Vec3::new(2.0, 0.0, 0.0),
             radius_m: 6.0,
-            travel_m: 0.0,
             points: points.into(),
             aspect: 2.0,
         }
