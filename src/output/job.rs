@@ -707,7 +707,9 @@ fn run_job(
     };
     if let Some(v) = inputs {
         let (parts, links) = v.scene_meshes();
-        builder = builder.with_user_meshes(parts, links);
+        builder = builder
+            .with_user_meshes(parts, links)
+            .with_looks(v.part_looks.clone(), v.link_looks.clone());
     }
     // Captions: the user's, and the events' as they fire (with `render.event_captions`).
     let mut captions = CaptionTrack::new(inputs.map_or(&[][..], |v| &v.captions), job.duration_s);
@@ -1026,6 +1028,7 @@ fn render_alone_on(
             look: crate::scene::Look::from_render(spec),
         },
     );
+    let builder = builder.with_looks(sc.video.part_looks.clone(), sc.video.link_looks.clone());
     let mut builder = match drive {
         Some(d) => builder.with_terrain(TerrainScene::for_drive(d)),
         None => builder,

@@ -74,7 +74,9 @@ pub fn render_still_with(
         },
     );
     let (parts, links) = sc.video.scene_meshes();
-    builder = builder.with_user_meshes(parts, links);
+    builder = builder
+        .with_user_meshes(parts, links)
+        .with_looks(sc.video.part_looks.clone(), sc.video.link_looks.clone());
     builder.advance(0.0, &r);
     let mut scene = builder.scene(0.0, &r);
     let events = EventDetector::new(margin_threshold_m).step(0, 0.0, &r);

@@ -49,6 +49,18 @@ pub enum Colormap {
     Cividis,
 }
 
+/// `render.truck`: how the truck and the boom are drawn (the mass model is the boxes either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TruckDrawing {
+    /// Procedural shapes over the boxes: cab with windows, hood, body doors, tires with tread
+    /// (`docs/rendering.md`, "The truck's shapes").
+    #[default]
+    Shaped,
+    /// The mass model's plain boxes and cylinders, tires as plain cylinders.
+    Boxes,
+}
+
 /// A validated camera: a preset, optionally placed freely (eye and/or target in the truck
 /// frame at time 0, m), and a vertical field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,6 +124,7 @@ pub struct RenderSettings {
     color_by: ColorBy,
     colormap: Colormap,
     color_range: Option<[f64; 2]>,
+    truck: TruckDrawing,
 }
 
 impl RenderSettings {
@@ -151,6 +164,11 @@ impl RenderSettings {
     /// max > min); `None`: the whole run's range.
     pub fn color_range(&self) -> Option<[f64; 2]> {
         self.color_range
+    }
+
+    /// `render.truck`: shaped (default) or the plain boxes.
+    pub fn truck(&self) -> TruckDrawing {
+        self.truck
     }
 }
 
@@ -200,6 +218,7 @@ fn from_spec(r: &RenderSpec) -> RenderSettings {
         color_by: r.color_by,
         colormap: r.colormap,
         color_range: r.color_range,
+        truck: r.truck,
     }
 }
 

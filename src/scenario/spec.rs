@@ -109,6 +109,10 @@ pub struct PartSpec {
     /// Display colour, linear RGB in 0..1.
     #[serde(default)]
     pub color_rgb: Option<[f32; 3]>,
+    /// The drawn shape, named explicitly; default: from `name` (docs/rendering.md, "The
+    /// truck's shapes"), a box for names it does not know. Drawing only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub look: Option<PartLook>,
     /// A glTF 2.0 file (`.glb`/`.gltf`, relative to the scenario file) drawn instead of the
     /// box; the mass model keeps the box.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -116,6 +120,34 @@ pub struct PartSpec {
     /// Where the mesh sits in this frame (scale, rotation, translation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh_transform: Option<super::video::MeshTransformSpec>,
+}
+
+/// `look` of a part or link: which procedural shape is drawn over its box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PartLook {
+    /// Cab with windshield, side and rear windows, mirrors; front at +x.
+    Cab,
+    /// Hood with grille, headlights and front bumper; front at +x.
+    Hood,
+    /// Utility body with compartment doors, handles, tail lights, rear bumper; rear at -x.
+    UtilityBody,
+    /// Two frame rails with cross members.
+    Frame,
+    /// Base plate, column and top flange.
+    Pedestal,
+    /// Bearing ring and housing, cylinders about z.
+    Turntable,
+    /// Side plates with pivot pins.
+    Riser,
+    /// The boom's base section: a tube with an end collar and a heel pin.
+    BoomBase,
+    /// The boom's fly section, narrower than the base section it slides out of.
+    BoomFly,
+    /// A platform with a railing and a crew figure.
+    Bucket,
+    /// The plain box (or cylinder, with `shape = "cylinder"`).
+    Box,
 }
 
 /// The boom as a serial chain mounted on the bed.
@@ -188,6 +220,10 @@ pub struct LinkSpec {
     /// The bucket: the payload sits at this link's centre of mass.
     #[serde(default)]
     pub carries_payload: bool,
+    /// The drawn shape, named explicitly; default: from `name` (docs/rendering.md, "The
+    /// truck's shapes"), a box for names it does not know. Drawing only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub look: Option<PartLook>,
     /// A glTF 2.0 file (`.glb`/`.gltf`, relative to the scenario file) drawn instead of the
     /// box; the mass model keeps the box.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -501,6 +537,13 @@ pub struct RenderSpec {
     /// A card after the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_card: Option<super::video::CardSpec>,
+    /// `shaped` (default: cab, windows, tires with tread) or `boxes` (the mass model's boxes).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub truck: super::settings::TruckDrawing,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 fn default_width() -> u32 {
@@ -530,6 +573,7 @@ impl Default for RenderSpec {
             event_captions: false,
             title_card: None,
             end_card: None,
+            truck: Default::default(),
         }
     }
 }

@@ -174,6 +174,10 @@ pub struct VideoSettings {
     pub link_meshes: Vec<Option<UserMesh>>,
     /// `render.event_captions`: captions from the run's events too.
     pub event_captions: bool,
+    /// Per `truck.parts[i]` and `boom.links[i]`: its `look`, if it names one
+    /// ([`crate::scene::SceneBuilder::with_looks`]).
+    pub part_looks: Vec<Option<super::spec::PartLook>>,
+    pub link_looks: Vec<Option<super::spec::PartLook>>,
 }
 
 impl VideoSettings {
@@ -253,6 +257,8 @@ pub(crate) fn video(
         part_meshes,
         link_meshes,
         event_captions: spec.render.event_captions,
+        part_looks: spec.truck.parts.iter().map(|p| p.look).collect(),
+        link_looks: spec.boom.links.iter().map(|l| l.look).collect(),
     }
 }
 

@@ -22,9 +22,10 @@ use glam::{Affine3A, DAffine3, DMat3, DVec3, Mat3, Quat, Vec3};
 
 use super::camera::{camera_for, Framing};
 use super::colormap::{quantity, wheel_value, ColorScale};
-use super::mesh::{Layer, Material, Mesh};
+use super::mesh::{Layer, Material, Mesh, ShapedTire};
 use super::soil::{ground_mesh, Imprint, Patch, Rect};
 use super::terrain::TerrainScene;
+use super::truck::{PartLook, ShapeContext};
 use super::Camera;
 use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
 use crate::events::{Event, EventKind};
@@ -439,7 +440,17 @@ impl SceneBuilder {
         }
     }
 
-    /// The scene of one frame.
+    /// Draws the parts and links (by index) with these shapes where `Some`, instead of the
+    /// shape their names choose: `Scenario::video.part_looks` / `link_looks` (the `look` keys).
+    pub fn with_looks(
+        mut self,
+        parts: Vec<Option<PartLook>>,
+        links: Vec<Option<PartLook>>,
+    ) -> Self {
+        self.settings.look.truck = self.settings.look.truck.clone().with_looks(parts, links);
+        self
+    }
+
     /// Draws these meshes (in the part's or link's frame, by index; `None`: its box) instead
     /// of the boxes: `Scenario::video.part_meshes` / `link_meshes`. The framing and the
     /// tipping ghost keep the boxes.
@@ -479,12 +490,15 @@ impl SceneBuilder {
         }
         let offsets = place.as_ref().map_or([0.0; 4], |p| p.offsets_m);
         let world_from_truck = self.world_from_truck(result, &offsets);
+        let look = &self.settings.look.truck;
         for (i, part) in self.machine.parts.iter().enumerate() {
             match self.part_meshes.get(i).and_then(Option::as_ref) {
                 Some(m) => super::gltf_mesh::append_placed(&mut solid, m, world_from_truck),
-                None => add_solid(&mut solid, world_from_truck, part),
+                None => add_solid(&mut solid, world_from_truck, part, look.part_shape(i, part)),
             }
         }
+        // A fly section is drawn narrower than the base section it slides out of.
+        let mut base_half_yz = None;
         for (i, (link, truck_from_link)) in self
             .machine
             .boom
@@ -494,9 +508,23 @@ impl SceneBuilder {
             .enumerate()
         {
             let at = world_from_truck * affine(truck_from_link);
+            let shape = look.link_shape(i, &link.solid);
             match self.link_meshes.get(i).and_then(Option::as_ref) {
                 Some(m) => super::gltf_mesh::append_placed(&mut solid, m, at),
-                None => add_solid(&mut solid, at, &link.solid),
+                None if shape == PartLook::Box => add_solid(&mut solid, at, &link.solid, shape),
+                None => super::truck::add_shape(
+                    &mut solid,
+                    shape,
+                    at,
+                    &link.solid,
+                    ShapeContext {
+                        base_half_yz_m: base_half_yz.filter(|_| shape == PartLook::BoomFly),
+                    },
+                ),
+            }
+            if shape == PartLook::BoomBase {
+                let half = 0.5 * (link.solid.box_max - link.solid.box_min).as_vec3();
+                base_half_yz = Some(glam::Vec2::new(half.y, half.z));
             }
         }
         for w in &result.wheels {
@@ -710,15 +738,43 @@ impl SceneBuilder {
         } else {
             vec![0.0]
         };
+        let shaped = self.settings.look.truck.shaped();
         for dy in offsets {
-            solid.add_tire_turned(
-                centre + Vec3::Y * dy,
-                r,
-                sw,
-                deflection,
-                tread,
-                40,
-                turned_rad,
+            if shaped {
+                solid.add_shaped_tire(
+                    centre + Vec3::Y * dy,
+                    &ShapedTire {
+                        radius_m: r,
+                        width_m: sw,
+                        rim_radius_m: r - tire.section_height_m as f32,
+                        deflection_m: deflection,
+                        tread_rgb: tread,
+                        groove_rgb: [0.012, 0.012, 0.014],
+                        side_rgb: [0, 1, 2].map(|k| rubber[k] * 0.75 + tint[k] * 0.25),
+                        turned_rad: turned_rad.unwrap_or(0.0),
+                        blocks: 20,
+                    },
+                );
+            } else {
+                solid.add_tire_turned(
+                    centre + Vec3::Y * dy,
+                    r,
+                    sw,
+                    deflection,
+                    tread,
+                    40,
+                    turned_rad,
+                );
+            }
+        }
+        if shaped {
+            // The mudguard rides with the body, over the wheel's unloaded place.
+            super::truck::add_fender(
+                solid,
+                world_from_truck,
+                Vec3::new(c.x, c.y, r),
+                r + 0.07,
+                outer_width_m(tire) + 0.06,
             );
         }
         let outward = if c.y >= 0.0 { 1.0 } else { -1.0 };
@@ -979,13 +1035,18 @@ pub(super) fn outer_width_m(tire: &crate::physics::Tire) -> f32 {
     }
 }
 
-fn add_solid(mesh: &mut Mesh, world_from_local: Affine3A, s: &Solid) {
+/// A part or link as `shape` ([`super::truck`]); [`PartLook::Box`] is the mass model's box
+/// (or cylinder).
+fn add_solid(mesh: &mut Mesh, world_from_local: Affine3A, s: &Solid, shape: PartLook) {
     let (min, max) = (v3(s.box_min), v3(s.box_max));
-    match s.shape {
-        ShapeKind::Box => mesh.add_box(world_from_local, min, max, s.color_rgb, Material::Lit),
-        ShapeKind::Cylinder => {
+    match (shape, s.shape) {
+        (PartLook::Box, ShapeKind::Box) => {
+            mesh.add_box(world_from_local, min, max, s.color_rgb, Material::Lit)
+        }
+        (PartLook::Box, ShapeKind::Cylinder) => {
             mesh.add_cylinder_in_box(world_from_local, min, max, s.color_rgb, Material::Lit, 24)
         }
+        _ => super::truck::add_shape(mesh, shape, world_from_local, s, ShapeContext::default()),
     }
 }
 

@@ -2,7 +2,7 @@
 //! arrows, spheres, flat strips), in f32 for the GPU.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Affine3A, Vec3};
+use glam::{Affine3A, Vec2, Vec3};
 
 /// How a vertex is shaded (stored in the colour's alpha, read by `shaders/scene.wgsl`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,6 +51,28 @@ pub enum Layer {
     /// Translucent (flat colour, blended, no depth write), drawn after everything else
     /// except the x-ray pass; casts no shadow. The tipping illustration.
     Ghost,
+}
+
+/// A tire's drawn shape ([`Mesh::add_shaped_tire`]): one tire of a position (a dual pair is two).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapedTire {
+    /// Outer radius (m).
+    pub radius_m: f32,
+    /// Section width of this one tire (m).
+    pub width_m: f32,
+    /// Where the sidewall meets the rim (m): the radius less the section height.
+    pub rim_radius_m: f32,
+    /// The contact flat's depth (m): the computed deflection.
+    pub deflection_m: f32,
+    /// The tread blocks' colour (tinted by the colour quantity) and the grooves'.
+    pub tread_rgb: [f32; 3],
+    pub groove_rgb: [f32; 3],
+    /// The sidewalls' colour.
+    pub side_rgb: [f32; 3],
+    /// Turned about the axle (rad), the top towards +x: distance over rolling radius.
+    pub turned_rad: f32,
+    /// Tread blocks on each half of the tread, round the tire.
+    pub blocks: u32,
 }
 
 /// An indexed triangle list.
@@ -311,6 +333,172 @@ impl Mesh {
                 let dir = Vec3::new(angle.sin(), 0.0, angle.cos());
                 let at = centre + Vec3::Y * side * (hw + 0.006) + dir * (0.85 * radius_m);
                 self.add_marker(at, 0.06, [0.85, 0.85, 0.8], Material::Lit);
+            }
+        }
+    }
+
+    /// A shaped tire ([`ShapedTire`]) about an axle along the world's y through `centre`:
+    /// rounded sidewalls from the rim's bead out to the shoulders, a tread of staggered blocks
+    /// (`tread_rgb`) and grooves (`groove_rgb`), turned by `turned_rad` (the top towards +x),
+    /// flattened at the bottom to `radius_m - deflection_m` as [`Mesh::add_tire`]; on each side
+    /// a rim with a hub, lug nuts and hand holes, turning with it.
+    pub fn add_shaped_tire(&mut self, centre: Vec3, t: &ShapedTire) {
+        let tau = std::f32::consts::TAU;
+        let (r, w) = (t.radius_m, t.width_m);
+        let rim_r = t.rim_radius_m.clamp(0.3 * r, 0.92 * r);
+        let sh = r - rim_r;
+        let groove = (0.12 * sh).min(0.02);
+        let flat = (r - t.deflection_m.max(0.0)).max(0.2 * r);
+        let segments = 2 * t.blocks.max(4);
+        let dir = |a: f32| Vec3::new(a.sin(), 0.0, a.cos());
+        let tangent = |a: f32| Vec3::new(a.cos(), 0.0, -a.sin());
+        // A profile point (radius, axial) at angle `a`, clipped to the contact flat.
+        let place = |rho: f32, y: f32, a: f32, n: Vec3| {
+            let mut p = centre + dir(a) * rho + Vec3::Y * y;
+            let mut n = n;
+            if p.z < centre.z - flat {
+                p.z = centre.z - flat;
+                n = Vec3::NEG_Z;
+            }
+            (p, n)
+        };
+        let side = t.side_rgb;
+        for k in 0..segments {
+            let a0 = t.turned_rad + tau * k as f32 / segments as f32;
+            let a1 = t.turned_rad + tau * (k + 1) as f32 / segments as f32;
+            let left_block = k % 2 == 0;
+            let radius_of = |block: bool| if block { r } else { r - groove };
+            let colour_of = |block: bool| if block { t.tread_rgb } else { t.groove_rgb };
+            let (rl, rr) = (radius_of(left_block), radius_of(!left_block));
+            // (radius, axial, colour of the strip from this point to the next)
+            let profile = [
+                (rim_r, -0.42 * w, side),
+                (rim_r + 0.4 * sh, -0.5 * w, side),
+                (r - 0.25 * sh, -0.47 * w, colour_of(left_block)),
+                (rl, -0.36 * w, colour_of(left_block)),
+                (rl, 0.0, t.groove_rgb),
+                (rr, 0.0, colour_of(!left_block)),
+                (rr, 0.36 * w, colour_of(!left_block)),
+                (r - 0.25 * sh, 0.47 * w, side),
+                (rim_r + 0.4 * sh, 0.5 * w, side),
+                (rim_r, 0.42 * w, side),
+            ];
+            let inside = Vec2::new(0.5 * (rim_r + r), 0.0);
+            for pair in profile.windows(2) {
+                let (p, q) = (pair[0], pair[1]);
+                let (pa, pb) = (Vec2::new(p.0, p.1), Vec2::new(q.0, q.1));
+                let d = pb - pa;
+                let mut n2 = Vec2::new(d.y, -d.x).normalize_or_zero();
+                let towards = 0.5 * (pa + pb) - inside;
+                if n2.dot(towards).abs() < 1e-6 {
+                    // The step between the two halves of the tread faces the lower half.
+                    n2 = Vec2::new(0.0, (p.0 - q.0).signum());
+                } else if n2.dot(towards) < 0.0 {
+                    n2 = -n2;
+                }
+                let normal = |a: f32| dir(a) * n2.x + Vec3::Y * n2.y;
+                let corners = [(pa, a0), (pa, a1), (pb, a1), (pb, a0)]
+                    .map(|(v, a)| place(v.x, v.y, a, normal(a)));
+                let i = self.base();
+                for (pos, n) in corners {
+                    self.push_vertex(pos, n, p.2, Material::Lit);
+                }
+                self.indices
+                    .extend_from_slice(&[i, i + 1, i + 2, i, i + 2, i + 3]);
+            }
+            // The blocks' leading and trailing faces at the angle a1, where each half steps.
+            for (y0, y1, block_here) in [(-0.36 * w, 0.0, left_block), (0.0, 0.36 * w, !left_block)]
+            {
+                let (r_here, r_next) = (radius_of(block_here), radius_of(!block_here));
+                let n = if block_here {
+                    tangent(a1)
+                } else {
+                    -tangent(a1)
+                };
+                let corners = [
+                    place(r_here, y0, a1, n),
+                    place(r_here, y1, a1, n),
+                    place(r_next, y1, a1, n),
+                    place(r_next, y0, a1, n),
+                ];
+                let i = self.base();
+                for (pos, nn) in corners {
+                    self.push_vertex(pos, nn, t.groove_rgb, Material::Lit);
+                }
+                self.indices
+                    .extend_from_slice(&[i, i + 1, i + 2, i, i + 2, i + 3]);
+            }
+        }
+        self.add_rims(centre, t, rim_r);
+    }
+
+    fn add_rims(&mut self, centre: Vec3, t: &ShapedTire, rim_r: f32) {
+        let w = t.width_m;
+        let rim_rgb = [0.62, 0.63, 0.66];
+        let hub_rgb = [0.35, 0.36, 0.38];
+        let dark = [0.03, 0.03, 0.035];
+        for side in [-1.0f32, 1.0] {
+            let face = 0.41 * w;
+            let local = |y: f32| {
+                Affine3A::from_cols(
+                    Vec3::X.into(),
+                    Vec3::NEG_Z.into(),
+                    Vec3::Y.into(),
+                    (centre + Vec3::Y * y).into(),
+                )
+            };
+            // Local z is world y: the disc spans `face - 0.02 .. face` outwards on this side.
+            let (z0, z1) = if side > 0.0 {
+                (face - 0.02, face)
+            } else {
+                (-face, -face + 0.02)
+            };
+            let disc = Vec3::new(rim_r, rim_r, 0.0);
+            self.add_cylinder_in_box(
+                local(0.0),
+                -disc + Vec3::Z * z0,
+                disc + Vec3::Z * z1,
+                rim_rgb,
+                Material::Lit,
+                20,
+            );
+            let hub = Vec3::new(0.42 * rim_r, 0.42 * rim_r, 0.0);
+            let out = side * face;
+            let (h0, h1) = if side > 0.0 {
+                (out, out + 0.035)
+            } else {
+                (out - 0.035, out)
+            };
+            self.add_cylinder_in_box(
+                local(0.0),
+                -hub + Vec3::Z * h0,
+                hub + Vec3::Z * h1,
+                hub_rgb,
+                Material::Lit,
+                12,
+            );
+            // Lug nuts on the hub, hand holes in the disc: they show the wheel turning.
+            let lug_face = centre + Vec3::Y * side * (face + 0.035);
+            for k in 0..8 {
+                let a = t.turned_rad + std::f32::consts::TAU * k as f32 / 8.0;
+                let d = Vec3::new(a.sin(), 0.0, a.cos());
+                let at = lug_face + d * 0.3 * rim_r;
+                let e = Vec3::splat(0.016);
+                self.add_box(
+                    Affine3A::IDENTITY,
+                    at - e + Vec3::Y * side.min(0.0) * 0.016,
+                    at + e + Vec3::Y * side.max(0.0) * 0.016,
+                    [0.8, 0.8, 0.78],
+                    Material::Lit,
+                );
+            }
+            let disc_face = centre + Vec3::Y * side * (face + 0.002);
+            for k in 0..5 {
+                let a = t.turned_rad + std::f32::consts::TAU * (k as f32 + 0.5) / 5.0;
+                let d = Vec3::new(a.sin(), 0.0, a.cos());
+                let at = disc_face + d * 0.7 * rim_r;
+                let e = Vec3::new(0.1 * rim_r, 0.002, 0.1 * rim_r);
+                self.add_box(Affine3A::IDENTITY, at - e, at + e, dark, Material::Lit);
             }
         }
     }
