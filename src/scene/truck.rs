@@ -27,8 +27,13 @@ pub struct TruckLook {
 impl TruckLook {
     /// The truck look of `[render]`.
     pub fn from_render(render: &RenderSettings) -> Self {
+        Self::new(render.truck())
+    }
+
+    /// Drawn as `drawing`, every shape chosen by its part's or link's name.
+    pub fn new(drawing: TruckDrawing) -> Self {
         Self {
-            drawing: render.truck(),
+            drawing,
             ..Self::default()
         }
     }
@@ -95,8 +100,8 @@ pub fn margin_m(look: PartLook) -> f32 {
     }
 }
 
-/// Dark glass: visibly darker than any paint.
-const GLASS_RGB: [f32; 3] = [0.018, 0.024, 0.03];
+/// Dark glass: visibly darker than any paint (linear RGB, lit).
+pub const GLASS_RGB: [f32; 3] = [0.018, 0.024, 0.03];
 const TRIM_RGB: [f32; 3] = [0.05, 0.05, 0.055];
 const CHROME_RGB: [f32; 3] = [0.55, 0.56, 0.58];
 const HEADLIGHT_RGB: [f32; 3] = [1.0, 0.97, 0.85];
@@ -116,7 +121,7 @@ pub struct ShapeContext {
 }
 
 /// A fly section's drawn cross-section at most this fraction of its base section's.
-pub const FLY_FRACTION: f32 = 0.8;
+pub const FLY_FRACTION: f32 = 0.75;
 
 /// Draws `solid` with shape `look`, placed by `world_from_local` (the part's or link's frame).
 pub fn add_shape(
