@@ -206,16 +206,17 @@ fn a_dual_pair_shows_the_gap_between_its_two_tires() {
     let res = solve(&m, &pose(180.0, 10.0, 0.5));
     // Dark tint (values below the range): the tires read dark against what the gap shows.
     let mut scene = scene_as(&m, &res, TruckDrawing::Shaped, [1e6, 2e6]);
-    // Without the ground, what the gap shows is the background behind the truck.
-    scene.meshes.retain(|m| m.layer != Layer::Ground);
+    // Without the ground and the overlays, what the gap shows is the background behind.
+    scene.meshes.retain(|m| m.layer == Layer::Solid);
     let tire = m.tire_of(boomsim::physics::WheelId::RearLeft);
     let y_gap = 0.85;
     let offset = 0.5 * tire.single_section_width_m as f32 + 0.015;
-    // Straight behind the gap, looking down through it (edge on).
-    scene.camera = look_at(Vec3::new(-3.0, y_gap, 1.2), Vec3::new(0.0, y_gap, 0.3));
+    // Straight behind the gap, low (under the rear bumper), looking down through it edge on:
+    // the line of sight passes under the front tire.
+    scene.camera = look_at(Vec3::new(-2.5, y_gap, 0.55), Vec3::new(0.0, y_gap, 0.15));
     let img = r.render(&scene).unwrap();
     let at = |y: f32| {
-        let (x, py) = pixel(&scene, Vec3::new(0.0, y, 0.3));
+        let (x, py) = pixel(&scene, Vec3::new(0.0, y, 0.15));
         luminance(&img, x, py)
     };
     let (gap, inner, outer) = (at(y_gap), at(y_gap - offset), at(y_gap + offset));
@@ -306,4 +307,27 @@ fn an_unknown_look_is_refused_naming_the_field_and_the_values() {
         Some(boomsim::scene::truck::PartLook::Cab)
     );
     assert_eq!(ok.render.truck(), TruckDrawing::Boxes);
+}
+
+/// The solid layer's triangles of the `paper-fig4` preset at frame 30, shaped and as boxes.
+fn preset_solid_triangles(drawing: TruckDrawing) -> usize {
+    let sc = boomsim::scenario::load("paper-fig4", &[]).expect("preset loads");
+    let t = 1.0;
+    let res = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap();
+    let scene = scene_as(&sc.machine, &res, drawing, [300.0, 4500.0]);
+    scene
+        .meshes
+        .iter()
+        .filter(|m| m.layer == Layer::Solid)
+        .map(|m| m.triangle_count())
+        .sum()
+}
+
+#[test]
+fn the_shaped_truck_stays_under_forty_thousand_triangles() {
+    let shaped = preset_solid_triangles(TruckDrawing::Shaped);
+    let boxes = preset_solid_triangles(TruckDrawing::Boxes);
+    eprintln!("paper-fig4 solid triangles: shaped {shaped}, boxes {boxes}");
+    assert!(shaped < 40_000, "{shaped} triangles");
+    assert!(shaped > boxes, "shaped {shaped} vs boxes {boxes}");
 }

@@ -739,6 +739,7 @@ impl SceneBuilder {
             vec![0.0]
         };
         let shaped = self.settings.look.truck.shaped();
+        let outward = if c.y >= 0.0 { 1.0 } else { -1.0 };
         for dy in offsets {
             if shaped {
                 solid.add_shaped_tire(
@@ -752,7 +753,9 @@ impl SceneBuilder {
                         groove_rgb: [0.012, 0.012, 0.014],
                         side_rgb: [0, 1, 2].map(|k| rubber[k] * 0.75 + tint[k] * 0.25),
                         turned_rad: turned_rad.unwrap_or(0.0),
-                        blocks: 20,
+                        blocks: 16,
+                        // The inner tire of a pair hides its hub against the outer one.
+                        outboard: (dy * outward >= 0.0).then_some(outward),
                     },
                 );
             } else {
@@ -777,7 +780,6 @@ impl SceneBuilder {
                 outer_width_m(tire) + 0.06,
             );
         }
-        let outward = if c.y >= 0.0 { 1.0 } else { -1.0 };
         let side = Vec3::Y * outward * (0.5 * outer_width_m(tire) + 0.18);
         if w.in_contact && w.normal_load_n > 0.0 {
             let len =

@@ -73,6 +73,9 @@ pub struct ShapedTire {
     pub turned_rad: f32,
     /// Tread blocks on each half of the tread, round the tire.
     pub blocks: u32,
+    /// The side (+1: world +y, -1: -y) whose rim shows a hub, lug nuts and hand holes;
+    /// `None` (the inner tire of a dual pair): plain rim discs.
+    pub outboard: Option<f32>,
 }
 
 /// An indexed triangle list.
@@ -432,74 +435,65 @@ impl Mesh {
         self.add_rims(centre, t, rim_r);
     }
 
+    /// The rim's discs on both sides; on the outboard side (`t.outboard`) with a hub, lug nuts
+    /// and hand holes, turning with the tire (the inboard side is seen only from afar).
     fn add_rims(&mut self, centre: Vec3, t: &ShapedTire, rim_r: f32) {
-        let w = t.width_m;
+        let face = 0.41 * t.width_m;
         let rim_rgb = [0.62, 0.63, 0.66];
         let hub_rgb = [0.35, 0.36, 0.38];
         let dark = [0.03, 0.03, 0.035];
-        for side in [-1.0f32, 1.0] {
-            let face = 0.41 * w;
-            let local = |y: f32| {
-                Affine3A::from_cols(
-                    Vec3::X.into(),
-                    Vec3::NEG_Z.into(),
-                    Vec3::Y.into(),
-                    (centre + Vec3::Y * y).into(),
-                )
-            };
-            // Local z is world y: the disc spans `face - 0.02 .. face` outwards on this side.
-            let (z0, z1) = if side > 0.0 {
-                (face - 0.02, face)
-            } else {
-                (-face, -face + 0.02)
-            };
-            let disc = Vec3::new(rim_r, rim_r, 0.0);
-            self.add_cylinder_in_box(
-                local(0.0),
-                -disc + Vec3::Z * z0,
-                disc + Vec3::Z * z1,
-                rim_rgb,
+        // Local z is world y (the axle).
+        let local = Affine3A::from_cols(
+            Vec3::X.into(),
+            Vec3::NEG_Z.into(),
+            Vec3::Y.into(),
+            centre.into(),
+        );
+        let disc = |r: f32, z0: f32, z1: f32| (Vec3::new(-r, -r, z0), Vec3::new(r, r, z1));
+        let (a, b) = disc(rim_r, -face, face);
+        // One prism for both discs: its caps are the rim faces, inside the tire's beads.
+        self.add_cylinder_in_box(local, a, b, rim_rgb, Material::Lit, 16);
+        let Some(side) = t.outboard else {
+            return;
+        };
+        let (h0, h1) = if side > 0.0 {
+            (face, face + 0.035)
+        } else {
+            (-face - 0.035, -face)
+        };
+        let (a, b) = disc(0.42 * rim_r, h0, h1);
+        self.add_cylinder_in_box(local, a, b, hub_rgb, Material::Lit, 10);
+        let lug_face = centre + Vec3::Y * side * (face + 0.035);
+        let tau = std::f32::consts::TAU;
+        for k in 0..5 {
+            let a = t.turned_rad + tau * k as f32 / 5.0;
+            let d = Vec3::new(a.sin(), 0.0, a.cos());
+            let at = lug_face + d * 0.28 * rim_r;
+            let e = Vec3::splat(0.016);
+            let out = Vec3::Y * side * 0.016;
+            self.add_box(
+                Affine3A::IDENTITY,
+                (at - e).min(at + e + out),
+                (at - e).max(at + e + out),
+                [0.8, 0.8, 0.78],
                 Material::Lit,
-                20,
             );
-            let hub = Vec3::new(0.42 * rim_r, 0.42 * rim_r, 0.0);
-            let out = side * face;
-            let (h0, h1) = if side > 0.0 {
-                (out, out + 0.035)
-            } else {
-                (out - 0.035, out)
-            };
-            self.add_cylinder_in_box(
-                local(0.0),
-                -hub + Vec3::Z * h0,
-                hub + Vec3::Z * h1,
-                hub_rgb,
+        }
+        let n = Vec3::Y * side;
+        for k in 0..5 {
+            let a = t.turned_rad + tau * (k as f32 + 0.5) / 5.0;
+            let (d, across) = (
+                Vec3::new(a.sin(), 0.0, a.cos()),
+                Vec3::new(a.cos(), 0.0, -a.sin()),
+            );
+            let at = centre + n * (face + 0.002) + d * 0.7 * rim_r;
+            let (u, v) = (d * 0.12 * rim_r, across * 0.09 * rim_r);
+            self.quad(
+                [at - u - v, at + u - v, at + u + v, at - u + v],
+                n,
+                dark,
                 Material::Lit,
-                12,
             );
-            // Lug nuts on the hub, hand holes in the disc: they show the wheel turning.
-            let lug_face = centre + Vec3::Y * side * (face + 0.035);
-            for k in 0..8 {
-                let a = t.turned_rad + std::f32::consts::TAU * k as f32 / 8.0;
-                let d = Vec3::new(a.sin(), 0.0, a.cos());
-                let at = lug_face + d * 0.3 * rim_r;
-                let e = Vec3::splat(0.016);
-                self.add_box(
-                    Affine3A::IDENTITY,
-                    at - e + Vec3::Y * side.min(0.0) * 0.016,
-                    at + e + Vec3::Y * side.max(0.0) * 0.016,
-                    [0.8, 0.8, 0.78],
-                    Material::Lit,
-                );
-            }
-            let disc_face = centre + Vec3::Y * side * (face + 0.002);
-            for k in 0..5 {
-                let a = t.turned_rad + std::f32::consts::TAU * (k as f32 + 0.5) / 5.0;
-                let d = Vec3::new(a.sin(), 0.0, a.cos());
-                let at = disc_face + d * 0.7 * rim_r;
-                let e = Vec3::new(0.1 * rim_r, 0.002, 0.1 * rim_r);
-                self.add_box(Affine3A::IDENTITY, at - e, at + e, dark, Material::Lit);
-            }
         }
     }
 

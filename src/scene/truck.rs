@@ -277,6 +277,12 @@ impl Painter<'_> {
         self.mesh.quad(c, n, rgb, Material::Lit);
     }
 
+    /// A flat strip `width_m` wide from `a` to `b` on a face whose normal is `n` (a seam).
+    fn strip(&mut self, a: Vec3, b: Vec3, width_m: f32, n: Vec3, rgb: [f32; 3]) {
+        let side = n.cross(b - a).normalize_or_zero() * (0.5 * width_m);
+        self.quad([a - side, b - side, b + side, a + side], n, rgb);
+    }
+
     fn bar(&mut self, a: Vec3, b: Vec3, thickness_m: f32, rgb: [f32; 3]) {
         let (a, b) = (self.at.transform_point3(a), self.at.transform_point3(b));
         self.mesh.add_bar(a, b, thickness_m, rgb, Material::Lit);
@@ -386,10 +392,11 @@ fn cab(p: &mut Painter<'_>, b: Bounds, paint: [f32; 3]) {
             lo.y - PROUD_M
         };
         for x in [split - 0.05, hi.x - 0.12 * s.x] {
-            p.bar(
+            p.strip(
                 Vec3::new(x, yl, lo.z + 0.06 * s.z),
                 Vec3::new(x, yl, belt),
-                0.012,
+                0.014,
+                Vec3::Y * ny,
                 TRIM_RGB,
             );
         }
@@ -493,7 +500,13 @@ fn utility_body(p: &mut Painter<'_>, b: Bounds, paint: [f32; 3]) {
                 Vec3::new(x0, y, z1),
             ];
             for e in 0..4 {
-                p.bar(corners[e], corners[(e + 1) % 4], 0.018, TRIM_RGB);
+                p.strip(
+                    corners[e],
+                    corners[(e + 1) % 4],
+                    0.02,
+                    Vec3::Y * ny,
+                    TRIM_RGB,
+                );
             }
             let xh = 0.5 * (x0 + x1);
             let zh = z0 + 0.62 * (z1 - z0);
