@@ -637,6 +637,67 @@ mod tests {
         }
     }
 
+    fn shaped(deflection_m: f32, outboard: Option<f32>) -> Mesh {
+        let mut m = Mesh::new(Layer::Solid);
+        m.add_shaped_tire(
+            Vec3::new(0.0, 0.0, 0.4),
+            &ShapedTire {
+                radius_m: 0.4,
+                width_m: 0.23,
+                rim_radius_m: 0.25,
+                deflection_m,
+                tread_rgb: [0.6, 0.5, 0.1],
+                groove_rgb: [0.01; 3],
+                side_rgb: [0.05; 3],
+                turned_rad: 0.3,
+                blocks: 16,
+                outboard,
+            },
+        );
+        m
+    }
+
+    #[test]
+    fn shaped_tire_is_flattened_round_and_within_its_section() {
+        let m = shaped(0.05, Some(1.0));
+        let z: Vec<f32> = m.vertices.iter().map(|v| v.position[2]).collect();
+        let lowest = z.iter().copied().fold(f32::INFINITY, f32::min);
+        let highest = z.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        assert!((lowest - 0.05).abs() < 1e-5, "lowest {lowest}");
+        // The top of the tread: the radius, at the nearest segment's angle (32 round it).
+        let nearest = (0.5 * std::f32::consts::TAU / 32.0).cos();
+        assert!(
+            highest <= 0.8 + 1e-5 && highest >= 0.4 + 0.4 * nearest,
+            "highest {highest}"
+        );
+        for v in &m.vertices {
+            let p = Vec3::from(v.position);
+            let n = Vec3::from(v.normal);
+            assert!(p.is_finite() && (n.length() - 1.0).abs() < 1e-4, "{v:?}");
+            // The tread within its width; the hub and lug nuts outboard, a few cm proud.
+            assert!(p.y.abs() <= 0.5 * 0.23 + 1e-5 || p.y > 0.0 && p.y < 0.5 * 0.23 + 0.07);
+        }
+        assert!(
+            m.triangle_count() < 1200,
+            "{} triangles",
+            m.triangle_count()
+        );
+    }
+
+    #[test]
+    fn shaped_tire_has_blocks_and_grooves_and_a_hub_only_outboard() {
+        let m = shaped(0.0, None);
+        let tread = m.vertices.iter().filter(|v| v.color[0] == 0.6).count();
+        let groove = m.vertices.iter().filter(|v| v.color[0] == 0.01).count();
+        assert!(
+            tread > 100 && groove > 100,
+            "tread {tread}, groove {groove}"
+        );
+        let outboard = shaped(0.0, Some(-1.0));
+        let most_out = |m: &Mesh| m.vertices.iter().map(|v| v.position[1]).fold(0.0, f32::min);
+        assert!(most_out(&outboard) < most_out(&m) - 0.02, "no hub on -y");
+    }
+
     #[test]
     fn tire_is_flattened_to_its_deflection() {
         let mut m = Mesh::new(Layer::Solid);

@@ -420,7 +420,7 @@ fn cab(p: &mut Painter<'_>, b: Bounds, paint: [f32; 3]) {
         let (ya, yb) = (ye + 0.7 * arm_out, ye + 1.1 * arm_out);
         p.cuboid(
             Vec3::new(xm - 0.03, ya.min(yb), belt + 0.02),
-            Vec3::new(xm + 0.01, ya.max(yb), belt + 0.3),
+            Vec3::new(xm + 0.01, ya.max(yb), belt + 0.3f32.min(0.5 * gh)),
             TRIM_RGB,
         );
     }
@@ -646,8 +646,12 @@ fn boom_base(p: &mut Painter<'_>, b: Bounds, paint: [f32; 3]) {
         TRIM_RGB,
     );
     // The heel pin, across the tube at the link's origin where the box holds it.
-    let r = 0.35 * s.z.min(s.y);
-    let x = 0.0f32.clamp(lo.x + r, hi.x - r);
+    let r = (0.35 * s.z.min(s.y)).min(0.45 * s.x);
+    let x = if lo.x + r < hi.x - r {
+        0.0f32.clamp(lo.x + r, hi.x - r)
+    } else {
+        b.centre().x
+    };
     p.cylinder(
         Vec3::new(x - r, lo.y, c.z - r),
         Vec3::new(x + r, hi.y, c.z + r),
