@@ -752,7 +752,9 @@ impl SceneBuilder {
                         tread_rgb: tread,
                         groove_rgb: [0.012, 0.012, 0.014],
                         side_rgb: [0, 1, 2].map(|k| rubber[k] * 0.75 + tint[k] * 0.25),
-                        turned_rad: turned_rad.unwrap_or(0.0),
+                        // A creeping truck's wheels turn by its travel too.
+                        turned_rad: turned_rad
+                            .unwrap_or(self.travel_m / (r - deflection).max(0.2 * r)),
                         blocks: 16,
                         // The inner tire of a pair hides its hub against the outer one.
                         outboard: (dy * outward >= 0.0).then_some(outward),

@@ -757,7 +757,7 @@ fn bucket(p: &mut Painter<'_>, b: Bounds, paint: [f32; 3]) {
     );
     p.cylinder(
         Vec3::new(fx - 0.12, fy - 0.12, neck + head - 0.06),
-        Vec3::new(fx + 0.12, fy + 0.12, neck + head + 0.06),
+        Vec3::new(fx + 0.12, fy + 0.12, neck + head + 0.03),
         Axis::Z,
         HARD_HAT_RGB,
         16,
