@@ -750,7 +750,8 @@ impl SceneBuilder {
                         rim_radius_m: r - tire.section_height_m as f32,
                         deflection_m: deflection,
                         tread_rgb: tread,
-                        groove_rgb: [0.012, 0.012, 0.014],
+                        // Grooves a dark shade of the same tint: the hue reads over the whole tread.
+                        groove_rgb: tread.map(|c| 0.12 * c),
                         side_rgb: [0, 1, 2].map(|k| rubber[k] * 0.75 + tint[k] * 0.25),
                         // A creeping truck's wheels turn by its travel too.
                         turned_rad: turned_rad

@@ -699,6 +699,43 @@ mod tests {
     }
 
     #[test]
+    fn shaped_tire_turns_its_tread_and_repeats_after_one_block_pitch() {
+        let at = |turned_rad: f32| {
+            let mut m = Mesh::new(Layer::Solid);
+            let t = ShapedTire {
+                radius_m: 0.4,
+                width_m: 0.23,
+                rim_radius_m: 0.25,
+                deflection_m: 0.0,
+                tread_rgb: [0.6, 0.5, 0.1],
+                groove_rgb: [0.01; 3],
+                side_rgb: [0.05; 3],
+                turned_rad,
+                blocks: 16,
+                outboard: None,
+            };
+            m.add_shaped_tire(Vec3::ZERO, &t);
+            // The tread blocks' top corners, sorted.
+            let mut top: Vec<[i64; 3]> = m
+                .vertices
+                .iter()
+                .filter(|v| v.color[0] == 0.6 && Vec3::from(v.position).length() > 0.399)
+                .map(|v| v.position.map(|c| (c * 1e4).round() as i64))
+                .collect();
+            top.sort();
+            top
+        };
+        let pitch = std::f32::consts::TAU / 16.0;
+        assert_eq!(at(0.0), at(pitch), "one block pitch on: the same tread");
+        // (Half a pitch swaps the staggered halves onto the same corners: a quarter.)
+        assert_ne!(
+            at(0.0),
+            at(0.25 * pitch),
+            "a quarter pitch: the blocks moved"
+        );
+    }
+
+    #[test]
     fn tire_is_flattened_to_its_deflection() {
         let mut m = Mesh::new(Layer::Solid);
         let centre = Vec3::new(0.0, 0.0, 0.4);
