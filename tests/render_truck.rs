@@ -18,10 +18,24 @@ use render_support::*;
 const W: u32 = 640;
 const H: u32 = 480;
 
+/// The truck look a scenario with `render.truck` set to `drawing` gives (through the loader and
+/// `Look::from_render`, so that a test fails if the key is ignored on the way).
+fn look_of(drawing: TruckDrawing) -> TruckLook {
+    let value = match drawing {
+        TruckDrawing::Shaped => "shaped",
+        TruckDrawing::Boxes => "boxes",
+    };
+    let sc = boomsim::scenario::load("paper-fig4", &[format!("render.truck=\"{value}\"")])
+        .expect("render.truck loads");
+    let look = boomsim::scene::Look::from_render(&sc.render).truck;
+    assert_eq!(look, TruckLook::new(drawing));
+    look
+}
+
 /// The scene of `pose` drawn as `drawing`, the colour range `range_si` on rolling resistance.
 fn scene_as(m: &Machine, result: &PoseResult, drawing: TruckDrawing, range_si: [f64; 2]) -> Scene {
     let mut s = settings(CameraPreset::Iso, ColorBy::RollingResistanceN, range_si);
-    s.look.truck = TruckLook::new(drawing);
+    s.look.truck = look_of(drawing);
     let mut b = SceneBuilder::new(m, s);
     b.advance(0.0, result);
     b.scene(0.0, result)
