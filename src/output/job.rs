@@ -725,7 +725,9 @@ fn run_job(
     };
     if let Some(v) = inputs {
         let (parts, links) = v.scene_meshes();
-        builder = builder.with_user_meshes(parts, links);
+        builder = builder
+            .with_user_meshes(parts, links)
+            .with_looks(v.part_looks.clone(), v.link_looks.clone());
     }
     if route.is_none() {
         let samples = framing_samples(job.machine, job.pose_at, count, fps);
@@ -1048,6 +1050,7 @@ fn render_alone_on(
             look: crate::scene::Look::from_render(spec),
         },
     );
+    let builder = builder.with_looks(sc.video.part_looks.clone(), sc.video.link_looks.clone());
     let mut builder = match drive {
         Some(d) => builder.with_terrain(TerrainScene::for_drive(d)),
         None => builder,

@@ -74,7 +74,9 @@ pub fn render_still_with(
         },
     );
     let (parts, links) = sc.video.scene_meshes();
-    builder = builder.with_user_meshes(parts, links);
+    builder = builder
+        .with_user_meshes(parts, links)
+        .with_looks(sc.video.part_looks.clone(), sc.video.link_looks.clone());
     let (w, h) = renderer.size();
     builder = builder.framed_on(&[(0.0, r.clone())], w as f32 / h as f32);
     builder.advance(0.0, &r);

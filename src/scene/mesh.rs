@@ -2,7 +2,7 @@
 //! arrows, spheres, flat strips), in f32 for the GPU.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Affine3A, Vec3};
+use glam::{Affine3A, Vec2, Vec3};
 
 /// How a vertex is shaded (stored in the colour's alpha, read by `shaders/scene.wgsl`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,6 +51,31 @@ pub enum Layer {
     /// Translucent (flat colour, blended, no depth write), drawn after everything else
     /// except the x-ray pass; casts no shadow. The tipping illustration.
     Ghost,
+}
+
+/// A tire's drawn shape ([`Mesh::add_shaped_tire`]): one tire of a position (a dual pair is two).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapedTire {
+    /// Outer radius (m).
+    pub radius_m: f32,
+    /// Section width of this one tire (m).
+    pub width_m: f32,
+    /// Where the sidewall meets the rim (m): the radius less the section height.
+    pub rim_radius_m: f32,
+    /// The contact flat's depth (m): the computed deflection.
+    pub deflection_m: f32,
+    /// The tread blocks' colour (tinted by the colour quantity) and the grooves'.
+    pub tread_rgb: [f32; 3],
+    pub groove_rgb: [f32; 3],
+    /// The sidewalls' colour.
+    pub side_rgb: [f32; 3],
+    /// Turned about the axle (rad), the top towards +x: distance over rolling radius.
+    pub turned_rad: f32,
+    /// Tread blocks on each half of the tread, round the tire.
+    pub blocks: u32,
+    /// The side (+1: world +y, -1: -y) whose rim shows a hub, lug nuts and hand holes;
+    /// `None` (the inner tire of a dual pair): plain rim discs.
+    pub outboard: Option<f32>,
 }
 
 /// An indexed triangle list.
@@ -315,6 +340,163 @@ impl Mesh {
         }
     }
 
+    /// A shaped tire ([`ShapedTire`]) about an axle along the world's y through `centre`:
+    /// rounded sidewalls from the rim's bead out to the shoulders, a tread of staggered blocks
+    /// (`tread_rgb`) and grooves (`groove_rgb`), turned by `turned_rad` (the top towards +x),
+    /// flattened at the bottom to `radius_m - deflection_m` as [`Mesh::add_tire`]; on each side
+    /// a rim with a hub, lug nuts and hand holes, turning with it.
+    pub fn add_shaped_tire(&mut self, centre: Vec3, t: &ShapedTire) {
+        let tau = std::f32::consts::TAU;
+        let (r, w) = (t.radius_m, t.width_m);
+        let rim_r = t.rim_radius_m.clamp(0.3 * r, 0.92 * r);
+        let sh = r - rim_r;
+        let groove = (0.12 * sh).min(0.02);
+        let flat = (r - t.deflection_m.max(0.0)).max(0.2 * r);
+        let segments = 2 * t.blocks.max(4);
+        let dir = |a: f32| Vec3::new(a.sin(), 0.0, a.cos());
+        let tangent = |a: f32| Vec3::new(a.cos(), 0.0, -a.sin());
+        // A profile point (radius, axial) at angle `a`, clipped to the contact flat.
+        let place = |rho: f32, y: f32, a: f32, n: Vec3| {
+            let mut p = centre + dir(a) * rho + Vec3::Y * y;
+            let mut n = n;
+            if p.z < centre.z - flat {
+                p.z = centre.z - flat;
+                n = Vec3::NEG_Z;
+            }
+            (p, n)
+        };
+        let side = t.side_rgb;
+        for k in 0..segments {
+            let a0 = t.turned_rad + tau * k as f32 / segments as f32;
+            let a1 = t.turned_rad + tau * (k + 1) as f32 / segments as f32;
+            let left_block = k % 2 == 0;
+            let radius_of = |block: bool| if block { r } else { r - groove };
+            let colour_of = |block: bool| if block { t.tread_rgb } else { t.groove_rgb };
+            let (rl, rr) = (radius_of(left_block), radius_of(!left_block));
+            // (radius, axial, colour of the strip from this point to the next)
+            let profile = [
+                (rim_r, -0.42 * w, side),
+                (rim_r + 0.4 * sh, -0.5 * w, side),
+                (r - 0.25 * sh, -0.47 * w, colour_of(left_block)),
+                (rl, -0.36 * w, colour_of(left_block)),
+                (rl, 0.0, t.groove_rgb),
+                (rr, 0.0, colour_of(!left_block)),
+                (rr, 0.36 * w, colour_of(!left_block)),
+                (r - 0.25 * sh, 0.47 * w, side),
+                (rim_r + 0.4 * sh, 0.5 * w, side),
+                (rim_r, 0.42 * w, side),
+            ];
+            let inside = Vec2::new(0.5 * (rim_r + r), 0.0);
+            for pair in profile.windows(2) {
+                let (p, q) = (pair[0], pair[1]);
+                let (pa, pb) = (Vec2::new(p.0, p.1), Vec2::new(q.0, q.1));
+                let d = pb - pa;
+                let mut n2 = Vec2::new(d.y, -d.x).normalize_or_zero();
+                let towards = 0.5 * (pa + pb) - inside;
+                if n2.dot(towards).abs() < 1e-6 {
+                    // The step between the two halves of the tread faces the lower half.
+                    n2 = Vec2::new(0.0, (p.0 - q.0).signum());
+                } else if n2.dot(towards) < 0.0 {
+                    n2 = -n2;
+                }
+                let normal = |a: f32| dir(a) * n2.x + Vec3::Y * n2.y;
+                let corners = [(pa, a0), (pa, a1), (pb, a1), (pb, a0)]
+                    .map(|(v, a)| place(v.x, v.y, a, normal(a)));
+                let i = self.base();
+                for (pos, n) in corners {
+                    self.push_vertex(pos, n, p.2, Material::Lit);
+                }
+                self.indices
+                    .extend_from_slice(&[i, i + 1, i + 2, i, i + 2, i + 3]);
+            }
+            // The blocks' leading and trailing faces at the angle a1, where each half steps.
+            for (y0, y1, block_here) in [(-0.36 * w, 0.0, left_block), (0.0, 0.36 * w, !left_block)]
+            {
+                let (r_here, r_next) = (radius_of(block_here), radius_of(!block_here));
+                let n = if block_here {
+                    tangent(a1)
+                } else {
+                    -tangent(a1)
+                };
+                let corners = [
+                    place(r_here, y0, a1, n),
+                    place(r_here, y1, a1, n),
+                    place(r_next, y1, a1, n),
+                    place(r_next, y0, a1, n),
+                ];
+                let i = self.base();
+                for (pos, nn) in corners {
+                    self.push_vertex(pos, nn, t.groove_rgb, Material::Lit);
+                }
+                self.indices
+                    .extend_from_slice(&[i, i + 1, i + 2, i, i + 2, i + 3]);
+            }
+        }
+        self.add_rims(centre, t, rim_r);
+    }
+
+    /// The rim's discs on both sides; on the outboard side (`t.outboard`) with a hub, lug nuts
+    /// and hand holes, turning with the tire (the inboard side is seen only from afar).
+    fn add_rims(&mut self, centre: Vec3, t: &ShapedTire, rim_r: f32) {
+        let face = 0.41 * t.width_m;
+        let rim_rgb = [0.62, 0.63, 0.66];
+        let hub_rgb = [0.35, 0.36, 0.38];
+        let dark = [0.03, 0.03, 0.035];
+        // Local z is world y (the axle).
+        let local = Affine3A::from_cols(
+            Vec3::X.into(),
+            Vec3::NEG_Z.into(),
+            Vec3::Y.into(),
+            centre.into(),
+        );
+        let disc = |r: f32, z0: f32, z1: f32| (Vec3::new(-r, -r, z0), Vec3::new(r, r, z1));
+        let (a, b) = disc(rim_r, -face, face);
+        // One prism for both discs: its caps are the rim faces, inside the tire's beads.
+        self.add_cylinder_in_box(local, a, b, rim_rgb, Material::Lit, 16);
+        let Some(side) = t.outboard else {
+            return;
+        };
+        let (h0, h1) = if side > 0.0 {
+            (face, face + 0.035)
+        } else {
+            (-face - 0.035, -face)
+        };
+        let (a, b) = disc(0.42 * rim_r, h0, h1);
+        self.add_cylinder_in_box(local, a, b, hub_rgb, Material::Lit, 10);
+        let lug_face = centre + Vec3::Y * side * (face + 0.035);
+        let tau = std::f32::consts::TAU;
+        for k in 0..5 {
+            let a = t.turned_rad + tau * k as f32 / 5.0;
+            let d = Vec3::new(a.sin(), 0.0, a.cos());
+            let at = lug_face + d * 0.28 * rim_r;
+            let e = Vec3::splat(0.016);
+            let out = Vec3::Y * side * 0.016;
+            self.add_box(
+                Affine3A::IDENTITY,
+                (at - e).min(at + e + out),
+                (at - e).max(at + e + out),
+                [0.8, 0.8, 0.78],
+                Material::Lit,
+            );
+        }
+        let n = Vec3::Y * side;
+        for k in 0..5 {
+            let a = t.turned_rad + tau * (k as f32 + 0.5) / 5.0;
+            let (d, across) = (
+                Vec3::new(a.sin(), 0.0, a.cos()),
+                Vec3::new(a.cos(), 0.0, -a.sin()),
+            );
+            let at = centre + n * (face + 0.002) + d * 0.7 * rim_r;
+            let (u, v) = (d * 0.12 * rim_r, across * 0.09 * rim_r);
+            self.quad(
+                [at - u - v, at + u - v, at + u + v, at - u + v],
+                n,
+                dark,
+                Material::Lit,
+            );
+        }
+    }
+
     /// A straight bar of square section `thickness_m` from `a` to `b`.
     pub fn add_bar(
         &mut self,
@@ -453,6 +635,104 @@ mod tests {
             let centre = (a + b + c) / 3.0 - Vec3::splat(0.5);
             assert!(centre.dot(n) > 0.0, "normal points inwards");
         }
+    }
+
+    fn shaped(deflection_m: f32, outboard: Option<f32>) -> Mesh {
+        let mut m = Mesh::new(Layer::Solid);
+        m.add_shaped_tire(
+            Vec3::new(0.0, 0.0, 0.4),
+            &ShapedTire {
+                radius_m: 0.4,
+                width_m: 0.23,
+                rim_radius_m: 0.25,
+                deflection_m,
+                tread_rgb: [0.6, 0.5, 0.1],
+                groove_rgb: [0.01; 3],
+                side_rgb: [0.05; 3],
+                turned_rad: 0.3,
+                blocks: 16,
+                outboard,
+            },
+        );
+        m
+    }
+
+    #[test]
+    fn shaped_tire_is_flattened_round_and_within_its_section() {
+        let m = shaped(0.05, Some(1.0));
+        let z: Vec<f32> = m.vertices.iter().map(|v| v.position[2]).collect();
+        let lowest = z.iter().copied().fold(f32::INFINITY, f32::min);
+        let highest = z.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        assert!((lowest - 0.05).abs() < 1e-5, "lowest {lowest}");
+        // The top of the tread: the radius, at the nearest segment's angle (32 round it).
+        let nearest = (0.5 * std::f32::consts::TAU / 32.0).cos();
+        assert!(
+            highest <= 0.8 + 1e-5 && highest >= 0.4 + 0.4 * nearest,
+            "highest {highest}"
+        );
+        for v in &m.vertices {
+            let p = Vec3::from(v.position);
+            let n = Vec3::from(v.normal);
+            assert!(p.is_finite() && (n.length() - 1.0).abs() < 1e-4, "{v:?}");
+            // The tread within its width; the hub and lug nuts outboard, a few cm proud.
+            assert!(p.y.abs() <= 0.5 * 0.23 + 1e-5 || p.y > 0.0 && p.y < 0.5 * 0.23 + 0.07);
+        }
+        assert!(
+            m.triangle_count() < 1200,
+            "{} triangles",
+            m.triangle_count()
+        );
+    }
+
+    #[test]
+    fn shaped_tire_has_blocks_and_grooves_and_a_hub_only_outboard() {
+        let m = shaped(0.0, None);
+        let tread = m.vertices.iter().filter(|v| v.color[0] == 0.6).count();
+        let groove = m.vertices.iter().filter(|v| v.color[0] == 0.01).count();
+        assert!(
+            tread > 100 && groove > 100,
+            "tread {tread}, groove {groove}"
+        );
+        let outboard = shaped(0.0, Some(-1.0));
+        let most_out = |m: &Mesh| m.vertices.iter().map(|v| v.position[1]).fold(0.0, f32::min);
+        assert!(most_out(&outboard) < most_out(&m) - 0.02, "no hub on -y");
+    }
+
+    #[test]
+    fn shaped_tire_turns_its_tread_and_repeats_after_one_block_pitch() {
+        let at = |turned_rad: f32| {
+            let mut m = Mesh::new(Layer::Solid);
+            let t = ShapedTire {
+                radius_m: 0.4,
+                width_m: 0.23,
+                rim_radius_m: 0.25,
+                deflection_m: 0.0,
+                tread_rgb: [0.6, 0.5, 0.1],
+                groove_rgb: [0.01; 3],
+                side_rgb: [0.05; 3],
+                turned_rad,
+                blocks: 16,
+                outboard: None,
+            };
+            m.add_shaped_tire(Vec3::ZERO, &t);
+            // The tread blocks' top corners, sorted.
+            let mut top: Vec<[i64; 3]> = m
+                .vertices
+                .iter()
+                .filter(|v| v.color[0] == 0.6 && Vec3::from(v.position).length() > 0.399)
+                .map(|v| v.position.map(|c| (c * 1e4).round() as i64))
+                .collect();
+            top.sort();
+            top
+        };
+        let pitch = std::f32::consts::TAU / 16.0;
+        assert_eq!(at(0.0), at(pitch), "one block pitch on: the same tread");
+        // (Half a pitch swaps the staggered halves onto the same corners: a quarter.)
+        assert_ne!(
+            at(0.0),
+            at(0.25 * pitch),
+            "a quarter pitch: the blocks moved"
+        );
     }
 
     #[test]
