@@ -28,7 +28,7 @@ pub struct DemoArgs {
 }
 
 /// The demo's changes to the preset: the sweep in 6 s at 24 fps (145 frames), 1280x720,
-/// MSAA 4.
+/// MSAA 4, with two captions.
 pub const DEMO_OVERRIDES: &[&str] = &[
     "name=demo",
     "animation.keyframes[1].time_s=6.0",
@@ -36,6 +36,8 @@ pub const DEMO_OVERRIDES: &[&str] = &[
     "render.width_px=1280",
     "render.height_px=720",
     "render.msaa=4",
+    // Two training captions on the demo's 6 s clock (lower-thirds, docs/rendering.md).
+    "captions=[{ start_s = 0.2, end_s = 2.9, text = \"The turntable swings the boom round: its weight moves over each wheel in turn\", position = \"lower_left\" }, { start_s = 3.1, end_s = 5.9, text = \"Soil and tires coloured by rolling resistance: more load, deeper rut, more resistance\", position = \"lower_left\" }]",
 ];
 
 pub fn run(args: DemoArgs) -> anyhow::Result<()> {
