@@ -13,14 +13,16 @@ struct Globals {
     sky_horizon: vec4<f32>,
     // Hemisphere light from below (bounced off the ground).
     ground_bounce: vec4<f32>,
-    // x: shadow-map texel size, y: x-ray alpha, z: ground-grid spacing (m), w: unused.
+    // x: shadow-map texel size, y: x-ray alpha, z: ground texture strength (0 flat, 1 full),
+    // w: horizontal distance (m) at which the ground has faded fully into the horizon haze.
     params: vec4<f32>,
 };
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    // rgb: linear albedo; a: material (0 unlit overlay, 1 lit, 2 ground with a metre grid,
-    // 3 alarm: unlit and nearly opaque through solids).
+    // rgb: linear albedo; a: material (0 unlit overlay, 1 lit, 2 ground: lit with a soil
+    // texture and horizon haze, 2 + 0.4 s for soil stained by s in 0..1, which gets less
+    // texture; 3 alarm: unlit and nearly opaque through solids).
     @location(2) color: vec4<f32>,
 };

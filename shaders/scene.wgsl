@@ -1,5 +1,6 @@
-// Lit scene: hemisphere sky/ground light, a sun with a PCF shadow map, and an x-ray pass that
-// shows overlays where solids hide them.
+// Lit scene: hemisphere sky/ground light, a sun with a soft PCF shadow map, a procedural soil
+// texture and distance haze on the ground, and an x-ray pass that shows overlays where solids
+// hide them.
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
@@ -29,21 +30,54 @@ fn sun_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
     if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
         return 1.0;
     }
-    // One bilinear comparison tap: a 2x2 PCF kernel. More taps soften the edge further but
-    // cost more than the rest of the shading on a software rasteriser.
+    // Two bilinear comparison taps a texel apart diagonally, each a 2x2 PCF kernel: together
+    // an edge ramp about two texels wide. Four taps (a 4x4 box) look softer still, but the
+    // comparison taps are the dearest part of the shading on a software rasteriser
+    // (docs/rendering.md, "Speed").
     let depth = ndc.z - 0.0015;
-    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, depth);
+    let o = vec2<f32>(0.5, 0.5) * globals.params.x;
+    let a = textureSampleCompareLevel(shadow_map, shadow_sampler, uv - o, depth);
+    let b = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
+    return 0.5 * (a + b);
 }
 
-fn grid_factor(world: vec3<f32>) -> f32 {
-    let spacing = globals.params.z;
-    let p = world.xy / spacing;
-    let w = fwidth(p);
-    let g = abs(fract(p - 0.5) - 0.5) / max(w, vec2<f32>(1e-4));
-    let line = 1.0 - min(min(g.x, g.y), 1.0);
-    // Fade the grid with distance so the horizon does not shimmer.
-    let fade = clamp(1.0 - length(world.xy - globals.eye.xy) / 60.0, 0.0, 1.0);
-    return 1.0 - 0.18 * line * fade;
+// A cheap lattice hash (no trigonometry) in [0, 1).
+fn hash2(p: vec2<f32>) -> f32 {
+    var q = fract(vec3<f32>(p.x, p.y, p.x) * 0.1031);
+    q += dot(q, q.yzx + 33.33);
+    return fract((q.x + q.y) * q.z);
+}
+
+// Value noise in [-1, 1]: four hashes, smoothly interpolated.
+fn value_noise(p: vec2<f32>) -> f32 {
+    let i = floor(p);
+    let f = fract(p);
+    let u = f * f * (3.0 - 2.0 * f);
+    let a = hash2(i);
+    let b = hash2(i + vec2<f32>(1.0, 0.0));
+    let c = hash2(i + vec2<f32>(0.0, 1.0));
+    let d = hash2(i + vec2<f32>(1.0, 1.0));
+    return 2.0 * mix(mix(a, b, u.x), mix(c, d, u.x), u.y) - 1.0;
+}
+
+// Brightness factor of the soil texture at a ground point: three octaves (drifts of 7 m,
+// patches of 1.6 m, clods of 0.3 m), each faded out where a pixel covers more than about half
+// its cell (no shimmer), and all of it faded with distance.
+fn soil_texture(world: vec3<f32>, dist_m: f32) -> f32 {
+    let p = world.xy;
+    let footprint = max(length(fwidth(p)), 1e-4);
+    let big = 0.10 * value_noise(p * (1.0 / 7.0) + vec2<f32>(17.0, 3.0));
+    let mid = 0.08 * value_noise(p * (1.0 / 1.6)) * clamp(1.2 - footprint / 0.8, 0.0, 1.0);
+    let fine = 0.06 * value_noise(p * (1.0 / 0.3) + vec2<f32>(5.0, 11.0))
+        * clamp(1.2 - footprint / 0.15, 0.0, 1.0);
+    let fade = clamp(1.0 - dist_m / 90.0, 0.0, 1.0);
+    return 1.0 + (big + mid + fine) * fade;
+}
+
+// How much of the horizon colour a ground point at this horizontal distance takes.
+fn haze(dist_m: f32) -> f32 {
+    let h = clamp((dist_m - 15.0) / (globals.params.w - 15.0), 0.0, 1.0);
+    return h * h * (3.0 - 2.0 * h);
 }
 
 fn shade(in: VertexOut) -> vec3<f32> {
@@ -59,10 +93,20 @@ fn shade(in: VertexOut) -> vec3<f32> {
     }
     let sun = globals.sun_dir.xyz;
     let hemi = mix(globals.ground_bounce.rgb, globals.sky_zenith.rgb * 0.6, n.z * 0.5 + 0.5);
-    let diffuse = max(dot(n, sun), 0.0) * globals.sun_dir.w * sun_visibility(in.world, n);
+    let ndl = max(dot(n, sun), 0.0);
+    var visibility = 1.0;
+    if (ndl > 0.0) {
+        visibility = sun_visibility(in.world, n);
+    }
+    let diffuse = ndl * globals.sun_dir.w * visibility;
     var c = albedo * (hemi + vec3<f32>(diffuse));
     if (material > 1.5) {
-        c = c * grid_factor(in.world);
+        let dist_m = length(in.world.xy - globals.eye.xy);
+        // Stained soil (material 2 + 0.4 s) keeps its colour legible: less texture.
+        let stain = clamp((material - 2.0) / 0.4, 0.0, 1.0);
+        let tex = soil_texture(in.world, dist_m);
+        c = c * mix(1.0, tex, globals.params.z * (1.0 - 0.7 * stain));
+        c = mix(c, globals.sky_horizon.rgb, haze(dist_m));
     }
     return c;
 }

@@ -431,7 +431,12 @@ impl Pipelines {
             sky_zenith: v4(l.sky_zenith, 1.0),
             sky_horizon: v4(l.sky_horizon, 1.0),
             ground_bounce: v4(l.ground_bounce, 1.0),
-            params: [1.0 / SHADOW_SIZE_PX as f32, XRAY_ALPHA, 1.0, 0.0],
+            params: [
+                1.0 / SHADOW_SIZE_PX as f32,
+                XRAY_ALPHA,
+                l.ground_texture.clamp(0.0, 1.0),
+                l.haze_far_m.max(16.0),
+            ],
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
     }

@@ -158,7 +158,320 @@ pub fn font_px(height: u32) -> f32 {
     (height as f32 / 46.0).clamp(9.0, 40.0)
 }
 
-/// Draws the whole overlay onto a read-back frame.
+/// A rectangle in pixels: `[x, y, width, height]`.
+pub type PxRect = [f32; 4];
+
+/// Where one label is drawn ([`layout_labels`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacedLabel {
+    /// Index into the labels laid out.
+    pub index: usize,
+    /// The text's box (the halo included).
+    pub rect: PxRect,
+    /// The projected world point the label belongs to.
+    pub anchor: (f32, f32),
+    /// Moved off its preferred place (centred just above the anchor): drawn with a leader
+    /// line to the anchor.
+    pub moved: bool,
+}
+
+/// The result of [`layout_labels`]: every label placed, or hidden under the stated rule.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LabelLayout {
+    pub placed: Vec<PlacedLabel>,
+    /// Labels with no free place within [`LABEL_SEARCH_STEPS`] label heights of their anchor
+    /// inside the frame: not drawn (the only rule that hides one).
+    pub hidden: Vec<usize>,
+}
+
+/// How far (in label heights, and in half label widths sideways) a label may be pushed.
+pub const LABEL_SEARCH_STEPS: i32 = 8;
+
+fn overlap_area(a: &PxRect, b: &PxRect) -> f32 {
+    let w = (a[0] + a[2]).min(b[0] + b[2]) - a[0].max(b[0]);
+    let h = (a[1] + a[3]).min(b[1] + b[3]) - a[1].max(b[1]);
+    w.max(0.0) * h.max(0.0)
+}
+
+/// Lays out labels of the given box sizes (`(anchor, width, height)`, pixels) on a `w` x `h`
+/// frame so that no two overlap and none covers an obstacle: each in turn (left to right by
+/// anchor) takes the first free place among its preferred one (centred just above the anchor)
+/// and places pushed up, down and sideways by whole label heights and half widths, nearest
+/// first, up to [`LABEL_SEARCH_STEPS`]; one that finds none is hidden ([`LabelLayout::hidden`]).
+pub fn layout_labels(
+    items: &[((f32, f32), f32, f32)],
+    w: f32,
+    h: f32,
+    obstacles: &[PxRect],
+) -> LabelLayout {
+    let mut order: Vec<usize> = (0..items.len()).collect();
+    order.sort_by(|&a, &b| items[a].0 .0.total_cmp(&items[b].0 .0).then(a.cmp(&b)));
+    let n = LABEL_SEARCH_STEPS;
+    let mut offsets: Vec<(i32, i32)> = (-n..=n)
+        .flat_map(|i| (-n..=n).map(move |j| (i, j)))
+        .collect();
+    // Nearest first; upwards before downwards, then left before right at equal distance.
+    offsets.sort_by_key(|&(i, j)| (i * i + j * j, j > 0, j.abs(), i));
+    let gap = 2.0;
+    let mut out = LabelLayout::default();
+    for k in order {
+        let ((ax, ay), lw, lh) = items[k];
+        let preferred = [ax - 0.5 * lw, ay - lh, lw, lh];
+        let free = |r: &PxRect, placed: &[PlacedLabel]| {
+            r[0] >= 0.0
+                && r[1] >= 0.0
+                && r[0] + r[2] <= w
+                && r[1] + r[3] <= h
+                && !obstacles.iter().any(|o| intersects(r, o))
+                && !placed.iter().any(|p| {
+                    intersects(
+                        r,
+                        &[
+                            p.rect[0] - gap,
+                            p.rect[1] - gap,
+                            p.rect[2] + 2.0 * gap,
+                            p.rect[3] + 2.0 * gap,
+                        ],
+                    )
+                })
+        };
+        let spot = offsets.iter().find_map(|&(i, j)| {
+            let r = [
+                preferred[0] + i as f32 * 0.5 * (lw + gap),
+                preferred[1] + j as f32 * (lh + gap),
+                lw,
+                lh,
+            ];
+            free(&r, &out.placed).then_some((r, (i, j) != (0, 0)))
+        });
+        match spot {
+            Some((rect, moved)) => out.placed.push(PlacedLabel {
+                index: k,
+                rect,
+                anchor: (ax, ay),
+                moved,
+            }),
+            None => out.hidden.push(k),
+        }
+    }
+    out.placed.sort_by_key(|p| p.index);
+    out.hidden.sort();
+    out
+}
+
+/// A corner of the frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Corner {
+    BottomRight,
+    TopRight,
+    BottomLeft,
+    TopLeft,
+}
+
+/// Where the colour legend is drawn: its translucent box and the bar inside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegendLayout {
+    pub rect: PxRect,
+    pub bar: PxRect,
+    pub corner: Corner,
+    /// Font size of its title and ticks (px).
+    pub font_px: f32,
+}
+
+/// The legend's box and bar in `corner` of a `w` x `h` frame: a slim bar (0.55 of the font
+/// size wide, 0.22 of the frame high) with ticks and labels to its right, the title (the
+/// quantity and its unit) above, in a box padded by half a font size.
+pub fn legend_in_corner(
+    fonts: &Fonts,
+    bar: &ColorBar,
+    w: f32,
+    h: f32,
+    corner: Corner,
+) -> LegendLayout {
+    let size = (0.85 * font_px(h as u32)).round();
+    let pad = (0.5 * size).round();
+    let margin = (0.02 * h).round().max(2.0);
+    let bar_w = (0.55 * size).round().max(3.0);
+    let bar_h = (0.22 * h).round();
+    let label_w = (0..=4)
+        .map(|k| {
+            text_width(
+                &fonts.regular,
+                size,
+                &tick(bar.min + (bar.max - bar.min) * k as f64 / 4.0),
+            )
+        })
+        .fold(0.0f32, f32::max);
+    let title_w = text_width(&fonts.bold, size, &bar.title);
+    let inner_w = title_w.max(bar_w + 0.9 * size + label_w);
+    let bw = (inner_w + 2.0 * pad).ceil();
+    let bh = (1.4 * size + bar_h + 0.6 * size + 2.0 * pad).ceil();
+    let x = match corner {
+        Corner::BottomRight | Corner::TopRight => w - margin - bw,
+        _ => margin,
+    };
+    let y = match corner {
+        Corner::BottomRight | Corner::BottomLeft => h - margin - bh,
+        _ => margin,
+    };
+    let (x, y) = (x.round(), y.round());
+    LegendLayout {
+        rect: [x, y, bw, bh],
+        bar: [x + pad, y + pad + 1.4 * size + 0.3 * size, bar_w, bar_h].map(f32::round),
+        corner,
+        font_px: size,
+    }
+}
+
+/// The legend's corner: the first of bottom right, top right, bottom left, top left whose box
+/// covers none of `obstacles` (the panel, banner, captions, labels and the truck's projected
+/// bounds), else the one that covers the least of them.
+pub fn place_legend(
+    fonts: &Fonts,
+    bar: &ColorBar,
+    w: f32,
+    h: f32,
+    obstacles: &[PxRect],
+) -> LegendLayout {
+    let corners = [
+        Corner::BottomRight,
+        Corner::TopRight,
+        Corner::BottomLeft,
+        Corner::TopLeft,
+    ];
+    let mut best: Option<(f32, LegendLayout)> = None;
+    for c in corners {
+        let l = legend_in_corner(fonts, bar, w, h, c);
+        let covered: f32 = obstacles.iter().map(|o| overlap_area(&l.rect, o)).sum();
+        if covered <= 0.0 {
+            return l;
+        }
+        if best.as_ref().is_none_or(|b| covered < b.0) {
+            best = Some((covered, l));
+        }
+    }
+    best.map(|b| b.1)
+        .unwrap_or_else(|| legend_in_corner(fonts, bar, w, h, Corner::BottomRight))
+}
+
+/// Where everything of an overlay goes on a `w` x `h` frame (at least [`SMALL_FRAME_PX`]
+/// high): the panel top left, the banner under it, the captions clear of both, the labels
+/// clear of all three and of each other, then the legend in the corner that covers none of
+/// these nor the truck.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OverlayLayout {
+    pub panel: Option<PxRect>,
+    pub banner: Option<PxRect>,
+    pub captions: Vec<(PxRect, f32, String)>,
+    pub labels: LabelLayout,
+    pub legend: Option<LegendLayout>,
+    /// The truck's projected bounds ([`Overlay::truck_points`]).
+    pub truck: Option<PxRect>,
+}
+
+fn panel_metrics(fonts: &Fonts, size: f32, overlay: &Overlay) -> (f32, f32, Vec<f32>, f32) {
+    let line_h = (size * 1.3).ceil();
+    let pad = (size * 0.6).round();
+    let tabs: Vec<f32> = [7.5, 12.5, 17.5, 22.0, 26.5, 31.0]
+        .iter()
+        .map(|t| t * size)
+        .collect();
+    let width = overlay
+        .panel
+        .iter()
+        .map(|l| {
+            let font = if l.bold { &fonts.bold } else { &fonts.regular };
+            if l.text.contains('\t') {
+                tabs[tabs.len() - 1] + 4.0 * size
+            } else {
+                text_width(font, size, &l.text)
+            }
+        })
+        .fold(0.0f32, f32::max);
+    (line_h, pad, tabs, width)
+}
+
+fn banner_rect(fonts: &Fonts, size: f32, w: f32, top: f32, b: &Banner) -> PxRect {
+    let big = size * 1.25;
+    let pad = (size * 0.6).round();
+    let tw = text_width(&fonts.bold, big, &b.text);
+    let strip_w = (tw + 2.0 * pad).min(w - pad);
+    let strip_h = (big * 1.6).ceil();
+    [pad * 0.5, top + pad * 0.5, strip_w, strip_h]
+}
+
+/// The label boxes' font size and halo padding on a frame `h` high.
+fn label_box(fonts: &Fonts, size: f32, text: &str) -> (f32, f32) {
+    (
+        text_width(&fonts.bold, size, text) + 4.0,
+        (size * 1.2).ceil() + 2.0,
+    )
+}
+
+/// The layout of `overlay` seen by `camera` on a `w` x `h` frame ([`OverlayLayout`]).
+pub fn layout_overlay(
+    fonts: &Fonts,
+    overlay: &Overlay,
+    camera: &Camera,
+    w: u32,
+    h: u32,
+) -> OverlayLayout {
+    let (wf, hf) = (w as f32, h as f32);
+    let size = font_px(h);
+    let mut out = OverlayLayout::default();
+    let mut panel_bottom = 0.0;
+    if !overlay.panel.is_empty() {
+        let (line_h, pad, _, width) = panel_metrics(fonts, size, overlay);
+        let panel_h = line_h * overlay.panel.len() as f32 + 2.0 * pad;
+        out.panel = Some([pad * 0.5, pad * 0.5, width + 2.0 * pad, panel_h]);
+        panel_bottom = pad * 0.5 + panel_h;
+    }
+    if let Some(b) = &overlay.banner {
+        out.banner = Some(banner_rect(fonts, size, wf, panel_bottom, b));
+    }
+    let fixed: Vec<PxRect> = out.panel.iter().chain(out.banner.iter()).copied().collect();
+    let shown: Vec<_> = overlay.captions.iter().collect();
+    out.captions = placed_caption_rects(fonts, wf, hf, wf, &shown, &fixed);
+    let mut obstacles = fixed.clone();
+    obstacles.extend(out.captions.iter().map(|c| c.0));
+    let mut items = Vec::new();
+    let mut which = Vec::new();
+    for (k, l) in overlay.labels.iter().enumerate() {
+        if let Some(p) = camera.project(l.at_world, w, h) {
+            let (lw, lh) = label_box(fonts, size, &l.text);
+            items.push((p, lw, lh));
+            which.push(k);
+        }
+    }
+    let mut labels = layout_labels(&items, wf, hf, &obstacles);
+    for p in &mut labels.placed {
+        p.index = which[p.index];
+    }
+    for i in &mut labels.hidden {
+        *i = which[*i];
+    }
+    let mut pts = overlay
+        .truck_points
+        .iter()
+        .filter_map(|p| camera.project(*p, w, h));
+    out.truck = pts.next().map(|(x, y)| {
+        let (mut x0, mut y0, mut x1, mut y1) = (x, y, x, y);
+        for (x, y) in pts {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+        [x0, y0, x1 - x0, y1 - y0]
+    });
+    obstacles.extend(labels.placed.iter().map(|p| p.rect));
+    obstacles.extend(out.truck);
+    out.legend = overlay
+        .color_bar
+        .as_ref()
+        .map(|bar| place_legend(fonts, bar, wf, hf, &obstacles));
+    out.labels = labels;
+    out
+}
+
+/// Draws the whole overlay onto a read-back frame ([`layout_overlay`] says where).
 pub fn draw_overlay(img: &mut RgbaImage, fonts: &Fonts, overlay: &Overlay, camera: &Camera) {
     let (w, h) = (img.width(), img.height());
     let size = font_px(h);
@@ -174,79 +487,76 @@ pub fn draw_overlay(img: &mut RgbaImage, fonts: &Fonts, overlay: &Overlay, camer
         draw_captions(img, fonts, &shown, None);
         return;
     }
-    for l in &overlay.labels {
-        if let Some((px, py)) = camera.project(l.at_world, w, h) {
-            let tw = text_width(&fonts.bold, size, &l.text);
-            draw_text_halo(
-                img,
-                &fonts.bold,
-                size,
-                px - 0.5 * tw,
-                py - size,
-                &l.text,
-                l.rgb,
-            );
+    let layout = layout_overlay(fonts, overlay, camera, w, h);
+    for p in &layout.labels.placed {
+        let l = &overlay.labels[p.index];
+        if p.moved {
+            // A leader from the anchor to the nearest point of the moved label's box.
+            let (ax, ay) = p.anchor;
+            let r = p.rect;
+            let tx = ax.clamp(r[0], r[0] + r[2]);
+            let ty = ay.clamp(r[1], r[1] + r[3]);
+            draw_line(img, ax, ay, tx, ty, [0, 0, 0], 3.0);
+            draw_line(img, ax, ay, tx, ty, l.rgb, 1.0);
         }
+        draw_text_halo(
+            img,
+            &fonts.bold,
+            size,
+            p.rect[0] + 2.0,
+            p.rect[1] + 1.0,
+            &l.text,
+            l.rgb,
+        );
     }
-    let mut panel_bottom = 0.0;
-    // What the captions keep clear of: the panel and the banner.
-    let mut obstacles: Vec<[f32; 4]> = Vec::new();
-    if !overlay.panel.is_empty() {
-        let line_h = (size * 1.3).ceil();
-        let pad = (size * 0.6).round();
-        let tabs: Vec<f32> = [7.5, 12.5, 17.5, 22.0, 26.5, 31.0]
-            .iter()
-            .map(|t| t * size)
-            .collect();
-        let width = overlay
-            .panel
-            .iter()
-            .map(|l| {
-                let font = if l.bold { &fonts.bold } else { &fonts.regular };
-                if l.text.contains('\t') {
-                    tabs[tabs.len() - 1] + 4.0 * size
-                } else {
-                    text_width(font, size, &l.text)
-                }
-            })
-            .fold(0.0f32, f32::max);
-        let panel_h = line_h * overlay.panel.len() as f32 + 2.0 * pad;
+    if let Some([x, y, pw, ph]) = layout.panel {
         fill_rect(
             img,
-            (pad * 0.5) as i32,
-            (pad * 0.5) as i32,
-            (width + 2.0 * pad) as i32,
-            panel_h as i32,
+            x as i32,
+            y as i32,
+            pw as i32,
+            ph as i32,
             [18, 20, 24],
             0.72,
         );
+        let (line_h, pad, tabs, _) = panel_metrics(fonts, size, overlay);
         for (k, l) in overlay.panel.iter().enumerate() {
             let font = if l.bold { &fonts.bold } else { &fonts.regular };
-            let y = pad * 0.5 + pad + k as f32 * line_h;
-            draw_text(img, font, size, pad * 1.5, y, &l.text, l.rgb, &tabs);
+            let ty = pad * 0.5 + pad + k as f32 * line_h;
+            draw_text(img, font, size, pad * 1.5, ty, &l.text, l.rgb, &tabs);
         }
-        panel_bottom = pad * 0.5 + panel_h;
-        obstacles.push([pad * 0.5, pad * 0.5, width + 2.0 * pad, panel_h]);
     }
-    if let Some(b) = &overlay.banner {
-        obstacles.push(draw_banner(img, fonts, size, panel_bottom, b));
+    if let (Some(b), Some(r)) = (&overlay.banner, layout.banner) {
+        draw_banner(img, fonts, size, r, b);
     }
-    if let Some(bar) = &overlay.color_bar {
-        draw_color_bar(img, fonts, size, bar);
+    if let (Some(bar), Some(l)) = (&overlay.color_bar, layout.legend) {
+        draw_legend(img, fonts, bar, &l);
     }
-    let shown: Vec<_> = overlay.captions.iter().collect();
-    draw_captions_clear_of(img, fonts, &shown, overlay.color_bar.as_ref(), &obstacles);
+    draw_caption_rects(img, fonts, &layout.captions);
 }
 
-/// The banner: an opaque strip in its colour, bold text, just under the panel.
-/// Returns the strip's `(x, y, width, height)`.
-fn draw_banner(img: &mut RgbaImage, fonts: &Fonts, size: f32, top: f32, b: &Banner) -> [f32; 4] {
+/// A straight line `width_px` wide (a run of small squares).
+fn draw_line(img: &mut RgbaImage, x0: f32, y0: f32, x1: f32, y1: f32, rgb: [u8; 3], width_px: f32) {
+    let len = ((x1 - x0).powi(2) + (y1 - y0).powi(2)).sqrt();
+    let n = len.ceil().max(1.0) as i32;
+    let r = (0.5 * width_px).floor() as i32;
+    for k in 0..=n {
+        let t = k as f32 / n as f32;
+        let (x, y) = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                blend(img, x.round() as i32 + dx, y.round() as i32 + dy, rgb, 1.0);
+            }
+        }
+    }
+}
+
+/// The banner: an opaque strip in its colour, bold text, at `rect` ([`OverlayLayout::banner`]:
+/// just under the panel).
+fn draw_banner(img: &mut RgbaImage, fonts: &Fonts, size: f32, rect: PxRect, b: &Banner) {
     let big = size * 1.25;
     let pad = (size * 0.6).round();
-    let tw = text_width(&fonts.bold, big, &b.text);
-    let strip_w = (tw + 2.0 * pad).min(img.width() as f32 - pad);
-    let strip_h = (big * 1.6).ceil();
-    let (x0, y0) = (pad * 0.5, top + pad * 0.5);
+    let [x0, y0, strip_w, strip_h] = rect;
     fill_rect(
         img,
         x0 as i32,
@@ -266,7 +576,6 @@ fn draw_banner(img: &mut RgbaImage, fonts: &Fonts, size: f32, top: f32, b: &Bann
         b.text_rgb,
         &[],
     );
-    [x0, y0, strip_w, strip_h]
 }
 
 fn tick(v: f64) -> String {
@@ -282,44 +591,35 @@ fn tick(v: f64) -> String {
     }
 }
 
-/// The colour bar's left edge `box_x` and the bar's left edge `x0` (px).
-fn color_bar_left(fonts: &Fonts, size: f32, bar: &ColorBar, w: f32) -> (f32, f32) {
-    let bar_w = (size * 1.1).round();
-    let label_w = text_width(&fonts.regular, size, &tick(bar.max)).max(text_width(
-        &fonts.regular,
-        size,
-        &tick(bar.min),
-    ));
-    let x0 = w - bar_w - label_w - 2.0 * size;
-    let title_w = text_width(&fonts.bold, size, &bar.title);
-    ((x0 - 0.6 * size).min(w - title_w - 1.2 * size), x0)
-}
+/// The legend's box is this opaque (the same dark as the panel and captions).
+pub const LEGEND_BOX_ALPHA: f32 = 0.6;
 
-fn draw_color_bar(img: &mut RgbaImage, fonts: &Fonts, size: f32, bar: &ColorBar) {
-    let (w, h) = (img.width() as f32, img.height() as f32);
-    let bar_w = (size * 1.1).round();
-    let bar_h = (h * 0.42).round();
-    let (box_x, x0) = color_bar_left(fonts, size, bar, w);
-    let y0 = h - bar_h - 2.2 * size;
+/// Draws the colour legend at `l`: the translucent box, the title, the bar (the map sampled
+/// bottom to top) and five ticks with their values.
+pub fn draw_legend(img: &mut RgbaImage, fonts: &Fonts, bar: &ColorBar, l: &LegendLayout) {
+    let [x, y, bw, bh] = l.rect;
+    let size = l.font_px;
     fill_rect(
         img,
-        box_x as i32,
-        (y0 - 2.0 * size) as i32,
-        (w - box_x - 0.4 * size) as i32,
-        (bar_h + 3.6 * size) as i32,
-        [18, 20, 24],
-        0.72,
+        x as i32,
+        y as i32,
+        bw as i32,
+        bh as i32,
+        CAPTION_STRIP_SRGB,
+        LEGEND_BOX_ALPHA,
     );
+    let pad = (0.5 * size).round();
     draw_text(
         img,
         &fonts.bold,
         size,
-        box_x + 0.5 * size,
-        y0 - 1.7 * size,
+        x + pad,
+        y + pad,
         &bar.title,
         [255, 255, 255],
         &[],
     );
+    let [x0, y0, bar_w, bar_h] = l.bar;
     let n = bar.samples.len().max(1);
     for row in 0..bar_h as i32 {
         let t = 1.0 - row as f32 / (bar_h - 1.0).max(1.0);
@@ -329,12 +629,12 @@ fn draw_color_bar(img: &mut RgbaImage, fonts: &Fonts, size: f32, bar: &ColorBar)
     for k in 0..=4 {
         let t = k as f64 / 4.0;
         let v = bar.min + (bar.max - bar.min) * t;
-        let y = y0 + bar_h * (1.0 - t as f32);
+        let ty = (y0 + (bar_h - 1.0) * (1.0 - t as f32)).round();
         fill_rect(
             img,
             (x0 + bar_w) as i32,
-            y as i32,
-            (0.4 * size) as i32,
+            ty as i32,
+            (0.35 * size).round() as i32,
             1,
             [255, 255, 255],
             1.0,
@@ -344,7 +644,7 @@ fn draw_color_bar(img: &mut RgbaImage, fonts: &Fonts, size: f32, bar: &ColorBar)
             &fonts.regular,
             size,
             x0 + bar_w + 0.6 * size,
-            y - 0.55 * size,
+            ty - 0.55 * size,
             &tick(v),
             [255, 255, 255],
             &[],
@@ -474,10 +774,16 @@ fn draw_captions_clear_of(
     obstacles: &[[f32; 4]],
 ) {
     let (w, h) = (img.width() as f32, img.height() as f32);
-    let bar_left = bar.map_or(w, |b| color_bar_left(fonts, font_px(h as u32), b, w).0);
-    for ([x, y, sw, sh], px, text) in
-        placed_caption_rects(fonts, w, h, bar_left, captions, obstacles)
-    {
+    // Lower-right captions end left of the small frames' bar ([`draw_bar_only`]); on larger
+    // frames the legend keeps clear of the captions instead ([`place_legend`]).
+    let bar_left = bar.map_or(w, |_| w - 3.0 * (img.width() as i32 / 40).max(3) as f32);
+    let placed = placed_caption_rects(fonts, w, h, bar_left, captions, obstacles);
+    draw_caption_rects(img, fonts, &placed);
+}
+
+fn draw_caption_rects(img: &mut RgbaImage, fonts: &Fonts, placed: &[(PxRect, f32, String)]) {
+    for ([x, y, sw, sh], px, text) in placed {
+        let (x, y, sw, sh, px) = (*x, *y, *sw, *sh, *px);
         fill_rect(
             img,
             x as i32,
@@ -488,14 +794,14 @@ fn draw_captions_clear_of(
             CAPTION_STRIP_ALPHA,
         );
         if img.height() >= SMALL_FRAME_PX {
-            let tw = text_width(&fonts.bold, px, &text);
+            let tw = text_width(&fonts.bold, px, text);
             draw_text(
                 img,
                 &fonts.bold,
                 px,
                 x + 0.5 * (sw - tw),
                 y + 0.5 * (sh - px * 1.15),
-                &text,
+                text,
                 CAPTION_TEXT_SRGB,
                 &[],
             );
@@ -548,5 +854,128 @@ pub fn draw_card(img: &mut RgbaImage, fonts: &Fonts, card: &crate::scenario::vid
             &[],
         );
         y += px * 1.6;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fonts() -> Fonts {
+        Fonts::load().unwrap()
+    }
+
+    fn bar() -> ColorBar {
+        ColorBar {
+            title: "rolling resistance R_x (kN)".into(),
+            min: 0.3,
+            max: 4.5,
+            samples: vec![[255, 0, 255]; 64],
+        }
+    }
+
+    #[test]
+    fn many_colliding_labels_never_overlap() {
+        // 24 labels on one point, and a row of 20 a few pixels apart.
+        let mut items: Vec<((f32, f32), f32, f32)> =
+            (0..24).map(|_| ((400.0, 300.0), 70.0, 20.0)).collect();
+        items.extend((0..20).map(|k| ((200.0 + 6.0 * k as f32, 500.0 + k as f32), 60.0, 20.0)));
+        let obstacle = [0.0, 0.0, 300.0, 120.0];
+        let out = layout_labels(&items, 1280.0, 720.0, &[obstacle]);
+        assert_eq!(out.placed.len() + out.hidden.len(), items.len());
+        assert!(
+            out.hidden.is_empty(),
+            "room enough for all: {:?}",
+            out.hidden
+        );
+        for (i, a) in out.placed.iter().enumerate() {
+            assert!(!intersects(&a.rect, &obstacle));
+            assert!(a.rect[0] >= 0.0 && a.rect[1] >= 0.0);
+            assert!(a.rect[0] + a.rect[2] <= 1280.0 && a.rect[1] + a.rect[3] <= 720.0);
+            for b in &out.placed[i + 1..] {
+                assert!(!intersects(&a.rect, &b.rect), "{a:?} overlaps {b:?}");
+            }
+        }
+        // The first on the crowded point keeps its place; the others are moved (with leaders).
+        let on_point: Vec<_> = out.placed.iter().filter(|p| p.index < 24).collect();
+        assert_eq!(on_point.iter().filter(|p| !p.moved).count(), 1);
+        let kept = on_point.iter().find(|p| !p.moved).unwrap();
+        assert_eq!(kept.rect, [365.0, 280.0, 70.0, 20.0]);
+    }
+
+    #[test]
+    fn labels_without_room_are_hidden_by_the_rule_and_the_rest_still_do_not_overlap() {
+        let items: Vec<((f32, f32), f32, f32)> =
+            (0..40).map(|_| ((50.0, 30.0), 40.0, 20.0)).collect();
+        let out = layout_labels(&items, 100.0, 60.0, &[]);
+        assert!(!out.hidden.is_empty());
+        assert!(!out.placed.is_empty());
+        assert_eq!(out.placed.len() + out.hidden.len(), 40);
+        for (i, a) in out.placed.iter().enumerate() {
+            for b in &out.placed[i + 1..] {
+                assert!(!intersects(&a.rect, &b.rect));
+            }
+        }
+    }
+
+    #[test]
+    fn the_legend_bar_lies_inside_its_box() {
+        let f = fonts();
+        let (w, h) = (1280u32, 720u32);
+        for corner in [
+            Corner::BottomRight,
+            Corner::TopRight,
+            Corner::BottomLeft,
+            Corner::TopLeft,
+        ] {
+            let l = legend_in_corner(&f, &bar(), w as f32, h as f32, corner);
+            let mut img = RgbaImage::from_pixel(w, h, image::Rgba([0, 0, 0, 255]));
+            draw_legend(&mut img, &f, &bar(), &l);
+            let inside = |r: &PxRect, x: u32, y: u32| {
+                (x as f32) >= r[0]
+                    && (x as f32) < r[0] + r[2]
+                    && (y as f32) >= r[1]
+                    && (y as f32) < r[1] + r[3]
+            };
+            let (mut bar_px, mut outside_box) = (0usize, 0usize);
+            for (x, y, p) in img.enumerate_pixels() {
+                if p.0[..3] == [255, 0, 255] {
+                    bar_px += 1;
+                    assert!(
+                        inside(&l.bar, x, y),
+                        "{corner:?}: bar pixel ({x},{y}) outside the bar"
+                    );
+                }
+                if p.0[..3] != [0, 0, 0] && !inside(&l.rect, x, y) {
+                    outside_box += 1;
+                }
+            }
+            assert_eq!(bar_px, (l.bar[2] * l.bar[3]) as usize, "{corner:?}");
+            assert_eq!(outside_box, 0, "{corner:?}: drawn outside the legend box");
+            // Slim and small: a bar under a font size wide, the box under a tenth of the frame.
+            assert!(l.bar[2] < font_px(h));
+            assert!(l.rect[2] * l.rect[3] < 0.1 * (w * h) as f32, "{:?}", l.rect);
+            // The bar lies inside the box.
+            assert!(l.bar[0] >= l.rect[0] && l.bar[1] >= l.rect[1]);
+            assert!(l.bar[0] + l.bar[2] <= l.rect[0] + l.rect[2]);
+            assert!(l.bar[1] + l.bar[3] <= l.rect[1] + l.rect[3]);
+        }
+    }
+
+    #[test]
+    fn the_legend_takes_the_first_corner_that_covers_nothing() {
+        let f = fonts();
+        let (w, h) = (1280.0, 720.0);
+        let free = place_legend(&f, &bar(), w, h, &[]);
+        assert_eq!(free.corner, Corner::BottomRight);
+        // Something in the bottom right and the top right: bottom left.
+        let obstacles = [[1000.0, 500.0, 280.0, 220.0], [1000.0, 0.0, 280.0, 200.0]];
+        let l = place_legend(&f, &bar(), w, h, &obstacles);
+        assert_eq!(l.corner, Corner::BottomLeft);
+        assert!(obstacles.iter().all(|o| !intersects(&l.rect, o)));
+        // Everything covered: the least covered corner.
+        let all = [[0.0, 0.0, w, h], [0.0, 0.0, 400.0, h]];
+        let l = place_legend(&f, &bar(), w, h, &all);
+        assert!(matches!(l.corner, Corner::BottomRight | Corner::TopRight));
     }
 }

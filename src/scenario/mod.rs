@@ -26,7 +26,7 @@ use crate::physics::{Machine, Pose, PoseVar};
 use build::{Check, FieldIssue};
 use ranges::{num, tame, MAX_FILE_BYTES};
 pub use settings::{
-    CameraPreset, CameraSettings, ColorBy, Colormap, RenderSettings, SafetySettings,
+    CameraPreset, CameraSettings, ColorBy, Colormap, PanelMode, RenderSettings, SafetySettings,
 };
 use spec::{AnimationSpec, ScenarioSpec};
 

@@ -37,6 +37,26 @@ pub enum ColorBy {
     GroundPressurePa,
 }
 
+/// How much of the per-wheel text panel a frame shows (`render.panel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PanelMode {
+    /// The time, the pose, a row per wheel and the margins.
+    Full,
+    /// Two short lines: time and stability margin; total rolling resistance and the deepest
+    /// sinkage (with lifted wheels and alarms on lines of their own).
+    #[default]
+    Compact,
+    /// No panel (the event banner still shows).
+    None,
+}
+
+impl PanelMode {
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// The colour maps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -112,6 +132,7 @@ pub struct RenderSettings {
     color_by: ColorBy,
     colormap: Colormap,
     color_range: Option<[f64; 2]>,
+    panel: PanelMode,
 }
 
 impl RenderSettings {
@@ -151,6 +172,11 @@ impl RenderSettings {
     /// max > min); `None`: the whole run's range.
     pub fn color_range(&self) -> Option<[f64; 2]> {
         self.color_range
+    }
+
+    /// How much of the text panel a frame shows (`render.panel`, default compact).
+    pub fn panel(&self) -> PanelMode {
+        self.panel
     }
 }
 
@@ -200,6 +226,7 @@ fn from_spec(r: &RenderSpec) -> RenderSettings {
         color_by: r.color_by,
         colormap: r.colormap,
         color_range: r.color_range,
+        panel: r.panel,
     }
 }
 

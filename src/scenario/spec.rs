@@ -501,6 +501,12 @@ pub struct RenderSpec {
     /// A card after the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_card: Option<super::video::CardSpec>,
+    /// The text panel: "full", "compact" (default) or "none".
+    #[serde(
+        default,
+        skip_serializing_if = "super::settings::PanelMode::is_default"
+    )]
+    pub panel: super::settings::PanelMode,
 }
 
 fn default_width() -> u32 {
@@ -530,6 +536,7 @@ impl Default for RenderSpec {
             event_captions: false,
             title_card: None,
             end_card: None,
+            panel: Default::default(),
         }
     }
 }

@@ -23,7 +23,7 @@ use glam::{Affine3A, DAffine3, DMat3, DVec3, Mat3, Quat, Vec3};
 use super::camera::{camera_for, Framing};
 use super::colormap::{quantity, wheel_value, ColorScale};
 use super::mesh::{Layer, Material, Mesh};
-use super::soil::{ground_mesh, Imprint, Patch, Rect};
+use super::soil::{ground_mesh, soil_srgb, Imprint, Patch, Rect};
 use super::terrain::TerrainScene;
 use super::Camera;
 use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
@@ -32,7 +32,7 @@ use crate::physics::stability::support_polygon;
 use crate::physics::terrain::drive::DriveStep;
 use crate::physics::terrain::ruts::{Footprint, RutField};
 use crate::physics::{Machine, PoseResult, ShapeKind, Solid, WheelId, WheelResult};
-use crate::scenario::settings::CameraSettings;
+use crate::scenario::settings::{CameraSettings, PanelMode};
 
 /// Fixed for a whole video.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,8 +53,6 @@ pub struct SceneSettings {
 const DUAL_GAP_M: f32 = 0.03;
 /// Load-arrow length for a wheel carrying the whole normal weight (m).
 const ARROW_FULL_LOAD_M: f32 = 3.2;
-const SOIL_SRGB: [u8; 3] = [150, 128, 100];
-const GROUND_SRGB: [u8; 3] = [163, 147, 124];
 const ARROW_SRGB: [u8; 3] = [255, 128, 0];
 const POLYGON_OK_SRGB: [u8; 3] = [40, 200, 90];
 const POLYGON_LOW_SRGB: [u8; 3] = [255, 190, 0];
@@ -260,9 +258,17 @@ impl SceneBuilder {
         let world_from_ground = world_from_ground(&machine.ground).as_mat3();
         let travel_total =
             (settings.creep_speed_m_per_s.max(0.0) * settings.duration_s.max(0.0)) as f32;
+        let rim = settings.look.ground.rim;
         let patches = patch_rects(machine, settings.creep_speed_m_per_s > 0.0, travel_total)
             .into_iter()
-            .map(Patch::new)
+            .map(|(rect, focus)| {
+                let p = Patch::new(rect, focus);
+                if rim {
+                    p
+                } else {
+                    p.without_rim()
+                }
+            })
             .collect();
         Self {
             machine: machine.clone(),
@@ -464,18 +470,15 @@ impl SceneBuilder {
         let mut labels = Vec::new();
         let scale = self.settings.color;
         if place.is_none() {
+            // The patches and the ground around them in the one colour of the soil, so that
+            // they meet without a seam.
+            let soil = lin(soil_srgb(&self.machine.soil.name));
             let stain = |v: f32| scale.linear(v as f64);
             for p in &self.patches {
-                p.mesh(lin(SOIL_SRGB), &stain, &mut ground);
+                p.mesh(soil, &stain, &mut ground);
             }
             let holes: Vec<Rect> = self.patches.iter().map(|p| p.rect).collect();
-            ground_mesh(
-                &holes,
-                150.0,
-                self.framing.centre,
-                lin(GROUND_SRGB),
-                &mut ground,
-            );
+            ground_mesh(&holes, 150.0, self.framing.centre, soil, &mut ground);
         }
         let offsets = place.as_ref().map_or([0.0; 4], |p| p.offsets_m);
         let world_from_truck = self.world_from_truck(result, &offsets);
@@ -564,6 +567,7 @@ impl SceneBuilder {
                 meshes.push(route.terrain.rut_mesh(place.ruts, &scale, near, &visible));
             }
             let shadow_centre = root.transform_point3(self.framing.centre);
+            let truck_points = truck_points(&meshes);
             return Scene {
                 meshes,
                 statics,
@@ -576,6 +580,7 @@ impl SceneBuilder {
                     labels,
                     color_bar: Some(self.color_bar()),
                     captions: Vec::new(),
+                    truck_points,
                 },
             };
         }
@@ -597,6 +602,7 @@ impl SceneBuilder {
         camera.eye = root * camera.eye;
         camera.target = root * camera.target;
         let shadow_centre = root * (framing.centre + Vec3::X * self.travel_m);
+        let truck_points = truck_points(&meshes);
         Scene {
             meshes,
             statics: Vec::new(),
@@ -609,6 +615,7 @@ impl SceneBuilder {
                 labels,
                 color_bar: Some(self.color_bar()),
                 captions: Vec::new(),
+                truck_points,
             },
         }
     }
@@ -813,6 +820,98 @@ impl SceneBuilder {
     }
 
     fn panel(&self, t_s: f64, r: &PoseResult, tipping: Option<&Tipping>) -> Vec<PanelLine> {
+        match self.settings.look.overlay.panel {
+            PanelMode::None => Vec::new(),
+            PanelMode::Compact => self.compact_panel(t_s, r, tipping),
+            PanelMode::Full => self.full_panel(t_s, r, tipping),
+        }
+    }
+
+    /// The margin line's colour: red at a rollover, amber under the threshold, else white.
+    fn margin_rgb(&self, r: &PoseResult) -> [u8; 3] {
+        if r.rollover {
+            ALARM_TEXT_SRGB
+        } else if r.stability.margin_m < self.settings.margin_threshold_m {
+            POLYGON_LOW_SRGB
+        } else {
+            [255, 255, 255]
+        }
+    }
+
+    /// Two short lines (time and stability margin; total rolling resistance and the deepest
+    /// sinkage), then a line for lifted wheels and the alarm and ghost lines when they apply.
+    fn compact_panel(&self, t_s: f64, r: &PoseResult, tipping: Option<&Tipping>) -> Vec<PanelLine> {
+        let line = |text: String, rgb: [u8; 3], bold: bool| PanelLine { text, rgb, bold };
+        let mut out = vec![line(
+            format!(
+                "t = {t_s:.2} s   stability margin {:+.3} m ({})",
+                r.stability.margin_m,
+                r.stability.tipping_edge.describe()
+            ),
+            self.margin_rgb(r),
+            true,
+        )];
+        let deepest = r
+            .wheels
+            .iter()
+            .filter(|w| w.in_contact)
+            .max_by(|a, b| a.tire.sinkage_m.total_cmp(&b.tire.sinkage_m));
+        out.push(line(
+            match deepest {
+                Some(w) => format!(
+                    "total R_x {:.2} kN   deepest sinkage {:.0} mm ({})",
+                    r.total_rolling_resistance_n / 1e3,
+                    w.tire.sinkage_m * 1e3,
+                    w.id.name()
+                ),
+                None => format!("total R_x {:.2} kN", r.total_rolling_resistance_n / 1e3),
+            },
+            [225, 228, 232],
+            false,
+        ));
+        let lifted: Vec<&str> = r
+            .wheels
+            .iter()
+            .filter(|w| !w.in_contact)
+            .map(|w| w.id.name())
+            .collect();
+        if !lifted.is_empty() {
+            out.push(line(
+                format!("lifted: {}", lifted.join(", ")),
+                LIFTED_TEXT_SRGB,
+                false,
+            ));
+        }
+        out.extend(self.alarm_lines(r, tipping));
+        out
+    }
+
+    /// The rollover line and the ghost's explanation, when they apply.
+    fn alarm_lines(&self, r: &PoseResult, tipping: Option<&Tipping>) -> Vec<PanelLine> {
+        let line = |text: String, rgb: [u8; 3], bold: bool| PanelLine { text, rgb, bold };
+        let mut out = Vec::new();
+        if r.rollover {
+            out.push(line(
+                "ROLLOVER: no static equilibrium".into(),
+                ALARM_TEXT_SRGB,
+                true,
+            ));
+        }
+        if let Some(tip) = tipping {
+            out.push(line(
+                format!(
+                    "blue ghost = illustration: tipping about the {} edge, {:.1}° past balance (not a dynamic simulation)",
+                    tip.edge,
+                    tip.angle_rad.to_degrees()
+                ),
+                GHOST_TEXT_SRGB,
+                false,
+            ));
+        }
+        out
+    }
+
+    fn full_panel(&self, t_s: f64, r: &PoseResult, tipping: Option<&Tipping>) -> Vec<PanelLine> {
         let line = |text: String, rgb: [u8; 3], bold: bool| PanelLine { text, rgb, bold };
         let p = &r.pose;
         let mut out = vec![
@@ -866,13 +965,7 @@ impl SceneBuilder {
                 r.stability.tipping_edge.describe(),
                 opt(r.stability.moment_ratio)
             ),
-            if r.rollover {
-                ALARM_TEXT_SRGB
-            } else if r.stability.margin_m < self.settings.margin_threshold_m {
-                POLYGON_LOW_SRGB
-            } else {
-                [255, 255, 255]
-            },
+            self.margin_rgb(r),
             false,
         ));
         out.push(line(
@@ -885,24 +978,7 @@ impl SceneBuilder {
             [255, 255, 255],
             false,
         ));
-        if r.rollover {
-            out.push(line(
-                "ROLLOVER: no static equilibrium".into(),
-                ALARM_TEXT_SRGB,
-                true,
-            ));
-        }
-        if let Some(tip) = tipping {
-            out.push(line(
-                format!(
-                    "blue ghost = illustration: tipping about the {} edge, {:.1}° past balance (not a dynamic simulation)",
-                    tip.edge,
-                    tip.angle_rad.to_degrees()
-                ),
-                GHOST_TEXT_SRGB,
-                false,
-            ));
-        }
+        out.extend(self.alarm_lines(r, tipping));
         out
     }
 
@@ -989,35 +1065,103 @@ fn add_solid(mesh: &mut Mesh, world_from_local: Affine3A, s: &Solid) {
     }
 }
 
-/// The soil patches: per wheel when standing, per side along the whole track when creeping.
-fn patch_rects(machine: &Machine, creeping: bool, travel_m: f32) -> Vec<Rect> {
+/// At most this many of the solids' vertices bound the truck on screen.
+const TRUCK_POINTS: usize = 768;
+
+/// A sample of the solid meshes' vertices (every k-th, at most [`TRUCK_POINTS`]) and their
+/// six extreme vertices along x, y and z: their projection bounds the truck and the boom.
+fn truck_points(meshes: &[Mesh]) -> Vec<Vec3> {
+    let v: Vec<Vec3> = meshes
+        .iter()
+        .filter(|m| m.layer == Layer::Solid)
+        .flat_map(|m| m.vertices.iter().map(|v| Vec3::from(v.position)))
+        .collect();
+    if v.is_empty() {
+        return v;
+    }
+    let step = v.len().div_ceil(TRUCK_POINTS).max(1);
+    let mut out: Vec<Vec3> = v.iter().step_by(step).copied().collect();
+    for axis in 0..3 {
+        let key = |p: &&Vec3| p[axis];
+        let lo = v.iter().min_by(|a, b| key(a).total_cmp(&key(b)));
+        let hi = v.iter().max_by(|a, b| key(a).total_cmp(&key(b)));
+        out.extend(lo.into_iter().chain(hi).copied());
+    }
+    out
+}
+
+/// The soil patches and the focus of each (where its grid is fine): per wheel when standing,
+/// per side along the whole track when creeping. Each reaches well past the rut's rim (1 m
+/// beyond the tire ahead and behind, 0.9 m beside it) so that the ground around stays flat.
+fn patch_rects(machine: &Machine, creeping: bool, travel_m: f32) -> Vec<(Rect, Rect)> {
     let rect_of = |ids: &[WheelId], extra_x: f32| {
-        let mut r = Rect {
+        let empty = Rect {
             x0: f32::INFINITY,
             y0: f32::INFINITY,
             x1: f32::NEG_INFINITY,
             y1: f32::NEG_INFINITY,
         };
+        let (mut r, mut f) = (empty, empty);
         for &id in ids {
             let c = machine.wheels[id.index()].contact_in_truck.as_vec2();
             let tire = machine.tire_of(id);
-            let hw = 0.5 * outer_width_m(tire) + 0.5;
-            let hl = 0.5 * tire.diameter_m as f32 + 0.6;
-            r.x0 = r.x0.min(c.x - hl);
-            r.x1 = r.x1.max(c.x + hl + extra_x);
-            r.y0 = r.y0.min(c.y - hw);
-            r.y1 = r.y1.max(c.y + hw);
+            let d = tire.diameter_m as f32;
+            let hw = 0.5 * outer_width_m(tire);
+            r.x0 = r.x0.min(c.x - 0.5 * d - 1.0);
+            r.x1 = r.x1.max(c.x + 0.5 * d + 1.0 + extra_x);
+            r.y0 = r.y0.min(c.y - hw - 0.9);
+            r.y1 = r.y1.max(c.y + hw + 0.9);
+            // The contact, its rim and the near part of the stain.
+            f.x0 = f.x0.min(c.x - 0.25 * d - 0.35);
+            f.x1 = f.x1.max(c.x + 0.25 * d + 0.35 + extra_x);
+            f.y0 = f.y0.min(c.y - hw - 0.3);
+            f.y1 = f.y1.max(c.y + hw + 0.3);
         }
-        r
+        (r, f)
     };
-    if creeping {
+    let mut rects: Vec<(Rect, Rect)> = if creeping {
         vec![
             rect_of(&[WheelId::FrontLeft, WheelId::RearLeft], travel_m),
             rect_of(&[WheelId::FrontRight, WheelId::RearRight], travel_m),
         ]
     } else {
         WheelId::ALL.iter().map(|&w| rect_of(&[w], 0.0)).collect()
+    };
+    // Neighbours that overlap share the overlap: each ends at its middle, across the axis
+    // along which their centres lie farther apart.
+    for a in 0..rects.len() {
+        for b in a + 1..rects.len() {
+            let (ra, rb) = (rects[a].0, rects[b].0);
+            if !(ra.x0 < rb.x1 && rb.x0 < ra.x1 && ra.y0 < rb.y1 && rb.y0 < ra.y1) {
+                continue;
+            }
+            let dx = 0.5 * ((rb.x0 + rb.x1) - (ra.x0 + ra.x1));
+            let dy = 0.5 * ((rb.y0 + rb.y1) - (ra.y0 + ra.y1));
+            // `lo` is the one at the smaller coordinate along that axis.
+            let along_x = dx.abs() >= dy.abs();
+            let (lo, hi) = if (along_x && dx < 0.0) || (!along_x && dy < 0.0) {
+                (b, a)
+            } else {
+                (a, b)
+            };
+            if along_x {
+                let m = 0.5 * (rects[hi].0.x0 + rects[lo].0.x1);
+                rects[lo].0.x1 = m;
+                rects[hi].0.x0 = m;
+            } else {
+                let m = 0.5 * (rects[hi].0.y0 + rects[lo].0.y1);
+                rects[lo].0.y1 = m;
+                rects[hi].0.y0 = m;
+            }
+        }
     }
+    for (r, f) in &mut rects {
+        f.x0 = f.x0.clamp(r.x0, r.x1);
+        f.x1 = f.x1.clamp(r.x0, r.x1);
+        f.y0 = f.y0.clamp(r.y0, r.y1);
+        f.y1 = f.y1.clamp(r.y0, r.y1);
+    }
+    rects
 }
 
 /// Least-squares plane z = a + b x + c y through the points; fewer than three give a level

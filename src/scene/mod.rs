@@ -62,12 +62,17 @@ impl Look {
 
 /// How the overlays (colour legend, text panel, labels) are drawn.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct OverlayLook {}
+pub struct OverlayLook {
+    /// How much of the text panel a frame shows (`render.panel`).
+    pub panel: crate::scenario::PanelMode,
+}
 
 impl OverlayLook {
     /// The overlay look of `[render]`.
-    pub fn from_render(_render: &RenderSettings) -> Self {
-        Self {}
+    pub fn from_render(render: &RenderSettings) -> Self {
+        Self {
+            panel: render.panel(),
+        }
     }
 }
 
@@ -118,6 +123,9 @@ pub struct Overlay {
     pub color_bar: Option<ColorBar>,
     /// Captions shown on this frame, laid out ([`captions::CaptionTrack::at`]).
     pub captions: Vec<captions::TimedCaption>,
+    /// World points whose projection bounds the truck and the boom on screen (a sample of the
+    /// solids' vertices and their extremes): the legend keeps clear of them.
+    pub truck_points: Vec<Vec3>,
 }
 
 /// A sun for the shadow map and the sky colours.
@@ -130,6 +138,12 @@ pub struct Lighting {
     pub sky_zenith: [f32; 3],
     pub sky_horizon: [f32; 3],
     pub ground_bounce: [f32; 3],
+    /// Strength of the ground's procedural soil texture: 0 flat colour, 1 full (a brightness
+    /// variation of about +-25 % at most, faded with distance).
+    pub ground_texture: f32,
+    /// Horizontal distance from the eye (m) at which the ground has faded fully into the
+    /// horizon colour (the haze starts at 15 m).
+    pub haze_far_m: f32,
 }
 
 impl Default for Lighting {
@@ -140,6 +154,8 @@ impl Default for Lighting {
             sky_zenith: [0.50, 0.58, 0.70],
             sky_horizon: [0.80, 0.82, 0.84],
             ground_bounce: [0.22, 0.20, 0.18],
+            ground_texture: 1.0,
+            haze_far_m: 140.0,
         }
     }
 }

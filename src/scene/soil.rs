@@ -10,13 +10,52 @@ use super::mesh::{Material, Mesh};
 use crate::scenario::settings::RenderSettings;
 
 /// How the ground and the soil patches are drawn.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct GroundLook {}
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundLook {
+    /// Strength of the ground's procedural soil texture, 0 (flat colour) to 1.
+    pub texture: f32,
+    /// Whether the soil patches show the display-only rim bulge ([`Patch::press`]).
+    pub rim: bool,
+}
+
+impl Default for GroundLook {
+    fn default() -> Self {
+        Self {
+            texture: 1.0,
+            rim: true,
+        }
+    }
+}
 
 impl GroundLook {
-    /// The ground look of `[render]`.
+    /// The ground look of `[render]` (no keys of its own yet: the defaults).
     pub fn from_render(_render: &RenderSettings) -> Self {
-        Self {}
+        Self::default()
+    }
+}
+
+/// The ground colour (sRGB) of a soil by its name (`[soil]`'s preset or own name), from words
+/// in it: snow, clay (before loam: "clayey loam" reads as clay), loam, sand, peat, gravel;
+/// anything else (the reference "medium-mineral" soil) a mid brown. Sand, clay, peat and
+/// gravel take the route renders' palette entries of the same name
+/// ([`super::terrain::SOIL_PALETTE_SRGB`]), so that a soil looks alike in both.
+pub fn soil_srgb(name: &str) -> [u8; 3] {
+    let n = name.to_ascii_lowercase();
+    let palette = &super::terrain::SOIL_PALETTE_SRGB;
+    if n.contains("snow") {
+        [222, 226, 232]
+    } else if n.contains("clay") {
+        palette[2]
+    } else if n.contains("loam") {
+        [146, 116, 84]
+    } else if n.contains("sand") {
+        palette[1]
+    } else if n.contains("peat") {
+        palette[6]
+    } else if n.contains("gravel") {
+        palette[7]
+    } else {
+        [150, 126, 98]
     }
 }
 
@@ -50,67 +89,158 @@ impl Rect {
     }
 }
 
-/// A heightfield over one rectangle: depth below the ground plane and stain at each vertex.
+/// A heightfield over one rectangle: depth below the ground plane, the display-only rim rise
+/// and the stain at each vertex of a grid that is fine over a focus rectangle (where the
+/// wheels press) and coarser towards the patch's edges.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Patch {
     pub rect: Rect,
-    nx: usize,
-    ny: usize,
+    xs: Vec<f32>,
+    ys: Vec<f32>,
     depth_m: Vec<f32>,
+    rise_m: Vec<f32>,
     stain: Vec<f32>,
     value_si: Vec<f32>,
+    rim: bool,
 }
 
-/// Grid spacing across and along the track (m).
-const SPACING_Y_M: f32 = 0.035;
-const SPACING_X_M: f32 = 0.06;
+/// Grid spacing across and along the track inside the focus (m).
+const FINE_Y_M: f32 = 0.03;
+const FINE_X_M: f32 = 0.05;
+/// The coarsest spacing, towards the patch's edges (m), and the growth of one step to the next.
+const COARSE_M: f32 = 0.16;
+const GROWTH: f32 = 1.35;
 /// At most this many vertices along one patch; longer tracks get a coarser grid.
 const MAX_NX: usize = 2400;
 /// Fore-aft reach of the stain beyond the contact patch (m).
 const HALO_LENGTH_M: f32 = 0.55;
+/// The rim bulge holds this share of the rut's volume (the rest: compaction), at most
+/// [`RIM_MAX_OF_SINKAGE`] of the sinkage high.
+const RIM_VOLUME_SHARE: f32 = 0.5;
+const RIM_MAX_OF_SINKAGE: f32 = 0.4;
+
+/// Grid lines over `[a0, a1]`: `fine` apart over `[f0, f1]`, growing by [`GROWTH`] per step
+/// up to [`COARSE_M`] outside it; the ends and the focus ends are lines.
+fn graded(a0: f32, a1: f32, f0: f32, f1: f32, fine: f32) -> Vec<f32> {
+    let (f0, f1) = (f0.clamp(a0, a1), f1.clamp(a0, a1));
+    let n = ((f1 - f0) / fine).ceil().max(1.0) as usize;
+    let mut inner: Vec<f32> = (0..=n)
+        .map(|i| f0 + (f1 - f0) * i as f32 / n as f32)
+        .collect();
+    let outward = |from: f32, to: f32| {
+        let mut out = Vec::new();
+        let (mut at, mut step) = (from, fine);
+        let dir = (to - from).signum();
+        loop {
+            step = (step * GROWTH).min(COARSE_M.max(fine));
+            let next = at + dir * step;
+            // The last step takes the rest when less than one and a half steps remain.
+            if (to - next) * dir < 0.5 * step {
+                out.push(to);
+                break;
+            }
+            out.push(next);
+            at = next;
+        }
+        out
+    };
+    let mut xs: Vec<f32> = if f0 > a0 {
+        outward(f0, a0).into_iter().rev().collect()
+    } else {
+        Vec::new()
+    };
+    xs.append(&mut inner);
+    if f1 < a1 {
+        xs.extend(outward(f1, a1));
+    }
+    xs.dedup();
+    xs
+}
 
 impl Patch {
-    pub fn new(rect: Rect) -> Self {
-        let len = rect.x1 - rect.x0;
-        let nx = ((len / SPACING_X_M).ceil() as usize).clamp(2, MAX_NX) + 1;
-        let ny = (((rect.y1 - rect.y0) / SPACING_Y_M).ceil() as usize).max(2) + 1;
+    /// A patch over `rect`, fine over `focus` (where the wheels press), with the rim bulge.
+    pub fn new(rect: Rect, focus: Rect) -> Self {
+        let mut xs = graded(rect.x0, rect.x1, focus.x0, focus.x1, FINE_X_M);
+        if xs.len() > MAX_NX {
+            let n = MAX_NX - 1;
+            xs = (0..=n)
+                .map(|i| rect.x0 + (rect.x1 - rect.x0) * i as f32 / n as f32)
+                .collect();
+        }
+        let ys = graded(rect.y0, rect.y1, focus.y0, focus.y1, FINE_Y_M);
+        let n = xs.len() * ys.len();
         Self {
             rect,
-            nx,
-            ny,
-            depth_m: vec![0.0; nx * ny],
-            stain: vec![0.0; nx * ny],
-            value_si: vec![0.0; nx * ny],
+            xs,
+            ys,
+            depth_m: vec![0.0; n],
+            rise_m: vec![0.0; n],
+            stain: vec![0.0; n],
+            value_si: vec![0.0; n],
+            rim: true,
         }
     }
 
-    fn x(&self, i: usize) -> f32 {
-        self.rect.x0 + (self.rect.x1 - self.rect.x0) * i as f32 / (self.nx - 1) as f32
+    /// The same patch without the rim bulge (the rut alone).
+    pub fn without_rim(mut self) -> Self {
+        self.rim = false;
+        self
     }
 
-    fn y(&self, j: usize) -> f32 {
-        self.rect.y0 + (self.rect.y1 - self.rect.y0) * j as f32 / (self.ny - 1) as f32
+    fn nx(&self) -> usize {
+        self.xs.len()
+    }
+
+    /// Vertices of the patch's grid.
+    pub fn vertex_count(&self) -> usize {
+        self.xs.len() * self.ys.len()
     }
 
     pub fn clear(&mut self) {
         self.depth_m.fill(0.0);
+        self.rise_m.fill(0.0);
         self.stain.fill(0.0);
+    }
+
+    fn nearest(&self, x: f32, y: f32) -> Option<usize> {
+        if !self.rect.contains(x, y) {
+            return None;
+        }
+        let near = |v: &[f32], a: f32| {
+            let i = v.partition_point(|&p| p < a).min(v.len() - 1);
+            if i > 0 && (a - v[i - 1]).abs() < (v[i] - a).abs() {
+                i - 1
+            } else {
+                i
+            }
+        };
+        Some(near(&self.ys, y) * self.nx() + near(&self.xs, x))
     }
 
     /// Depth (m, positive down) at the grid vertex nearest `(x, y)`, 0 outside.
     pub fn depth_at(&self, x: f32, y: f32) -> f32 {
-        if !self.rect.contains(x, y) {
-            return 0.0;
-        }
-        let fi = (x - self.rect.x0) / (self.rect.x1 - self.rect.x0) * (self.nx - 1) as f32;
-        let fj = (y - self.rect.y0) / (self.rect.y1 - self.rect.y0) * (self.ny - 1) as f32;
-        self.depth_m[fj.round() as usize * self.nx + fi.round() as usize]
+        self.nearest(x, y).map_or(0.0, |k| self.depth_m[k])
+    }
+
+    /// Drawn height above the undisturbed ground (m: the rim's rise minus the rut's depth) at
+    /// the grid vertex nearest `(x, y)`, 0 outside.
+    pub fn height_at(&self, x: f32, y: f32) -> f32 {
+        self.nearest(x, y)
+            .map_or(0.0, |k| self.rise_m[k] - self.depth_m[k])
     }
 
     /// Presses `imp` into the patch, keeping the deeper of old and new at every vertex.
+    ///
+    /// Display only, from the computed sinkage: a rim bulge around the contact, a ring of
+    /// width `0.06 + 1.5 s` just outside the rut's edge holding [`RIM_VOLUME_SHARE`] of the
+    /// rut's volume `L W s` (capped at [`RIM_MAX_OF_SINKAGE`] of `s`), like soil pushed aside.
+    /// A rut pressed later over a rim flattens it; a rim never fills an older rut.
     pub fn press(&mut self, imp: &Imprint) {
-        let hl = 0.5 * imp.length_m + HALO_LENGTH_M;
-        let hw = imp.halo_half_width_m;
+        let edge = 0.03 + 0.5 * imp.sinkage_m;
+        let rim_w = 0.06 + 1.5 * imp.sinkage_m;
+        let rim_reach = edge + rim_w;
+        let hl = (0.5 * imp.length_m + HALO_LENGTH_M).max(0.5 * imp.length_m + rim_reach);
+        let hw = imp.halo_half_width_m.max(0.5 * imp.width_m + rim_reach);
         if imp.centre_x_m + hl < self.rect.x0
             || imp.centre_x_m - hl > self.rect.x1
             || imp.centre_y_m + hw < self.rect.y0
@@ -118,45 +248,71 @@ impl Patch {
         {
             return;
         }
-        let edge = 0.03 + 0.5 * imp.sinkage_m;
-        for j in 0..self.ny {
-            let dy = (self.y(j) - imp.centre_y_m).abs();
+        let (l, w, s) = (imp.length_m, imp.width_m, imp.sinkage_m);
+        // The ring's profile (4u(1-u))^2 over u in 0..1 averages 8/15.
+        let perimeter = 2.0 * (l + w) + std::f32::consts::PI * (edge + rim_w);
+        let rim_h = if self.rim && s > 0.0 {
+            (RIM_VOLUME_SHARE * l * w * s / (perimeter * rim_w * 8.0 / 15.0))
+                .min(RIM_MAX_OF_SINKAGE * s)
+        } else {
+            0.0
+        };
+        let nx = self.nx();
+        for j in 0..self.ys.len() {
+            let dy = (self.ys[j] - imp.centre_y_m).abs();
             if dy > hw {
                 continue;
             }
-            for i in 0..self.nx {
-                let dx = (self.x(i) - imp.centre_x_m).abs();
+            for i in 0..nx {
+                let dx = (self.xs[i] - imp.centre_x_m).abs();
                 if dx > hl {
                     continue;
                 }
-                let k = j * self.nx + i;
-                let ex = (dx - 0.5 * imp.length_m).max(0.0);
-                let ey = (dy - 0.5 * imp.width_m).max(0.0);
+                let k = j * nx + i;
+                let ex = (dx - 0.5 * l).max(0.0);
+                let ey = (dy - 0.5 * w).max(0.0);
                 let r = (ex * ex + ey * ey).sqrt();
-                let depth = imp.sinkage_m * smooth(1.0 - r / edge);
-                let stain = smooth((hl - dx) / HALO_LENGTH_M).min(smooth((hw - dy) / 0.12));
+                let depth = s * smooth(1.0 - r / edge);
                 if depth > self.depth_m[k] {
                     self.depth_m[k] = depth;
                 }
-                if stain >= self.stain[k] {
-                    self.stain[k] = stain;
-                    self.value_si[k] = imp.value_si;
+                if s > 0.0 {
+                    let u = (r - 0.5 * edge) / (rim_reach - 0.5 * edge);
+                    let ring = if (0.0..1.0).contains(&u) {
+                        let b = 4.0 * u * (1.0 - u);
+                        b * b
+                    } else {
+                        0.0
+                    };
+                    let flatten = 1.0 - smooth(depth / (0.5 * s));
+                    let keep = 1.0 - smooth(self.depth_m[k] / (0.5 * s));
+                    self.rise_m[k] = (self.rise_m[k] * flatten).max(rim_h * ring * keep);
+                }
+                if dx <= 0.5 * imp.length_m + HALO_LENGTH_M && dy <= imp.halo_half_width_m {
+                    let stain = smooth((0.5 * imp.length_m + HALO_LENGTH_M - dx) / HALO_LENGTH_M)
+                        .min(smooth((imp.halo_half_width_m - dy) / 0.12));
+                    if stain >= self.stain[k] {
+                        self.stain[k] = stain;
+                        self.value_si[k] = imp.value_si;
+                    }
                 }
             }
         }
     }
 
-    /// The patch as a lit mesh; `stain_rgb` maps a value to its linear colour.
+    /// The patch as a ground mesh (lit, textured less where stained); `stain_rgb` maps a value
+    /// to its linear colour. Normals come from the height field (smooth shading).
     pub fn mesh(&self, soil_rgb: [f32; 3], stain_rgb: &dyn Fn(f32) -> [f32; 3], mesh: &mut Mesh) {
         let base = mesh.vertices.len() as u32;
-        let at = |i: usize, j: usize| self.depth_m[j * self.nx + i];
-        for j in 0..self.ny {
-            for i in 0..self.nx {
-                let k = j * self.nx + i;
-                let (il, ir) = (i.saturating_sub(1), (i + 1).min(self.nx - 1));
-                let (jl, jr) = (j.saturating_sub(1), (j + 1).min(self.ny - 1));
-                let dzdx = -(at(ir, j) - at(il, j)) / (self.x(ir) - self.x(il));
-                let dzdy = -(at(i, jr) - at(i, jl)) / (self.y(jr) - self.y(jl));
+        let (nx, ny) = (self.nx(), self.ys.len());
+        let at = |i: usize, j: usize| self.rise_m[j * nx + i] - self.depth_m[j * nx + i];
+        for j in 0..ny {
+            for i in 0..nx {
+                let k = j * nx + i;
+                let (il, ir) = (i.saturating_sub(1), (i + 1).min(nx - 1));
+                let (jl, jr) = (j.saturating_sub(1), (j + 1).min(ny - 1));
+                let dzdx = (at(ir, j) - at(il, j)) / (self.xs[ir] - self.xs[il]);
+                let dzdy = (at(i, jr) - at(i, jl)) / (self.ys[jr] - self.ys[jl]);
                 let n = Vec3::new(-dzdx, -dzdy, 1.0).normalize();
                 let s = self.stain[k];
                 let c = if s > 0.0 {
@@ -167,16 +323,18 @@ impl Patch {
                 };
                 // Compacted soil reads darker the deeper it is pressed.
                 let dark = 1.0 - (2.5 * self.depth_m[k]).min(0.35);
-                mesh.push_vertex(
-                    Vec3::new(self.x(i), self.y(j), -self.depth_m[k]),
+                let v = mesh.push_vertex(
+                    Vec3::new(self.xs[i], self.ys[j], at(i, j)),
                     n,
                     c.map(|v| v * dark),
-                    Material::Lit,
+                    Material::Ground,
                 );
+                // Material 2 + 0.4 s: the shader textures stained soil less.
+                mesh.vertices[v as usize].color[3] = Material::Ground.code() + 0.4 * s;
             }
         }
-        let nx = self.nx as u32;
-        for j in 0..self.ny as u32 - 1 {
+        let nx = nx as u32;
+        for j in 0..ny as u32 - 1 {
             for i in 0..nx - 1 {
                 let a = base + j * nx + i;
                 mesh.indices
@@ -242,12 +400,13 @@ mod tests {
     }
 
     fn patch() -> Patch {
-        Patch::new(Rect {
+        let r = Rect {
             x0: -1.0,
             y0: -0.4,
             x1: 3.0,
             y1: 0.4,
-        })
+        };
+        Patch::new(r, r)
     }
 
     #[test]
@@ -273,6 +432,130 @@ mod tests {
         // A later, shallower pass does not fill the rut back in.
         p.press(&imprint(1.0, 0.02));
         assert!((p.depth_at(1.0, 0.0) - 0.09).abs() < 1e-6);
+    }
+
+    fn luminance(c: [f32; 4]) -> f32 {
+        0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+    }
+
+    /// The vertex of `m` nearest `(x, y)` in plan.
+    fn vertex_near(m: &Mesh, x: f32, y: f32) -> crate::scene::Vertex {
+        *m.vertices
+            .iter()
+            .min_by(|a, b| {
+                let d = |v: &crate::scene::Vertex| {
+                    (v.position[0] - x).powi(2) + (v.position[1] - y).powi(2)
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap()
+    }
+
+    #[test]
+    fn a_rut_is_lower_and_darker_and_its_rim_higher_than_the_undisturbed_soil() {
+        let soil = [0.3, 0.25, 0.2];
+        let s = 0.08;
+        let mut p = patch();
+        p.press(&imprint(0.0, s));
+        let mut m = Mesh::new(Layer::Ground);
+        // The stain in the soil's own colour: only the pressing changes the colour.
+        p.mesh(soil, &|_| soil, &mut m);
+        let rut = vertex_near(&m, 0.0, 0.0);
+        let far = vertex_near(&m, 2.5, 0.3);
+        assert!(
+            (rut.position[2] + s).abs() < 1e-4,
+            "rut z {}",
+            rut.position[2]
+        );
+        assert_eq!(far.position[2], 0.0);
+        assert!(
+            luminance(rut.color) < 0.9 * luminance(far.color),
+            "rut {:?} vs undisturbed {:?}",
+            rut.color,
+            far.color
+        );
+        // The rim: above the undisturbed ground, outside the contact (0.3 m x 0.2 m).
+        let top = m
+            .vertices
+            .iter()
+            .max_by(|a, b| a.position[2].total_cmp(&b.position[2]))
+            .unwrap();
+        assert!(top.position[2] > 0.005, "rim height {}", top.position[2]);
+        assert!(top.position[2] <= RIM_MAX_OF_SINKAGE * s + 1e-6);
+        assert!(
+            top.position[0].abs() > 0.15 || top.position[1].abs() > 0.1,
+            "the rim is outside the contact: {:?}",
+            top.position
+        );
+        // Ahead of the contact, just past the rut's edge, the ground is raised.
+        assert!(p.height_at(0.15 + 0.03 + 0.04 + 0.06, 0.0) > 0.0);
+        // Without the rim the patch never rises above the ground.
+        let mut flat = patch().without_rim();
+        flat.press(&imprint(0.0, s));
+        let mut m = Mesh::new(Layer::Ground);
+        flat.mesh(soil, &|_| soil, &mut m);
+        assert!(m.vertices.iter().all(|v| v.position[2] <= 0.0));
+    }
+
+    #[test]
+    fn a_later_rut_flattens_a_rim_and_a_rim_never_fills_an_older_rut() {
+        let s = 0.06;
+        let mut p = patch();
+        p.press(&imprint(0.0, s));
+        let rim_x = (0..50)
+            .map(|i| i as f32 * 0.01)
+            .max_by(|a, b| p.height_at(*a, 0.0).total_cmp(&p.height_at(*b, 0.0)))
+            .unwrap();
+        assert!(p.height_at(rim_x, 0.0) > 0.0);
+        // The wheel moves on by 0.3 m: its contact covers the old front rim.
+        p.press(&imprint(0.3, s));
+        assert!(p.height_at(rim_x, 0.0) < 0.0, "{}", p.height_at(rim_x, 0.0));
+        // A shallower imprint behind the first: its rim does not fill the first rut.
+        let mut q = patch();
+        q.press(&imprint(0.0, s));
+        q.press(&imprint(-0.4, 0.5 * s));
+        assert!(
+            (q.height_at(0.0, 0.0) + s).abs() < 1e-6,
+            "{}",
+            q.height_at(0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn the_grid_is_fine_over_the_focus_and_coarser_outside() {
+        let xs = graded(-2.0, 3.0, -0.5, 0.5, 0.05);
+        assert_eq!(xs[0], -2.0);
+        assert_eq!(*xs.last().unwrap(), 3.0);
+        assert!(xs.windows(2).all(|w| w[1] > w[0]));
+        for w in xs.windows(2) {
+            let mid = 0.5 * (w[0] + w[1]);
+            let step = w[1] - w[0];
+            if (-0.5..=0.5).contains(&mid) {
+                assert!(step <= 0.05 + 1e-5, "fine step {step} at {mid}");
+            } else {
+                assert!(step <= 1.5 * COARSE_M + 1e-5, "coarse step {step} at {mid}");
+            }
+        }
+        // Far fewer lines than a fine grid over the whole span.
+        assert!(
+            xs.len() < 5.0f32.div_euclid(0.05) as usize / 2,
+            "{}",
+            xs.len()
+        );
+    }
+
+    #[test]
+    fn soils_have_their_own_colours_sand_lighter_than_clay() {
+        let lum = |c: [u8; 3]| 0.2126 * c[0] as f32 + 0.7152 * c[1] as f32 + 0.0722 * c[2] as f32;
+        assert!(lum(soil_srgb("dry-sand")) > lum(soil_srgb("heavy-clay-25")) + 30.0);
+        assert_eq!(soil_srgb("clayey-soil-38"), soil_srgb("lean-clay-22"));
+        assert_ne!(soil_srgb("sandy-loam-15"), soil_srgb("dry-sand"));
+        assert_ne!(soil_srgb("medium-mineral"), soil_srgb("dry-sand"));
+        // The route renders' palette names the same colours.
+        assert_eq!(
+            soil_srgb("Dry Sand"),
+            super::super::terrain::SOIL_PALETTE_SRGB[1]
+        );
     }
 
     #[test]
