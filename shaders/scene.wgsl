@@ -30,15 +30,12 @@ fn sun_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
     if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
         return 1.0;
     }
-    // Two bilinear comparison taps a texel apart diagonally, each a 2x2 PCF kernel: together
-    // an edge ramp about two texels wide. Four taps (a 4x4 box) look softer still, but the
-    // comparison taps are the dearest part of the shading on a software rasteriser
-    // (docs/rendering.md, "Speed").
+    // One bilinear comparison tap: a 2x2 PCF kernel whose edge ramps over one texel (a 1024^2
+    // map: about 1.7 cm for the paper preset). A second tap softened it to two texels but cost
+    // 25-30 ms of CPU a frame on lavapipe, which shades every sample at MSAA 4 (docs/rendering.md,
+    // "Speed"); a coarser map buys the softness instead.
     let depth = ndc.z - 0.0015;
-    let o = vec2<f32>(0.5, 0.5) * globals.params.x;
-    let a = textureSampleCompareLevel(shadow_map, shadow_sampler, uv - o, depth);
-    let b = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
-    return 0.5 * (a + b);
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, depth);
 }
 
 // A cheap lattice hash (no trigonometry) in [0, 1).
@@ -60,18 +57,22 @@ fn value_noise(p: vec2<f32>) -> f32 {
     return 2.0 * mix(mix(a, b, u.x), mix(c, d, u.x), u.y) - 1.0;
 }
 
-// Brightness factor of the soil texture at a ground point: three octaves (drifts of 7 m,
-// patches of 1.6 m, clods of 0.3 m), each faded out where a pixel covers more than about half
-// its cell (no shimmer), and all of it faded with distance.
+// Brightness factor of the soil texture at a ground point: two octaves of value noise (drifts
+// of 5 m, clods of 0.45 m), the fine one faded out where a pixel covers more than about a third
+// of its cell (no shimmer) and skipped where it is gone, all of it faded with distance.
 fn soil_texture(world: vec3<f32>, dist_m: f32) -> f32 {
     let p = world.xy;
     let footprint = max(length(fwidth(p)), 1e-4);
-    let big = 0.10 * value_noise(p * (1.0 / 7.0) + vec2<f32>(17.0, 3.0));
-    let mid = 0.08 * value_noise(p * (1.0 / 1.6)) * clamp(1.2 - footprint / 0.8, 0.0, 1.0);
-    let fine = 0.06 * value_noise(p * (1.0 / 0.3) + vec2<f32>(5.0, 11.0))
-        * clamp(1.2 - footprint / 0.15, 0.0, 1.0);
     let fade = clamp(1.0 - dist_m / 90.0, 0.0, 1.0);
-    return 1.0 + (big + mid + fine) * fade;
+    if (fade <= 0.0) {
+        return 1.0;
+    }
+    var sum = 0.12 * value_noise(p * (1.0 / 5.0) + vec2<f32>(17.0, 3.0));
+    let w_fine = clamp(1.25 - footprint / 0.2, 0.0, 1.0);
+    if (w_fine > 0.0) {
+        sum += 0.09 * w_fine * value_noise(p * (1.0 / 0.45) + vec2<f32>(5.0, 11.0));
+    }
+    return 1.0 + sum * fade;
 }
 
 // How much of the horizon colour a ground point at this horizontal distance takes.

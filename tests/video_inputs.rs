@@ -646,7 +646,7 @@ fn a_rendered_frame_carries_its_caption_strip() {
             if captioned {
                 t.insert(
                     "captions".into(),
-                    toml::Value::Array(vec![caption(0.0, 1.0, "boom up", "lower_left")]),
+                    toml::Value::Array(vec![caption(0.0, 1.0, "boom up", "lower_centre")]),
                 );
             }
         })
@@ -674,7 +674,9 @@ fn a_rendered_frame_carries_its_caption_strip() {
     };
     let with = frame(true, "captioned").unwrap();
     let fonts = Fonts::load().unwrap();
-    let c = shown("boom up", CaptionPosition::LowerLeft, 0);
+    // Lower centre: the colour legend takes a lower corner of the plain frame (the one clear of
+    // the truck), and moves away from a caption there, so a corner would not compare.
+    let c = shown("boom up", CaptionPosition::LowerCentre, 0);
     let ([x, y, sw, sh], _, _) = text::caption_rect(&fonts, 320.0, 240.0, 320.0, &c);
     // The strip's padding: darkened to at most the strip blended on white.
     let ceiling =

@@ -158,7 +158,7 @@ pub struct Targets {
     padded_row_bytes: u32,
 }
 
-pub const SHADOW_SIZE_PX: u32 = 1536;
+pub const SHADOW_SIZE_PX: u32 = 1024;
 
 impl Targets {
     pub fn new(device: &wgpu::Device, width: u32, height: u32, msaa: u32) -> Self {
