@@ -143,8 +143,8 @@ fn the_ground_colour_follows_the_soil() {
         let img = r.render_3d(&ground_scene(&m)).unwrap();
         let mut s = [0f64; 3];
         for p in img.pixels() {
-            for k in 0..3 {
-                s[k] += p.0[k] as f64;
+            for (acc, v) in s.iter_mut().zip(p.0) {
+                *acc += v as f64;
             }
         }
         s.map(|v| v / (W * H) as f64)

@@ -1,7 +1,9 @@
 //! The 2D overlay, drawn on the CPU into the read-back frame: the text panel, labels pinned to
-//! world points, the event banner under the panel, the colour bar, the captions (lower-thirds,
-//! [`draw_captions`]) and the title and end cards ([`draw_card`]). Glyphs are rasterised with ab_glyph from the embedded
-//! DejaVu fonts, so the text is the same on every adapter.
+//! world points (laid out so that none overlaps another, [`layout_labels`]), the event banner
+//! under the panel, the colour legend in a free corner ([`place_legend`]; where everything goes:
+//! [`layout_overlay`]), the captions (lower-thirds, [`draw_captions`]) and the title and end
+//! cards ([`draw_card`]). Glyphs are rasterised with ab_glyph from the embedded DejaVu fonts, so
+//! the text is the same on every adapter.
 
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use image::RgbaImage;

@@ -11,7 +11,7 @@ pub enum Material {
     Lit,
     /// Flat colour, for overlays that must read the same everywhere.
     Unlit,
-    /// Lit, with a faint metre grid (the ground).
+    /// Lit, with the shader's soil texture and horizon haze (the ground).
     Ground,
     /// Flat colour, drawn almost opaque even where solids hide it (a rollover's polygon).
     Alarm,
