@@ -270,6 +270,9 @@ fn a_misspelt_panel_is_refused_naming_the_field() {
     let e = boomsim::scenario::load("paper-fig4", &sets)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("render.panel") || e.contains("panel"), "{e}");
-    assert!(e.contains("compact"), "the allowed values are named: {e}");
+    assert!(e.contains("render.panel"), "{e}");
+    assert!(
+        e.contains("full") && e.contains("compact") && e.contains("none"),
+        "the allowed values are named: {e}"
+    );
 }
