@@ -26,7 +26,8 @@ use crate::physics::{Machine, Pose, PoseVar};
 use build::{Check, FieldIssue};
 use ranges::{num, tame, MAX_FILE_BYTES};
 pub use settings::{
-    CameraFrame, CameraPreset, CameraSettings, ColorBy, Colormap, RenderSettings, SafetySettings,
+    CameraFrame, CameraPreset, CameraSettings, ColorBy, Colormap, PanelMode, RenderSettings,
+    SafetySettings,
 };
 use spec::{AnimationSpec, ScenarioSpec};
 

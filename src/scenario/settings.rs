@@ -93,6 +93,26 @@ pub enum ColorBy {
     GroundPressurePa,
 }
 
+/// How much of the per-wheel text panel a frame shows (`render.panel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PanelMode {
+    /// The time, the pose, a row per wheel and the margins.
+    Full,
+    /// Two short lines: time and stability margin; total rolling resistance and the deepest
+    /// sinkage (with lifted wheels and alarms on lines of their own).
+    #[default]
+    Compact,
+    /// No panel (the event banner still shows).
+    None,
+}
+
+impl PanelMode {
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// The colour maps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -202,6 +222,7 @@ pub struct RenderSettings {
     colormap: Colormap,
     color_range: Option<[f64; 2]>,
     truck: TruckDrawing,
+    panel: PanelMode,
 }
 
 impl RenderSettings {
@@ -246,6 +267,11 @@ impl RenderSettings {
     /// `render.truck`: shaped (default) or the plain boxes.
     pub fn truck(&self) -> TruckDrawing {
         self.truck
+    }
+
+    /// How much of the text panel a frame shows (`render.panel`, default compact).
+    pub fn panel(&self) -> PanelMode {
+        self.panel
     }
 }
 
@@ -383,6 +409,7 @@ fn from_spec(r: &RenderSpec) -> RenderSettings {
         colormap: r.colormap,
         color_range: r.color_range,
         truck: r.truck,
+        panel: r.panel,
     }
 }
 

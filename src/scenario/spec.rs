@@ -540,6 +540,12 @@ pub struct RenderSpec {
     /// `shaped` (default: cab, windows, tires with tread) or `boxes` (the mass model's boxes).
     #[serde(default, skip_serializing_if = "is_default")]
     pub truck: super::settings::TruckDrawing,
+    /// The text panel: "full", "compact" (default) or "none".
+    #[serde(
+        default,
+        skip_serializing_if = "super::settings::PanelMode::is_default"
+    )]
+    pub panel: super::settings::PanelMode,
 }
 
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {
@@ -574,6 +580,7 @@ impl Default for RenderSpec {
             title_card: None,
             end_card: None,
             truck: Default::default(),
+            panel: Default::default(),
         }
     }
 }
