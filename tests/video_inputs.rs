@@ -678,21 +678,26 @@ fn a_rendered_frame_carries_its_caption_strip() {
     // the truck), and moves away from a caption there, so a corner would not compare.
     let c = shown("boom up", CaptionPosition::LowerCentre, 0);
     let ([x, y, sw, sh], _, _) = text::caption_rect(&fonts, 320.0, 240.0, 320.0, &c);
-    // The strip's padding: darkened to at most the strip blended on white.
-    let ceiling =
-        255.0 * (1.0 - text::CAPTION_STRIP_ALPHA) + 18.0 * text::CAPTION_STRIP_ALPHA + 1.0;
+    // The strip's padding (no text there): the plain frame's pixel with the strip blended over
+    // it at its alpha, whatever the scene shows there; and visibly darker than without it.
+    let a = text::CAPTION_STRIP_ALPHA;
+    let mut darkened = 0.0f32;
     for (px, py) in [(x + 1.0, y + 1.0), (x + sw - 2.0, y + sh - 2.0)] {
         let p = with.get_pixel(px as u32, py as u32).0;
-        assert!(
-            p[..3].iter().all(|&v| (v as f32) <= ceiling),
-            "strip at ({px}, {py}): {p:?}"
-        );
         let q = plain.get_pixel(px as u32, py as u32).0;
-        assert!(
-            q[..3].iter().any(|&v| (v as f32) > ceiling),
-            "the frame without the caption is lighter there: {q:?}"
-        );
+        for k in 0..3 {
+            let expected = q[k] as f32 * (1.0 - a) + text::CAPTION_STRIP_SRGB[k] as f32 * a;
+            assert!(
+                (p[k] as f32 - expected).abs() <= 1.5,
+                "strip at ({px}, {py}): {p:?}, frame without it {q:?}, channel {k} expected {expected}"
+            );
+            darkened = darkened.max(q[k] as f32 - p[k] as f32);
+        }
     }
+    assert!(
+        darkened >= 8.0,
+        "the strip darkens the frame by {darkened} levels only"
+    );
     // Far from the strip the two frames are the same.
     assert_eq!(with.get_pixel(300, 10), plain.get_pixel(300, 10));
 }
