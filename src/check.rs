@@ -74,7 +74,7 @@ pub fn pose_grid(machine: &Machine, spec: GridSpec, max_poses: u64) -> Result<Po
 }
 
 /// [`pose_grid`] with the caller's flag names in the refusal (`review` has its own).
-pub fn pose_grid_capped(
+pub(crate) fn pose_grid_capped(
     machine: &Machine,
     spec: GridSpec,
     cap: PoseCap,
@@ -84,7 +84,7 @@ pub fn pose_grid_capped(
 
 /// Ground for a slope of `slope_deg` falling towards `downhill_rad` (0 = towards the front,
 /// pi/2 = towards the left), as the side tilt and inclination of [`Ground`].
-pub fn slope_ground(slope_deg: f64, downhill_rad: f64) -> Ground {
+pub(crate) fn slope_ground(slope_deg: f64, downhill_rad: f64) -> Ground {
     let s = slope_deg.to_radians().sin();
     // Gravity in the truck frame is (-sin th, cos th sin phi, -cos th cos phi).
     let inclination_rad = -(s * downhill_rad.cos()).asin();

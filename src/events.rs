@@ -115,11 +115,6 @@ impl EventDetector {
         }
     }
 
-    /// The frame of the first rollover seen so far.
-    pub fn tipped_at(&self) -> Option<usize> {
-        self.tipped_at
-    }
-
     pub fn step(&mut self, frame: usize, time_s: f64, r: &PoseResult) -> Vec<Event> {
         let now = State::of(r, self.threshold_m);
         let prev = std::mem::replace(&mut self.prev, now);

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 /// Why an input file was not read. The callers put it into their own words (what the file is
 /// for, how to fix it).
 #[derive(Debug, thiserror::Error)]
-pub enum ReadError {
+pub(crate) enum ReadError {
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -44,7 +44,7 @@ impl ReadError {
 /// The bytes of the regular file `path`, at most `max_bytes` of them: a larger file is refused
 /// before it is read (from its size) or while it is (a file that grows, `/dev/zero` through a
 /// link), never read whole.
-pub fn read_capped(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
+pub(crate) fn read_capped(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
     let io = |source| ReadError::Io {
         path: path.to_path_buf(),
         source,

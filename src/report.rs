@@ -5,7 +5,7 @@ use serde::Serialize;
 
 pub mod drive;
 pub mod finite;
-pub mod tree;
+pub(crate) mod tree;
 
 pub use finite::{ensure_finite, NonFiniteError};
 
@@ -89,7 +89,7 @@ impl WheelRecord {
         }
     }
 
-    pub fn from_wheel(w: &WheelResult) -> Self {
+    pub(crate) fn from_wheel(w: &WheelResult) -> Self {
         Self::from_tire(w.id.name(), w.in_contact, &w.tire)
     }
 }

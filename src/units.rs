@@ -4,15 +4,7 @@
 pub mod num;
 
 /// Standard gravity, m/s^2.
-pub const G_M_PER_S2: f64 = 9.80665;
-
-pub fn deg_to_rad(deg: f64) -> f64 {
-    deg.to_radians()
-}
-
-pub fn rad_to_deg(rad: f64) -> f64 {
-    rad.to_degrees()
-}
+pub(crate) const G_M_PER_S2: f64 = 9.80665;
 
 /// kN (and kPa, kN/m^k) to N (Pa, N/m^k).
-pub const N_PER_KN: f64 = 1000.0;
+pub(crate) const N_PER_KN: f64 = 1000.0;

@@ -16,9 +16,9 @@ use crate::scenario::Scenario;
 use crate::sweep::grid::{GridError, GridSpec};
 
 /// The worst pose's image of the level case.
-pub const WORST_LEVEL_PNG: &str = "worst_level.png";
+pub(crate) const WORST_LEVEL_PNG: &str = "worst_level.png";
 /// The worst pose's image of the slope case.
-pub const WORST_SLOPE_PNG: &str = "worst_slope.png";
+pub(crate) const WORST_SLOPE_PNG: &str = "worst_slope.png";
 
 /// The file name of a case's worst-pose image: [`WORST_LEVEL_PNG`] or [`WORST_SLOPE_PNG`].
 pub fn worst_png(case: &Case) -> &'static str {

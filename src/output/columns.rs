@@ -95,7 +95,7 @@ pub fn flatten<T: Serialize + ?Sized>(record: &T) -> Result<Vec<(String, Cell)>,
 /// [`flatten`] of a record already turned into a tree ([`to_tree`]) whose numbers the caller
 /// has checked ([`crate::report::finite::check_tree`]): one serialisation serves a caller that
 /// writes the same record as JSON too (`frames.json` beside `frames.csv`).
-pub fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
+pub(crate) fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
     let Node::Object(fields) = node else {
         return Err(ColumnsError::NotARecord { found: node.kind() });
     };
@@ -114,8 +114,9 @@ pub fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
     Ok(out)
 }
 
+#[cfg(test)]
 /// Just the column names of `record`.
-pub fn column_names<T: Serialize + ?Sized>(record: &T) -> Result<Vec<String>, ColumnsError> {
+pub(crate) fn column_names<T: Serialize + ?Sized>(record: &T) -> Result<Vec<String>, ColumnsError> {
     Ok(flatten(record)?.into_iter().map(|(n, _)| n).collect())
 }
 
@@ -195,7 +196,7 @@ impl CsvColumns {
     }
 
     /// [`Self::lines`] of a record already turned into a checked tree (see [`flatten_tree`]).
-    pub fn tree_lines(&mut self, node: Node) -> Result<String, ColumnsError> {
+    pub(crate) fn tree_lines(&mut self, node: Node) -> Result<String, ColumnsError> {
         self.cell_lines(flatten_tree(node)?)
     }
 
@@ -414,7 +415,7 @@ impl ReadTable {
     }
 
     /// The line of the header, from 1.
-    pub fn header_line(&self) -> usize {
+    pub(crate) fn header_line(&self) -> usize {
         self.header_line
     }
 

@@ -60,7 +60,7 @@ impl From<Event> for EventRecord {
 }
 
 /// An event kind as it is serialised (`lift_off`, `rollover`, ...).
-pub fn kind_name(kind: EventKind) -> String {
+pub(crate) fn kind_name(kind: EventKind) -> String {
     serde_json::to_value(kind)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
@@ -80,7 +80,7 @@ impl FrameRecord {
     }
 
     /// The frame of a route render: the step's result, place and wheels' ground.
-    pub fn on_route(frame: usize, step: &DriveStep<'_>) -> Self {
+    pub(crate) fn on_route(frame: usize, step: &DriveStep<'_>) -> Self {
         Self {
             frame,
             time_s: step.time_s,
@@ -91,7 +91,7 @@ impl FrameRecord {
         }
     }
 
-    pub fn with_events(mut self, events: &[Event]) -> Self {
+    pub(crate) fn with_events(mut self, events: &[Event]) -> Self {
         self.events = events.iter().cloned().map(EventRecord::from).collect();
         self
     }

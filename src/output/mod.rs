@@ -71,7 +71,7 @@ pub use crate::units::num::Count;
 
 /// The temporary name `path` is written under before the rename: same folder, hidden, with
 /// the process id so that two runs never share one.
-pub fn temp_path(path: &Path) -> PathBuf {
+pub(crate) fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -82,7 +82,7 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// A file streamed to a temporary name and renamed into place by [`StreamedFile::finish`]:
 /// the rule of [`write_atomic`] (flush, fsync, rename) for a file too large to build in memory.
 /// Dropped unfinished (an error elsewhere), it removes its temporary file: no partial output.
-pub struct StreamedFile {
+pub(crate) struct StreamedFile {
     path: PathBuf,
     tmp: PathBuf,
     out: std::io::BufWriter<std::fs::File>,
@@ -151,7 +151,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 /// The process id in a temporary name of ours, `.NAME.PID.partial`; `None` for any other name.
-pub fn partial_pid(file_name: &str) -> Option<u32> {
+pub(crate) fn partial_pid(file_name: &str) -> Option<u32> {
     let rest = file_name.strip_prefix('.')?.strip_suffix(".partial")?;
     let (name, pid) = rest.rsplit_once('.')?;
     if name.is_empty() || pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
@@ -161,7 +161,7 @@ pub fn partial_pid(file_name: &str) -> Option<u32> {
 }
 
 /// Whether a process with this id is running (on this machine).
-pub fn process_alive(pid: u32) -> bool {
+pub(crate) fn process_alive(pid: u32) -> bool {
     pid == std::process::id() || other_process_alive(pid)
 }
 
@@ -189,7 +189,7 @@ fn other_process_alive(_pid: u32) -> bool {
 /// of the pattern `.NAME.PID.partial` whose PID is not a live process. A live run's files,
 /// and every other name, are left alone. Returns the paths removed; a missing `dir` is no
 /// error. (A PID reused by an unrelated process keeps its stale file until a later run.)
-pub fn remove_stale_partials(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
+pub(crate) fn remove_stale_partials(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
     let entries = match std::fs::read_dir(dir) {
         Ok(e) => e,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
@@ -225,7 +225,7 @@ pub fn remove_stale_partials(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
 /// Checks, before any work, that every one of `paths` can be written as an output file: it is
 /// not a directory, and its folder exists (or is created now) and takes a new file. The first
 /// path that fails is named. Creating the folders is the only side effect.
-pub fn preflight(paths: &[PathBuf]) -> Result<(), OutputError> {
+pub(crate) fn preflight(paths: &[PathBuf]) -> Result<(), OutputError> {
     let mut probed: Vec<PathBuf> = Vec::new();
     for path in paths {
         if path.is_dir() {
@@ -261,7 +261,10 @@ pub fn preflight(paths: &[PathBuf]) -> Result<(), OutputError> {
 
 /// Serialises `record` as pretty JSON after checking that every number in it is finite (JSON
 /// would write NaN as `null`); a non-finite number is refused with its key path and `path`.
-pub fn finite_json(path: &Path, record: &impl serde::Serialize) -> Result<String, OutputError> {
+pub(crate) fn finite_json(
+    path: &Path,
+    record: &impl serde::Serialize,
+) -> Result<String, OutputError> {
     crate::report::ensure_finite(record).map_err(|source| OutputError::NonFinite {
         path: path.to_path_buf(),
         source,

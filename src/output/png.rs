@@ -21,7 +21,7 @@ fn rgb_bytes(img: &RgbaImage) -> Vec<u8> {
 }
 
 /// `img` without its alpha: the pixels a frame's PNG holds.
-pub fn opaque_rgb(img: &RgbaImage) -> RgbImage {
+pub(crate) fn opaque_rgb(img: &RgbaImage) -> RgbImage {
     // The buffer has exactly width * height * 3 bytes, so `from_raw` cannot refuse it.
     RgbImage::from_raw(img.width(), img.height(), rgb_bytes(img))
         .unwrap_or_else(|| RgbImage::new(img.width(), img.height()))
@@ -51,7 +51,7 @@ pub fn write_frame(path: &Path, img: &RgbaImage) -> Result<(), OutputError> {
 
 /// A frame left by an earlier run, if it is complete and the right size. Frames only ever
 /// appear by rename, so a file that exists and decodes is whole.
-pub fn read_complete_frame(path: &Path, width: u32, height: u32) -> Option<RgbaImage> {
+pub(crate) fn read_complete_frame(path: &Path, width: u32, height: u32) -> Option<RgbaImage> {
     let img = image::open(path).ok()?.to_rgba8();
     (img.width() == width && img.height() == height).then_some(img)
 }

@@ -30,26 +30,26 @@ use crate::scenario::Scenario;
 use crate::sweep::grid::{GridError, GridSpec, PoseCap, PoseGrid};
 
 /// Videos up to this size are embedded in the page; larger ones are linked beside it.
-pub const EMBED_VIDEO_MAX_BYTES: u64 = 40 << 20;
+pub(crate) const EMBED_VIDEO_MAX_BYTES: u64 = 40 << 20;
 
 /// Downhill directions the review's slope case tries (as `check`'s default).
-pub const CHECK_DIRECTIONS: usize = 24;
+pub(crate) const CHECK_DIRECTIONS: usize = 24;
 
 /// A figure the page shows: its files' stem in `figures/` and its caption.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ReviewFigure {
+pub(crate) struct ReviewFigure {
     pub stem: &'static str,
     pub caption: &'static str,
 }
 
 /// The wheel loads against theta1 (the scenario's default sweep around `[pose]`).
-pub const LOADS_FIGURE: ReviewFigure = ReviewFigure {
+pub(crate) const LOADS_FIGURE: ReviewFigure = ReviewFigure {
     stem: "loads_theta1",
     caption: "Wheel loads against turntable angle (the rest of the pose as in [pose])",
 };
 
 /// The margins over the animation, from the render's frames.
-pub const MARGINS_FIGURE: ReviewFigure = ReviewFigure {
+pub(crate) const MARGINS_FIGURE: ReviewFigure = ReviewFigure {
     stem: "margins",
     caption: "Stability and mobility margins over the animation",
 };
@@ -116,7 +116,7 @@ pub struct EventRow {
 
 impl EventRow {
     /// Whether the event comes after a rollover (see [`crate::events::Event::hypothetical`]).
-    pub fn is_hypothetical(&self) -> bool {
+    pub(crate) fn is_hypothetical(&self) -> bool {
         self.message.starts_with(crate::events::HYPOTHETICAL_PREFIX)
     }
 }
@@ -145,7 +145,7 @@ pub struct Review {
 }
 
 /// Escapes text for HTML element content and attribute values.
-pub fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

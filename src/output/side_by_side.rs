@@ -91,7 +91,7 @@ pub fn running_totals(frames: &[FrameRecord]) -> Vec<Totals> {
 }
 
 /// The strip's text for one half at one frame.
-pub fn strip_text(title: &str, t: &Totals) -> [String; 2] {
+pub(crate) fn strip_text(title: &str, t: &Totals) -> [String; 2] {
     [
         title.to_string(),
         format!(
@@ -106,7 +106,7 @@ pub fn strip_text(title: &str, t: &Totals) -> [String; 2] {
 
 /// Writes `video_path`: `left` and `right` side by side, frame by frame, with their strips.
 /// Returns the path written.
-pub fn write_side_by_side(
+pub(crate) fn write_side_by_side(
     left: &Half<'_>,
     right: &Half<'_>,
     video_path: &Path,
@@ -231,7 +231,7 @@ pub fn render_side_by_side(
 
 /// One frame of the video: `left` and `right` (the same size) side by side, each with its
 /// strip (title and totals) along its bottom when its totals are known.
-pub fn compose_frame(
+pub(crate) fn compose_frame(
     left: &RgbaImage,
     right: &RgbaImage,
     fonts: &Fonts,

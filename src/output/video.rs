@@ -14,7 +14,7 @@ use image::RgbaImage;
 
 use super::{io_err, temp_path, OutputError};
 
-pub struct VideoEncoder {
+pub(crate) struct VideoEncoder {
     tx: Option<SyncSender<Arc<RgbaImage>>>,
     worker: Option<JoinHandle<Result<(), OutputError>>>,
     child: Child,

@@ -20,7 +20,7 @@ pub struct BoomState {
 }
 
 /// The joint's own motion for pose `pose`.
-pub fn joint_transform(joint: &Joint, pose: &Pose) -> DAffine3 {
+pub(crate) fn joint_transform(joint: &Joint, pose: &Pose) -> DAffine3 {
     match *joint {
         Joint::Revolute {
             axis,

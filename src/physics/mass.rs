@@ -12,13 +12,13 @@ use crate::units::G_M_PER_S2;
 
 /// A point mass in the truck frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PointMass {
+pub(crate) struct PointMass {
     pub mass_kg: f64,
     pub at_in_truck: DVec3,
 }
 
 /// Every mass of the machine at this pose: truck parts, unsprung masses, boom links, payload.
-pub fn point_masses(machine: &Machine, boom: &BoomState) -> Vec<PointMass> {
+pub(crate) fn point_masses(machine: &Machine, boom: &BoomState) -> Vec<PointMass> {
     let mut out = Vec::with_capacity(machine.parts.len() + 4 + boom.com_in_truck.len() + 1);
     out.extend(machine.parts.iter().map(|p| PointMass {
         mass_kg: p.mass_kg,
@@ -51,7 +51,7 @@ pub fn point_masses(machine: &Machine, boom: &BoomState) -> Vec<PointMass> {
 }
 
 /// Total mass and centre of gravity.
-pub fn centre_of_gravity(masses: &[PointMass]) -> (f64, DVec3) {
+pub(crate) fn centre_of_gravity(masses: &[PointMass]) -> (f64, DVec3) {
     let m: f64 = masses.iter().map(|p| p.mass_kg).sum();
     let first: DVec3 = masses.iter().map(|p| p.at_in_truck * p.mass_kg).sum();
     (m, first / m)
@@ -61,7 +61,7 @@ pub fn centre_of_gravity(masses: &[PointMass]) -> (f64, DVec3) {
 ///
 /// The truck frame is the world frame turned by the side tilt about x (left side down for a
 /// positive tilt) and then by the inclination about y (nose up for a positive inclination).
-pub fn gravity_dir_in_truck(ground: &Ground) -> DVec3 {
+pub(crate) fn gravity_dir_in_truck(ground: &Ground) -> DVec3 {
     // world_from_truck = Ry(-inclination) * Rx(-side_tilt): with these signs a positive side
     // tilt lowers +y (left) and a positive inclination raises +x (front).
     let world_from_truck = DMat3::from_rotation_y(-ground.inclination_rad)
@@ -71,7 +71,7 @@ pub fn gravity_dir_in_truck(ground: &Ground) -> DVec3 {
 
 /// The loads the ground must carry for a set of masses.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WeightLoad {
+pub(crate) struct WeightLoad {
     /// Total weight m g (N).
     pub weight_n: f64,
     /// Component normal to the ground plane (N), carried by the wheel normal reactions.
@@ -87,13 +87,13 @@ pub struct WeightLoad {
 }
 
 /// The point where the line of gravity through `p` meets the ground plane z = 0.
-pub fn ground_point_of(p: DVec3, g_dir: DVec3) -> DVec2 {
+pub(crate) fn ground_point_of(p: DVec3, g_dir: DVec3) -> DVec2 {
     // p + t g with z = 0; g.z < 0 on any admissible slope.
     let t = -p.z / g_dir.z;
     DVec2::new(p.x + t * g_dir.x, p.y + t * g_dir.y)
 }
 
-pub fn weight_load(masses: &[PointMass], ground: &Ground) -> WeightLoad {
+pub(crate) fn weight_load(masses: &[PointMass], ground: &Ground) -> WeightLoad {
     let (mass_kg, cog) = centre_of_gravity(masses);
     let g_dir = gravity_dir_in_truck(ground);
     let weight_n = mass_kg * G_M_PER_S2;

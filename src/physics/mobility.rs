@@ -14,7 +14,7 @@ use super::model::Soil;
 /// A soil's Mohr-Coulomb shear strength, with `tan(phi)` taken once (the sweep evaluates it
 /// for every pose and wheel).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShearStrength {
+pub(crate) struct ShearStrength {
     pub cohesion_pa: f64,
     pub tan_friction: f64,
 }
@@ -29,13 +29,14 @@ impl ShearStrength {
 
     /// Shear capacity of one contact patch (N): `A c + W tan(phi)`.
     #[inline(always)]
-    pub fn capacity_n(self, contact_area_m2: f64, load_n: f64) -> f64 {
+    pub(crate) fn capacity_n(self, contact_area_m2: f64, load_n: f64) -> f64 {
         contact_area_m2 * self.cohesion_pa + load_n * self.tan_friction
     }
 }
 
 /// Shear capacity of one contact patch (N).
-pub fn shear_capacity_n(soil: &Soil, contact_area_m2: f64, load_n: f64) -> f64 {
+#[cfg(test)]
+fn shear_capacity_n(soil: &Soil, contact_area_m2: f64, load_n: f64) -> f64 {
     ShearStrength::of(soil).capacity_n(contact_area_m2, load_n)
 }
 
@@ -48,7 +49,7 @@ pub fn margin(capacity_n: f64, demand_n: f64) -> Option<f64> {
 
 /// [`margin`] as a plain number, NaN for `None` (branch-free, for the sweep's loops).
 #[inline(always)]
-pub fn margin_or_nan(capacity_n: f64, demand_n: f64) -> f64 {
+pub(crate) fn margin_or_nan(capacity_n: f64, demand_n: f64) -> f64 {
     let m = capacity_n / demand_n;
     if demand_n > 0.0 && m.is_finite() {
         m

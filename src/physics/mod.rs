@@ -19,7 +19,7 @@ pub mod mobility;
 pub mod model;
 pub mod num;
 pub mod reference;
-pub mod roots;
+pub(crate) mod roots;
 pub mod solve;
 pub mod stability;
 pub mod statics;

@@ -61,7 +61,7 @@ impl PoseVar {
     ];
 
     /// The name users write, with its unit (`theta1_deg`, `ext_m`).
-    pub fn field_name(self) -> &'static str {
+    pub(crate) fn field_name(self) -> &'static str {
         match self {
             PoseVar::Theta1 => "theta1_deg",
             PoseVar::Theta2 => "theta2_deg",
@@ -108,7 +108,7 @@ impl Pose {
     }
 
     /// The value in user units: degrees for angles, metres for the extension.
-    pub fn get_user(&self, var: PoseVar) -> f64 {
+    pub(crate) fn get_user(&self, var: PoseVar) -> f64 {
         if var.is_angle() {
             self.get(var).to_degrees()
         } else {
@@ -140,7 +140,7 @@ impl PoseLimits {
 
     /// The first variable of `pose` outside its limits, if any (a small tolerance absorbs
     /// degree/radian round trips).
-    pub fn violation(&self, pose: &Pose) -> Option<PoseVar> {
+    pub(crate) fn violation(&self, pose: &Pose) -> Option<PoseVar> {
         PoseVar::ALL.into_iter().find(|&v| {
             let [lo, hi] = self.get(v);
             let x = pose.get(v);
@@ -315,7 +315,7 @@ impl Tire {
     }
 
     /// Stiffness of the position (both tires of a dual pair).
-    pub fn position_stiffness_n_per_m(&self) -> f64 {
+    pub(crate) fn position_stiffness_n_per_m(&self) -> f64 {
         if self.dual {
             2.0 * self.vertical_stiffness_n_per_m
         } else {
@@ -339,7 +339,7 @@ pub struct Soil {
 
 impl Soil {
     /// Bekker's pressure-sinkage modulus kc/divisor + kphi (N/m^(n+2)).
-    pub fn modulus(&self, divisor_m: f64) -> f64 {
+    pub(crate) fn modulus(&self, divisor_m: f64) -> f64 {
         self.kc / divisor_m + self.kphi
     }
 }
@@ -407,7 +407,7 @@ impl Machine {
     }
 
     /// Wheel centre in the truck frame.
-    pub fn wheel_centre_in_truck(&self, wheel: WheelId) -> DVec3 {
+    pub(crate) fn wheel_centre_in_truck(&self, wheel: WheelId) -> DVec3 {
         let w = &self.wheels[wheel.index()];
         w.contact_in_truck.extend(self.tire_of(wheel).radius_m())
     }

@@ -5,7 +5,7 @@
 use super::model::{DeflectionModel, ModeSetting, Soil, Tire};
 
 /// Vertical stiffness used by the hand-made test machines (N/m per tire).
-pub const TEST_TIRE_STIFFNESS_N_PER_M: f64 = 8e5;
+pub(crate) const TEST_TIRE_STIFFNESS_N_PER_M: f64 = 8e5;
 
 /// 225/70R19.5 at 524 kPa, radial, elastic mode forced: the single front tire, or the rear dual
 /// pair (one tire of twice the width). Named `front` / `rear`.

@@ -5,7 +5,7 @@
 //! found.
 
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-pub enum RootError {
+pub(crate) enum RootError {
     #[error("the bracket [{a}, {b}] does not enclose a sign change")]
     NotBracketed { a: f64, b: f64 },
     #[error("no convergence after {0} iterations")]
@@ -16,7 +16,7 @@ pub enum RootError {
 
 /// Finds `x` in `[a, b]` with `f(x) = 0`, given `f(a)` and `f(b)` of opposite signs.
 /// Stops when the bracket is narrower than `x_tol` (absolute) or `|f| <= f_tol`.
-pub fn brent(
+pub(crate) fn brent(
     mut f: impl FnMut(f64) -> f64,
     a: f64,
     b: f64,

@@ -124,12 +124,12 @@ pub fn supports(machine: &Machine) -> [Support; 4] {
     })
 }
 
-pub fn contact_points(machine: &Machine) -> [DVec2; 4] {
+pub(crate) fn contact_points(machine: &Machine) -> [DVec2; 4] {
     WheelId::ALL.map(|w| machine.wheels[w.index()].contact_in_truck)
 }
 
 /// Checks the pose against the boom's limits.
-pub fn check_pose(machine: &Machine, pose: &Pose) -> Result<(), SolveError> {
+pub(crate) fn check_pose(machine: &Machine, pose: &Pose) -> Result<(), SolveError> {
     if let Some(v) = machine.boom.limits.violation(pose) {
         let [lo, hi] = machine.boom.limits.get(v);
         let conv = |x: f64| if v.is_angle() { x.to_degrees() } else { x };
@@ -144,7 +144,7 @@ pub fn check_pose(machine: &Machine, pose: &Pose) -> Result<(), SolveError> {
 }
 
 /// The posed masses and their weight: the part of a solve that the sweep shares.
-pub fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass>) {
+pub(crate) fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass>) {
     let boom = kinematics::forward(&machine.boom, pose);
     let masses = mass::point_masses(machine, &boom);
     (boom, masses)
@@ -153,7 +153,7 @@ pub fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass
 /// Loads at the moment of tipping when there is no equilibrium: the whole normal weight on the
 /// tipping edge's two wheels, split by where the weight point projects onto that edge.
 #[inline]
-pub fn tipping_reactions(
+pub(crate) fn tipping_reactions(
     contacts: &[DVec2; 4],
     edge: Edge,
     normal_n: f64,
@@ -243,9 +243,9 @@ pub fn solve_pose_on(
 
 /// Coupled sinkage stops when a full step would change no wheel load by more than this
 /// fraction of the normal weight.
-pub const SINKAGE_TOL_REL: f64 = 1e-9;
+pub(crate) const SINKAGE_TOL_REL: f64 = 1e-9;
 /// Coupled sinkage gives up after this many statics-and-tire solves.
-pub const SINKAGE_MAX_STEPS: usize = 200;
+pub(crate) const SINKAGE_MAX_STEPS: usize = 200;
 /// The share of each step's new sinkage taken at first (under-relaxation)...
 const SINKAGE_RELAXATION: f64 = 0.5;
 /// ...and the least share it halves down to.
@@ -302,7 +302,7 @@ impl<'a> Footing<'a> {
 
     /// The ground points: the fitted ones, or the contact points on the slope's plane (heading
     /// zero, the truck origin at the world origin), each raised by its offset.
-    pub fn ground_points(&self, machine: &Machine) -> GroundPoints {
+    pub(crate) fn ground_points(&self, machine: &Machine) -> GroundPoints {
         if let Some(p) = self.points {
             return p;
         }
@@ -459,7 +459,7 @@ fn solve_posed(
 }
 
 /// The pose variables, for callers that sweep them by name.
-pub fn pose_var_by_name(name: &str) -> Option<PoseVar> {
+pub(crate) fn pose_var_by_name(name: &str) -> Option<PoseVar> {
     let n = name.trim_end_matches("_deg").trim_end_matches("_m");
     PoseVar::ALL
         .into_iter()

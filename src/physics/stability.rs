@@ -53,7 +53,7 @@ pub struct Stability {
 }
 
 /// The support polygon: hull vertices in counter-clockwise order (seen from above).
-pub fn support_polygon(contacts: &[DVec2; 4]) -> Vec<(WheelId, DVec2)> {
+pub(crate) fn support_polygon(contacts: &[DVec2; 4]) -> Vec<(WheelId, DVec2)> {
     let mut pts: Vec<(WheelId, DVec2)> = WheelId::ALL
         .iter()
         .map(|&w| (w, contacts[w.index()]))
@@ -79,7 +79,7 @@ pub fn support_polygon(contacts: &[DVec2; 4]) -> Vec<(WheelId, DVec2)> {
 
 /// Signed distance from `p` to the line through `a`, `b` of a counter-clockwise polygon:
 /// positive on the inside (left of a->b).
-pub fn signed_distance_to_edge(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+pub(crate) fn signed_distance_to_edge(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     (b - a).perp_dot(p - a) / (b - a).length()
 }
 
@@ -87,7 +87,7 @@ pub fn signed_distance_to_edge(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 ///
 /// Inside a convex polygon the margin is the smallest distance to an edge line; outside it is
 /// minus the distance to the polygon.
-pub fn nearest_edge(hull: &[(WheelId, DVec2)], p: DVec2) -> (Edge, f64) {
+pub(crate) fn nearest_edge(hull: &[(WheelId, DVec2)], p: DVec2) -> (Edge, f64) {
     let n = hull.len();
     let edges = (0..n).map(|i| (hull[i], hull[(i + 1) % n]));
     let inside = edges
@@ -141,7 +141,7 @@ fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> (f64, bool) {
 }
 
 /// Margin, tipping edge and moment ratio for weight point `p` and the individual masses.
-pub fn assess(
+pub(crate) fn assess(
     contacts: &[DVec2; 4],
     weight_point: DVec2,
     masses: &[PointMass],

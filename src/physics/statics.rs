@@ -75,7 +75,7 @@ fn wheel_list(in_contact: &[bool; 4]) -> String {
 /// The statics matrix of a contact set: `Σ k r r^T` over the supports flagged in `active`,
 /// with `r = (1, x, y)`.
 #[inline]
-pub fn set_matrix(supports: &[Support; 4], active: [bool; 4]) -> DMat3 {
+pub(crate) fn set_matrix(supports: &[Support; 4], active: [bool; 4]) -> DMat3 {
     let mut a = DMat3::ZERO;
     for (s, _) in supports.iter().zip(active).filter(|(_, on)| *on) {
         let k = s.stiffness_n_per_m;
@@ -98,13 +98,13 @@ fn solvable(a: &DMat3) -> bool {
 /// The inverse of [`set_matrix`], `None` when the set is degenerate (the case where
 /// [`solve_set`] fails with [`StaticsError::Degenerate`] or [`StaticsError::NoStiffness`]).
 #[inline]
-pub fn set_inverse(supports: &[Support; 4], active: [bool; 4]) -> Option<DMat3> {
+pub(crate) fn set_inverse(supports: &[Support; 4], active: [bool; 4]) -> Option<DMat3> {
     let a = set_matrix(supports, active);
     solvable(&a).then(|| a.inverse())
 }
 
 /// Solve the plane for the supports flagged in `active`.
-pub fn solve_set(
+pub(crate) fn solve_set(
     supports: &[Support; 4],
     active: [bool; 4],
     normal_n: f64,
@@ -114,12 +114,12 @@ pub fn solve_set(
 }
 
 /// No warp: every ground point on the plane.
-pub const NO_OFFSET: [f64; 4] = [0.0; 4];
+pub(crate) const NO_OFFSET: [f64; 4] = [0.0; 4];
 
 /// [`solve_set`] with each support's ground point `offset_m[i]` above the plane (m): the
 /// compressions are `w_i = w0 + s_x x_i + s_y y_i + e_i`, and the system
 /// `A (w0, s_x, s_y) = (W, W x_g, W y_g) - Σ_active k_i e_i (1, x_i, y_i)`.
-pub fn solve_set_offset(
+pub(crate) fn solve_set_offset(
     supports: &[Support; 4],
     active: [bool; 4],
     normal_n: f64,
@@ -171,13 +171,13 @@ pub fn solve_set_offset(
 
 /// Relative tolerance below which a reaction (against the normal weight) or a lifted wheel's
 /// compression (against the largest compression of the solved plane) counts as zero.
-pub const SIGN_TOL: f64 = 1e-12;
+pub(crate) const SIGN_TOL: f64 = 1e-12;
 
 /// The five-set rule's test of one solved set: every wheel in contact pushes
 /// (`R >= -SIGN_TOL W`) and every lifted wheel is clear of the ground on the solved plane
 /// (`w <= SIGN_TOL max|w|`).
 #[inline]
-pub fn is_admissible(r: &Reactions, normal_n: f64) -> bool {
+pub(crate) fn is_admissible(r: &Reactions, normal_n: f64) -> bool {
     admissible(r, normal_n, compression_scale(r))
 }
 
@@ -217,7 +217,7 @@ pub fn solve_exact(
 
 /// [`solve_exact`] on warped ground (see [`solve_set_offset`]): a wheel over a hollow may hang
 /// free, a wheel on a hump carries more.
-pub fn solve_exact_offset(
+pub(crate) fn solve_exact_offset(
     supports: &[Support; 4],
     normal_n: f64,
     point: DVec2,

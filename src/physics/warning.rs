@@ -81,7 +81,7 @@ pub enum Warning {
 
 impl Warning {
     /// Every code, in the order of the variants (docs/json.md lists them in this order).
-    pub const CODES: [&'static str; 8] = [
+    pub(crate) const CODES: [&'static str; 8] = [
         "mode_forced",
         "load_taken_as_no_load",
         "bulldozing_ignored",

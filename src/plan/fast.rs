@@ -31,16 +31,16 @@ use crate::sweep::tire_table::TireTable;
 /// Constraint flags of one point (a bit each).
 pub mod flag {
     /// Stability margin below the least allowed (or the floor of a max-margin plan).
-    pub const MARGIN: u8 = 1;
+    pub(crate) const MARGIN: u8 = 1;
     pub const ROLLOVER: u8 = 2;
-    pub const INTERFERENCE: u8 = 4;
+    pub(crate) const INTERFERENCE: u8 = 4;
     pub const IMMOBILISED: u8 = 8;
     /// Outside the travel envelope (tip height, bucket outside the truck's outline).
-    pub const ENVELOPE: u8 = 16;
+    pub(crate) const ENVELOPE: u8 = 16;
     /// The model refused the pose (a tire it cannot solve).
     pub const MODEL: u8 = 32;
     /// Longitudinal mobility margin below `--min-longitudinal-margin`.
-    pub const LONGITUDINAL: u8 = 64;
+    pub(crate) const LONGITUDINAL: u8 = 64;
     pub const ALL: [(u8, &str); 7] = [
         (MARGIN, "stability margin below the minimum"),
         (ROLLOVER, "rollover"),
@@ -88,7 +88,7 @@ pub struct Constraints {
 impl Constraints {
     /// The longitudinal flag of a margin (`None`: unbounded).
     #[inline]
-    pub fn longitudinal_flag(&self, m: Option<f64>) -> u8 {
+    pub(crate) fn longitudinal_flag(&self, m: Option<f64>) -> u8 {
         match (self.min_longitudinal_margin, m) {
             (Some(min), Some(m)) if !(m >= min) => flag::LONGITUDINAL,
             _ => 0,
@@ -153,7 +153,7 @@ impl Margins {
     }
 
     /// Only the stability margin: the score is that margin in m.
-    pub fn stability_only(&self) -> bool {
+    pub(crate) fn stability_only(&self) -> bool {
         *self == Margins::default()
     }
 
@@ -317,7 +317,7 @@ pub fn outline(machine: &Machine) -> (DVec2, DVec2) {
 }
 
 /// The envelope flag of a bucket position.
-pub fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> u8 {
+pub(crate) fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> u8 {
     let high = env.max_tip_height_m.is_some_and(|h| !(bucket.z <= h));
     let b = bucket.truncate();
     let out = env.bucket_inside_outline && !(b.cmpge(outline.0).all() && b.cmple(outline.1).all());
@@ -329,7 +329,12 @@ pub fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> 
 }
 
 /// The flags of a direct solve (`physics::solve_pose_on`) of a posed pose.
-pub fn direct_flags(r: &PoseResult, p: &Posed, c: &Constraints, outline: (DVec2, DVec2)) -> u8 {
+pub(crate) fn direct_flags(
+    r: &PoseResult,
+    p: &Posed,
+    c: &Constraints,
+    outline: (DVec2, DVec2),
+) -> u8 {
     let mut f = 0;
     if !(r.stability.margin_m >= c.min_margin_m) {
         f |= flag::MARGIN;
@@ -429,7 +434,7 @@ impl<'a> FastModel<'a> {
     }
 
     /// The distinct soils of a set of footings, in order of first appearance.
-    pub fn soils_of(footings: &[Footing]) -> Vec<Soil> {
+    pub(crate) fn soils_of(footings: &[Footing]) -> Vec<Soil> {
         let mut v: Vec<Soil> = Vec::new();
         for f in footings {
             for s in f.soil {

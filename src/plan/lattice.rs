@@ -15,13 +15,13 @@ use crate::scenario::plan::BoomRates;
 use crate::sweep::grid::axis_values;
 
 /// Most poses a lattice may hold (back-pointers are per stage and pose).
-pub const MAX_POSES: usize = 1 << 20;
+pub(crate) const MAX_POSES: usize = 1 << 20;
 /// Most stages one move between neighbouring lattice poses may take.
-pub const MAX_MOVE_STAGES: usize = 256;
+pub(crate) const MAX_MOVE_STAGES: usize = 256;
 /// Most index offsets of the move box (back-pointers are u16).
-pub const MAX_DELTAS: usize = 4096;
+pub(crate) const MAX_DELTAS: usize = 4096;
 /// Most (pose, move) pairs precomputed.
-pub const MAX_PAIRS: usize = 4_000_000;
+pub(crate) const MAX_PAIRS: usize = 4_000_000;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LatticeError {
@@ -169,7 +169,7 @@ impl Lattice {
         }
     }
 
-    pub fn index_of(&self, idx: &[usize]) -> usize {
+    pub(crate) fn index_of(&self, idx: &[usize]) -> usize {
         self.axes
             .iter()
             .zip(idx)
@@ -187,7 +187,7 @@ impl Lattice {
     }
 
     /// The lattice pose equal to the base pose (the travel pose): always there.
-    pub fn base_index(&self) -> usize {
+    pub(crate) fn base_index(&self) -> usize {
         let idx: Vec<usize> = self
             .axes
             .iter()
@@ -319,13 +319,13 @@ impl Moves {
         })
     }
 
-    pub fn n_deltas(&self) -> usize {
+    pub(crate) fn n_deltas(&self) -> usize {
         self.deltas.len()
     }
 
     /// `(from, stages)` of the move into `to` by offset `d`; `None` off the lattice.
     #[inline]
-    pub fn arrival(&self, to: usize, d: usize) -> Option<(usize, usize)> {
+    pub(crate) fn arrival(&self, to: usize, d: usize) -> Option<(usize, usize)> {
         let (f, s) = self.pairs[to * self.deltas.len() + d];
         (s > 0).then_some((f as usize, s as usize))
     }

@@ -20,7 +20,7 @@ pub mod fast;
 pub mod files;
 pub mod ground;
 pub mod lattice;
-pub mod problem;
+pub(crate) mod problem;
 pub mod refine;
 pub mod verify;
 
@@ -237,7 +237,7 @@ pub fn cost_of(goal: Goal, w: f64) -> impl Fn(&Cost) -> f64 + Sync {
 }
 
 /// The plan's pose at every stage: rest points, and moves interpolated between them.
-pub fn stage_poses(lattice: &Lattice, path: &Path) -> (Vec<Pose>, Vec<bool>) {
+pub(crate) fn stage_poses(lattice: &Lattice, path: &Path) -> (Vec<Pose>, Vec<bool>) {
     let n = path.rest.last().map_or(0, |r| r.0 + 1);
     let mut poses = vec![lattice.base; n];
     let mut rest = vec![false; n];
@@ -290,7 +290,7 @@ pub fn keyframes(
 /// Keyframes of a plan given as a pose at every stage (a refined plan): the first and last
 /// stages and every stage where the motion changes (the poses on either side are not on one
 /// line), at `start_time_s + s / speed`; and which stages carry one (the plan's rest points).
-pub fn pose_keyframes(
+pub(crate) fn pose_keyframes(
     poses: &[Pose],
     distance_m: &[f64],
     speed_m_per_s: f64,
@@ -709,9 +709,4 @@ pub fn with_scenario_input<T>(
 /// Plans a scenario's route (see [`with_scenario_input`]).
 pub fn plan_scenario(sc: &Scenario, o: &PlanOptions) -> Result<Plan, PlanError> {
     with_scenario_input(sc, |input| plan(input, o))
-}
-
-/// The pose as `[animation]` keyframe values in user units (deg, m).
-pub fn pose_user(p: &Pose) -> [f64; 5] {
-    PoseVar::ALL.map(|v| p.get_user(v))
 }

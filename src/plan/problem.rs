@@ -27,7 +27,7 @@ pub struct Stages {
 }
 
 /// Trapezoidal weights of points at `d` (m).
-pub fn trapezoid_weights(d: &[f64]) -> Vec<f64> {
+pub(crate) fn trapezoid_weights(d: &[f64]) -> Vec<f64> {
     let n = d.len();
     (0..n)
         .map(|k| {
@@ -117,7 +117,7 @@ impl<'a> Model<'a> {
 
     /// The fast point of a posed pose at stage `k`.
     #[inline]
-    pub fn stage_cost(&self, k: usize, p: &Posed) -> Cost {
+    pub(crate) fn stage_cost(&self, k: usize, p: &Posed) -> Cost {
         let c = &self.stages.ctx[k];
         let pt = self.fast.eval(c, p);
         let w = self.stages.weight_m[k];
@@ -132,7 +132,7 @@ impl<'a> Model<'a> {
 
     /// The fast point half way between stages `k` and `k + 1`.
     #[inline]
-    pub fn half_cost(&self, k: usize, p: &Posed) -> Cost {
+    pub(crate) fn half_cost(&self, k: usize, p: &Posed) -> Cost {
         let pt = self.fast.eval(&self.stages.half[k], p);
         Cost {
             energy_j: 0.0,

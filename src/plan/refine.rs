@@ -35,9 +35,9 @@ use crate::scenario::plan::BoomRates;
 use crate::sweep::interference::Interference;
 
 /// Uniform samples of a variable's feasible interval before the golden-section search.
-pub const SCAN_SAMPLES: usize = 9;
+pub(crate) const SCAN_SAMPLES: usize = 9;
 /// Golden-section iterations around the best sample.
-pub const GOLDEN_ITERATIONS: usize = 14;
+pub(crate) const GOLDEN_ITERATIONS: usize = 14;
 
 /// A plan's value in the fast model, as the refinement sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -84,7 +84,7 @@ struct Var {
 }
 
 /// The refinement's evaluation of stage poses.
-pub struct Refiner<'a> {
+pub(crate) struct Refiner<'a> {
     model: &'a Model<'a>,
     interference: &'a Interference,
     goal: Goal,
@@ -193,7 +193,7 @@ impl<'a> Refiner<'a> {
     }
 
     /// The plan's value over all its points, and whether every point meets the constraints.
-    pub fn evaluate(&self, poses: &[Pose]) -> (Value, bool) {
+    pub(crate) fn evaluate(&self, poses: &[Pose]) -> (Value, bool) {
         let n = poses.len();
         let mut energy = 0.0;
         let mut cost = 0.0;

@@ -18,12 +18,12 @@ use crate::report::SolveRecord;
 use crate::sweep::interference::Interference;
 
 /// Points checked inside every stage segment of the plan.
-pub const INNER_CHECKS: usize = 10;
+pub(crate) const INNER_CHECKS: usize = 10;
 /// Stated agreement of the fast and direct stability margins (m): the sweep kernel's bound.
 pub const MARGIN_TOL_M: f64 = crate::sweep::kernel::MARGIN_TOL_M;
 /// Stated relative agreement of the fast and direct longitudinal margins: the tire table's
 /// (rolling resistance and contact area).
-pub const LONGITUDINAL_TOL_REL: f64 = crate::sweep::kernel::RX_TOL_REL;
+pub(crate) const LONGITUDINAL_TOL_REL: f64 = crate::sweep::kernel::RX_TOL_REL;
 
 /// One stage as `plan.json` writes it: the planned pose and the travel pose, each solved
 /// directly (the keys of `solve --json`).

@@ -104,7 +104,7 @@ impl RoutePlaceRecord {
 
 /// The four wheels' ground records of a step, in [`WheelId::ALL`] order (`route.json`'s and
 /// `frames.json`'s `ground`).
-pub fn wheel_ground_records(s: &DriveStep<'_>) -> Vec<WheelGroundRecord> {
+pub(crate) fn wheel_ground_records(s: &DriveStep<'_>) -> Vec<WheelGroundRecord> {
     WheelId::ALL
         .iter()
         .map(|&w| {

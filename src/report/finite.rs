@@ -31,7 +31,7 @@ pub fn ensure_finite<T: Serialize + ?Sized>(value: &T) -> Result<(), NonFiniteEr
 
 /// [`ensure_finite`] on a record already turned into a tree (one walk serves both the rule and
 /// the column table).
-pub fn check_tree(node: &Node) -> Result<(), NonFiniteError> {
+pub(crate) fn check_tree(node: &Node) -> Result<(), NonFiniteError> {
     match node.first_non_finite() {
         None => Ok(()),
         Some((path, v)) => Err(NonFiniteError {

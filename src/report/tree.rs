@@ -20,14 +20,14 @@ impl ser::Error for TreeError {
 }
 
 /// `value` as a [`Node`] tree.
-pub fn to_tree<T: Serialize + ?Sized>(value: &T) -> Result<Node, TreeError> {
+pub(crate) fn to_tree<T: Serialize + ?Sized>(value: &T) -> Result<Node, TreeError> {
     value.serialize(NodeSerializer)
 }
 
 /// A JSON-like value that keeps its objects' key order (serde_json's own map sorts them unless
 /// its `preserve_order` feature is on, which this crate does not use).
 #[derive(Debug, Clone, PartialEq)]
-pub enum Node {
+pub(crate) enum Node {
     Null,
     Bool(bool),
     /// An integer, in its printed form.
@@ -69,7 +69,7 @@ impl Node {
     }
 
     /// An item of a list joined into one cell.
-    pub fn item_text(&self) -> String {
+    pub(crate) fn item_text(&self) -> String {
         match self {
             Node::Null => String::new(),
             Node::Bool(b) => b.to_string(),
@@ -381,7 +381,7 @@ impl ser::SerializeStructVariant for Compound {
 impl Node {
     /// A number as printed: integers as they are, floats as Rust prints an `f64` (the shortest
     /// text that reads back to the same number, no exponent).
-    pub fn number_text(&self) -> String {
+    pub(crate) fn number_text(&self) -> String {
         match self {
             Node::Int(s) => s.clone(),
             Node::Float(f) => f.to_string(),
@@ -391,7 +391,7 @@ impl Node {
 
     /// The key path (`wheels[3].flexing_resistance_n`; `(value)` for a bare number) and the value
     /// of the first non-finite float, in key order.
-    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+    pub(crate) fn first_non_finite(&self) -> Option<(String, f64)> {
         fn walk(node: &Node, path: &mut String) -> Option<f64> {
             match node {
                 Node::Float(f) if !f.is_finite() => Some(*f),

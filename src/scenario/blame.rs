@@ -60,7 +60,7 @@ pub fn solve_tire(
 }
 
 /// The fields behind a pose refusal, with a word for what they are (`soil`, `tire`, `layout`).
-pub fn solve_fields(spec: &ScenarioSpec, e: &SolveError) -> (&'static str, Vec<Field>) {
+pub(crate) fn solve_fields(spec: &ScenarioSpec, e: &SolveError) -> (&'static str, Vec<Field>) {
     match e {
         SolveError::PoseOutsideLimits { var, .. } => {
             let v = PoseVar::ALL
@@ -119,7 +119,7 @@ pub fn solve_fields(spec: &ScenarioSpec, e: &SolveError) -> (&'static str, Vec<F
 }
 
 /// The fields behind a tire refusal.
-pub fn tire_fields(spec: &ScenarioSpec, e: &TerraError) -> (&'static str, Vec<Field>) {
+pub(crate) fn tire_fields(spec: &ScenarioSpec, e: &TerraError) -> (&'static str, Vec<Field>) {
     let name = e.tire();
     let t = spec.tires.get(name);
     let tf = |key: &str, v: f64| field(format!("tires.{name}.{key}"), Sig(v).to_string());

@@ -14,7 +14,7 @@ use crate::units::{G_M_PER_S2, N_PER_KN};
 
 /// One invalid field: its path (`soil.n`, `truck.parts[2].mass_kg`) and what is wrong.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FieldIssue {
+pub(crate) struct FieldIssue {
     pub path: String,
     pub message: String,
 }
@@ -632,7 +632,7 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
 }
 
 /// Most rows of a tire's deflection table.
-pub const MAX_TABLE_ROWS: usize = 1000;
+pub(crate) const MAX_TABLE_ROWS: usize = 1000;
 
 /// `[a, b, c]` with short numbers.
 fn vec_text(v: &[f64]) -> String {

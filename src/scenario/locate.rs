@@ -10,7 +10,7 @@ pub enum Seg {
 }
 
 /// Splits `truck.parts[2].mass_kg` into segments.
-pub fn parse_path(path: &str) -> Vec<Seg> {
+pub(crate) fn parse_path(path: &str) -> Vec<Seg> {
     let mut out = Vec::new();
     for part in path.split('.').filter(|p| !p.is_empty()) {
         let mut rest = part;
@@ -33,8 +33,9 @@ pub fn parse_path(path: &str) -> Vec<Seg> {
     out
 }
 
+#[cfg(test)]
 /// Renders segments back as a dotted path.
-pub fn format_path(segs: &[Seg]) -> String {
+pub(crate) fn format_path(segs: &[Seg]) -> String {
     let mut s = String::new();
     for seg in segs {
         match seg {
@@ -57,7 +58,7 @@ pub fn line_of(text: &str, path: &[Seg]) -> Option<usize> {
 }
 
 /// [`line_of`] in a document parsed once (`doc` is `text` parsed), for many fields.
-pub fn line_in(doc: &DeTable<'_>, text: &str, path: &[Seg]) -> Option<usize> {
+pub(crate) fn line_in(doc: &DeTable<'_>, text: &str, path: &[Seg]) -> Option<usize> {
     let mut best: Option<std::ops::Range<usize>> = None;
     let mut table: Option<&DeTable> = Some(doc);
     let mut value: Option<&DeValue> = None;

@@ -82,6 +82,6 @@ fn set_in_value(v: &mut Value, segs: &[Seg], value: Value) -> Result<(), String>
 }
 
 /// Applies every override in order; returns the paths set.
-pub fn apply_all(root: &mut Table, args: &[String]) -> Result<Vec<String>, OverrideError> {
+pub(crate) fn apply_all(root: &mut Table, args: &[String]) -> Result<Vec<String>, OverrideError> {
     args.iter().map(|a| apply(root, a)).collect()
 }

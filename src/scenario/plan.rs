@@ -71,7 +71,7 @@ impl BoomRates {
 /// Rates of an AT200A-class aerial device when `[boom.rates]` leaves them out (assumptions:
 /// about one turn a minute of the turntable, the boom from stowed to full elevation in about
 /// 20 s, the telescope's full stroke in about 25 s).
-pub const DEFAULT_RATES: BoomRates = BoomRates {
+pub(crate) const DEFAULT_RATES: BoomRates = BoomRates {
     theta1_rad_per_s: 6.0 * std::f64::consts::PI / 180.0,
     theta2_rad_per_s: 4.5 * std::f64::consts::PI / 180.0,
     theta3_rad_per_s: 4.5 * std::f64::consts::PI / 180.0,
@@ -80,11 +80,11 @@ pub const DEFAULT_RATES: BoomRates = BoomRates {
 };
 
 /// Stage spacing when neither `[plan]` nor `--stage-m` gives one (m).
-pub const DEFAULT_STAGE_M: f64 = 0.5;
+pub(crate) const DEFAULT_STAGE_M: f64 = 0.5;
 /// Least stability margin when neither `[plan]` nor `--min-margin-m` gives one (m).
-pub const DEFAULT_MIN_MARGIN_M: f64 = 0.3;
+pub(crate) const DEFAULT_MIN_MARGIN_M: f64 = 0.3;
 /// The lattice when neither `[plan]` nor `--lattice` gives one.
-pub const DEFAULT_LATTICE: &str = "theta1=15,theta3=10";
+pub(crate) const DEFAULT_LATTICE: &str = "theta1=15,theta3=10";
 
 /// The scenario's planning inputs, validated (their ranges were checked on load).
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -24,7 +24,7 @@ use crate::uncertainty::scatter::{cholesky, identity};
 use crate::uncertainty::{Distribution, Marginal, Param, Scatter};
 
 /// Samples when `samples` is not given.
-pub const DEFAULT_SAMPLES: u64 = 1000;
+pub(crate) const DEFAULT_SAMPLES: u64 = 1000;
 
 fn default_samples() -> u64 {
     DEFAULT_SAMPLES

@@ -20,16 +20,16 @@ use super::spec::{PartSpec, ScenarioSpec};
 use crate::scene::Mesh;
 
 /// Longest caption (characters): two seconds of reading at 720p across a lower third.
-pub const MAX_CAPTION_CHARS: usize = 120;
+pub(crate) const MAX_CAPTION_CHARS: usize = 120;
 
 /// Longest card title (characters).
-pub const MAX_TITLE_CHARS: usize = 80;
+pub(crate) const MAX_TITLE_CHARS: usize = 80;
 
 /// Longest card subtitle (characters).
-pub const MAX_SUBTITLE_CHARS: usize = 160;
+pub(crate) const MAX_SUBTITLE_CHARS: usize = 160;
 
 /// Most user captions in one scenario.
-pub const MAX_CAPTIONS: usize = 500;
+pub(crate) const MAX_CAPTIONS: usize = 500;
 
 /// Where a caption is drawn.
 #[derive(
@@ -159,7 +159,7 @@ pub struct UserMesh {
 }
 
 /// Per part (or link), by index: its user mesh, or `None` for its box.
-pub type MeshSlots = Vec<Option<Arc<Mesh>>>;
+pub(crate) type MeshSlots = Vec<Option<Arc<Mesh>>>;
 
 /// The validated training-video inputs of a scenario.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -188,18 +188,13 @@ impl VideoSettings {
     }
 
     /// The meshes for [`crate::scene::SceneBuilder::with_user_meshes`]: parts, links.
-    pub fn scene_meshes(&self) -> (MeshSlots, MeshSlots) {
+    pub(crate) fn scene_meshes(&self) -> (MeshSlots, MeshSlots) {
         let of = |v: &[Option<UserMesh>]| {
             v.iter()
                 .map(|m| m.as_ref().map(|m| m.mesh.clone()))
                 .collect()
         };
         (of(&self.part_meshes), of(&self.link_meshes))
-    }
-
-    /// Whether any caption can show (user captions, or event captions turned on).
-    pub fn has_captions(&self) -> bool {
-        self.event_captions || !self.captions.is_empty()
     }
 }
 
@@ -355,7 +350,7 @@ fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64) -> Vec<Captio
 }
 
 /// The name of a position as the scenario file spells it.
-pub fn position_name(p: CaptionPosition) -> &'static str {
+pub(crate) fn position_name(p: CaptionPosition) -> &'static str {
     match p {
         CaptionPosition::LowerLeft => "lower_left",
         CaptionPosition::LowerCentre => "lower_centre",
@@ -403,7 +398,7 @@ fn card(
 
 /// The default subtitle lines: the date, then the key resolved parameters (soil, ground,
 /// payload, animation length).
-pub fn default_subtitle(spec: &ScenarioSpec, duration_s: f64, date: &str) -> Vec<String> {
+pub(crate) fn default_subtitle(spec: &ScenarioSpec, duration_s: f64, date: &str) -> Vec<String> {
     let soil = spec.soil.preset.as_deref().unwrap_or("custom soil");
     vec![
         date.to_string(),
@@ -419,7 +414,7 @@ pub fn default_subtitle(spec: &ScenarioSpec, duration_s: f64, date: &str) -> Vec
 }
 
 /// Today's date (UTC) as `YYYY-MM-DD`.
-pub fn today_utc() -> String {
+pub(crate) fn today_utc() -> String {
     let days = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs() / 86_400) as i64;

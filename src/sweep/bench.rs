@@ -6,10 +6,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::fixture::Rng;
 use super::grid::{GridSpec, PoseGrid};
 use super::interference::Interference;
 use super::kernel::{direct, Kernel};
+use super::rng::Rng;
 use super::run::{sweep, SweepError, SweepOptions};
 use super::tire_table::TireTable;
 use crate::physics::{Machine, Pose};
@@ -49,7 +49,7 @@ pub struct BenchReport {
 }
 
 /// VmHWM of this process in kB (Linux), if readable.
-pub fn vm_hwm_kb() -> Option<u64> {
+pub(crate) fn vm_hwm_kb() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     s.lines()
         .find(|l| l.starts_with("VmHWM:"))?

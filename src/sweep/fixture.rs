@@ -7,6 +7,7 @@
 
 use glam::{DVec2, DVec3};
 
+pub use super::rng::Rng;
 use crate::physics::reference::{medium_mineral_soil, tire_225_70r19_5};
 use crate::physics::{
     Boom, EntryArcModel, Ground, Joint, Link, Machine, ModelOptions, Pose, PoseLimits, PoseVar,
@@ -131,29 +132,5 @@ pub fn pose_deg(theta1: f64, theta2: f64, theta3: f64, theta4: f64, ext_m: f64) 
         theta3_rad: theta3.to_radians(),
         theta4_rad: theta4.to_radians(),
         ext_m,
-    }
-}
-
-/// A small seeded generator (splitmix64), so that random tests repeat.
-#[derive(Debug, Clone)]
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in `0..n`.
-    pub fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n.max(1)
     }
 }

@@ -35,7 +35,7 @@ pub enum GridError {
 
 /// A caller's own limit on the grid size, and the flag that changes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PoseCap {
+pub(crate) struct PoseCap {
     pub max_poses: u64,
     /// The flag that raises `max_poses` (`--max-poses`).
     pub flag: &'static str,
@@ -80,7 +80,7 @@ pub struct PoseGrid {
 
 /// The number of values [`axis_values`] gives, computed without making them (in f64, so that
 /// it cannot overflow: an absurd axis gives a huge or infinite count, never a wrapped one).
-pub fn axis_len(lo: f64, hi: f64, step: f64) -> f64 {
+pub(crate) fn axis_len(lo: f64, hi: f64, step: f64) -> f64 {
     if !(hi > lo) {
         return 1.0;
     }
@@ -164,7 +164,7 @@ impl PoseGrid {
 
     /// The grid, refused above the caller's limit (and above 1e15 poses whatever it is). The
     /// size is computed before any axis is made.
-    pub fn new_capped(
+    pub(crate) fn new_capped(
         machine: &Machine,
         spec: GridSpec,
         cap: PoseCap,
@@ -269,7 +269,7 @@ impl PoseGrid {
     }
 
     /// Index of the axis value nearest `value` on `axis`.
-    pub fn nearest(axis: &Axis, value: f64) -> usize {
+    pub(crate) fn nearest(axis: &Axis, value: f64) -> usize {
         let mut best = 0;
         for (i, v) in axis.values.iter().enumerate() {
             if (v - value).abs() < (axis.values[best] - value).abs() {
@@ -319,7 +319,7 @@ impl Shard {
     }
 
     /// The outer tuples `[start, end)` of this shard.
-    pub fn outer_range(&self, n_outer: u64) -> (u64, u64) {
+    pub(crate) fn outer_range(&self, n_outer: u64) -> (u64, u64) {
         let at = |i: u64| ((i as u128 * n_outer as u128) / self.count as u128) as u64;
         (at(self.index), at(self.index + 1))
     }

@@ -32,7 +32,7 @@ use crate::physics::kinematics::BoomState;
 use crate::physics::{Joint, Machine, PoseVar, ShapeKind, Solid};
 
 /// Bits per theta1 mask word.
-pub const WORD: usize = 64;
+pub(crate) const WORD: usize = 64;
 
 /// Spheres are grown by this much (m) so that f32 rounding in the exact test can never turn a
 /// skipped pair into a hit.
@@ -214,12 +214,12 @@ impl Interference {
     }
 
     /// The turntable axis (through this point, along +z) when the bulk theta1 test applies.
-    pub fn axis_xy(&self) -> Option<DVec2> {
+    pub(crate) fn axis_xy(&self) -> Option<DVec2> {
         self.axis_xy
     }
 
     /// Whether the bulk theta1 test applies (else [`Self::link_theta1_masks`] tests every pose).
-    pub fn has_bulk_theta1(&self) -> bool {
+    pub(crate) fn has_bulk_theta1(&self) -> bool {
         self.axis_xy.is_some()
     }
 
@@ -228,11 +228,11 @@ impl Interference {
     }
 
     /// Number of pairs (ids `0..n_pairs`): link x (parts, ground), then link pairs.
-    pub fn n_pairs(&self) -> usize {
+    pub(crate) fn n_pairs(&self) -> usize {
         self.links.len() * self.n_obstacles() + self.link_pairs.len()
     }
 
-    pub fn pair_name(&self, id: usize) -> PairName {
+    pub(crate) fn pair_name(&self, id: usize) -> PairName {
         let per = self.n_obstacles();
         if id < self.links.len() * per {
             let (l, o) = (id / per, id % per);
@@ -255,7 +255,7 @@ impl Interference {
     }
 
     /// Names of the pairs that are never checked, for the docs and the summary.
-    pub fn excluded_pairs(&self) -> Vec<PairName> {
+    pub(crate) fn excluded_pairs(&self) -> Vec<PairName> {
         let mut out: Vec<PairName> = self
             .excluded
             .iter()
@@ -354,7 +354,7 @@ impl Interference {
 
     /// Links whose pose (and so whose interference) changes with each outer variable: link `k`
     /// depends on the variables of joints `0..=k`.
-    pub fn link_vars(machine: &Machine) -> Vec<Vec<PoseVar>> {
+    pub(crate) fn link_vars(machine: &Machine) -> Vec<Vec<PoseVar>> {
         let mut acc: Vec<PoseVar> = Vec::new();
         machine
             .boom
@@ -399,7 +399,7 @@ impl Interference {
     /// Interference of link `k` over every theta1 grid value, one mask per pair id (only pairs
     /// involving link `k`; link pairs are charged to their second link). `boom` is posed at
     /// theta1 = `theta1[j_ref]`. Returns `(pair id, mask)` for the pairs with any hit.
-    pub fn link_theta1_masks(
+    pub(crate) fn link_theta1_masks(
         &self,
         k: usize,
         boom: &BoomState,

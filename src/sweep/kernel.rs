@@ -157,7 +157,7 @@ impl<'a> Kernel<'a> {
     }
 
     /// The kernel on a given instruction set.
-    pub fn with_isa(
+    pub(crate) fn with_isa(
         machine: &'a Machine,
         grid: &'a PoseGrid,
         isa: SupportedIsa,
@@ -166,7 +166,7 @@ impl<'a> Kernel<'a> {
     }
 
     /// The same machine on another grid, with this kernel's tire tables (no rebuild).
-    pub fn on_grid<'b>(&self, grid: &'b PoseGrid) -> Result<Kernel<'b>, KernelError>
+    pub(crate) fn on_grid<'b>(&self, grid: &'b PoseGrid) -> Result<Kernel<'b>, KernelError>
     where
         'a: 'b,
     {
@@ -708,7 +708,7 @@ impl<'a> Kernel<'a> {
     }
 
     /// Support polygon inradius bound: no margin exceeds it (half the polygon's least width).
-    pub fn max_margin_m(&self) -> f64 {
+    pub(crate) fn max_margin_m(&self) -> f64 {
         let n = self.hull.len();
         (0..n)
             .map(|e| {
@@ -823,12 +823,4 @@ pub fn fast_pose(kernel: &Kernel, buf: &OuterBuf, j: usize) -> DirectPose {
         lateral: opt(buf.lateral[j]),
         bucket_in_truck: kernel.bucket_at(buf, j),
     }
-}
-
-/// Pose variable values in user units, for reports.
-pub fn pose_user(pose: &Pose) -> Vec<(&'static str, f64)> {
-    PoseVar::ALL
-        .iter()
-        .map(|v| (v.field_name(), pose.get_user(*v)))
-        .collect()
 }

@@ -10,16 +10,19 @@
 //! - [`run`]: the parallel driver; [`report`]: JSON, CSV and heat-map PNGs; [`advise`]: the
 //!   pose that best meets a goal.
 //! - [`simd`]: the instruction-set choice ([`simd::Isa`]) and the hand-written vector code.
-//! - [`fixture`]: a hand-made reference-like machine for tests and benchmarks.
+//! - `fixture` (tests, and the `fixtures` feature): a hand-made reference-like machine and a
+//!   seeded generator for tests and benchmarks.
 
 pub mod advise;
 pub mod bench;
+#[cfg(any(test, feature = "fixtures"))]
 pub mod fixture;
 pub mod grid;
 pub mod interference;
 pub mod kernel;
 pub mod reduce;
 pub mod report;
+mod rng;
 pub mod run;
 pub mod simd;
 pub mod tire_table;

@@ -36,7 +36,7 @@ pub enum ReportError {
     NonFinite(#[from] NonFiniteError),
 }
 
-pub const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
+pub(crate) const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisRecord {
@@ -157,7 +157,7 @@ pub struct PoseRecord {
     pub pose: crate::report::PoseRecord,
 }
 
-pub fn pose_record(grid: &PoseGrid, index: u64) -> PoseRecord {
+pub(crate) fn pose_record(grid: &PoseGrid, index: u64) -> PoseRecord {
     PoseRecord {
         index,
         pose: (&grid.pose_of_index(index)).into(),

@@ -4,7 +4,7 @@
 //!
 //! Memory: per worker one [`OuterBuf`](super::kernel::OuterBuf) (a few arrays of n_theta1) and
 //! one accumulator (histograms, the Pareto front of at most
-//! [`FRONT_COLUMNS`](super::reduce::FRONT_COLUMNS) poses and heat maps of at most
+//! [`FRONT_COLUMNS`](super::reduce::front::FRONT_COLUMNS) poses and heat maps of at most
 //! [`MAP_MAX_X`] x [`MAP_MAX_Y`] cells);
 //! nothing grows with the number of poses.
 

@@ -42,7 +42,7 @@ pub enum Isa {
 }
 
 /// The environment variable that keeps [`Isa::detect`] off AVX-512.
-pub const NO_AVX512_ENV: &str = "BOOMSIM_NO_AVX512";
+pub(crate) const NO_AVX512_ENV: &str = "BOOMSIM_NO_AVX512";
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum IsaError {
@@ -99,7 +99,7 @@ impl Isa {
     }
 
     /// The best instruction set this CPU runs, not AVX-512 if `no_avx512`.
-    pub fn detect_with(no_avx512: bool) -> Isa {
+    pub(crate) fn detect_with(no_avx512: bool) -> Isa {
         Isa::available()
             .into_iter()
             .filter(|&i| !(no_avx512 && i == Isa::Avx512))
@@ -145,8 +145,9 @@ impl FromStr for Isa {
 pub struct SupportedIsa(Isa);
 
 impl SupportedIsa {
+    #[cfg(test)]
     /// The portable set, which every CPU runs.
-    pub const PORTABLE: SupportedIsa = SupportedIsa(Isa::Portable);
+    pub(crate) const PORTABLE: SupportedIsa = SupportedIsa(Isa::Portable);
 
     /// [`Isa::detect`], checked.
     pub fn detect() -> SupportedIsa {
@@ -174,7 +175,7 @@ impl SupportedIsa {
     /// R_x and area of every load from the main pieces of `table` (see
     /// [`TireTable::lookup_main`]).
     #[inline(always)]
-    pub fn lookup_main(
+    pub(crate) fn lookup_main(
         self,
         table: &TireTable,
         loads: &[f64],
@@ -236,7 +237,7 @@ fn run_avx512<B: Body>(body: B) -> B::Out {
 /// `[R_x, A]` pairs, with the same multiplies and adds in the same order as the scalar
 /// evaluation (bit-identical to it).
 #[inline(always)]
-pub fn lookup_main_portable(
+pub(crate) fn lookup_main_portable(
     table: &TireTable,
     loads: &[f64],
     rx: &mut [f64],
@@ -545,7 +546,7 @@ pub(crate) fn lane_stats_avx512(
 /// loop over it compiled for the set vectorises as well as the two-lane SSE2 version it
 /// replaced (see `docs/sweep.md`).
 #[inline(always)]
-pub fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
+pub(crate) fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
     let t2 = t * t;
     (
         (c[0][0] + c[1][0] * t) + t2 * (c[2][0] + c[3][0] * t),
@@ -557,7 +558,7 @@ pub fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
 /// `64 out.len() + 1` values. A plain loop: compiled inside the AVX2 and AVX-512 bodies it
 /// vectorises as well as the hand-written AVX2 version it replaced (see `docs/sweep.md`).
 #[inline(always)]
-pub fn change_masks(slots: &[u32], out: &mut [u64]) {
+pub(crate) fn change_masks(slots: &[u32], out: &mut [u64]) {
     for (w, o) in out.iter_mut().enumerate() {
         let s = &slots[64 * w..64 * w + 65];
         let mut m = 0u64;

@@ -36,14 +36,14 @@ use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
 /// Octaves below `W_hi` that are tabulated.
-pub const OCTAVES: usize = 40;
+pub(crate) const OCTAVES: usize = 40;
 pub(super) const SUB_BITS: u32 = 4;
 /// Pieces per octave.
-pub const SUB: usize = 1 << SUB_BITS;
+pub(crate) const SUB: usize = 1 << SUB_BITS;
 /// A piece is accepted when its checks are within this relative error.
-pub const ACCEPT_REL: f64 = 2e-8;
+pub(crate) const ACCEPT_REL: f64 = 2e-8;
 /// Deepest split of a main piece.
-pub const MAX_DEPTH: u32 = 24;
+pub(crate) const MAX_DEPTH: u32 = 24;
 
 pub(super) const FRAC_BITS: u32 = 52 - SUB_BITS;
 
@@ -338,7 +338,7 @@ impl TireTable {
     /// piece, zero, or out of range), and the values there are meaningless. Returns whether
     /// every `ok[j]` is true (then no load needs [`Self::response`]).
     #[inline(always)]
-    pub fn lookup_main(
+    pub(crate) fn lookup_main(
         &self,
         isa: SupportedIsa,
         loads: &[f64],
@@ -444,7 +444,7 @@ impl TireTable {
 
     /// The tabulated response, or `None` where the load must be solved exactly.
     #[inline(always)]
-    pub fn lookup(&self, load_n: f64) -> Option<TireSample> {
+    pub(crate) fn lookup(&self, load_n: f64) -> Option<TireSample> {
         let (k, mut t) = self.main_slot(load_n);
         if k == OUTSIDE_SLOT {
             return (load_n == 0.0).then_some(TireSample {
@@ -473,7 +473,7 @@ impl TireTable {
     }
 
     /// Tabulated where possible, exact otherwise.
-    pub fn response(&self, load_n: f64) -> Result<TireSample, TerraError> {
+    pub(crate) fn response(&self, load_n: f64) -> Result<TireSample, TerraError> {
         match self.lookup(load_n) {
             Some(s) => Ok(s),
             None => self.exact(load_n),

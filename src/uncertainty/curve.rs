@@ -23,17 +23,17 @@ use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
 /// Node counts of the series tried on a segment, in order.
-pub const NODE_COUNTS: [usize; 2] = [12, 16];
+pub(crate) const NODE_COUNTS: [usize; 2] = [12, 16];
 /// A series is accepted when its last two coefficients are below this fraction of the largest
 /// value at its nodes.
-pub const TAIL_REL: f64 = 1e-7;
+pub(crate) const TAIL_REL: f64 = 1e-7;
 /// Where the whole range fails, it is cut into this many equal pieces in ln W, each tried
 /// again (a kink or a jump then costs exact solves only in its own piece).
-pub const PIECES: usize = 4;
+pub(crate) const PIECES: usize = 4;
 /// A piece that still fails is halved in ln W, each half tried again, down to this many
 /// levels of halving (pieces of 1/32 of the range); only the loads of a smallest piece that
 /// fails (or of a piece with no more loads than nodes) are solved exactly.
-pub const HALVINGS: usize = 3;
+pub(crate) const HALVINGS: usize = 3;
 
 /// The most nodes of a series ([`NODE_COUNTS`]).
 const MAX_NODES: usize = 16;
@@ -291,7 +291,7 @@ impl LoadBasis {
 
     /// [`LoadBasis::responses`] into a slice of exactly `loads_n.len()` entries (a part of a
     /// larger array: no copy).
-    pub fn responses_into(
+    pub(crate) fn responses_into(
         &self,
         tire: &Tire,
         soil: &Soil,

@@ -16,11 +16,11 @@ use crate::physics::{solve_pose, Machine, Pose, SolveError, WheelId};
 
 /// Outcome bits of one pose in one sample.
 pub const IMMOBILISED: u8 = 1;
-pub const LONGITUDINAL: u8 = 2;
-pub const LATERAL: u8 = 4;
+pub(crate) const LONGITUDINAL: u8 = 2;
+pub(crate) const LATERAL: u8 = 4;
 pub const ROLLOVER: u8 = 8;
 /// The model refused the pose on this sample's soil (e.g. no root of eq. 10).
-pub const FAILED: u8 = 16;
+pub(crate) const FAILED: u8 = 16;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvalError {

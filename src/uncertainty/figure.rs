@@ -10,12 +10,12 @@ use crate::output::figure::canvas::{self, draw_err, Plot, Scale, Swatch};
 use crate::output::figure::FigureError;
 
 /// The figure's file stem (`uncertainty_route` for a route).
-pub const STEM: &str = "uncertainty_theta1";
+pub(crate) const STEM: &str = "uncertainty_theta1";
 /// The route figure's file stem.
-pub const ROUTE_STEM: &str = "uncertainty_route";
+pub(crate) const ROUTE_STEM: &str = "uncertainty_route";
 
 /// The Fig. 4 study figure.
-pub struct BandsPlot<'a> {
+pub(crate) struct BandsPlot<'a> {
     pub summary: &'a Summary,
 }
 

@@ -75,7 +75,7 @@ impl Default for RunOptions {
 pub type Progress<'a> = &'a (dyn Fn(u64, u64) + Sync);
 
 /// Runs one shard (or the whole study) of a scenario and returns its state.
-pub fn run_state(
+pub(crate) fn run_state(
     sc: &Scenario,
     o: &RunOptions,
     progress: Progress,
@@ -161,7 +161,11 @@ fn write_json(path: &Path, v: &impl serde::Serialize) -> Result<(), FilesError> 
 }
 
 /// Writes every output of a whole state to `dir`.
-pub fn write_all(s: &StudyState, half_width: f64, dir: &Path) -> Result<Summary, FilesError> {
+pub(crate) fn write_all(
+    s: &StudyState,
+    half_width: f64,
+    dir: &Path,
+) -> Result<Summary, FilesError> {
     let summary = summarise(s, half_width);
     let csv = crate::output::columns::to_csv(&summary.poses)
         .map_err(|e| FilesError::Figure(format!("poses.csv: {e}")))?;
@@ -210,7 +214,7 @@ pub fn write_all(s: &StudyState, half_width: f64, dir: &Path) -> Result<Summary,
 }
 
 /// Reads shard files.
-pub fn read_states(files: &[PathBuf]) -> Result<Vec<(String, StudyState)>, FilesError> {
+pub(crate) fn read_states(files: &[PathBuf]) -> Result<Vec<(String, StudyState)>, FilesError> {
     files
         .iter()
         .map(|p| {

@@ -22,8 +22,8 @@ pub mod rng;
 pub mod route;
 pub mod scatter;
 pub mod state;
-pub mod stats;
+pub(crate) mod stats;
 pub mod study;
 
-pub use scatter::{Distribution, Marginal, Param, Scatter};
+pub(crate) use scatter::{Distribution, Marginal, Param, Scatter};
 pub use state::{Over, StudyState};

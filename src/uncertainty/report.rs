@@ -39,7 +39,7 @@ pub struct PoseUncertainty {
 }
 
 /// The events, in report order, with their outcome bit.
-pub const EVENTS: [(&str, u8); 4] = [
+pub(crate) const EVENTS: [(&str, u8); 4] = [
     ("immobilised", IMMOBILISED),
     ("longitudinal_mobility_lost", LONGITUDINAL),
     ("lateral_mobility_lost", LATERAL),

@@ -9,11 +9,11 @@
 //! test vector.
 
 /// SplitMix64's increment (the golden ratio in 64 bits).
-pub const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+pub(crate) const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// SplitMix64's output function.
 #[inline]
-pub fn mix(mut z: u64) -> u64 {
+pub(crate) fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
@@ -21,7 +21,7 @@ pub fn mix(mut z: u64) -> u64 {
 
 /// The k-th output (from 0) of SplitMix64 started at state `state`.
 #[inline]
-pub fn splitmix_at(state: u64, k: u64) -> u64 {
+pub(crate) fn splitmix_at(state: u64, k: u64) -> u64 {
     mix(state.wrapping_add(k.wrapping_add(1).wrapping_mul(GAMMA)))
 }
 
@@ -35,7 +35,7 @@ pub fn bits(seed: u64, sample: u64, k: u64) -> u64 {
 /// neither 0 nor 1 occurs (the inverse normal CDF of either is infinite). 52, not 53: the
 /// centre of the last of 2^53 cells, 1 - 2^-54, rounds to 1.
 #[inline]
-pub fn uniform_open(seed: u64, sample: u64, k: u64) -> f64 {
+pub(crate) fn uniform_open(seed: u64, sample: u64, k: u64) -> f64 {
     from_bits52(bits(seed, sample, k) >> 12)
 }
 

@@ -40,7 +40,7 @@ impl Param {
     ];
 
     /// The `[soil]` field name (also the key under `[soil.uncertainty]`).
-    pub fn field_name(self) -> &'static str {
+    pub(crate) fn field_name(self) -> &'static str {
         match self {
             Param::N => "n",
             Param::Kc => "kc_kn_per_m_n1",
@@ -51,7 +51,7 @@ impl Param {
         }
     }
 
-    pub fn by_name(name: &str) -> Option<Param> {
+    pub(crate) fn by_name(name: &str) -> Option<Param> {
         Param::ALL.into_iter().find(|p| p.field_name() == name)
     }
 
@@ -101,7 +101,7 @@ pub struct Marginal {
 
 /// What is wrong with a correlation matrix (the scenario names the field).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ScatterError {
+pub(crate) enum ScatterError {
     #[error("has {rows} rows for {params} parameters: give one row per name in `parameters`")]
     NotSquare { rows: usize, params: usize },
     #[error("row {row} has {len} entries for {params} parameters")]
@@ -153,12 +153,12 @@ pub fn phi(x: f64) -> f64 {
 }
 
 /// Inverse standard normal CDF, for p in (0, 1).
-pub fn phi_inv(p: f64) -> f64 {
+pub(crate) fn phi_inv(p: f64) -> f64 {
     -std::f64::consts::SQRT_2 * puruspe::inverfc(2.0 * p)
 }
 
 /// The lower Cholesky factor of a symmetric matrix, validated as a correlation matrix.
-pub fn cholesky(m: &[Vec<f64>], params: usize) -> Result<Vec<Vec<f64>>, ScatterError> {
+pub(crate) fn cholesky(m: &[Vec<f64>], params: usize) -> Result<Vec<Vec<f64>>, ScatterError> {
     if m.len() != params {
         return Err(ScatterError::NotSquare {
             rows: m.len(),
@@ -221,7 +221,7 @@ pub fn cholesky(m: &[Vec<f64>], params: usize) -> Result<Vec<Vec<f64>>, ScatterE
 }
 
 /// The identity factor (no correlation).
-pub fn identity(params: usize) -> Vec<Vec<f64>> {
+pub(crate) fn identity(params: usize) -> Vec<Vec<f64>> {
     (0..params)
         .map(|i| {
             (0..params)
@@ -233,7 +233,7 @@ pub fn identity(params: usize) -> Vec<Vec<f64>> {
 
 impl Marginal {
     /// The truncated distribution's quantile at `u` in (0, 1), centred on `centre`.
-    pub fn quantile(&self, centre: f64, u: f64) -> f64 {
+    pub(crate) fn quantile(&self, centre: f64, u: f64) -> f64 {
         let [lo, hi] = self.range;
         let x = match self.distribution {
             Distribution::Normal { sd } => {
@@ -301,8 +301,9 @@ impl Scatter {
         self.apply(base, &self.draw(sample))
     }
 
+    #[cfg(test)]
     /// Does no marginal scatter (every width zero)?
-    pub fn is_degenerate(&self) -> bool {
+    pub(crate) fn is_degenerate(&self) -> bool {
         self.marginals.iter().all(|m| match m.distribution {
             Distribution::Normal { sd } => sd == 0.0,
             Distribution::LogNormal { sigma_log } => sigma_log == 0.0,

@@ -14,12 +14,12 @@ use serde::{Deserialize, Serialize};
 use super::eval::{Sampler, FAILED, IMMOBILISED, LATERAL, LONGITUDINAL, ROLLOVER};
 
 /// Format tag of shard files.
-pub const FORMAT: &str = "boomsim-uncertainty-1";
+pub(crate) const FORMAT: &str = "boomsim-uncertainty-1";
 /// Most pose-samples whose per-sample rows a state keeps (9 bytes each, 240 MB of base64 at
 /// most; the Fig. 4 sweep at 1e4 samples is 3.9e6, at 5e4 samples 1.9e7). Past it a state
 /// keeps the counts and the R_x sums only: probabilities, intervals and mean R_x, no
 /// percentiles or convergence table.
-pub const MAX_PER_SAMPLE: u64 = 20_000_000;
+pub(crate) const MAX_PER_SAMPLE: u64 = 20_000_000;
 
 /// Which poses a study covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -110,7 +110,7 @@ pub struct StudyState {
 }
 
 /// The samples `[start, end)` of shard `index` of `count`.
-pub fn sample_range(samples: u64, index: u64, count: u64) -> [u64; 2] {
+pub(crate) fn sample_range(samples: u64, index: u64, count: u64) -> [u64; 2] {
     let at = |i: u64| ((i as u128 * samples as u128) / count as u128) as u64;
     [at(index), at(index + 1)]
 }

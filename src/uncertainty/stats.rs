@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The two-sided 95% standard normal quantile, Phi^-1(0.975).
-pub const Z95: f64 = 1.959_963_984_540_054;
+pub(crate) const Z95: f64 = 1.959_963_984_540_054;
 
 /// A probability estimated from `count` of `samples`, with its 95% Wilson score interval
 /// (Wilson 1927; Brown, Cai and DasGupta, "Interval estimation for a binomial proportion",
@@ -21,7 +21,7 @@ pub struct Probability {
 }
 
 /// The estimate and its 95% Wilson interval; `samples` must be positive.
-pub fn wilson(count: u64, samples: u64) -> Probability {
+pub(crate) fn wilson(count: u64, samples: u64) -> Probability {
     let n = samples.max(1) as f64;
     let p = count as f64 / n;
     let z2 = Z95 * Z95;
@@ -41,12 +41,12 @@ pub fn wilson(count: u64, samples: u64) -> Probability {
 /// Samples needed for a 95% interval of half-width `half_width` at probability `p` (the
 /// normal approximation, which the Wilson interval approaches): `Z95^2 p (1 - p) / w^2`,
 /// rounded up, at least 1.
-pub fn samples_for_half_width(p: f64, half_width: f64) -> u64 {
+pub(crate) fn samples_for_half_width(p: f64, half_width: f64) -> u64 {
     ((Z95 * Z95 * p * (1.0 - p) / (half_width * half_width)).ceil() as u64).max(1)
 }
 
 /// Nearest-rank percentile `q` (0 to 100) of sorted values.
-pub fn percentile_sorted(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn percentile_sorted(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }

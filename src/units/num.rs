@@ -19,7 +19,7 @@ const EXP_BELOW: f64 = 1e-4;
 /// `x` rounded to `digits` significant digits (at least 1), printed without trailing zeros;
 /// in exponent form when its magnitude is below 1e-4 or at least `exp_at` (`1.5e300`, not 301
 /// digits). Zero and non-finite values print as Rust prints them (`0`, `-0`, `NaN`, `inf`).
-pub fn sig_text(x: f64, digits: usize, exp_at: f64) -> String {
+pub(crate) fn sig_text(x: f64, digits: usize, exp_at: f64) -> String {
     if !x.is_finite() || x == 0.0 {
         return format!("{x}");
     }
@@ -45,7 +45,7 @@ pub fn sig_text(x: f64, digits: usize, exp_at: f64) -> String {
 /// `x` in the shortest text that reads back to the same `f64` (nothing rounded); in exponent
 /// form when its magnitude is below 1e-4 or at least `exp_at`. Zero and non-finite values
 /// print as Rust prints them.
-pub fn shortest_text(x: f64, exp_at: f64) -> String {
+pub(crate) fn shortest_text(x: f64, exp_at: f64) -> String {
     let a = x.abs();
     if x == 0.0 || !x.is_finite() || (EXP_BELOW..exp_at).contains(&a) {
         format!("{x}")
@@ -68,7 +68,7 @@ impl fmt::Display for Sig {
 /// Displays an `f64` with up to 9 significant digits, in exponent form outside 1e-4..1e9
 /// (`10000000`, not `10000000.000000002`): the numbers of a range a user typed, echoed back.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Precise(pub f64);
+pub(crate) struct Precise(pub f64);
 
 impl fmt::Display for Precise {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -79,7 +79,7 @@ impl fmt::Display for Precise {
 /// Displays an `f64` in its shortest round-trip text, in exponent form outside 1e-4..1e7: a
 /// value as the user wrote it, for messages about an input.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shortest(pub f64);
+pub(crate) struct Shortest(pub f64);
 
 impl fmt::Display for Shortest {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -106,7 +106,7 @@ impl fmt::Display for Fixed {
 
 /// `x` with at most `decimals` decimals and no trailing zeros (`-0` prints `0`), as [`Fixed`]
 /// beyond 1e9 in magnitude.
-pub fn trim_decimals(x: f64, decimals: usize) -> String {
+pub(crate) fn trim_decimals(x: f64, decimals: usize) -> String {
     let s = Fixed(x, decimals).to_string();
     let s = if s.contains('.') && !s.contains('e') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()

@@ -18,22 +18,22 @@ use super::FigureError;
 /// Logical figure size (SVG pixels).
 pub const SIZE_PX: (u32, u32) = (1200, 750);
 /// The PNG is drawn at this multiple of [`SIZE_PX`].
-pub const PNG_SCALE: f64 = 2.0;
+pub(crate) const PNG_SCALE: f64 = 2.0;
 /// The PNG is anti-aliased by drawing it this many times larger again in each direction and
 /// averaging each `SUPERSAMPLE x SUPERSAMPLE` block of pixels into one (a box filter, exact
 /// area coverage for an integer factor). plotters' bitmap backend draws lines and shapes
 /// without anti-aliasing; the text it draws is anti-aliased already and stays so.
-pub const SUPERSAMPLE: u32 = 2;
+pub(crate) const SUPERSAMPLE: u32 = 2;
 
 /// The font family name the embedded fonts are registered under. `sans-serif` so that an SVG
 /// viewer without DejaVu falls back to a similar face.
-pub const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 static REGULAR: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 static BOLD: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans-Bold.ttf");
 
 /// Registers the embedded fonts with plotters (once per process).
-pub fn ensure_fonts() -> Result<(), FigureError> {
+pub(crate) fn ensure_fonts() -> Result<(), FigureError> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, REGULAR)
@@ -55,11 +55,11 @@ impl Scale {
         (logical * self.0).round().max(1.0) as u32
     }
 
-    pub fn font(self, logical_size: f64) -> TextStyle<'static> {
+    pub(crate) fn font(self, logical_size: f64) -> TextStyle<'static> {
         (FONT, logical_size * self.0).into_font().into()
     }
 
-    pub fn bold(self, logical_size: f64) -> TextStyle<'static> {
+    pub(crate) fn bold(self, logical_size: f64) -> TextStyle<'static> {
         (FONT, logical_size * self.0, FontStyle::Bold)
             .into_font()
             .into()
@@ -80,7 +80,7 @@ pub trait Plot {
 }
 
 /// Turns a plotters error into ours.
-pub fn draw_err<E: std::error::Error + Send + Sync>(
+pub(crate) fn draw_err<E: std::error::Error + Send + Sync>(
     e: plotters::drawing::DrawingAreaErrorKind<E>,
 ) -> FigureError {
     FigureError::Draw(e.to_string())
@@ -88,7 +88,7 @@ pub fn draw_err<E: std::error::Error + Send + Sync>(
 
 /// Draws `plot` into an RGB buffer at print resolution, anti-aliased (drawn at
 /// [`SUPERSAMPLE`] times the size and box-filtered down), and encodes it as PNG.
-pub fn to_png(plot: &impl Plot) -> Result<Vec<u8>, FigureError> {
+pub(crate) fn to_png(plot: &impl Plot) -> Result<Vec<u8>, FigureError> {
     to_png_at(plot, PNG_SCALE, SUPERSAMPLE)
 }
 
@@ -96,7 +96,11 @@ pub fn to_png(plot: &impl Plot) -> Result<Vec<u8>, FigureError> {
 /// (1: not anti-aliased beyond the text). A heat map (axis-aligned flat cells, which gain
 /// nothing from either) is drawn at the logical size without supersampling: a sixteenth of the
 /// pixels of a print figure, for maps a sweep writes four of.
-pub fn to_png_at(plot: &impl Plot, scale: f64, supersample: u32) -> Result<Vec<u8>, FigureError> {
+pub(crate) fn to_png_at(
+    plot: &impl Plot,
+    scale: f64,
+    supersample: u32,
+) -> Result<Vec<u8>, FigureError> {
     ensure_fonts()?;
     let k = supersample.max(1);
     let out = Scale(scale);
@@ -119,7 +123,7 @@ pub fn to_png_at(plot: &impl Plot, scale: f64, supersample: u32) -> Result<Vec<u
 /// an integer factor (each source pixel counts once, in one target pixel). It is called through
 /// the non-generic `DynamicImage` method so that it runs as compiled in `image` (optimised even
 /// in a debug build of this crate; a generic call or a loop here takes seconds unoptimised).
-pub fn downsample(rgb: Vec<u8>, w: u32, h: u32, k: u32) -> Result<Vec<u8>, FigureError> {
+pub(crate) fn downsample(rgb: Vec<u8>, w: u32, h: u32, k: u32) -> Result<Vec<u8>, FigureError> {
     if k == 1 {
         return Ok(rgb);
     }
@@ -132,7 +136,7 @@ pub fn downsample(rgb: Vec<u8>, w: u32, h: u32, k: u32) -> Result<Vec<u8>, Figur
 }
 
 /// Encodes an RGB8 buffer with `image` (fast compression: the figure is mostly flat colour).
-pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, FigureError> {
+pub(crate) fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, FigureError> {
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     use image::ImageEncoder;
     let mut out = Vec::new();
@@ -163,14 +167,14 @@ pub const WHEEL_COLORS: [RGBColor; 4] = [
     RGBColor(213, 94, 0),
 ];
 /// Front and rear tire curves.
-pub const TIRE_COLORS: [RGBColor; 2] = [RGBColor(0, 114, 178), RGBColor(0, 158, 115)];
-pub const SECOND_COLOR: RGBColor = RGBColor(204, 121, 167);
-pub const REFERENCE_COLOR: RGBColor = RGBColor(0, 0, 0);
-pub const GRID_COLOR: RGBColor = RGBColor(225, 225, 225);
-pub const LIFT_OFF_FILL: RGBColor = RGBColor(255, 214, 102);
-pub const ROLLOVER_FILL: RGBColor = RGBColor(235, 87, 87);
-pub const IMMOBILISED_FILL: RGBColor = RGBColor(150, 150, 150);
-pub const TEXT_COLOR: RGBColor = RGBColor(30, 30, 30);
+pub(crate) const TIRE_COLORS: [RGBColor; 2] = [RGBColor(0, 114, 178), RGBColor(0, 158, 115)];
+pub(crate) const SECOND_COLOR: RGBColor = RGBColor(204, 121, 167);
+pub(crate) const REFERENCE_COLOR: RGBColor = RGBColor(0, 0, 0);
+pub(crate) const GRID_COLOR: RGBColor = RGBColor(225, 225, 225);
+pub(crate) const LIFT_OFF_FILL: RGBColor = RGBColor(255, 214, 102);
+pub(crate) const ROLLOVER_FILL: RGBColor = RGBColor(235, 87, 87);
+pub(crate) const IMMOBILISED_FILL: RGBColor = RGBColor(150, 150, 150);
+pub(crate) const TEXT_COLOR: RGBColor = RGBColor(30, 30, 30);
 
 /// How a legend entry is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -220,7 +224,7 @@ pub fn frame<DB: DrawingBackend>(
 /// A chart of one quantity against route distance, stacked with others in a column (the route
 /// and plan figures): `x` metres by `y`, the axis text "route distance (m)" only on the panel
 /// that shows it (`with_x_desc`), four y labels, the figures' grid and ticks.
-pub fn distance_panel<'a, DB: DrawingBackend>(
+pub(crate) fn distance_panel<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     s: Scale,
     x: std::ops::Range<f64>,
@@ -264,7 +268,7 @@ pub fn distance_panel<'a, DB: DrawingBackend>(
 
 /// One legend entry per row, top down, in the given column. A label too wide for the column
 /// is wrapped at spaces onto further lines under it.
-pub fn draw_legend<DB: DrawingBackend>(
+pub(crate) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     scale: Scale,
     entries: &[(Swatch, String)],
@@ -345,7 +349,7 @@ pub fn tick(v: &f64) -> String {
 }
 
 /// Axis ranges with a little room: `[lo, hi]` padded by `pad` of the span, and never empty.
-pub fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
+pub(crate) fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     let span = hi - lo;
     if !(span.is_finite()) || span <= 0.0 {
         let m = if lo.is_finite() {
@@ -380,7 +384,7 @@ pub fn runs(flags: &[bool]) -> Vec<(usize, usize)> {
 
 /// The x extent of run `[a, b]` of samples `xs`: out to halfway towards the neighbours, so a
 /// single flagged sample still shows as a band.
-pub fn run_extent(xs: &[f64], (a, b): (usize, usize)) -> (f64, f64) {
+pub(crate) fn run_extent(xs: &[f64], (a, b): (usize, usize)) -> (f64, f64) {
     let half = |i: usize, j: usize| 0.5 * (xs[i] + xs[j]);
     let lo = if a > 0 { half(a - 1, a) } else { xs[a] };
     let hi = if b + 1 < xs.len() {

@@ -12,7 +12,7 @@ use super::FigureError;
 use crate::sweep::report::MapData;
 
 /// Cells without a value (no pose in equilibrium there).
-pub const EMPTY_CELL: RGBColor = RGBColor(200, 200, 200);
+pub(crate) const EMPTY_CELL: RGBColor = RGBColor(200, 200, 200);
 
 /// A heat map ready to draw: the sweep's numbers of one map ([`MapData`]: cell centres in
 /// user units, `cells[ix + xs.len() * iy]`, titles and unit), checked.
@@ -46,7 +46,7 @@ impl<'a> HeatMap<'a> {
     }
 
     /// The value range of the colour scale (never empty).
-    pub fn value_range(&self) -> (f64, f64) {
+    pub(crate) fn value_range(&self) -> (f64, f64) {
         let (lo, hi) = self
             .0
             .cells
@@ -68,7 +68,7 @@ impl<'a> HeatMap<'a> {
 
 /// Viridis, from five control points; `t` in [0, 1] (the colour scale's position of a value
 /// inside the map's own range).
-pub fn viridis(t: f64) -> RGBColor {
+pub(crate) fn viridis(t: f64) -> RGBColor {
     const C: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),
@@ -93,7 +93,7 @@ pub fn viridis(t: f64) -> RGBColor {
 }
 
 /// Cell edges around centres (half way to each neighbour, half a step beyond the ends).
-pub fn edges(c: &[f64]) -> Vec<f64> {
+pub(crate) fn edges(c: &[f64]) -> Vec<f64> {
     let n = c.len();
     if n == 1 {
         return vec![c[0] - 0.5, c[0] + 0.5];

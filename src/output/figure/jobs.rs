@@ -28,9 +28,9 @@ use crate::scenario::Scenario;
 use crate::units::num::{trim_decimals, Precise};
 
 /// Largest reference CSV read (a table of points: kilobytes).
-pub const MAX_REFERENCE_BYTES: u64 = 16 << 20;
+pub(crate) const MAX_REFERENCE_BYTES: u64 = 16 << 20;
 /// Largest frames.csv read: [`range::MAX_POINTS`] rows of a few kB at most.
-pub const MAX_FRAMES_CSV_BYTES: u64 = 256 << 20;
+pub(crate) const MAX_FRAMES_CSV_BYTES: u64 = 256 << 20;
 
 /// Where a scenario's figures go unless the caller says: `out/<scenario name>/figures`.
 pub fn default_dir(scenario_name: &str) -> PathBuf {
@@ -62,7 +62,11 @@ impl<'a> Counter<'a> {
 
 /// Reads a small input file (a reference CSV, a frames.csv) through the crate's one capped
 /// reader ([`crate::input::read_capped`]); `what` names it in errors.
-pub fn read_input(path: &Path, max_bytes: u64, what: &'static str) -> Result<String, FigureError> {
+pub(crate) fn read_input(
+    path: &Path,
+    max_bytes: u64,
+    what: &'static str,
+) -> Result<String, FigureError> {
     use crate::input::ReadError;
     let input = |reason: String| FigureError::Input {
         what,
@@ -205,7 +209,7 @@ pub enum Reference {
 }
 
 /// The reference points `reference` gives for a scenario from `origin`, and their legend label.
-pub fn reference_points(
+pub(crate) fn reference_points(
     reference: &Reference,
     origin: &str,
 ) -> Result<(Vec<ReferenceRow>, String), FigureError> {
@@ -234,7 +238,7 @@ pub fn reference_points(
 }
 
 /// Whether any override touches what the published rows depend on (tires, soil, model).
-pub fn changes_tire_or_soil(sets: &[String]) -> bool {
+pub(crate) fn changes_tire_or_soil(sets: &[String]) -> bool {
     sets.iter().any(|s| {
         let key = s.trim_start();
         ["tires", "soil", "model"].iter().any(|p| {
@@ -245,7 +249,7 @@ pub fn changes_tire_or_soil(sets: &[String]) -> bool {
 }
 
 /// The paper presets are those whose published rows belong with them.
-pub fn is_paper_preset(origin: &str) -> bool {
+pub(crate) fn is_paper_preset(origin: &str) -> bool {
     origin
         .strip_prefix("preset:")
         .is_some_and(|name| name.starts_with("paper"))

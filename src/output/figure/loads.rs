@@ -48,7 +48,11 @@ struct LoadsRow<'a> {
 
 /// Checks, before any work, that every pose of the sweep is inside the joint limits: the swept
 /// variable at both ends of its grid, and the other variables at the base pose.
-pub fn check_sweep(machine: &Machine, base: &Pose, sweep: &Sweep) -> Result<(), FigureError> {
+pub(crate) fn check_sweep(
+    machine: &Machine,
+    base: &Pose,
+    sweep: &Sweep,
+) -> Result<(), FigureError> {
     for x in [sweep.grid.start, sweep.grid.last()] {
         let mut pose = *base;
         pose.set(sweep.var, to_pose_units(sweep.var, x));
@@ -107,7 +111,11 @@ pub fn sweep_loads(
 impl LoadsSeries {
     /// The series drawn from the records of the swept poses (`xs[i]` is the swept value of
     /// `records[i]`, in user units).
-    pub fn from_records(var: PoseVar, xs: Vec<f64>, records: Vec<SolveRecord>) -> LoadsSeries {
+    pub(crate) fn from_records(
+        var: PoseVar,
+        xs: Vec<f64>,
+        records: Vec<SolveRecord>,
+    ) -> LoadsSeries {
         let wheel = |w: WheelId, i: usize| &records[i].wheels[w.index()];
         let n = records.len();
         LoadsSeries {
@@ -178,7 +186,7 @@ fn is_right(w: WheelId) -> bool {
 }
 
 /// How people read a pose variable on an axis.
-pub fn axis_label(var: PoseVar) -> String {
+pub(crate) fn axis_label(var: PoseVar) -> String {
     let what = match var {
         PoseVar::Theta1 => "turntable rotation θ1",
         PoseVar::Theta2 => "riser angle θ2",
@@ -190,7 +198,7 @@ pub fn axis_label(var: PoseVar) -> String {
 }
 
 /// The pose variables other than `var`, as `theta2 = 15°, ..., ext = 3.683 m`.
-pub fn fixed_pose_text(base: &Pose, var: PoseVar) -> String {
+pub(crate) fn fixed_pose_text(base: &Pose, var: PoseVar) -> String {
     PoseVar::ALL
         .into_iter()
         .filter(|&v| v != var)
@@ -208,13 +216,13 @@ pub fn fixed_pose_text(base: &Pose, var: PoseVar) -> String {
 
 /// A number with at most `decimals` decimals and no trailing zeros (the crate's one
 /// formatter, [`crate::units::num::trim_decimals`]).
-pub fn trim_num(x: f64, decimals: usize) -> String {
+pub(crate) fn trim_num(x: f64, decimals: usize) -> String {
     crate::units::num::trim_decimals(x, decimals)
 }
 
 /// Where wheels lift off and where the truck rolls over, in words:
 /// `lift-off: front right 60-78 deg; rollover: none`.
-pub fn events_text(d: &LoadsSeries) -> String {
+pub(crate) fn events_text(d: &LoadsSeries) -> String {
     let unit = user_unit(d.var);
     let decimals = if d.var.is_angle() { 2 } else { 3 };
     let ranges = |flags: &[bool]| -> Vec<String> {

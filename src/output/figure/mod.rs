@@ -138,7 +138,7 @@ pub fn render(plot: &impl canvas::Plot) -> Result<Rendered, FigureError> {
 }
 
 /// The three files a figure `stem` writes into `dir`.
-pub fn figure_files(dir: &std::path::Path, stem: &str) -> FigureFiles {
+pub(crate) fn figure_files(dir: &std::path::Path, stem: &str) -> FigureFiles {
     FigureFiles {
         png: dir.join(format!("{stem}.png")),
         svg: dir.join(format!("{stem}.svg")),
@@ -161,7 +161,7 @@ pub fn check_targets(dir: &std::path::Path, stem: &str) -> Result<(), FigureErro
 
 /// Writes a drawn figure with `csv` beside it, as `dir/stem.{png,svg,csv}`, each file whole or
 /// not at all.
-pub fn write_rendered(
+pub(crate) fn write_rendered(
     dir: &std::path::Path,
     stem: &str,
     figure: &Rendered,

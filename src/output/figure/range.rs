@@ -12,7 +12,7 @@ use crate::physics::PoseVar;
 /// sample costs about 5 kB and 30 us, so 10 000 take about 50 MB and well under a second); a
 /// typo such as `0:360:0.00001`, or a joint limit of 1e7 deg swept in 1-degree steps, is
 /// refused with the count and what to change, not run until memory runs out.
-pub const MAX_POINTS: usize = 10_000;
+pub(crate) const MAX_POINTS: usize = 10_000;
 
 const GRID_FORM: &str = "START:STOP:STEP with STOP > START, STEP > 0, e.g. -15:370:1";
 const SWEEP_FORM: &str =
@@ -78,7 +78,7 @@ impl Grid {
 
     /// The smallest step (rounded up to two significant digits) that keeps this grid's span
     /// within [`MAX_POINTS`].
-    pub fn least_step(&self) -> f64 {
+    pub(crate) fn least_step(&self) -> f64 {
         let step = (self.stop - self.start) / (MAX_POINTS - 1) as f64;
         if !(step.is_finite() && step > 0.0) {
             return step;
@@ -111,12 +111,12 @@ impl Grid {
 /// A number as a message prints it: 9 significant digits, in exponent form when very large or
 /// very small (`1e300`, not 301 digits; `10000000`, not `10000000.000000002`): the crate's one
 /// formatter, [`crate::units::num::Precise`].
-pub fn num_text(x: f64) -> String {
+pub(crate) fn num_text(x: f64) -> String {
     crate::units::num::Precise(x).to_string()
 }
 
 /// A point count as it is printed: exact when it is countable, else "more than 10^19".
-pub fn count_text(n: usize) -> String {
+pub(crate) fn count_text(n: usize) -> String {
     if n == usize::MAX {
         format!("more than {}", usize::MAX)
     } else {
@@ -154,14 +154,14 @@ impl Sweep {
 }
 
 /// The pose variable a user means by `theta1`, `theta1_deg`, `ext` or `ext_m`.
-pub fn pose_var(name: &str) -> Option<PoseVar> {
+pub(crate) fn pose_var(name: &str) -> Option<PoseVar> {
     PoseVar::ALL
         .into_iter()
         .find(|v| name == v.field_name() || Some(name) == v.field_name().split('_').next())
 }
 
 /// The unit a pose variable is written in: `deg` or `m`.
-pub fn user_unit(var: PoseVar) -> &'static str {
+pub(crate) fn user_unit(var: PoseVar) -> &'static str {
     if var.is_angle() {
         "deg"
     } else {
@@ -170,7 +170,7 @@ pub fn user_unit(var: PoseVar) -> &'static str {
 }
 
 /// Converts a value in user units (deg or m) to the pose's units (rad or m).
-pub fn to_pose_units(var: PoseVar, user_value: f64) -> f64 {
+pub(crate) fn to_pose_units(var: PoseVar, user_value: f64) -> f64 {
     if var.is_angle() {
         user_value.to_radians()
     } else {

@@ -12,7 +12,7 @@ use super::FigureError;
 use crate::output::columns::ReadTable;
 
 /// The reference study's Table 4, all ten rows as printed.
-pub const TABLE4_CSV: &str = include_str!("../../../assets/reference/table4.csv");
+pub(crate) const TABLE4_CSV: &str = include_str!("../../../assets/reference/table4.csv");
 
 /// Where [`TABLE4_CSV`] comes from, as the figures name it.
 pub const TABLE4_SOURCE: &str = "Patel, Vantsevich, Whitson, Table 4";

@@ -55,7 +55,7 @@ pub struct TireCurves {
 }
 
 /// The wheel whose tire stands for each side.
-pub const SIDE_WHEELS: [(TireSide, WheelId); 2] = [
+pub(crate) const SIDE_WHEELS: [(TireSide, WheelId); 2] = [
     (TireSide::Front, WheelId::FrontLeft),
     (TireSide::Rear, WheelId::RearLeft),
 ];
@@ -153,7 +153,7 @@ impl TireCurves {
     }
 }
 
-pub fn side_name(side: TireSide) -> &'static str {
+pub(crate) fn side_name(side: TireSide) -> &'static str {
     match side {
         TireSide::Front => "front",
         TireSide::Rear => "rear",

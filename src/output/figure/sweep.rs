@@ -99,7 +99,7 @@ pub fn merge_shards(files: &[PathBuf], dir: Option<&Path>) -> Result<Merged, Swe
 }
 
 /// The files a whole sweep writes besides the shard file, in the order the summary lists them.
-pub const SWEEP_FILES: [&str; 6] = [
+pub(crate) const SWEEP_FILES: [&str; 6] = [
     "pareto_front.csv",
     MAP_FILES[0],
     MAP_FILES[1],
@@ -110,7 +110,7 @@ pub const SWEEP_FILES: [&str; 6] = [
 
 /// Before the sweep: every output path can be written (the shard file, and for a `whole` sweep
 /// [`SWEEP_FILES`]), and earlier runs' temporary files in `dir` are gone.
-pub fn prepare(dir: &Path, shard_file: &str, whole: bool) -> Result<(), FigureError> {
+pub(crate) fn prepare(dir: &Path, shard_file: &str, whole: bool) -> Result<(), FigureError> {
     let mut paths = vec![dir.join(shard_file)];
     if whole {
         paths.extend(SWEEP_FILES.iter().map(|n| dir.join(n)));
@@ -126,7 +126,7 @@ pub fn prepare(dir: &Path, shard_file: &str, whole: bool) -> Result<(), FigureEr
 
 /// The heat maps of a sweep, drawn as PNG (at the canvas's logical size, 1200 x 750: flat
 /// cells gain nothing from print resolution or supersampling), with their file names.
-pub fn heat_map_pngs(f: &ShardFile) -> Result<Vec<(&'static str, Vec<u8>)>, FigureError> {
+pub(crate) fn heat_map_pngs(f: &ShardFile) -> Result<Vec<(&'static str, Vec<u8>)>, FigureError> {
     report::maps(f)
         .iter()
         .map(|m| Ok((m.file, super::canvas::to_png_at(&HeatMap::new(m)?, 1.0, 1)?)))
@@ -134,7 +134,7 @@ pub fn heat_map_pngs(f: &ShardFile) -> Result<Vec<(&'static str, Vec<u8>)>, Figu
 }
 
 /// The Pareto front as CSV (the columns of [`report::FrontRow`]), sorted by rolling resistance.
-pub fn front_csv(f: &ShardFile) -> Result<String, FigureError> {
+pub(crate) fn front_csv(f: &ShardFile) -> Result<String, FigureError> {
     Ok(crate::output::columns::to_csv(report::front_rows(f))?)
 }
 
@@ -142,7 +142,7 @@ pub fn front_csv(f: &ShardFile) -> Result<String, FigureError> {
 /// Pareto front and the heat maps too; returns the summary (listing the files written). The
 /// summary is checked first, and the maps drawn before any file is written, so that a
 /// non-finite number refuses the run with nothing half-written.
-pub fn write_sweep(
+pub(crate) fn write_sweep(
     f: &ShardFile,
     dir: &Path,
     shard_file_name: &str,

@@ -89,7 +89,7 @@ pub fn sinkage_m(soil: &Soil, divisor_m: f64, ground_pressure_pa: f64) -> f64 {
 const TINY_ARC_M: f64 = 1e-100;
 
 /// Soil reaction on the entry arc, eq. 9 (`paper`) or eq. 9' (`exact`), N.
-pub fn entry_arc_reaction_n(
+pub(crate) fn entry_arc_reaction_n(
     model: EntryArcModel,
     soil: &Soil,
     width_m: f64,

@@ -96,7 +96,7 @@ impl TerraError {
     }
 
     /// Which inputs the error comes from, so that a caller can name the fields.
-    pub fn cause(&self) -> TerraCause {
+    pub(crate) fn cause(&self) -> TerraCause {
         match self {
             TerraError::BadLoad { .. } => TerraCause::Load,
             TerraError::DeflectionExceedsRadius { .. } => TerraCause::TireDeflection,
@@ -113,7 +113,7 @@ impl TerraError {
 /// The inputs behind a [`TerraError`] (the physics names quantities; the scenario module maps
 /// them to field paths).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TerraCause {
+pub(crate) enum TerraCause {
     /// The load handed to the tire model (a caller's bug, not an input).
     Load,
     /// The load-deflection relation: inflation pressure, diameter and width (eq. 3), or the
@@ -130,10 +130,10 @@ pub enum TerraCause {
 }
 
 /// Required relative residual of eq. 10 (MODEL.md section 4).
-pub const RESIDUAL_TOL: f64 = 1e-9;
+pub(crate) const RESIDUAL_TOL: f64 = 1e-9;
 
 /// Sinkage beyond this fraction of the diameter makes bulldozing matter (MODEL.md section 5).
-pub const BULLDOZING_SINKAGE_FRACTION: f64 = 0.06;
+pub(crate) const BULLDOZING_SINKAGE_FRACTION: f64 = 0.06;
 
 /// The contact geometry and pressure found by a mode solve, before resistances.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -11,7 +11,7 @@ pub fn compaction_n(soil: &Soil, width_m: f64, divisor_m: f64, sinkage_m: f64) -
 
 /// Tire flexing resistance R_f, eq. 13 written with the contact angle in radians:
 /// `b D^2 p_gr eps (2 alpha - sin 2 alpha) / (16 alpha (D - 2 delta))` (N).
-pub fn flexing_n(
+pub(crate) fn flexing_n(
     width_m: f64,
     diameter_m: f64,
     ground_pressure_pa: f64,
@@ -41,7 +41,7 @@ pub fn flexing_n(
 /// contact angle is below 5e-3 rad, `acos` of a number next to 1 has lost most of its digits,
 /// `2 alpha - sin 2 alpha` cancels, and at a vanishing deflection the quotient reads 0/0. The
 /// two forms agree to about 1e-11 at the switch (see the tests).
-pub const SMALL_DEFLECTION_RATIO: f64 = 6e-6;
+pub(crate) const SMALL_DEFLECTION_RATIO: f64 = 6e-6;
 
 /// `eps (2 alpha - sin 2 alpha) / (16 alpha)` of eq. 13 for a small deflection, without
 /// cancellation: `alpha = 2 asin(sqrt(delta / D))` (the same angle as
@@ -64,7 +64,7 @@ fn flexing_factors_small(
 /// `R_b = b (0.667 c z0 K_pc + 0.5 z0^2 gamma K_pgamma)`, with
 /// `K_pc = (N_c - tan phi) cos^2 phi`, `K_pgamma = (2 N_gamma / tan phi + 1) cos^2 phi` and
 /// the bearing-capacity factors of Prandtl/Reissner (N_q, N_c) and Vesic (N_gamma).
-pub fn bulldozing_n(soil: &Soil, width_m: f64, sinkage_m: f64) -> f64 {
+pub(crate) fn bulldozing_n(soil: &Soil, width_m: f64, sinkage_m: f64) -> f64 {
     let phi = soil.friction_angle_rad;
     let (kpc, kpg) = bulldozing_coefficients(phi);
     width_m

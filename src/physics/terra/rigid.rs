@@ -10,7 +10,7 @@ use crate::physics::model::{Soil, Tire};
 use crate::physics::roots::brent;
 
 /// Load carried at sinkage `z` (N).
-pub fn load_at_sinkage_n(tire: &Tire, soil: &Soil, z_m: f64) -> f64 {
+pub(crate) fn load_at_sinkage_n(tire: &Tire, soil: &Soil, z_m: f64) -> f64 {
     if z_m <= 0.0 {
         // The kc/d(z) term would read inf * 0 here; the load at zero sinkage is zero.
         return 0.0;
@@ -23,7 +23,7 @@ pub fn load_at_sinkage_n(tire: &Tire, soil: &Soil, z_m: f64) -> f64 {
 }
 
 /// Eq. 8 with divisor b.
-pub fn sinkage_eq8_m(tire: &Tire, soil: &Soil, load_n: f64) -> f64 {
+pub(crate) fn sinkage_eq8_m(tire: &Tire, soil: &Soil, load_n: f64) -> f64 {
     let b = tire.section_width_m();
     let d = tire.diameter_m;
     let n = soil.n;

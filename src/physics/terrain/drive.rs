@@ -41,7 +41,7 @@ use crate::physics::solve::{solve_pose_on, Footing, GroundPoints};
 use crate::physics::{Machine, Pose, PoseResult, PoseWarning, Soil, SolveError, Warning};
 
 /// Smallest route step accepted (m).
-pub const MIN_STEP_M: f64 = 1e-4;
+pub(crate) const MIN_STEP_M: f64 = 1e-4;
 
 /// Why a drive stopped. Each names the route distance where it did.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

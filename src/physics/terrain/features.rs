@@ -226,7 +226,7 @@ impl Feature {
 
     /// The gradient of [`Self::elevation_m`] (m/m); at a kink (a ditch side's foot or top, a
     /// crown's edge, a V-ditch's axis) that of one side.
-    pub fn gradient(&self, at: DVec2) -> DVec2 {
+    pub(crate) fn gradient(&self, at: DVec2) -> DVec2 {
         self.value_and_gradient(at).1
     }
 

@@ -102,18 +102,14 @@ impl HeightGrid {
         self.origin_m
     }
 
+    #[cfg(test)]
     /// The height of node `(row, col)`, if it exists.
-    pub fn node_m(&self, row: usize, col: usize) -> Option<f64> {
+    pub(crate) fn node_m(&self, row: usize, col: usize) -> Option<f64> {
         (row < self.rows && col < self.cols).then(|| self.heights_m[row * self.cols + col])
     }
 
-    /// All heights, row-major from the southern row.
-    pub fn heights_m(&self) -> &[f64] {
-        &self.heights_m
-    }
-
     /// World position of the north-east node.
-    pub fn far_corner_m(&self) -> DVec2 {
+    pub(crate) fn far_corner_m(&self) -> DVec2 {
         self.origin_m
             + DVec2::new(
                 (self.cols - 1) as f64 * self.cell_m,

@@ -23,7 +23,7 @@ use super::Surface;
 use crate::physics::num::Sig;
 
 /// Shortest segment a route accepts (m): below it the segment's direction is rounding noise.
-pub const MIN_SEGMENT_M: f64 = 1e-6;
+pub(crate) const MIN_SEGMENT_M: f64 = 1e-6;
 
 /// Errors of route construction and evaluation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -42,13 +42,13 @@ pub const TILE_CELLS: usize = 32;
 const TILE_LEN: usize = TILE_CELLS * TILE_CELLS;
 
 /// Finest cell a rut field accepts (m).
-pub const MIN_CELL_M: f64 = 1e-3;
+pub(crate) const MIN_CELL_M: f64 = 1e-3;
 
 /// Largest contact length or width a footprint accepts (m).
-pub const MAX_FOOTPRINT_M: f64 = 10.0;
+pub(crate) const MAX_FOOTPRINT_M: f64 = 10.0;
 
 /// Farthest from the world origin a footprint's centre may lie (m), so cell indices stay exact.
-pub const MAX_COORDINATE_M: f64 = 1e7;
+pub(crate) const MAX_COORDINATE_M: f64 = 1e7;
 
 /// Errors of the rut field and the multi-pass rule.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -137,7 +137,7 @@ impl Footprint {
         )
     }
 
-    pub fn centre_in_world(&self) -> DVec2 {
+    pub(crate) fn centre_in_world(&self) -> DVec2 {
         self.centre_in_world
     }
 
@@ -149,7 +149,7 @@ impl Footprint {
         2.0 * self.half_length_m
     }
 
-    pub fn width_m(&self) -> f64 {
+    pub(crate) fn width_m(&self) -> f64 {
         2.0 * self.half_width_m
     }
 
@@ -525,7 +525,7 @@ impl WheelTrack {
     }
 
     /// Footprints held, not yet stamped.
-    pub fn held_count(&self) -> usize {
+    pub(crate) fn held_count(&self) -> usize {
         self.held.len()
     }
 }

@@ -270,7 +270,7 @@ impl LabelGrid {
     }
 
     /// The label of the cell holding `p`; `None` outside the grid or in an unlabelled cell.
-    pub fn label_at(&self, p: DVec2) -> Option<u16> {
+    pub(crate) fn label_at(&self, p: DVec2) -> Option<u16> {
         let s = (p - self.origin_m) / self.cell_m;
         let index = |x: f64, n: usize| -> Option<usize> {
             // NaN fails both comparisons.

@@ -14,7 +14,7 @@ pub struct FrontPoint {
 /// Columns of the Pareto front: the R_x axis `[0, FRONT_COLUMNS * step)` is cut into this many
 /// columns (the last one also takes everything above), and the front keeps at most one pose
 /// per column.
-pub const FRONT_COLUMNS: usize = 4096;
+pub(crate) const FRONT_COLUMNS: usize = 4096;
 
 /// The column of a total rolling resistance.
 #[inline(always)]
@@ -54,7 +54,7 @@ fn front_of_columns<'p>(reps: impl Iterator<Item = &'p FrontPoint>) -> Vec<Front
 }
 
 /// The column front (an epsilon-Pareto archive in R_x) of any set of points.
-pub fn column_front(points: &[FrontPoint], rx_step_n: f64) -> Vec<FrontPoint> {
+pub(crate) fn column_front(points: &[FrontPoint], rx_step_n: f64) -> Vec<FrontPoint> {
     let inv = 1.0 / rx_step_n;
     let mut cols: std::collections::BTreeMap<usize, FrontPoint> = Default::default();
     for p in points {

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sweep::simd::change_masks;
 
-pub const HIST_BINS: usize = 200;
+pub(crate) const HIST_BINS: usize = 200;
 
 pub(crate) const TWO_52: f64 = 4_503_599_627_370_496.0;
 

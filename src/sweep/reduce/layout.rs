@@ -8,7 +8,7 @@ use crate::sweep::kernel::{Kernel, Status};
 use crate::sweep::simd::SupportedIsa;
 
 /// Layout shared by every accumulator of one sweep.
-pub struct Layout {
+pub(crate) struct Layout {
     pub fingerprint: String,
     pub n_pairs: usize,
     /// Histogram ranges: margin, total R_x, each wheel's load (see [`Layout::fit_ranges`]).
@@ -68,7 +68,7 @@ impl Layout {
     /// support polygon's inradius). Poses outside still count, in the under- and overflow bins.
     /// The probe is a function of the scenario and the grid only, so every shard of a sweep
     /// gets the same ranges. Without a probe pose in equilibrium the bounds stay as they are.
-    pub fn fit_ranges(&mut self, probe: &Kernel) {
+    pub(crate) fn fit_ranges(&mut self, probe: &Kernel) {
         let n1 = probe.grid.n_theta1();
         let mut lo = [f64::INFINITY; 6];
         let mut hi = [f64::NEG_INFINITY; 6];
@@ -120,7 +120,7 @@ impl Layout {
 
 /// The probe grid of [`Layout::fit_ranges`]: 5 deg and 0.5 m, or the sweep's own steps if
 /// coarser.
-pub fn probe_spec(spec: crate::sweep::grid::GridSpec) -> crate::sweep::grid::GridSpec {
+pub(crate) fn probe_spec(spec: crate::sweep::grid::GridSpec) -> crate::sweep::grid::GridSpec {
     crate::sweep::grid::GridSpec {
         step_deg: spec.step_deg.max(5.0),
         ext_step_m: spec.ext_step_m.max(0.5),
@@ -128,7 +128,7 @@ pub fn probe_spec(spec: crate::sweep::grid::GridSpec) -> crate::sweep::grid::Gri
 }
 
 /// A string that two sweeps share only if they ran on the same grid and machine layout.
-pub fn fingerprint(grid: &PoseGrid) -> String {
+pub(crate) fn fingerprint(grid: &PoseGrid) -> String {
     let mut s = format!(
         "step_deg={} ext_step_m={} theta1:{}[{},{}]",
         grid.spec.step_deg,

@@ -16,21 +16,22 @@ use serde::{Deserialize, Serialize};
 
 use super::grid::Shard;
 
-pub mod extreme;
+pub(crate) mod extreme;
 pub mod front;
-pub mod hist;
+pub(crate) mod hist;
 pub(crate) mod lane;
 pub mod layout;
 pub mod maps;
 pub mod thread;
 
-pub use extreme::Extreme;
+pub(crate) use extreme::Extreme;
 use extreme::{merge_max, merge_min};
-pub use front::{column_front, FrontPoint, FRONT_COLUMNS};
-pub use hist::{Histogram, HIST_BINS};
-pub use layout::{fingerprint, probe_spec, Layout};
-pub use maps::{Binning, CountMap2, Map2, SliceSpec, MAP_MAX_X, MAP_MAX_Y};
-pub use thread::ThreadAcc;
+pub(crate) use front::{column_front, FrontPoint};
+pub(crate) use hist::Histogram;
+pub(crate) use layout::{probe_spec, Layout};
+pub(crate) use maps::{Binning, CountMap2, SliceSpec};
+pub use maps::{Map2, MAP_MAX_X, MAP_MAX_Y};
+pub(crate) use thread::ThreadAcc;
 
 /// Mergeable sweep state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -185,12 +186,12 @@ impl Accum {
     }
 
     /// Whether this state covers outer tuples `[0, n_outer)` exactly once.
-    pub fn is_complete(&self, n_outer: u64) -> bool {
+    pub(crate) fn is_complete(&self, n_outer: u64) -> bool {
         self.covered == [(0, n_outer)]
     }
 }
 
 /// The shard a state was computed for, for file names.
-pub fn shard_name(shard: Shard) -> String {
+pub(crate) fn shard_name(shard: Shard) -> String {
     format!("shard-{}-of-{}", shard.index, shard.count)
 }

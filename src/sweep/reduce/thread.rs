@@ -15,7 +15,7 @@ use crate::sweep::simd::{Body, SupportedIsa};
 
 /// The pose counts of a sweep, as [`Accum`] reports them (`poses_*`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Counts {
+pub(crate) struct Counts {
     pub total: u64,
     pub interfering: u64,
     pub evaluated: u64,
@@ -28,7 +28,7 @@ pub struct Counts {
 }
 
 /// Per-thread hot state.
-pub struct ThreadAcc {
+pub(crate) struct ThreadAcc {
     counts: Counts,
     pair_hits: Vec<u64>,
     wmin: [Ext; 4],
@@ -173,7 +173,7 @@ impl ThreadAcc {
     }
 
     /// Folds one outer tuple's results in.
-    pub fn add(&mut self, grid: &PoseGrid, buf: &OuterBuf) {
+    pub(crate) fn add(&mut self, grid: &PoseGrid, buf: &OuterBuf) {
         for &(p, c) in &buf.pair_hits {
             self.pair_hits[p] += c as u64;
         }
