@@ -8,13 +8,18 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WheelId {
+    /// Front axle, left side (positive y in the truck frame).
     FrontLeft,
+    /// Front axle, right side.
     FrontRight,
+    /// Rear axle, left side.
     RearLeft,
+    /// Rear axle, right side.
     RearRight,
 }
 
 impl WheelId {
+    /// The four positions in array order (front left, front right, rear left, rear right).
     pub const ALL: [WheelId; 4] = [
         WheelId::FrontLeft,
         WheelId::FrontRight,
@@ -22,6 +27,7 @@ impl WheelId {
         WheelId::RearRight,
     ];
 
+    /// The name used in files and JSON keys: `front_left`, `front_right`, `rear_left`, `rear_right`.
     pub fn name(self) -> &'static str {
         match self {
             WheelId::FrontLeft => "front_left",
@@ -31,10 +37,12 @@ impl WheelId {
         }
     }
 
+    /// The position's index in per-wheel arrays, 0 to 3 in the order of [`WheelId::ALL`].
     pub fn index(self) -> usize {
         self as usize
     }
 
+    /// Whether the wheel is on the front axle.
     pub fn is_front(self) -> bool {
         matches!(self, WheelId::FrontLeft | WheelId::FrontRight)
     }
@@ -44,14 +52,20 @@ impl WheelId {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PoseVar {
+    /// Turntable slew about the vertical axis (rad; 0 points forward, positive to the left).
     Theta1,
+    /// Riser elevation (rad).
     Theta2,
+    /// Lower boom elevation (rad).
     Theta3,
+    /// Upper boom (bucket arm) elevation relative to the lower boom (rad).
     Theta4,
+    /// Telescopic extension of the upper boom (m).
     Ext,
 }
 
 impl PoseVar {
+    /// The five variables in the order of the pose record and the sweep's axes.
     pub const ALL: [PoseVar; 5] = [
         PoseVar::Theta1,
         PoseVar::Theta2,
@@ -71,6 +85,7 @@ impl PoseVar {
         }
     }
 
+    /// Whether the variable is an angle (radians inside, degrees for users); only `Ext` is not.
     pub fn is_angle(self) -> bool {
         !matches!(self, PoseVar::Ext)
     }
@@ -79,14 +94,20 @@ impl PoseVar {
 /// A boom pose. Angles in radians, extension in metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// Turntable slew, rad.
     pub theta1_rad: f64,
+    /// Riser angle, rad.
     pub theta2_rad: f64,
+    /// Lower boom angle, rad.
     pub theta3_rad: f64,
+    /// Upper boom angle, rad.
     pub theta4_rad: f64,
+    /// Telescopic extension, m (0 is retracted).
     pub ext_m: f64,
 }
 
 impl Pose {
+    /// The value of one variable, in internal units (rad or m).
     pub fn get(&self, var: PoseVar) -> f64 {
         match var {
             PoseVar::Theta1 => self.theta1_rad,
@@ -97,6 +118,7 @@ impl Pose {
         }
     }
 
+    /// Sets one variable, in internal units (rad or m); no limit check.
     pub fn set(&mut self, var: PoseVar, value: f64) {
         match var {
             PoseVar::Theta1 => self.theta1_rad = value,
@@ -120,14 +142,20 @@ impl Pose {
 /// Joint limits per pose variable, `[min, max]` in radians (angles) or metres (extension).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PoseLimits {
+    /// Slew limits, rad.
     pub theta1_rad: [f64; 2],
+    /// Riser limits, rad (equal ends: the riser is fixed).
     pub theta2_rad: [f64; 2],
+    /// Lower boom limits, rad.
     pub theta3_rad: [f64; 2],
+    /// Upper boom limits, rad.
     pub theta4_rad: [f64; 2],
+    /// Extension limits, m.
     pub ext_m: [f64; 2],
 }
 
 impl PoseLimits {
+    /// The `[min, max]` of one variable, rad or m.
     pub fn get(&self, var: PoseVar) -> [f64; 2] {
         match var {
             PoseVar::Theta1 => self.theta1_rad,
@@ -155,21 +183,29 @@ impl PoseLimits {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ShapeKind {
+    /// A solid box.
     #[default]
     Box,
+    /// A cylinder inscribed in the box, its axis along the box's local z.
     Cylinder,
 }
 
 /// An axis-aligned box in some frame, with the mass it carries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Solid {
+    /// The part's name (used in interference reports and captions).
     pub name: String,
+    /// Mass, kg (0 or more).
     pub mass_kg: f64,
     /// Centre of mass in the owning frame.
     pub com: DVec3,
+    /// The box's lower corner in the owning frame, m.
     pub box_min: DVec3,
+    /// The box's upper corner in the owning frame, m (each coordinate above `box_min`'s).
     pub box_max: DVec3,
+    /// Box or cylinder, for drawing and interference.
     pub shape: ShapeKind,
+    /// Linear RGB colour for drawing, each 0 to 1.
     pub color_rgb: [f32; 3],
 }
 
@@ -178,12 +214,21 @@ pub struct Solid {
 pub enum Joint {
     /// Rotation about a unit axis of the parent frame by `var + offset_rad`.
     Revolute {
+        /// Unit rotation axis in the parent frame.
         axis: DVec3,
+        /// The pose variable giving the angle.
         var: PoseVar,
+        /// Constant added to the variable, rad (the joint's zero).
         offset_rad: f64,
     },
     /// Translation along a unit axis of the parent frame by `var`.
-    Prismatic { axis: DVec3, var: PoseVar },
+    /// Translation along a unit axis of the parent frame by `var`.
+    Prismatic {
+        /// Unit translation axis in the parent frame.
+        axis: DVec3,
+        /// The pose variable giving the distance (m).
+        var: PoseVar,
+    },
     /// Rigidly attached.
     Fixed,
 }
@@ -191,9 +236,11 @@ pub enum Joint {
 /// One link of the serial chain: its frame is `parent * translate(origin) * joint(q)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Link {
+    /// The joint that moves this link relative to its parent.
     pub joint: Joint,
     /// Where the joint sits, in the parent link's frame (the turntable's parent is the mount).
     pub origin_in_parent: DVec3,
+    /// The link's box and mass, in the link's own frame.
     pub solid: Solid,
     /// The bucket: the payload's mass sits at this link's centre of mass.
     pub carries_payload: bool,
@@ -204,9 +251,13 @@ pub struct Link {
 pub struct Boom {
     /// Turntable centre on the bed, in the truck frame.
     pub mount_in_truck: DVec3,
+    /// The links from the turntable out to the bucket, each the parent of the next.
     pub links: Vec<Link>,
+    /// Payload in the bucket, kg (at the bucket's centre of mass).
     pub payload_kg: f64,
+    /// The rated platform load, kg (the standard's check loads are multiples of it).
     pub rated_platform_load_kg: f64,
+    /// The joint limits poses are checked against.
     pub limits: PoseLimits,
 }
 
@@ -217,7 +268,9 @@ pub enum DeflectionModel {
     Wong,
     /// A maker's chart: deflection against load, strictly increasing, linear in between.
     Table {
+        /// Chart loads, N, strictly increasing from 0.
         load_n: Vec<f64>,
+        /// Deflection at each chart load, m, increasing.
         deflection_m: Vec<f64>,
     },
 }
@@ -226,9 +279,12 @@ pub enum DeflectionModel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModeSetting {
+    /// Elastic or rigid by eq. 1 (the ground pressure against the carcass and inflation pressure).
     #[default]
     Auto,
+    /// Always elastic (deflected tire).
     Elastic,
+    /// Always rigid (undeflected wheel).
     Rigid,
 }
 
@@ -247,11 +303,14 @@ impl ModeSetting {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TireMode {
+    /// The tire acts as a rigid wheel of its undeflected diameter.
     Rigid,
+    /// The tire deflects; its flattened section spreads the load.
     Elastic,
 }
 
 impl TireMode {
+    /// The mode's name in JSON and CSV (`rigid`, `elastic`).
     pub fn name(self) -> &'static str {
         match self {
             TireMode::Rigid => "rigid",
@@ -284,17 +343,25 @@ impl EntryArcModel {
 /// A tire as the soil sees it. A dual pair is one tire of twice the section width.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tire {
+    /// The tire's name (e.g. `225/70R19.5`).
     pub name: String,
+    /// Undeflected outer diameter, m.
     pub diameter_m: f64,
     /// Section width of one tire.
     pub single_section_width_m: f64,
+    /// Section height, m (bounds the deflection).
     pub section_height_m: f64,
+    /// Inflation pressure, Pa (gauge).
     pub inflation_pressure_pa: f64,
+    /// Carcass stiffness pressure, Pa: the ground pressure the carcass carries at zero inflation.
     pub carcass_pressure_pa: f64,
     /// Flexing-resistance constant k_e: 7 radial, 15 bias ply.
     pub k_e: f64,
+    /// A dual pair: the soil sees one tire of twice the section width.
     pub dual: bool,
+    /// Operating mode: by eq. 1, or forced elastic or rigid.
     pub mode: ModeSetting,
+    /// How deflection follows load (eq. 3 or a maker's chart).
     pub deflection: DeflectionModel,
     /// Vertical stiffness of one tire on a hard surface (N/m); a dual pair has twice it.
     pub vertical_stiffness_n_per_m: f64,
@@ -310,6 +377,7 @@ impl Tire {
         }
     }
 
+    /// Undeflected radius, m (half the diameter).
     pub fn radius_m(&self) -> f64 {
         0.5 * self.diameter_m
     }
@@ -327,11 +395,17 @@ impl Tire {
 /// Bekker/Wong soil parameters, SI: kc in N/m^(n+1), kphi in N/m^(n+2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Soil {
+    /// The soil's name (a preset's name, or what the file calls it).
     pub name: String,
+    /// Bekker's sinkage exponent n (dimensionless, > 0).
     pub n: f64,
+    /// Bekker's cohesive modulus kc, N/m^(n+1).
     pub kc: f64,
+    /// Bekker's frictional modulus kphi, N/m^(n+2).
     pub kphi: f64,
+    /// Mohr-Coulomb cohesion c, Pa.
     pub cohesion_pa: f64,
+    /// Mohr-Coulomb internal friction angle phi, rad.
     pub friction_angle_rad: f64,
     /// Bulk unit weight (N/m^3), used only by the bulldozing term.
     pub unit_weight_n_per_m3: f64,
@@ -356,20 +430,24 @@ pub struct Ground {
 /// One support position.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Wheel {
+    /// Which position this is.
     pub id: WheelId,
     /// Ground contact point in the truck frame (z = 0 is the ground plane).
     pub contact_in_truck: DVec2,
     /// Index into [`Machine::tires`].
     pub tire: usize,
+    /// Vertical suspension stiffness of the position, N/m (in series with the tire).
     pub suspension_stiffness_n_per_m: f64,
     /// Axle, hub and tire mass of this position, at the wheel centre.
     pub unsprung_mass_kg: f64,
+    /// Whether the position is driven (its shear capacity counts for the longitudinal margin).
     pub driven: bool,
 }
 
 /// Model options that belong to the study, not to the machine.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ModelOptions {
+    /// The entry-arc formula (eq. 9 or 9').
     pub entry_arc: EntryArcModel,
     /// Bekker's bulldozing resistance (off by default, as in the reference study).
     pub bulldozing: bool,
@@ -383,18 +461,26 @@ pub struct ModelOptions {
 /// Everything about the machine and its situation that does not change with the pose.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Machine {
+    /// The four positions, in [`WheelId::ALL`] order.
     pub wheels: [Wheel; 4],
+    /// The tires; wheels refer to them by index.
     pub tires: Vec<Tire>,
     /// Sprung parts of the truck (frame, cab, body...), in the truck frame.
     pub parts: Vec<Solid>,
+    /// The boom on the bed.
     pub boom: Boom,
+    /// Height of the frame's underside above the ground, m (interference with the ground).
     pub ground_clearance_m: f64,
+    /// The soil under every wheel (unless a terrain's soil map says otherwise).
     pub soil: Soil,
+    /// The slope the truck stands on.
     pub ground: Ground,
+    /// Study options (entry arc, bulldozing, coupled sinkage).
     pub options: ModelOptions,
 }
 
 impl Machine {
+    /// The tire at a wheel position.
     pub fn tire_of(&self, wheel: WheelId) -> &Tire {
         &self.tires[self.wheels[wheel.index()].tire]
     }

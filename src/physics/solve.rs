@@ -22,11 +22,15 @@ use super::warning::{PoseWarning, Warning};
 /// One wheel's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WheelResult {
+    /// Which wheel.
     pub id: WheelId,
+    /// Ground reaction normal to the ground plane, N (0 when lifted off).
     pub normal_load_n: f64,
+    /// Whether the wheel touches the ground (false: lifted off).
     pub in_contact: bool,
     /// Spring compression on the solved plane (m); negative is the lift-off height.
     pub compression_m: f64,
+    /// The tire-soil contact (mode, deflection, sinkage, patch, resistance); the unloaded state for a lifted wheel.
     pub tire: TireState,
     /// Mohr-Coulomb shear capacity of the contact patch (N).
     pub shear_capacity_n: f64,
@@ -35,23 +39,37 @@ pub struct WheelResult {
 /// Everything the model says about one pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseResult {
+    /// The pose solved.
     pub pose: Pose,
+    /// The boom's link frames for that pose (forward kinematics).
     pub boom: BoomState,
+    /// Total mass of truck, boom and payload, kg.
     pub mass_kg: f64,
+    /// Centre of gravity in the truck frame, m.
     pub cog_in_truck: DVec3,
     /// Where the line of gravity through the centre of gravity meets the ground plane.
     pub weight_point_in_truck: DVec2,
+    /// Total weight, N (mass times standard gravity).
     pub weight_n: f64,
+    /// Weight component normal to the ground plane, N.
     pub normal_weight_n: f64,
     /// In-plane gravity components in the truck frame (N): x forwards, y to the left.
     pub grade_force_n: f64,
+    /// Lateral component, N (positive to the left).
     pub side_force_n: f64,
+    /// The four wheels, in [`WheelId::ALL`] order.
     pub wheels: [WheelResult; 4],
+    /// Stability margin, tipping edge and moment ratio.
     pub stability: Stability,
+    /// Whether the truck rolls over: no static equilibrium with all loads at least 0 (then the wheel loads are the tipping-edge loads and the margins are `None`).
     pub rollover: bool,
+    /// Sum of the four wheels' rolling resistance, N.
     pub total_rolling_resistance_n: f64,
+    /// Driven wheels' shear capacity over the grade force (longitudinal mobility); `None` when there is no demand or on rollover.
     pub longitudinal_margin: Option<f64>,
+    /// All wheels' shear capacity over the side force (lateral mobility); `None` when there is no demand or on rollover.
     pub lateral_margin: Option<f64>,
+    /// Physics warnings for this pose (per wheel or for the whole pose).
     pub warnings: Vec<PoseWarning>,
     /// The ground plane the truck stood on: the machine's slope, or the attitude fitted to the
     /// footing's ground points.
@@ -60,31 +78,50 @@ pub struct PoseResult {
     pub ground_offset_m: [f64; 4],
 }
 
+/// Why a pose could not be solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
+    /// A pose variable outside the machine's joint limits.
     #[error("pose: {var} = {} is outside its limits [{}, {}]", Sig(*value), Sig(*min), Sig(*max))]
     PoseOutsideLimits {
+        /// The variable's key (`theta3_deg`, ...).
         var: &'static str,
+        /// The value, user units (deg or m).
         value: f64,
+        /// The lower limit, same unit.
         min: f64,
+        /// The upper limit, same unit.
         max: f64,
     },
+    /// The statics failed (degenerate supports, no stiffness).
     #[error(transparent)]
     Statics(#[from] StaticsError),
+    /// A tire's contact could not be solved.
     #[error("{} wheel: {source}", wheel.name())]
     Tire {
+        /// The wheel whose tire failed.
         wheel: WheelId,
+        /// What the tire solver reported.
         #[source]
         source: TerraError,
     },
+    /// The ground attitude under the truck could not be fitted.
     #[error(transparent)]
     Attitude(#[from] AttitudeError),
     /// Coupled sinkage (`model.sinkage_in_statics`) found no fixed point.
     #[error("sinkage in statics did not settle: after {steps} steps the wheel loads still changed by {} of the normal weight (limit {}); the soil is too soft for the coupled model here: turn model.sinkage_in_statics off, or use a stiffer soil", Sig(*change_rel), Sig(SINKAGE_TOL_REL))]
-    SinkageNotConverged { steps: usize, change_rel: f64 },
+    SinkageNotConverged {
+        /// Fixed-point steps taken.
+        steps: usize,
+        /// The last step's largest load change, as a fraction of the normal weight.
+        change_rel: f64,
+    },
     /// A finite input gave a number outside f64's range (an input of absurd size).
     #[error("the {} is not a finite number (an input is too large for the model to evaluate)", quantity.describe())]
-    NotFinite { quantity: PoseQuantity },
+    NotFinite {
+        /// Which quantity came out non-finite.
+        quantity: PoseQuantity,
+    },
 }
 
 /// A pose quantity that can turn out non-finite, for [`SolveError::NotFinite`].
@@ -99,6 +136,7 @@ pub enum PoseQuantity {
 }
 
 impl PoseQuantity {
+    /// The quantity's name for messages.
     pub fn describe(self) -> &'static str {
         match self {
             PoseQuantity::CentreOfGravity => "centre of gravity (or total mass)",

@@ -16,7 +16,9 @@ use glam::DVec3;
 /// An edge of the support polygon between two wheels.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Edge {
+    /// The wheel at one end.
     pub from: WheelId,
+    /// The wheel at the other end.
     pub to: WheelId,
 }
 
@@ -49,6 +51,7 @@ pub struct Stability {
     /// Stabilising over overturning moment about the tipping edge; `None` when nothing
     /// overturns (every mass's ground point is inside that edge).
     pub moment_ratio: Option<f64>,
+    /// Whether the weight point is outside the support polygon (margin below 0): the truck tips over that edge.
     pub rollover: bool,
 }
 

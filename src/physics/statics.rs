@@ -30,14 +30,18 @@ use super::num::Sig;
 /// One support: contact point in the ground plane and its vertical stiffness.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Support {
+    /// Contact point in the ground plane, m (truck frame x, y).
     pub at: DVec2,
+    /// Vertical stiffness of the support (tire and suspension in series), N/m (> 0).
     pub stiffness_n_per_m: f64,
 }
 
 /// The solved reactions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reactions {
+    /// Normal load of each support, N (0 when lifted off), in [`WheelId::ALL`] order.
     pub load_n: [f64; 4],
+    /// Whether each support touches the ground.
     pub in_contact: [bool; 4],
     /// Spring compression of each support on the solved plane (negative: lifted by that much).
     pub compression_m: [f64; 4],
@@ -45,6 +49,7 @@ pub struct Reactions {
     pub plane: DVec3,
 }
 
+/// Why the wheel loads could not be solved.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum StaticsError {
     /// The weight point lies outside every admissible contact set: no static equilibrium.
@@ -56,9 +61,12 @@ pub enum StaticsError {
         /// The supports of the contact set that could not be solved.
         in_contact: [bool; 4],
     },
+    /// A support of zero or non-finite stiffness.
     #[error("the {} support has no stiffness (tire and suspension in series give {} N/m)", wheel.name(), Sig(*stiffness_n_per_m))]
     NoStiffness {
+        /// The wheel of that support.
         wheel: WheelId,
+        /// The stiffness found, N/m.
         stiffness_n_per_m: f64,
     },
 }

@@ -17,7 +17,9 @@ use super::stability::Edge;
 /// The bound that an immobilised wheel's sinkage exceeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SinkageLimit {
+    /// The wheel radius.
     WheelRadius,
+    /// The frame's ground clearance.
     GroundClearance,
 }
 
@@ -35,9 +37,13 @@ impl SinkageLimit {
 pub enum Warning {
     /// The tire's mode is forced to one that eq. 1 does not predict.
     ModeForced {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The mode forced by the scenario.
         used: TireMode,
+        /// The mode eq. 1 predicts.
         predicted: TireMode,
         /// p_i + p_c (Pa).
         tire_pressure_pa: f64,
@@ -45,27 +51,41 @@ pub enum Warning {
         critical_pressure_pa: f64,
     },
     /// A positive load too small for the contact patch to be resolved in f64: solved as W = 0.
-    LoadTakenAsNoLoad { tire: String, load_n: f64 },
+    LoadTakenAsNoLoad {
+        /// The tire's name.
+        tire: String,
+        /// The load, N (positive, but too small to resolve).
+        load_n: f64,
+    },
     /// Sinkage beyond 6% of the diameter with bulldozing switched off.
     BulldozingIgnored {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The sinkage, m.
         sinkage_m: f64,
         /// 0.06 D (m).
         threshold_m: f64,
     },
     /// Sinkage beyond the wheel radius or the ground clearance: out of the model's range.
     Immobilised {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The sinkage, m.
         sinkage_m: f64,
+        /// Which bound it exceeds.
         limit: SinkageLimit,
+        /// That bound, m.
         limit_m: f64,
     },
     /// The weight point is outside the support polygon; the loads are those at tipping.
     Rollover {
         /// How far the weight point is outside the edge (m, positive).
         overhang_m: f64,
+        /// The edge the truck tips over.
         edge: Edge,
     },
     /// A wheel off the ground (the wheel is named by the [`PoseWarning`]).
@@ -74,9 +94,15 @@ pub enum Warning {
         clearance_m: f64,
     },
     /// Driven wheels' shear capacity below resistance plus grade.
-    LongitudinalMobilityLost { margin: f64 },
+    LongitudinalMobilityLost {
+        /// The longitudinal margin, below 1.
+        margin: f64,
+    },
     /// All wheels' shear capacity below the side force.
-    LateralMobilityLost { margin: f64 },
+    LateralMobilityLost {
+        /// The lateral margin, below 1.
+        margin: f64,
+    },
 }
 
 impl Warning {
@@ -197,11 +223,14 @@ impl Serialize for Warning {
 /// warnings and a lift-off name their wheel; rollover and mobility do not).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseWarning {
+    /// The wheel concerned; `None` for the whole pose (rollover, mobility).
     pub wheel: Option<WheelId>,
+    /// The warning and its numbers.
     pub warning: Warning,
 }
 
 impl PoseWarning {
+    /// The warning's stable code (`mode_forced`, `immobilised`, ...), for tools to filter on.
     pub fn code(&self) -> &'static str {
         self.warning.code()
     }

@@ -15,20 +15,37 @@ use super::tire_table::TableStats;
 use crate::physics::{PoseVar, WheelId};
 use crate::report::NonFiniteError;
 
+/// Why reading, merging or summarising shard files failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
-    /// The cause follows in the error chain.
+    /// Reading or writing a file failed; the cause follows in the error chain.
     #[error("{action} {path}")]
     Io {
+        /// What was being done ("reading", "writing").
         action: &'static str,
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
+    /// A file that does not parse as a shard file of this format.
     #[error("{path} is not a boomsim sweep shard file: {msg}")]
-    BadShardFile { path: PathBuf, msg: String },
+    BadShardFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it (the parser's message or the format found).
+        msg: String,
+    },
+    /// Two shards of different runs (scenario or grid settings differ).
     #[error("shard files are from different scenarios or settings: `{a}` and `{b}`; merge shards of one run")]
-    Mismatch { a: String, b: String },
+    Mismatch {
+        /// The first shard's origin (its file).
+        a: String,
+        /// The other shard's origin.
+        b: String,
+    },
+    /// The shards' accumulators do not merge (different layouts).
     #[error(transparent)]
     Merge(#[from] MergeError),
     /// A number of the summary is not finite (nothing more is written).
@@ -38,34 +55,52 @@ pub enum ReportError {
 
 pub(crate) const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
 
+/// One grid axis as stored in a shard file: the pose variable and its values in internal units (rad or m), ascending.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisRecord {
+    /// The pose variable this axis steps.
     pub var: PoseVar,
+    /// Its values, rad for the angles and m for the extension.
     pub values: Vec<f64>,
 }
 
 /// Everything a shard computed, enough to merge and report without the scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShardFile {
+    /// The file format tag, `boomsim-sweep-shard/1`.
     pub format: String,
+    /// The scenario's name.
     pub scenario: String,
+    /// Where the shard came from: the scenario's source when swept, the shard file's path when read.
     pub origin: String,
     /// The resolved scenario, so that shards of different settings are never merged.
     pub scenario_toml: String,
+    /// The shards this state covers (one when swept, several after merging).
     pub shards: Vec<Shard>,
+    /// The grid spacing the sweep ran with.
     pub spec: GridSpec,
+    /// The theta1 axis (the inner, tabulated one).
     pub theta1: AxisRecord,
+    /// The outer axes (theta2, theta3, theta4, extension), in nesting order.
     pub outer: Vec<AxisRecord>,
+    /// The interference pairs checked, in the order of the pair counters.
     pub pair_names: Vec<PairName>,
+    /// The pairs left out of the check (touching at the neutral pose, e.g. the pedestal on the frame).
     pub excluded_pairs: Vec<PairName>,
+    /// The tire tables' sizes and checked errors, one per tire.
     pub table_stats: Vec<TableStats>,
+    /// Time spent preparing (tire tables, statics, interference setup), s.
     pub setup_s: f64,
+    /// Time spent sweeping, s (summed over merged shards).
     pub sweep_s: f64,
+    /// Worker threads the sweep ran on.
     pub threads: usize,
+    /// The mergeable results (counters, extremes, histograms, front, maps).
     pub accum: Accum,
 }
 
 impl ShardFile {
+    /// A shard file from a finished sweep of one shard, with the scenario's name, its source and its resolved TOML (the check against merging different runs).
     pub fn new(
         out: SweepOutput,
         scenario: &str,
@@ -96,6 +131,7 @@ impl ShardFile {
         }
     }
 
+    /// The pose grid this shard belongs to, rebuilt from the stored axes.
     pub fn grid(&self) -> PoseGrid {
         let ax = |a: &AxisRecord| Axis {
             var: a.var,
@@ -108,6 +144,7 @@ impl ShardFile {
         }
     }
 
+    /// Reads and checks a shard file (JSON of this format); errors name the file.
     pub fn read(path: &Path) -> Result<ShardFile, ReportError> {
         let text = std::fs::read_to_string(path).map_err(|source| ReportError::Io {
             action: "reading",
@@ -127,6 +164,7 @@ impl ShardFile {
         Ok(f)
     }
 
+    /// The shard as JSON (what `sweep --shard` writes).
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).unwrap_or_default()
     }
@@ -151,6 +189,7 @@ impl ShardFile {
 /// A pose in user units with its flat index.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PoseRecord {
+    /// The pose's flat index in the grid (theta1 innermost).
     pub index: u64,
     /// The pose variables, as `solve --json` writes them (same keys, at this level).
     #[serde(flatten)]
@@ -164,9 +203,12 @@ pub(crate) fn pose_record(grid: &PoseGrid, index: u64) -> PoseRecord {
     }
 }
 
+/// A value and the pose where the sweep met it (an extreme).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ValueAt {
+    /// The value, in the unit of the summary key holding it (`_m`, `_n`, or a ratio).
     pub value: f64,
+    /// The pose it occurs at.
     pub pose: PoseRecord,
 }
 
@@ -177,24 +219,36 @@ fn at(grid: &PoseGrid, e: Option<Extreme>) -> Option<ValueAt> {
     })
 }
 
+/// One wheel's normal-load envelope over the poses in static equilibrium.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WheelEnvelope {
+    /// The wheel's name (`front_left`, ...).
     pub wheel: &'static str,
+    /// Smallest normal load, N; `None` when no pose was in equilibrium.
     pub min_load_n: Option<f64>,
+    /// The pose of the smallest load; `None` as for `min_load_n`.
     pub min_pose: Option<PoseRecord>,
+    /// Largest normal load, N; `None` when no pose was in equilibrium.
     pub max_load_n: Option<f64>,
+    /// The pose of the largest load.
     pub max_pose: Option<PoseRecord>,
 }
 
+/// How many poses one interference pair blocked.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PairCount {
+    /// The first body of the pair (a truck part, a boom link or `ground`).
     pub a: String,
+    /// The second body.
     pub b: String,
+    /// Poses at which the two bodies overlap.
     pub poses: u64,
 }
 
+/// One row of the rollover-free region: at this theta3, how far the boom extends without any pose rolling over.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RolloverFreeRow {
+    /// The boom elevation of the row, deg (the first grid value of the map cell).
     pub theta3_deg: f64,
     /// Largest extension such that no pose at this theta3 with that or less extension rolls
     /// over (any theta1, theta4); `None` if even the retracted boom rolls over somewhere.
@@ -204,49 +258,86 @@ pub struct RolloverFreeRow {
 /// The JSON summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// The scenario's name.
     pub scenario: String,
+    /// Where the results came from (the scenario's source, or the shard files merged).
     pub origin: String,
+    /// Whether every shard of the grid is in (false for a partial merge).
     pub complete: bool,
+    /// The shards merged, sorted by count and index.
     pub shards: Vec<Shard>,
+    /// The angle step of the grid, deg.
     pub step_deg: f64,
+    /// The extension step of the grid, m.
     pub ext_step_m: f64,
+    /// Each axis as (pose key, number of values, first value, last value) in user units (deg, m).
     pub axes: Vec<(String, usize, f64, f64)>,
+    /// Poses in the grid (in the shards present).
     pub poses_total: u64,
+    /// Poses evaluated (not blocked by interference).
     pub poses_evaluated: u64,
+    /// Poses skipped because boom, truck or ground interfere.
     pub poses_interfering: u64,
+    /// Poses whose solve failed (counted, not in any envelope).
     pub poses_failed: u64,
+    /// Evaluated poses that roll over (no static equilibrium with all wheels' loads >= 0).
     pub poses_rollover: u64,
+    /// `poses_rollover / poses_evaluated`, 0 to 1 (0 when nothing was evaluated).
     pub rollover_fraction: f64,
+    /// Poses in equilibrium with at least one wheel off the ground.
     pub poses_liftoff: u64,
+    /// Poses in equilibrium whose longitudinal mobility margin is below 1 (the driven wheels slip).
     pub poses_longitudinal_slip: u64,
+    /// Poses in equilibrium whose lateral mobility margin is below 1 (the truck skids sideways).
     pub poses_lateral_skid: u64,
+    /// Poses in equilibrium, all wheels down and both mobility margins at least 1.
     pub poses_stable_and_mobile: u64,
+    /// `setup_s + sweep_s`, s.
     pub elapsed_s: f64,
+    /// Time preparing the tables and the statics, s.
     pub setup_s: f64,
+    /// Time sweeping, s.
     pub sweep_s: f64,
+    /// `poses_total / sweep_s` (0 when no time was measured).
     pub poses_per_s: f64,
+    /// Worker threads.
     pub threads: usize,
     /// Over the poses in static equilibrium (rollover poses excluded).
     pub wheels: Vec<WheelEnvelope>,
+    /// Smallest stability margin over the poses in equilibrium (m) and its pose; `None` when none was.
     pub margin_min_m: Option<ValueAt>,
+    /// Largest stability margin (m) and its pose; `None` when no pose was in equilibrium.
     pub margin_max_m: Option<ValueAt>,
+    /// Smallest total rolling resistance (N) and its pose; `None` when no pose was in equilibrium.
     pub rolling_resistance_min_n: Option<ValueAt>,
+    /// Largest total rolling resistance (N) and its pose; `None` as above.
     pub rolling_resistance_max_n: Option<ValueAt>,
+    /// Mean total rolling resistance over the poses in equilibrium, N; `None` when none was.
     pub rolling_resistance_mean_n: Option<f64>,
+    /// Smallest longitudinal mobility margin (capacity over demand) and its pose; `None` when there was no demand at any pose.
     pub longitudinal_margin_min: Option<ValueAt>,
+    /// Smallest lateral mobility margin and its pose; `None` when there was no demand at any pose.
     pub lateral_margin_min: Option<ValueAt>,
+    /// The interference pairs that blocked at least one pose, with their counts.
     pub interference_pairs: Vec<PairCount>,
+    /// The pairs left out of the interference check.
     pub interference_pairs_excluded: Vec<PairName>,
+    /// The rollover-free extension for each theta3 cell of the rollover map.
     pub rollover_free: Vec<RolloverFreeRow>,
+    /// Poses kept on the Pareto front (rolling resistance against stability margin).
     pub pareto_front_points: usize,
     /// Width of the front's R_x columns: the front keeps one pose per column at most, and
     /// covers every pose of the exact front within this much R_x.
     pub pareto_front_rx_step_n: f64,
+    /// The margin, rolling resistance and four wheel-load histograms, in that order.
     pub histograms: Vec<super::reduce::Histogram>,
+    /// The tire tables' sizes and checked errors.
     pub tire_tables: Vec<TableStats>,
+    /// The files written (paths as given), in writing order.
     pub files: Vec<String>,
 }
 
+/// The summary of a (merged) shard file; `files` is what the caller wrote.
 pub fn summary(f: &ShardFile, files: Vec<String>) -> Summary {
     let grid = f.grid();
     let a = &f.accum;
@@ -383,8 +474,11 @@ fn user(var: PoseVar, x: f64) -> f64 {
 /// column table: `pose_index`, `pose_theta1_deg`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrontRow {
+    /// Sum of the four wheels' rolling resistance, N.
     pub total_rolling_resistance_n: f64,
+    /// Stability margin, m (distance of the weight point inside the support polygon).
     pub stability_margin_m: f64,
+    /// The pose, with its flat index.
     pub pose: PoseRecord,
 }
 
@@ -408,13 +502,19 @@ pub fn front_rows(f: &ShardFile) -> Vec<FrontRow> {
 pub struct MapData {
     /// The file it is drawn to (`worst_margin_theta1_theta3.png`).
     pub file: &'static str,
+    /// The map's title.
     pub title: String,
+    /// The x axis label with its unit.
     pub x_label: String,
+    /// The y axis label with its unit.
     pub y_label: String,
     /// The quantity and its unit, for the colour bar: `margin (m)`.
     pub unit: &'static str,
+    /// Cell centres along x, user units (deg or m).
     pub xs: Vec<f64>,
+    /// Cell centres along y, user units.
     pub ys: Vec<f64>,
+    /// The cells' values, `cells[ix + nx * iy]`; `None`: no evaluated pose in that cell.
     pub cells: Vec<Option<f64>>,
 }
 

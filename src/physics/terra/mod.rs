@@ -18,64 +18,122 @@ use super::warning::{SinkageLimit, Warning};
 /// Everything the model says about one tire at one load.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TireState {
+    /// The load the tire carries, N.
     pub normal_load_n: f64,
+    /// The mode eq. 1 predicts at this load.
     pub mode_predicted: TireMode,
+    /// The mode solved in (the predicted one, or the forced one).
     pub mode_used: TireMode,
     /// Critical ground pressure of eq. 1 (Pa).
     pub critical_pressure_pa: f64,
+    /// Tire deflection, m (0 in rigid mode).
     pub deflection_m: f64,
+    /// Contact patch width, m (the section width the soil sees).
     pub contact_width_m: f64,
+    /// Contact patch length along the travel direction, m.
     pub contact_length_m: f64,
+    /// Contact patch area, m^2.
     pub contact_area_m2: f64,
     /// Average ground pressure on the flat section (elastic) or over the patch (rigid), Pa.
     pub ground_pressure_pa: f64,
+    /// Sinkage below the undisturbed surface, m.
     pub sinkage_m: f64,
+    /// Compaction resistance (eq. 7 or 11), N.
     pub compaction_resistance_n: f64,
+    /// Flexing resistance of the carcass (elastic mode; 0 when rigid), N.
     pub flexing_resistance_n: f64,
+    /// Bulldozing resistance, N (0 unless `model.bulldozing` is on).
     pub bulldozing_resistance_n: f64,
+    /// Total rolling resistance R_x: compaction + flexing + bulldozing, N.
     pub rolling_resistance_n: f64,
     /// R_x / W; 0 for a wheel that carries no load.
     pub rolling_resistance_coefficient: f64,
     /// Sinkage beyond the wheel radius or the ground clearance: the model is out of range and
     /// the wheel is stuck.
     pub immobilised: bool,
+    /// Physics warnings of this tire at this load (mode forced, out of range, ...).
     pub warnings: Vec<Warning>,
 }
 
+/// Why a tire's contact could not be solved. Each names the tire.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TerraError {
+    /// A load below 0, NaN or infinite.
     #[error("tire `{tire}`: load {} N is negative or not finite", Sig(*load_n))]
-    BadLoad { tire: String, load_n: f64 },
+    BadLoad {
+        /// The tire's name.
+        tire: String,
+        /// The load given, N.
+        load_n: f64,
+    },
+    /// The deflection at this load would exceed the tire's radius.
     #[error("tire `{tire}`: at {} N the deflection {deflection_m:.4} m would exceed the tire radius {radius_m:.4} m; lower the load or raise the inflation pressure", Sig(*load_n))]
     DeflectionExceedsRadius {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The deflection the model gives, m.
         deflection_m: f64,
+        /// The tire's radius, m.
         radius_m: f64,
     },
+    /// A load outside the tire's deflection table.
     #[error("tire `{tire}`: load {} N is outside the deflection table ({} to {} N); extend the table rather than extrapolate", Sig(*load_n), Sig(*min_n), Sig(*max_n))]
     LoadOutsideTable {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The table's first load, N.
         min_n: f64,
+        /// The table's last load, N.
         max_n: f64,
     },
+    /// Eq. 10 with eq. 9 is not monotonic in the sinkage, so its root is not unique.
     #[error("tire `{tire}` at {} N: with the `paper` entry-arc formula (eq. 9) the vertical balance (eq. 10) is not monotonic on this soil (n = {}), so its root is not unique; set model.entry_arc = \"exact\"", Sig(*load_n), Sig(*n))]
-    NotMonotonic { tire: String, load_n: f64, n: f64 },
+    NotMonotonic {
+        /// The tire's name.
+        tire: String,
+        /// The load, N.
+        load_n: f64,
+        /// The soil's sinkage exponent.
+        n: f64,
+    },
+    /// The vertical balance has no root in the sinkage bracket.
     #[error("tire `{tire}` at {} N: the vertical balance (eq. 10) has no root in the bracket; with `paper` (eq. 9) try model.entry_arc = \"exact\"", Sig(*load_n))]
-    NoRoot { tire: String, load_n: f64 },
+    NoRoot {
+        /// The tire's name.
+        tire: String,
+        /// The load, N.
+        load_n: f64,
+    },
+    /// The contact solve did not reach the required residual.
     #[error("tire `{tire}` at {} N: the contact solve reached a relative residual of {residual:.2e}, above the required 1e-9", Sig(*load_n))]
     Residual {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The relative residual reached.
         residual: f64,
     },
+    /// The deflection table gives 0 m at this load, where elastic contact needs more.
     #[error("tire `{tire}`: the deflection table gives no deflection at {} N, where the elastic contact (eq. 4) needs a positive one; start the table's deflections above 0, or run the tire in rigid mode", Sig(*load_n))]
-    ZeroDeflection { tire: String, load_n: f64 },
+    ZeroDeflection {
+        /// The tire's name.
+        tire: String,
+        /// The load, N.
+        load_n: f64,
+    },
+    /// A contact quantity came out NaN or infinite.
     #[error("tire `{tire}` at {} N: the {quantity} is not a finite number", Sig(*load_n))]
     NotFinite {
+        /// The tire's name.
         tire: String,
+        /// The load, N.
         load_n: f64,
+        /// The quantity that came out non-finite (`sinkage`, ...).
         quantity: &'static str,
     },
 }
@@ -138,10 +196,15 @@ pub(crate) const BULLDOZING_SINKAGE_FRACTION: f64 = 0.06;
 /// The contact geometry and pressure found by a mode solve, before resistances.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
+    /// Tire deflection, m (0 for a rigid wheel).
     pub deflection_m: f64,
+    /// Contact width, m.
     pub width_m: f64,
+    /// Contact length, m.
     pub length_m: f64,
+    /// Average ground pressure, Pa.
     pub ground_pressure_pa: f64,
+    /// Sinkage, m.
     pub sinkage_m: f64,
 }
 

@@ -30,6 +30,7 @@ pub(crate) fn sinkage_eq8_m(tire: &Tire, soil: &Soil, load_n: f64) -> f64 {
     (3.0 * load_n / (b * (3.0 - n) * soil.modulus(b) * d.sqrt())).powf(2.0 / (2.0 * n + 1.0))
 }
 
+/// Solves the rigid-wheel contact (MODEL.md eq. 7 and 8) of `tire` on `soil` at `load_n` N.
 pub fn solve(tire: &Tire, soil: &Soil, load_n: f64) -> Result<Contact, TerraError> {
     let b = tire.section_width_m();
     let d = tire.diameter_m;

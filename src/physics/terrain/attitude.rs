@@ -42,8 +42,11 @@ pub enum AttitudeError {
     /// A ground point or the heading is NaN or infinite.
     #[error("the {} ground point ({}, {}, {}) m or the heading {} rad is not finite: the terrain or the route gave no elevation there", wheel.name(), Sig(point_in_world.x), Sig(point_in_world.y), Sig(point_in_world.z), Sig(*heading_rad))]
     NotFinite {
+        /// The wheel whose ground point is bad.
         wheel: WheelId,
+        /// That ground point in the world frame, m.
         point_in_world: DVec3,
+        /// The truck's heading, rad.
         heading_rad: f64,
     },
     /// The four points' horizontal positions are (nearly) collinear: no plane is determined.

@@ -46,37 +46,75 @@ pub(crate) const MIN_STEP_M: f64 = 1e-4;
 /// Why a drive stopped. Each names the route distance where it did.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DriveError {
+    /// The route step is too small or not finite.
     #[error("route step {} m: give a finite step of at least {} m (0.01 m is the default)", Sig(*step_m), Sig(MIN_STEP_M))]
-    BadStep { step_m: f64 },
+    BadStep {
+        /// The step given, m.
+        step_m: f64,
+    },
+    /// The start time is negative or not finite.
     #[error("route start time {} s: give a finite time of 0 s or more", Sig(*start_time_s))]
-    BadStartTime { start_time_s: f64 },
+    BadStartTime {
+        /// The start time given, s.
+        start_time_s: f64,
+    },
+    /// The clock time at a step is not finite.
     #[error("at route distance {} m: the clock time {} s is not a finite number", Sig(*distance_m), Sig(*time_s))]
-    BadTime { distance_m: f64, time_s: f64 },
+    BadTime {
+        /// Route distance of the step, m.
+        distance_m: f64,
+        /// The time computed, s.
+        time_s: f64,
+    },
+    /// A distance asked for is outside the route.
     #[error("route distance {} m is outside the route: give a distance from 0 to {} m", Sig(*distance_m), Sig(*length_m))]
-    Outside { distance_m: f64, length_m: f64 },
+    Outside {
+        /// The distance asked for, m.
+        distance_m: f64,
+        /// The route's length, m.
+        length_m: f64,
+    },
+    /// A distance behind the previous step's.
     #[error("route distance {} m is behind the previous step's {} m: a drive only goes forward", Sig(*distance_m), Sig(*previous_m))]
-    Backwards { distance_m: f64, previous_m: f64 },
+    Backwards {
+        /// The distance asked for, m.
+        distance_m: f64,
+        /// The previous step's distance, m.
+        previous_m: f64,
+    },
+    /// The route could not be evaluated at a step.
     #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Route {
+        /// Route distance of the step, m.
         distance_m: f64,
+        /// What the route reported.
         #[source]
         source: RouteError,
     },
+    /// The ground attitude could not be fitted at a step.
     #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Attitude {
+        /// Route distance of the step, m.
         distance_m: f64,
+        /// What the attitude fit reported.
         #[source]
         source: AttitudeError,
     },
+    /// The pose could not be solved at a step.
     #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Solve {
+        /// Route distance of the step, m.
         distance_m: f64,
+        /// What the pose solve reported.
         #[source]
         source: SolveError,
     },
+    /// The rut field refused a pass at a step.
     #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Rut {
+        /// Route distance of the step, m.
         distance_m: f64,
+        /// What the rut field reported.
         #[source]
         source: RutError,
     },
@@ -85,10 +123,13 @@ pub enum DriveError {
 /// What a drive needs: the machine, the ground, the route and the boom's clock.
 #[derive(Clone, Copy)]
 pub struct Drive<'a> {
+    /// The machine that drives.
     pub machine: &'a Machine,
+    /// The ground's elevation.
     pub surface: &'a dyn Surface,
     /// Soils by place; outside it (or without one) the machine's soil.
     pub soil_map: Option<&'a SoilMap>,
+    /// The path the truck follows, with its speed.
     pub route: &'a Route,
     /// When the truck leaves the route's start, on the animation clock (s).
     pub start_time_s: f64,
@@ -101,6 +142,7 @@ pub struct Drive<'a> {
 pub struct DriveWheel<'a> {
     /// `(X, Y, H(X, Y))` (m).
     pub ground_point_in_world: DVec3,
+    /// The soil under the wheel (the soil map's, or the machine's).
     pub soil: &'a Soil,
     /// The ground point above the fitted plane, along its normal (m).
     pub ground_offset_m: f64,
@@ -113,6 +155,7 @@ pub struct DriveWheel<'a> {
 pub struct DriveStep<'a> {
     /// Counted from 0.
     pub index: usize,
+    /// Distance along the route from its start, m.
     pub route_distance_m: f64,
     /// On the animation clock (s).
     pub time_s: f64,

@@ -11,16 +11,32 @@ use glam::DVec2;
 /// Why a feature's numbers are refused. Each says how to fix it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FeatureError {
+    /// An axis polyline of fewer than 2 points.
     #[error("an axis needs at least 2 points (got {got})")]
-    AxisTooShort { got: usize },
+    AxisTooShort {
+        /// The number of points given.
+        got: usize,
+    },
+    /// An axis point is NaN or infinite.
     #[error("axis point {index} is not finite")]
-    AxisNotFinite { index: usize },
+    AxisNotFinite {
+        /// The point's index, from 0.
+        index: usize,
+    },
+    /// Two consecutive axis points are equal.
     #[error("axis point {index} repeats point {}: consecutive points must differ (remove one)", index - 1)]
-    AxisRepeated { index: usize },
+    AxisRepeated {
+        /// The later point's index, from 0.
+        index: usize,
+    },
+    /// A feature's number outside its range.
     #[error("`{field}` must be {what} (got {value})")]
     Bad {
+        /// The feature's field at fault (`depth_m`, ...).
         field: &'static str,
+        /// What the field must be ("positive", "finite", ...).
         what: &'static str,
+        /// The value given.
         value: f64,
     },
 }
@@ -31,7 +47,9 @@ pub enum Feature {
     /// `z = elevation_m + grade * s + cross_slope * n`, where `s` is the distance from
     /// `origin_m` along the heading and `n` the distance to its left (both signed).
     Plane {
+        /// A point of the plane, world x and y, m.
         origin_m: DVec2,
+        /// Elevation at `origin_m`, m.
         elevation_m: f64,
         /// Direction of the grade, from the x axis (east) towards y (north).
         heading_rad: f64,
@@ -44,31 +62,44 @@ pub enum Feature {
     /// `bottom_width_m` wide, sides rising `1 m` every `side_slope_h_per_v` metres across. The
     /// distance is to the nearest point of the polyline, so the ends are rounded.
     Ditch {
+        /// The ditch's centre line, world x and y, m (at least 2 points).
         axis_m: Vec<DVec2>,
+        /// Depth of the bottom below the surroundings, m (> 0).
         depth_m: f64,
+        /// Width of the flat bottom, m (0 or more).
         bottom_width_m: f64,
+        /// Horizontal run per metre of rise of the sides, m/m (> 0).
         side_slope_h_per_v: f64,
     },
     /// A raised-cosine bump: `height_m` at the centre (negative: a hollow), zero and flat at
     /// `radius_m` and beyond.
     Bump {
+        /// Centre, world x and y, m.
         centre_m: DVec2,
+        /// Height at the centre, m (negative: a hollow).
         height_m: f64,
+        /// Radius where it meets the surroundings, m (> 0).
         radius_m: f64,
     },
     /// A road crown along a polyline: `height_m * (1 - (d / half_width_m)^2)` within
     /// `half_width_m` of the axis, zero beyond.
     Crown {
+        /// The crown's centre line, world x and y, m (at least 2 points).
         axis_m: Vec<DVec2>,
+        /// Height on the axis, m.
         height_m: f64,
+        /// Half-width of the crown, m (> 0).
         half_width_m: f64,
     },
     /// Value noise: a value uniform in `[-amplitude_m, amplitude_m]` at every node of a square
     /// lattice `wavelength_m` apart (from a hash of the seed and the node), smoothstep-blended
     /// in between. The same seed gives the same ground; `|z| <= amplitude_m` everywhere.
     Roughness {
+        /// Seed of the hash (the same seed gives the same ground).
         seed: u32,
+        /// Spacing of the lattice nodes, m (> 0).
         wavelength_m: f64,
+        /// Largest height offset, m (0 or more).
         amplitude_m: f64,
     },
 }

@@ -13,20 +13,48 @@ use super::Surface;
 /// Why a height grid could not be built. Each says how to fix it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
+    /// Fewer than 2 rows or columns of nodes.
     #[error("a height grid needs at least 2 rows and 2 columns of nodes (got {rows} x {cols})")]
-    TooSmall { rows: usize, cols: usize },
+    TooSmall {
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+    },
+    /// A cell size that is not positive and finite.
     #[error("the cell size must be a positive finite number of metres (got {cell_m})")]
-    BadCell { cell_m: f64 },
+    BadCell {
+        /// The cell size given, m.
+        cell_m: f64,
+    },
+    /// An origin that is not finite.
     #[error("the origin must be finite (got [{x}, {y}])")]
-    BadOrigin { x: f64, y: f64 },
+    BadOrigin {
+        /// The origin's x, m.
+        x: f64,
+        /// The origin's y, m.
+        y: f64,
+    },
+    /// The heights do not fill rows x columns.
     #[error("{rows} rows x {cols} columns need {} heights (got {got})", rows * cols)]
     WrongLength {
+        /// Rows given.
         rows: usize,
+        /// Columns given.
         cols: usize,
+        /// Heights given.
         got: usize,
     },
+    /// A node height that is NaN or infinite.
     #[error("the height at row {row}, column {col} (from 0, row 0 the southern one) is {value}: every node needs a finite height (fill no-data cells before loading)")]
-    NotFinite { row: usize, col: usize, value: f64 },
+    NotFinite {
+        /// The node's row, from 0 (row 0 the southern one).
+        row: usize,
+        /// The node's column, from 0 (column 0 the western one).
+        col: usize,
+        /// The height found.
+        value: f64,
+    },
 }
 
 /// Elevations (m) on a square lattice of nodes; bilinear between them.
@@ -85,14 +113,17 @@ impl HeightGrid {
         })
     }
 
+    /// Rows of nodes (at least 2), south to north.
     pub fn rows(&self) -> usize {
         self.rows
     }
 
+    /// Columns of nodes (at least 2), west to east.
     pub fn cols(&self) -> usize {
         self.cols
     }
 
+    /// Node spacing, m (the same along x and y).
     pub fn cell_m(&self) -> f64 {
         self.cell_m
     }

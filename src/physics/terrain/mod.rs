@@ -51,6 +51,7 @@ pub trait Surface: Sync {
 /// is defined everywhere (the features on the plane `z = 0`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Terrain {
+    /// The height grid, if any; `None`: the features on the plane `z = 0`, defined everywhere.
     pub grid: Option<grid::HeightGrid>,
     /// Summed onto the grid (or onto `z = 0`), in order.
     pub features: Vec<features::Feature>,
@@ -89,18 +90,46 @@ impl Surface for Terrain {
 /// Why a route could not be built. Each says how to fix it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RouteSpecError {
+    /// Fewer than 2 waypoints.
     #[error("a route needs at least 2 waypoints (got {got})")]
-    TooFewWaypoints { got: usize },
+    TooFewWaypoints {
+        /// Waypoints given.
+        got: usize,
+    },
+    /// A waypoint that is NaN or infinite.
     #[error("waypoint {index} is not finite ([{x}, {y}])")]
-    NotFinite { index: usize, x: f64, y: f64 },
+    NotFinite {
+        /// The waypoint's index, from 0.
+        index: usize,
+        /// Its x, m.
+        x: f64,
+        /// Its y, m.
+        y: f64,
+    },
+    /// A waypoint equal to the one before it.
     #[error("waypoint {index} repeats waypoint {}: consecutive waypoints must differ (remove one)", index - 1)]
-    Repeated { index: usize },
+    Repeated {
+        /// The repeating waypoint's index, from 0.
+        index: usize,
+    },
+    /// A travel speed that is not positive and finite.
     #[error("the travel speed must be a positive finite number of m/s (got {speed_m_per_s})")]
-    BadSpeed { speed_m_per_s: f64 },
+    BadSpeed {
+        /// The speed given, m/s.
+        speed_m_per_s: f64,
+    },
+    /// A start time below 0 or not finite.
     #[error("the start time must be a finite number of seconds >= 0 (got {start_time_s})")]
-    BadStart { start_time_s: f64 },
+    BadStart {
+        /// The start time given, s.
+        start_time_s: f64,
+    },
+    /// A corner radius that is not positive and finite.
     #[error("the corner radius must be a positive finite number of metres (got {radius_m}); leave it out for sharp corners")]
-    BadCornerRadius { radius_m: f64 },
+    BadCornerRadius {
+        /// The radius given, m.
+        radius_m: f64,
+    },
 }
 
 /// A route as the scenario gives it: world waypoints driven in order at a constant speed from

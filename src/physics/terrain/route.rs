@@ -28,37 +28,94 @@ pub(crate) const MIN_SEGMENT_M: f64 = 1e-6;
 /// Errors of route construction and evaluation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RouteError {
+    /// Fewer than 2 waypoints.
     #[error("route: {count} waypoint(s) given; a route needs at least 2")]
-    TooFewWaypoints { count: usize },
+    TooFewWaypoints {
+        /// Waypoints given.
+        count: usize,
+    },
+    /// A waypoint that is NaN or infinite.
     #[error(
         "route waypoint {index}: the coordinates are not finite numbers; give x and y in metres"
     )]
-    NotFinite { index: usize },
+    NotFinite {
+        /// The waypoint's index, from 0.
+        index: usize,
+    },
+    /// Two consecutive waypoints (nearly) coincide.
     #[error("route waypoints {index} and {}: the segment between them is {} m long, below {} m; remove the repeated waypoint", index + 1, Sig(*length_m), Sig(MIN_SEGMENT_M))]
-    ZeroLengthSegment { index: usize, length_m: f64 },
+    ZeroLengthSegment {
+        /// The first waypoint's index, from 0.
+        index: usize,
+        /// The segment's length, m.
+        length_m: f64,
+    },
+    /// The route reverses at a waypoint.
     #[error("route waypoint {index}: the route turns straight back on itself; a truck driving forward cannot, so add a waypoint to make a turn")]
-    Reversal { index: usize },
+    Reversal {
+        /// The waypoint's index, from 0.
+        index: usize,
+    },
+    /// A corner radius too large for the segments at that corner.
     #[error("route waypoint {index}: a corner of radius {} m turning {:.1} deg needs {} m of the segment from waypoint {} to {}, which is {} m long (shared with the corner at its other end); lower the corner radius or move the waypoints apart", Sig(*radius_m), turn_deg, Sig(*needed_m), segment.0, segment.1, Sig(*available_m))]
     CornerTooTight {
+        /// The corner waypoint's index, from 0.
         index: usize,
+        /// The corner radius, m.
         radius_m: f64,
+        /// How far the route turns there, deg.
         turn_deg: f64,
+        /// The waypoints of the segment too short, by index.
         segment: (usize, usize),
+        /// Length of the segment the corner needs, m.
         needed_m: f64,
+        /// Length of the segment available to it, m.
         available_m: f64,
     },
+    /// A corner radius below 0 or not finite.
     #[error("route corner radius {} m: give a finite radius of 0 m (sharp corners) or more", Sig(*radius_m))]
-    BadCornerRadius { radius_m: f64 },
+    BadCornerRadius {
+        /// The radius given, m.
+        radius_m: f64,
+    },
+    /// A travel speed that is not above 0 and finite.
     #[error("route travel speed {} m/s: give a finite speed above 0", Sig(*speed_m_per_s))]
-    BadSpeed { speed_m_per_s: f64 },
+    BadSpeed {
+        /// The speed given, m/s.
+        speed_m_per_s: f64,
+    },
+    /// A distance outside the route.
     #[error("route distance {} m is outside the route (0 to {} m)", Sig(*distance_m), Sig(*length_m))]
-    DistanceOutside { distance_m: f64, length_m: f64 },
+    DistanceOutside {
+        /// The distance asked for, m.
+        distance_m: f64,
+        /// The route's length, m.
+        length_m: f64,
+    },
+    /// A time outside the drive.
     #[error("route time {} s is outside the drive (0 to {} s)", Sig(*time_s), Sig(*duration_s))]
-    TimeOutside { time_s: f64, duration_s: f64 },
+    TimeOutside {
+        /// The time asked for, s.
+        time_s: f64,
+        /// The drive's duration, s.
+        duration_s: f64,
+    },
+    /// A wheel's ground point is outside the terrain's extent.
     #[error("wheel {wheel}: its ground point ({}, {}) m is outside the terrain; extend the terrain or keep the route farther from its edge", Sig(point_in_world.x), Sig(point_in_world.y))]
-    OffSurface { wheel: usize, point_in_world: DVec2 },
+    OffSurface {
+        /// The wheel's index (0 to 3, in `WheelId::ALL` order).
+        wheel: usize,
+        /// The ground point, world x and y, m.
+        point_in_world: DVec2,
+    },
+    /// The terrain gives a non-finite elevation under a wheel.
     #[error("wheel {wheel}: the terrain elevation at ({}, {}) m is not a finite number", Sig(point_in_world.x), Sig(point_in_world.y))]
-    ElevationNotFinite { wheel: usize, point_in_world: DVec2 },
+    ElevationNotFinite {
+        /// The wheel's index (0 to 3).
+        wheel: usize,
+        /// The ground point, world x and y, m.
+        point_in_world: DVec2,
+    },
 }
 
 /// Where the truck is at one distance along the route.
@@ -267,10 +324,12 @@ impl Route {
         self.length_m
     }
 
+    /// The travel speed, m/s (> 0).
     pub fn speed_m_per_s(&self) -> f64 {
         self.speed_m_per_s
     }
 
+    /// The corner radius, m (0: sharp corners).
     pub fn corner_radius_m(&self) -> f64 {
         self.corner_radius_m
     }

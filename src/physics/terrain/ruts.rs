@@ -53,28 +53,50 @@ pub(crate) const MAX_COORDINATE_M: f64 = 1e7;
 /// Errors of the rut field and the multi-pass rule.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RutError {
+    /// A rut grid cell size that is too small or not finite.
     #[error("rut grid cell size {} m: give a finite cell size of at least {} m (about 0.02 m is the intended size)", Sig(*cell_m), Sig(MIN_CELL_M))]
-    BadCellSize { cell_m: f64 },
+    BadCellSize {
+        /// The cell size given, m.
+        cell_m: f64,
+    },
+    /// A footprint size outside its range.
     #[error("tire footprint {quantity} {} m: give a finite value from 0 to {} m", Sig(*value_m), Sig(MAX_FOOTPRINT_M))]
     BadFootprintSize {
+        /// Which size (`width`, `length`).
         quantity: &'static str,
+        /// The value given, m.
         value_m: f64,
     },
+    /// A footprint centre or heading that is not finite (or too far out).
     #[error("tire footprint at ({}, {}) m, heading {} rad: give a finite centre within {} m of the world origin and a finite heading", Sig(centre_in_world.x), Sig(centre_in_world.y), Sig(*heading_rad), Sig(MAX_COORDINATE_M))]
     BadFootprintPlace {
+        /// The footprint's centre, world x and y, m.
         centre_in_world: DVec2,
+        /// The heading, rad.
         heading_rad: f64,
     },
+    /// A depth below 0 or not finite.
     #[error("{quantity} {} m: a depth must be finite and 0 or more", Sig(*value_m))]
     BadDepth {
+        /// Which depth (`sinkage`, `rut depth`).
         quantity: &'static str,
+        /// The value given, m.
         value_m: f64,
     },
+    /// A patch of zero width or kc divisor for a wheel that sinks.
     #[error("multi-pass compaction: contact width {} m and kc divisor {} m must be above 0 for a wheel that sinks", Sig(*width_m), Sig(*divisor_m))]
-    BadPatch { width_m: f64, divisor_m: f64 },
+    BadPatch {
+        /// Contact width, m.
+        width_m: f64,
+        /// Bekker's kc divisor (the smaller patch dimension), m.
+        divisor_m: f64,
+    },
+    /// The multi-pass compaction resistance came out NaN or infinite.
     #[error("multi-pass compaction resistance is not a finite number (z0 {} m, z_prev {} m)", Sig(*virgin_sinkage_m), Sig(*rut_depth_m))]
     NotFinite {
+        /// The virgin-soil sinkage z0 at this load, m.
         virgin_sinkage_m: f64,
+        /// The rut depth z_prev left by earlier passes, m.
         rut_depth_m: f64,
     },
 }
@@ -141,10 +163,12 @@ impl Footprint {
         self.centre_in_world
     }
 
+    /// The heading the footprint's length points along, rad (world frame, from +x towards +y).
     pub fn heading_rad(&self) -> f64 {
         self.heading_rad
     }
 
+    /// Footprint length along the heading, m.
     pub fn length_m(&self) -> f64 {
         2.0 * self.half_length_m
     }
@@ -279,6 +303,7 @@ impl RutField {
         })
     }
 
+    /// Cell size of the rut grid, m.
     pub fn cell_m(&self) -> f64 {
         self.cell_m
     }
@@ -484,6 +509,7 @@ pub struct WheelTrack {
 }
 
 impl WheelTrack {
+    /// A track with no passes yet.
     pub fn new() -> WheelTrack {
         WheelTrack::default()
     }

@@ -15,7 +15,9 @@ use crate::physics::Soil;
 /// Which ring of a polygon: its outline or one of its holes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ring {
+    /// The polygon's outline.
     Outer,
+    /// A hole, by index from 0.
     Hole(usize),
 }
 
@@ -31,39 +33,87 @@ impl std::fmt::Display for Ring {
 /// Why a soil map could not be built. Each says how to fix it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SoilMapError {
+    /// A ring of fewer than 3 distinct vertices.
     #[error("{ring} has {got} distinct vertices; a polygon needs at least 3")]
-    TooFewVertices { ring: Ring, got: usize },
-    #[error("vertex {vertex} of {ring} is not finite")]
-    NotFinite { ring: Ring, vertex: usize },
-    #[error("vertex {vertex} of {ring} repeats its neighbour (remove one; do not repeat the first vertex at the end)")]
-    Repeated { ring: Ring, vertex: usize },
-    #[error("{ring} crosses itself: its edge from vertex {edge_a} meets its edge from vertex {edge_b} (reorder the vertices so the outline does not cross)")]
-    SelfIntersecting {
+    TooFewVertices {
+        /// The ring.
         ring: Ring,
-        edge_a: usize,
-        edge_b: usize,
-    },
-    #[error("vertex {vertex} of hole {hole} lies outside the outline (a hole must lie inside its polygon)")]
-    HoleOutside { hole: usize, vertex: usize },
-    #[error("a label grid needs at least 1 row and 1 column (got {rows} x {cols})")]
-    GridTooSmall { rows: usize, cols: usize },
-    #[error("the cell size must be a positive finite number of metres (got {cell_m})")]
-    BadCell { cell_m: f64 },
-    #[error("the origin must be finite")]
-    BadOrigin,
-    #[error("{rows} rows x {cols} columns need {} cells (got {got})", rows * cols)]
-    WrongLength {
-        rows: usize,
-        cols: usize,
+        /// Distinct vertices found.
         got: usize,
     },
+    /// A vertex that is NaN or infinite.
+    #[error("vertex {vertex} of {ring} is not finite")]
+    NotFinite {
+        /// The ring.
+        ring: Ring,
+        /// The vertex's index, from 0.
+        vertex: usize,
+    },
+    /// A vertex equal to its neighbour.
+    #[error("vertex {vertex} of {ring} repeats its neighbour (remove one; do not repeat the first vertex at the end)")]
+    Repeated {
+        /// The ring.
+        ring: Ring,
+        /// The vertex's index, from 0.
+        vertex: usize,
+    },
+    /// A ring whose edges cross.
+    #[error("{ring} crosses itself: its edge from vertex {edge_a} meets its edge from vertex {edge_b} (reorder the vertices so the outline does not cross)")]
+    SelfIntersecting {
+        /// The ring.
+        ring: Ring,
+        /// Index of the first edge's start vertex.
+        edge_a: usize,
+        /// Index of the second edge's start vertex.
+        edge_b: usize,
+    },
+    /// A hole vertex outside the outline.
+    #[error("vertex {vertex} of hole {hole} lies outside the outline (a hole must lie inside its polygon)")]
+    HoleOutside {
+        /// The hole's index, from 0.
+        hole: usize,
+        /// The vertex's index, from 0.
+        vertex: usize,
+    },
+    /// A label grid of no rows or columns.
+    #[error("a label grid needs at least 1 row and 1 column (got {rows} x {cols})")]
+    GridTooSmall {
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+    },
+    /// A cell size that is not positive and finite.
+    #[error("the cell size must be a positive finite number of metres (got {cell_m})")]
+    BadCell {
+        /// The cell size given, m.
+        cell_m: f64,
+    },
+    /// A label grid's origin that is not finite.
+    #[error("the origin must be finite")]
+    BadOrigin,
+    /// The cell labels do not fill rows x columns.
+    #[error("{rows} rows x {cols} columns need {} cells (got {got})", rows * cols)]
+    WrongLength {
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+        /// Labels given.
+        got: usize,
+    },
+    /// A cell's label indexes past the legend.
     #[error(
         "the cell at row {row}, column {col} names soil {index}, but the legend has {legend} soils"
     )]
     UnknownLabel {
+        /// The cell's row, from 0.
         row: usize,
+        /// The cell's column, from 0.
         col: usize,
+        /// The label found (a soil index, from 0).
         index: usize,
+        /// Soils in the legend.
         legend: usize,
     },
 }
@@ -186,10 +236,12 @@ impl Polygon {
         Ok(Self { outer, holes })
     }
 
+    /// The outline's vertices, world x and y, m, in order.
     pub fn outer(&self) -> &[DVec2] {
         &self.outer
     }
 
+    /// The holes' vertices, world x and y, m, each ring in order.
     pub fn holes(&self) -> &[Vec<DVec2>] {
         &self.holes
     }
@@ -207,7 +259,9 @@ impl Polygon {
 /// A polygon with its soil.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoilRegion {
+    /// The soil inside the polygon.
     pub soil: Soil,
+    /// Where the soil is.
     pub polygon: Polygon,
 }
 
@@ -299,7 +353,12 @@ pub enum SoilMap {
     /// Polygons, the first containing a point giving its soil.
     Regions(Vec<SoilRegion>),
     /// A label grid and the soils its labels index.
-    Labels { grid: LabelGrid, legend: Vec<Soil> },
+    Labels {
+        /// The labels, one soil index per cell.
+        grid: LabelGrid,
+        /// The soils, indexed by the labels.
+        legend: Vec<Soil>,
+    },
 }
 
 impl SoilMap {
