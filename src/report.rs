@@ -17,8 +17,11 @@ use crate::physics::{Pose, PoseResult, PoseWarning, Warning, WheelResult};
 /// as the table prints it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WarningRecord {
+    /// The warning's stable code (`mode_forced`, `immobilised`, ...).
     pub code: &'static str,
+    /// The wheel's name (`front_left`, ...); `None` for the whole pose and for `tire`.
     pub wheel: Option<&'static str>,
+    /// The warning as a sentence.
     pub message: String,
 }
 
@@ -45,27 +48,46 @@ impl From<&Warning> for WarningRecord {
 /// One wheel (or one tire at one load, for `boomsim tire`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WheelRecord {
+    /// The wheel's name (`front_left`, ...), or the tire's for `boomsim tire`.
     pub name: String,
+    /// Normal load, N.
     pub normal_load_n: f64,
+    /// Whether the wheel touches the ground.
     pub in_contact: bool,
+    /// Mode eq. 1 predicts (`rigid`, `elastic`).
     pub mode_predicted: &'static str,
+    /// Mode solved in.
     pub mode_used: &'static str,
+    /// Critical ground pressure of eq. 1, Pa.
     pub critical_pressure_pa: f64,
+    /// Tire deflection, m.
     pub deflection_m: f64,
+    /// Contact patch width, m.
     pub contact_width_m: f64,
+    /// Contact patch length, m.
     pub contact_length_m: f64,
+    /// Contact patch area, m^2.
     pub contact_area_m2: f64,
+    /// Average ground pressure, Pa.
     pub ground_pressure_pa: f64,
+    /// Sinkage, m.
     pub sinkage_m: f64,
+    /// Compaction resistance, N.
     pub compaction_resistance_n: f64,
+    /// Flexing resistance, N.
     pub flexing_resistance_n: f64,
+    /// Bulldozing resistance, N (0 when off).
     pub bulldozing_resistance_n: f64,
+    /// Rolling resistance R_x, N.
     pub rolling_resistance_n: f64,
+    /// R_x over the load; 0 for a wheel carrying no load.
     pub rolling_resistance_coefficient: f64,
+    /// Whether the wheel is stuck (sinkage beyond its radius or the ground clearance).
     pub immobilised: bool,
 }
 
 impl WheelRecord {
+    /// The record of one tire state, named `name`.
     pub fn from_tire(name: &str, in_contact: bool, t: &TireState) -> Self {
         Self {
             name: name.to_string(),
@@ -97,12 +119,15 @@ impl WheelRecord {
 /// One row of `tire --json`: the wheel record and the tire's warnings at that load.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TireRecord {
+    /// The tire at that load.
     #[serde(flatten)]
     pub wheel: WheelRecord,
+    /// The tire's warnings at that load.
     pub warnings: Vec<WarningRecord>,
 }
 
 impl TireRecord {
+    /// The record of one tire at one load (`tire --json`).
     pub fn from_tire(name: &str, t: &TireState) -> Self {
         Self {
             wheel: WheelRecord::from_tire(name, true, t),
@@ -114,10 +139,15 @@ impl TireRecord {
 /// A pose in user units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PoseRecord {
+    /// Slew, deg.
     pub theta1_deg: f64,
+    /// Riser angle, deg.
     pub theta2_deg: f64,
+    /// Lower boom angle, deg.
     pub theta3_deg: f64,
+    /// Upper boom angle, deg.
     pub theta4_deg: f64,
+    /// Extension, m.
     pub ext_m: f64,
 }
 
@@ -136,14 +166,20 @@ impl From<&Pose> for PoseRecord {
 /// Everything `solve --json` prints (keys, units and nulls: docs/json.md).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolveRecord {
+    /// The pose, user units.
     pub pose: PoseRecord,
+    /// The four wheels, in `WheelId::ALL` order.
     pub wheels: Vec<WheelRecord>,
+    /// Sum of the wheels' rolling resistance, N.
     pub total_rolling_resistance_n: f64,
+    /// Whether the truck rolls over.
     pub rollover: bool,
+    /// Stability margin, m (negative: the weight point is outside the support polygon).
     pub stability_margin_m: f64,
     /// Stabilising over overturning moment about the tipping edge; null when nothing overturns
     /// (docs/json.md lists every nullable key).
     pub stability_moment_ratio: Option<f64>,
+    /// The edge nearest the weight point, named (`left side`, `rear axle`, ...).
     pub tipping_edge: String,
     /// Driven wheels' shear capacity over resistance plus grade; null when there is no demand
     /// (or one too small against the capacity for the ratio to be represented): unbounded.
@@ -151,10 +187,15 @@ pub struct SolveRecord {
     /// All wheels' shear capacity over the side force; null when there is no side force (or one
     /// too small for the ratio to be represented): unbounded.
     pub lateral_margin: Option<f64>,
+    /// Total mass, kg.
     pub mass_kg: f64,
+    /// Total weight, N.
     pub weight_n: f64,
+    /// Weight component normal to the ground, N.
     pub normal_weight_n: f64,
+    /// Centre of gravity in the truck frame, m.
     pub cog_m: [f64; 3],
+    /// Where the line of gravity meets the ground plane, truck frame x, y, m.
     pub weight_point_m: [f64; 2],
     /// `[{code, wheel, message}]` (docs/json.md lists the codes).
     pub warnings: Vec<WarningRecord>,

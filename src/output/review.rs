@@ -57,36 +57,54 @@ pub(crate) const MARGINS_FIGURE: ReviewFigure = ReviewFigure {
 /// What can stop a review. Each message says what to change.
 #[derive(Debug, thiserror::Error)]
 pub enum ReviewError {
+    /// `--check-step-deg` outside (0, 90]; the value given.
     #[error("--check-step-deg must be in (0, 90] (got {0})")]
     CheckStep(f64),
+    /// `--check-ext-step-m` outside (0, 10]; the value given.
     #[error("--check-ext-step-m must be in (0, 10] (got {0})")]
     CheckExtStep(f64),
+    /// The stability check's grid could not be built.
     #[error("the stability check of the review")]
     Grid(#[source] GridError),
+    /// The render failed.
     #[error("rendering `{name}`")]
     Render {
+        /// The scenario's name.
         name: String,
+        /// What the render reported.
         #[source]
         source: JobError,
     },
+    /// The animation has too few or too many frames for the margins figure.
     #[error("the animation of `{name}` has {frames} frames; the margins figure of the review takes 2 to {max}: change the animation's length (the last keyframe's time_s) or render.fps")]
     FrameCount {
+        /// The scenario's name.
         name: String,
+        /// Frames in the animation.
         frames: usize,
+        /// The most frames allowed.
         max: usize,
     },
+    /// The render's records do not cover every frame.
     #[error("the render's records cover frames {first}..{end}, not the whole animation (0..{count}): review a render of every frame")]
     NotWholeAnimation {
+        /// First frame recorded.
         first: usize,
+        /// End frame recorded (exclusive).
         end: usize,
+        /// Frames in the animation.
         count: usize,
     },
+    /// A figure of the review failed.
     #[error("the {figure} figure of the review")]
     Figure {
+        /// Which figure (`loads`, `margins`).
         figure: &'static str,
+        /// What the figure reported.
         #[source]
         source: FigureError,
     },
+    /// Writing the page failed.
     #[error(transparent)]
     Output(#[from] OutputError),
 }
@@ -94,9 +112,11 @@ pub enum ReviewError {
 /// The video, embedded or referenced beside the page.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VideoRef {
+    /// The video's bytes, embedded in the page.
     Embedded(Vec<u8>),
     /// A path relative to the page (a video too large to embed).
     Beside(String),
+    /// No video (none rendered, or ffmpeg missing).
     None,
 }
 
@@ -105,10 +125,15 @@ pub enum VideoRef {
 /// as the render's `events.json` writes it, and the page marks the row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventRow {
+    /// Time on the animation clock, s.
     pub time_s: f64,
+    /// The frame, from 0.
     pub frame: usize,
+    /// The event's kind (`liftoff`, `rollover`, ...).
     pub kind: String,
+    /// Whether the event is a hazard (shown in the hazard colour).
     pub hazard: bool,
+    /// The event as a sentence.
     pub message: String,
     /// PNG bytes of the event frame's thumbnail.
     pub thumbnail_png: Option<Vec<u8>>,
@@ -124,21 +149,32 @@ impl EventRow {
 /// One stability-check case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckRow {
+    /// The case's name.
     pub name: String,
+    /// Whether the case passed.
     pub passed: bool,
+    /// The worst pose, its margin, tipping edge and slope, as a sentence.
     pub worst: String,
 }
 
+/// The review page's content, before it is written as HTML.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Review {
+    /// The page title (the scenario's name).
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
+    /// The video, embedded or beside the page.
     pub video: VideoRef,
+    /// The events, in time order.
     pub events: Vec<EventRow>,
     /// (caption, PNG bytes)
     pub figures: Vec<(String, Vec<u8>)>,
+    /// The stability check's cases.
     pub check: Vec<CheckRow>,
+    /// A note on the check (its grid and limits).
     pub check_note: String,
+    /// The resolved scenario (TOML), shown on the page.
     pub scenario_toml: String,
     /// (label, value) lines about the run: adapter, version, timings.
     pub facts: Vec<(String, String)>,
@@ -357,6 +393,7 @@ pub struct ReviewOptions<'a> {
     pub check_grid: GridSpec,
     /// Refuse a check grid of more poses than this.
     pub max_check_poses: u64,
+    /// The graphics adapter to render with.
     pub adapter: AdapterChoice,
     /// Refuse an animation of more frames than this, before any work.
     pub max_frames: usize,
@@ -371,6 +408,7 @@ pub struct ReviewOptions<'a> {
 pub struct ReviewOutcome {
     /// `review.html`.
     pub page: PathBuf,
+    /// What the page shows.
     pub review: Review,
     /// The figures' files (loads, margins), in `figures/`.
     pub figures: Vec<figure::FigureFiles>,

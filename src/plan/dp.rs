@@ -30,13 +30,17 @@ pub struct Cost {
     pub score: f64,
     /// The route length the point stands for (m); 0 for a half-stage point.
     pub weight_m: f64,
+    /// The constraint flags broken (`fast::flag`); 0: feasible.
     pub flags: u8,
 }
 
 /// What the DP needs of a plan's model.
 pub trait Problem: Sync {
+    /// Stages of the plan.
     fn n_stages(&self) -> usize;
+    /// Poses in the lattice.
     fn n_poses(&self) -> usize;
+    /// Move offsets per stage (offset 0 the hold).
     fn n_deltas(&self) -> usize;
     /// The move into `to` by offset `d` that ends at stage `k`: `(from, stages)`, if allowed.
     fn move_into(&self, k: usize, to: usize, d: usize) -> Option<(usize, usize)>;

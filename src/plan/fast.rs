@@ -32,8 +32,10 @@ use crate::sweep::tire_table::TireTable;
 pub mod flag {
     /// Stability margin below the least allowed (or the floor of a max-margin plan).
     pub(crate) const MARGIN: u8 = 1;
+    /// No static equilibrium (the truck rolls over).
     pub const ROLLOVER: u8 = 2;
     pub(crate) const INTERFERENCE: u8 = 4;
+    /// A wheel sinks past its limit (radius or ground clearance).
     pub const IMMOBILISED: u8 = 8;
     /// Outside the travel envelope (tip height, bucket outside the truck's outline).
     pub(crate) const ENVELOPE: u8 = 16;
@@ -41,6 +43,7 @@ pub mod flag {
     pub const MODEL: u8 = 32;
     /// Longitudinal mobility margin below `--min-longitudinal-margin`.
     pub(crate) const LONGITUDINAL: u8 = 64;
+    /// Each flag with its name for reports.
     pub const ALL: [(u8, &str); 7] = [
         (MARGIN, "stability margin below the minimum"),
         (ROLLOVER, "rollover"),
@@ -78,10 +81,12 @@ pub struct Envelope {
 /// What every point of a plan must meet.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Constraints {
+    /// Least stability margin allowed at every point, m (0 to 5).
     pub min_margin_m: f64,
     /// Least longitudinal mobility margin (capacity over demand; 1: the truck starts to
     /// slip), if it is a constraint. An unbounded margin (no demand) always passes.
     pub min_longitudinal_margin: Option<f64>,
+    /// The optional travel envelope.
     pub envelope: Envelope,
 }
 
@@ -99,8 +104,11 @@ impl Constraints {
 /// Which margins the max-margin goal's bottleneck counts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct Margins {
+    /// Counts the stability margin (m, against 0).
     pub stability: bool,
+    /// Counts the longitudinal mobility margin (as a ratio to its threshold).
     pub longitudinal: bool,
+    /// Counts the lateral mobility margin (as a ratio to its threshold).
     pub lateral: bool,
 }
 
@@ -198,8 +206,11 @@ impl Margins {
 /// A pose's part that does not depend on the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Posed {
+    /// Centre of gravity in the truck frame, m.
     pub cog_in_truck: DVec3,
+    /// Bucket centre in the truck frame, m.
     pub bucket_in_truck: DVec3,
+    /// Whether boom, truck or ground interfere at the pose.
     pub interfering: bool,
 }
 
@@ -222,6 +233,7 @@ pub fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Pos
 /// One footing, prepared.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageCtx {
+    /// Route distance of the footing, m.
     pub distance_m: f64,
     g_dir: DVec3,
     normal_n: f64,
@@ -240,19 +252,26 @@ pub struct StageCtx {
 /// One pose on one footing, fast.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point {
+    /// Total rolling resistance, N.
     pub rx_n: f64,
+    /// Stability margin, m.
     pub margin_m: f64,
     /// Longitudinal and lateral mobility margins (`solve_pose`'s), infinite where unbounded;
     /// NaN where the model does not form them ([`FastModel::mobility`] false).
     pub longitudinal: f64,
+    /// Lateral mobility margin, as `longitudinal`.
     pub lateral: f64,
+    /// The four wheel loads, N, in `WheelId::ALL` order.
     pub load_n: [f64; 4],
+    /// The constraint flags broken ([`flag`]).
     pub flags: u8,
 }
 
 /// The fast model of one machine over a set of soils.
 pub struct FastModel<'a> {
+    /// The machine.
     pub machine: &'a Machine,
+    /// The soils the route crosses, indexed by the footings.
     pub soils: Vec<Soil>,
     /// `tables[soil][tire]`.
     tables: Vec<Vec<TireTable>>,
@@ -272,6 +291,7 @@ pub struct FastModel<'a> {
     /// Each soil's Mohr-Coulomb strength (the mobility margins).
     shear: Vec<ShearStrength>,
     outline: (DVec2, DVec2),
+    /// The constraints the flags check.
     pub constraints: Constraints,
     /// Form the mobility margins at every point (true unless the plan needs neither them
     /// nor their constraint: the planner turns it off to save the work).
@@ -429,6 +449,7 @@ impl<'a> FastModel<'a> {
         })
     }
 
+    /// The truck's plan outline in the truck frame: the (min, max) x-y corners of its parts and wheels, m.
     pub fn outline(&self) -> (DVec2, DVec2) {
         self.outline
     }

@@ -17,9 +17,13 @@ use crate::physics::{Machine, Soil};
 /// What the planner drives over.
 #[derive(Clone, Copy)]
 pub struct RouteGround<'a> {
+    /// The machine.
     pub machine: &'a Machine,
+    /// The ground's elevation.
     pub surface: &'a dyn Surface,
+    /// Soils by place; `None`: the machine's soil everywhere.
     pub soil_map: Option<&'a SoilMap>,
+    /// The path driven, with its speed.
     pub route: &'a Route,
 }
 

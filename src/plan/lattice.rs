@@ -23,40 +23,79 @@ pub(crate) const MAX_DELTAS: usize = 4096;
 /// Most (pose, move) pairs precomputed.
 pub(crate) const MAX_PAIRS: usize = 4_000_000;
 
+/// Why a lattice or its moves could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LatticeError {
+    /// A `--lattice` text that does not parse.
     #[error("--lattice `{text}`: write VAR=STEP pairs separated by commas (e.g. theta1=15,theta3=10; steps in deg for theta1..theta4, m for ext)")]
-    Syntax { text: String },
+    Syntax {
+        /// The text given.
+        text: String,
+    },
+    /// A name that is not a pose variable.
     #[error("--lattice: `{name}` is not a pose variable (theta1, theta2, theta3, theta4, ext)")]
-    UnknownVar { name: String },
+    UnknownVar {
+        /// The name given.
+        name: String,
+    },
+    /// A variable given twice.
     #[error("--lattice: {var} is given twice")]
-    Repeated { var: &'static str },
+    Repeated {
+        /// The variable's name.
+        var: &'static str,
+    },
+    /// A step outside its range.
     #[error("--lattice: the {var} step {} {unit} is outside (0, {max}] {unit}", Sig(*step))]
     BadStep {
+        /// The variable's name.
         var: &'static str,
+        /// The step given, in `unit`.
         step: f64,
+        /// The largest step allowed, in `unit`.
         max: f64,
+        /// `deg` or `m`.
         unit: &'static str,
     },
+    /// A variable whose limits are equal (it cannot move).
     #[error("--lattice: {var} cannot move (its limits in boom.limits are equal); leave it out")]
-    Fixed { var: &'static str },
+    Fixed {
+        /// The variable's name.
+        var: &'static str,
+    },
+    /// A lattice of too many poses.
     #[error("--lattice: the lattice would hold {poses} poses, above the limit of {MAX_POSES}; use larger steps")]
-    TooLarge { poses: f64 },
+    TooLarge {
+        /// The poses it would hold.
+        poses: f64,
+    },
+    /// One lattice step takes too many stages at the joint's rate.
     #[error("one lattice step of {var} ({} {unit}) takes {stages} stages at {} {unit}/s (limit {MAX_MOVE_STAGES}): raise boom.rates, use a finer {var} step or a longer --stage-m", Sig(*step), Sig(*rate))]
     TooSlow {
+        /// The variable's name.
         var: &'static str,
+        /// The lattice step, in `unit`.
         step: f64,
+        /// The joint's rate, `unit`/s.
         rate: f64,
+        /// `deg` or `m`.
         unit: &'static str,
+        /// The stages one step takes.
         stages: usize,
     },
+    /// The rates allow too many move offsets per stage, or too many moves in all.
     #[error("the rates reach {deltas} lattice offsets in one stage (limit {MAX_DELTAS}), or {pairs} moves in all (limit {MAX_PAIRS}): use a coarser lattice or a shorter --stage-m")]
-    TooManyMoves { deltas: usize, pairs: usize },
+    TooManyMoves {
+        /// Offsets reachable in one stage.
+        deltas: usize,
+        /// Moves in all (destinations times offsets).
+        pairs: usize,
+    },
 }
 
 /// One free variable of the lattice (values in rad or m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LatticeAxis {
+    /// The pose variable.
     pub var: PoseVar,
     /// The step as given, in SI (rad or m).
     pub step: f64,
@@ -67,8 +106,11 @@ pub struct LatticeAxis {
 /// The lattice: a product of axes, the other variables at `base`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lattice {
+    /// The pose the lattice starts from: the variables not on an axis keep its values.
     pub base: Pose,
+    /// The free variables, in nesting order (the last varies fastest).
     pub axes: Vec<LatticeAxis>,
+    /// Poses in the lattice (the product of the axes' lengths).
     pub n_poses: usize,
 }
 
@@ -176,6 +218,7 @@ impl Lattice {
             .fold(0, |acc, (a, &i)| acc * a.values.len() + i)
     }
 
+    /// The lattice pose at a flat index (0 to `n_poses - 1`).
     pub fn pose(&self, index: usize) -> Pose {
         let mut idx = vec![0; self.axes.len()];
         self.indices(index, &mut idx);
@@ -230,6 +273,7 @@ pub struct Moves {
     /// `pairs[to * deltas.len() + d]`: `(from, stages)`, stages 0 where the source is off the
     /// lattice.
     pub pairs: Vec<(u32, u16)>,
+    /// Stages the slowest allowed move takes.
     pub max_stages: usize,
 }
 

@@ -71,6 +71,7 @@ impl Goal {
         }
     }
 
+    /// What the goal's objective value measures and which way is better, for the report (the max-margin goal names `margins`).
     pub fn describe(self, margins: &Margins) -> String {
         match self {
             Goal::MinEnergy => "energy (J), lower is better".into(),
@@ -89,52 +90,91 @@ impl Goal {
 /// How to plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanOptions {
+    /// What to optimise.
     pub goal: Goal,
     /// W of the weighted goal (N: J per metre of margin per metre of route).
     pub weight_margin_n: f64,
+    /// Route length per stage, m (0.05 to 100): the plan has a pose every `stage_m`.
     pub stage_m: f64,
+    /// What every stage and move must meet.
     pub constraints: Constraints,
     /// `theta1=15,theta3=10` (deg or m).
     pub lattice: String,
+    /// The joints' rate limits (deg/s, m/s) that bound a move between lattice poses.
     pub rates: BoomRates,
     /// The margins the max-margin goal's bottleneck counts.
     pub margins: Margins,
     /// Sweeps of the local refinement off the lattice after the DP (0: none).
     pub refine_sweeps: usize,
+    /// Whether to draw a progress bar (not written to `plan.json`).
     #[serde(skip)]
     pub progress: bool,
 }
 
+/// Why a plan could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
+    /// `--stage-m` outside [0.05, 100] m.
     #[error("--stage-m {}: give a finite stage length in [0.05, 100] m", Sig(*stage_m))]
-    BadStage { stage_m: f64 },
+    BadStage {
+        /// The value given, m.
+        stage_m: f64,
+    },
+    /// `--min-margin-m` outside [0, 5] m.
     #[error("--min-margin-m {}: give a finite margin in [0, 5] m", Sig(*min_margin_m))]
-    BadMargin { min_margin_m: f64 },
+    BadMargin {
+        /// The value given, m.
+        min_margin_m: f64,
+    },
+    /// `--weight-margin` outside [0, 1e9] N.
     #[error("--weight-margin {}: give a finite weight in [0, 1e9] N", Sig(*weight_margin_n))]
-    BadWeight { weight_margin_n: f64 },
+    BadWeight {
+        /// The value given, N.
+        weight_margin_n: f64,
+    },
+    /// `--min-longitudinal-margin` outside [0, 100].
     #[error("--min-longitudinal-margin {}: give a finite ratio in [0, 100]", Sig(*margin))]
-    BadLongitudinal { margin: f64 },
+    BadLongitudinal {
+        /// The value given.
+        margin: f64,
+    },
+    /// `--refine` above 100 sweeps.
     #[error("--refine {sweeps}: give at most 100 sweeps")]
-    BadRefine { sweeps: usize },
+    BadRefine {
+        /// The value given.
+        sweeps: usize,
+    },
+    /// The travel envelope's tip height outside [0, 30] m.
     #[error("--travel-envelope: the tip height {} m must be finite and in [0, 30] m", Sig(*tip_height_m))]
-    BadEnvelope { tip_height_m: f64 },
+    BadEnvelope {
+        /// The value given, m.
+        tip_height_m: f64,
+    },
+    /// The lattice could not be built.
     #[error(transparent)]
     Lattice(#[from] LatticeError),
+    /// The fast model (tire tables, statics) could not be built.
     #[error(transparent)]
     Kernel(#[from] KernelError),
+    /// The scenario has no route to plan over.
     #[error(transparent)]
     NoRoute(#[from] DriveRunError),
+    /// The route could not be driven (footings).
     #[error(transparent)]
     Drive(#[from] DriveError),
+    /// The direct solve refused a stage's pose.
     #[error("at route distance {} m: the direct solve refused the pose: {source}", Sig(*distance_m))]
     Solve {
+        /// Route distance of the stage, m.
         distance_m: f64,
+        /// What the solve reported.
         #[source]
         source: SolveError,
     },
+    /// `plan.json` could not be serialised.
     #[error("writing plan.json: {0}")]
     Json(String),
+    /// The planned scenario could not be written as TOML.
     #[error("writing the planned scenario as TOML: {0}")]
     Toml(String),
     /// No plan on the lattice meets the constraints.
@@ -145,8 +185,11 @@ pub enum PlanError {
 /// The objective of the plan and of holding the travel pose, in the fast model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Objective {
+    /// The goal optimised.
     pub goal: Goal,
+    /// What the value measures and which way is better.
     pub describe: String,
+    /// The plan's objective value, in the goal's unit (J, m or a ratio).
     pub planned: f64,
     /// `None` where holding the travel pose breaks a constraint.
     pub fixed: Option<f64>,
@@ -155,24 +198,38 @@ pub struct Objective {
 /// Where the time went (s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Timings {
+    /// Driving the route to its footings (attitude, soils), s.
     pub footings_s: f64,
+    /// Building the tire tables, s.
     pub tables_s: f64,
+    /// Posing the lattice (kinematics, interference), s.
     pub posing_s: f64,
+    /// The dynamic programme, s.
     pub dp_s: f64,
+    /// The local refinement, s.
     pub refine_s: f64,
+    /// The direct verification and comparison, s.
     pub verify_s: f64,
 }
 
 /// A plan, verified and compared.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
+    /// The options planned with.
     pub options: PlanOptions,
+    /// The lattice as given (`theta1=15,theta3=10`).
     pub lattice: String,
+    /// Poses in the lattice.
     pub lattice_poses: usize,
+    /// Index offsets a move may take in one stage.
     pub move_offsets: usize,
+    /// Stages the slowest single-step move takes.
     pub longest_move_stages: usize,
+    /// Route length, m.
     pub route_length_m: f64,
+    /// Stages of the plan (route length over stage length, plus the end).
     pub stages: usize,
+    /// The plan's objective and the travel pose's.
     pub objective: Objective,
     /// The planned pose at every stage.
     #[serde(skip)]
@@ -180,18 +237,24 @@ pub struct Plan {
     /// `(time_s, pose)` on the `[animation]` clock: the plan as keyframes.
     #[serde(skip)]
     pub keyframes: Vec<(f64, Pose)>,
+    /// Every stage solved directly, planned and fixed (`plan.json`'s `records`).
     pub records: Vec<StageRecord>,
     /// The local refinement off the lattice (`None`: not asked for).
     pub refinement: Option<Refinement>,
+    /// Planned against holding the travel pose, over the route.
     pub comparison: Comparison,
+    /// The direct check of the plan's constraints.
     pub verification: Verification,
+    /// Where the time went.
     pub timings: Timings,
 }
 
 /// What the plan drives: the ground, the travel pose and the clock.
 #[derive(Debug, Clone, Copy)]
 pub struct PlanInput<'a> {
+    /// The machine, ground, soils and route.
     pub ground: RouteGround<'a>,
+    /// The pose held while travelling (the scenario's first keyframe), the plan's reference.
     pub travel_pose: Pose,
     /// When the truck leaves the route's start, on the `[animation]` clock (s).
     pub start_time_s: f64,
@@ -390,8 +453,11 @@ fn infeasible_message(model: &Model, path: &Path, floor_m: f64, stages: &Stages)
 
 /// Everything the DP and the verification need, built once for a plan.
 pub struct Prepared<'m> {
+    /// The fast model over the route's soils.
     pub model: &'m Model<'m>,
+    /// The footing at every stage and half stage.
     pub footings: &'m [Footing<'m>],
+    /// The interference checker of the machine.
     pub interference: &'m Interference,
     /// Footings, tables and posing (s).
     pub setup_s: [f64; 3],

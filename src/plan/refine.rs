@@ -60,7 +60,9 @@ pub struct Refinement {
     pub candidates: usize,
     /// Stages whose pose the refinement changed.
     pub stages_moved: usize,
+    /// The DP plan's objective value and constraint state.
     pub dp: Value,
+    /// The refined plan's.
     pub refined: Value,
     /// The improvement in the goal's objective: J saved (min-energy, weighted) or the score
     /// raised (max-margin), never negative.
@@ -70,7 +72,9 @@ pub struct Refinement {
     /// False where the direct check found a constraint broken on the refined plan and the
     /// DP plan was kept.
     pub accepted: bool,
+    /// Why the refinement was not kept or did nothing, if so.
     pub note: Option<String>,
+    /// Time spent, s.
     pub time_s: f64,
 }
 

@@ -29,23 +29,29 @@ pub(crate) const LONGITUDINAL_TOL_REL: f64 = crate::sweep::kernel::RX_TOL_REL;
 /// directly (the keys of `solve --json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StageRecord {
+    /// Stage index, from 0 at the route's start.
     pub stage: usize,
+    /// Distance along the route, m.
     pub route_distance_m: f64,
     /// On the `[animation]` clock of the planned scenario (s).
     pub time_s: f64,
     /// A lattice pose where a move starts or ends (false: inside a move); of a refined plan, a
     /// stage with a keyframe (the motion changes there).
     pub rest: bool,
+    /// The planned pose, solved directly.
     pub planned: SolveRecord,
+    /// The travel pose at the same place, solved directly.
     pub fixed: SolveRecord,
 }
 
 /// A constraint the direct model finds broken on the plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Violation {
+    /// Where on the route, m.
     pub route_distance_m: f64,
     /// The stage, for a stage pose; `None` inside a segment.
     pub stage: Option<usize>,
+    /// The constraints broken there, named.
     pub constraints: String,
     /// What the fast model said there (stage poses only).
     pub fast: Option<String>,
@@ -54,7 +60,9 @@ pub struct Violation {
 /// The direct check of the plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verification {
+    /// Points solved directly (stages and points inside moves).
     pub points_checked: usize,
+    /// Every constraint broken, in route order.
     pub violations: Vec<Violation>,
     /// No violation: the fast model and the direct solve agree that the plan is feasible.
     pub ok: bool,
@@ -63,11 +71,17 @@ pub struct Verification {
 /// A run of stages with one event.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EventRun {
+    /// The event's kind (`liftoff`, `rollover`, ...).
     pub kind: &'static str,
+    /// The wheel it concerns (`front_left`, ...); `None` for the whole truck.
     pub wheel: Option<&'static str>,
+    /// First stage of the run.
     pub first_stage: usize,
+    /// Last stage of the run.
     pub last_stage: usize,
+    /// Route distance at the first stage, m.
     pub from_m: f64,
+    /// Route distance at the last stage, m.
     pub to_m: f64,
 }
 
@@ -76,19 +90,28 @@ pub struct EventRun {
 pub struct Totals {
     /// Work against rolling resistance and grade (J), trapezoidal over the stages.
     pub energy_j: f64,
+    /// Work against rolling resistance (J).
     pub rolling_energy_j: f64,
+    /// Work against the grade (J; negative downhill).
     pub grade_energy_j: f64,
+    /// Largest total rolling resistance (N) and where.
     pub peak_rolling_resistance_n: AtDistance,
+    /// Smallest stability margin (m) and where.
     pub min_stability_margin_m: AtDistance,
+    /// Smallest longitudinal mobility margin and where; `None` where it is unbounded (no demand) everywhere.
     pub min_longitudinal_margin: Option<AtDistance>,
+    /// Smallest lateral mobility margin and where; `None` where it is unbounded everywhere.
     pub min_lateral_margin: Option<AtDistance>,
+    /// Runs of stages with one event (lift-off, rollover, ...).
     pub events: Vec<EventRun>,
 }
 
 /// The plan against holding the travel pose.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Comparison {
+    /// The plan.
     pub planned: Totals,
+    /// Holding the travel pose.
     pub fixed: Totals,
     /// `fixed - planned` (J): positive when the plan saves energy.
     pub energy_saved_j: f64,

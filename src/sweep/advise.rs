@@ -34,6 +34,7 @@ pub enum Goal {
 }
 
 impl Goal {
+    /// What the objective measures, with its unit and which way is better.
     pub fn describe(self) -> &'static str {
         match self {
             Goal::MinResistance => "total rolling resistance (N), lower is better",
@@ -63,16 +64,20 @@ impl Goal {
 /// Where the bucket must be.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BucketTarget {
+    /// The bucket centre wanted, truck frame x, y, z, m.
     pub at_in_truck_m: [f64; 3],
+    /// How far from it the bucket may be, m (> 0).
     pub tolerance_m: f64,
 }
 
+/// What the advised pose must meet.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Constraints {
     /// Least stability margin (m).
     pub min_margin_m: f64,
     /// Least bucket height above the ground plane (m).
     pub bucket_height_min_m: Option<f64>,
+    /// Where the bucket must be, if anywhere.
     pub bucket_at: Option<BucketTarget>,
 }
 
@@ -85,69 +90,113 @@ impl Constraints {
     }
 }
 
+/// Why advice could not be given.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AdviseError {
+    /// The grid could not be built.
     #[error(transparent)]
     Grid(#[from] GridError),
+    /// The sweep kernel could not be built.
     #[error(transparent)]
     Kernel(#[from] KernelError),
+    /// The chosen pose could not be solved directly.
     #[error("solving the chosen pose: {0}")]
     Solve(#[from] SolveError),
+    /// `--min-margin-m` outside [-10, 10] m or not finite; the value given.
     #[error("--min-margin-m must be a finite length in [-10, 10] m, got {0}")]
     BadMargin(f64),
+    /// `--bucket-height-min-m` not finite; the value given.
     #[error("--bucket-height-min-m must be finite, got {0}")]
     BadHeight(f64),
+    /// `--bucket-tol-m` not above 0 or not finite; the value given.
     #[error("--bucket-tol-m must be a finite length > 0, got {0}")]
     BadTolerance(f64),
+    /// No grid pose meets the constraints.
     #[error("no pose on the grid meets the constraints (margin >= {min_margin_m} m{extra}); relax them or refine the grid")]
-    Infeasible { min_margin_m: f64, extra: String },
+    Infeasible {
+        /// The least margin asked for, m.
+        min_margin_m: f64,
+        /// The other constraints, as text (empty without).
+        extra: String,
+    },
 }
 
 /// One pose as the advisor reports it, from `solve_pose`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PoseReport {
+    /// Slew, deg.
     pub theta1_deg: f64,
+    /// Riser angle, deg.
     pub theta2_deg: f64,
+    /// Lower boom angle, deg.
     pub theta3_deg: f64,
+    /// Upper boom angle, deg.
     pub theta4_deg: f64,
+    /// Extension, m.
     pub ext_m: f64,
+    /// Normal load of each wheel, N, in `WheelId::ALL` order.
     pub wheel_loads_n: [f64; 4],
+    /// Whether each wheel touches the ground.
     pub in_contact: [bool; 4],
+    /// Sum of the wheels' rolling resistance, N.
     pub total_rolling_resistance_n: f64,
+    /// Normal load on the driven wheels, N.
     pub driven_load_n: f64,
+    /// Stability margin, m.
     pub stability_margin_m: f64,
+    /// Whether the pose rolls over.
     pub rollover: bool,
+    /// Longitudinal mobility margin; `None`: unbounded (no demand).
     pub longitudinal_margin: Option<f64>,
+    /// Lateral mobility margin; `None`: unbounded (no side force).
     pub lateral_margin: Option<f64>,
+    /// Bucket centre in the truck frame, m.
     pub bucket_in_truck_m: [f64; 3],
+    /// Whether boom, truck or ground interfere.
     pub interfering: bool,
+    /// The goal's objective at this pose, in its own unit and sign (N or m).
     pub objective: f64,
     /// Whether this pose meets the constraints.
     pub feasible: bool,
 }
 
+/// What `advise` found: the current pose and the advised one, both solved directly.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Advice {
+    /// The goal.
     pub goal: Goal,
+    /// What the objective measures, with its unit.
     pub objective: &'static str,
+    /// The constraints applied.
     pub constraints: Constraints,
+    /// The current pose (the scenario's).
     pub current: PoseReport,
+    /// The best pose found that meets the constraints.
     pub advised: PoseReport,
     /// advised - current objective (positive is better for max goals, negative for min).
     pub gain: f64,
     /// Relative gain, |gain| / |current objective|, signed so that > 0 is an improvement.
     pub relative_improvement: Option<f64>,
+    /// Grid poses searched.
     pub poses_searched: u64,
+    /// Grid poses that meet the constraints.
     pub poses_feasible: u64,
+    /// Direct solves of the local refinement around the best grid pose (the first one included).
     pub refinement_evaluations: usize,
+    /// Wall time, s.
     pub elapsed_s: f64,
 }
 
+/// How to advise.
 #[derive(Debug, Clone, Copy)]
 pub struct AdviseOptions {
+    /// What to optimise.
     pub goal: Goal,
+    /// What the pose must meet.
     pub constraints: Constraints,
+    /// The grid searched (its angle and extension steps).
     pub grid: GridSpec,
+    /// Whether to draw a progress bar.
     pub progress: bool,
 }
 
@@ -278,6 +327,7 @@ fn grid_search(
     (best, feasible)
 }
 
+/// The pose of the grid, refined off it, that best meets `opts.goal` under its constraints, with the `current` pose for comparison.
 pub fn advise(
     machine: &Machine,
     current: &Pose,

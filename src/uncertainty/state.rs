@@ -34,6 +34,7 @@ pub enum Over {
 }
 
 impl Over {
+    /// The name `--over` takes (`fig4`, `pose-grid`, `route`).
     pub fn name(self) -> &'static str {
         match self {
             Over::Fig4 => "fig4",
@@ -46,9 +47,13 @@ impl Over {
 /// Events counted per pose, over the samples covered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct EventCounts {
+    /// Samples where a wheel sinks past its limit.
     pub immobilised: u64,
+    /// Samples where the longitudinal mobility margin is below 1.
     pub longitudinal_mobility_lost: u64,
+    /// Samples where the lateral mobility margin is below 1.
     pub lateral_mobility_lost: u64,
+    /// Samples that roll over.
     pub rollover: u64,
     /// Samples where the model refused the pose (not counted in the others).
     pub failed: u64,
@@ -78,10 +83,13 @@ impl EventCounts {
 /// One study's (or shard's) mergeable state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudyState {
+    /// The file format tag.
     pub format: String,
+    /// The scenario's name.
     pub scenario: String,
     /// The resolved scenario (TOML): a merge refuses shards of another.
     pub scenario_toml: String,
+    /// The poses studied: the figure's, a pose grid or a route.
     pub over: Over,
     /// `model.sinkage_in_statics`: loads, and so rollover, depend on the soil.
     pub coupled_sinkage: bool,
@@ -89,7 +97,9 @@ pub struct StudyState {
     pub grid_deg: Option<(Vec<f64>, Vec<f64>)>,
     /// For a route, each stage's route distance (m).
     pub route_m: Option<Vec<f64>>,
+    /// Samples in the whole study.
     pub samples: u64,
+    /// The random seed (the same seed gives the same samples).
     pub seed: u64,
     /// `[index, count]` of the shard; a merged or unsharded state is `[0, 1]`.
     pub shard: [u64; 2],
@@ -97,6 +107,7 @@ pub struct StudyState {
     pub sample_range: [u64; 2],
     /// The poses, radians and metres: `[theta1, theta2, theta3, theta4, ext]`.
     pub poses: Vec<[f64; 5]>,
+    /// Events per pose, in pose order.
     pub counts: Vec<EventCounts>,
     /// Per pose, the sum over non-failed samples of total R_x rounded to micronewtons.
     pub rx_sum_micro_n: Vec<u64>,
@@ -106,6 +117,7 @@ pub struct StudyState {
     pub rx_b64: String,
     /// Tire responses from the series, and solved load by load (counts over samples x tires).
     pub tire_series: u64,
+    /// Tire responses solved load by load (samples x tires).
     pub tire_exact: u64,
 }
 
@@ -115,42 +127,76 @@ pub(crate) fn sample_range(samples: u64, index: u64, count: u64) -> [u64; 2] {
     [at(index), at(index + 1)]
 }
 
+/// Why uncertainty shards could not be merged. Each names the file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MergeError {
+    /// No shard file given.
     #[error("no shard files given")]
     Empty,
+    /// A file of another format.
     #[error("{file}: not an uncertainty shard file of this version (format `{found}`, expected `{FORMAT}`)")]
-    Format { file: String, found: String },
+    Format {
+        /// The file.
+        file: String,
+        /// Its format tag.
+        found: String,
+    },
+    /// A shard of another study.
     #[error("{file}: {what} differs from {first}'s; shards of one study must share the scenario, the poses, samples, seed and shard count")]
     Mismatch {
+        /// The file.
         file: String,
+        /// The first file, which it is compared with.
         first: String,
+        /// What differs (`scenario`, `poses`, `samples`, ...).
         what: &'static str,
     },
+    /// Two files of one shard.
     #[error("shard {index}/{count} is given twice: {a} and {b}")]
     Duplicate {
+        /// The shard's index, from 0.
         index: u64,
+        /// Shards in the study.
         count: u64,
+        /// One file.
         a: String,
+        /// The other file.
         b: String,
     },
+    /// A shard missing from the merge.
     #[error("shard {index}/{count} is missing (samples {start}..{end}); run it with --shard {index}/{count}")]
     Missing {
+        /// The shard's index, from 0.
         index: u64,
+        /// Shards in the study.
         count: u64,
+        /// Its first sample.
         start: u64,
+        /// Its end sample (exclusive).
         end: u64,
     },
+    /// A file whose sample range is not its shard's.
     #[error("{file}: the sample range {start}..{end} is not that of shard {index}/{count}")]
     Range {
+        /// The file.
         file: String,
+        /// The shard's index, from 0.
         index: u64,
+        /// Shards in the study.
         count: u64,
+        /// The range's first sample.
         start: u64,
+        /// The range's end (exclusive).
         end: u64,
     },
+    /// The per-sample rows do not decode or do not fit.
     #[error("{file}: broken per-sample rows ({why})")]
-    Rows { file: String, why: String },
+    Rows {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        why: String,
+    },
 }
 
 impl StudyState {
