@@ -15,20 +15,33 @@ use serde::Serialize;
 
 use crate::physics::{PoseResult, WheelId};
 
+/// What changed between two frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
+    /// A wheel left the ground.
     LiftOff,
+    /// A wheel came back down.
     TouchDown,
+    /// The stability margin fell below the threshold.
     MarginLow,
+    /// The margin rose back above the threshold.
     MarginRecovered,
+    /// The truck rolled over (no static equilibrium).
     Rollover,
+    /// Static equilibrium again.
     RolloverEnded,
+    /// The lateral mobility margin fell below 1.
     LateralMobilityLost,
+    /// It rose back to 1 or more.
     LateralMobilityRegained,
+    /// The longitudinal mobility margin fell below 1.
     LongitudinalMobilityLost,
+    /// It rose back to 1 or more.
     LongitudinalMobilityRegained,
+    /// A wheel sank past its limit.
     Immobilised,
+    /// The wheel came back within its limit.
     Freed,
 }
 
@@ -50,14 +63,20 @@ impl EventKind {
 /// How the message of a hypothetical event begins.
 pub const HYPOTHETICAL_PREFIX: &str = "hypothetical, had the truck not tipped: ";
 
+/// One event, as `events.json` writes it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Event {
+    /// The frame it happened at, from 0.
     pub frame: usize,
+    /// Time on the animation clock, s.
     pub time_s: f64,
+    /// What changed.
     pub kind: EventKind,
     /// The wheel concerned, for wheel events.
     pub wheel: Option<&'static str>,
+    /// The stability margin at that frame, m.
     pub stability_margin_m: f64,
+    /// The event as a sentence (with the hypothetical prefix after a rollover).
     pub message: String,
     /// The truck rolled over at an earlier frame: this is what the static model says had it not
     /// tipped, not what happens to a truck on its side.
@@ -107,6 +126,7 @@ pub struct EventDetector {
 }
 
 impl EventDetector {
+    /// A detector that reports a low margin below `margin_threshold_m` m, before any frame.
     pub fn new(margin_threshold_m: f64) -> Self {
         Self {
             threshold_m: margin_threshold_m,
@@ -115,6 +135,8 @@ impl EventDetector {
         }
     }
 
+    /// The events between the previous frame's state and this one's (`r`, solved at `frame` and
+    /// `time_s`); before the first frame the state is all good (wheels down, margins met).
     pub fn step(&mut self, frame: usize, time_s: f64, r: &PoseResult) -> Vec<Event> {
         let now = State::of(r, self.threshold_m);
         let prev = std::mem::replace(&mut self.prev, now);

@@ -29,23 +29,36 @@ pub fn worst_png(case: &Case) -> &'static str {
     }
 }
 
+/// Why the stability check could not run or write its files.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// A number of downhill directions outside [1, 360]; the value given.
     #[error("directions must be in [1, 360] (got {0})")]
     Directions(usize),
+    /// The machine has no rated platform load.
     #[error("{origin}: boom.rated_platform_load_kg is 0; the check multiplies the rated platform load, so set it (kg, > 0)")]
-    NoRatedLoad { origin: String },
+    NoRatedLoad {
+        /// The scenario's source.
+        origin: String,
+    },
+    /// A case's pose grid could not be built.
     #[error("checking `{name}`")]
     Grid {
+        /// The case's name.
         name: String,
+        /// What the grid reported.
         #[source]
         source: GridError,
     },
+    /// Writing `check.json` failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Rendering a case's worst pose failed.
     #[error("rendering the worst pose of `{case}`")]
     Worst {
+        /// The case's name.
         case: String,
+        /// What the still reported.
         #[source]
         source: StillError,
     },
@@ -54,6 +67,7 @@ pub enum ReportError {
 /// What the check does, and where its files go.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckOptions {
+    /// The pose grid checked (its angle and extension steps).
     pub grid: GridSpec,
     /// Downhill directions tried for the slope case, evenly around the truck (1 to 360).
     pub directions: usize,
@@ -68,17 +82,29 @@ pub struct CheckOptions {
 /// One case of `check.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseRecord {
+    /// The case's name (`rated-load`, `slope`, ...).
     pub name: String,
+    /// The load as a multiple of the rated platform load.
     pub load_factor: f64,
+    /// The payload checked, kg.
     pub payload_kg: f64,
+    /// The slope of the case, deg (0: level).
     pub slope_deg: f64,
+    /// Whether every pose kept a stability margin of at least 0.
     pub passed: bool,
+    /// Poses evaluated (times directions for the slope case).
     pub poses_checked: u64,
+    /// The smallest stability margin found, m.
     pub worst_margin_m: f64,
+    /// Its tipping edge, named.
     pub worst_edge: String,
+    /// Its pose, user units.
     pub worst_pose: PoseRecord,
+    /// The downhill direction of the worst case in the truck frame, deg; `None` on level ground.
     pub worst_downhill_deg: Option<f64>,
+    /// The worst case's side tilt, deg.
     pub worst_side_tilt_deg: f64,
+    /// The worst case's inclination, deg.
     pub worst_inclination_deg: f64,
     /// The worst pose rendered, relative to the output folder.
     pub worst_png: Option<String>,
@@ -87,24 +113,32 @@ pub struct CaseRecord {
 /// `check.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckRecord {
+    /// The scenario's name.
     pub scenario: String,
+    /// The machine's rated platform load, kg.
     pub rated_platform_load_kg: f64,
+    /// The grid's steps.
     pub grid: GridSpec,
     /// Poses on the grid (each case evaluates each of them, the slope case once per direction).
     pub grid_poses: u64,
+    /// Whether every case passed.
     pub passed: bool,
+    /// The cases, in the standard's order.
     pub cases: Vec<CaseRecord>,
+    /// Wall time, s.
     pub elapsed_s: f64,
 }
 
 /// What [`run_check`] did.
 #[derive(Debug, Clone)]
 pub struct CheckReport {
+    /// What `check.json` holds.
     pub record: CheckRecord,
     /// The cases' results, in the order of [`Case::standard`].
     pub results: Vec<CaseResult>,
     /// `check.json` as written.
     pub json: String,
+    /// Where `check.json` was written.
     pub json_path: PathBuf,
     /// The PNGs written (empty without rendering).
     pub pngs: Vec<PathBuf>,

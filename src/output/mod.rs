@@ -29,31 +29,59 @@ pub mod video;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Why writing an output failed. Each names the file and what to do.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
+    /// Writing a file failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
+    /// A PNG could not be encoded.
     #[error("PNG encoding of {path} failed: {message}")]
-    Png { path: PathBuf, message: String },
+    Png {
+        /// The file.
+        path: PathBuf,
+        /// The encoder's message.
+        message: String,
+    },
+    /// `ffmpeg` is not on PATH.
     #[error("`ffmpeg` was not found on PATH: install it (Debian/Ubuntu: `sudo apt-get install ffmpeg`) or render frames only with --no-video")]
     FfmpegMissing,
+    /// ffmpeg failed.
     #[error("ffmpeg failed ({status}) writing {path}: {stderr}")]
     Ffmpeg {
+        /// The video file.
         path: PathBuf,
+        /// ffmpeg's exit status.
         status: String,
+        /// The end of ffmpeg's standard error.
         stderr: String,
     },
+    /// An output path that is a directory.
     #[error("{path} is a directory, where an output file is to be written; remove or rename it, or choose another output folder (--out)")]
-    IsADirectory { path: PathBuf },
+    IsADirectory {
+        /// The path.
+        path: PathBuf,
+    },
+    /// An output folder that cannot be written.
     #[error("{path}: cannot write an output file there ({reason}); choose another output folder (--out)")]
-    NotWritable { path: PathBuf, reason: String },
+    NotWritable {
+        /// The folder or file.
+        path: PathBuf,
+        /// Why not.
+        reason: String,
+    },
+    /// A record to be written holds a non-finite number.
     #[error("{path}: {source}")]
     NonFinite {
+        /// The file.
         path: PathBuf,
+        /// Which number.
         #[source]
         source: crate::report::NonFiniteError,
     },

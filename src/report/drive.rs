@@ -21,14 +21,22 @@ use crate::physics::WheelId;
 use crate::scenario::Scenario;
 
 /// Why a scenario could not be driven. Each says how to fix it.
+/// Why a scenario could not be driven. Each says how to fix it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DriveRunError {
+    /// The scenario has no `[route]`.
     #[error("scenario {name} has no [route]: add one (waypoints_m, speed_m_per_s; docs/terrain.md) to drive it")]
-    NoRoute { name: String },
+    NoRoute {
+        /// The scenario's name.
+        name: String,
+    },
+    /// The `[route]` does not make a route.
     #[error("[route]: {0}")]
     Route(#[from] RouteError),
+    /// The rut field could not be built.
     #[error("rut field: {0}")]
     Rut(#[from] RutError),
+    /// The drive stopped at a step.
     #[error(transparent)]
     Drive(#[from] DriveError),
 }
@@ -38,6 +46,7 @@ pub enum DriveRunError {
 /// rest of it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WheelGroundRecord {
+    /// The wheel's name (`front_left`, ...).
     pub name: &'static str,
     /// `H(X, Y)` at the wheel's ground point (m).
     pub ground_elevation_m: f64,
@@ -57,7 +66,9 @@ pub struct WheelGroundRecord {
 /// exactly the keys of `solve --json`, then the wheels' ground and the events at this step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DriveRecord {
+    /// Step index, from 0 at the route's start.
     pub step: usize,
+    /// Distance along the route, m.
     pub route_distance_m: f64,
     /// On the `[animation]` clock (s).
     pub time_s: f64,
@@ -69,9 +80,12 @@ pub struct DriveRecord {
     pub pitch_deg: f64,
     /// The fitted plane's side tilt: positive when the left side is lower (deg).
     pub roll_deg: f64,
+    /// The pose solved at this step, with the keys of `solve --json`.
     #[serde(flatten)]
     pub solve: SolveRecord,
+    /// Each wheel's ground at this step.
     pub ground: Vec<WheelGroundRecord>,
+    /// The events at this step.
     pub events: Vec<EventRecord>,
 }
 
@@ -79,6 +93,7 @@ pub struct DriveRecord {
 /// (`frames.json`) name it: the one builder of these keys.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RoutePlaceRecord {
+    /// Distance along the route, m.
     pub route_distance_m: f64,
     /// The truck frame origin (ground under the rear axle centre), world x, y, z (m).
     pub position_m: [f64; 3],
@@ -91,6 +106,7 @@ pub struct RoutePlaceRecord {
 }
 
 impl RoutePlaceRecord {
+    /// The place record of a drive step.
     pub fn of(s: &DriveStep<'_>) -> Self {
         Self {
             route_distance_m: s.route_distance_m,
@@ -123,6 +139,7 @@ pub(crate) fn wheel_ground_records(s: &DriveStep<'_>) -> Vec<WheelGroundRecord> 
 }
 
 impl DriveRecord {
+    /// The record of a drive step and its events.
     pub fn new(s: &DriveStep<'_>, events: &[Event]) -> Self {
         let place = RoutePlaceRecord::of(s);
         Self {
@@ -179,7 +196,9 @@ pub struct DriveCsvRow<'a> {
 /// A value at a place on the route.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AtDistance {
+    /// The value, in the unit of the key holding it.
     pub value: f64,
+    /// Where on the route, m.
     pub route_distance_m: f64,
     /// The wheel, for wheel values.
     pub wheel: Option<&'static str>,
@@ -188,13 +207,19 @@ pub struct AtDistance {
 /// The whole drive in a few numbers.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DriveSummary {
+    /// Route length, m.
     pub route_length_m: f64,
+    /// Steps driven.
     pub steps: usize,
+    /// Route distance between steps, m.
     pub step_m: f64,
+    /// The largest wheel load (N) and where; `None` for a drive of no steps.
     pub max_wheel_load_n: Option<AtDistance>,
+    /// The smallest wheel load (N) and where; `None` for a drive of no steps.
     pub min_wheel_load_n: Option<AtDistance>,
     /// Where a wheel lifted off (the `lift_off` events).
     pub lift_offs: Vec<AtDistance>,
+    /// The lowest stability margin (m) and where; `None` for a drive of no steps.
     pub lowest_stability_margin_m: Option<AtDistance>,
     /// The first rollover, if any.
     pub rollover_at_m: Option<f64>,
@@ -204,6 +229,7 @@ pub struct DriveSummary {
     pub rolling_energy_j: f64,
     /// `rolling_energy_j / route_length_m`: the mean total rolling resistance (J/m = N).
     pub energy_per_m_j: f64,
+    /// Events over the drive.
     pub events: usize,
 }
 

@@ -11,24 +11,39 @@ use serde::{Deserialize, Serialize};
 use crate::physics::{Joint, Machine, Pose, PoseVar};
 use crate::units::num::Count;
 
+/// Why a grid or shard could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
+    /// `--step-deg` outside (0, 90] or not finite; the value given.
     #[error("--step-deg must be a finite angle in (0, 90] degrees, got {0}")]
     BadAngleStep(f64),
+    /// `--ext-step-m` outside (0, 10] or not finite; the value given.
     #[error("--ext-step-m must be a finite length in (0, 10] m, got {0}")]
     BadExtStep(f64),
+    /// A grid of more than 1e15 poses; the count it would hold.
     #[error("the grid would hold {0:.3e} poses, above the limit of 1e15; use larger steps")]
     TooLarge(f64),
+    /// A grid above the caller's limit.
     #[error("the grid would hold {poses} poses, above the limit of {limit}; use larger steps ({step_flags}) or raise the limit with {flag}")]
     OverLimit {
         /// Poses the grid would hold.
         poses: Count,
+        /// The limit, poses.
         limit: u64,
+        /// The flag that raises it.
         flag: &'static str,
+        /// The flags that set the steps.
         step_flags: &'static str,
     },
+    /// A shard index not in `0..count`, or a count of 0.
     #[error("--shard {index}/{count}: the shard index must be in 0..count and count >= 1")]
-    BadShard { index: u64, count: u64 },
+    BadShard {
+        /// The index given.
+        index: u64,
+        /// The count given.
+        count: u64,
+    },
+    /// A `--shard` text not of the form `i/N`; the text given.
     #[error("--shard must read `i/N` (e.g. 0/4), got `{0}`")]
     ShardSyntax(String),
 }
@@ -64,13 +79,16 @@ impl Default for GridSpec {
 /// One swept variable and its values (radians or metres).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
+    /// The pose variable.
     pub var: PoseVar,
+    /// Its values, rad or m, ascending within the joint limits.
     pub values: Vec<f64>,
 }
 
 /// The whole grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseGrid {
+    /// The steps the grid was built with.
     pub spec: GridSpec,
     /// theta1, the inner variable.
     pub theta1: Axis,
@@ -214,6 +232,7 @@ impl PoseGrid {
         })
     }
 
+    /// Values along theta1 (the inner axis).
     pub fn n_theta1(&self) -> usize {
         self.theta1.values.len()
     }
@@ -223,6 +242,7 @@ impl PoseGrid {
         self.outer.iter().map(|a| a.values.len() as u64).product()
     }
 
+    /// Poses in the grid: theta1 values times outer tuples.
     pub fn n_poses(&self) -> u64 {
         self.n_outer() * self.n_theta1() as u64
     }
@@ -288,13 +308,17 @@ impl PoseGrid {
 /// A part of the grid: shard `index` of `count`, by contiguous ranges of outer tuples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
+    /// The shard's index, from 0.
     pub index: u64,
+    /// Shards the grid is split into (at least 1).
     pub count: u64,
 }
 
 impl Shard {
+    /// The whole grid as one shard.
     pub const WHOLE: Shard = Shard { index: 0, count: 1 };
 
+    /// Shard `index` of `count`; refuses an index not below the count, or a count of 0.
     pub fn new(index: u64, count: u64) -> Result<Shard, GridError> {
         if count == 0 || index >= count {
             return Err(GridError::BadShard { index, count });

@@ -59,8 +59,10 @@ pub const MARGIN_TOL_M: f64 = 1e-9;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(u8)]
 pub enum Status {
+    /// Evaluated (it may still roll over).
     #[default]
     Ok = 0,
+    /// Boom, truck or ground interfere: not evaluated.
     Interfering = 1,
     /// The model refused the pose (e.g. a tire outside its range).
     Failed = 2,
@@ -69,18 +71,25 @@ pub enum Status {
 /// Per-theta1 results for one outer tuple (structure of arrays).
 #[derive(Debug, Clone, Default)]
 pub struct OuterBuf {
+    /// The outer tuple's flat index (theta2, theta3, theta4, extension).
     pub outer_index: u64,
     /// Every pose evaluated (none interfering or failed) and none rolling over.
     pub clean: bool,
+    /// Each theta1 pose's status.
     pub status: Vec<Status>,
+    /// Whether each theta1 pose rolls over.
     pub rollover: Vec<bool>,
     /// Bit i: wheel i in contact.
     pub contact: Vec<u8>,
+    /// Each wheel's normal load per theta1 pose, N.
     pub load_n: [Vec<f64>; 4],
+    /// Stability margin per theta1 pose, m.
     pub margin_m: Vec<f64>,
+    /// Total rolling resistance per theta1 pose, N.
     pub rx_n: Vec<f64>,
     /// NaN where there is no demand (the margin is unbounded).
     pub longitudinal: Vec<f64>,
+    /// Lateral mobility margin per theta1 pose, as `longitudinal`.
     pub lateral: Vec<f64>,
     /// Interference counts per pair id, for this outer tuple.
     pub pair_hits: Vec<(usize, u32)>,
@@ -100,6 +109,7 @@ type LinkMemo = (Option<Vec<u32>>, Vec<(usize, Vec<u64>)>);
 
 /// Per-thread working state: buffers and the interference cache.
 pub struct Scratch {
+    /// The results of the last outer tuple evaluated.
     pub buf: OuterBuf,
     idx: Vec<u32>,
     memo: Vec<LinkMemo>,
@@ -110,9 +120,13 @@ type Trig = [f64; 3];
 
 /// The one-time precomputation for a machine and a grid.
 pub struct Kernel<'a> {
+    /// The machine swept.
     pub machine: &'a Machine,
+    /// The grid swept.
     pub grid: &'a PoseGrid,
+    /// Each tire's response table.
     pub tables: Vec<TireTable>,
+    /// The interference checker.
     pub interference: Interference,
     wheel_tire: [usize; 4],
     driven: [bool; 4],
@@ -126,8 +140,11 @@ pub struct Kernel<'a> {
     three: [[DVec3; 4]; 4],
     /// Signed distance to each hull edge as `. (1, x, y)` (padded to four with the first).
     edges: [DVec3; 4],
+    /// Weight normal to the ground plane, N.
     pub normal_n: f64,
+    /// Magnitude of the in-plane grade force, N (the longitudinal demand).
     pub grade_abs_n: f64,
+    /// Magnitude of the in-plane side force, N (the lateral demand).
     pub side_abs_n: f64,
     shear: ShearStrength,
     cos1: Vec<f64>,
@@ -141,8 +158,10 @@ pub struct Kernel<'a> {
     pub isa: SupportedIsa,
 }
 
+/// Why the kernel could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KernelError {
+    /// The supports are degenerate (collinear contacts or zero stiffness).
     #[error("the wheel layout is degenerate (collinear contact points or zero stiffness): fix truck.wheels")]
     Degenerate,
     /// The kernel's loads are the hard-surface statics; coupled sinkage is per pose only.
@@ -304,6 +323,7 @@ impl<'a> Kernel<'a> {
         })
     }
 
+    /// Fresh per-thread buffers sized for this kernel's grid.
     pub fn scratch(&self) -> Scratch {
         let n = self.grid.n_theta1();
         let v = || vec![0.0; n];
@@ -736,14 +756,23 @@ pub fn bucket_of(boom: &BoomState) -> DVec3 {
 /// One pose computed the direct way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DirectPose {
+    /// Evaluated, interfering or failed.
     pub status: Status,
+    /// Whether the pose rolls over.
     pub rollover: bool,
+    /// Bit i: wheel i in contact.
     pub contact: u8,
+    /// Normal loads, N, in `WheelId::ALL` order.
     pub load_n: [f64; 4],
+    /// Stability margin, m.
     pub margin_m: f64,
+    /// Total rolling resistance, N.
     pub rx_n: f64,
+    /// Longitudinal mobility margin; `None`: unbounded.
     pub longitudinal: Option<f64>,
+    /// Lateral mobility margin; `None`: unbounded.
     pub lateral: Option<f64>,
+    /// Bucket centre in the truck frame, m.
     pub bucket_in_truck: DVec3,
 }
 

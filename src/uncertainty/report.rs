@@ -15,26 +15,38 @@ use crate::report::PoseRecord;
 /// [`MAX_PER_SAMPLE`](super::state::MAX_PER_SAMPLE) pose-samples).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RxStats {
+    /// Mean, N.
     pub mean_n: Option<f64>,
+    /// 5th percentile, N.
     pub p5_n: Option<f64>,
+    /// Median, N.
     pub p50_n: Option<f64>,
+    /// 95th percentile, N.
     pub p95_n: Option<f64>,
 }
 
 /// One pose's result (one CSV row: `pose_theta1_deg`, `immobilised_probability`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PoseUncertainty {
+    /// The pose's index in the study, from 0.
     pub pose_index: usize,
+    /// The pose, user units.
     pub pose: PoseRecord,
     /// The stage's route distance (m) for `--over route`, else `null`.
     pub route_distance_m: Option<f64>,
     /// Samples where the model solved the pose (the probabilities' denominator).
     pub samples: u64,
+    /// Samples the model refused at this pose.
     pub failed: u64,
+    /// Probability that a wheel sinks past its limit.
     pub immobilised: Probability,
+    /// Probability that the longitudinal mobility margin is below 1.
     pub longitudinal_mobility_lost: Probability,
+    /// Probability that the lateral mobility margin is below 1.
     pub lateral_mobility_lost: Probability,
+    /// Probability of rollover.
     pub rollover: Probability,
+    /// Total rolling resistance over the samples, N.
     pub total_rolling_resistance_n: RxStats,
 }
 
@@ -59,10 +71,15 @@ fn count_of(c: &EventCounts, bit: u8) -> u64 {
 /// error and Wilson half-width over the poses, per event, and of the mean R_x.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConvergenceRow {
+    /// Samples counted (the first `samples` of the study).
     pub samples: u64,
+    /// Largest standard error of the immobilisation probability over the poses.
     pub immobilised_max_standard_error: f64,
+    /// Largest standard error of the longitudinal-mobility-loss probability.
     pub longitudinal_mobility_lost_max_standard_error: f64,
+    /// Largest standard error of the lateral-mobility-loss probability.
     pub lateral_mobility_lost_max_standard_error: f64,
+    /// Largest standard error of the rollover probability.
     pub rollover_max_standard_error: f64,
     /// Largest 95% Wilson half-width over poses and events.
     pub max_wilson_half_width: f64,
@@ -73,6 +90,7 @@ pub struct ConvergenceRow {
 /// Samples needed for a 95% half-width of `half_width_requested` on every pose.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SamplesNeeded {
+    /// The 95% half-width asked for (`--target-half-width`), a probability.
     pub half_width_requested: f64,
     /// At the estimated probabilities (the pose and event nearest 1/2 decides).
     pub at_estimates: u64,
@@ -83,29 +101,44 @@ pub struct SamplesNeeded {
 /// The worst pose of one event.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WorstPose {
+    /// The event's key (`immobilised`, `rollover`, ...).
     pub event: &'static str,
+    /// The pose's index, from 0.
     pub pose_index: usize,
+    /// The pose, user units.
     pub pose: PoseRecord,
+    /// The event's probability there.
     pub probability: Probability,
 }
 
+/// `summary.json` of an uncertainty study.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// The scenario's name.
     pub scenario: String,
+    /// What the poses are (`fig4`, `pose-grid`, `route`).
     pub over: &'static str,
+    /// Samples drawn.
     pub samples: u64,
+    /// The random seed.
     pub seed: u64,
+    /// Poses studied.
     pub poses_total: usize,
     /// Pose-samples the model refused.
     pub failed_total: u64,
     /// Rollover varies with the soil only with `model.sinkage_in_statics`.
     pub rollover_soil_dependent: bool,
+    /// The pose with the highest probability of each event.
     pub worst: Vec<WorstPose>,
+    /// Standard errors at growing sample counts.
     pub convergence: Vec<ConvergenceRow>,
+    /// Samples needed for the requested half-width.
     pub samples_needed: SamplesNeeded,
     /// Tire responses per sample and tire from the Chebyshev series, and solved load by load.
     pub tire_series: u64,
+    /// Tire responses solved load by load (samples x tires), where the series does not apply.
     pub tire_exact: u64,
+    /// Every pose's result, in pose order.
     pub poses: Vec<PoseUncertainty>,
 }
 

@@ -43,49 +43,88 @@ use std::path::PathBuf;
 /// What can go wrong while making a figure. Each message says what to change.
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
+    /// A range argument that does not parse or is out of bounds.
     #[error("{field}: `{text}` is not valid: {reason} (expected {expected})")]
     BadRange {
+        /// The argument (`--theta1`, `--loads-kn`, ...).
         field: &'static str,
+        /// The text given.
         text: String,
+        /// What is wrong with it.
         reason: String,
+        /// What the argument takes.
         expected: &'static str,
     },
+    /// A swept pose variable outside the machine's joint limits.
     #[error("{field}: {var} = {value} {unit} is outside its joint limits [{min}, {max}] {unit}; keep the sweep inside the limits or widen `boom.limits` in the scenario")]
     PoseOutsideLimits {
+        /// The argument that asked for it.
         field: &'static str,
+        /// The variable's key (`theta1_deg`, ...).
         var: &'static str,
+        /// The value, in `unit`.
         value: f64,
+        /// The lower limit, in `unit`.
         min: f64,
+        /// The upper limit, in `unit`.
         max: f64,
+        /// `deg` or `m`.
         unit: &'static str,
     },
+    /// A pose of the figure could not be solved.
     #[error("solving the pose at {var} = {value}: {error}")]
     Solve {
+        /// The swept variable's key.
         var: &'static str,
+        /// Its value at the failing pose, user units.
         value: f64,
+        /// What the solve reported.
         error: crate::physics::SolveError,
     },
+    /// A tire could not be solved at a load of the figure.
     #[error("--loads-kn at {load_kn} kN: {error}")]
     Tire {
+        /// The tire's name.
         tire: String,
+        /// The load, kN.
         load_kn: f64,
+        /// What the tire solver reported.
         error: crate::physics::terra::TerraError,
     },
+    /// A figure of too many samples.
     #[error("{what} has {count} samples, more than the {max} a figure takes; {how}")]
     TooManySamples {
+        /// What has too many samples.
         what: String,
+        /// How many (as text: it may be beyond `usize`).
         count: String,
+        /// The most a figure takes.
         max: usize,
+        /// How to ask for fewer.
         how: String,
     },
+    /// An output path that is a directory.
     #[error("{path} is a directory; the figure writes a file there: remove it or choose another --out (nothing was computed)")]
-    OutputIsDirectory { path: PathBuf },
+    OutputIsDirectory {
+        /// The path.
+        path: PathBuf,
+    },
+    /// A non-finite number in the figure's data.
     #[error("figure data `{what}` is not finite at point {index}; nothing was written")]
-    NotFinite { what: String, index: usize },
+    NotFinite {
+        /// The series.
+        what: String,
+        /// The point's index, from 0.
+        index: usize,
+    },
+    /// A series whose points and solver records differ in number.
     #[error("the {what} figure has {points} points but {records} records; build its series from the solver's records")]
     MissingRecords {
+        /// The figure.
         what: &'static str,
+        /// Points in the series.
         points: usize,
+        /// Records given.
         records: usize,
     },
     /// The sweep's numbers (a summary with a non-finite number, a shard file of another run).
@@ -95,21 +134,34 @@ pub enum FigureError {
     /// and the column).
     #[error(transparent)]
     Columns(#[from] crate::output::columns::ColumnsError),
+    /// An input file that could not be read or used.
     #[error("{what}: {path} {reason}")]
     Input {
+        /// What the input is (`frames.csv`, ...).
         what: &'static str,
+        /// The file.
         path: PathBuf,
+        /// What went wrong.
         reason: String,
     },
+    /// A `--step-s` that is not a positive finite time.
     #[error("--step-s: {reason}")]
-    BadStep { reason: String },
+    BadStep {
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// plotters could not draw the figure.
     #[error("drawing the figure: {0}")]
     Draw(String),
+    /// The PNG could not be encoded.
     #[error("encoding the PNG: {0}")]
     Png(String),
+    /// Writing a file failed.
     #[error("writing {path}: {error}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         error: std::io::Error,
     },
 }
@@ -117,15 +169,20 @@ pub enum FigureError {
 /// The three files of one written figure.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FigureFiles {
+    /// The PNG written.
     pub png: PathBuf,
+    /// The SVG written.
     pub svg: PathBuf,
+    /// The CSV of the figure's numbers.
     pub csv: PathBuf,
 }
 
 /// A figure drawn in both formats, not yet written.
 #[derive(Debug, Clone)]
 pub struct Rendered {
+    /// The PNG's bytes.
     pub png: Vec<u8>,
+    /// The SVG's text.
     pub svg: String,
 }
 

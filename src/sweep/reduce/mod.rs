@@ -36,49 +36,84 @@ pub(crate) use thread::ThreadAcc;
 /// Mergeable sweep state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Accum {
+    /// A hash of the grid and machine: only states of one sweep merge.
     pub grid_fingerprint: String,
     /// Outer-tuple ranges covered, sorted; a full sweep is `[(0, n_outer)]`.
     pub covered: Vec<(u64, u64)>,
+    /// Poses in the covered tuples.
     pub poses_total: u64,
+    /// Poses blocked by interference.
     pub poses_interfering: u64,
+    /// Poses evaluated.
     pub poses_evaluated: u64,
+    /// Poses whose solve failed.
     pub poses_failed: u64,
+    /// Poses that roll over.
     pub poses_rollover: u64,
+    /// Poses in equilibrium with a wheel off the ground.
     pub poses_liftoff: u64,
+    /// Poses in equilibrium whose longitudinal margin is below 1.
     pub poses_longitudinal_slip: u64,
+    /// Poses in equilibrium whose lateral margin is below 1.
     pub poses_lateral_skid: u64,
     /// Poses rollover-free and below no margin... (stable and mobile): in equilibrium,
     /// longitudinal and lateral margins >= 1.
     pub poses_stable_and_mobile: u64,
+    /// Poses each interference pair blocked, in the order of the shard's pair names.
     pub pair_hits: Vec<u64>,
+    /// Each wheel's smallest normal load (N) and its pose index, over the poses in equilibrium.
     pub wheel_min_load: [Option<Extreme>; 4],
+    /// Each wheel's largest normal load (N) and its pose index.
     pub wheel_max_load: [Option<Extreme>; 4],
+    /// Smallest stability margin (m) and its pose index.
     pub margin_min: Option<Extreme>,
+    /// Largest stability margin (m) and its pose index.
     pub margin_max: Option<Extreme>,
+    /// Smallest total rolling resistance (N) and its pose index.
     pub rx_min: Option<Extreme>,
+    /// Largest total rolling resistance (N) and its pose index.
     pub rx_max: Option<Extreme>,
+    /// Smallest longitudinal mobility margin and its pose index; `None` while unbounded everywhere.
     pub longitudinal_min: Option<Extreme>,
+    /// Smallest lateral mobility margin and its pose index; `None` while unbounded everywhere.
     pub lateral_min: Option<Extreme>,
     /// Sum of total R_x over poses in equilibrium, in mN (exact integer arithmetic).
     pub rx_sum_mn: u128,
+    /// Histogram of the stability margin, m.
     pub hist_margin: Histogram,
+    /// Histogram of the total rolling resistance, N.
     pub hist_rx: Histogram,
+    /// Histograms of each wheel's normal load, N.
     pub hist_load: [Histogram; 4],
     /// The Pareto front of total R_x against margin, one pose at most per R_x column of this
     /// width (see [`column_front`]).
     pub front_rx_step_n: f64,
+    /// The front's poses (R_x, margin, index), sorted by R_x.
     pub front: Vec<FrontPoint>,
+    /// Worst margin over the other variables, per theta1 x theta3 cell, m.
     pub worst_margin: Map2,
+    /// Margin at full extension, per theta1 x theta3 cell, m.
     pub slice_margin: Map2,
+    /// Total rolling resistance at full extension, per theta1 x theta3 cell, N.
     pub slice_rx: Map2,
+    /// Rollover counts per theta3 x extension cell.
     pub rollover_map: CountMap2,
+    /// Where the full-extension slice lies on the grid.
     pub slice: SliceSpec,
 }
 
+/// Why two sweep states do not merge.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MergeError {
+    /// States of different grids or machines.
     #[error("shard files come from different grids or machines:\n  {a}\n  {b}")]
-    DifferentGrids { a: String, b: String },
+    DifferentGrids {
+        /// The first state's fingerprint.
+        a: String,
+        /// The other's.
+        b: String,
+    },
+    /// Two states cover the same outer tuples (the range covered twice).
     #[error("shards overlap: outer tuples {0}..{1} are covered twice")]
     Overlap(u64, u64),
 }
