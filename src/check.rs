@@ -30,6 +30,7 @@ use crate::sweep::grid::{GridError, GridSpec, PoseCap, PoseGrid};
 /// One load case of the standard.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
+    /// The case's name (`rated-load`, `slope`, ...).
     pub name: String,
     /// Multiple of the rated platform load in the bucket.
     pub load_factor: f64,
@@ -38,6 +39,7 @@ pub struct Case {
 }
 
 impl Case {
+    /// The standard's cases: the rated-load case on level ground and the slope case.
     pub fn standard() -> [Case; 2] {
         [
             Case {
@@ -95,16 +97,24 @@ pub(crate) fn slope_ground(slope_deg: f64, downhill_rad: f64) -> Ground {
     }
 }
 
+/// The result of one case over a grid.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CaseResult {
+    /// The case.
     pub case: Case,
+    /// Whether every pose kept a stability margin of at least 0.
     pub passed: bool,
+    /// Poses evaluated (times directions for the slope case).
     pub poses_checked: u64,
+    /// The smallest stability margin found, m.
     pub worst_margin_m: f64,
+    /// Its pose.
     pub worst_pose: Pose,
+    /// Its tipping edge, named.
     pub worst_edge: String,
     /// Downhill direction of the worst slope (deg from the truck's front, towards the left).
     pub worst_downhill_deg: Option<f64>,
+    /// Its ground (side tilt and inclination).
     pub worst_ground: Ground,
 }
 

@@ -16,24 +16,45 @@
 /// Why the shard could not be found.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ShardEnvError {
+    /// A `--shard` text of no known form; the text given.
     #[error("--shard must read `i/N` (e.g. 0/4), `env` or `env/N`, got `{0}`")]
     Syntax(String),
+    /// A shard index not in `0..count`, or a count of 0.
     #[error("--shard {index}/{count}: the index must be in 0..count and count >= 1")]
-    Range { index: u64, count: u64 },
+    Range {
+        /// The index.
+        index: u64,
+        /// The count.
+        count: u64,
+    },
+    /// `--shard env` without a shard in the environment.
     #[error("--shard env: no shard in the environment (set by a Slurm array: SLURM_ARRAY_TASK_ID; by a Kubernetes Indexed Job: JOB_COMPLETION_INDEX)")]
     NoEnvironment,
+    /// An environment variable that is not a whole number.
     #[error("--shard env: `{var}` = `{value}` is not a whole number")]
-    NotANumber { var: &'static str, value: String },
+    NotANumber {
+        /// The variable.
+        var: &'static str,
+        /// Its value.
+        value: String,
+    },
+    /// A Slurm array without a task count.
     #[error("--shard env: the Slurm array has no SLURM_ARRAY_TASK_COUNT nor SLURM_ARRAY_TASK_MAX to count its tasks")]
     SlurmCount,
+    /// A Slurm array stepping by more than 1; the step.
     #[error("--shard env: the Slurm array steps by {0} (SLURM_ARRAY_TASK_STEP); use consecutive task ids (--array=0-N)")]
     SlurmStep(u64),
+    /// A Kubernetes index without a count.
     #[error("--shard env: JOB_COMPLETION_INDEX gives the index only: give the count as --shard env/N or BOOMSIM_SHARD_COUNT")]
     KubernetesCount,
+    /// The count given and the environment's differ.
     #[error("--shard env/{flag}: the environment says {env} shards ({var})")]
     CountDiffers {
+        /// The count given.
         flag: u64,
+        /// The environment's count.
         env: u64,
+        /// The variable it came from.
         var: &'static str,
     },
 }

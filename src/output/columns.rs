@@ -34,14 +34,25 @@ use crate::report::tree::{to_tree, Node, TreeError};
 /// A record that cannot become one row of the table.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ColumnsError {
+    /// A row that is not a struct or map.
     #[error("a table row must be a record with named fields, not {found}")]
-    NotARecord { found: &'static str },
+    NotARecord {
+        /// What it is.
+        found: &'static str,
+    },
+    /// Two values of one row under one column name.
     #[error("column `{column}` would appear twice in one row")]
-    DuplicateColumn { column: String },
+    DuplicateColumn {
+        /// The column.
+        column: String,
+    },
+    /// A value that is not finite.
     #[error(transparent)]
     NonFinite(#[from] crate::report::NonFiniteError),
+    /// The record could not be serialised.
     #[error(transparent)]
     Serialise(#[from] TreeError),
+    /// A CSV that does not parse or lacks a column.
     #[error("{origin}, line {line}: {reason}")]
     Read {
         /// The file (a path, or "built-in ...").
@@ -51,12 +62,14 @@ pub enum ColumnsError {
         /// What is wrong, naming the column.
         reason: String,
     },
+    /// Rows of different columns.
     #[error("row {row} has {found}, where the header (from the first row) has {expected}")]
     ColumnsDiffer {
         /// Data row, counted from 0.
         row: usize,
         /// The header's column at the first difference (or `no more columns`).
         expected: String,
+        /// The row's column at the first difference (or `no more columns`).
         found: String,
     },
 }
@@ -66,9 +79,11 @@ pub enum ColumnsError {
 pub enum Cell {
     /// `null`: not applicable.
     Empty,
+    /// `true` or `false`.
     Bool(bool),
     /// A number, already in its printed form.
     Number(String),
+    /// Text, written as it is (quoted where needed).
     Text(String),
 }
 
@@ -184,6 +199,7 @@ pub struct CsvColumns {
 }
 
 impl CsvColumns {
+    /// An empty table.
     pub fn new() -> Self {
         Self::default()
     }
@@ -419,6 +435,7 @@ impl ReadTable {
         self.header_line
     }
 
+    /// The data rows, in file order.
     pub fn rows(&self) -> &[ReadRow] {
         &self.rows
     }

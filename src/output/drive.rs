@@ -17,17 +17,22 @@ pub enum DriveFilesError {
     /// The scenario has no route, or the model refused a step (the message names the distance).
     #[error("driving the route of {name}: {source}")]
     Drive {
+        /// The scenario's name.
         name: String,
+        /// What the drive reported.
         #[source]
         source: DriveRunError,
     },
+    /// Writing a file failed.
     #[error(transparent)]
     Output(#[from] OutputError),
     /// A record held a NaN or an infinity (named by its key path); nothing was written.
     #[error("a route record is not finite: {0}")]
     NonFinite(#[from] NonFiniteError),
+    /// `route.csv` could not be built.
     #[error("route.csv: {0}")]
     Columns(#[from] ColumnsError),
+    /// `route.json` could not be serialised.
     #[error("route.json: {0}")]
     Json(#[from] serde_json::Error),
 }
@@ -44,8 +49,11 @@ impl From<DriveRunError> for DriveFilesError {
 /// The two files written and the drive's summary.
 #[derive(Debug)]
 pub struct DriveFiles {
+    /// `route.csv` as written.
     pub csv: PathBuf,
+    /// `route.json` as written.
     pub json: PathBuf,
+    /// The drive's summary.
     pub summary: DriveSummary,
 }
 

@@ -31,12 +31,17 @@ use crate::report::SolveRecord;
 /// ([`WheelGroundRecord`]s, `ground`, before `events`); frames without a route have neither.
 #[derive(Debug, Clone, Serialize)]
 pub struct FrameRecord {
+    /// The frame, from 0.
     pub frame: usize,
+    /// Time on the animation clock, s.
     pub time_s: f64,
+    /// Where the truck stands on its route (route renders only).
     #[serde(flatten)]
     pub route: Option<RoutePlaceRecord>,
+    /// The pose solved at this frame, with the keys of `solve --json`.
     #[serde(flatten)]
     pub solve: SolveRecord,
+    /// Each wheel's ground (route renders only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground: Option<Vec<WheelGroundRecord>>,
     /// The events that fire at this frame.
@@ -47,8 +52,10 @@ pub struct FrameRecord {
 /// it is a hazard ([`EventKind::is_hazard`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EventRecord {
+    /// The event.
     #[serde(flatten)]
     pub event: Event,
+    /// Whether it is a hazard.
     pub hazard: bool,
 }
 
@@ -68,6 +75,7 @@ pub(crate) fn kind_name(kind: EventKind) -> String {
 }
 
 impl FrameRecord {
+    /// The record of a frame of a standing scenario (no route).
     pub fn new(frame: usize, time_s: f64, r: &PoseResult) -> Self {
         Self {
             frame,
@@ -108,6 +116,7 @@ pub struct FrameData {
 }
 
 impl FrameData {
+    /// Opens `frames.csv` and `frames.json` in `dir` for streaming.
     pub fn create(dir: &Path) -> Result<Self, OutputError> {
         let csv = StreamedFile::create(dir.join("frames.csv"))?;
         let mut json = StreamedFile::create(dir.join("frames.json"))?;
@@ -155,6 +164,7 @@ impl FrameData {
         Ok(())
     }
 
+    /// Ends `frames.json` and moves both files into place.
     pub fn finish(mut self) -> Result<(), OutputError> {
         self.json.write(b"\n]\n")?;
         self.csv.finish()?;

@@ -8,6 +8,7 @@ use image::{ImageEncoder, RgbImage, RgbaImage};
 
 use super::{write_atomic, OutputError};
 
+/// The path of frame `index` in `frames_dir`: `frame_00042.png`.
 pub fn frame_path(frames_dir: &Path, index: usize) -> PathBuf {
     frames_dir.join(format!("frame_{index:05}.png"))
 }
@@ -45,6 +46,7 @@ pub fn encode(img: &RgbaImage, path: &Path) -> Result<Vec<u8>, OutputError> {
     Ok(out)
 }
 
+/// Writes `img` as a PNG at `path`, atomically.
 pub fn write_frame(path: &Path, img: &RgbaImage) -> Result<(), OutputError> {
     write_atomic(path, &encode(img, path)?)
 }

@@ -24,37 +24,51 @@ use crate::scenario::Scenario;
 /// Why two renders could not be put side by side.
 #[derive(Debug, thiserror::Error)]
 pub enum SideBySideError {
+    /// The renders differ in size, frame rate or frame count.
     #[error("the two renders differ in {what}: {left} (left) and {right} (right); render both from the same scenario and [render] settings")]
     Mismatch {
+        /// What differs.
         what: &'static str,
+        /// The left render's value.
         left: String,
+        /// The right render's value.
         right: String,
     },
+    /// A frame PNG could not be read.
     #[error("frame {frame} of the {side} render could not be read back from {path}")]
     MissingFrame {
+        /// `left` or `right`.
         side: &'static str,
+        /// The frame, from 0.
         frame: usize,
+        /// Its file.
         path: PathBuf,
     },
+    /// Writing the video or its frames failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Rendering a half failed.
     #[error(transparent)]
     Render(#[from] JobError),
+    /// The fonts could not be loaded; the reason.
     #[error("the fonts could not be loaded: {0}")]
     Fonts(String),
 }
 
 /// One half of the video: a title and the render it shows.
 pub struct Half<'a> {
+    /// The title drawn over the half.
     pub title: &'a str,
     /// The render's output folder (its `frames/` are read back).
     pub out_dir: &'a Path,
+    /// The render's records.
     pub records: &'a RenderRecords,
 }
 
 /// The running totals of one half at one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Totals {
+    /// Distance driven so far, m.
     pub route_distance_m: f64,
     /// Sum of the total rolling resistance times the distance driven in each frame (J).
     pub rolling_resistance_work_j: f64,

@@ -5,7 +5,9 @@ use toml::de::{DeTable, DeValue};
 /// One step of a field path: a table key or an array index.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Seg {
+    /// A table key.
     Key(String),
+    /// An array index, from 0.
     Index(usize),
 }
 

@@ -5,10 +5,13 @@ use toml::{Table, Value};
 
 use super::locate::{parse_path, Seg};
 
+/// A `--set` that is not `KEY=VALUE` of a known field, or whose value does not parse.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("--set {}: {}", super::ranges::tame(arg), super::ranges::tame(reason))]
 pub struct OverrideError {
+    /// The argument as given.
     pub arg: String,
+    /// What is wrong with it.
     pub reason: String,
 }
 

@@ -47,10 +47,15 @@ pub struct PlanSpec {
 /// Joint rates in SI: rad/s for the angles, m/s for the extension.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoomRates {
+    /// Slew rate, rad/s.
     pub theta1_rad_per_s: f64,
+    /// Riser rate, rad/s.
     pub theta2_rad_per_s: f64,
+    /// Lower boom rate, rad/s.
     pub theta3_rad_per_s: f64,
+    /// Upper boom rate, rad/s.
     pub theta4_rad_per_s: f64,
+    /// Extension rate, m/s.
     pub ext_m_per_s: f64,
 }
 
@@ -89,11 +94,15 @@ pub(crate) const DEFAULT_LATTICE: &str = "theta1=15,theta3=10";
 /// The scenario's planning inputs, validated (their ranges were checked on load).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanSettings {
+    /// The joint rates.
     pub rates: BoomRates,
     /// Whether `[boom.rates]` gave every rate (else [`DEFAULT_RATES`] filled the gaps).
     pub rates_from_file: bool,
+    /// Route length per stage, m.
     pub stage_m: f64,
+    /// Least stability margin, m.
     pub min_margin_m: f64,
+    /// The lattice (`theta1=15,theta3=10`).
     pub lattice: String,
 }
 

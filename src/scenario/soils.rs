@@ -12,14 +12,23 @@
 /// One preset soil, in table units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SoilPreset {
+    /// The name `[soil] preset` takes (`dry-sand`, ...).
     pub name: &'static str,
+    /// A readable label (`Dry sand`).
     pub label: &'static str,
+    /// The source table.
     pub origin: &'static str,
+    /// Moisture content, %, where the table gives it.
     pub moisture_percent: Option<f64>,
+    /// Sinkage exponent n.
     pub n: f64,
+    /// Cohesive modulus kc, kN/m^(n+1).
     pub kc_kn_per_m_n1: f64,
+    /// Frictional modulus kphi, kN/m^(n+2).
     pub kphi_kn_per_m_n2: f64,
+    /// Cohesion c, kPa.
     pub cohesion_kpa: f64,
+    /// Friction angle phi, deg.
     pub friction_angle_deg: f64,
     /// Assumed typical bulk unit weight (kN/m^3).
     pub unit_weight_kn_per_m3: f64,
@@ -308,10 +317,12 @@ pub const PRESETS: &[SoilPreset] = &[
     ),
 ];
 
+/// The preset of that name, if there is one.
 pub fn preset(name: &str) -> Option<&'static SoilPreset> {
     PRESETS.iter().find(|p| p.name == name)
 }
 
+/// The presets' names, in table order.
 pub fn names() -> Vec<&'static str> {
     PRESETS.iter().map(|p| p.name).collect()
 }

@@ -34,8 +34,11 @@ fn default_samples() -> u64 {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DistKind {
+    /// Normal about the soil's value.
     Normal,
+    /// Lognormal with the soil's value as median.
     Lognormal,
+    /// Uniform about the soil's value.
     Uniform,
 }
 
@@ -43,6 +46,7 @@ pub enum DistKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DistSpec {
+    /// The family.
     pub distribution: DistKind,
     /// `normal`: standard deviation before truncation (the parameter's unit).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -75,18 +79,25 @@ pub struct UncertaintySpec {
     /// Seed of the counter-based generator.
     #[serde(default)]
     pub seed: u64,
+    /// Scatter of the sinkage exponent n.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub n: Option<DistSpec>,
+    /// Scatter of kc, kN/m^(n+1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kc_kn_per_m_n1: Option<DistSpec>,
+    /// Scatter of kphi, kN/m^(n+2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kphi_kn_per_m_n2: Option<DistSpec>,
+    /// Scatter of the cohesion, kPa.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cohesion_kpa: Option<DistSpec>,
+    /// Scatter of the friction angle, deg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction_angle_deg: Option<DistSpec>,
+    /// Scatter of the unit weight, kN/m^3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit_weight_kn_per_m3: Option<DistSpec>,
+    /// Correlations between the scattered parameters; `None`: independent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub correlation: Option<CorrelationSpec>,
 }

@@ -135,16 +135,22 @@ impl MeshTransformSpec {
 /// A validated caption.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Caption {
+    /// When it appears, s on the animation clock.
     pub start_s: f64,
+    /// When it goes, s (after `start_s`).
     pub end_s: f64,
+    /// The text.
     pub text: String,
+    /// Where on the frame.
     pub position: CaptionPosition,
 }
 
 /// A validated card, its text resolved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Card {
+    /// How long the card shows, s.
     pub duration_s: f64,
+    /// The title line.
     pub title: String,
     /// Lines under the title.
     pub subtitle: Vec<String>,
@@ -155,6 +161,7 @@ pub struct Card {
 pub struct UserMesh {
     /// The file as written in the scenario.
     pub file: String,
+    /// The mesh, shared.
     pub mesh: Arc<Mesh>,
 }
 
@@ -166,7 +173,9 @@ pub(crate) type MeshSlots = Vec<Option<Arc<Mesh>>>;
 pub struct VideoSettings {
     /// User captions, sorted by start time.
     pub captions: Vec<Caption>,
+    /// The card before the animation, if any.
     pub title_card: Option<Card>,
+    /// The card after it, if any.
     pub end_card: Option<Card>,
     /// Per `truck.parts[i]`: its mesh, if it names one.
     pub part_meshes: Vec<Option<UserMesh>>,

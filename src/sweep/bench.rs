@@ -14,37 +14,56 @@ use super::run::{sweep, SweepError, SweepOptions};
 use super::tire_table::TireTable;
 use crate::physics::{Machine, Pose};
 
+/// One timed sweep of the benchmark.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRun {
+    /// The grid's angle step, deg.
     pub step_deg: f64,
+    /// The grid's extension step, m.
     pub ext_step_m: f64,
+    /// Poses in the grid.
     pub poses: u64,
+    /// Set-up time (tables, statics), s.
     pub setup_s: f64,
+    /// Sweep time, s.
     pub sweep_s: f64,
+    /// `poses / sweep_s`.
     pub poses_per_s: f64,
     /// Peak resident memory of the process after this run (kB), from /proc/self/status VmHWM.
     pub vm_hwm_kb: Option<u64>,
 }
 
+/// The checked error of one tire's table against the direct solve on random loads.
 #[derive(Debug, Clone, Serialize)]
 pub struct TableError {
+    /// The tire's name.
     pub tire: String,
+    /// Random loads checked.
     pub loads_checked: usize,
+    /// Largest relative error of the rolling resistance.
     pub max_rel_error_rx: f64,
+    /// Largest relative error of the contact area.
     pub max_rel_error_area: f64,
+    /// Pieces of the table.
     pub pieces: usize,
 }
 
+/// What `boomsim sweep --bench` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
+    /// Worker threads.
     pub threads: usize,
+    /// The timed sweeps (two grid sizes).
     pub runs: Vec<BenchRun>,
+    /// Poses computed the direct way (one thread).
     pub direct_poses: usize,
+    /// Rate of the direct computation, poses/s.
     pub direct_poses_per_s: f64,
     /// Fast sweep (all threads) over the direct computation (one thread).
     pub speedup: f64,
     /// The same per thread.
     pub speedup_per_thread: f64,
+    /// Each tire table's checked error.
     pub tables: Vec<TableError>,
 }
 

@@ -101,7 +101,9 @@ struct Obstacle {
 /// Who collided with whom, for reports.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairName {
+    /// One body (a truck part, a boom link or `ground`).
     pub a: String,
+    /// The other.
     pub b: String,
 }
 
@@ -132,6 +134,7 @@ fn wrap_pi(a: f64) -> f64 {
 }
 
 impl Interference {
+    /// The interference checker of a machine: its parts, links and ground, with the pairs that touch at the neutral pose left out.
     pub fn new(machine: &Machine) -> Interference {
         let boom = &machine.boom;
         let axis_xy = match boom.links.first().map(|l| (&l.joint, l.origin_in_parent)) {

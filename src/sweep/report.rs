@@ -40,9 +40,9 @@ pub enum ReportError {
     /// Two shards of different runs (scenario or grid settings differ).
     #[error("shard files are from different scenarios or settings: `{a}` and `{b}`; merge shards of one run")]
     Mismatch {
-        /// The first shard's origin (its file).
+        /// The first shard's scenario origin.
         a: String,
-        /// The other shard's origin.
+        /// The other shard's scenario origin.
         b: String,
     },
     /// The shards' accumulators do not merge (different layouts).
@@ -71,7 +71,7 @@ pub struct ShardFile {
     pub format: String,
     /// The scenario's name.
     pub scenario: String,
-    /// Where the shard came from: the scenario's source when swept, the shard file's path when read.
+    /// Where the scenario came from (its file, or the preset's name).
     pub origin: String,
     /// The resolved scenario, so that shards of different settings are never merged.
     pub scenario_toml: String,
@@ -260,7 +260,7 @@ pub struct RolloverFreeRow {
 pub struct Summary {
     /// The scenario's name.
     pub scenario: String,
-    /// Where the results came from (the scenario's source, or the shard files merged).
+    /// Where the scenario came from (its file, or the preset's name).
     pub origin: String,
     /// Whether every shard of the grid is in (false for a partial merge).
     pub complete: bool,

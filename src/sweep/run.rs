@@ -20,21 +20,29 @@ use super::simd::{Isa, IsaError};
 use super::tire_table::TableStats;
 use crate::physics::{Machine, Pose};
 
+/// Why a sweep could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
+    /// The grid could not be built.
     #[error(transparent)]
     Grid(#[from] GridError),
+    /// The kernel could not be built.
     #[error(transparent)]
     Kernel(#[from] KernelError),
+    /// Thread states did not merge (a bug if it happens).
     #[error(transparent)]
     Merge(#[from] MergeError),
+    /// The instruction set asked for is not supported here.
     #[error(transparent)]
     Isa(#[from] IsaError),
 }
 
+/// How to sweep.
 #[derive(Debug, Clone, Copy)]
 pub struct SweepOptions {
+    /// The grid's steps.
     pub grid: GridSpec,
+    /// The part of the grid to sweep (`Shard::WHOLE` for all).
     pub shard: Shard,
     /// Show a progress bar on stderr (drawn only on a terminal).
     pub progress: bool,
@@ -61,21 +69,28 @@ impl Default for SweepOptions {
 /// A finished sweep (or shard).
 #[derive(Debug, Clone)]
 pub struct SweepOutput {
+    /// The mergeable results.
     pub accum: Accum,
+    /// The grid swept.
     pub grid: PoseGrid,
     /// Kernel set-up (tire tables, matrices), seconds.
     pub setup_s: f64,
     /// The sweep proper, seconds.
     pub sweep_s: f64,
+    /// Each tire table's size and checked error.
     pub table_stats: Vec<TableStats>,
+    /// The interference pairs checked, in counter order.
     pub pair_names: Vec<super::interference::PairName>,
+    /// The pairs left out of the check.
     pub excluded_pairs: Vec<super::interference::PairName>,
+    /// Worker threads.
     pub threads: usize,
     /// The instruction set the hot loops ran on.
     pub isa: Isa,
 }
 
 impl SweepOutput {
+    /// `setup_s + sweep_s`.
     pub fn elapsed_s(&self) -> f64 {
         self.setup_s + self.sweep_s
     }

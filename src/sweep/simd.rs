@@ -44,10 +44,13 @@ pub enum Isa {
 /// The environment variable that keeps [`Isa::detect`] off AVX-512.
 pub(crate) const NO_AVX512_ENV: &str = "BOOMSIM_NO_AVX512";
 
+/// Why an instruction set cannot be used.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum IsaError {
+    /// The CPU does not run it; the set and the sets it does run.
     #[error("this CPU does not support the `{0}` instruction set; supported here: {1}")]
     Unsupported(Isa, String),
+    /// A name that is no instruction set; the name given.
     #[error("unknown instruction set `{0}`: use one of portable, avx2, avx512")]
     Unknown(String),
 }
@@ -154,6 +157,7 @@ impl SupportedIsa {
         SupportedIsa(Isa::detect())
     }
 
+    /// The instruction set.
     pub fn isa(self) -> Isa {
         self.0
     }
@@ -213,7 +217,9 @@ impl SupportedIsa {
 /// must what it calls in the hot path), so that it is compiled into the trampoline of
 /// [`SupportedIsa::run`] with that trampoline's target features.
 pub trait Body {
+    /// What the body returns.
     type Out;
+    /// Runs the body (compiled for the trampoline's instruction set).
     fn run(self) -> Self::Out;
 }
 

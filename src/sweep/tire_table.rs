@@ -61,18 +61,24 @@ enum Piece {
 /// R_x and contact area at one load.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TireSample {
+    /// Rolling resistance, N.
     pub rolling_resistance_n: f64,
+    /// Contact area, m^2.
     pub contact_area_m2: f64,
 }
 
 /// Build statistics, reported by the sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TableStats {
+    /// Pieces of the table (load intervals, each a fitted polynomial or solved exactly).
     pub pieces: usize,
+    /// Pieces solved exactly at every load (no fit met the error bound there).
     pub exact_pieces: usize,
+    /// Deepest bisection of the load range.
     pub deepest_split: u32,
     /// Largest relative error seen at the accepted pieces' check points.
     pub max_check_rel_error: f64,
+    /// Direct tire solves spent building and checking the table.
     pub exact_solves: usize,
 }
 
@@ -100,6 +106,7 @@ pub struct TireTable {
     /// bounds.
     lane_coef: Box<[[f64; LANE_SLOTS]; 8]>,
     lane_kind: Box<[i64; LANE_SLOTS]>,
+    /// The table's build statistics.
     pub stats: TableStats,
 }
 
@@ -423,6 +430,7 @@ impl TireTable {
         (lo, hi)
     }
 
+    /// The largest load the table covers, N.
     pub fn max_load_n(&self) -> f64 {
         self.w_hi_n
     }

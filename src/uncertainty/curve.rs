@@ -106,8 +106,11 @@ fn eval_rows<const N: usize>(
 /// One load's response (what the study needs of a tire).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Response {
+    /// Rolling resistance, N.
     pub rolling_resistance_n: f64,
+    /// Contact area, m^2.
     pub contact_area_m2: f64,
+    /// Sinkage, m.
     pub sinkage_m: f64,
 }
 
@@ -125,6 +128,7 @@ struct Segment {
 /// The Chebyshev bases at a fixed set of positive loads: the whole range and its pieces.
 #[derive(Debug, Clone)]
 pub struct LoadBasis {
+    /// The loads, N, all above 0.
     pub loads_n: Vec<f64>,
     whole: Segment,
     /// `pieces[l]`: the range cut into `PIECES << l` equal pieces in ln W (l = 0 to

@@ -18,15 +18,20 @@ use crate::physics::{solve_pose, Machine, Pose, SolveError, WheelId};
 pub const IMMOBILISED: u8 = 1;
 pub(crate) const LONGITUDINAL: u8 = 2;
 pub(crate) const LATERAL: u8 = 4;
+/// Bit: the truck rolls over.
 pub const ROLLOVER: u8 = 8;
 /// The model refused the pose on this sample's soil (e.g. no root of eq. 10).
 pub(crate) const FAILED: u8 = 16;
 
+/// Why a study could not be prepared.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvalError {
+    /// A pose could not be solved on the soil's nominal values.
     #[error("pose {index} of the study: {source}")]
     Pose {
+        /// The pose's index, from 0.
         index: usize,
+        /// What the solve reported.
         #[source]
         source: SolveError,
     },
@@ -61,8 +66,11 @@ struct FastPose {
 
 /// A study: a machine, its soil's scatter and a list of poses, prepared for sampling.
 pub struct Study<'a> {
+    /// The machine, with the soil's nominal values.
     pub machine: &'a Machine,
+    /// The soil's scatter.
     pub scatter: &'a Scatter,
+    /// The poses studied.
     pub poses: Vec<Pose>,
     /// Per pose, what a sample needs of its nominal solve.
     fast: Vec<FastPose>,
@@ -77,10 +85,13 @@ pub struct Study<'a> {
 
 /// What a study samples: per sample, the outcome at each of its points (poses or route stages).
 pub trait Sampler: Sync {
+    /// The soil's scatter.
     fn scatter(&self) -> &Scatter;
+    /// The machine, at the soil's nominal values.
     fn machine(&self) -> &Machine;
     /// The boom pose of each point.
     fn poses(&self) -> &[Pose];
+    /// The outcome of sample `sample` at every point (deterministic: the same sample gives the same outcome).
     fn sample(&self, sample: u64) -> SampleOutcome;
 }
 
@@ -102,6 +113,7 @@ impl Sampler for Study<'_> {
 /// One sample's outcome at every pose.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SampleOutcome {
+    /// Outcome bits per pose (`IMMOBILISED`, `ROLLOVER`, ...).
     pub flags: Vec<u8>,
     /// Total rolling resistance (N); NaN where the pose failed.
     pub rx_n: Vec<f64>,

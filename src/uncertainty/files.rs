@@ -14,24 +14,39 @@ use super::study::{fig4_poses, grid_poses, maps, StudyError};
 use crate::output::{finite_json, write_atomic, OutputError};
 use crate::scenario::Scenario;
 
+/// Why an uncertainty study could not run, merge or write its files.
 #[derive(Debug, thiserror::Error)]
 pub enum FilesError {
+    /// The scenario's soil has no scatter; the scenario's name.
     #[error("scenario `{0}` has no [soil.uncertainty]: give the soil a scatter (docs/uncertainty.md), e.g. --set soil.uncertainty.n.distribution=normal --set soil.uncertainty.n.sd=0.05")]
     NoScatter(String),
+    /// `--samples 0`.
     #[error("--samples must be at least 1")]
     NoSamples,
+    /// The study's poses could not be made.
     #[error(transparent)]
     Study(#[from] StudyError),
+    /// A pose could not be prepared for sampling.
     #[error(transparent)]
     Eval(#[from] EvalError),
+    /// The route study could not be prepared.
     #[error(transparent)]
     Route(#[from] super::route::RouteStudyError),
+    /// The shards do not merge.
     #[error(transparent)]
     Merge(#[from] MergeError),
+    /// Writing a file failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A shard file could not be read or parsed.
     #[error("{path}: {message}")]
-    Read { path: PathBuf, message: String },
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A figure could not be drawn; the figure's message.
     #[error("{0}")]
     Figure(String),
 }
@@ -39,13 +54,17 @@ pub enum FilesError {
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
+    /// The poses to study.
     pub over: Over,
     /// Replace the scenario's `samples` and `seed`.
     pub samples: Option<u64>,
+    /// Replaces the scenario's seed.
     pub seed: Option<u64>,
     /// Pose grid steps (deg, m) and the most poses it may hold.
     pub step_deg: f64,
+    /// Extension step of the pose grid, m.
     pub ext_step_m: f64,
+    /// Refuse a pose grid of more poses than this.
     pub max_poses: u64,
     /// Route stage step (m).
     pub stage_m: f64,

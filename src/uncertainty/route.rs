@@ -23,21 +23,28 @@ use crate::scenario::Scenario;
 /// Why a route study cannot start.
 #[derive(Debug, thiserror::Error)]
 pub enum RouteStudyError {
+    /// The scenario has no `[route]`; the scenario's name.
     #[error("--over route: scenario `{0}` has no [route]; use --over fig4 or pose-grid, or add a route (docs/terrain.md)")]
     NoRoute(String),
+    /// The route could not be built.
     #[error("--over route: {0}")]
     Drive(#[from] crate::report::drive::DriveRunError),
+    /// The drive on the nominal soil stops.
     #[error("--over route: the drive on the nominal soil stops: {0}")]
     Nominal(#[from] DriveError),
+    /// A stage length below the least drive step; the value given, m.
     #[error("--stage-m {0} must be at least {min} m", min = drive::MIN_STEP_M)]
     BadStage(f64),
 }
 
 /// A route prepared for sampling.
 pub struct RouteStudy<'a> {
+    /// The scenario (machine, route, terrain, soil map).
     pub sc: &'a Scenario,
+    /// The soil's scatter.
     pub scatter: &'a Scatter,
     route: Route,
+    /// Route length per stage, m.
     pub stage_m: f64,
     /// Route distance of each stage (m).
     pub distances_m: Vec<f64>,

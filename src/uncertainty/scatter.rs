@@ -21,15 +21,22 @@ use crate::physics::Soil;
 /// A scattered soil parameter, named as in `[soil]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Param {
+    /// Sinkage exponent n.
     N,
+    /// Cohesive modulus kc.
     Kc,
+    /// Frictional modulus kphi.
     Kphi,
+    /// Cohesion c.
     Cohesion,
+    /// Friction angle phi.
     FrictionAngle,
+    /// Bulk unit weight.
     UnitWeight,
 }
 
 impl Param {
+    /// The parameters in `[soil]` order.
     pub const ALL: [Param; 6] = [
         Param::N,
         Param::Kc,
@@ -83,17 +90,28 @@ impl Param {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distribution {
     /// Mean the soil's value, standard deviation `sd` (before truncation).
-    Normal { sd: f64 },
+    Normal {
+        /// Standard deviation, in the parameter's SI unit (> 0).
+        sd: f64,
+    },
     /// Median the soil's value, `sigma_log` the standard deviation of the log.
-    LogNormal { sigma_log: f64 },
+    LogNormal {
+        /// Standard deviation of the natural log (> 0).
+        sigma_log: f64,
+    },
     /// The soil's value plus or minus `half_width`.
-    Uniform { half_width: f64 },
+    Uniform {
+        /// Half-width, in the parameter's SI unit (> 0).
+        half_width: f64,
+    },
 }
 
 /// One parameter's scatter: its distribution and the hard range it is truncated to.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Marginal {
+    /// The parameter.
     pub param: Param,
+    /// Its distribution about the soil's value.
     pub distribution: Distribution,
     /// Hard range `[lo, hi]` of the parameter (SI).
     pub range: [f64; 2],
@@ -133,17 +151,22 @@ pub(crate) enum ScatterError {
 /// order), the Cholesky factor of their correlation, the sample count and the seed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scatter {
+    /// One marginal per scattered parameter, in `Param::ALL` order.
     pub marginals: Vec<Marginal>,
     /// Lower-triangular Cholesky factor over `marginals` (identity without correlation).
     pub cholesky: Vec<Vec<f64>>,
+    /// Samples to draw.
     pub samples: u64,
+    /// The random seed.
     pub seed: u64,
 }
 
 /// One sample's draw: a uniform per marginal (after the copula), in `marginals` order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Draw {
+    /// The sample's index, from 0.
     pub sample: u64,
+    /// One uniform in (0, 1) per marginal.
     pub u: Vec<f64>,
 }
 

@@ -17,6 +17,7 @@ pub const DEFAULT_STEP_DEG: f64 = 15.0;
 /// Default extension step of `--over pose-grid` (m).
 pub const DEFAULT_EXT_STEP_M: f64 = 0.5;
 
+/// Why a study's poses could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StudyError {
     /// The grid's own error (it names `--max-poses`, `--step-deg` and `--ext-step-m`).
@@ -28,7 +29,9 @@ pub enum StudyError {
 /// of its maps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyPoses {
+    /// The poses, in study order.
     pub poses: Vec<Pose>,
+    /// For a pose grid, its theta1 and theta3 values, deg; `None` otherwise.
     pub grid_deg: Option<(Vec<f64>, Vec<f64>)>,
 }
 

@@ -65,6 +65,7 @@ impl Scale {
             .into()
     }
 
+    /// A line style of `logical_width` logical pixels, scaled.
     pub fn stroke(self, color: RGBColor, logical_width: f64) -> ShapeStyle {
         color.stroke_width(self.px(logical_width))
     }
@@ -72,6 +73,7 @@ impl Scale {
 
 /// A figure that can draw itself on any plotters backend.
 pub trait Plot {
+    /// Draws the figure on `root`, its sizes multiplied by `scale`.
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -179,10 +181,13 @@ pub(crate) const TEXT_COLOR: RGBColor = RGBColor(30, 30, 30);
 /// How a legend entry is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Swatch {
+    /// A solid line.
     Line(RGBColor),
+    /// A dashed line.
     Dashed(RGBColor),
     /// A filled band with this opacity.
     Band(RGBColor, f64),
+    /// A point marker.
     Marker(RGBColor),
 }
 

@@ -130,9 +130,13 @@ pub fn default_sweep(machine: &Machine) -> Result<Sweep, FigureError> {
 /// How long each step of [`loads_figure`] took.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadsTiming {
+    /// Poses solved.
     pub poses: usize,
+    /// Time solving, ms.
     pub solve_ms: f64,
+    /// Time drawing, ms.
     pub draw_ms: f64,
+    /// Time writing, ms.
     pub write_ms: f64,
 }
 
@@ -205,7 +209,10 @@ pub enum Reference {
     File(PathBuf),
     /// The published rows (Patel, Vantsevich, Whitson, Table 4) for a paper preset, unless the
     /// overrides (`--set`) change what they depend on (tires, soil, model); else none.
-    Default { overrides: Vec<String> },
+    Default {
+        /// The `--set` overrides the scenario was loaded with.
+        overrides: Vec<String>,
+    },
 }
 
 /// The reference points `reference` gives for a scenario from `origin`, and their legend label.

@@ -21,13 +21,17 @@ use crate::report::SolveRecord;
 /// The numbers behind the loads figure, one entry per swept pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadsSeries {
+    /// The swept pose variable.
     pub var: PoseVar,
     /// Swept values in user units (deg, or m for `ext`).
     pub xs: Vec<f64>,
     /// Normal load per wheel (N), in `WheelId` order.
     pub loads_n: [Vec<f64>; 4],
+    /// Whether each wheel touches the ground, per pose.
     pub in_contact: [Vec<bool>; 4],
+    /// Whether each pose rolls over.
     pub rollover: Vec<bool>,
+    /// Stability margin per pose, m.
     pub stability_margin_m: Vec<f64>,
     /// Normal component of the total weight (N).
     pub normal_weight_n: Vec<f64>,
@@ -272,8 +276,11 @@ pub(crate) fn events_text(d: &LoadsSeries) -> String {
 
 /// The loads figure of one series.
 pub struct LoadsPlot<'a> {
+    /// The series drawn.
     pub series: &'a LoadsSeries,
+    /// The figure's title.
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
 }
 

@@ -41,10 +41,13 @@ const RATIOS: [(&str, &str, RGBColor); 3] = [
 /// Margins per frame; `None` where a column is absent, `Some(None)` cells where it is empty.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MarginsSeries {
+    /// Time on the animation clock per frame, s.
     pub time_s: Vec<f64>,
+    /// Stability margin per frame, m.
     pub stability_margin_m: Option<Vec<Option<f64>>>,
     /// Longitudinal margin, lateral margin, moment ratio, in that order.
     pub ratios: [Option<Vec<Option<f64>>>; 3],
+    /// Whether each frame rolls over; `None` where the column is absent.
     pub rollover: Option<Vec<bool>>,
     /// The scenario's stability-margin event threshold (m), drawn when known.
     pub margin_threshold_m: Option<f64>,
@@ -203,8 +206,11 @@ fn segments(ts: &[f64], v: &[Option<f64>]) -> Segments {
 
 /// The margins figure.
 pub struct MarginsPlot<'a> {
+    /// The series drawn.
     pub series: &'a MarginsSeries,
+    /// The figure's title.
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
 }
 

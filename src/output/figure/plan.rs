@@ -16,8 +16,11 @@ use crate::report::{PoseRecord, SolveRecord};
 /// One side (plan or fixed pose) of one stage in the CSV.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SideRow {
+    /// The pose, user units.
     pub pose: PoseRecord,
+    /// Total rolling resistance, N.
     pub total_rolling_resistance_n: f64,
+    /// Stability margin, m.
     pub stability_margin_m: f64,
     /// Work against the rolling resistance from the start to here (J), trapezoidal.
     pub rolling_energy_j: f64,
@@ -26,8 +29,11 @@ pub struct SideRow {
 /// One stage of the plan figure's CSV.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PlanRow {
+    /// Distance along the route, m.
     pub route_distance_m: f64,
+    /// The planned pose.
     pub planned: SideRow,
+    /// The travel pose held.
     pub fixed: SideRow,
 }
 
@@ -67,9 +73,13 @@ pub fn to_csv(rows: &[PlanRow]) -> Result<String, FigureError> {
 
 /// The plan figure.
 pub struct PlanPlot<'a> {
+    /// The stages.
     pub rows: &'a [PlanRow],
+    /// The least margin allowed, m (drawn as a line).
     pub min_margin_m: f64,
+    /// The figure's title.
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
 }
 

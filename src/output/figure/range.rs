@@ -21,8 +21,11 @@ const SWEEP_FORM: &str =
 /// An evenly spaced, inclusive grid in user units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid {
+    /// First value, user units.
     pub start: f64,
+    /// Last value, included when the steps reach it.
     pub stop: f64,
+    /// Step, user units (> 0).
     pub step: f64,
 }
 
@@ -127,12 +130,14 @@ pub(crate) fn count_text(n: usize) -> String {
 /// A swept pose variable: `theta1=-15:370:1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sweep {
+    /// The pose variable.
     pub var: PoseVar,
     /// In degrees for angles, metres for the extension.
     pub grid: Grid,
 }
 
 impl Sweep {
+    /// Parses `VAR=START:STOP:STEP` (user units: deg, or m for `ext`).
     pub fn parse(text: &str) -> Result<Sweep, FigureError> {
         let bad = |reason: &str| FigureError::BadRange {
             field: "--sweep",

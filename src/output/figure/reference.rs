@@ -20,20 +20,30 @@ pub const TABLE4_SOURCE: &str = "Patel, Vantsevich, Whitson, Table 4";
 /// Which tire of the figure a reference row belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TireSide {
+    /// The front tire.
     Front,
+    /// The rear tire.
     Rear,
 }
 
 /// One reference point, SI.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferenceRow {
+    /// Front or rear.
     pub tire: TireSide,
+    /// Load, N.
     pub load_n: f64,
+    /// Contact length, m; `None` where the table gives none.
     pub contact_length_m: Option<f64>,
+    /// Contact width, m; `None` where the table gives none.
     pub contact_width_m: Option<f64>,
+    /// Deflection, m; `None` where the table gives none.
     pub deflection_m: Option<f64>,
+    /// Sinkage, m; `None` where the table gives none.
     pub sinkage_m: Option<f64>,
+    /// Rolling resistance, N; `None` where the table gives none.
     pub rolling_resistance_n: Option<f64>,
+    /// Rolling resistance coefficient; `None` where the table gives none.
     pub coefficient: Option<f64>,
 }
 

@@ -33,11 +33,15 @@ struct TireRow {
 /// One tire's states along the load axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TireCurve {
+    /// Front or rear.
     pub side: TireSide,
     /// The wheel whose tire this is.
     pub wheel: WheelId,
+    /// The tire's name.
     pub tire_name: String,
+    /// The loads sampled, N, ascending.
     pub loads_n: Vec<f64>,
+    /// The tire's state at each load.
     pub states: Vec<TireState>,
     /// Loads (N) where eq. 1's predicted mode changes, with the mode below and above.
     pub mode_boundaries: Vec<(f64, TireMode, TireMode)>,
@@ -48,7 +52,9 @@ pub struct TireCurve {
 /// The front and the rear tire curves, and the reference points to draw with them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TireCurves {
+    /// The front tire's curve, then the rear's.
     pub curves: [TireCurve; 2],
+    /// The published points drawn with them (Patel, Vantsevich, Whitson, Table 4).
     pub reference: Vec<ReferenceRow>,
     /// Where the reference points come from, for the legend.
     pub reference_label: String,
@@ -411,8 +417,11 @@ fn common_legend(d: &TireCurves, with_bands: bool) -> Vec<(Swatch, String)> {
 
 /// R_x and f against load: front and rear side by side, R_x on top, f below.
 pub struct ResistancePlot<'a> {
+    /// The curves and points.
     pub data: &'a TireCurves,
+    /// The figure's title.
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
 }
 
@@ -468,8 +477,11 @@ impl Plot for ResistancePlot<'_> {
 /// Sinkage z0, contact length l, contact width b and deflection delta against load, front and
 /// rear side by side.
 pub struct SinkagePlot<'a> {
+    /// The curves and points.
     pub data: &'a TireCurves,
+    /// The figure's title.
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
 }
 

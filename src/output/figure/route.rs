@@ -24,12 +24,17 @@ const SOIL_FILLS: [RGBColor; 5] = [
 /// A drive, one sample per plotted step.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RouteSeries {
+    /// Route distance of each sample, m.
     pub route_distance_m: Vec<f64>,
     /// Per wheel ([`WheelId::index`] order), per sample.
     pub ground_elevation_m: [Vec<f64>; 4],
+    /// Each wheel's normal load per sample, N.
     pub normal_load_n: [Vec<f64>; 4],
+    /// Each wheel's sinkage per sample, m.
     pub sinkage_m: [Vec<f64>; 4],
+    /// Total rolling resistance per sample, N.
     pub total_rolling_resistance_n: Vec<f64>,
+    /// Stability margin per sample, m.
     pub stability_margin_m: Vec<f64>,
     /// The soil under the front left wheel.
     pub soil: Vec<String>,
@@ -58,10 +63,12 @@ impl RouteSeries {
         );
     }
 
+    /// Samples in the series.
     pub fn len(&self) -> usize {
         self.route_distance_m.len()
     }
 
+    /// Whether the series has no sample.
     pub fn is_empty(&self) -> bool {
         self.route_distance_m.is_empty()
     }
@@ -145,8 +152,11 @@ struct WheelRow {
 
 /// The route figure.
 pub struct RoutePlot<'a> {
+    /// The series drawn.
     pub series: &'a RouteSeries,
+    /// The figure's title.
     pub title: String,
+    /// The line under the title.
     pub subtitle: String,
 }
 

@@ -16,22 +16,31 @@ use crate::sweep::run::SweepOptions;
 /// A sweep that could not run, or whose files could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepJobError {
+    /// The sweep failed.
     #[error("sweeping `{scenario}`: {source}")]
     Sweep {
+        /// The scenario's name.
         scenario: String,
+        /// What the sweep reported.
         #[source]
         source: crate::sweep::run::SweepError,
     },
+    /// A shard file could not be read or merged.
     #[error("merging {path}: {source}")]
     Merge {
+        /// The file.
         path: PathBuf,
+        /// What the merge reported.
         #[source]
         source: report::ReportError,
     },
+    /// No shard file given.
     #[error("no shard files given; name the `shard-i-of-N.json` files to merge")]
     NoShards,
+    /// The summary could not be made (a non-finite number).
     #[error(transparent)]
     Report(#[from] report::ReportError),
+    /// A figure or CSV could not be written.
     #[error(transparent)]
     Files(#[from] FigureError),
 }
@@ -64,6 +73,7 @@ pub fn run_sweep(
 /// (else, the outer tuples they cover and how many there are).
 #[derive(Debug, Clone)]
 pub struct Merged {
+    /// The merged summary.
     pub summary: Summary,
     /// `None` when complete; else the covered outer tuples and their total.
     pub partial: Option<(String, u64)>,

@@ -6,8 +6,11 @@ use serde::{Deserialize, Serialize};
 /// A point of the Pareto front: low rolling resistance, high stability margin.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FrontPoint {
+    /// Total rolling resistance, N.
     pub rx_n: f64,
+    /// Stability margin, m.
     pub margin_m: f64,
+    /// The pose's flat index in the grid.
     pub index: u64,
 }
 
