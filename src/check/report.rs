@@ -20,7 +20,7 @@ pub(crate) const WORST_LEVEL_PNG: &str = "worst_level.png";
 /// The worst pose's image of the slope case.
 pub(crate) const WORST_SLOPE_PNG: &str = "worst_slope.png";
 
-/// The file name of a case's worst-pose image: [`WORST_LEVEL_PNG`] or [`WORST_SLOPE_PNG`].
+/// The file name of a case's worst-pose image: `WORST_LEVEL_PNG` or `WORST_SLOPE_PNG`.
 pub fn worst_png(case: &Case) -> &'static str {
     if case.slope_deg == 0.0 {
         WORST_LEVEL_PNG

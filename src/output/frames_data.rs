@@ -133,7 +133,7 @@ impl FrameData {
     /// Appends one frame to both files; a non-finite number in it is refused, named by its key
     /// path in `frames.json` (`[12].wheels[3].sinkage_m`), and nothing of the frame is written.
     ///
-    /// The record is serialised once, into a [`Node`] tree: the finiteness rule, the JSON text
+    /// The record is serialised once, into a `Node` tree: the finiteness rule, the JSON text
     /// (as `serde_json` writes it) and the CSV row all come from that one tree.
     pub fn push(&mut self, r: &FrameRecord) -> Result<(), OutputError> {
         let invalid = |path: &Path, e: String| {

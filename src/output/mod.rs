@@ -9,9 +9,9 @@
 //! - [`job`]: the frame loop and `run.json`.
 //!
 //! One temporary-name rule for every file we write: `.NAME.PID.partial` beside `NAME`
-//! ([`temp_path`]). A run killed (SIGKILL, power loss) before its rename leaves such a file;
-//! the next run in that folder removes it ([`remove_stale_partials`]): only names of that
-//! pattern whose PID is not a live process. [`preflight`] checks every output path before a
+//! (`temp_path`). A run killed (SIGKILL, power loss) before its rename leaves such a file;
+//! the next run in that folder removes it (`remove_stale_partials`): only names of that
+//! pattern whose PID is not a live process. `preflight` checks every output path before a
 //! command starts its work, so that a path in the way fails the run at once, not after an
 //! hour of rendering with half the outputs written.
 
@@ -156,7 +156,7 @@ impl Drop for StreamedFile {
     }
 }
 
-/// Writes `bytes` to `path` whole or not at all: to [`temp_path`], fsync, rename. The one
+/// Writes `bytes` to `path` whole or not at all: to `temp_path`, fsync, rename. The one
 /// atomic writer of the crate (PNG frames, JSON records, figures, the sweep's files).
 ///
 /// The folder is not fsynced after the rename: whole-or-nothing holds without it (the data is

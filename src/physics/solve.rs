@@ -222,7 +222,7 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
 /// Solves one pose on a footing: its attitude, warp offsets and per-wheel soil replace the
 /// machine's `ground` and `soil`. With `machine.options.sinkage_in_statics` the ground points
 /// are lowered by the wheels' sinkage and the attitude refitted until the loads settle
-/// ([`SINKAGE_TOL_REL`], at most [`SINKAGE_MAX_STEPS`] steps).
+/// (`SINKAGE_TOL_REL`, at most `SINKAGE_MAX_STEPS` steps).
 pub fn solve_pose_on(
     machine: &Machine,
     pose: &Pose,

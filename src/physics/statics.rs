@@ -19,7 +19,7 @@
 //!
 //! On warped ground (MODEL.md section 8) each support's ground point stands `e_i` above the
 //! fitted plane, so `w_i = w0 + s_x x_i + s_y y_i + e_i`; the matrix is unchanged and the
-//! offsets move to the right-hand side ([`solve_set_offset`], [`solve_exact_offset`]). The
+//! offsets move to the right-hand side (`solve_set_offset`, `solve_exact_offset`). The
 //! functions without offsets are these with `e = 0`, bit for bit.
 
 use glam::{DMat3, DVec2, DVec3};

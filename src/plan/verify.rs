@@ -145,7 +145,7 @@ struct Checked {
 }
 
 /// Re-solves the plan (`poses[k]` at stage k) and the travel pose at every stage, and the plan
-/// at [`INNER_CHECKS`] points inside every segment.
+/// at `INNER_CHECKS` points inside every segment.
 #[allow(clippy::too_many_arguments)]
 pub fn verify(
     rg: &RouteGround,

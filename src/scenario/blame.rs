@@ -1,7 +1,7 @@
 //! From a physics refusal to the scenario fields behind it.
 //!
 //! The physics is pure and speaks of wheels, tires, soils and quantities
-//! ([`SolveError`], [`TerraError`] with its [`TerraCause`], [`StaticsError`]); this module maps
+//! ([`SolveError`], [`TerraError`] with its `TerraCause`, [`StaticsError`]); this module maps
 //! them to the field paths a user wrote (`soil.n`, `tires.front.section_width_m`,
 //! `truck.wheels.rear_left.position_m`), with their values, where they were written (a line of
 //! the file, or the `--set` argument) and the scenario's origin. [`solve_pose`] and

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::Scenario;
 
 /// `[boom.rates]`: the most each joint may move per second. A rate left out takes the
-/// default of [`DEFAULT_RATES`].
+/// default of `DEFAULT_RATES`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RatesSpec {
@@ -96,7 +96,7 @@ pub(crate) const DEFAULT_LATTICE: &str = "theta1=15,theta3=10";
 pub struct PlanSettings {
     /// The joint rates.
     pub rates: BoomRates,
-    /// Whether `[boom.rates]` gave every rate (else [`DEFAULT_RATES`] filled the gaps).
+    /// Whether `[boom.rates]` gave every rate (else `DEFAULT_RATES` filled the gaps).
     pub rates_from_file: bool,
     /// Route length per stage, m.
     pub stage_m: f64,

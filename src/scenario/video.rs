@@ -3,8 +3,8 @@
 //! the user meshes (`mesh = "file.glb"` with `mesh_transform`) that parts and links may draw
 //! instead of their box. The mass model always keeps the box: a mesh changes only the picture.
 //!
-//! [`video`] validates the spec once, when the scenario is loaded: caption times inside the
-//! animation, non-empty single-line text of at most [`MAX_CAPTION_CHARS`] characters, no two
+//! `video` validates the spec once, when the scenario is loaded: caption times inside the
+//! animation, non-empty single-line text of at most `MAX_CAPTION_CHARS` characters, no two
 //! captions at one position at once; card durations and texts; each mesh file read and parsed
 //! ([`crate::scene::gltf_mesh`]), relative to the scenario file. Every error names the field.
 

@@ -111,7 +111,7 @@ pub(crate) fn axis_len(lo: f64, hi: f64, step: f64) -> f64 {
 }
 
 /// Values from `lo` to `hi` by `step`, both endpoints included (the last step may be short).
-/// Allocates [`axis_len`] values: callers bound it first.
+/// Allocates `axis_len` values: callers bound it first.
 pub fn axis_values(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     if hi <= lo {
         return vec![lo];

@@ -12,7 +12,7 @@
 //! intersecting); cylinders are parry cylinders of radius min(half width, half depth) turned
 //! onto the box's z axis.
 //!
-//! Bulk test over theta1 ([`Interference::link_theta1_masks`]), valid when the first link turns
+//! Bulk test over theta1 (`Interference::link_theta1_masks`), valid when the first link turns
 //! about the truck's upward vertical through the mount (the reference layout; otherwise every pose is
 //! tested directly): turning about the vertical keeps each point's height and distance from the
 //! axis and adds theta1 to its bearing. Each link is covered by a few bounding spheres; a sphere
@@ -328,7 +328,7 @@ impl Interference {
         o < self.obstacles.len() && self.excluded.contains(&(link, o))
     }
 
-    /// The pairs that interfere at one posed boom (ids as [`Self::pair_name`]).
+    /// The pairs that interfere at one posed boom (ids as `Self::pair_name`).
     pub fn pose_hits(&self, boom: &BoomState) -> Vec<usize> {
         let per = self.n_obstacles();
         let mut hits = Vec::new();

@@ -9,7 +9,7 @@
 //!   tuple and checked on a fourth); reactions and the edge distances of the support polygon are
 //!   then three multiply-adds each from a sin/cos table.
 //! - The tire response comes from [`TireTable`] (no root finding per pose).
-//! - Interference is found for all theta1 at once ([`Interference::link_theta1_masks`]), and
+//! - Interference is found for all theta1 at once (`Interference::link_theta1_masks`), and
 //!   for each link only when a variable upstream of it changes.
 //!
 //! The hot loops are compiled for the portable target, for AVX2 + FMA and for AVX-512, and the
@@ -21,10 +21,10 @@
 //! table defers to the exact solve.
 //!
 //! One physics: what the kernel shares with `solve_pose` it takes from the physics module
-//! itself: the contact sets' matrices and inverses ([`set_inverse`]), the sign tolerance and
-//! the five-set test ([`SIGN_TOL`], [`is_admissible`]), the tipping-edge loads
-//! ([`tipping_reactions`]), the shear capacity ([`ShearStrength`]) and the mobility margins
-//! ([`margin_or_nan`]). Only the tabulated tire response ([`TireTable`]) and the linearisation
+//! itself: the contact sets' matrices and inverses (`set_inverse`), the sign tolerance and
+//! the five-set test (`SIGN_TOL`, `is_admissible`), the tipping-edge loads
+//! (`tipping_reactions`), the shear capacity (`ShearStrength`) and the mobility margins
+//! (`margin_or_nan`). Only the tabulated tire response ([`TireTable`]) and the linearisation
 //! in theta1 are its own.
 //!
 //! Agreement with [`direct`] (which is `physics::solve_pose` plus the per-pose interference

@@ -1,10 +1,10 @@
 //! The parallel driver: builds the kernel once, runs one worker per rayon thread, each taking
-//! chunks of the shard's outer tuples in turn and folding them into its own [`ThreadAcc`], and
+//! chunks of the shard's outer tuples in turn and folding them into its own `ThreadAcc`, and
 //! merges the workers' results.
 //!
 //! Memory: per worker one [`OuterBuf`](super::kernel::OuterBuf) (a few arrays of n_theta1) and
 //! one accumulator (histograms, the Pareto front of at most
-//! [`FRONT_COLUMNS`](super::reduce::front::FRONT_COLUMNS) poses and heat maps of at most
+//! `FRONT_COLUMNS` poses and heat maps of at most
 //! [`MAP_MAX_X`] x [`MAP_MAX_Y`] cells);
 //! nothing grows with the number of poses.
 

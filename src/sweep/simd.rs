@@ -14,10 +14,10 @@
 //!   `#[target_feature]`, so the whole body is vectorised for it. No multiply-add is fused
 //!   unless written so, so every build gives the same bits.
 //! - Hand-written intrinsics, kept only where they beat the plain loops compiled that way
-//!   (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup ([`lookup_main_avx512`])
-//!   and the AVX-512 one-pass lane reduction ([`lane_stats_avx512`]). The SSE2 pair
+//!   (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup (`lookup_main_avx512`)
+//!   and the AVX-512 one-pass lane reduction (`lane_stats_avx512`). The SSE2 pair
 //!   evaluation and the AVX2 change masks measured no faster than the plain loops
-//!   ([`eval_pair`], [`change_masks`]) and were dropped.
+//!   (`eval_pair`, `change_masks`) and were dropped.
 //!   They are safe `#[target_feature]` functions; the unsafe blocks inside them are the
 //!   pointer loads and stores, each with its bounds argument.
 

@@ -13,7 +13,7 @@
 //! in the piece), with no search. On each piece the table holds the cubic through the exact
 //! values at 0, 1/3, 2/3 and 1 of the piece (monomial coefficients, evaluated by Estrin's scheme).
 //!
-//! The batch lookup of a theta1 lane ([`TireTable::lookup_main`]) takes, on a CPU with
+//! The batch lookup of a theta1 lane (`TireTable::lookup_main`) takes, on a CPU with
 //! AVX-512, eight loads at a time and picks their pieces' coefficients by permutes from a
 //! window of 16 neighbouring pieces kept in registers (the table is also stored transposed for
 //! it, code in [`crate::sweep::simd`]); elsewhere it evaluates each load's two cubics from the
@@ -21,9 +21,9 @@
 //! for bit.
 //!
 //! Error control: every piece is checked against the exact solve at 1/6, 1/2 and 5/6; a piece
-//! whose relative error there exceeds [`ACCEPT_REL`] (R_x or A) is split in two, recursively, so
+//! whose relative error there exceeds `ACCEPT_REL` (R_x or A) is split in two, recursively, so
 //! kinks (the kc divisor switching between width and length) and jumps (an `auto` mode change)
-//! get pieces that shrink onto them. A piece still failing at depth [`MAX_DEPTH`] (a relative
+//! get pieces that shrink onto them. A piece still failing at depth `MAX_DEPTH` (a relative
 //! width below 2^-28), or one where the exact solve fails, is marked exact: loads there are solved
 //! directly, as are loads below the last octave (< 1e-12 W_hi) and above `W_hi`. The claimed
 //! bound, relative error of R_x and A below 1e-6 for every load, is measured densely by the

@@ -8,14 +8,14 @@
 //! so the series is evaluated at the same loads for every sample: the Chebyshev basis at the
 //! loads is computed once ([`LoadBasis`]) and each sample's curve is a small matrix product.
 //!
-//! Acceptance: a series of [`NODE_COUNTS`] nodes (12, then 16) is accepted when its last two
-//! coefficients are below [`TAIL_REL`] (1e-7) of the largest value at the nodes, for R_x, the
+//! Acceptance: a series of `NODE_COUNTS` nodes (12, then 16) is accepted when its last two
+//! coefficients are below `TAIL_REL` (1e-7) of the largest value at the nodes, for R_x, the
 //! contact area and the sinkage; the coefficients of these curves fall by about 7x per degree
 //! (measured on the paper preset: 7.8e-8 at 12 nodes, 1.8e-9 at 14, 2.9e-11 at 16), so the
 //! truncation error is a fraction of that tail, an order below the 1e-6 bound. A kink (the kc divisor switching from width to length) or a jump (an
 //! `auto` mode change) inside the load range fails that test: the range is then cut into
-//! [`PIECES`] equal pieces in ln W, each tried the same way; a piece that still fails is
-//! halved, up to [`HALVINGS`] times, and only the loads of a smallest failing piece are solved
+//! `PIECES` equal pieces in ln W, each tried the same way; a piece that still fails is
+//! halved, up to `HALVINGS` times, and only the loads of a smallest failing piece are solved
 //! exactly. The claimed bound, relative error below 1e-6 at every load, is
 //! measured by the tests on random soils and dense loads.
 

@@ -9,7 +9,7 @@
 //!   mobility, rollover) and the total rolling resistance.
 //! - [`state`]: the mergeable state of a study or of a shard of its samples, and the merge.
 //! - [`report`]: probabilities with Wilson intervals, R_x percentiles, convergence.
-//! - [`stats`]: the Wilson interval, percentiles, sample counts for a width.
+//! - `stats`: the Wilson interval, percentiles, sample counts for a width.
 //! - [`study`]: the poses of `--over fig4` and `--over pose-grid`, and the pose-grid maps.
 //! - [`files`]: a run end to end and its files; [`figure`]: the Fig. 4 view with Wilson bands.
 

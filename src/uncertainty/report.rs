@@ -12,7 +12,7 @@ use crate::report::PoseRecord;
 
 /// Percentiles of the total rolling resistance at one pose (nearest rank), `None` where the
 /// per-sample rows were not kept (a study over more than
-/// [`MAX_PER_SAMPLE`](super::state::MAX_PER_SAMPLE) pose-samples).
+/// `MAX_PER_SAMPLE` pose-samples).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RxStats {
     /// Mean, N.

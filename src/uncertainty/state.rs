@@ -2,7 +2,7 @@
 //!
 //! A shard covers samples `[i S / N, (i + 1) S / N)`. Its state holds, per pose, the event
 //! counts (integers), the sum of R_x in micronewtons (an integer, for the mean) and, where the
-//! study is small enough ([`MAX_PER_SAMPLE`] pose-samples), every sample's outcome bits and
+//! study is small enough (`MAX_PER_SAMPLE` pose-samples), every sample's outcome bits and
 //! R_x in sample order (for percentiles and the convergence report). Counts and sums add, and
 //! per-sample rows are concatenated in sample order, so merging the N shards in any order gives
 //! the single run's state bit for bit; floats survive the JSON round trip exactly (the R_x rows

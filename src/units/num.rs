@@ -2,12 +2,12 @@
 //! numbers through here, so that no text carries a 300-digit expansion or `inf`, and two
 //! places never print the same number two ways.
 //!
-//! - [`sig_text`]: rounded to a number of significant digits, in exponent form outside a
-//!   range; [`Sig`] (6 digits, for physics messages) and [`Precise`] (9 digits, for ranges a
+//! - `sig_text`: rounded to a number of significant digits, in exponent form outside a
+//!   range; [`Sig`] (6 digits, for physics messages) and `Precise` (9 digits, for ranges a
 //!   user typed) are its two settings.
-//! - [`shortest_text`]: the shortest text that reads back to the same `f64` (nothing is
-//!   rounded), in exponent form outside a range ([`Shortest`]: scenario messages).
-//! - [`Fixed`]: a fixed number of decimals for ordinary sizes; [`trim_decimals`]: at most so
+//! - `shortest_text`: the shortest text that reads back to the same `f64` (nothing is
+//!   rounded), in exponent form outside a range (`Shortest`: scenario messages).
+//! - [`Fixed`]: a fixed number of decimals for ordinary sizes; `trim_decimals`: at most so
 //!   many decimals, without trailing zeros (subtitles, axis notes).
 //! - [`Count`]: a count (of poses, of frames) that may be too large for any integer.
 

@@ -2,7 +2,7 @@
 //! (drawn into an RGB buffer, encoded by `image`) and the SVG.
 //!
 //! A figure implements [`Plot`] once, generic over the plotters backend, and draws itself at a
-//! [`Scale`]: the SVG at 1 (1200 x 750 px), the PNG at [`PNG_SCALE`] (2400 x 1500 px, print
+//! [`Scale`]: the SVG at 1 (1200 x 750 px), the PNG at `PNG_SCALE` (2400 x 1500 px, print
 //! resolution), so both show the same layout. Fonts come from the binary, never from the system,
 //! so the same figure comes out on every machine.
 

@@ -1,7 +1,7 @@
 //! Figure files: the folder is created as needed and each file is written whole or not at all
 //! (through [`crate::output::write_atomic`], the crate's one atomic writer), with errors that
 //! name the path. Temporary files that killed runs left in the folder are removed first
-//! ([`crate::output::remove_stale_partials`]).
+//! (`crate::output::remove_stale_partials`).
 
 use std::path::Path;
 

@@ -87,7 +87,7 @@ pub(crate) fn read_input(
 }
 
 /// theta1 over its joint limits in 1-degree steps, refused (before any work) when the limits
-/// are so wide that it would take more than [`range::MAX_POINTS`] samples.
+/// are so wide that it would take more than `range::MAX_POINTS` samples.
 pub fn default_sweep(machine: &Machine) -> Result<Sweep, FigureError> {
     let [lo, hi] = machine.boom.limits.get(PoseVar::Theta1);
     // Limits are stored in radians; round so that -15 deg does not read -14.999999999999998.

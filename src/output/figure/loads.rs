@@ -36,7 +36,7 @@ pub struct LoadsSeries {
     /// Normal component of the total weight (N).
     pub normal_weight_n: Vec<f64>,
     /// Every pose's `solve --json` record, what the CSV holds (the series above are read from
-    /// them by [`LoadsSeries::from_records`]).
+    /// them by `LoadsSeries::from_records`).
     pub records: Vec<SolveRecord>,
 }
 

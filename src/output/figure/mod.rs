@@ -231,7 +231,7 @@ pub(crate) fn write_rendered(
     Ok(files)
 }
 
-/// Draws `plot` and writes it with its CSV: [`render`] then [`write_rendered`].
+/// Draws `plot` and writes it with its CSV: [`render`] then `write_rendered`.
 pub fn write_figure(
     dir: &std::path::Path,
     stem: &str,

@@ -1,6 +1,6 @@
 //! Published reference points for the tire figures, read from a small CSV.
 //!
-//! The format is that of `assets/reference/table4.csv` (embedded as [`TABLE4_CSV`]): `#`
+//! The format is that of `assets/reference/table4.csv` (embedded as `TABLE4_CSV`): `#`
 //! comment lines, a header naming the columns with their units, then one row per point. `tire`
 //! (`front` or `rear`) and `load_kn` (or `normal_load_kn`) are required; the other columns are
 //! optional (`coefficient` may also be spelled `rolling_resistance_coefficient`; columns not
@@ -14,7 +14,7 @@ use crate::output::columns::ReadTable;
 /// The reference study's Table 4, all ten rows as printed.
 pub(crate) const TABLE4_CSV: &str = include_str!("../../../assets/reference/table4.csv");
 
-/// Where [`TABLE4_CSV`] comes from, as the figures name it.
+/// Where `TABLE4_CSV` comes from, as the figures name it.
 pub const TABLE4_SOURCE: &str = "Patel, Vantsevich, Whitson, Table 4";
 
 /// Which tire of the figure a reference row belongs to.
@@ -122,7 +122,7 @@ pub fn parse(origin: &str, text: &str) -> Result<Vec<ReferenceRow>, FigureError>
     Ok(rows)
 }
 
-/// The built-in published rows: the reference study's Table 4 ([`TABLE4_CSV`]).
+/// The built-in published rows: the reference study's Table 4 (`TABLE4_CSV`).
 pub fn published_rows() -> Result<Vec<ReferenceRow>, FigureError> {
     parse("built-in table4.csv", TABLE4_CSV)
 }

@@ -46,7 +46,7 @@ pub enum SweepJobError {
 }
 
 /// Sweeps `scenario` (its whole pose space, or the shard `opts.shard`) into `dir`: checks the
-/// output paths first, runs the sweep, and writes its files ([`write_sweep`]). Returns the
+/// output paths first, runs the sweep, and writes its files (`write_sweep`). Returns the
 /// summary.
 pub fn run_sweep(
     scenario: &Scenario,

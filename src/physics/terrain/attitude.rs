@@ -6,7 +6,7 @@
 //! counter-clockwise), the plane rises `s_f = b cos(psi) + c sin(psi)` per metre forwards and
 //! `s_l = -b sin(psi) + c cos(psi)` per metre to the left. The truck frame is the heading frame
 //! turned by the inclination and then the side tilt exactly as in
-//! [`gravity_dir_in_truck`](crate::physics::mass::gravity_dir_in_truck) (pitch, then roll), so
+//! `gravity_dir_in_truck` (pitch, then roll), so
 //! its z axis is the plane normal `n ∝ (-s_f, -s_l, 1)` when
 //!
 //! ```text
@@ -105,7 +105,7 @@ pub fn fit(points_in_world: &[DVec3; 4], heading_rad: f64) -> Result<Attitude, A
 
 /// The rotation from the truck frame to the world frame for a heading and an attitude:
 /// `Rz(heading) Ry(-inclination) Rx(-side tilt)`, the turn that
-/// [`gravity_dir_in_truck`](crate::physics::mass::gravity_dir_in_truck) undoes.
+/// `gravity_dir_in_truck` undoes.
 pub fn world_from_truck(heading_rad: f64, ground: &Ground) -> DMat3 {
     DMat3::from_rotation_z(heading_rad)
         * DMat3::from_rotation_y(-ground.inclination_rad)

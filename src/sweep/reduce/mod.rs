@@ -1,16 +1,16 @@
 //! Streaming results of a sweep: nothing is stored per pose, and nothing grows with the number
-//! of poses (the front holds at most [`FRONT_COLUMNS`] poses, the heat maps at most
+//! of poses (the front holds at most `FRONT_COLUMNS` poses, the heat maps at most
 //! [`MAP_MAX_X`] x [`MAP_MAX_Y`] cells). Every result is a min, a max, a count, an exact integer
 //! sum, a per-cell reduction or a set (the column Pareto front) with deterministic
 //! tie-breaking (the smaller pose index wins), so shards merge to exactly the unsharded result
 //! whatever the order of the work.
 //!
-//! [`Accum`] is the mergeable, serialisable state (a shard file holds one); [`ThreadAcc`] is its
+//! [`Accum`] is the mergeable, serialisable state (a shard file holds one); `ThreadAcc` is its
 //! hot, per-thread form.
 //!
-//! By concern: [`extreme`] (min/max with the pose), [`hist`] (histograms), [`front`] (the Pareto
+//! By concern: `extreme` (min/max with the pose), `hist` (histograms), [`front`] (the Pareto
 //! front), [`maps`] (heat maps), [`layout`] (what all accumulators of a sweep share),
-//! [`lane`] (the clean-lane pass), [`thread`] (the per-thread accumulator); the merge here.
+//! `lane` (the clean-lane pass), [`thread`] (the per-thread accumulator); the merge here.
 
 use serde::{Deserialize, Serialize};
 
@@ -86,7 +86,7 @@ pub struct Accum {
     /// Histograms of each wheel's normal load, N.
     pub hist_load: [Histogram; 4],
     /// The Pareto front of total R_x against margin, one pose at most per R_x column of this
-    /// width (see [`column_front`]).
+    /// width (see `column_front`).
     pub front_rx_step_n: f64,
     /// The front's poses (R_x, margin, index), sorted by R_x.
     pub front: Vec<FrontPoint>,

@@ -1,4 +1,4 @@
-//! [`ThreadAcc`], the hot per-thread form of the sweep state: one per worker for the whole
+//! `ThreadAcc`, the hot per-thread form of the sweep state: one per worker for the whole
 //! sweep, folded one outer tuple at a time, finished into a mergeable [`Accum`].
 
 use super::extreme::Ext;
