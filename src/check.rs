@@ -30,7 +30,8 @@ use crate::sweep::grid::{GridError, GridSpec, PoseCap, PoseGrid};
 /// One load case of the standard.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
-    /// The case's name (`rated-load`, `slope`, ...).
+    /// The case's name, as the report prints it (`level firm ground, 1.5 x rated load, every
+    /// position`, ...).
     pub name: String,
     /// Multiple of the rated platform load in the bucket.
     pub load_factor: f64,

@@ -139,13 +139,13 @@ impl TireRecord {
 /// A pose in user units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PoseRecord {
-    /// Slew, deg.
+    /// Turntable rotation, deg.
     pub theta1_deg: f64,
-    /// Riser angle, deg.
+    /// Riser angle from horizontal, deg.
     pub theta2_deg: f64,
-    /// Lower boom angle, deg.
+    /// Boom articulation angle, deg.
     pub theta3_deg: f64,
-    /// Upper boom angle, deg.
+    /// Bucket articulation angle, deg.
     pub theta4_deg: f64,
     /// Extension, m.
     pub ext_m: f64,

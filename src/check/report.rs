@@ -82,7 +82,8 @@ pub struct CheckOptions {
 /// One case of `check.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseRecord {
-    /// The case's name (`rated-load`, `slope`, ...).
+    /// The case's name, as the report prints it (`level firm ground, 1.5 x rated load, every
+    /// position`, ...).
     pub name: String,
     /// The load as a multiple of the rated platform load.
     pub load_factor: f64,

@@ -129,7 +129,7 @@ pub struct EventRow {
     pub time_s: f64,
     /// The frame, from 0.
     pub frame: usize,
-    /// The event's kind (`liftoff`, `rollover`, ...).
+    /// The event's kind, in words (`lift off`, `rollover`, ...).
     pub kind: String,
     /// Whether the event is a hazard (shown in the hazard colour).
     pub hazard: bool,

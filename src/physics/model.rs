@@ -27,7 +27,8 @@ impl WheelId {
         WheelId::RearRight,
     ];
 
-    /// The name used in files and JSON keys: `front_left`, `front_right`, `rear_left`, `rear_right`.
+    /// The name used in files and JSON keys: `front_left`, `front_right`, `rear_left`,
+    /// `rear_right`.
     pub fn name(self) -> &'static str {
         match self {
             WheelId::FrontLeft => "front_left",
@@ -52,13 +53,13 @@ impl WheelId {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PoseVar {
-    /// Turntable slew about the vertical axis (rad; 0 points forward, positive to the left).
+    /// Turntable rotation about the vertical axis (rad).
     Theta1,
-    /// Riser elevation (rad).
+    /// Turntable boom (riser) angle from horizontal (rad).
     Theta2,
-    /// Lower boom elevation (rad).
+    /// Boom articulation (elevation) angle (rad).
     Theta3,
-    /// Upper boom (bucket arm) elevation relative to the lower boom (rad).
+    /// Bucket (platform) articulation angle (rad).
     Theta4,
     /// Telescopic extension of the upper boom (m).
     Ext,
@@ -94,13 +95,13 @@ impl PoseVar {
 /// A boom pose. Angles in radians, extension in metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
-    /// Turntable slew, rad.
+    /// Turntable rotation, rad.
     pub theta1_rad: f64,
-    /// Riser angle, rad.
+    /// Riser angle from horizontal, rad.
     pub theta2_rad: f64,
-    /// Lower boom angle, rad.
+    /// Boom articulation angle, rad.
     pub theta3_rad: f64,
-    /// Upper boom angle, rad.
+    /// Bucket articulation angle, rad.
     pub theta4_rad: f64,
     /// Telescopic extension, m (0 is retracted).
     pub ext_m: f64,
@@ -142,13 +143,13 @@ impl Pose {
 /// Joint limits per pose variable, `[min, max]` in radians (angles) or metres (extension).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PoseLimits {
-    /// Slew limits, rad.
+    /// Turntable rotation limits, rad.
     pub theta1_rad: [f64; 2],
     /// Riser limits, rad (equal ends: the riser is fixed).
     pub theta2_rad: [f64; 2],
-    /// Lower boom limits, rad.
+    /// Boom articulation limits, rad.
     pub theta3_rad: [f64; 2],
-    /// Upper boom limits, rad.
+    /// Bucket articulation limits, rad.
     pub theta4_rad: [f64; 2],
     /// Extension limits, m.
     pub ext_m: [f64; 2],

@@ -30,7 +30,8 @@ pub struct WheelResult {
     pub in_contact: bool,
     /// Spring compression on the solved plane (m); negative is the lift-off height.
     pub compression_m: f64,
-    /// The tire-soil contact (mode, deflection, sinkage, patch, resistance); the unloaded state for a lifted wheel.
+    /// The tire-soil contact (mode, deflection, sinkage, patch, resistance); the unloaded state for
+    /// a lifted wheel.
     pub tire: TireState,
     /// Mohr-Coulomb shear capacity of the contact patch (N).
     pub shear_capacity_n: f64,
@@ -61,13 +62,16 @@ pub struct PoseResult {
     pub wheels: [WheelResult; 4],
     /// Stability margin, tipping edge and moment ratio.
     pub stability: Stability,
-    /// Whether the truck rolls over: no static equilibrium with all loads at least 0 (then the wheel loads are the tipping-edge loads and the margins are `None`).
+    /// Whether the truck rolls over (no static equilibrium with every load at least 0); the wheel
+    /// loads are then those at tipping.
     pub rollover: bool,
     /// Sum of the four wheels' rolling resistance, N.
     pub total_rolling_resistance_n: f64,
-    /// Driven wheels' shear capacity over the grade force (longitudinal mobility); `None` when there is no demand or on rollover.
+    /// Driven wheels' shear capacity over the total rolling resistance plus the grade force
+    /// (longitudinal mobility, 1: they start to slip); `None` when there is no demand (unbounded).
     pub longitudinal_margin: Option<f64>,
-    /// All wheels' shear capacity over the side force (lateral mobility); `None` when there is no demand or on rollover.
+    /// All wheels' shear capacity over the side force (lateral mobility); `None` when there is
+    /// no side force (unbounded).
     pub lateral_margin: Option<f64>,
     /// Physics warnings for this pose (per wheel or for the whole pose).
     pub warnings: Vec<PoseWarning>,

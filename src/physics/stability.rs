@@ -51,7 +51,8 @@ pub struct Stability {
     /// Stabilising over overturning moment about the tipping edge; `None` when nothing
     /// overturns (every mass's ground point is inside that edge).
     pub moment_ratio: Option<f64>,
-    /// Whether the weight point is outside the support polygon (margin below 0): the truck tips over that edge.
+    /// Whether the weight point is outside the support polygon (margin below 0): the truck tips
+    /// over that edge.
     pub rollover: bool,
 }
 

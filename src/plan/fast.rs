@@ -449,7 +449,8 @@ impl<'a> FastModel<'a> {
         })
     }
 
-    /// The truck's plan outline in the truck frame: the (min, max) x-y corners of its parts and wheels, m.
+    /// The truck's plan outline in the truck frame: the (min, max) x-y corners of its parts and
+    /// wheels, m.
     pub fn outline(&self) -> (DVec2, DVec2) {
         self.outline
     }

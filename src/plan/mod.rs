@@ -71,7 +71,8 @@ impl Goal {
         }
     }
 
-    /// What the goal's objective value measures and which way is better, for the report (the max-margin goal names `margins`).
+    /// What the goal's objective value measures and which way is better, for the report (the
+    /// max-margin goal names `margins`).
     pub fn describe(self, margins: &Margins) -> String {
         match self {
             Goal::MinEnergy => "energy (J), lower is better".into(),

@@ -71,7 +71,7 @@ pub struct Verification {
 /// A run of stages with one event.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EventRun {
-    /// The event's kind (`liftoff`, `rollover`, ...).
+    /// The event's kind (`lift_off`, `rollover`, `margin_below_min`, ...).
     pub kind: &'static str,
     /// The wheel it concerns (`front_left`, ...); `None` for the whole truck.
     pub wheel: Option<&'static str>,
@@ -98,7 +98,8 @@ pub struct Totals {
     pub peak_rolling_resistance_n: AtDistance,
     /// Smallest stability margin (m) and where.
     pub min_stability_margin_m: AtDistance,
-    /// Smallest longitudinal mobility margin and where; `None` where it is unbounded (no demand) everywhere.
+    /// Smallest longitudinal mobility margin and where; `None` where it is unbounded (no demand)
+    /// everywhere.
     pub min_longitudinal_margin: Option<AtDistance>,
     /// Smallest lateral mobility margin and where; `None` where it is unbounded everywhere.
     pub min_lateral_margin: Option<AtDistance>,

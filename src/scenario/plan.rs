@@ -47,13 +47,13 @@ pub struct PlanSpec {
 /// Joint rates in SI: rad/s for the angles, m/s for the extension.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoomRates {
-    /// Slew rate, rad/s.
+    /// Turntable rotation rate, rad/s.
     pub theta1_rad_per_s: f64,
     /// Riser rate, rad/s.
     pub theta2_rad_per_s: f64,
-    /// Lower boom rate, rad/s.
+    /// Boom articulation rate, rad/s.
     pub theta3_rad_per_s: f64,
-    /// Upper boom rate, rad/s.
+    /// Bucket articulation rate, rad/s.
     pub theta4_rad_per_s: f64,
     /// Extension rate, m/s.
     pub ext_m_per_s: f64,

@@ -124,13 +124,13 @@ pub enum AdviseError {
 /// One pose as the advisor reports it, from `solve_pose`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PoseReport {
-    /// Slew, deg.
+    /// Turntable rotation, deg.
     pub theta1_deg: f64,
-    /// Riser angle, deg.
+    /// Riser angle from horizontal, deg.
     pub theta2_deg: f64,
-    /// Lower boom angle, deg.
+    /// Boom articulation angle, deg.
     pub theta3_deg: f64,
-    /// Upper boom angle, deg.
+    /// Bucket articulation angle, deg.
     pub theta4_deg: f64,
     /// Extension, m.
     pub ext_m: f64,
@@ -327,7 +327,8 @@ fn grid_search(
     (best, feasible)
 }
 
-/// The pose of the grid, refined off it, that best meets `opts.goal` under its constraints, with the `current` pose for comparison.
+/// The pose of the grid, refined off it, that best meets `opts.goal` under its constraints, with
+/// the `current` pose for comparison.
 pub fn advise(
     machine: &Machine,
     current: &Pose,

@@ -134,7 +134,8 @@ fn wrap_pi(a: f64) -> f64 {
 }
 
 impl Interference {
-    /// The interference checker of a machine: its parts, links and ground, with the pairs that touch at the neutral pose left out.
+    /// The interference checker of a machine: its parts, links and ground, with the pairs that
+    /// touch at the neutral pose left out.
     pub fn new(machine: &Machine) -> Interference {
         let boom = &machine.boom;
         let axis_xy = match boom.links.first().map(|l| (&l.joint, l.origin_in_parent)) {

@@ -55,7 +55,8 @@ pub enum ReportError {
 
 pub(crate) const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
 
-/// One grid axis as stored in a shard file: the pose variable and its values in internal units (rad or m), ascending.
+/// One grid axis as stored in a shard file: the pose variable and its values in internal units (rad
+/// or m), ascending.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisRecord {
     /// The pose variable this axis steps.
@@ -85,7 +86,8 @@ pub struct ShardFile {
     pub outer: Vec<AxisRecord>,
     /// The interference pairs checked, in the order of the pair counters.
     pub pair_names: Vec<PairName>,
-    /// The pairs left out of the check (touching at the neutral pose, e.g. the pedestal on the frame).
+    /// The pairs left out of the check (touching at the neutral pose, e.g. the pedestal on the
+    /// frame).
     pub excluded_pairs: Vec<PairName>,
     /// The tire tables' sizes and checked errors, one per tire.
     pub table_stats: Vec<TableStats>,
@@ -100,7 +102,8 @@ pub struct ShardFile {
 }
 
 impl ShardFile {
-    /// A shard file from a finished sweep of one shard, with the scenario's name, its source and its resolved TOML (the check against merging different runs).
+    /// A shard file from a finished sweep of one shard, with the scenario's name, its source and
+    /// its resolved TOML (the check against merging different runs).
     pub fn new(
         out: SweepOutput,
         scenario: &str,
@@ -245,7 +248,8 @@ pub struct PairCount {
     pub poses: u64,
 }
 
-/// One row of the rollover-free region: at this theta3, how far the boom extends without any pose rolling over.
+/// One row of the rollover-free region: at this theta3, how far the boom extends without any pose
+/// rolling over.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RolloverFreeRow {
     /// The boom elevation of the row, deg (the first grid value of the map cell).
@@ -290,7 +294,7 @@ pub struct Summary {
     pub poses_longitudinal_slip: u64,
     /// Poses in equilibrium whose lateral mobility margin is below 1 (the truck skids sideways).
     pub poses_lateral_skid: u64,
-    /// Poses in equilibrium, all wheels down and both mobility margins at least 1.
+    /// Poses in equilibrium with both mobility margins at least 1 (or unbounded).
     pub poses_stable_and_mobile: u64,
     /// `setup_s + sweep_s`, s.
     pub elapsed_s: f64,
@@ -304,7 +308,8 @@ pub struct Summary {
     pub threads: usize,
     /// Over the poses in static equilibrium (rollover poses excluded).
     pub wheels: Vec<WheelEnvelope>,
-    /// Smallest stability margin over the poses in equilibrium (m) and its pose; `None` when none was.
+    /// Smallest stability margin over the poses in equilibrium (m) and its pose; `None` when none
+    /// was.
     pub margin_min_m: Option<ValueAt>,
     /// Largest stability margin (m) and its pose; `None` when no pose was in equilibrium.
     pub margin_max_m: Option<ValueAt>,
@@ -314,7 +319,8 @@ pub struct Summary {
     pub rolling_resistance_max_n: Option<ValueAt>,
     /// Mean total rolling resistance over the poses in equilibrium, N; `None` when none was.
     pub rolling_resistance_mean_n: Option<f64>,
-    /// Smallest longitudinal mobility margin (capacity over demand) and its pose; `None` when there was no demand at any pose.
+    /// Smallest longitudinal mobility margin (capacity over demand) and its pose; `None` when there
+    /// was no demand at any pose.
     pub longitudinal_margin_min: Option<ValueAt>,
     /// Smallest lateral mobility margin and its pose; `None` when there was no demand at any pose.
     pub lateral_margin_min: Option<ValueAt>,

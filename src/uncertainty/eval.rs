@@ -91,7 +91,8 @@ pub trait Sampler: Sync {
     fn machine(&self) -> &Machine;
     /// The boom pose of each point.
     fn poses(&self) -> &[Pose];
-    /// The outcome of sample `sample` at every point (deterministic: the same sample gives the same outcome).
+    /// The outcome of sample `sample` at every point (deterministic: the same sample gives the same
+    /// outcome).
     fn sample(&self, sample: u64) -> SampleOutcome;
 }
 

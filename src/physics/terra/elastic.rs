@@ -241,7 +241,8 @@ fn paper_balance_is_monotonic(soil: &Soil, length_m: f64, divisor_m: f64) -> boo
         && soil.modulus(divisor_m) > 0.0
 }
 
-/// Solves the elastic contact (MODEL.md eqs. 3 to 6) of `tire` on `soil` at `load_n` N, with the entry-arc formula `model`.
+/// Solves the elastic contact (MODEL.md eqs. 3 to 6) of `tire` on `soil` at `load_n` N, with the
+/// entry-arc formula `model`.
 pub fn solve(
     tire: &Tire,
     soil: &Soil,
