@@ -21,7 +21,7 @@ pub(crate) const WORST_LEVEL_PNG: &str = "worst_level.png";
 pub(crate) const WORST_SLOPE_PNG: &str = "worst_slope.png";
 
 /// The file name of a case's worst-pose image: `WORST_LEVEL_PNG` or `WORST_SLOPE_PNG`.
-pub fn worst_png(case: &Case) -> &'static str {
+pub(crate) fn worst_png(case: &Case) -> &'static str {
     if case.slope_deg == 0.0 {
         WORST_LEVEL_PNG
     } else {

@@ -159,7 +159,7 @@ fn finite_or(ok: bool, quantity: PoseQuantity) -> Result<(), SolveError> {
 }
 
 /// The four supports of `machine` for the statics solve.
-pub fn supports(machine: &Machine) -> [Support; 4] {
+pub(crate) fn supports(machine: &Machine) -> [Support; 4] {
     WheelId::ALL.map(|w| Support {
         at: machine.wheels[w.index()].contact_in_truck,
         stiffness_n_per_m: machine.support_stiffness_n_per_m(w),

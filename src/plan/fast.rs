@@ -215,7 +215,7 @@ pub struct Posed {
 }
 
 /// Kinematics, centre of gravity, bucket and interference of one pose.
-pub fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Posed {
+pub(crate) fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Posed {
     let (boom, masses) = posed_masses(machine, pose);
     let (_, cog) = mass::centre_of_gravity(&masses);
     let boom = if boom.truck_from_link.is_empty() {
@@ -322,7 +322,7 @@ fn immobile_above_n(machine: &Machine, tire: usize, soil: &Soil, max_n: f64) -> 
 }
 
 /// The x-y box of the truck's parts and wheels.
-pub fn outline(machine: &Machine) -> (DVec2, DVec2) {
+pub(crate) fn outline(machine: &Machine) -> (DVec2, DVec2) {
     let mut lo = DVec2::splat(f64::INFINITY);
     let mut hi = DVec2::splat(f64::NEG_INFINITY);
     for p in &machine.parts {

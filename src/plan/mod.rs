@@ -324,7 +324,7 @@ pub(crate) fn stage_poses(lattice: &Lattice, path: &Path) -> (Vec<Pose>, Vec<boo
 /// Keyframes of the plan: the first and last rest points and every rest point where a move
 /// starts or ends (a run of holds needs only its ends), at `start_time_s + s / speed`; a
 /// keyframe at 0 s with the first pose when the drive starts later.
-pub fn keyframes(
+pub(crate) fn keyframes(
     lattice: &Lattice,
     path: &Path,
     distance_m: &[f64],

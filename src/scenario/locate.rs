@@ -54,7 +54,7 @@ pub(crate) fn format_path(segs: &[Seg]) -> String {
 }
 
 /// The 1-based line where the deepest existing prefix of `path` is written in `text`.
-pub fn line_of(text: &str, path: &[Seg]) -> Option<usize> {
+pub(crate) fn line_of(text: &str, path: &[Seg]) -> Option<usize> {
     let doc = DeTable::parse(text).ok()?;
     line_in(doc.get_ref(), text, path)
 }

@@ -19,7 +19,7 @@ pub const IMMOBILISED: u8 = 1;
 pub(crate) const LONGITUDINAL: u8 = 2;
 pub(crate) const LATERAL: u8 = 4;
 /// Bit: the truck rolls over.
-pub const ROLLOVER: u8 = 8;
+pub(crate) const ROLLOVER: u8 = 8;
 /// The model refused the pose on this sample's soil (e.g. no root of eq. 10).
 pub(crate) const FAILED: u8 = 16;
 

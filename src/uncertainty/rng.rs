@@ -27,7 +27,7 @@ pub(crate) fn splitmix_at(state: u64, k: u64) -> u64 {
 
 /// Random bits number `k` of sample `j` under `seed`.
 #[inline]
-pub fn bits(seed: u64, sample: u64, k: u64) -> u64 {
+pub(crate) fn bits(seed: u64, sample: u64, k: u64) -> u64 {
     splitmix_at(splitmix_at(seed, sample), k)
 }
 

@@ -171,7 +171,7 @@ pub struct Draw {
 }
 
 /// Standard normal CDF.
-pub fn phi(x: f64) -> f64 {
+pub(crate) fn phi(x: f64) -> f64 {
     0.5 * puruspe::erfc(-x / std::f64::consts::SQRT_2)
 }
 

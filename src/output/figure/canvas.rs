@@ -349,7 +349,7 @@ fn wrap(label: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
 }
 
 /// A tick label: at most three decimals, no trailing zeros (`5`, `0.15`, `-15`).
-pub fn tick(v: &f64) -> String {
+pub(crate) fn tick(v: &f64) -> String {
     crate::units::num::trim_decimals(*v, 3)
 }
 

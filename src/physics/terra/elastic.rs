@@ -11,7 +11,7 @@ use crate::physics::model::{DeflectionModel, EntryArcModel, Soil, Tire};
 use crate::physics::roots::brent;
 
 /// Tire deflection at `load_n` (m): eq. 3 or the table.
-pub fn deflection_m(tire: &Tire, load_n: f64) -> Result<f64, TerraError> {
+pub(crate) fn deflection_m(tire: &Tire, load_n: f64) -> Result<f64, TerraError> {
     let delta = match &tire.deflection {
         DeflectionModel::Wong => {
             load_n
@@ -69,18 +69,18 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
 }
 
 /// Contact width, eq. 4.
-pub fn contact_width_m(tire: &Tire, load_n: f64, delta_m: f64) -> f64 {
+pub(crate) fn contact_width_m(tire: &Tire, load_n: f64, delta_m: f64) -> f64 {
     2.0 * load_n
         / (std::f64::consts::PI * tire.inflation_pressure_pa * (tire.diameter_m * delta_m).sqrt())
 }
 
 /// Contact length, eq. 5.
-pub fn contact_length_m(diameter_m: f64, delta_m: f64) -> f64 {
+pub(crate) fn contact_length_m(diameter_m: f64, delta_m: f64) -> f64 {
     2.0 * (diameter_m * delta_m - delta_m * delta_m).sqrt()
 }
 
 /// Elastic-mode sinkage from the ground pressure, eq. 7.
-pub fn sinkage_m(soil: &Soil, divisor_m: f64, ground_pressure_pa: f64) -> f64 {
+pub(crate) fn sinkage_m(soil: &Soil, divisor_m: f64, ground_pressure_pa: f64) -> f64 {
     (ground_pressure_pa / soil.modulus(divisor_m)).powf(1.0 / soil.n)
 }
 

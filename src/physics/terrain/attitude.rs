@@ -106,7 +106,7 @@ pub fn fit(points_in_world: &[DVec3; 4], heading_rad: f64) -> Result<Attitude, A
 /// The rotation from the truck frame to the world frame for a heading and an attitude:
 /// `Rz(heading) Ry(-inclination) Rx(-side tilt)`, the turn that
 /// `gravity_dir_in_truck` undoes.
-pub fn world_from_truck(heading_rad: f64, ground: &Ground) -> DMat3 {
+pub(crate) fn world_from_truck(heading_rad: f64, ground: &Ground) -> DMat3 {
     DMat3::from_rotation_z(heading_rad)
         * DMat3::from_rotation_y(-ground.inclination_rad)
         * DMat3::from_rotation_x(-ground.side_tilt_rad)
