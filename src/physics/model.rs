@@ -350,7 +350,7 @@ pub struct Tire {
     pub diameter_m: f64,
     /// Section width of one tire.
     pub single_section_width_m: f64,
-    /// Section height, m (bounds the deflection).
+    /// Section height, m (the flexing resistance's eps = 1 - exp(-k_e delta / h), eq. 13).
     pub section_height_m: f64,
     /// Inflation pressure, Pa (gauge).
     pub inflation_pressure_pa: f64,
@@ -470,7 +470,8 @@ pub struct Machine {
     pub parts: Vec<Solid>,
     /// The boom on the bed.
     pub boom: Boom,
-    /// Height of the frame's underside above the ground, m (interference with the ground).
+    /// Ground clearance, m: a wheel that sinks deeper than this (or than its radius) is
+    /// immobilised.
     pub ground_clearance_m: f64,
     /// The soil under every wheel (unless a terrain's soil map says otherwise).
     pub soil: Soil,
