@@ -30,6 +30,8 @@ use crate::sweep::grid::{GridError, GridSpec, PoseCap, PoseGrid};
 /// One load case of the standard.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
+    /// The case's name, as the report prints it (`level firm ground, 1.5 x rated load, every
+    /// position`, ...).
     pub name: String,
     /// Multiple of the rated platform load in the bucket.
     pub load_factor: f64,
@@ -38,6 +40,7 @@ pub struct Case {
 }
 
 impl Case {
+    /// The standard's cases: the rated-load case on level ground and the slope case.
     pub fn standard() -> [Case; 2] {
         [
             Case {
@@ -74,7 +77,7 @@ pub fn pose_grid(machine: &Machine, spec: GridSpec, max_poses: u64) -> Result<Po
 }
 
 /// [`pose_grid`] with the caller's flag names in the refusal (`review` has its own).
-pub fn pose_grid_capped(
+pub(crate) fn pose_grid_capped(
     machine: &Machine,
     spec: GridSpec,
     cap: PoseCap,
@@ -84,7 +87,7 @@ pub fn pose_grid_capped(
 
 /// Ground for a slope of `slope_deg` falling towards `downhill_rad` (0 = towards the front,
 /// pi/2 = towards the left), as the side tilt and inclination of [`Ground`].
-pub fn slope_ground(slope_deg: f64, downhill_rad: f64) -> Ground {
+pub(crate) fn slope_ground(slope_deg: f64, downhill_rad: f64) -> Ground {
     let s = slope_deg.to_radians().sin();
     // Gravity in the truck frame is (-sin th, cos th sin phi, -cos th cos phi).
     let inclination_rad = -(s * downhill_rad.cos()).asin();
@@ -95,16 +98,24 @@ pub fn slope_ground(slope_deg: f64, downhill_rad: f64) -> Ground {
     }
 }
 
+/// The result of one case over a grid.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CaseResult {
+    /// The case.
     pub case: Case,
+    /// Whether every pose kept a stability margin of at least 0.
     pub passed: bool,
+    /// Poses evaluated (times directions for the slope case).
     pub poses_checked: u64,
+    /// The smallest stability margin found, m.
     pub worst_margin_m: f64,
+    /// Its pose.
     pub worst_pose: Pose,
+    /// Its tipping edge, named.
     pub worst_edge: String,
     /// Downhill direction of the worst slope (deg from the truck's front, towards the left).
     pub worst_downhill_deg: Option<f64>,
+    /// Its ground (side tilt and inclination).
     pub worst_ground: Ground,
 }
 

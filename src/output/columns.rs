@@ -34,14 +34,25 @@ use crate::report::tree::{to_tree, Node, TreeError};
 /// A record that cannot become one row of the table.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ColumnsError {
+    /// A row that is not a struct or map.
     #[error("a table row must be a record with named fields, not {found}")]
-    NotARecord { found: &'static str },
+    NotARecord {
+        /// What it is.
+        found: &'static str,
+    },
+    /// Two values of one row under one column name.
     #[error("column `{column}` would appear twice in one row")]
-    DuplicateColumn { column: String },
+    DuplicateColumn {
+        /// The column.
+        column: String,
+    },
+    /// A value that is not finite.
     #[error(transparent)]
     NonFinite(#[from] crate::report::NonFiniteError),
+    /// The record could not be serialised.
     #[error(transparent)]
     Serialise(#[from] TreeError),
+    /// A CSV that does not parse or lacks a column.
     #[error("{origin}, line {line}: {reason}")]
     Read {
         /// The file (a path, or "built-in ...").
@@ -51,12 +62,14 @@ pub enum ColumnsError {
         /// What is wrong, naming the column.
         reason: String,
     },
+    /// Rows of different columns.
     #[error("row {row} has {found}, where the header (from the first row) has {expected}")]
     ColumnsDiffer {
         /// Data row, counted from 0.
         row: usize,
         /// The header's column at the first difference (or `no more columns`).
         expected: String,
+        /// The row's column at the first difference (or `no more columns`).
         found: String,
     },
 }
@@ -66,9 +79,11 @@ pub enum ColumnsError {
 pub enum Cell {
     /// `null`: not applicable.
     Empty,
+    /// `true` or `false`.
     Bool(bool),
     /// A number, already in its printed form.
     Number(String),
+    /// Text, written as it is (quoted where needed).
     Text(String),
 }
 
@@ -95,7 +110,7 @@ pub fn flatten<T: Serialize + ?Sized>(record: &T) -> Result<Vec<(String, Cell)>,
 /// [`flatten`] of a record already turned into a tree ([`to_tree`]) whose numbers the caller
 /// has checked ([`crate::report::finite::check_tree`]): one serialisation serves a caller that
 /// writes the same record as JSON too (`frames.json` beside `frames.csv`).
-pub fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
+pub(crate) fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
     let Node::Object(fields) = node else {
         return Err(ColumnsError::NotARecord { found: node.kind() });
     };
@@ -114,8 +129,9 @@ pub fn flatten_tree(node: Node) -> Result<Vec<(String, Cell)>, ColumnsError> {
     Ok(out)
 }
 
+#[cfg(test)]
 /// Just the column names of `record`.
-pub fn column_names<T: Serialize + ?Sized>(record: &T) -> Result<Vec<String>, ColumnsError> {
+pub(crate) fn column_names<T: Serialize + ?Sized>(record: &T) -> Result<Vec<String>, ColumnsError> {
     Ok(flatten(record)?.into_iter().map(|(n, _)| n).collect())
 }
 
@@ -183,6 +199,7 @@ pub struct CsvColumns {
 }
 
 impl CsvColumns {
+    /// An empty table.
     pub fn new() -> Self {
         Self::default()
     }
@@ -195,7 +212,7 @@ impl CsvColumns {
     }
 
     /// [`Self::lines`] of a record already turned into a checked tree (see [`flatten_tree`]).
-    pub fn tree_lines(&mut self, node: Node) -> Result<String, ColumnsError> {
+    pub(crate) fn tree_lines(&mut self, node: Node) -> Result<String, ColumnsError> {
         self.cell_lines(flatten_tree(node)?)
     }
 
@@ -414,10 +431,11 @@ impl ReadTable {
     }
 
     /// The line of the header, from 1.
-    pub fn header_line(&self) -> usize {
+    pub(crate) fn header_line(&self) -> usize {
         self.header_line
     }
 
+    /// The data rows, in file order.
     pub fn rows(&self) -> &[ReadRow] {
         &self.rows
     }

@@ -31,12 +31,17 @@ use crate::report::SolveRecord;
 /// ([`WheelGroundRecord`]s, `ground`, before `events`); frames without a route have neither.
 #[derive(Debug, Clone, Serialize)]
 pub struct FrameRecord {
+    /// The frame, from 0.
     pub frame: usize,
+    /// Time on the animation clock, s.
     pub time_s: f64,
+    /// Where the truck stands on its route (route renders only).
     #[serde(flatten)]
     pub route: Option<RoutePlaceRecord>,
+    /// The pose solved at this frame, with the keys of `solve --json`.
     #[serde(flatten)]
     pub solve: SolveRecord,
+    /// Each wheel's ground (route renders only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground: Option<Vec<WheelGroundRecord>>,
     /// The events that fire at this frame.
@@ -47,8 +52,10 @@ pub struct FrameRecord {
 /// it is a hazard ([`EventKind::is_hazard`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EventRecord {
+    /// The event.
     #[serde(flatten)]
     pub event: Event,
+    /// Whether it is a hazard.
     pub hazard: bool,
 }
 
@@ -60,7 +67,7 @@ impl From<Event> for EventRecord {
 }
 
 /// An event kind as it is serialised (`lift_off`, `rollover`, ...).
-pub fn kind_name(kind: EventKind) -> String {
+pub(crate) fn kind_name(kind: EventKind) -> String {
     serde_json::to_value(kind)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
@@ -68,6 +75,7 @@ pub fn kind_name(kind: EventKind) -> String {
 }
 
 impl FrameRecord {
+    /// The record of a frame of a standing scenario (no route).
     pub fn new(frame: usize, time_s: f64, r: &PoseResult) -> Self {
         Self {
             frame,
@@ -80,7 +88,7 @@ impl FrameRecord {
     }
 
     /// The frame of a route render: the step's result, place and wheels' ground.
-    pub fn on_route(frame: usize, step: &DriveStep<'_>) -> Self {
+    pub(crate) fn on_route(frame: usize, step: &DriveStep<'_>) -> Self {
         Self {
             frame,
             time_s: step.time_s,
@@ -91,7 +99,7 @@ impl FrameRecord {
         }
     }
 
-    pub fn with_events(mut self, events: &[Event]) -> Self {
+    pub(crate) fn with_events(mut self, events: &[Event]) -> Self {
         self.events = events.iter().cloned().map(EventRecord::from).collect();
         self
     }
@@ -108,6 +116,7 @@ pub struct FrameData {
 }
 
 impl FrameData {
+    /// Opens `frames.csv` and `frames.json` in `dir` for streaming.
     pub fn create(dir: &Path) -> Result<Self, OutputError> {
         let csv = StreamedFile::create(dir.join("frames.csv"))?;
         let mut json = StreamedFile::create(dir.join("frames.json"))?;
@@ -124,7 +133,7 @@ impl FrameData {
     /// Appends one frame to both files; a non-finite number in it is refused, named by its key
     /// path in `frames.json` (`[12].wheels[3].sinkage_m`), and nothing of the frame is written.
     ///
-    /// The record is serialised once, into a [`Node`] tree: the finiteness rule, the JSON text
+    /// The record is serialised once, into a `Node` tree: the finiteness rule, the JSON text
     /// (as `serde_json` writes it) and the CSV row all come from that one tree.
     pub fn push(&mut self, r: &FrameRecord) -> Result<(), OutputError> {
         let invalid = |path: &Path, e: String| {
@@ -155,6 +164,7 @@ impl FrameData {
         Ok(())
     }
 
+    /// Ends `frames.json` and moves both files into place.
     pub fn finish(mut self) -> Result<(), OutputError> {
         self.json.write(b"\n]\n")?;
         self.csv.finish()?;

@@ -9,9 +9,9 @@
 //! - [`job`]: the frame loop and `run.json`.
 //!
 //! One temporary-name rule for every file we write: `.NAME.PID.partial` beside `NAME`
-//! ([`temp_path`]). A run killed (SIGKILL, power loss) before its rename leaves such a file;
-//! the next run in that folder removes it ([`remove_stale_partials`]): only names of that
-//! pattern whose PID is not a live process. [`preflight`] checks every output path before a
+//! (`temp_path`). A run killed (SIGKILL, power loss) before its rename leaves such a file;
+//! the next run in that folder removes it (`remove_stale_partials`): only names of that
+//! pattern whose PID is not a live process. `preflight` checks every output path before a
 //! command starts its work, so that a path in the way fails the run at once, not after an
 //! hour of rendering with half the outputs written.
 
@@ -29,31 +29,59 @@ pub mod video;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Why writing an output failed. Each names the file and what to do.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
+    /// Writing a file failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
+    /// A PNG could not be encoded.
     #[error("PNG encoding of {path} failed: {message}")]
-    Png { path: PathBuf, message: String },
+    Png {
+        /// The file.
+        path: PathBuf,
+        /// The encoder's message.
+        message: String,
+    },
+    /// `ffmpeg` is not on PATH.
     #[error("`ffmpeg` was not found on PATH: install it (Debian/Ubuntu: `sudo apt-get install ffmpeg`) or render frames only with --no-video")]
     FfmpegMissing,
+    /// ffmpeg failed.
     #[error("ffmpeg failed ({status}) writing {path}: {stderr}")]
     Ffmpeg {
+        /// The video file.
         path: PathBuf,
+        /// ffmpeg's exit status.
         status: String,
+        /// The end of ffmpeg's standard error.
         stderr: String,
     },
+    /// An output path that is a directory.
     #[error("{path} is a directory, where an output file is to be written; remove or rename it, or choose another output folder (--out)")]
-    IsADirectory { path: PathBuf },
+    IsADirectory {
+        /// The path.
+        path: PathBuf,
+    },
+    /// An output folder that cannot be written.
     #[error("{path}: cannot write an output file there ({reason}); choose another output folder (--out)")]
-    NotWritable { path: PathBuf, reason: String },
+    NotWritable {
+        /// The folder or file.
+        path: PathBuf,
+        /// Why not.
+        reason: String,
+    },
+    /// A record to be written holds a non-finite number.
     #[error("{path}: {source}")]
     NonFinite {
+        /// The file.
         path: PathBuf,
+        /// Which number.
         #[source]
         source: crate::report::NonFiniteError,
     },
@@ -71,7 +99,7 @@ pub use crate::units::num::Count;
 
 /// The temporary name `path` is written under before the rename: same folder, hidden, with
 /// the process id so that two runs never share one.
-pub fn temp_path(path: &Path) -> PathBuf {
+pub(crate) fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -82,7 +110,7 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// A file streamed to a temporary name and renamed into place by [`StreamedFile::finish`]:
 /// the rule of [`write_atomic`] (flush, fsync, rename) for a file too large to build in memory.
 /// Dropped unfinished (an error elsewhere), it removes its temporary file: no partial output.
-pub struct StreamedFile {
+pub(crate) struct StreamedFile {
     path: PathBuf,
     tmp: PathBuf,
     out: std::io::BufWriter<std::fs::File>,
@@ -128,7 +156,7 @@ impl Drop for StreamedFile {
     }
 }
 
-/// Writes `bytes` to `path` whole or not at all: to [`temp_path`], fsync, rename. The one
+/// Writes `bytes` to `path` whole or not at all: to `temp_path`, fsync, rename. The one
 /// atomic writer of the crate (PNG frames, JSON records, figures, the sweep's files).
 ///
 /// The folder is not fsynced after the rename: whole-or-nothing holds without it (the data is
@@ -151,7 +179,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 /// The process id in a temporary name of ours, `.NAME.PID.partial`; `None` for any other name.
-pub fn partial_pid(file_name: &str) -> Option<u32> {
+pub(crate) fn partial_pid(file_name: &str) -> Option<u32> {
     let rest = file_name.strip_prefix('.')?.strip_suffix(".partial")?;
     let (name, pid) = rest.rsplit_once('.')?;
     if name.is_empty() || pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
@@ -161,7 +189,7 @@ pub fn partial_pid(file_name: &str) -> Option<u32> {
 }
 
 /// Whether a process with this id is running (on this machine).
-pub fn process_alive(pid: u32) -> bool {
+pub(crate) fn process_alive(pid: u32) -> bool {
     pid == std::process::id() || other_process_alive(pid)
 }
 
@@ -189,7 +217,7 @@ fn other_process_alive(_pid: u32) -> bool {
 /// of the pattern `.NAME.PID.partial` whose PID is not a live process. A live run's files,
 /// and every other name, are left alone. Returns the paths removed; a missing `dir` is no
 /// error. (A PID reused by an unrelated process keeps its stale file until a later run.)
-pub fn remove_stale_partials(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
+pub(crate) fn remove_stale_partials(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
     let entries = match std::fs::read_dir(dir) {
         Ok(e) => e,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
@@ -225,7 +253,7 @@ pub fn remove_stale_partials(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
 /// Checks, before any work, that every one of `paths` can be written as an output file: it is
 /// not a directory, and its folder exists (or is created now) and takes a new file. The first
 /// path that fails is named. Creating the folders is the only side effect.
-pub fn preflight(paths: &[PathBuf]) -> Result<(), OutputError> {
+pub(crate) fn preflight(paths: &[PathBuf]) -> Result<(), OutputError> {
     let mut probed: Vec<PathBuf> = Vec::new();
     for path in paths {
         if path.is_dir() {
@@ -261,7 +289,10 @@ pub fn preflight(paths: &[PathBuf]) -> Result<(), OutputError> {
 
 /// Serialises `record` as pretty JSON after checking that every number in it is finite (JSON
 /// would write NaN as `null`); a non-finite number is refused with its key path and `path`.
-pub fn finite_json(path: &Path, record: &impl serde::Serialize) -> Result<String, OutputError> {
+pub(crate) fn finite_json(
+    path: &Path,
+    record: &impl serde::Serialize,
+) -> Result<String, OutputError> {
     crate::report::ensure_finite(record).map_err(|source| OutputError::NonFinite {
         path: path.to_path_buf(),
         source,

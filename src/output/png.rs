@@ -8,6 +8,7 @@ use image::{ImageEncoder, RgbImage, RgbaImage};
 
 use super::{write_atomic, OutputError};
 
+/// The path of frame `index` in `frames_dir`: `frame_00042.png`.
 pub fn frame_path(frames_dir: &Path, index: usize) -> PathBuf {
     frames_dir.join(format!("frame_{index:05}.png"))
 }
@@ -21,7 +22,7 @@ fn rgb_bytes(img: &RgbaImage) -> Vec<u8> {
 }
 
 /// `img` without its alpha: the pixels a frame's PNG holds.
-pub fn opaque_rgb(img: &RgbaImage) -> RgbImage {
+pub(crate) fn opaque_rgb(img: &RgbaImage) -> RgbImage {
     // The buffer has exactly width * height * 3 bytes, so `from_raw` cannot refuse it.
     RgbImage::from_raw(img.width(), img.height(), rgb_bytes(img))
         .unwrap_or_else(|| RgbImage::new(img.width(), img.height()))
@@ -45,13 +46,14 @@ pub fn encode(img: &RgbaImage, path: &Path) -> Result<Vec<u8>, OutputError> {
     Ok(out)
 }
 
+/// Writes `img` as a PNG at `path`, atomically.
 pub fn write_frame(path: &Path, img: &RgbaImage) -> Result<(), OutputError> {
     write_atomic(path, &encode(img, path)?)
 }
 
 /// A frame left by an earlier run, if it is complete and the right size. Frames only ever
 /// appear by rename, so a file that exists and decodes is whole.
-pub fn read_complete_frame(path: &Path, width: u32, height: u32) -> Option<RgbaImage> {
+pub(crate) fn read_complete_frame(path: &Path, width: u32, height: u32) -> Option<RgbaImage> {
     let img = image::open(path).ok()?.to_rgba8();
     (img.width() == width && img.height() == height).then_some(img)
 }

@@ -22,11 +22,16 @@ use super::warning::{PoseWarning, Warning};
 /// One wheel's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WheelResult {
+    /// Which wheel.
     pub id: WheelId,
+    /// Ground reaction normal to the ground plane, N (0 when lifted off).
     pub normal_load_n: f64,
+    /// Whether the wheel touches the ground (false: lifted off).
     pub in_contact: bool,
     /// Spring compression on the solved plane (m); negative is the lift-off height.
     pub compression_m: f64,
+    /// The tire-soil contact (mode, deflection, sinkage, patch, resistance); the unloaded state for
+    /// a lifted wheel.
     pub tire: TireState,
     /// Mohr-Coulomb shear capacity of the contact patch (N).
     pub shear_capacity_n: f64,
@@ -35,23 +40,40 @@ pub struct WheelResult {
 /// Everything the model says about one pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseResult {
+    /// The pose solved.
     pub pose: Pose,
+    /// The boom's link frames for that pose (forward kinematics).
     pub boom: BoomState,
+    /// Total mass of truck, boom and payload, kg.
     pub mass_kg: f64,
+    /// Centre of gravity in the truck frame, m.
     pub cog_in_truck: DVec3,
     /// Where the line of gravity through the centre of gravity meets the ground plane.
     pub weight_point_in_truck: DVec2,
+    /// Total weight, N (mass times standard gravity).
     pub weight_n: f64,
+    /// Weight component normal to the ground plane, N.
     pub normal_weight_n: f64,
     /// In-plane gravity components in the truck frame (N): x forwards, y to the left.
     pub grade_force_n: f64,
+    /// Lateral component, N (positive to the left).
     pub side_force_n: f64,
+    /// The four wheels, in [`WheelId::ALL`] order.
     pub wheels: [WheelResult; 4],
+    /// Stability margin, tipping edge and moment ratio.
     pub stability: Stability,
+    /// Whether the truck rolls over (no static equilibrium with every load at least 0); the wheel
+    /// loads are then those at tipping.
     pub rollover: bool,
+    /// Sum of the four wheels' rolling resistance, N.
     pub total_rolling_resistance_n: f64,
+    /// Driven wheels' shear capacity over the total rolling resistance plus the grade force
+    /// (longitudinal mobility, 1: they start to slip); `None` when there is no demand (unbounded).
     pub longitudinal_margin: Option<f64>,
+    /// All wheels' shear capacity over the side force (lateral mobility); `None` when there is
+    /// no side force (unbounded).
     pub lateral_margin: Option<f64>,
+    /// Physics warnings for this pose (per wheel or for the whole pose).
     pub warnings: Vec<PoseWarning>,
     /// The ground plane the truck stood on: the machine's slope, or the attitude fitted to the
     /// footing's ground points.
@@ -60,31 +82,50 @@ pub struct PoseResult {
     pub ground_offset_m: [f64; 4],
 }
 
+/// Why a pose could not be solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
+    /// A pose variable outside the machine's joint limits.
     #[error("pose: {var} = {} is outside its limits [{}, {}]", Sig(*value), Sig(*min), Sig(*max))]
     PoseOutsideLimits {
+        /// The variable's key (`theta3_deg`, ...).
         var: &'static str,
+        /// The value, user units (deg or m).
         value: f64,
+        /// The lower limit, same unit.
         min: f64,
+        /// The upper limit, same unit.
         max: f64,
     },
+    /// The statics failed (degenerate supports, no stiffness).
     #[error(transparent)]
     Statics(#[from] StaticsError),
+    /// A tire's contact could not be solved.
     #[error("{} wheel: {source}", wheel.name())]
     Tire {
+        /// The wheel whose tire failed.
         wheel: WheelId,
+        /// What the tire solver reported.
         #[source]
         source: TerraError,
     },
+    /// The ground attitude under the truck could not be fitted.
     #[error(transparent)]
     Attitude(#[from] AttitudeError),
     /// Coupled sinkage (`model.sinkage_in_statics`) found no fixed point.
     #[error("sinkage in statics did not settle: after {steps} steps the wheel loads still changed by {} of the normal weight (limit {}); the soil is too soft for the coupled model here: turn model.sinkage_in_statics off, or use a stiffer soil", Sig(*change_rel), Sig(SINKAGE_TOL_REL))]
-    SinkageNotConverged { steps: usize, change_rel: f64 },
+    SinkageNotConverged {
+        /// Fixed-point steps taken.
+        steps: usize,
+        /// The last step's largest load change, as a fraction of the normal weight.
+        change_rel: f64,
+    },
     /// A finite input gave a number outside f64's range (an input of absurd size).
     #[error("the {} is not a finite number (an input is too large for the model to evaluate)", quantity.describe())]
-    NotFinite { quantity: PoseQuantity },
+    NotFinite {
+        /// Which quantity came out non-finite.
+        quantity: PoseQuantity,
+    },
 }
 
 /// A pose quantity that can turn out non-finite, for [`SolveError::NotFinite`].
@@ -99,6 +140,7 @@ pub enum PoseQuantity {
 }
 
 impl PoseQuantity {
+    /// The quantity's name for messages.
     pub fn describe(self) -> &'static str {
         match self {
             PoseQuantity::CentreOfGravity => "centre of gravity (or total mass)",
@@ -117,19 +159,19 @@ fn finite_or(ok: bool, quantity: PoseQuantity) -> Result<(), SolveError> {
 }
 
 /// The four supports of `machine` for the statics solve.
-pub fn supports(machine: &Machine) -> [Support; 4] {
+pub(crate) fn supports(machine: &Machine) -> [Support; 4] {
     WheelId::ALL.map(|w| Support {
         at: machine.wheels[w.index()].contact_in_truck,
         stiffness_n_per_m: machine.support_stiffness_n_per_m(w),
     })
 }
 
-pub fn contact_points(machine: &Machine) -> [DVec2; 4] {
+pub(crate) fn contact_points(machine: &Machine) -> [DVec2; 4] {
     WheelId::ALL.map(|w| machine.wheels[w.index()].contact_in_truck)
 }
 
 /// Checks the pose against the boom's limits.
-pub fn check_pose(machine: &Machine, pose: &Pose) -> Result<(), SolveError> {
+pub(crate) fn check_pose(machine: &Machine, pose: &Pose) -> Result<(), SolveError> {
     if let Some(v) = machine.boom.limits.violation(pose) {
         let [lo, hi] = machine.boom.limits.get(v);
         let conv = |x: f64| if v.is_angle() { x.to_degrees() } else { x };
@@ -144,7 +186,7 @@ pub fn check_pose(machine: &Machine, pose: &Pose) -> Result<(), SolveError> {
 }
 
 /// The posed masses and their weight: the part of a solve that the sweep shares.
-pub fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass>) {
+pub(crate) fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass>) {
     let boom = kinematics::forward(&machine.boom, pose);
     let masses = mass::point_masses(machine, &boom);
     (boom, masses)
@@ -153,7 +195,7 @@ pub fn posed_masses(machine: &Machine, pose: &Pose) -> (BoomState, Vec<PointMass
 /// Loads at the moment of tipping when there is no equilibrium: the whole normal weight on the
 /// tipping edge's two wheels, split by where the weight point projects onto that edge.
 #[inline]
-pub fn tipping_reactions(
+pub(crate) fn tipping_reactions(
     contacts: &[DVec2; 4],
     edge: Edge,
     normal_n: f64,
@@ -184,7 +226,7 @@ pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveErr
 /// Solves one pose on a footing: its attitude, warp offsets and per-wheel soil replace the
 /// machine's `ground` and `soil`. With `machine.options.sinkage_in_statics` the ground points
 /// are lowered by the wheels' sinkage and the attitude refitted until the loads settle
-/// ([`SINKAGE_TOL_REL`], at most [`SINKAGE_MAX_STEPS`] steps).
+/// (`SINKAGE_TOL_REL`, at most `SINKAGE_MAX_STEPS` steps).
 pub fn solve_pose_on(
     machine: &Machine,
     pose: &Pose,
@@ -243,9 +285,9 @@ pub fn solve_pose_on(
 
 /// Coupled sinkage stops when a full step would change no wheel load by more than this
 /// fraction of the normal weight.
-pub const SINKAGE_TOL_REL: f64 = 1e-9;
+pub(crate) const SINKAGE_TOL_REL: f64 = 1e-9;
 /// Coupled sinkage gives up after this many statics-and-tire solves.
-pub const SINKAGE_MAX_STEPS: usize = 200;
+pub(crate) const SINKAGE_MAX_STEPS: usize = 200;
 /// The share of each step's new sinkage taken at first (under-relaxation)...
 const SINKAGE_RELAXATION: f64 = 0.5;
 /// ...and the least share it halves down to.
@@ -302,7 +344,7 @@ impl<'a> Footing<'a> {
 
     /// The ground points: the fitted ones, or the contact points on the slope's plane (heading
     /// zero, the truck origin at the world origin), each raised by its offset.
-    pub fn ground_points(&self, machine: &Machine) -> GroundPoints {
+    pub(crate) fn ground_points(&self, machine: &Machine) -> GroundPoints {
         if let Some(p) = self.points {
             return p;
         }
@@ -459,7 +501,7 @@ fn solve_posed(
 }
 
 /// The pose variables, for callers that sweep them by name.
-pub fn pose_var_by_name(name: &str) -> Option<PoseVar> {
+pub(crate) fn pose_var_by_name(name: &str) -> Option<PoseVar> {
     let n = name.trim_end_matches("_deg").trim_end_matches("_m");
     PoseVar::ALL
         .into_iter()

@@ -31,16 +31,19 @@ use crate::sweep::tire_table::TireTable;
 /// Constraint flags of one point (a bit each).
 pub mod flag {
     /// Stability margin below the least allowed (or the floor of a max-margin plan).
-    pub const MARGIN: u8 = 1;
+    pub(crate) const MARGIN: u8 = 1;
+    /// No static equilibrium (the truck rolls over).
     pub const ROLLOVER: u8 = 2;
-    pub const INTERFERENCE: u8 = 4;
+    pub(crate) const INTERFERENCE: u8 = 4;
+    /// A wheel sinks past its limit (radius or ground clearance).
     pub const IMMOBILISED: u8 = 8;
     /// Outside the travel envelope (tip height, bucket outside the truck's outline).
-    pub const ENVELOPE: u8 = 16;
+    pub(crate) const ENVELOPE: u8 = 16;
     /// The model refused the pose (a tire it cannot solve).
     pub const MODEL: u8 = 32;
     /// Longitudinal mobility margin below `--min-longitudinal-margin`.
-    pub const LONGITUDINAL: u8 = 64;
+    pub(crate) const LONGITUDINAL: u8 = 64;
+    /// Each flag with its name for reports.
     pub const ALL: [(u8, &str); 7] = [
         (MARGIN, "stability margin below the minimum"),
         (ROLLOVER, "rollover"),
@@ -78,17 +81,19 @@ pub struct Envelope {
 /// What every point of a plan must meet.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Constraints {
+    /// Least stability margin allowed at every point, m (0 to 5).
     pub min_margin_m: f64,
     /// Least longitudinal mobility margin (capacity over demand; 1: the truck starts to
     /// slip), if it is a constraint. An unbounded margin (no demand) always passes.
     pub min_longitudinal_margin: Option<f64>,
+    /// The optional travel envelope.
     pub envelope: Envelope,
 }
 
 impl Constraints {
     /// The longitudinal flag of a margin (`None`: unbounded).
     #[inline]
-    pub fn longitudinal_flag(&self, m: Option<f64>) -> u8 {
+    pub(crate) fn longitudinal_flag(&self, m: Option<f64>) -> u8 {
         match (self.min_longitudinal_margin, m) {
             (Some(min), Some(m)) if !(m >= min) => flag::LONGITUDINAL,
             _ => 0,
@@ -99,8 +104,11 @@ impl Constraints {
 /// Which margins the max-margin goal's bottleneck counts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct Margins {
+    /// Counts the stability margin (m, against 0).
     pub stability: bool,
+    /// Counts the longitudinal mobility margin (as a ratio to its threshold).
     pub longitudinal: bool,
+    /// Counts the lateral mobility margin (as a ratio to its threshold).
     pub lateral: bool,
 }
 
@@ -153,7 +161,7 @@ impl Margins {
     }
 
     /// Only the stability margin: the score is that margin in m.
-    pub fn stability_only(&self) -> bool {
+    pub(crate) fn stability_only(&self) -> bool {
         *self == Margins::default()
     }
 
@@ -198,13 +206,16 @@ impl Margins {
 /// A pose's part that does not depend on the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Posed {
+    /// Centre of gravity in the truck frame, m.
     pub cog_in_truck: DVec3,
+    /// Bucket centre in the truck frame, m.
     pub bucket_in_truck: DVec3,
+    /// Whether boom, truck or ground interfere at the pose.
     pub interfering: bool,
 }
 
 /// Kinematics, centre of gravity, bucket and interference of one pose.
-pub fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Posed {
+pub(crate) fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Posed {
     let (boom, masses) = posed_masses(machine, pose);
     let (_, cog) = mass::centre_of_gravity(&masses);
     let boom = if boom.truck_from_link.is_empty() {
@@ -222,6 +233,7 @@ pub fn posed(machine: &Machine, interference: &Interference, pose: &Pose) -> Pos
 /// One footing, prepared.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageCtx {
+    /// Route distance of the footing, m.
     pub distance_m: f64,
     g_dir: DVec3,
     normal_n: f64,
@@ -240,19 +252,26 @@ pub struct StageCtx {
 /// One pose on one footing, fast.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point {
+    /// Total rolling resistance, N.
     pub rx_n: f64,
+    /// Stability margin, m.
     pub margin_m: f64,
     /// Longitudinal and lateral mobility margins (`solve_pose`'s), infinite where unbounded;
     /// NaN where the model does not form them ([`FastModel::mobility`] false).
     pub longitudinal: f64,
+    /// Lateral mobility margin, as `longitudinal`.
     pub lateral: f64,
+    /// The four wheel loads, N, in `WheelId::ALL` order.
     pub load_n: [f64; 4],
+    /// The constraint flags broken ([`flag`]).
     pub flags: u8,
 }
 
 /// The fast model of one machine over a set of soils.
 pub struct FastModel<'a> {
+    /// The machine.
     pub machine: &'a Machine,
+    /// The soils the route crosses, indexed by the footings.
     pub soils: Vec<Soil>,
     /// `tables[soil][tire]`.
     tables: Vec<Vec<TireTable>>,
@@ -272,6 +291,7 @@ pub struct FastModel<'a> {
     /// Each soil's Mohr-Coulomb strength (the mobility margins).
     shear: Vec<ShearStrength>,
     outline: (DVec2, DVec2),
+    /// The constraints the flags check.
     pub constraints: Constraints,
     /// Form the mobility margins at every point (true unless the plan needs neither them
     /// nor their constraint: the planner turns it off to save the work).
@@ -302,7 +322,7 @@ fn immobile_above_n(machine: &Machine, tire: usize, soil: &Soil, max_n: f64) -> 
 }
 
 /// The x-y box of the truck's parts and wheels.
-pub fn outline(machine: &Machine) -> (DVec2, DVec2) {
+pub(crate) fn outline(machine: &Machine) -> (DVec2, DVec2) {
     let mut lo = DVec2::splat(f64::INFINITY);
     let mut hi = DVec2::splat(f64::NEG_INFINITY);
     for p in &machine.parts {
@@ -317,7 +337,7 @@ pub fn outline(machine: &Machine) -> (DVec2, DVec2) {
 }
 
 /// The envelope flag of a bucket position.
-pub fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> u8 {
+pub(crate) fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> u8 {
     let high = env.max_tip_height_m.is_some_and(|h| !(bucket.z <= h));
     let b = bucket.truncate();
     let out = env.bucket_inside_outline && !(b.cmpge(outline.0).all() && b.cmple(outline.1).all());
@@ -329,7 +349,12 @@ pub fn envelope_flag(env: &Envelope, outline: (DVec2, DVec2), bucket: DVec3) -> 
 }
 
 /// The flags of a direct solve (`physics::solve_pose_on`) of a posed pose.
-pub fn direct_flags(r: &PoseResult, p: &Posed, c: &Constraints, outline: (DVec2, DVec2)) -> u8 {
+pub(crate) fn direct_flags(
+    r: &PoseResult,
+    p: &Posed,
+    c: &Constraints,
+    outline: (DVec2, DVec2),
+) -> u8 {
     let mut f = 0;
     if !(r.stability.margin_m >= c.min_margin_m) {
         f |= flag::MARGIN;
@@ -424,12 +449,14 @@ impl<'a> FastModel<'a> {
         })
     }
 
+    /// The truck's plan outline in the truck frame: the (min, max) x-y corners of its parts and
+    /// wheels, m.
     pub fn outline(&self) -> (DVec2, DVec2) {
         self.outline
     }
 
     /// The distinct soils of a set of footings, in order of first appearance.
-    pub fn soils_of(footings: &[Footing]) -> Vec<Soil> {
+    pub(crate) fn soils_of(footings: &[Footing]) -> Vec<Soil> {
         let mut v: Vec<Soil> = Vec::new();
         for f in footings {
             for s in f.soil {

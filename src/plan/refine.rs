@@ -35,9 +35,9 @@ use crate::scenario::plan::BoomRates;
 use crate::sweep::interference::Interference;
 
 /// Uniform samples of a variable's feasible interval before the golden-section search.
-pub const SCAN_SAMPLES: usize = 9;
+pub(crate) const SCAN_SAMPLES: usize = 9;
 /// Golden-section iterations around the best sample.
-pub const GOLDEN_ITERATIONS: usize = 14;
+pub(crate) const GOLDEN_ITERATIONS: usize = 14;
 
 /// A plan's value in the fast model, as the refinement sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -60,7 +60,9 @@ pub struct Refinement {
     pub candidates: usize,
     /// Stages whose pose the refinement changed.
     pub stages_moved: usize,
+    /// The DP plan's objective value and constraint state.
     pub dp: Value,
+    /// The refined plan's.
     pub refined: Value,
     /// The improvement in the goal's objective: J saved (min-energy, weighted) or the score
     /// raised (max-margin), never negative.
@@ -70,7 +72,9 @@ pub struct Refinement {
     /// False where the direct check found a constraint broken on the refined plan and the
     /// DP plan was kept.
     pub accepted: bool,
+    /// Why the refinement was not kept or did nothing, if so.
     pub note: Option<String>,
+    /// Time spent, s.
     pub time_s: f64,
 }
 
@@ -84,7 +88,7 @@ struct Var {
 }
 
 /// The refinement's evaluation of stage poses.
-pub struct Refiner<'a> {
+pub(crate) struct Refiner<'a> {
     model: &'a Model<'a>,
     interference: &'a Interference,
     goal: Goal,
@@ -193,7 +197,7 @@ impl<'a> Refiner<'a> {
     }
 
     /// The plan's value over all its points, and whether every point meets the constraints.
-    pub fn evaluate(&self, poses: &[Pose]) -> (Value, bool) {
+    pub(crate) fn evaluate(&self, poses: &[Pose]) -> (Value, bool) {
         let n = poses.len();
         let mut energy = 0.0;
         let mut cost = 0.0;

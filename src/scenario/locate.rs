@@ -5,12 +5,14 @@ use toml::de::{DeTable, DeValue};
 /// One step of a field path: a table key or an array index.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Seg {
+    /// A table key.
     Key(String),
+    /// An array index, from 0.
     Index(usize),
 }
 
 /// Splits `truck.parts[2].mass_kg` into segments.
-pub fn parse_path(path: &str) -> Vec<Seg> {
+pub(crate) fn parse_path(path: &str) -> Vec<Seg> {
     let mut out = Vec::new();
     for part in path.split('.').filter(|p| !p.is_empty()) {
         let mut rest = part;
@@ -33,8 +35,9 @@ pub fn parse_path(path: &str) -> Vec<Seg> {
     out
 }
 
+#[cfg(test)]
 /// Renders segments back as a dotted path.
-pub fn format_path(segs: &[Seg]) -> String {
+pub(crate) fn format_path(segs: &[Seg]) -> String {
     let mut s = String::new();
     for seg in segs {
         match seg {
@@ -51,13 +54,13 @@ pub fn format_path(segs: &[Seg]) -> String {
 }
 
 /// The 1-based line where the deepest existing prefix of `path` is written in `text`.
-pub fn line_of(text: &str, path: &[Seg]) -> Option<usize> {
+pub(crate) fn line_of(text: &str, path: &[Seg]) -> Option<usize> {
     let doc = DeTable::parse(text).ok()?;
     line_in(doc.get_ref(), text, path)
 }
 
 /// [`line_of`] in a document parsed once (`doc` is `text` parsed), for many fields.
-pub fn line_in(doc: &DeTable<'_>, text: &str, path: &[Seg]) -> Option<usize> {
+pub(crate) fn line_in(doc: &DeTable<'_>, text: &str, path: &[Seg]) -> Option<usize> {
     let mut best: Option<std::ops::Range<usize>> = None;
     let mut table: Option<&DeTable> = Some(doc);
     let mut value: Option<&DeValue> = None;

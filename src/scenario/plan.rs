@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::Scenario;
 
 /// `[boom.rates]`: the most each joint may move per second. A rate left out takes the
-/// default of [`DEFAULT_RATES`].
+/// default of `DEFAULT_RATES`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RatesSpec {
@@ -47,10 +47,15 @@ pub struct PlanSpec {
 /// Joint rates in SI: rad/s for the angles, m/s for the extension.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoomRates {
+    /// Turntable rotation rate, rad/s.
     pub theta1_rad_per_s: f64,
+    /// Riser rate, rad/s.
     pub theta2_rad_per_s: f64,
+    /// Boom articulation rate, rad/s.
     pub theta3_rad_per_s: f64,
+    /// Bucket articulation rate, rad/s.
     pub theta4_rad_per_s: f64,
+    /// Extension rate, m/s.
     pub ext_m_per_s: f64,
 }
 
@@ -71,7 +76,7 @@ impl BoomRates {
 /// Rates of an AT200A-class aerial device when `[boom.rates]` leaves them out (assumptions:
 /// about one turn a minute of the turntable, the boom from stowed to full elevation in about
 /// 20 s, the telescope's full stroke in about 25 s).
-pub const DEFAULT_RATES: BoomRates = BoomRates {
+pub(crate) const DEFAULT_RATES: BoomRates = BoomRates {
     theta1_rad_per_s: 6.0 * std::f64::consts::PI / 180.0,
     theta2_rad_per_s: 4.5 * std::f64::consts::PI / 180.0,
     theta3_rad_per_s: 4.5 * std::f64::consts::PI / 180.0,
@@ -80,20 +85,24 @@ pub const DEFAULT_RATES: BoomRates = BoomRates {
 };
 
 /// Stage spacing when neither `[plan]` nor `--stage-m` gives one (m).
-pub const DEFAULT_STAGE_M: f64 = 0.5;
+pub(crate) const DEFAULT_STAGE_M: f64 = 0.5;
 /// Least stability margin when neither `[plan]` nor `--min-margin-m` gives one (m).
-pub const DEFAULT_MIN_MARGIN_M: f64 = 0.3;
+pub(crate) const DEFAULT_MIN_MARGIN_M: f64 = 0.3;
 /// The lattice when neither `[plan]` nor `--lattice` gives one.
-pub const DEFAULT_LATTICE: &str = "theta1=15,theta3=10";
+pub(crate) const DEFAULT_LATTICE: &str = "theta1=15,theta3=10";
 
 /// The scenario's planning inputs, validated (their ranges were checked on load).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanSettings {
+    /// The joint rates.
     pub rates: BoomRates,
-    /// Whether `[boom.rates]` gave every rate (else [`DEFAULT_RATES`] filled the gaps).
+    /// Whether `[boom.rates]` gave every rate (else `DEFAULT_RATES` filled the gaps).
     pub rates_from_file: bool,
+    /// Route length per stage, m.
     pub stage_m: f64,
+    /// Least stability margin, m.
     pub min_margin_m: f64,
+    /// The lattice (`theta1=15,theta3=10`).
     pub lattice: String,
 }
 

@@ -12,7 +12,7 @@
 //! intersecting); cylinders are parry cylinders of radius min(half width, half depth) turned
 //! onto the box's z axis.
 //!
-//! Bulk test over theta1 ([`Interference::link_theta1_masks`]), valid when the first link turns
+//! Bulk test over theta1 (`Interference::link_theta1_masks`), valid when the first link turns
 //! about the truck's upward vertical through the mount (the reference layout; otherwise every pose is
 //! tested directly): turning about the vertical keeps each point's height and distance from the
 //! axis and adds theta1 to its bearing. Each link is covered by a few bounding spheres; a sphere
@@ -32,7 +32,7 @@ use crate::physics::kinematics::BoomState;
 use crate::physics::{Joint, Machine, PoseVar, ShapeKind, Solid};
 
 /// Bits per theta1 mask word.
-pub const WORD: usize = 64;
+pub(crate) const WORD: usize = 64;
 
 /// Spheres are grown by this much (m) so that f32 rounding in the exact test can never turn a
 /// skipped pair into a hit.
@@ -101,7 +101,9 @@ struct Obstacle {
 /// Who collided with whom, for reports.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairName {
+    /// One body (a truck part, a boom link or `ground`).
     pub a: String,
+    /// The other.
     pub b: String,
 }
 
@@ -132,6 +134,8 @@ fn wrap_pi(a: f64) -> f64 {
 }
 
 impl Interference {
+    /// The interference checker of a machine: its parts, links and ground, with the pairs that
+    /// touch at the neutral pose left out.
     pub fn new(machine: &Machine) -> Interference {
         let boom = &machine.boom;
         let axis_xy = match boom.links.first().map(|l| (&l.joint, l.origin_in_parent)) {
@@ -214,12 +218,12 @@ impl Interference {
     }
 
     /// The turntable axis (through this point, along +z) when the bulk theta1 test applies.
-    pub fn axis_xy(&self) -> Option<DVec2> {
+    pub(crate) fn axis_xy(&self) -> Option<DVec2> {
         self.axis_xy
     }
 
     /// Whether the bulk theta1 test applies (else [`Self::link_theta1_masks`] tests every pose).
-    pub fn has_bulk_theta1(&self) -> bool {
+    pub(crate) fn has_bulk_theta1(&self) -> bool {
         self.axis_xy.is_some()
     }
 
@@ -228,11 +232,11 @@ impl Interference {
     }
 
     /// Number of pairs (ids `0..n_pairs`): link x (parts, ground), then link pairs.
-    pub fn n_pairs(&self) -> usize {
+    pub(crate) fn n_pairs(&self) -> usize {
         self.links.len() * self.n_obstacles() + self.link_pairs.len()
     }
 
-    pub fn pair_name(&self, id: usize) -> PairName {
+    pub(crate) fn pair_name(&self, id: usize) -> PairName {
         let per = self.n_obstacles();
         if id < self.links.len() * per {
             let (l, o) = (id / per, id % per);
@@ -255,7 +259,7 @@ impl Interference {
     }
 
     /// Names of the pairs that are never checked, for the docs and the summary.
-    pub fn excluded_pairs(&self) -> Vec<PairName> {
+    pub(crate) fn excluded_pairs(&self) -> Vec<PairName> {
         let mut out: Vec<PairName> = self
             .excluded
             .iter()
@@ -325,7 +329,7 @@ impl Interference {
         o < self.obstacles.len() && self.excluded.contains(&(link, o))
     }
 
-    /// The pairs that interfere at one posed boom (ids as [`Self::pair_name`]).
+    /// The pairs that interfere at one posed boom (ids as `Self::pair_name`).
     pub fn pose_hits(&self, boom: &BoomState) -> Vec<usize> {
         let per = self.n_obstacles();
         let mut hits = Vec::new();
@@ -354,7 +358,7 @@ impl Interference {
 
     /// Links whose pose (and so whose interference) changes with each outer variable: link `k`
     /// depends on the variables of joints `0..=k`.
-    pub fn link_vars(machine: &Machine) -> Vec<Vec<PoseVar>> {
+    pub(crate) fn link_vars(machine: &Machine) -> Vec<Vec<PoseVar>> {
         let mut acc: Vec<PoseVar> = Vec::new();
         machine
             .boom
@@ -399,7 +403,7 @@ impl Interference {
     /// Interference of link `k` over every theta1 grid value, one mask per pair id (only pairs
     /// involving link `k`; link pairs are charged to their second link). `boom` is posed at
     /// theta1 = `theta1[j_ref]`. Returns `(pair id, mask)` for the pairs with any hit.
-    pub fn link_theta1_masks(
+    pub(crate) fn link_theta1_masks(
         &self,
         k: usize,
         boom: &BoomState,

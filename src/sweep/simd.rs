@@ -14,10 +14,10 @@
 //!   `#[target_feature]`, so the whole body is vectorised for it. No multiply-add is fused
 //!   unless written so, so every build gives the same bits.
 //! - Hand-written intrinsics, kept only where they beat the plain loops compiled that way
-//!   (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup ([`lookup_main_avx512`])
-//!   and the AVX-512 one-pass lane reduction ([`lane_stats_avx512`]). The SSE2 pair
+//!   (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup (`lookup_main_avx512`)
+//!   and the AVX-512 one-pass lane reduction (`lane_stats_avx512`). The SSE2 pair
 //!   evaluation and the AVX2 change masks measured no faster than the plain loops
-//!   ([`eval_pair`], [`change_masks`]) and were dropped.
+//!   (`eval_pair`, `change_masks`) and were dropped.
 //!   They are safe `#[target_feature]` functions; the unsafe blocks inside them are the
 //!   pointer loads and stores, each with its bounds argument.
 
@@ -42,12 +42,15 @@ pub enum Isa {
 }
 
 /// The environment variable that keeps [`Isa::detect`] off AVX-512.
-pub const NO_AVX512_ENV: &str = "BOOMSIM_NO_AVX512";
+pub(crate) const NO_AVX512_ENV: &str = "BOOMSIM_NO_AVX512";
 
+/// Why an instruction set cannot be used.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum IsaError {
+    /// The CPU does not run it; the set and the sets it does run.
     #[error("this CPU does not support the `{0}` instruction set; supported here: {1}")]
     Unsupported(Isa, String),
+    /// A name that is no instruction set; the name given.
     #[error("unknown instruction set `{0}`: use one of portable, avx2, avx512")]
     Unknown(String),
 }
@@ -99,7 +102,7 @@ impl Isa {
     }
 
     /// The best instruction set this CPU runs, not AVX-512 if `no_avx512`.
-    pub fn detect_with(no_avx512: bool) -> Isa {
+    pub(crate) fn detect_with(no_avx512: bool) -> Isa {
         Isa::available()
             .into_iter()
             .filter(|&i| !(no_avx512 && i == Isa::Avx512))
@@ -145,14 +148,16 @@ impl FromStr for Isa {
 pub struct SupportedIsa(Isa);
 
 impl SupportedIsa {
+    #[cfg(test)]
     /// The portable set, which every CPU runs.
-    pub const PORTABLE: SupportedIsa = SupportedIsa(Isa::Portable);
+    pub(crate) const PORTABLE: SupportedIsa = SupportedIsa(Isa::Portable);
 
     /// [`Isa::detect`], checked.
     pub fn detect() -> SupportedIsa {
         SupportedIsa(Isa::detect())
     }
 
+    /// The instruction set.
     pub fn isa(self) -> Isa {
         self.0
     }
@@ -174,7 +179,7 @@ impl SupportedIsa {
     /// R_x and area of every load from the main pieces of `table` (see
     /// [`TireTable::lookup_main`]).
     #[inline(always)]
-    pub fn lookup_main(
+    pub(crate) fn lookup_main(
         self,
         table: &TireTable,
         loads: &[f64],
@@ -212,7 +217,9 @@ impl SupportedIsa {
 /// must what it calls in the hot path), so that it is compiled into the trampoline of
 /// [`SupportedIsa::run`] with that trampoline's target features.
 pub trait Body {
+    /// What the body returns.
     type Out;
+    /// Runs the body (compiled for the trampoline's instruction set).
     fn run(self) -> Self::Out;
 }
 
@@ -236,7 +243,7 @@ fn run_avx512<B: Body>(body: B) -> B::Out {
 /// `[R_x, A]` pairs, with the same multiplies and adds in the same order as the scalar
 /// evaluation (bit-identical to it).
 #[inline(always)]
-pub fn lookup_main_portable(
+pub(crate) fn lookup_main_portable(
     table: &TireTable,
     loads: &[f64],
     rx: &mut [f64],
@@ -545,7 +552,7 @@ pub(crate) fn lane_stats_avx512(
 /// loop over it compiled for the set vectorises as well as the two-lane SSE2 version it
 /// replaced (see `docs/sweep.md`).
 #[inline(always)]
-pub fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
+pub(crate) fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
     let t2 = t * t;
     (
         (c[0][0] + c[1][0] * t) + t2 * (c[2][0] + c[3][0] * t),
@@ -557,7 +564,7 @@ pub fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
 /// `64 out.len() + 1` values. A plain loop: compiled inside the AVX2 and AVX-512 bodies it
 /// vectorises as well as the hand-written AVX2 version it replaced (see `docs/sweep.md`).
 #[inline(always)]
-pub fn change_masks(slots: &[u32], out: &mut [u64]) {
+pub(crate) fn change_masks(slots: &[u32], out: &mut [u64]) {
     for (w, o) in out.iter_mut().enumerate() {
         let s = &slots[64 * w..64 * w + 65];
         let mut m = 0u64;

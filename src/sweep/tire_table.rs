@@ -13,7 +13,7 @@
 //! in the piece), with no search. On each piece the table holds the cubic through the exact
 //! values at 0, 1/3, 2/3 and 1 of the piece (monomial coefficients, evaluated by Estrin's scheme).
 //!
-//! The batch lookup of a theta1 lane ([`TireTable::lookup_main`]) takes, on a CPU with
+//! The batch lookup of a theta1 lane (`TireTable::lookup_main`) takes, on a CPU with
 //! AVX-512, eight loads at a time and picks their pieces' coefficients by permutes from a
 //! window of 16 neighbouring pieces kept in registers (the table is also stored transposed for
 //! it, code in [`crate::sweep::simd`]); elsewhere it evaluates each load's two cubics from the
@@ -21,9 +21,9 @@
 //! for bit.
 //!
 //! Error control: every piece is checked against the exact solve at 1/6, 1/2 and 5/6; a piece
-//! whose relative error there exceeds [`ACCEPT_REL`] (R_x or A) is split in two, recursively, so
+//! whose relative error there exceeds `ACCEPT_REL` (R_x or A) is split in two, recursively, so
 //! kinks (the kc divisor switching between width and length) and jumps (an `auto` mode change)
-//! get pieces that shrink onto them. A piece still failing at depth [`MAX_DEPTH`] (a relative
+//! get pieces that shrink onto them. A piece still failing at depth `MAX_DEPTH` (a relative
 //! width below 2^-28), or one where the exact solve fails, is marked exact: loads there are solved
 //! directly, as are loads below the last octave (< 1e-12 W_hi) and above `W_hi`. The claimed
 //! bound, relative error of R_x and A below 1e-6 for every load, is measured densely by the
@@ -36,14 +36,14 @@ use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
 /// Octaves below `W_hi` that are tabulated.
-pub const OCTAVES: usize = 40;
+pub(crate) const OCTAVES: usize = 40;
 pub(super) const SUB_BITS: u32 = 4;
 /// Pieces per octave.
-pub const SUB: usize = 1 << SUB_BITS;
+pub(crate) const SUB: usize = 1 << SUB_BITS;
 /// A piece is accepted when its checks are within this relative error.
-pub const ACCEPT_REL: f64 = 2e-8;
+pub(crate) const ACCEPT_REL: f64 = 2e-8;
 /// Deepest split of a main piece.
-pub const MAX_DEPTH: u32 = 24;
+pub(crate) const MAX_DEPTH: u32 = 24;
 
 pub(super) const FRAC_BITS: u32 = 52 - SUB_BITS;
 
@@ -61,18 +61,24 @@ enum Piece {
 /// R_x and contact area at one load.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TireSample {
+    /// Rolling resistance, N.
     pub rolling_resistance_n: f64,
+    /// Contact area, m^2.
     pub contact_area_m2: f64,
 }
 
 /// Build statistics, reported by the sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TableStats {
+    /// Pieces of the table (load intervals, each a fitted polynomial or solved exactly).
     pub pieces: usize,
+    /// Pieces solved exactly at every load (no fit met the error bound there).
     pub exact_pieces: usize,
+    /// Deepest bisection of the load range.
     pub deepest_split: u32,
     /// Largest relative error seen at the accepted pieces' check points.
     pub max_check_rel_error: f64,
+    /// Direct tire solves spent building and checking the table.
     pub exact_solves: usize,
 }
 
@@ -100,6 +106,7 @@ pub struct TireTable {
     /// bounds.
     lane_coef: Box<[[f64; LANE_SLOTS]; 8]>,
     lane_kind: Box<[i64; LANE_SLOTS]>,
+    /// The table's build statistics.
     pub stats: TableStats,
 }
 
@@ -338,7 +345,7 @@ impl TireTable {
     /// piece, zero, or out of range), and the values there are meaningless. Returns whether
     /// every `ok[j]` is true (then no load needs [`Self::response`]).
     #[inline(always)]
-    pub fn lookup_main(
+    pub(crate) fn lookup_main(
         &self,
         isa: SupportedIsa,
         loads: &[f64],
@@ -423,6 +430,7 @@ impl TireTable {
         (lo, hi)
     }
 
+    /// The largest load the table covers, N.
     pub fn max_load_n(&self) -> f64 {
         self.w_hi_n
     }
@@ -444,7 +452,7 @@ impl TireTable {
 
     /// The tabulated response, or `None` where the load must be solved exactly.
     #[inline(always)]
-    pub fn lookup(&self, load_n: f64) -> Option<TireSample> {
+    pub(crate) fn lookup(&self, load_n: f64) -> Option<TireSample> {
         let (k, mut t) = self.main_slot(load_n);
         if k == OUTSIDE_SLOT {
             return (load_n == 0.0).then_some(TireSample {
@@ -473,7 +481,7 @@ impl TireTable {
     }
 
     /// Tabulated where possible, exact otherwise.
-    pub fn response(&self, load_n: f64) -> Result<TireSample, TerraError> {
+    pub(crate) fn response(&self, load_n: f64) -> Result<TireSample, TerraError> {
         match self.lookup(load_n) {
             Some(s) => Ok(s),
             None => self.exact(load_n),

@@ -8,14 +8,14 @@
 //! so the series is evaluated at the same loads for every sample: the Chebyshev basis at the
 //! loads is computed once ([`LoadBasis`]) and each sample's curve is a small matrix product.
 //!
-//! Acceptance: a series of [`NODE_COUNTS`] nodes (12, then 16) is accepted when its last two
-//! coefficients are below [`TAIL_REL`] (1e-7) of the largest value at the nodes, for R_x, the
+//! Acceptance: a series of `NODE_COUNTS` nodes (12, then 16) is accepted when its last two
+//! coefficients are below `TAIL_REL` (1e-7) of the largest value at the nodes, for R_x, the
 //! contact area and the sinkage; the coefficients of these curves fall by about 7x per degree
 //! (measured on the paper preset: 7.8e-8 at 12 nodes, 1.8e-9 at 14, 2.9e-11 at 16), so the
 //! truncation error is a fraction of that tail, an order below the 1e-6 bound. A kink (the kc divisor switching from width to length) or a jump (an
 //! `auto` mode change) inside the load range fails that test: the range is then cut into
-//! [`PIECES`] equal pieces in ln W, each tried the same way; a piece that still fails is
-//! halved, up to [`HALVINGS`] times, and only the loads of a smallest failing piece are solved
+//! `PIECES` equal pieces in ln W, each tried the same way; a piece that still fails is
+//! halved, up to `HALVINGS` times, and only the loads of a smallest failing piece are solved
 //! exactly. The claimed bound, relative error below 1e-6 at every load, is
 //! measured by the tests on random soils and dense loads.
 
@@ -23,17 +23,17 @@ use crate::physics::terra::{solve_tire, TerraError};
 use crate::physics::{ModelOptions, Soil, Tire};
 
 /// Node counts of the series tried on a segment, in order.
-pub const NODE_COUNTS: [usize; 2] = [12, 16];
+pub(crate) const NODE_COUNTS: [usize; 2] = [12, 16];
 /// A series is accepted when its last two coefficients are below this fraction of the largest
 /// value at its nodes.
-pub const TAIL_REL: f64 = 1e-7;
+pub(crate) const TAIL_REL: f64 = 1e-7;
 /// Where the whole range fails, it is cut into this many equal pieces in ln W, each tried
 /// again (a kink or a jump then costs exact solves only in its own piece).
-pub const PIECES: usize = 4;
+pub(crate) const PIECES: usize = 4;
 /// A piece that still fails is halved in ln W, each half tried again, down to this many
 /// levels of halving (pieces of 1/32 of the range); only the loads of a smallest piece that
 /// fails (or of a piece with no more loads than nodes) are solved exactly.
-pub const HALVINGS: usize = 3;
+pub(crate) const HALVINGS: usize = 3;
 
 /// The most nodes of a series ([`NODE_COUNTS`]).
 const MAX_NODES: usize = 16;
@@ -106,8 +106,11 @@ fn eval_rows<const N: usize>(
 /// One load's response (what the study needs of a tire).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Response {
+    /// Rolling resistance, N.
     pub rolling_resistance_n: f64,
+    /// Contact area, m^2.
     pub contact_area_m2: f64,
+    /// Sinkage, m.
     pub sinkage_m: f64,
 }
 
@@ -125,6 +128,7 @@ struct Segment {
 /// The Chebyshev bases at a fixed set of positive loads: the whole range and its pieces.
 #[derive(Debug, Clone)]
 pub struct LoadBasis {
+    /// The loads, N, all above 0.
     pub loads_n: Vec<f64>,
     whole: Segment,
     /// `pieces[l]`: the range cut into `PIECES << l` equal pieces in ln W (l = 0 to
@@ -291,7 +295,7 @@ impl LoadBasis {
 
     /// [`LoadBasis::responses`] into a slice of exactly `loads_n.len()` entries (a part of a
     /// larger array: no copy).
-    pub fn responses_into(
+    pub(crate) fn responses_into(
         &self,
         tire: &Tire,
         soil: &Soil,

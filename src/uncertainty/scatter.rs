@@ -21,15 +21,22 @@ use crate::physics::Soil;
 /// A scattered soil parameter, named as in `[soil]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Param {
+    /// Sinkage exponent n.
     N,
+    /// Cohesive modulus kc.
     Kc,
+    /// Frictional modulus kphi.
     Kphi,
+    /// Cohesion c.
     Cohesion,
+    /// Friction angle phi.
     FrictionAngle,
+    /// Bulk unit weight.
     UnitWeight,
 }
 
 impl Param {
+    /// The parameters in `[soil]` order.
     pub const ALL: [Param; 6] = [
         Param::N,
         Param::Kc,
@@ -40,7 +47,7 @@ impl Param {
     ];
 
     /// The `[soil]` field name (also the key under `[soil.uncertainty]`).
-    pub fn field_name(self) -> &'static str {
+    pub(crate) fn field_name(self) -> &'static str {
         match self {
             Param::N => "n",
             Param::Kc => "kc_kn_per_m_n1",
@@ -51,7 +58,7 @@ impl Param {
         }
     }
 
-    pub fn by_name(name: &str) -> Option<Param> {
+    pub(crate) fn by_name(name: &str) -> Option<Param> {
         Param::ALL.into_iter().find(|p| p.field_name() == name)
     }
 
@@ -83,17 +90,28 @@ impl Param {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distribution {
     /// Mean the soil's value, standard deviation `sd` (before truncation).
-    Normal { sd: f64 },
+    Normal {
+        /// Standard deviation, in the parameter's SI unit (> 0).
+        sd: f64,
+    },
     /// Median the soil's value, `sigma_log` the standard deviation of the log.
-    LogNormal { sigma_log: f64 },
+    LogNormal {
+        /// Standard deviation of the natural log (> 0).
+        sigma_log: f64,
+    },
     /// The soil's value plus or minus `half_width`.
-    Uniform { half_width: f64 },
+    Uniform {
+        /// Half-width, in the parameter's SI unit (> 0).
+        half_width: f64,
+    },
 }
 
 /// One parameter's scatter: its distribution and the hard range it is truncated to.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Marginal {
+    /// The parameter.
     pub param: Param,
+    /// Its distribution about the soil's value.
     pub distribution: Distribution,
     /// Hard range `[lo, hi]` of the parameter (SI).
     pub range: [f64; 2],
@@ -101,7 +119,7 @@ pub struct Marginal {
 
 /// What is wrong with a correlation matrix (the scenario names the field).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ScatterError {
+pub(crate) enum ScatterError {
     #[error("has {rows} rows for {params} parameters: give one row per name in `parameters`")]
     NotSquare { rows: usize, params: usize },
     #[error("row {row} has {len} entries for {params} parameters")]
@@ -133,32 +151,37 @@ pub enum ScatterError {
 /// order), the Cholesky factor of their correlation, the sample count and the seed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scatter {
+    /// One marginal per scattered parameter, in `Param::ALL` order.
     pub marginals: Vec<Marginal>,
     /// Lower-triangular Cholesky factor over `marginals` (identity without correlation).
     pub cholesky: Vec<Vec<f64>>,
+    /// Samples to draw.
     pub samples: u64,
+    /// The random seed.
     pub seed: u64,
 }
 
 /// One sample's draw: a uniform per marginal (after the copula), in `marginals` order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Draw {
+    /// The sample's index, from 0.
     pub sample: u64,
+    /// One uniform in (0, 1) per marginal.
     pub u: Vec<f64>,
 }
 
 /// Standard normal CDF.
-pub fn phi(x: f64) -> f64 {
+pub(crate) fn phi(x: f64) -> f64 {
     0.5 * puruspe::erfc(-x / std::f64::consts::SQRT_2)
 }
 
 /// Inverse standard normal CDF, for p in (0, 1).
-pub fn phi_inv(p: f64) -> f64 {
+pub(crate) fn phi_inv(p: f64) -> f64 {
     -std::f64::consts::SQRT_2 * puruspe::inverfc(2.0 * p)
 }
 
 /// The lower Cholesky factor of a symmetric matrix, validated as a correlation matrix.
-pub fn cholesky(m: &[Vec<f64>], params: usize) -> Result<Vec<Vec<f64>>, ScatterError> {
+pub(crate) fn cholesky(m: &[Vec<f64>], params: usize) -> Result<Vec<Vec<f64>>, ScatterError> {
     if m.len() != params {
         return Err(ScatterError::NotSquare {
             rows: m.len(),
@@ -221,7 +244,7 @@ pub fn cholesky(m: &[Vec<f64>], params: usize) -> Result<Vec<Vec<f64>>, ScatterE
 }
 
 /// The identity factor (no correlation).
-pub fn identity(params: usize) -> Vec<Vec<f64>> {
+pub(crate) fn identity(params: usize) -> Vec<Vec<f64>> {
     (0..params)
         .map(|i| {
             (0..params)
@@ -233,7 +256,7 @@ pub fn identity(params: usize) -> Vec<Vec<f64>> {
 
 impl Marginal {
     /// The truncated distribution's quantile at `u` in (0, 1), centred on `centre`.
-    pub fn quantile(&self, centre: f64, u: f64) -> f64 {
+    pub(crate) fn quantile(&self, centre: f64, u: f64) -> f64 {
         let [lo, hi] = self.range;
         let x = match self.distribution {
             Distribution::Normal { sd } => {
@@ -301,8 +324,9 @@ impl Scatter {
         self.apply(base, &self.draw(sample))
     }
 
+    #[cfg(test)]
     /// Does no marginal scatter (every width zero)?
-    pub fn is_degenerate(&self) -> bool {
+    pub(crate) fn is_degenerate(&self) -> bool {
         self.marginals.iter().all(|m| match m.distribution {
             Distribution::Normal { sd } => sd == 0.0,
             Distribution::LogNormal { sigma_log } => sigma_log == 0.0,

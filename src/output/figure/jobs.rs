@@ -28,9 +28,9 @@ use crate::scenario::Scenario;
 use crate::units::num::{trim_decimals, Precise};
 
 /// Largest reference CSV read (a table of points: kilobytes).
-pub const MAX_REFERENCE_BYTES: u64 = 16 << 20;
+pub(crate) const MAX_REFERENCE_BYTES: u64 = 16 << 20;
 /// Largest frames.csv read: [`range::MAX_POINTS`] rows of a few kB at most.
-pub const MAX_FRAMES_CSV_BYTES: u64 = 256 << 20;
+pub(crate) const MAX_FRAMES_CSV_BYTES: u64 = 256 << 20;
 
 /// Where a scenario's figures go unless the caller says: `out/<scenario name>/figures`.
 pub fn default_dir(scenario_name: &str) -> PathBuf {
@@ -62,7 +62,11 @@ impl<'a> Counter<'a> {
 
 /// Reads a small input file (a reference CSV, a frames.csv) through the crate's one capped
 /// reader ([`crate::input::read_capped`]); `what` names it in errors.
-pub fn read_input(path: &Path, max_bytes: u64, what: &'static str) -> Result<String, FigureError> {
+pub(crate) fn read_input(
+    path: &Path,
+    max_bytes: u64,
+    what: &'static str,
+) -> Result<String, FigureError> {
     use crate::input::ReadError;
     let input = |reason: String| FigureError::Input {
         what,
@@ -83,7 +87,7 @@ pub fn read_input(path: &Path, max_bytes: u64, what: &'static str) -> Result<Str
 }
 
 /// theta1 over its joint limits in 1-degree steps, refused (before any work) when the limits
-/// are so wide that it would take more than [`range::MAX_POINTS`] samples.
+/// are so wide that it would take more than `range::MAX_POINTS` samples.
 pub fn default_sweep(machine: &Machine) -> Result<Sweep, FigureError> {
     let [lo, hi] = machine.boom.limits.get(PoseVar::Theta1);
     // Limits are stored in radians; round so that -15 deg does not read -14.999999999999998.
@@ -126,9 +130,13 @@ pub fn default_sweep(machine: &Machine) -> Result<Sweep, FigureError> {
 /// How long each step of [`loads_figure`] took.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadsTiming {
+    /// Poses solved.
     pub poses: usize,
+    /// Time solving, ms.
     pub solve_ms: f64,
+    /// Time drawing, ms.
     pub draw_ms: f64,
+    /// Time writing, ms.
     pub write_ms: f64,
 }
 
@@ -201,11 +209,14 @@ pub enum Reference {
     File(PathBuf),
     /// The published rows (Patel, Vantsevich, Whitson, Table 4) for a paper preset, unless the
     /// overrides (`--set`) change what they depend on (tires, soil, model); else none.
-    Default { overrides: Vec<String> },
+    Default {
+        /// The `--set` overrides the scenario was loaded with.
+        overrides: Vec<String>,
+    },
 }
 
 /// The reference points `reference` gives for a scenario from `origin`, and their legend label.
-pub fn reference_points(
+pub(crate) fn reference_points(
     reference: &Reference,
     origin: &str,
 ) -> Result<(Vec<ReferenceRow>, String), FigureError> {
@@ -234,7 +245,7 @@ pub fn reference_points(
 }
 
 /// Whether any override touches what the published rows depend on (tires, soil, model).
-pub fn changes_tire_or_soil(sets: &[String]) -> bool {
+pub(crate) fn changes_tire_or_soil(sets: &[String]) -> bool {
     sets.iter().any(|s| {
         let key = s.trim_start();
         ["tires", "soil", "model"].iter().any(|p| {
@@ -245,7 +256,7 @@ pub fn changes_tire_or_soil(sets: &[String]) -> bool {
 }
 
 /// The paper presets are those whose published rows belong with them.
-pub fn is_paper_preset(origin: &str) -> bool {
+pub(crate) fn is_paper_preset(origin: &str) -> bool {
     origin
         .strip_prefix("preset:")
         .is_some_and(|name| name.starts_with("paper"))

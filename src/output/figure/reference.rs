@@ -1,6 +1,6 @@
 //! Published reference points for the tire figures, read from a small CSV.
 //!
-//! The format is that of `assets/reference/table4.csv` (embedded as [`TABLE4_CSV`]): `#`
+//! The format is that of `assets/reference/table4.csv` (embedded as `TABLE4_CSV`): `#`
 //! comment lines, a header naming the columns with their units, then one row per point. `tire`
 //! (`front` or `rear`) and `load_kn` (or `normal_load_kn`) are required; the other columns are
 //! optional (`coefficient` may also be spelled `rolling_resistance_coefficient`; columns not
@@ -12,28 +12,38 @@ use super::FigureError;
 use crate::output::columns::ReadTable;
 
 /// The reference study's Table 4, all ten rows as printed.
-pub const TABLE4_CSV: &str = include_str!("../../../assets/reference/table4.csv");
+pub(crate) const TABLE4_CSV: &str = include_str!("../../../assets/reference/table4.csv");
 
-/// Where [`TABLE4_CSV`] comes from, as the figures name it.
+/// Where `TABLE4_CSV` comes from, as the figures name it.
 pub const TABLE4_SOURCE: &str = "Patel, Vantsevich, Whitson, Table 4";
 
 /// Which tire of the figure a reference row belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TireSide {
+    /// The front tire.
     Front,
+    /// The rear tire.
     Rear,
 }
 
 /// One reference point, SI.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferenceRow {
+    /// Front or rear.
     pub tire: TireSide,
+    /// Load, N.
     pub load_n: f64,
+    /// Contact length, m; `None` where the table gives none.
     pub contact_length_m: Option<f64>,
+    /// Contact width, m; `None` where the table gives none.
     pub contact_width_m: Option<f64>,
+    /// Deflection, m; `None` where the table gives none.
     pub deflection_m: Option<f64>,
+    /// Sinkage, m; `None` where the table gives none.
     pub sinkage_m: Option<f64>,
+    /// Rolling resistance, N; `None` where the table gives none.
     pub rolling_resistance_n: Option<f64>,
+    /// Rolling resistance coefficient; `None` where the table gives none.
     pub coefficient: Option<f64>,
 }
 
@@ -112,7 +122,7 @@ pub fn parse(origin: &str, text: &str) -> Result<Vec<ReferenceRow>, FigureError>
     Ok(rows)
 }
 
-/// The built-in published rows: the reference study's Table 4 ([`TABLE4_CSV`]).
+/// The built-in published rows: the reference study's Table 4 (`TABLE4_CSV`).
 pub fn published_rows() -> Result<Vec<ReferenceRow>, FigureError> {
     parse("built-in table4.csv", TABLE4_CSV)
 }
