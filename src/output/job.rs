@@ -47,7 +47,7 @@ use crate::scene::terrain::TerrainScene;
 use crate::scene::{event_banner, Banner, SceneBuilder, SceneSettings};
 
 /// How long the banner of a hazard event stays up (s of video).
-pub const BANNER_S: f64 = 2.0;
+pub(crate) const BANNER_S: f64 = 2.0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
@@ -208,7 +208,7 @@ fn thumbnail(img: &RgbaImage) -> RgbImage {
 
 /// `events.json`: the events of the frame range, in order.
 #[derive(Debug, Clone, Serialize)]
-pub struct EventsFile {
+pub(crate) struct EventsFile {
     pub frames_first: usize,
     pub frames_end: usize,
     pub fps: f64,
@@ -269,7 +269,7 @@ pub const DEFAULT_MAX_FRAMES: usize = 1_000_000;
 
 /// Number of frames of an animation, in f64 (so that it cannot wrap): `floor(d * fps) + 1`;
 /// NaN stays NaN (and is refused), a negative duration is one frame.
-pub fn frame_count_f64(duration_s: f64, fps: f64) -> f64 {
+pub(crate) fn frame_count_f64(duration_s: f64, fps: f64) -> f64 {
     let d = if duration_s < 0.0 { 0.0 } else { duration_s };
     (d * fps + 1e-9).floor() + 1.0
 }

@@ -5,7 +5,7 @@
 use super::RenderError;
 
 /// Environment variable that forces the CPU (software) adapter when set to `1`/`true`.
-pub const FORCE_CPU_ENV: &str = "BOOMSIM_FORCE_CPU";
+pub(crate) const FORCE_CPU_ENV: &str = "BOOMSIM_FORCE_CPU";
 
 /// Which adapter to prefer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -37,7 +37,7 @@ impl std::fmt::Display for AdapterSummary {
     }
 }
 
-pub struct Gpu {
+pub(crate) struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub summary: AdapterSummary,
@@ -70,7 +70,7 @@ fn backend_rank(b: wgpu::Backend) -> u32 {
 }
 
 /// Opens a device on the best adapter for `choice`.
-pub fn open(choice: AdapterChoice) -> Result<Gpu, RenderError> {
+pub(crate) fn open(choice: AdapterChoice) -> Result<Gpu, RenderError> {
     let cpu_first = choice == AdapterChoice::Cpu || force_cpu_from_env();
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     if std::env::var("WGPU_BACKEND").is_err() {
@@ -114,8 +114,8 @@ pub fn open(choice: AdapterChoice) -> Result<Gpu, RenderError> {
     })
 }
 
-pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 fn texture(
     device: &wgpu::Device,
@@ -144,10 +144,9 @@ fn texture(
 
 /// The offscreen targets of one frame size and sample count, and two readback buffers (one
 /// frame can be read back while the next is drawn).
-pub struct Targets {
+pub(crate) struct Targets {
     pub width: u32,
     pub height: u32,
-    pub msaa: u32,
     /// Multisampled colour (MSAA 4) or `None` (MSAA 1: draw straight into `resolve`).
     pub color_ms: Option<wgpu::TextureView>,
     pub resolve: wgpu::Texture,
@@ -158,7 +157,7 @@ pub struct Targets {
     padded_row_bytes: u32,
 }
 
-pub const SHADOW_SIZE_PX: u32 = 1024;
+pub(crate) const SHADOW_SIZE_PX: u32 = 1024;
 
 impl Targets {
     pub fn new(device: &wgpu::Device, width: u32, height: u32, msaa: u32) -> Self {
@@ -218,7 +217,6 @@ impl Targets {
         Self {
             width,
             height,
-            msaa,
             color_ms,
             resolve,
             resolve_view,
@@ -230,7 +228,10 @@ impl Targets {
     }
 
     /// Where the colour pass draws and where it resolves to.
-    pub fn color_attachment(&self, clear: wgpu::Color) -> wgpu::RenderPassColorAttachment<'_> {
+    pub(crate) fn color_attachment(
+        &self,
+        clear: wgpu::Color,
+    ) -> wgpu::RenderPassColorAttachment<'_> {
         let (view, resolve_target) = match &self.color_ms {
             Some(ms) => (ms, Some(&self.resolve_view)),
             None => (&self.resolve_view, None),
@@ -247,7 +248,7 @@ impl Targets {
     }
 
     /// Records the copy of the resolved frame into readback buffer `slot` (0 or 1).
-    pub fn encode_readback(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
+    pub(crate) fn encode_readback(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.resolve,
@@ -309,7 +310,11 @@ impl Targets {
     }
 }
 
-pub fn create_shader(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderModule {
+pub(crate) fn create_shader(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+) -> wgpu::ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),

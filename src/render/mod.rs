@@ -15,7 +15,7 @@ pub mod gpu;
 pub mod pipeline;
 pub mod text;
 
-pub use gpu::{AdapterChoice, AdapterSummary, FORCE_CPU_ENV};
+pub use gpu::{AdapterChoice, AdapterSummary};
 
 use image::RgbaImage;
 
@@ -137,7 +137,7 @@ impl Renderer {
     }
 
     /// Draws an overlay seen by `camera` onto a frame (for frames collected later).
-    pub fn draw_overlay_parts(
+    pub(crate) fn draw_overlay_parts(
         &self,
         img: &mut RgbaImage,
         overlay: &crate::scene::Overlay,

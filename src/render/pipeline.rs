@@ -42,7 +42,7 @@ struct Globals {
 /// Opacity of overlays seen through solids.
 const XRAY_ALPHA: f32 = 0.35;
 
-pub struct Pipelines {
+pub(crate) struct Pipelines {
     shadow: wgpu::RenderPipeline,
     sky: wgpu::RenderPipeline,
     main: wgpu::RenderPipeline,
@@ -69,7 +69,7 @@ struct StaticBuffers {
 
 /// A static mesh not drawn for this many frames is dropped from the GPU (memory stays flat
 /// however long the route; one seen again is uploaded again).
-pub const STATIC_EVICT_FRAMES: u64 = 120;
+pub(crate) const STATIC_EVICT_FRAMES: u64 = 120;
 
 fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     const ATTRS: [wgpu::VertexAttribute; 3] =
@@ -285,11 +285,6 @@ impl Pipelines {
         }
     }
 
-    /// Static meshes cached on the GPU now.
-    pub fn static_count(&self) -> usize {
-        self.statics.len()
-    }
-
     /// Uploads the scene's static meshes not on the GPU yet, marks them drawn at this frame
     /// and drops those not drawn for [`STATIC_EVICT_FRAMES`].
     fn upload_statics(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) {
@@ -329,7 +324,7 @@ impl Pipelines {
     }
 
     /// The bind group of the colour passes for `targets` (it samples their shadow map).
-    pub fn main_bind(&self, device: &wgpu::Device, targets: &Targets) -> wgpu::BindGroup {
+    pub(crate) fn main_bind(&self, device: &wgpu::Device, targets: &Targets) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("main"),
             layout: &self.main_layout,

@@ -35,7 +35,7 @@ impl Fonts {
     }
 
     /// DejaVu Sans Bold.
-    pub fn bold(&self) -> &FontRef<'static> {
+    pub(crate) fn bold(&self) -> &FontRef<'static> {
         &self.bold
     }
 }
@@ -60,7 +60,7 @@ fn fill_rect(img: &mut RgbaImage, x0: i32, y0: i32, w: i32, h: i32, rgb: [u8; 3]
 }
 
 /// Width of `text` in pixels at `size_px`.
-pub fn text_width(font: &FontRef<'_>, size_px: f32, text: &str) -> f32 {
+pub(crate) fn text_width(font: &FontRef<'_>, size_px: f32, text: &str) -> f32 {
     let f = font.as_scaled(PxScale::from(size_px));
     let mut w = 0.0;
     let mut last = None;
@@ -77,7 +77,7 @@ pub fn text_width(font: &FontRef<'_>, size_px: f32, text: &str) -> f32 {
 
 /// Draws `text` with its top-left corner at `(x, y)`; `\t` jumps to the next tab stop.
 #[allow(clippy::too_many_arguments)]
-pub fn draw_text(
+pub(crate) fn draw_text(
     img: &mut RgbaImage,
     font: &FontRef<'_>,
     size_px: f32,
@@ -140,7 +140,7 @@ fn draw_text_halo(
 }
 
 /// Frames shorter than this get no text (it would cover the picture): the colour bar only.
-pub const SMALL_FRAME_PX: u32 = 240;
+pub(crate) const SMALL_FRAME_PX: u32 = 240;
 
 fn draw_bar_only(img: &mut RgbaImage, bar: &ColorBar) {
     let (w, h) = (img.width() as i32, img.height() as i32);
@@ -187,7 +187,7 @@ pub struct LabelLayout {
 }
 
 /// How far (in label heights, and in half label widths sideways) a label may be pushed.
-pub const LABEL_SEARCH_STEPS: i32 = 8;
+pub(crate) const LABEL_SEARCH_STEPS: i32 = 8;
 
 fn overlap_area(a: &PxRect, b: &PxRect) -> f32 {
     let w = (a[0] + a[2]).min(b[0] + b[2]) - a[0].max(b[0]);
@@ -200,7 +200,7 @@ fn overlap_area(a: &PxRect, b: &PxRect) -> f32 {
 /// anchor) takes the first free place among its preferred one (centred just above the anchor)
 /// and places pushed up, down and sideways by whole label heights and half widths, nearest
 /// first, up to [`LABEL_SEARCH_STEPS`]; one that finds none is hidden ([`LabelLayout::hidden`]).
-pub fn layout_labels(
+pub(crate) fn layout_labels(
     items: &[((f32, f32), f32, f32)],
     w: f32,
     h: f32,
@@ -283,7 +283,7 @@ pub struct LegendLayout {
 /// The legend's box and bar in `corner` of a `w` x `h` frame: a slim bar (0.55 of the font
 /// size wide, 0.22 of the frame high) with ticks and labels to its right, the title (the
 /// quantity and its unit) above, in a box padded by half a font size.
-pub fn legend_in_corner(
+pub(crate) fn legend_in_corner(
     fonts: &Fonts,
     bar: &ColorBar,
     w: f32,
@@ -328,7 +328,7 @@ pub fn legend_in_corner(
 /// The legend's corner: the first of bottom right, top right, bottom left, top left whose box
 /// covers none of `obstacles` (the panel, banner, captions, labels and the truck's projected
 /// bounds), else the one that covers the least of them.
-pub fn place_legend(
+pub(crate) fn place_legend(
     fonts: &Fonts,
     bar: &ColorBar,
     w: f32,
@@ -594,11 +594,11 @@ fn tick(v: f64) -> String {
 }
 
 /// The legend's box is this opaque (the same dark as the panel and captions).
-pub const LEGEND_BOX_ALPHA: f32 = 0.6;
+pub(crate) const LEGEND_BOX_ALPHA: f32 = 0.6;
 
 /// Draws the colour legend at `l`: the translucent box, the title, the bar (the map sampled
 /// bottom to top) and five ticks with their values.
-pub fn draw_legend(img: &mut RgbaImage, fonts: &Fonts, bar: &ColorBar, l: &LegendLayout) {
+pub(crate) fn draw_legend(img: &mut RgbaImage, fonts: &Fonts, bar: &ColorBar, l: &LegendLayout) {
     let [x, y, bw, bh] = l.rect;
     let size = l.font_px;
     fill_rect(
@@ -657,7 +657,7 @@ pub fn draw_legend(img: &mut RgbaImage, fonts: &Fonts, bar: &ColorBar, l: &Legen
 /// sRGB of a caption's strip (drawn at [`CAPTION_STRIP_ALPHA`]) and of its text.
 pub const CAPTION_STRIP_SRGB: [u8; 3] = [18, 20, 24];
 pub const CAPTION_STRIP_ALPHA: f32 = 0.72;
-pub const CAPTION_TEXT_SRGB: [u8; 3] = [255, 255, 255];
+pub(crate) const CAPTION_TEXT_SRGB: [u8; 3] = [255, 255, 255];
 
 /// A caption's strip on a `w` x `h` frame: `(x, y, width, height)` in pixels, and the font
 /// size its text is drawn at. Lower thirds stack upwards from the bottom edge by row, the top

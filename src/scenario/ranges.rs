@@ -13,7 +13,7 @@
 
 /// One row of the table.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FieldRange {
+pub(crate) struct FieldRange {
     /// Field path pattern, e.g. `tires.*.diameter_m`, `truck.parts[].min_m[]`.
     pub field: &'static str,
     /// Hard range, inclusive: outside it the scenario is refused.
@@ -47,35 +47,35 @@ const fn r(
 
 /// Half the side of the cube, centred on the truck origin, that every part, link, wheel and
 /// the turntable must lie in (m).
-pub const ENVELOPE_M: f64 = 30.0;
+pub(crate) const ENVELOPE_M: f64 = 30.0;
 const ENV: (f64, f64) = (-ENVELOPE_M, ENVELOPE_M);
 
 /// Largest scenario file read (bytes): far above any real scenario (the presets are about 6
 /// KiB), far below what would strain memory.
-pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
+pub(crate) const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
 /// Largest terrain or label grid file read (bytes): a 4096 x 4096 ESRI ASCII grid at 8
 /// characters a value is 134 MB.
-pub const MAX_GRID_FILE_BYTES: u64 = 256 * 1024 * 1024;
+pub(crate) const MAX_GRID_FILE_BYTES: u64 = 256 * 1024 * 1024;
 
 /// Most nodes (or cells) along one side of a grid read from a file.
-pub const MAX_GRID_SIDE: usize = 8192;
+pub(crate) const MAX_GRID_SIDE: usize = 8192;
 
 /// Most nodes (or cells) of a grid read from a file: 4096 x 4096, 128 MiB of heights.
-pub const MAX_GRID_NODES: usize = 4096 * 4096;
+pub(crate) const MAX_GRID_NODES: usize = 4096 * 4096;
 
 /// Range of world coordinates (m): projected eastings and northings (UTM) stay below 1e7 m.
 const WORLD: (f64, f64) = (-1e7, 1e7);
 
 /// Longest quoted excerpt of the input in an error message (characters).
-pub const MAX_EXCERPT_CHARS: usize = 200;
+pub(crate) const MAX_EXCERPT_CHARS: usize = 200;
 
 /// Longest line of a message of our own, which quotes a field path and a reason (characters).
-pub const MAX_MESSAGE_LINE_CHARS: usize = 1000;
+pub(crate) const MAX_MESSAGE_LINE_CHARS: usize = 1000;
 
 /// Every range. Keep the rows in file order; `docs/scenario.md` prints them as they are.
 #[rustfmt::skip]
-pub const RANGES: &[FieldRange] = &[
+pub(crate) const RANGES: &[FieldRange] = &[
     // --- truck
     r("truck.ground_clearance_m", (0.02, 2.0), (0.1, 0.8), "m",
       "a sports car's 2 cm to a mining truck's 2 m; road trucks 0.15-0.4 m"),
@@ -318,7 +318,7 @@ pub const RANGES: &[FieldRange] = &[
 ];
 
 /// The row for a concrete field path (`truck.parts[2].mass_kg`), if any.
-pub fn lookup(path: &str) -> Option<&'static FieldRange> {
+pub(crate) fn lookup(path: &str) -> Option<&'static FieldRange> {
     RANGES.iter().find(|r| matches(r.field, path))
 }
 
@@ -364,7 +364,7 @@ fn matches(pattern: &str, path: &str) -> bool {
 
 /// What is wrong with `x` for this row: `Err` outside the hard range (or not finite),
 /// `Ok(Some(warning))` outside the usual range, `Ok(None)` when usual.
-pub fn judge(row: &FieldRange, x: f64) -> Result<Option<String>, String> {
+pub(crate) fn judge(row: &FieldRange, x: f64) -> Result<Option<String>, String> {
     if !x.is_finite() {
         return Err(format!("must be a finite number (got {})", num(x)));
     }
@@ -402,13 +402,13 @@ pub fn num(x: f64) -> String {
 
 /// Text from the input (a line quoted by the parser, a `--set` argument, a name) as [`tame_to`]
 /// with [`MAX_EXCERPT_CHARS`].
-pub fn tame(message: &str) -> String {
+pub(crate) fn tame(message: &str) -> String {
     tame_to(message, MAX_EXCERPT_CHARS)
 }
 
 /// A message with every run of more than 24 digits (a float printed in full, e.g. by serde)
 /// rewritten by [`num`], and every line cut to `max_chars` characters.
-pub fn tame_to(message: &str, max_chars: usize) -> String {
+pub(crate) fn tame_to(message: &str, max_chars: usize) -> String {
     let mut lines = Vec::new();
     for line in message.lines() {
         let (mut short, used) = shorten_numbers(line, max_chars);

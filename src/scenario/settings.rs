@@ -41,7 +41,7 @@ pub enum CameraFrame {
 }
 
 /// Most keyframes of a camera path.
-pub const MAX_CAMERA_KEYS: usize = 32;
+pub(crate) const MAX_CAMERA_KEYS: usize = 32;
 
 /// A validated camera-path keyframe (`[[render.camera.path]]`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -63,7 +63,7 @@ pub struct CameraKey {
 /// A validated camera path: keyframes at strictly increasing times (none: no path). Held
 /// inline so that the settings stay plain copyable values.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CameraPath {
+pub(crate) struct CameraPath {
     keys: [CameraKey; MAX_CAMERA_KEYS],
     len: usize,
 }
@@ -108,7 +108,7 @@ pub enum PanelMode {
 }
 
 impl PanelMode {
-    pub fn is_default(&self) -> bool {
+    pub(crate) fn is_default(&self) -> bool {
         *self == Self::default()
     }
 }

@@ -68,7 +68,7 @@ pub const BANNER_ROLLOVER_SRGB: [u8; 3] = [205, 18, 18];
 pub const BANNER_HAZARD_SRGB: [u8; 3] = [250, 165, 0];
 /// The banner of hazard events that are all hypothetical (after a rollover: what the static
 /// model says had the truck not tipped), grey so that it does not read as a real alarm.
-pub const BANNER_HYPOTHETICAL_SRGB: [u8; 3] = [110, 110, 110];
+pub(crate) const BANNER_HYPOTHETICAL_SRGB: [u8; 3] = [110, 110, 110];
 /// The tipping ghost: a blue unlike anything else in the picture.
 const GHOST_SRGB: [u8; 3] = [40, 95, 235];
 const GHOST_TEXT_SRGB: [u8; 3] = [150, 190, 255];
@@ -115,12 +115,12 @@ struct RouteScene {
 const MAX_SWEEP_M: f64 = 3.0;
 
 /// How fast the chase camera follows (s): exponential smoothing of its target and heading.
-pub const CHASE_TAU_S: f64 = 0.8;
+pub(crate) const CHASE_TAU_S: f64 = 0.8;
 
 /// Where a route step puts the scene's ground frame (the truck frame before the body's drop):
 /// `translate(position) * rot_z(heading) * attitude(pitch, roll)`, the attitude as the physics
 /// has it ([`world_from_ground`]).
-pub fn world_from_step(step: &DriveStep<'_>) -> Affine3A {
+pub(crate) fn world_from_step(step: &DriveStep<'_>) -> Affine3A {
     let rot = DMat3::from_rotation_z(step.heading_rad) * world_from_ground(&step.result.ground);
     Affine3A::from_mat3_translation(rot.as_mat3(), step.position_in_world.as_vec3())
 }
@@ -151,7 +151,7 @@ fn affine(d: &DAffine3) -> Affine3A {
 /// The warning strip for the hazard events among `events` (those of one frame): their messages,
 /// red if one is a rollover, amber otherwise, grey when all are hypothetical (after a rollover;
 /// their messages say so); `None` when none is a hazard.
-pub fn event_banner(events: &[Event]) -> Option<Banner> {
+pub(crate) fn event_banner(events: &[Event]) -> Option<Banner> {
     let hazards: Vec<&Event> = events.iter().filter(|e| e.kind.is_hazard()).collect();
     if hazards.is_empty() {
         return None;
@@ -505,7 +505,7 @@ impl SceneBuilder {
 
     /// Draws the parts and links (by index) with these shapes where `Some`, instead of the
     /// shape their names choose: `Scenario::video.part_looks` / `link_looks` (the `look` keys).
-    pub fn with_looks(
+    pub(crate) fn with_looks(
         mut self,
         parts: Vec<Option<PartLook>>,
         links: Vec<Option<PartLook>>,
@@ -517,7 +517,7 @@ impl SceneBuilder {
     /// Draws these meshes (in the part's or link's frame, by index; `None`: its box) instead
     /// of the boxes: `Scenario::video.part_meshes` / `link_meshes`. The framing and the
     /// tipping ghost keep the boxes.
-    pub fn with_user_meshes(
+    pub(crate) fn with_user_meshes(
         mut self,
         parts: Vec<Option<std::sync::Arc<Mesh>>>,
         links: Vec<Option<std::sync::Arc<Mesh>>>,

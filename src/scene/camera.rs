@@ -24,7 +24,7 @@ use crate::scenario::settings::{CameraFrame, CameraPreset, CameraSettings};
 
 /// The part of the half-frame kept free around the machine by [`fit`] (0.04: the machine's
 /// extreme points project at most 96 % of the way from the centre to an edge).
-pub const FIT_MARGIN: f32 = 0.04;
+pub(crate) const FIT_MARGIN: f32 = 0.04;
 
 /// The margin of a camera path's keyframes ([`orbit_distance`]): wider, so that the moves
 /// between keys, interpolated rather than fitted, keep the machine inside the frame too.
@@ -34,7 +34,7 @@ pub const PATH_FIT_MARGIN: f32 = 0.1;
 const MIN_DISTANCE_M: f32 = 1.0;
 
 /// How many frames of an animation the auto-framing samples at most ([`sample_frames`]).
-pub const FRAMING_SAMPLES: usize = 48;
+pub(crate) const FRAMING_SAMPLES: usize = 48;
 
 /// A perspective camera in the world frame (z up).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,7 +48,7 @@ pub struct Camera {
 }
 
 impl Camera {
-    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+    pub(crate) fn view_proj(&self, aspect: f32) -> Mat4 {
         let view = glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up);
         let proj = glam::camera::rh::proj::directx::perspective(
             self.fov_y_rad,
@@ -133,7 +133,7 @@ pub fn fit(points: &[Vec3], to_eye: Vec3, up: Vec3, fov_y_rad: f32, aspect: f32)
 }
 
 /// [`fit`] keeping `margin` of the half-frame free instead of [`FIT_MARGIN`].
-pub fn fit_with_margin(
+pub(crate) fn fit_with_margin(
     points: &[Vec3],
     to_eye: Vec3,
     up: Vec3,
@@ -226,7 +226,7 @@ struct KeyView {
 
 /// The camera of a whole (non-route) render: its auto-framing done once, a view per frame.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CameraRig {
+pub(crate) struct CameraRig {
     frame: CameraFrame,
     /// World from the ground frame (the slope).
     world_from_ground: Mat3,
@@ -388,7 +388,7 @@ impl CameraRig {
 /// The monotone cubic Hermite interpolant (Fritsch-Butland slopes: no overshoot, C1) of the
 /// points `(ts[k], ys[k])`, `ts` strictly increasing, with zero slope at the first and the last
 /// point, held outside them: C1 across the whole time line.
-pub fn monotone_cubic(ts: &[f64], ys: &[f64], t: f64) -> f64 {
+pub(crate) fn monotone_cubic(ts: &[f64], ys: &[f64], t: f64) -> f64 {
     let n = ts.len().min(ys.len());
     if n == 0 {
         return 0.0;

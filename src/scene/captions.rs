@@ -15,7 +15,7 @@ use crate::events::{Event, EventKind};
 use crate::scenario::video::{Caption, CaptionPosition};
 
 /// How long an event caption stays up (s).
-pub const EVENT_CAPTION_S: f64 = 3.0;
+pub(crate) const EVENT_CAPTION_S: f64 = 3.0;
 
 /// Most caption rows stacked at one position.
 pub const MAX_ROWS: usize = 3;
@@ -43,7 +43,7 @@ pub struct TimedCaption {
 
 impl TimedCaption {
     /// Shown at `t_s` (from the start, up to but not including the end).
-    pub fn shown_at(&self, t_s: f64) -> bool {
+    pub(crate) fn shown_at(&self, t_s: f64) -> bool {
         self.start_s <= t_s && t_s < self.end_s
     }
 
@@ -77,7 +77,7 @@ fn wheel_words(w: Option<&str>) -> String {
 
 /// The caption of one event, or `None` for events not captioned: hypothetical ones (what
 /// the static model says after a rollover is not what happens to a truck on its side).
-pub fn event_text(e: &Event) -> Option<String> {
+pub(crate) fn event_text(e: &Event) -> Option<String> {
     if e.hypothetical {
         return None;
     }

@@ -41,7 +41,7 @@ fn stops(map: Colormap) -> &'static [u32; 11] {
 }
 
 /// The map's sRGB colour at `t` in 0..1 (clamped; NaN reads as 0).
-pub fn srgb(map: Colormap, t: f64) -> [u8; 3] {
+pub(crate) fn srgb(map: Colormap, t: f64) -> [u8; 3] {
     let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
     let s = stops(map);
     let x = t * (s.len() - 1) as f64;
@@ -55,7 +55,7 @@ pub fn srgb(map: Colormap, t: f64) -> [u8; 3] {
 }
 
 /// sRGB byte to linear, for vertex colours (the render target does the inverse).
-pub fn srgb_to_linear(c: [u8; 3]) -> [f32; 3] {
+pub(crate) fn srgb_to_linear(c: [u8; 3]) -> [f32; 3] {
     c.map(|v| {
         let v = v as f32 / 255.0;
         if v <= 0.04045 {
@@ -98,7 +98,7 @@ pub fn quantity(color_by: ColorBy) -> (&'static str, &'static str, f64) {
 }
 
 /// The wheel's value of `color_by`, in SI.
-pub fn wheel_value(color_by: ColorBy, wheel: &WheelResult) -> f64 {
+pub(crate) fn wheel_value(color_by: ColorBy, wheel: &WheelResult) -> f64 {
     let t = &wheel.tire;
     match color_by {
         ColorBy::RollingResistanceN => t.rolling_resistance_n,
@@ -140,7 +140,7 @@ impl ColorScale {
         ((value_si - self.min_si) / (self.max_si - self.min_si)).clamp(0.0, 1.0)
     }
 
-    pub fn srgb(&self, value_si: f64) -> [u8; 3] {
+    pub(crate) fn srgb(&self, value_si: f64) -> [u8; 3] {
         srgb(self.map, self.position(value_si))
     }
 

@@ -22,7 +22,7 @@ use glam::{Mat4, Vec3};
 use super::mesh::{Layer, Material, Mesh};
 
 /// Largest glTF file, and largest external buffer, read (bytes): 64 MiB.
-pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+pub(crate) const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
 
 /// Most triangles one user mesh may have: a detailed truck model is some 10^5.
 pub const MAX_TRIANGLES: usize = 500_000;
@@ -431,7 +431,7 @@ impl Walk<'_> {
 
 /// Appends `src` to `dst`, placed by `world_from_local` (normals turned with it; a mirroring
 /// transform flips the winding so that faces stay outward).
-pub fn append_placed(dst: &mut Mesh, src: &Mesh, world_from_local: glam::Affine3A) {
+pub(crate) fn append_placed(dst: &mut Mesh, src: &Mesh, world_from_local: glam::Affine3A) {
     let m = Mat4::from(world_from_local);
     let normal_m = m.inverse().transpose();
     let mirrored = m.determinant() < 0.0;

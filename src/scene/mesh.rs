@@ -6,7 +6,7 @@ use glam::{Affine3A, Vec2, Vec3};
 
 /// How a vertex is shaded (stored in the colour's alpha, read by `shaders/scene.wgsl`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Material {
+pub(crate) enum Material {
     /// Sun, sky and shadow.
     Lit,
     /// Flat colour, for overlays that must read the same everywhere.
@@ -55,7 +55,7 @@ pub enum Layer {
 
 /// A tire's drawn shape ([`Mesh::add_shaped_tire`]): one tire of a position (a dual pair is two).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShapedTire {
+pub(crate) struct ShapedTire {
     /// Outer radius (m).
     pub radius_m: f32,
     /// Section width of this one tire (m).
@@ -103,7 +103,13 @@ impl Mesh {
         self.vertices.len() as u32
     }
 
-    pub fn push_vertex(&mut self, p: Vec3, n: Vec3, rgb: [f32; 3], material: Material) -> u32 {
+    pub(crate) fn push_vertex(
+        &mut self,
+        p: Vec3,
+        n: Vec3,
+        rgb: [f32; 3],
+        material: Material,
+    ) -> u32 {
         let i = self.base();
         self.vertices.push(Vertex {
             position: p.to_array(),
@@ -114,7 +120,7 @@ impl Mesh {
     }
 
     /// A flat quad `a b c d` (counter-clockwise seen from the side `n` points to).
-    pub fn quad(&mut self, corners: [Vec3; 4], n: Vec3, rgb: [f32; 3], material: Material) {
+    pub(crate) fn quad(&mut self, corners: [Vec3; 4], n: Vec3, rgb: [f32; 3], material: Material) {
         let i = self.base();
         for c in corners {
             self.push_vertex(c, n, rgb, material);
@@ -124,7 +130,7 @@ impl Mesh {
     }
 
     /// An axis-aligned box in a local frame, placed by `world_from_local`.
-    pub fn add_box(
+    pub(crate) fn add_box(
         &mut self,
         world_from_local: Affine3A,
         min: Vec3,
@@ -162,7 +168,7 @@ impl Mesh {
 
     /// A cylinder filling the box `min..max` of a local frame, axis along local z (the
     /// convention of [`crate::physics::ShapeKind::Cylinder`]); elliptical if the box is.
-    pub fn add_cylinder_in_box(
+    pub(crate) fn add_cylinder_in_box(
         &mut self,
         world_from_local: Affine3A,
         min: Vec3,
@@ -265,7 +271,7 @@ impl Mesh {
     /// angle about the axle (positive: the top moves towards +x, rolling forward), so that the
     /// wheel is seen to roll.
     #[allow(clippy::too_many_arguments)]
-    pub fn add_tire_turned(
+    pub(crate) fn add_tire_turned(
         &mut self,
         centre: Vec3,
         radius_m: f32,
@@ -345,7 +351,7 @@ impl Mesh {
     /// (`tread_rgb`) and grooves (`groove_rgb`), turned by `turned_rad` (the top towards +x),
     /// flattened at the bottom to `radius_m - deflection_m` as [`Mesh::add_tire`]; on each side
     /// a rim with a hub, lug nuts and hand holes, turning with it.
-    pub fn add_shaped_tire(&mut self, centre: Vec3, t: &ShapedTire) {
+    pub(crate) fn add_shaped_tire(&mut self, centre: Vec3, t: &ShapedTire) {
         let tau = std::f32::consts::TAU;
         let (r, w) = (t.radius_m, t.width_m);
         let rim_r = t.rim_radius_m.clamp(0.3 * r, 0.92 * r);
@@ -498,7 +504,7 @@ impl Mesh {
     }
 
     /// A straight bar of square section `thickness_m` from `a` to `b`.
-    pub fn add_bar(
+    pub(crate) fn add_bar(
         &mut self,
         a: Vec3,
         b: Vec3,
@@ -527,7 +533,7 @@ impl Mesh {
     }
 
     /// An arrow from `tail` to `head` with a pyramid tip.
-    pub fn add_arrow(&mut self, tail: Vec3, head: Vec3, thickness_m: f32, rgb: [f32; 3]) {
+    pub(crate) fn add_arrow(&mut self, tail: Vec3, head: Vec3, thickness_m: f32, rgb: [f32; 3]) {
         let d = head - tail;
         let len = d.length();
         if len < 1e-4 {
@@ -553,7 +559,13 @@ impl Mesh {
     }
 
     /// An octahedron: a cheap marker that reads from every side.
-    pub fn add_marker(&mut self, at: Vec3, radius_m: f32, rgb: [f32; 3], material: Material) {
+    pub(crate) fn add_marker(
+        &mut self,
+        at: Vec3,
+        radius_m: f32,
+        rgb: [f32; 3],
+        material: Material,
+    ) {
         let axes = [Vec3::X, Vec3::Y, Vec3::NEG_X, Vec3::NEG_Y];
         for pole in [Vec3::Z, Vec3::NEG_Z] {
             for k in 0..4 {
@@ -569,7 +581,7 @@ impl Mesh {
     }
 
     /// A flat ribbon on the plane `z` along the polyline `points` (closed if `closed`).
-    pub fn add_ribbon(
+    pub(crate) fn add_ribbon(
         &mut self,
         points: &[Vec3],
         width_m: f32,
@@ -594,7 +606,7 @@ impl Mesh {
     }
 
     /// A flat ring on the ground around `centre`.
-    pub fn add_ring(&mut self, centre: Vec3, radius_m: f32, width_m: f32, rgb: [f32; 3]) {
+    pub(crate) fn add_ring(&mut self, centre: Vec3, radius_m: f32, width_m: f32, rgb: [f32; 3]) {
         let pts: Vec<Vec3> = (0..24)
             .map(|k| {
                 let a = std::f32::consts::TAU * k as f32 / 24.0;

@@ -24,12 +24,10 @@ pub mod soil;
 pub mod terrain;
 pub mod truck;
 
-pub use build::{
-    event_banner, SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_HYPOTHETICAL_SRGB,
-    BANNER_ROLLOVER_SRGB,
-};
+pub(crate) use build::event_banner;
+pub use build::{SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_ROLLOVER_SRGB};
 pub use camera::Camera;
-pub use mesh::{Layer, Material, Mesh, Vertex};
+pub use mesh::{Layer, Mesh, Vertex};
 
 use std::sync::Arc;
 

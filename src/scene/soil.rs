@@ -41,7 +41,7 @@ impl GroundLook {
 /// anything else (the reference "medium-mineral" soil) a mid brown. Sand, clay, peat and
 /// gravel take the route renders' palette entries of the same name
 /// ([`super::terrain::SOIL_PALETTE_SRGB`]), so that a soil looks alike in both.
-pub fn soil_srgb(name: &str) -> [u8; 3] {
+pub(crate) fn soil_srgb(name: &str) -> [u8; 3] {
     let n = name.to_ascii_lowercase();
     let palette = &super::terrain::SOIL_PALETTE_SRGB;
     if n.contains("snow") {
@@ -63,7 +63,7 @@ pub fn soil_srgb(name: &str) -> [u8; 3] {
 
 /// One imprint: where a wheel presses the soil, how deep, and what it encodes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Imprint {
+pub(crate) struct Imprint {
     /// Contact centre on the undisturbed ground (world x, y).
     pub centre_x_m: f32,
     pub centre_y_m: f32,
@@ -78,7 +78,7 @@ pub struct Imprint {
 
 /// An axis-aligned rectangle of the ground plane (world x, y).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rect {
+pub(crate) struct Rect {
     pub x0: f32,
     pub y0: f32,
     pub x1: f32,
@@ -95,7 +95,7 @@ impl Rect {
 /// and the stain at each vertex of a grid that is fine over a focus rectangle (where the
 /// wheels press) and coarser towards the patch's edges.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Patch {
+pub(crate) struct Patch {
     pub rect: Rect,
     xs: Vec<f32>,
     ys: Vec<f32>,
@@ -184,7 +184,7 @@ impl Patch {
     }
 
     /// The same patch without the rim bulge (the rut alone).
-    pub fn without_rim(mut self) -> Self {
+    pub(crate) fn without_rim(mut self) -> Self {
         self.rim = false;
         self
     }
@@ -193,17 +193,13 @@ impl Patch {
         self.xs.len()
     }
 
-    /// Vertices of the patch's grid.
-    pub fn vertex_count(&self) -> usize {
-        self.xs.len() * self.ys.len()
-    }
-
     pub fn clear(&mut self) {
         self.depth_m.fill(0.0);
         self.rise_m.fill(0.0);
         self.stain.fill(0.0);
     }
 
+    #[cfg(test)]
     fn nearest(&self, x: f32, y: f32) -> Option<usize> {
         if !self.rect.contains(x, y) {
             return None;
@@ -220,13 +216,15 @@ impl Patch {
     }
 
     /// Depth (m, positive down) at the grid vertex nearest `(x, y)`, 0 outside.
-    pub fn depth_at(&self, x: f32, y: f32) -> f32 {
+    #[cfg(test)]
+    pub(crate) fn depth_at(&self, x: f32, y: f32) -> f32 {
         self.nearest(x, y).map_or(0.0, |k| self.depth_m[k])
     }
 
     /// Drawn height above the undisturbed ground (m: the rim's rise minus the rut's depth) at
     /// the grid vertex nearest `(x, y)`, 0 outside.
-    pub fn height_at(&self, x: f32, y: f32) -> f32 {
+    #[cfg(test)]
+    pub(crate) fn height_at(&self, x: f32, y: f32) -> f32 {
         self.nearest(x, y)
             .map_or(0.0, |k| self.rise_m[k] - self.depth_m[k])
     }
@@ -237,7 +235,7 @@ impl Patch {
     /// width `0.06 + 1.5 s` just outside the rut's edge holding [`RIM_VOLUME_SHARE`] of the
     /// rut's volume `L W s` (capped at [`RIM_MAX_OF_SINKAGE`] of `s`), like soil pushed aside.
     /// A rut pressed later over a rim flattens it; a rim never fills an older rut.
-    pub fn press(&mut self, imp: &Imprint) {
+    pub(crate) fn press(&mut self, imp: &Imprint) {
         let edge = 0.03 + 0.5 * imp.sinkage_m;
         let rim_w = 0.06 + 1.5 * imp.sinkage_m;
         let rim_reach = edge + rim_w;
@@ -352,7 +350,13 @@ fn smooth(t: f32) -> f32 {
 }
 
 /// The flat ground out to `extent_m` around the origin, with holes where the patches are.
-pub fn ground_mesh(holes: &[Rect], extent_m: f32, centre: Vec3, rgb: [f32; 3], mesh: &mut Mesh) {
+pub(crate) fn ground_mesh(
+    holes: &[Rect],
+    extent_m: f32,
+    centre: Vec3,
+    rgb: [f32; 3],
+    mesh: &mut Mesh,
+) {
     let mut xs = vec![centre.x - extent_m, centre.x + extent_m];
     let mut ys = vec![centre.y - extent_m, centre.y + extent_m];
     for r in holes {

@@ -33,27 +33,27 @@ use crate::physics::terrain::soil_map::SoilMap;
 use crate::physics::terrain::Surface;
 
 /// Coarse terrain cell (m).
-pub const COARSE_CELL_M: f64 = 0.5;
+pub(crate) const COARSE_CELL_M: f64 = 0.5;
 /// At most this many coarse cells along a side (a larger band gets coarser cells).
-pub const MAX_COARSE_CELLS: usize = 1024;
+pub(crate) const MAX_COARSE_CELLS: usize = 1024;
 /// Fine rut cells per coarse cell along a side.
 pub const FINE_PER_COARSE: usize = 5;
 /// Terrain drawn around the route's swept band (m).
-pub const MARGIN_M: f64 = 15.0;
+pub(crate) const MARGIN_M: f64 = 15.0;
 /// Track cells nearer than this to the truck get the fine rut mesh (m).
-pub const NEAR_M: f64 = 35.0;
+pub(crate) const NEAR_M: f64 = 35.0;
 /// Coarse cells along a chunk's side.
-pub const CHUNK_CELLS: usize = 32;
+pub(crate) const CHUNK_CELLS: usize = 32;
 /// Levels of detail per chunk: node strides 1, 2, 4, 8, 16.
-pub const LOD_LEVELS: usize = 5;
+pub(crate) const LOD_LEVELS: usize = 5;
 /// A chunk nearer the eye than `LOD_DISTANCES_M[k]` is drawn at level `k` (m); farther, at the
 /// coarsest.
-pub const LOD_DISTANCES_M: [f32; 4] = [40.0, 80.0, 160.0, 320.0];
+pub(crate) const LOD_DISTANCES_M: [f32; 4] = [40.0, 80.0, 160.0, 320.0];
 /// The widest frame the frustum culling allows for (width / height).
-pub const MAX_ASPECT: f32 = 2.4;
+pub(crate) const MAX_ASPECT: f32 = 2.4;
 /// Depth of the skirts that hang from every chunk's border and close the cracks between
 /// levels of detail (m).
-pub const SKIRT_M: f32 = 0.4;
+pub(crate) const SKIRT_M: f32 = 0.4;
 
 /// Serial numbers of terrains, for their static meshes' ids.
 static NEXT_TERRAIN: AtomicU64 = AtomicU64::new(1);
@@ -63,7 +63,7 @@ const TRACK_SAMPLE_M: f64 = 0.25;
 
 /// The soil colours (sRGB), in the order soils are named: the scenario's soil first, then the
 /// soil map's in the order of its regions (or legend). Earthy and far apart.
-pub const SOIL_PALETTE_SRGB: [[u8; 3]; 8] = [
+pub(crate) const SOIL_PALETTE_SRGB: [[u8; 3]; 8] = [
     [128, 142, 88],  // olive: the scenario's soil (the field)
     [196, 170, 118], // sand
     [112, 78, 58],   // wet clay brown
@@ -470,7 +470,7 @@ impl TerrainScene {
     /// What `camera` sees of the terrain: each chunk inside its view (for any aspect up to
     /// [`MAX_ASPECT`]) at the level of detail of its distance from the eye
     /// ([`LOD_DISTANCES_M`]), as (chunk, level).
-    pub fn visible(&self, camera: &Camera) -> Vec<(usize, usize)> {
+    pub(crate) fn visible(&self, camera: &Camera) -> Vec<(usize, usize)> {
         let view_proj = camera.view_proj(MAX_ASPECT);
         let eye = camera.eye;
         self.chunks

@@ -39,7 +39,11 @@ impl TruckLook {
     }
 
     /// The same look with the scenario's explicit `look` keys (by part and link index).
-    pub fn with_looks(self, parts: Vec<Option<PartLook>>, links: Vec<Option<PartLook>>) -> Self {
+    pub(crate) fn with_looks(
+        self,
+        parts: Vec<Option<PartLook>>,
+        links: Vec<Option<PartLook>>,
+    ) -> Self {
         Self {
             part_looks: parts,
             link_looks: links,
@@ -48,12 +52,12 @@ impl TruckLook {
     }
 
     /// The shape part `i` is drawn with.
-    pub fn part_shape(&self, i: usize, solid: &Solid) -> PartLook {
+    pub(crate) fn part_shape(&self, i: usize, solid: &Solid) -> PartLook {
         self.shape(self.part_looks.get(i).copied().flatten(), solid)
     }
 
     /// The shape link `i` is drawn with.
-    pub fn link_shape(&self, i: usize, solid: &Solid) -> PartLook {
+    pub(crate) fn link_shape(&self, i: usize, solid: &Solid) -> PartLook {
         self.shape(self.link_looks.get(i).copied().flatten(), solid)
     }
 
@@ -73,7 +77,7 @@ impl TruckLook {
 /// The shape a part or link of this name gets without a `look` key: the names of the presets
 /// (`frame`, `engine_and_hood`, `cab`, `utility_body`, `pedestal`, `turntable`, `riser`,
 /// `lower_boom`, `upper_boom`, `bucket`) and a few plain synonyms; any other name is a box.
-pub fn look_by_name(name: &str) -> PartLook {
+pub(crate) fn look_by_name(name: &str) -> PartLook {
     match name {
         "frame" | "chassis" => PartLook::Frame,
         "engine_and_hood" | "hood" => PartLook::Hood,
@@ -114,17 +118,17 @@ const TROUSERS_RGB: [f32; 3] = [0.08, 0.10, 0.20];
 
 /// What a shape needs to know beyond its own box.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct ShapeContext {
+pub(crate) struct ShapeContext {
     /// For a fly section: the half extents (y, z) of the base section it slides out of, so
     /// that it is drawn visibly narrower (at most [`FLY_FRACTION`] of them).
     pub base_half_yz_m: Option<Vec2>,
 }
 
 /// A fly section's drawn cross-section at most this fraction of its base section's.
-pub const FLY_FRACTION: f32 = 0.75;
+pub(crate) const FLY_FRACTION: f32 = 0.75;
 
 /// Draws `solid` with shape `look`, placed by `world_from_local` (the part's or link's frame).
-pub fn add_shape(
+pub(crate) fn add_shape(
     mesh: &mut Mesh,
     look: PartLook,
     world_from_local: Affine3A,
@@ -161,7 +165,7 @@ pub fn add_shape(
 /// A mudguard over a wheel: an arc of radius `radius_m` (the tire's, plus clearance) about the
 /// axle through `axle_in_truck` (along the truck's y), `width_m` wide, placed by
 /// `world_from_truck`; it rides with the body.
-pub fn add_fender(
+pub(crate) fn add_fender(
     mesh: &mut Mesh,
     world_from_truck: Affine3A,
     axle_in_truck: Vec3,
