@@ -21,6 +21,8 @@
 // `!(x > 0.0)` is how the solvers refuse NaN along with the out-of-range values; and the four
 // wheels are indexed in lock step across several arrays.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+// Every public item has a doc comment (CI's clippy runs with -D warnings).
+#![warn(missing_docs)]
 
 pub mod check;
 pub mod events;

@@ -49,91 +49,143 @@ use crate::scene::{event_banner, Banner, SceneBuilder, SceneSettings};
 /// How long the banner of a hazard event stays up (s of video).
 pub(crate) const BANNER_S: f64 = 2.0;
 
+/// Why a render job failed.
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
+    /// An output file or folder could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The renderer could not be opened or a frame not drawn.
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// A frame's pose could not be solved.
     #[error("frame {frame} (t = {time_s:.3} s): {source}")]
     Solve {
+        /// The frame's index.
         frame: usize,
+        /// Its time on the animation clock (s).
         time_s: f64,
+        /// The solver's error.
         #[source]
         source: SolveError,
     },
+    /// `--frames A..B` outside the animation's frames.
     #[error("--frames {start}..{end}: the animation has frames 0..{count} (end exclusive); give A..B with A < B <= {count}")]
     FrameRange {
+        /// The first frame asked for.
         start: usize,
+        /// The end asked for (exclusive).
         end: usize,
+        /// Frames in the animation.
         count: usize,
     },
+    /// More frames than the limit (`--max-frames`), refused before any work.
     #[error("the animation lasts {duration_s} s at {fps} fps: {frames} frames, above the limit of {max_frames}; shorten the animation (the last keyframe's time_s) or lower render.fps, or raise the limit with --max-frames")]
     TooManyFrames {
+        /// The render's length (s).
         duration_s: super::Count,
+        /// `render.fps`.
         fps: f64,
+        /// Frames that makes.
         frames: super::Count,
+        /// The limit.
         max_frames: usize,
     },
+    /// The PNG writer thread ended before the last frame.
     #[error("the PNG writer stopped unexpectedly")]
     WorkerGone,
+    /// A route frame's step could not be solved.
     #[error("frame {frame} (t = {time_s:.3} s): {source}")]
     Drive {
+        /// The frame's index.
         frame: usize,
+        /// Its time on the animation clock (s).
         time_s: f64,
+        /// The drive's error.
         #[source]
         source: DriveError,
     },
+    /// The route could not be set up (the drive before the frames).
     #[error(transparent)]
     Route(#[from] DriveRunError),
 }
 
 /// Everything a render needs, in plain data (the CLI fills it from a scenario).
 pub struct RenderJob<'a> {
+    /// The scenario's name (recorded in `run.json`).
     pub name: String,
     /// The scenario file, or `preset:NAME`.
     pub origin: String,
     /// The scenario as resolved (overrides applied), recorded in `run.json`.
     pub resolved_toml: String,
+    /// The machine solved at each frame.
     pub machine: &'a Machine,
+    /// The validated `[render]` settings: size, MSAA, frame rate, camera, colours.
     pub render: RenderSettings,
+    /// A stability margin below this (m) is a low-margin event, 0 to 5.
     pub margin_threshold_m: f64,
+    /// Length of the render (s), >= 0: frames at `k / fps` up to it.
     pub duration_s: f64,
+    /// Forward creep (m/s), 0 to 5.
     pub creep_speed_m_per_s: f64,
+    /// The pose at a time (s).
     pub pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
     /// Half-open frame range; `None` is every frame.
     pub frames: Option<(usize, Option<usize>)>,
+    /// The output folder (created if missing).
     pub out_dir: PathBuf,
+    /// Which adapter to draw on.
     pub adapter: AdapterChoice,
+    /// Write `video.mp4` (needs `ffmpeg` on PATH).
     pub video: bool,
 }
 
 /// Mean time per frame of each stage, in milliseconds.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct StageTimes {
+    /// Solving the pose (or the route step).
     pub solve_ms: f64,
+    /// Building the scene.
     pub scene_ms: f64,
+    /// Drawing on the GPU and reading the frame back.
     pub render_and_readback_ms: f64,
+    /// Drawing the 2D overlay on the CPU.
     pub overlay_ms: f64,
     /// Time the render thread spent handing frames to the PNG and video workers (blocked
     /// while they are three frames behind) and waiting for them at the end.
     pub encoder_wait_ms: f64,
 }
 
+/// What a render did: `run.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunRecord {
+    /// The scenario's name.
     pub name: String,
+    /// The scenario file, or `preset:NAME`.
     pub origin: String,
+    /// boomsim's version (`Cargo.toml`).
     pub version: &'static str,
+    /// The adapter drawn on; `None` when every frame of the range was already on disk (no
+    /// device opened).
     pub adapter: Option<AdapterSummary>,
+    /// Frame width (px), 16 to 7680.
     pub width_px: u32,
+    /// Frame height (px), 16 to 4320.
     pub height_px: u32,
+    /// Multisample count: 1 or 4.
     pub msaa: u32,
+    /// Frames per second, 1 to 120.
     pub fps: f64,
+    /// Frames in the whole animation.
     pub frame_count: usize,
+    /// The range's first frame.
     pub frames_first: usize,
+    /// The range's end (exclusive).
     pub frames_end: usize,
+    /// Frames drawn in this run.
     pub frames_rendered: usize,
+    /// Frames of the range already complete in `frames/` from an earlier run, read back
+    /// instead of drawn.
     pub frames_reused: usize,
     /// Title-card frames at the start of `video.mp4`, before frame 0 (`[render.title_card]`):
     /// video frame `k` shows frame `k - video_lead_in_frames`. Not in `frames/` or the data.
@@ -144,14 +196,21 @@ pub struct RunRecord {
     pub event_count: usize,
     /// Of which hazards (lift-off, low margin, rollover, lost mobility, immobilised).
     pub hazard_event_count: usize,
+    /// The path of `video.mp4`; `None` without a video.
     pub video: Option<String>,
     /// The coloured quantity, spelt as in the scenario file (`rolling_resistance_n`).
     pub color_by: ColorBy,
+    /// The colour bar's range `[min, max]`, in `color_unit`.
     pub color_range: [f64; 2],
+    /// The colour bar's unit (`kN`, `mm`, `kPa`, `-`).
     pub color_unit: &'static str,
+    /// Wall-clock time of the whole job (s).
     pub wall_s: f64,
+    /// Frames of the range over `wall_s` (1/s).
     pub frames_per_s: f64,
+    /// Mean time per rendered frame of each stage.
     pub stage_ms_per_rendered_frame: StageTimes,
+    /// The scenario as resolved (overrides applied), as TOML.
     pub scenario_resolved_toml: String,
 }
 
@@ -563,11 +622,13 @@ pub struct JobOptions<'a> {
     pub out_dir: PathBuf,
     /// Half-open frame range; `None` is every frame.
     pub frames: Option<(usize, Option<usize>)>,
+    /// Which adapter to draw on.
     pub adapter: AdapterChoice,
     /// Write `video.mp4` (needs `ffmpeg` on PATH).
     pub video: bool,
     /// Refuse an animation of more frames than this, before any work.
     pub max_frames: usize,
+    /// How the frames done are reported.
     pub progress: Progress<'a>,
 }
 
@@ -976,6 +1037,7 @@ fn advance(builder: &mut SceneBuilder, t: f64, solved: &Solved<'_>) {
 /// What [`render_alone`] measured.
 #[derive(Debug, Clone)]
 pub struct RenderAlone {
+    /// The adapter drawn on.
     pub adapter: AdapterSummary,
     /// Time in render and readback alone, over the frames (s).
     pub render_s: f64,

@@ -12,10 +12,13 @@ use crate::render::{AdapterChoice, RenderError, RenderOptions, Renderer};
 use crate::scenario::{CameraSettings, Scenario};
 use crate::scene::{event_banner, SceneBuilder, SceneSettings};
 
+/// Why a still could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum StillError {
+    /// The pose could not be solved.
     #[error(transparent)]
     Solve(#[from] SolveError),
+    /// The frame could not be rendered (no adapter, a size the adapter refuses, ...).
     #[error(transparent)]
     Render(#[from] RenderError),
 }

@@ -20,10 +20,15 @@ pub enum AdapterChoice {
 /// The adapter a frame was drawn on, for the log and `run.json`.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct AdapterSummary {
+    /// The adapter's name (`llvmpipe (LLVM ...)`, a GPU's model).
     pub name: String,
+    /// The graphics API: `Vulkan` or `Gl`.
     pub backend: String,
+    /// `Cpu`, `DiscreteGpu`, `IntegratedGpu`, ...
     pub device_type: String,
+    /// The driver's name, as the adapter reports it (may be empty).
     pub driver: String,
+    /// The driver's version text, as the adapter reports it (may be empty).
     pub driver_info: String,
 }
 

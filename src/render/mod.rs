@@ -21,18 +21,37 @@ use image::RgbaImage;
 
 use crate::scene::Scene;
 
+/// Why a renderer could not be made or a frame not drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    /// No Vulkan or GL adapter at all: the message says which driver to install.
     #[error("no graphics adapter found. On Debian/Ubuntu install Mesa's software Vulkan driver: `sudo apt-get install libvulkan1 mesa-vulkan-drivers` (or, for the GL fallback, `libegl1 libgl1-mesa-dri`); with a GPU, install its Vulkan driver")]
     NoAdapter,
+    /// The adapter was found but refused a device.
     #[error("could not open a device on adapter {adapter}: {message}")]
-    Device { adapter: String, message: String },
+    Device {
+        /// The adapter's name.
+        adapter: String,
+        /// wgpu's reason.
+        message: String,
+    },
+    /// The frame size is outside what the adapter can draw.
     #[error("render.width_px/height_px = {width}x{height} is outside 16..{max} on this adapter")]
-    Size { width: u32, height: u32, max: u32 },
+    Size {
+        /// Frame width asked for (px).
+        width: u32,
+        /// Frame height asked for (px).
+        height: u32,
+        /// The adapter's largest texture side (px).
+        max: u32,
+    },
+    /// An MSAA sample count other than 1 or 4.
     #[error("render.msaa = {0} is not supported: use 1 or 4")]
     Msaa(u32),
+    /// Mapping the readback buffer failed (the device was lost, ...).
     #[error("reading the frame back from the GPU failed: {0}")]
     Readback(String),
+    /// An embedded font did not parse (a broken build).
     #[error("embedded font failed to load: {0}")]
     Font(String),
 }
@@ -40,10 +59,13 @@ pub enum RenderError {
 /// Frame size and quality, fixed for a renderer's life.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RenderOptions {
+    /// Frame width (px), 16 to the adapter's largest texture side.
     pub width_px: u32,
+    /// Frame height (px), 16 to the adapter's largest texture side.
     pub height_px: u32,
     /// 1 or 4.
     pub msaa: u32,
+    /// Which adapter to open.
     pub adapter: AdapterChoice,
 }
 
@@ -54,6 +76,8 @@ pub struct Pending {
     index: wgpu::SubmissionIndex,
 }
 
+/// An offscreen renderer of one frame size: an open device, its targets, pipelines and fonts.
+/// Draws [`Scene`]s into RGBA8 images, one or two frames in flight.
 pub struct Renderer {
     next_slot: usize,
     gpu: gpu::Gpu,
@@ -64,6 +88,8 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// Opens the adapter `opts.adapter` picks and builds the targets and pipelines; refuses an
+    /// MSAA other than 1 or 4 and a size outside 16 to the adapter's largest texture side.
     pub fn new(opts: RenderOptions) -> Result<Self, RenderError> {
         if opts.msaa != 1 && opts.msaa != 4 {
             return Err(RenderError::Msaa(opts.msaa));
@@ -91,10 +117,12 @@ impl Renderer {
         })
     }
 
+    /// The adapter in use.
     pub fn adapter(&self) -> &AdapterSummary {
         &self.gpu.summary
     }
 
+    /// The frame size (px): `(width, height)`.
     pub fn size(&self) -> (u32, u32) {
         (self.targets.width, self.targets.height)
     }

@@ -13,12 +13,14 @@ use crate::scene::{Banner, Camera, ColorBar, Overlay};
 static REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static BOLD: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-Bold.ttf");
 
+/// The embedded DejaVu Sans regular and bold faces the overlay is drawn with.
 pub struct Fonts {
     regular: FontRef<'static>,
     bold: FontRef<'static>,
 }
 
 impl Fonts {
+    /// Parses the embedded fonts ([`super::RenderError::Font`] only for a broken build).
     pub fn load() -> Result<Self, super::RenderError> {
         let parse = |b: &'static [u8]| {
             FontRef::try_from_slice(b).map_err(|e| super::RenderError::Font(e.to_string()))
@@ -180,6 +182,7 @@ pub struct PlacedLabel {
 /// The result of [`layout_labels`]: every label placed, or hidden under the stated rule.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LabelLayout {
+    /// The labels drawn, each with its box.
     pub placed: Vec<PlacedLabel>,
     /// Labels with no free place within [`LABEL_SEARCH_STEPS`] label heights of their anchor
     /// inside the frame: not drawn (the only rule that hides one).
@@ -264,17 +267,24 @@ pub(crate) fn layout_labels(
 /// A corner of the frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Corner {
+    /// Bottom right (the legend's first choice).
     BottomRight,
+    /// Top right.
     TopRight,
+    /// Bottom left.
     BottomLeft,
+    /// Top left.
     TopLeft,
 }
 
 /// Where the colour legend is drawn: its translucent box and the bar inside it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegendLayout {
+    /// The translucent box, title and ticks included.
     pub rect: PxRect,
+    /// The colour bar inside it.
     pub bar: PxRect,
+    /// The frame corner it sits in.
     pub corner: Corner,
     /// Font size of its title and ticks (px).
     pub font_px: f32,
@@ -362,10 +372,16 @@ pub(crate) fn place_legend(
 /// these nor the truck.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct OverlayLayout {
+    /// The text panel's box; `None` without panel lines.
     pub panel: Option<PxRect>,
+    /// The event banner's strip; `None` without a banner.
     pub banner: Option<PxRect>,
+    /// Each caption shown: its strip, its font size (px) and the text drawn (shortened with
+    /// an ellipsis when too long for the frame).
     pub captions: Vec<(PxRect, f32, String)>,
+    /// The labels, placed or hidden.
     pub labels: LabelLayout,
+    /// The colour legend; `None` without a colour bar.
     pub legend: Option<LegendLayout>,
     /// The truck's projected bounds ([`Overlay::truck_points`]).
     pub truck: Option<PxRect>,
@@ -656,6 +672,7 @@ pub(crate) fn draw_legend(img: &mut RgbaImage, fonts: &Fonts, bar: &ColorBar, l:
 
 /// sRGB of a caption's strip (drawn at [`CAPTION_STRIP_ALPHA`]) and of its text.
 pub const CAPTION_STRIP_SRGB: [u8; 3] = [18, 20, 24];
+/// Opacity of a caption's strip over the frame, 0 to 1.
 pub const CAPTION_STRIP_ALPHA: f32 = 0.72;
 pub(crate) const CAPTION_TEXT_SRGB: [u8; 3] = [255, 255, 255];
 

@@ -69,14 +69,17 @@ pub const PRESETS: &[(&str, &str)] = &[
 /// A loaded, validated scenario.
 #[derive(Debug, Clone)]
 pub struct Scenario {
+    /// The scenario's `name` (letters, digits, `-`, `_`): the output folder's name.
     pub name: String,
     /// The file path, or `preset:NAME`.
     pub origin: String,
     /// The spec as resolved, overrides applied.
     pub spec: ScenarioSpec,
+    /// The validated physics inputs, built once from the spec.
     pub machine: Machine,
     /// The `[pose]` section.
     pub pose: Pose,
+    /// The `[animation]` keyframes (the pose alone, held, without one) and the creep.
     pub animation: Animation,
     /// The `[render]` settings, validated.
     pub render: RenderSettings,
@@ -159,10 +162,12 @@ impl Scenario {
 pub struct Animation {
     /// `(time_s, pose)`, strictly increasing in time, the first at 0.
     pub keyframes: Vec<(f64, Pose)>,
+    /// Forward creep speed (m/s), 0 to 5.
     pub creep_speed_m_per_s: f64,
 }
 
 impl Animation {
+    /// The last keyframe's time (s); 0 for a single pose.
     pub fn duration_s(&self) -> f64 {
         self.keyframes.last().map(|k| k.0).unwrap_or(0.0)
     }
@@ -191,25 +196,57 @@ impl Animation {
 /// Why a scenario could not be loaded. Each says where and how to fix it.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    /// The source names neither a file nor a preset.
     #[error("`{given}` is neither a file nor a preset; presets: {presets}")]
-    NotFound { given: String, presets: String },
+    NotFound {
+        /// The source as given.
+        given: String,
+        /// The preset names, comma-separated.
+        presets: String,
+    },
+    /// The file could not be read.
     #[error("{file}: cannot read: {error}")]
-    Io { file: String, error: std::io::Error },
+    Io {
+        /// The file's path.
+        file: String,
+        /// The system's reason.
+        error: std::io::Error,
+    },
+    /// Not valid TOML, or a key or type the format does not have (with the line).
     #[error("{file}: {message}")]
-    Syntax { file: String, message: String },
+    Syntax {
+        /// The file's path, or `preset:NAME`.
+        file: String,
+        /// The parser's message, with the line and column.
+        message: String,
+    },
     /// Too large, not a regular file, or not UTF-8: refused before parsing.
     #[error("{file}: {message}")]
-    Refused { file: String, message: String },
+    Refused {
+        /// The file's path.
+        file: String,
+        /// Why it was refused.
+        message: String,
+    },
+    /// A `--set` argument that is malformed or names no field.
     #[error(transparent)]
     Override(#[from] overrides::OverrideError),
+    /// Values out of range or inconsistent: every issue found, each located.
     #[error("{}", format_invalid(file, issues))]
-    Invalid { file: String, issues: Vec<Located> },
+    Invalid {
+        /// The file's path, or `preset:NAME`.
+        file: String,
+        /// The issues, at most 50.
+        issues: Vec<Located>,
+    },
 }
 
 /// A field issue with where it was written.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Located {
+    /// The field's path in the file, as `render.fps`.
     pub field: String,
+    /// What is wrong, with the allowed range.
     pub message: String,
     /// 1-based line in the file, when the field is written there.
     pub line: Option<usize>,

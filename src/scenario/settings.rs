@@ -19,11 +19,16 @@ use super::spec::{CameraKeySpec, CameraSpec, RenderSpec, SafetySpec};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CameraPreset {
+    /// `iso` (default): from the front right and above (azimuth -35 deg, elevation 34 deg).
     #[default]
     Iso,
+    /// `side`: from the truck's right, a little above.
     Side,
+    /// `rear`: from behind the truck, a little above.
     Rear,
+    /// `top`: straight down, the truck's front towards the top of the frame.
     Top,
+    /// `follow`: from behind on the right and above, moving with the creeping truck.
     Follow,
 }
 
@@ -86,10 +91,14 @@ impl CameraPath {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ColorBy {
+    /// `rolling_resistance_n` (default): each wheel's motion resistance (N).
     #[default]
     RollingResistanceN,
+    /// `rolling_resistance_coefficient`: each wheel's motion resistance over its load (-).
     RollingResistanceCoefficient,
+    /// `sinkage_m`: each wheel's sinkage (m).
     SinkageM,
+    /// `ground_pressure_pa`: each wheel's ground pressure p_gr (Pa).
     GroundPressurePa,
 }
 
@@ -117,11 +126,16 @@ impl PanelMode {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Colormap {
+    /// `viridis` (default): dark blue through green to yellow.
     #[default]
     Viridis,
+    /// `magma`: black through purple to pale yellow.
     Magma,
+    /// `inferno`: black through red to bright yellow.
     Inferno,
+    /// `plasma`: blue through magenta to yellow.
     Plasma,
+    /// `cividis`: blue to yellow, readable with colour-vision deficiency.
     Cividis,
 }
 
@@ -173,6 +187,7 @@ impl CameraSettings {
         Self { frame, ..self }
     }
 
+    /// The preset (`render.camera.preset`): its direction, unless free placement overrides it.
     pub fn camera_preset(&self) -> CameraPreset {
         self.preset
     }
@@ -246,14 +261,17 @@ impl RenderSettings {
         self.fps
     }
 
+    /// `[render.camera]`, validated.
     pub fn camera(&self) -> &CameraSettings {
         &self.camera
     }
 
+    /// What colours soil and tires (`render.color_by`).
     pub fn color_by(&self) -> ColorBy {
         self.color_by
     }
 
+    /// The colour map (`render.colormap`).
     pub fn colormap(&self) -> Colormap {
         self.colormap
     }

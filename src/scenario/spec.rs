@@ -16,13 +16,18 @@ pub use super::settings::{CameraFrame, CameraPreset, ColorBy, Colormap};
 pub struct ScenarioSpec {
     /// Short name, used for the output folder (letters, digits, `-`, `_`).
     pub name: String,
+    /// Free text describing the study (the review page's subtitle); default empty.
     #[serde(default)]
     pub description: String,
+    /// `[truck]`: wheels, sprung parts, ground clearance.
     pub truck: TruckSpec,
+    /// `[boom]`: mount, payload, joint limits and the chain of links.
     pub boom: BoomSpec,
     /// Tires by name; wheels refer to them by that name.
     pub tires: BTreeMap<String, TireSpec>,
+    /// `[soil]`: the soil under the wheels (outside every `[soil_map]` region).
     pub soil: SoilSpec,
+    /// `[ground]`: the plane's side tilt and inclination; default level.
     #[serde(default)]
     pub ground: GroundSpec,
     /// The ground's shape (`docs/terrain.md`); none: the plane of `[ground]`.
@@ -34,11 +39,15 @@ pub struct ScenarioSpec {
     /// A route driven over the terrain.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub route: Option<RouteSectionSpec>,
+    /// `[pose]`: the boom's pose (the start of the animation).
     pub pose: PoseSpec,
+    /// `[animation]`: pose keyframes over time; none: the pose held still.
     #[serde(default)]
     pub animation: Option<AnimationSpec>,
+    /// `[model]`: which model variants the solver uses; default the paper's model.
     #[serde(default)]
     pub model: ModelSpec,
+    /// `[render]`: frame size, camera, colours, captions, cards.
     #[serde(default)]
     pub render: RenderSpec,
     /// Thresholds for events and checks.
@@ -57,6 +66,7 @@ pub struct ScenarioSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TruckSpec {
+    /// `[truck.wheels.*]`: the four wheel positions.
     pub wheels: WheelsSpec,
     /// Sprung parts: each is both a drawn/collided box and a mass.
     pub parts: Vec<PartSpec>,
@@ -64,15 +74,22 @@ pub struct TruckSpec {
     pub ground_clearance_m: f64,
 }
 
+/// `[truck.wheels]`: the four wheel positions, by name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelsSpec {
+    /// `[truck.wheels.front_left]`.
     pub front_left: WheelSpec,
+    /// `[truck.wheels.front_right]`.
     pub front_right: WheelSpec,
+    /// `[truck.wheels.rear_left]`.
     pub rear_left: WheelSpec,
+    /// `[truck.wheels.rear_right]`.
     pub rear_right: WheelSpec,
 }
 
+/// One wheel position (a single tire or a dual pair): where it touches the ground, its tire,
+/// its suspension and unsprung mass.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelSpec {
@@ -94,9 +111,11 @@ pub struct WheelSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PartSpec {
+    /// The part's name (`cab`, `bed`, ...); also picks its drawn shape when `look` is not given.
     pub name: String,
     /// Box corners in the owning frame (m), within 30 m; each of `max_m` greater than `min_m`.
     pub min_m: [f64; 3],
+    /// The box's other corner (m), within 30 m, greater than `min_m` on every axis.
     pub max_m: [f64; 3],
     /// Mass (kg), 1e-3 to 1e5.
     pub mass_kg: f64,
@@ -162,6 +181,7 @@ pub struct BoomSpec {
     /// Rated platform load (kg), 0 to 1e4: what the stability check multiplies.
     #[serde(default)]
     pub rated_platform_load_kg: f64,
+    /// `[boom.limits]`: the pose variables' joint limits.
     pub limits: LimitsSpec,
     /// Joint rates for `boomsim plan` (docs/plan.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -174,25 +194,39 @@ pub struct BoomSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
+    /// Turntable rotation (deg), each end -720 to 720.
     pub theta1_deg: [f64; 2],
+    /// Riser angle from horizontal (deg), each end -360 to 360.
     pub theta2_deg: [f64; 2],
+    /// Boom articulation angle (deg), each end -360 to 360.
     pub theta3_deg: [f64; 2],
+    /// Bucket articulation angle (deg), each end -360 to 360.
     pub theta4_deg: [f64; 2],
+    /// Telescopic extension (m), each end 0 to 30.
     pub ext_m: [f64; 2],
 }
 
+/// `joint` of a boom link: how it moves against its parent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JointKind {
+    /// `revolute`: turns about `axis` by a `*_deg` pose variable (plus `offset_deg`).
     Revolute,
+    /// `prismatic`: slides along `axis` by the `ext` pose variable (m).
     Prismatic,
+    /// `fixed`: rigidly attached to its parent.
     Fixed,
 }
 
+/// One link of the boom chain (`[[boom.links]]`): its joint to the parent link and its box,
+/// mass and look, in the link's own frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
+    /// The link's name (`turntable`, `boom_base`, ...); also picks its drawn shape when
+    /// `look` is not given.
     pub name: String,
+    /// `revolute`, `prismatic` or `fixed`.
     pub joint: JointKind,
     /// Joint axis in the parent link's frame (normalised on load; must not be zero).
     #[serde(default)]
@@ -207,14 +241,19 @@ pub struct LinkSpec {
     /// Joint position in the parent link's frame (m); the turntable's parent is the mount.
     #[serde(default)]
     pub origin_m: [f64; 3],
-    /// The link's box in its own frame, its mass and centre of mass (as a part).
+    /// The link's box in its own frame (m), corner with the smallest coordinates, within 30 m.
     pub min_m: [f64; 3],
+    /// The box's other corner (m), within 30 m, greater than `min_m` on every axis.
     pub max_m: [f64; 3],
+    /// Mass (kg), 1e-3 to 1e5.
     pub mass_kg: f64,
+    /// Centre of mass (m); defaults to the box centre. Must lie inside the box.
     #[serde(default)]
     pub com_m: Option<[f64; 3]>,
+    /// `box` (default) or `cylinder` (axis along the box's z).
     #[serde(default)]
     pub shape: crate::physics::ShapeKind,
+    /// Display colour, linear RGB in 0..1; default the look's colour.
     #[serde(default)]
     pub color_rgb: Option<[f32; 3]>,
     /// The bucket: the payload sits at this link's centre of mass.
@@ -233,14 +272,18 @@ pub struct LinkSpec {
     pub mesh_transform: Option<super::video::MeshTransformSpec>,
 }
 
+/// `ply` of a tire: its carcass construction, which sets the flexing-resistance constant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlyKind {
+    /// `radial` (default): k_e = 7.
     #[default]
     Radial,
+    /// `bias`: k_e = 15.
     Bias,
 }
 
+/// A tire by name (`[tires.NAME]`): size, pressures, construction and stiffness.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TireSpec {
@@ -255,6 +298,7 @@ pub struct TireSpec {
     /// Carcass pressure p_c (kPa), 0 to 1000; rarely known, default 0.
     #[serde(default)]
     pub carcass_pressure_kpa: f64,
+    /// `radial` (default) or `bias`.
     #[serde(default)]
     pub ply: PlyKind,
     /// A dual pair, treated as one tire of twice the section width.
@@ -270,6 +314,7 @@ pub struct TireSpec {
     pub deflection_table: Option<DeflectionTableSpec>,
 }
 
+/// `[tires.NAME.deflection_table]`: a maker's chart of deflection against load, 2 to 1000 rows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DeflectionTableSpec {
@@ -309,6 +354,7 @@ pub struct SoilSpec {
     pub uncertainty: Option<super::uncertainty::UncertaintySpec>,
 }
 
+/// `[ground]`: the plane the truck stands on, tilted about the truck's axes (no `[terrain]`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GroundSpec {
@@ -355,44 +401,61 @@ pub enum FeatureSpec {
     /// A plane through `origin_m` at `elevation_m`, rising `grade_percent` along the heading
     /// and `cross_slope_percent` to its left.
     Plane {
+        /// A world point of the plane (m); default `[0, 0]`.
         #[serde(default)]
         origin_m: [f64; 2],
+        /// The plane's height at `origin_m` (m), -1e4 to 1e4; default 0.
         #[serde(default)]
         elevation_m: f64,
         /// From east towards north (deg).
         #[serde(default)]
         heading_deg: f64,
+        /// Rise along the heading (%), -100 to 100; default 0.
         #[serde(default)]
         grade_percent: f64,
+        /// Rise towards the heading's left (%), -100 to 100; default 0.
         #[serde(default)]
         cross_slope_percent: f64,
     },
     /// A trapezoidal ditch along the polyline `axis_m`.
     Ditch {
+        /// The ditch's centre line, world points (m), at least 2.
         axis_m: Vec<[f64; 2]>,
+        /// Depth below the surface (m), 1e-3 to 50.
         depth_m: f64,
+        /// Width of the flat bottom (m), 0 to 1000; default 0 (a V ditch).
         #[serde(default)]
         bottom_width_m: f64,
-        /// Metres across per metre of depth (2 is a 2:1 side).
+        /// Metres across per metre of depth (2 is a 2:1 side), 0.01 to 100.
         side_slope_h_per_v: f64,
     },
     /// A raised-cosine bump (a hollow when `height_m` < 0).
     Bump {
+        /// World centre (m).
         centre_m: [f64; 2],
+        /// Height at the centre (m), -50 to 50.
         height_m: f64,
+        /// Radius at which it meets the surface (m), 0.01 to 1e4.
         radius_m: f64,
     },
     /// A parabolic road crown along the polyline `axis_m`.
     Crown {
+        /// The crown's centre line, world points (m), at least 2.
         axis_m: Vec<[f64; 2]>,
+        /// Height on the centre line (m), -50 to 50.
         height_m: f64,
+        /// Distance from the centre line to the edge, where the crown meets the surface (m),
+        /// 0.1 to 1000.
         half_width_m: f64,
     },
     /// Seeded value noise, `|z| <= amplitude_m`.
     Roughness {
+        /// Seed of the noise (the same seed, the same ground); default 0.
         #[serde(default)]
         seed: u32,
+        /// Distance between the noise's lattice points (m), 1e-3 to 1e4.
         wavelength_m: f64,
+        /// Largest height (m), 0 to 50.
         amplitude_m: f64,
     },
 }
@@ -450,10 +513,15 @@ pub struct RouteSectionSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
+    /// Turntable rotation (deg), -720 to 720, within `boom.limits.theta1_deg`.
     pub theta1_deg: f64,
+    /// Riser angle from horizontal (deg), -360 to 360, within `boom.limits.theta2_deg`.
     pub theta2_deg: f64,
+    /// Boom articulation angle (deg), -360 to 360, within `boom.limits.theta3_deg`.
     pub theta3_deg: f64,
+    /// Bucket articulation angle (deg), -360 to 360, within `boom.limits.theta4_deg`.
     pub theta4_deg: f64,
+    /// Telescopic extension (m), 0 to 30 (0 is retracted), within `boom.limits.ext_m`.
     pub ext_m: f64,
 }
 
@@ -468,23 +536,31 @@ pub struct AnimationSpec {
     pub creep_speed_m_per_s: f64,
 }
 
+/// One keyframe (`[[animation.keyframes]]`): the pose variables it sets at `time_s`; each
+/// one not given (`None`) keeps its `[pose]` value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyframeSpec {
     /// Seconds from the start, 0 to 1e5.
     pub time_s: f64,
+    /// Turntable rotation (deg), as `pose.theta1_deg`.
     #[serde(default)]
     pub theta1_deg: Option<f64>,
+    /// Riser angle (deg), as `pose.theta2_deg`.
     #[serde(default)]
     pub theta2_deg: Option<f64>,
+    /// Boom articulation angle (deg), as `pose.theta3_deg`.
     #[serde(default)]
     pub theta3_deg: Option<f64>,
+    /// Bucket articulation angle (deg), as `pose.theta4_deg`.
     #[serde(default)]
     pub theta4_deg: Option<f64>,
+    /// Telescopic extension (m), as `pose.ext_m`.
     #[serde(default)]
     pub ext_m: Option<f64>,
 }
 
+/// `[model]`: which variants of the model the solver uses (MODEL.md).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
@@ -517,11 +593,14 @@ pub struct RenderSpec {
     /// Frames per second, 1 to 120.
     #[serde(default = "default_fps")]
     pub fps: f64,
+    /// `[render.camera]`: preset or free placement, field of view, path.
     #[serde(default)]
     pub camera: CameraSpec,
     /// What colours soil and tires.
     #[serde(default)]
     pub color_by: ColorBy,
+    /// The colour map of `color_by`: `viridis` (default), `magma`, `inferno`, `plasma` or
+    /// `cividis`.
     #[serde(default)]
     pub colormap: Colormap,
     /// Fixed colour-bar range in the unit of `color_by`; default: the whole run's range.
@@ -585,9 +664,11 @@ impl Default for RenderSpec {
     }
 }
 
+/// `[render.camera]`: where the frames are taken from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
+    /// `iso` (default), `side`, `rear`, `top` or `follow`; `eye_m` and `target_m` override it.
     #[serde(default)]
     pub preset: CameraPreset,
     /// `world` (default): placed in the world, gravity down the screen (level horizon, the
@@ -598,15 +679,17 @@ pub struct CameraSpec {
     /// Free placement: eye and target (m), in the frame of `frame` (world: the world frame,
     /// origin at the truck's origin at time 0; truck: the truck frame at time 0); overrides
     /// the preset.
+    /// Each coordinate within 1000 m, distinct from `target_m`; none: the preset's eye.
     #[serde(default)]
     pub eye_m: Option<[f64; 3]>,
+    /// The point looked at (m), each coordinate within 1000 m; none: the preset's target.
     #[serde(default)]
     pub target_m: Option<[f64; 3]>,
     /// Vertical field of view (deg), 5 to 120.
     #[serde(default = "default_fov")]
     pub fov_deg: f64,
     /// `[[render.camera.path]]`: orbit and dolly keyframes for training videos (at most
-    /// [`super::settings::MAX_CAMERA_KEYS`]), times strictly increasing within the render.
+    /// 32), times strictly increasing within the render.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub path: Vec<CameraKeySpec>,
 }
@@ -658,6 +741,7 @@ impl Default for CameraSpec {
     }
 }
 
+/// `[safety]`: thresholds for events and checks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SafetySpec {

@@ -184,8 +184,9 @@ pub struct VideoSettings {
     /// `render.event_captions`: captions from the run's events too.
     pub event_captions: bool,
     /// Per `truck.parts[i]` and `boom.links[i]`: its `look`, if it names one
-    /// ([`crate::scene::SceneBuilder::with_looks`]).
+    /// (`SceneBuilder::with_looks`).
     pub part_looks: Vec<Option<super::spec::PartLook>>,
+    /// Per `boom.links[i]`: its `look`, if it names one.
     pub link_looks: Vec<Option<super::spec::PartLook>>,
 }
 

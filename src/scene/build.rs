@@ -37,10 +37,12 @@ use crate::physics::terrain::ruts::{Footprint, RutField};
 use crate::physics::{Machine, PoseResult, ShapeKind, Solid, WheelId, WheelResult};
 use crate::scenario::settings::{CameraSettings, PanelMode};
 
-/// Fixed for a whole video.
+/// How a [`SceneBuilder`] draws: fixed for a whole video.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneSettings {
+    /// The quantity that colours the tires and soil, and its fixed range.
     pub color: ColorScale,
+    /// The validated camera (preset, free placement, path).
     pub camera: CameraSettings,
     /// Forward creep (m/s), >= 0: the truck moves along x and the patches keep a rut.
     pub creep_speed_m_per_s: f64,
@@ -63,8 +65,9 @@ const POLYGON_ROLLOVER_SRGB: [u8; 3] = [235, 20, 20];
 const COG_SRGB: [u8; 3] = [20, 20, 20];
 const COG_POINT_SRGB: [u8; 3] = [250, 250, 250];
 const LIFTED_SRGB: [u8; 3] = [255, 0, 200];
-/// The banner of a rollover event, and of every other hazard event.
+/// The banner of a rollover event (sRGB).
 pub const BANNER_ROLLOVER_SRGB: [u8; 3] = [205, 18, 18];
+/// The banner of every other hazard event (sRGB).
 pub const BANNER_HAZARD_SRGB: [u8; 3] = [250, 165, 0];
 /// The banner of hazard events that are all hypothetical (after a rollover: what the static
 /// model says had the truck not tipped), grey so that it does not read as a real alarm.
@@ -219,6 +222,9 @@ struct Tipping {
 }
 
 impl SceneBuilder {
+    /// A builder for `machine` with `settings`: its meshes' shapes and the camera, framed on
+    /// the boxes over the whole of `boom.limits` until [`Self::framed_on`] frames it on an
+    /// animation.
     pub fn new(machine: &Machine, settings: SceneSettings) -> Self {
         let contacts: Vec<Vec3> = WheelId::ALL
             .iter()
@@ -461,6 +467,7 @@ impl SceneBuilder {
         })
     }
 
+    /// The settings it was made with.
     pub fn settings(&self) -> &SceneSettings {
         &self.settings
     }
@@ -527,6 +534,8 @@ impl SceneBuilder {
         self
     }
 
+    /// The scene at `t_s` (s from the start) of one pose's solver results, on the plane of
+    /// `[ground]` (the creep moves the truck along x).
     pub fn scene(&self, t_s: f64, result: &PoseResult) -> Scene {
         self.compose(t_s, result, None)
     }

@@ -39,11 +39,17 @@ pub(crate) const FRAMING_SAMPLES: usize = 48;
 /// A perspective camera in the world frame (z up).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
+    /// Eye position in the world (m).
     pub eye: Vec3,
+    /// The point looked at (m), distinct from `eye`.
     pub target: Vec3,
+    /// The world direction that is up on the screen (not parallel to the view).
     pub up: Vec3,
+    /// Vertical field of view (rad).
     pub fov_y_rad: f32,
+    /// Near clipping distance (m), > 0.
     pub near_m: f32,
+    /// Far clipping distance (m), > `near_m`.
     pub far_m: f32,
 }
 

@@ -32,12 +32,17 @@ pub enum CaptionSource {
 /// A caption with its time range and its place on the frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimedCaption {
+    /// Shown from (s, on the animation clock).
     pub start_s: f64,
+    /// Shown until, not including (s), > `start_s`.
     pub end_s: f64,
+    /// The words of the caption.
     pub text: String,
+    /// Which edge of the frame it sits at.
     pub position: CaptionPosition,
     /// 0 for the strip nearest the frame's edge, then stacked inwards.
     pub row: usize,
+    /// A user's caption or an event's.
     pub source: CaptionSource,
 }
 
@@ -58,6 +63,7 @@ impl TimedCaption {
 /// All captions of a run, laid out.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CaptionLayout {
+    /// Every caption kept, each with its row.
     pub captions: Vec<TimedCaption>,
     /// Event captions left out: every row at their position was taken.
     pub dropped: usize,
@@ -196,6 +202,7 @@ impl CaptionTrack {
         self.layout.at(t_s).cloned().collect()
     }
 
+    /// The layout of every caption so far.
     pub fn layout(&self) -> &CaptionLayout {
         &self.layout
     }

@@ -111,9 +111,13 @@ pub(crate) fn wheel_value(color_by: ColorBy, wheel: &WheelResult) -> f64 {
 /// A fixed value range (SI) mapped onto the colour map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ColorScale {
+    /// The quantity the colours show.
     pub color_by: ColorBy,
+    /// The colour map.
     pub map: Colormap,
+    /// The value (SI unit of `color_by`) drawn at the map's start; finite, below `max_si`.
     pub min_si: f64,
+    /// The value (SI unit of `color_by`) drawn at the map's end; finite, above `min_si`.
     pub max_si: f64,
 }
 
@@ -136,6 +140,7 @@ impl ColorScale {
         }
     }
 
+    /// Where `value_si` falls on the map, 0 at `min_si` to 1 at `max_si`, clamped to 0..1.
     pub fn position(&self, value_si: f64) -> f64 {
         ((value_si - self.min_si) / (self.max_si - self.min_si)).clamp(0.0, 1.0)
     }
@@ -144,6 +149,7 @@ impl ColorScale {
         srgb(self.map, self.position(value_si))
     }
 
+    /// The colour of `value_si`, linear RGB in 0..1 (for vertex colours).
     pub fn linear(&self, value_si: f64) -> [f32; 3] {
         srgb_to_linear(self.srgb(value_si))
     }

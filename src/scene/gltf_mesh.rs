@@ -37,18 +37,52 @@ const DEFAULT_RGB: [f32; 3] = [0.8, 0.8, 0.8];
 /// Why a glTF file could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum GltfMeshError {
+    /// The file (or a buffer it names) could not be read.
     #[error("{file}: cannot read: {error}")]
-    Io { file: String, error: std::io::Error },
+    Io {
+        /// The path as written.
+        file: String,
+        /// The system's reason.
+        error: std::io::Error,
+    },
+    /// A folder, device or other non-regular file.
     #[error("{file}: is {what}; a mesh must be a regular .glb or .gltf file")]
-    NotAFile { file: String, what: String },
+    NotAFile {
+        /// The path as written.
+        file: String,
+        /// What it is instead (`a directory`, ...).
+        what: String,
+    },
+    /// Larger than 64 MiB.
     #[error("{file}: is {len} bytes, more than the {MAX_FILE_BYTES} bytes (64 MiB) a mesh file may have")]
-    TooLarge { file: String, len: String },
+    TooLarge {
+        /// The path as written.
+        file: String,
+        /// Its size in bytes, as text.
+        len: String,
+    },
+    /// Not glTF 2.0, or a buffer, accessor or index out of range.
     #[error("{file}: not a valid glTF 2.0 file: {message}")]
-    Malformed { file: String, message: String },
+    Malformed {
+        /// The path as written.
+        file: String,
+        /// The parser's or the check's reason.
+        message: String,
+    },
+    /// More than 500 000 triangles.
     #[error("{file}: has {count} triangles, more than the {MAX_TRIANGLES} a mesh may have")]
-    TooManyTriangles { file: String, count: usize },
+    TooManyTriangles {
+        /// The path as written.
+        file: String,
+        /// Triangles in the file.
+        count: usize,
+    },
+    /// No triangle-list primitive.
     #[error("{file}: has no triangles to draw (only triangle-list primitives are read)")]
-    Empty { file: String },
+    Empty {
+        /// The path as written.
+        file: String,
+    },
 }
 
 /// Reads a `.glb` / `.gltf` file into a mesh in the truck's axes (see the module docs).

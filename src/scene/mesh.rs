@@ -32,7 +32,9 @@ impl Material {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct Vertex {
+    /// Position in the world (m).
     pub position: [f32; 3],
+    /// Unit normal, outwards.
     pub normal: [f32; 3],
     /// Linear RGB albedo and the material code.
     pub color: [f32; 4],
@@ -81,12 +83,16 @@ pub(crate) struct ShapedTire {
 /// An indexed triangle list.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
+    /// The vertices.
     pub vertices: Vec<Vertex>,
+    /// Three indices into `vertices` per triangle.
     pub indices: Vec<u32>,
+    /// How the mesh is drawn.
     pub layer: Layer,
 }
 
 impl Mesh {
+    /// An empty mesh of `layer`.
     pub fn new(layer: Layer) -> Self {
         Self {
             vertices: Vec::new(),
@@ -95,6 +101,7 @@ impl Mesh {
         }
     }
 
+    /// Triangles in the mesh.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }

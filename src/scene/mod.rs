@@ -77,25 +77,33 @@ impl OverlayLook {
 /// A line of the text panel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PanelLine {
+    /// The words of the line.
     pub text: String,
     /// sRGB.
     pub rgb: [u8; 3],
+    /// Drawn in the bold face (headings, alarms).
     pub bold: bool,
 }
 
 /// Text pinned to a world point (drawn after projection).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Label {
+    /// The world point the label names (m); placed near its projection.
     pub at_world: Vec3,
+    /// The words of the label.
     pub text: String,
+    /// sRGB of the text.
     pub rgb: [u8; 3],
 }
 
 /// The colour bar: title with unit, range in that unit, and the map sampled bottom to top.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColorBar {
+    /// The quantity and its unit, as `sinkage z0 (mm)`.
     pub title: String,
+    /// The value at the bottom, in the title's unit.
     pub min: f64,
+    /// The value at the top, in the title's unit.
     pub max: f64,
     /// sRGB samples from `min` to `max`.
     pub samples: Vec<[u8; 3]>,
@@ -104,6 +112,7 @@ pub struct ColorBar {
 /// A warning strip under the text panel: the latest hazard event, for a moment after it fires.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Banner {
+    /// The words on the strip: the latest hazard event's.
     pub text: String,
     /// sRGB of the strip.
     pub rgb: [u8; 3],
@@ -114,10 +123,13 @@ pub struct Banner {
 /// Everything drawn on top of the 3D image, in pixels.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Overlay {
+    /// The text panel's lines, top to bottom (empty: no panel).
     pub panel: Vec<PanelLine>,
     /// Drawn under the panel (a strip only, without words, on frames too small for text).
     pub banner: Option<Banner>,
+    /// Labels pinned to world points (wheel loads, the centre of gravity, ...).
     pub labels: Vec<Label>,
+    /// The colour legend; `None` when nothing is coloured by a quantity.
     pub color_bar: Option<ColorBar>,
     /// Captions shown on this frame, laid out ([`captions::CaptionTrack::at`]).
     pub captions: Vec<captions::TimedCaption>,
@@ -131,10 +143,13 @@ pub struct Overlay {
 pub struct Lighting {
     /// Unit vector towards the sun.
     pub sun_dir: Vec3,
+    /// Strength of the sun's direct light, a factor on its colour (default 0.72).
     pub sun_intensity: f32,
     /// Linear RGB.
     pub sky_zenith: [f32; 3],
+    /// The sky's colour at the horizon, linear RGB (also the haze's colour).
     pub sky_horizon: [f32; 3],
+    /// The light bounced up from the ground onto the solids' undersides, linear RGB.
     pub ground_bounce: [f32; 3],
     /// Strength of the ground's procedural soil texture: 0 flat colour, 1 full (a brightness
     /// variation of about +-25 % at most, faded with distance).
@@ -163,24 +178,32 @@ impl Default for Lighting {
 /// draws it again from its buffers. Static meshes are ground (they receive shadows, cast none).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StaticMesh {
+    /// Unique for the process: the same id is the same mesh.
     pub id: u64,
+    /// The mesh, shared with the terrain that made it.
     pub mesh: Arc<Mesh>,
 }
 
 /// What the renderer draws: meshes, camera, light, overlays. Plain data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
+    /// The meshes of this frame (solids, ground and soil patches, overlays, ghosts), drawn by
+    /// their [`Layer`].
     pub meshes: Vec<Mesh>,
     /// Drawn as ground after `meshes`' ground (empty but for route renders).
     pub statics: Vec<StaticMesh>,
+    /// Where the frame is seen from.
     pub camera: Camera,
+    /// The sun and the sky.
     pub lighting: Lighting,
     /// A sphere that holds every solid that should cast a shadow (centre, radius).
     pub shadow_bounds: (Vec3, f32),
+    /// What is drawn over the 3D image.
     pub overlay: Overlay,
 }
 
 impl Scene {
+    /// Triangles drawn in all: the meshes' and the static meshes'.
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(Mesh::triangle_count).sum::<usize>()
             + self

@@ -82,6 +82,7 @@ pub struct SoilColours {
 }
 
 impl SoilColours {
+    /// The colours of `default_soil` (the scenario's `[soil]`) and of the soil map's soils.
     pub fn new(default_soil: &str, soil_map: Option<&SoilMap>) -> Self {
         let mut order: Vec<&str> = vec![default_soil];
         match soil_map {
