@@ -17,7 +17,7 @@
 //! resumed run reports the same events for its frames as a full one. Each frame's events go
 //! into its `frames.json` record (and the `events` column of `frames.csv`), the whole range's
 //! list into `events.json`, their count into `run.json`; the latest hazard event is shown as
-//! a banner in the text panel for [`BANNER_S`] of video.
+//! a banner in the text panel for `BANNER_S` of video.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -1,6 +1,6 @@
 //! Shaders, pipelines and per-frame GPU data: the shadow pass, the sky, the lit scene, the
 //! translucent ghost (the tipping illustration) and the overlay x-ray pass, drawing one
-//! [`Scene`]'s meshes into [`Targets`].
+//! [`Scene`]'s meshes into `Targets`.
 
 use std::collections::HashMap;
 

@@ -1,6 +1,6 @@
 //! The 2D overlay, drawn on the CPU into the read-back frame: the text panel, labels pinned to
-//! world points (laid out so that none overlaps another, [`layout_labels`]), the event banner
-//! under the panel, the colour legend in a free corner ([`place_legend`]; where everything goes:
+//! world points (laid out so that none overlaps another, `layout_labels`), the event banner
+//! under the panel, the colour legend in a free corner (`place_legend`; where everything goes:
 //! [`layout_overlay`]), the captions (lower-thirds, [`draw_captions`]) and the title and end
 //! cards ([`draw_card`]). Glyphs are rasterised with ab_glyph from the embedded DejaVu fonts, so
 //! the text is the same on every adapter.
@@ -165,7 +165,7 @@ pub fn font_px(height: u32) -> f32 {
 /// A rectangle in pixels: `[x, y, width, height]`.
 pub type PxRect = [f32; 4];
 
-/// Where one label is drawn ([`layout_labels`]).
+/// Where one label is drawn (`layout_labels`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlacedLabel {
     /// Index into the labels laid out.
@@ -179,12 +179,12 @@ pub struct PlacedLabel {
     pub moved: bool,
 }
 
-/// The result of [`layout_labels`]: every label placed, or hidden under the stated rule.
+/// The result of `layout_labels`: every label placed, or hidden under the stated rule.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LabelLayout {
     /// The labels drawn, each with its box.
     pub placed: Vec<PlacedLabel>,
-    /// Labels with no free place within [`LABEL_SEARCH_STEPS`] label heights of their anchor
+    /// Labels with no free place within `LABEL_SEARCH_STEPS` label heights of their anchor
     /// inside the frame: not drawn (the only rule that hides one).
     pub hidden: Vec<usize>,
 }
@@ -366,7 +366,7 @@ pub(crate) fn place_legend(
         .unwrap_or_else(|| legend_in_corner(fonts, bar, w, h, Corner::BottomRight))
 }
 
-/// Where everything of an overlay goes on a `w` x `h` frame (at least [`SMALL_FRAME_PX`]
+/// Where everything of an overlay goes on a `w` x `h` frame (at least `SMALL_FRAME_PX`
 /// high): the panel top left, the banner under it, the captions clear of both, the labels
 /// clear of all three and of each other, then the legend in the corner that covers none of
 /// these nor the truck.
@@ -727,7 +727,7 @@ pub fn caption_rect(
 }
 
 /// Draws the captions shown on a frame: each a translucent dark strip with bold white text.
-/// Frames under [`SMALL_FRAME_PX`] get the strips without words. `bar` is the frame's colour
+/// Frames under `SMALL_FRAME_PX` get the strips without words. `bar` is the frame's colour
 /// bar, which lower-right captions keep clear of.
 pub fn draw_captions(
     img: &mut RgbaImage,

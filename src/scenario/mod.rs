@@ -285,7 +285,7 @@ fn format_invalid(file: &str, issues: &[Located]) -> String {
 }
 
 /// The text of a source: a file, or an embedded preset by name. A file must be a regular
-/// file of at most [`MAX_FILE_BYTES`] bytes of UTF-8; no more than that is ever read.
+/// file of at most `MAX_FILE_BYTES` bytes of UTF-8; no more than that is ever read.
 pub fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
     let path = Path::new(source);
     if path.exists() {

@@ -13,15 +13,18 @@
 
 /// One row of the table.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct FieldRange {
+pub struct FieldRange {
     /// Field path pattern, e.g. `tires.*.diameter_m`, `truck.parts[].min_m[]`.
     pub field: &'static str,
     /// Hard range, inclusive: outside it the scenario is refused.
     pub min: f64,
+    /// Hard range's upper end, inclusive.
     pub max: f64,
     /// Usual range, inclusive, inside the hard one: outside it a warning.
     pub usual_min: f64,
+    /// Usual range's upper end, inclusive.
     pub usual_max: f64,
+    /// The field's unit as `docs/scenario.md` prints it (`m`, `kN/m^(n+1)`; empty: none).
     pub unit: &'static str,
     /// Why these bounds.
     pub why: &'static str,
@@ -75,7 +78,7 @@ pub(crate) const MAX_MESSAGE_LINE_CHARS: usize = 1000;
 
 /// Every range. Keep the rows in file order; `docs/scenario.md` prints them as they are.
 #[rustfmt::skip]
-pub(crate) const RANGES: &[FieldRange] = &[
+pub const RANGES: &[FieldRange] = &[
     // --- truck
     r("truck.ground_clearance_m", (0.02, 2.0), (0.1, 0.8), "m",
       "a sports car's 2 cm to a mining truck's 2 m; road trucks 0.15-0.4 m"),

@@ -4,7 +4,7 @@
 //! the range table ([`super::ranges::RANGES`]) and the checks below have passed, so a value of
 //! these types is always in range: a frame size of 16 to 7680 by 16 to 4320 px, MSAA 1 or 4,
 //! 1 to 120 fps, a finite increasing colour range, a camera with a field of view of 5 to 120
-//! degrees whose eye is not its target, and a camera path of at most [`MAX_CAMERA_KEYS`]
+//! degrees whose eye is not its target, and a camera path of at most `MAX_CAMERA_KEYS`
 //! keyframes at strictly increasing times within the render. Their fields are private; the only ways to make one are
 //! the loader and the always-valid constructors ([`CameraSettings::preset`],
 //! [`Default`]). Every CLI override (`--width`, `--fps`, ...) is a `--set` through the loader.

@@ -5,7 +5,7 @@
 //! diameter and section widths, flattened by the computed deflection and sunk by the computed
 //! sinkage. The body is lowered and tilted onto the plane through its wheels' drop (display
 //! only; the statics are the solver's). The whole scene is then tilted by the ground slope, and
-//! the camera ([`super::camera::CameraRig`], auto-framed on the machine over the animation's
+//! the camera (`super::camera::CameraRig`, auto-framed on the machine over the animation's
 //! sampled frames, [`SceneBuilder::framed_on`]) is placed in the world by default, so that
 //! gravity points down the screen and the truck is seen leaning on the sloping ground.
 //!
@@ -18,7 +18,7 @@
 //! `atan2(d, h)` (`d` the weight point's distance outside the edge, `h` the height of the
 //! centre of gravity): how far the truck already is past its balance point. It is an
 //! illustration of where the truck is going, not a dynamic simulation (docs/rendering.md).
-//! [`event_banner`] turns the events of a frame into the text panel's warning strip.
+//! `event_banner` turns the events of a frame into the text panel's warning strip.
 
 use glam::{Affine3A, DAffine3, DMat3, DVec3, Mat3, Quat, Vec3};
 
@@ -308,7 +308,7 @@ impl SceneBuilder {
     /// Auto-frames the camera on the machine as drawn at `samples` (time, that frame's result:
     /// the animation's poses, e.g. at [`super::camera::sample_frames`]) in a frame `aspect`
     /// wide per unit of height: every solid vertex of those frames projects inside the frame
-    /// ([`super::camera::fit`]). Call it after [`SceneBuilder::with_user_meshes`]. Without it
+    /// ([`super::camera::fit`]). Call it after `SceneBuilder::with_user_meshes`. Without it
     /// (or with no samples) the camera frames the boxes over the whole of `boom.limits` at 16:9.
     pub fn framed_on(mut self, samples: &[(f64, PoseResult)], aspect: f32) -> Self {
         let mut points = Vec::new();
@@ -368,7 +368,7 @@ impl SceneBuilder {
     }
 
     /// A route frame's step, in order from frame 0 (drawn or not): paints the wheels'
-    /// footprints, swept from the last step's (at most [`MAX_SWEEP_M`]), with their colour-by
+    /// footprints, swept from the last step's (at most `MAX_SWEEP_M`), with their colour-by
     /// value, and moves the chase camera.
     pub fn advance_on_route(&mut self, step: &DriveStep<'_>) {
         let color_by = self.settings.color.color_by;

@@ -8,11 +8,11 @@
 //!
 //! Auto-framing ([`fit`]): for a view direction, the field of view and the frame's aspect ratio,
 //! the eye is placed so that every point of the machine over the sampled animation
-//! ([`Framing::points`]) projects inside the frame, [`FIT_MARGIN`] from its edges, and the
+//! ([`Framing::points`]) projects inside the frame, `FIT_MARGIN` from its edges, and the
 //! tightest of the four frustum planes touches the machine: the machine fills the frame along
 //! one axis. Points, not a sphere: a long truck seen from the side fills the width.
 //!
-//! A camera path ([`CameraRig`]) orbits the middle of the machine's extent over the animation
+//! A camera path (`CameraRig`) orbits the middle of the machine's extent over the animation
 //! ([`orbit_centre`]): each keyframe's distance is relative to the shortest from which its view
 //! sees the whole machine ([`orbit_distance`], with the wider [`PATH_FIT_MARGIN`]: room for the
 //! moves between keys), and the camera moves smoothly between them: a monotone cubic in time (C1, no overshoot) on the azimuth, the elevation, the log of
@@ -102,7 +102,7 @@ pub struct Framing {
     pub aspect: f32,
 }
 
-/// Up to [`FRAMING_SAMPLES`] frame indices spread evenly over `count` frames, the first and the
+/// Up to `FRAMING_SAMPLES` frame indices spread evenly over `count` frames, the first and the
 /// last among them, in order.
 pub fn sample_frames(count: usize) -> Vec<usize> {
     if count <= FRAMING_SAMPLES {

@@ -114,7 +114,7 @@ pub(crate) fn event_text(e: &Event) -> Option<String> {
     })
 }
 
-/// The captions of a run's events: each from its time for [`EVENT_CAPTION_S`], cut at
+/// The captions of a run's events: each from its time for `EVENT_CAPTION_S`, cut at
 /// `duration_s`, at the lower third's centre, in event order. Rows are not assigned yet.
 pub fn event_captions(events: &[Event], duration_s: f64) -> Vec<TimedCaption> {
     events

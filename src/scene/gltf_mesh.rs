@@ -9,7 +9,7 @@
 //! the left, z up. A glTF point `(x, y, z)` is therefore the truck-frame point `(z, x, y)` (a
 //! rotation, not a mirror), before the scenario's `mesh_transform` is applied.
 //!
-//! Bounded: files over [`MAX_FILE_BYTES`] (the file and each external buffer) and meshes over
+//! Bounded: files over `MAX_FILE_BYTES` (the file and each external buffer) and meshes over
 //! [`MAX_TRIANGLES`] triangles are refused, as are files that do not parse, primitives whose
 //! indices point past their vertices, non-finite positions and files with no triangles at all.
 //! Errors name the file; the scenario loader adds the field.

@@ -1,10 +1,10 @@
 //! Deformable soil: heightfield patches under and around the wheels, pressed down by each
 //! wheel's computed sinkage over its computed contact width and length, and stained with the
 //! colour of the wheel's colour-by value, with a display-only rim bulge around each rut
-//! ([`Patch::press`]). With a forward creep the patches keep the deepest imprint each point has
+//! (`Patch::press`). With a forward creep the patches keep the deepest imprint each point has
 //! seen (a permanent rut that records the load history); standing still, they show the current
 //! imprint only. Also the flat ground around the patches and the soil's colour by name
-//! ([`soil_srgb`]); its texture is drawn by the shader (`shaders/scene.wgsl`).
+//! (`soil_srgb`); its texture is drawn by the shader (`shaders/scene.wgsl`).
 
 use glam::Vec3;
 
@@ -16,7 +16,7 @@ use crate::scenario::settings::RenderSettings;
 pub struct GroundLook {
     /// Strength of the ground's procedural soil texture, 0 (flat colour) to 1.
     pub texture: f32,
-    /// Whether the soil patches show the display-only rim bulge ([`Patch::press`]).
+    /// Whether the soil patches show the display-only rim bulge (`Patch::press`).
     pub rim: bool,
 }
 

@@ -2,8 +2,8 @@
 //! and the ruts cut into it along the wheels' tracks.
 //!
 //! [`TerrainScene::build`] samples the [`Surface`] once per render on a coarse grid (cells of
-//! [`COARSE_CELL_M`], or coarser so that a side has at most [`MAX_COARSE_CELLS`] cells) over the
-//! route's swept band plus [`MARGIN_M`], clipped to the terrain's extent. Vertex colours are the
+//! `COARSE_CELL_M`, or coarser so that a side has at most `MAX_COARSE_CELLS` cells) over the
+//! route's swept band plus `MARGIN_M`, clipped to the terrain's extent. Vertex colours are the
 //! soil's ([`SoilColours`]: one deterministic colour per soil name; the scenario's soil
 //! outside the map), shaded a little by slope ([`slope_shade`]).
 //!
@@ -15,7 +15,7 @@
 //! recomputed). A fine cell a wheel has pressed is coloured by the colour-by value (rolling
 //! resistance by default) of the deepest pass over it, painted from each step's footprint
 //! ([`TerrainScene::paint`]): a scene-side record of results, not physics. Only pressed track
-//! cells within [`NEAR_M`] of the truck get the fine rut mesh; the others are one quad each.
+//! cells within `NEAR_M` of the truck get the fine rut mesh; the others are one quad each.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -75,7 +75,7 @@ pub(crate) const SOIL_PALETTE_SRGB: [[u8; 3]; 8] = [
 ];
 
 /// The soils of a render and their colours (linear RGB): the scenario's soil, then the soil
-/// map's in order, each name once; colour `i` is [`SOIL_PALETTE_SRGB`]`[i % 8]`.
+/// map's in order, each name once; colour `i` is `SOIL_PALETTE_SRGB``[i % 8]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoilColours {
     names: Vec<(String, [f32; 3])>,
@@ -490,7 +490,7 @@ impl TerrainScene {
             .collect()
     }
 
-    /// The static meshes of `visible` ([`TerrainScene::visible`]).
+    /// The static meshes of `visible` (`TerrainScene::visible`).
     pub fn statics(&self, visible: &[(usize, usize)]) -> Vec<StaticMesh> {
         visible
             .iter()
@@ -557,7 +557,7 @@ impl TerrainScene {
     /// The rut mesh of this frame: the track's cells, near `near_in_world` fine and lowered by
     /// the rut depth, farther ones one quad each.
     ///
-    /// Only the cells of chunks drawn at level 0 (`visible`, from [`TerrainScene::visible`]):
+    /// Only the cells of chunks drawn at level 0 (`visible`, from `TerrainScene::visible`):
     /// the coarser levels cover the track themselves.
     pub fn rut_mesh(
         &self,

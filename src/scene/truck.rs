@@ -5,7 +5,7 @@
 //! Each shape is made of the box's own numbers (its corners and its colour) and stays inside
 //! the box, but for a few details stated by [`margin_m`] (mirrors, bumpers, the crew figure's
 //! head over the bucket's rim). Which shape a part or link gets: its `look` key, else its name
-//! ([`look_by_name`]), else a plain box. `render.truck = "boxes"` draws every part as its box.
+//! (`look_by_name`), else a plain box. `render.truck = "boxes"` draws every part as its box.
 
 use glam::{Affine3A, Vec2, Vec3};
 
