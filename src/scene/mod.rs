@@ -127,7 +127,7 @@ pub struct Overlay {
     pub panel: Vec<PanelLine>,
     /// Drawn under the panel (a strip only, without words, on frames too small for text).
     pub banner: Option<Banner>,
-    /// Labels pinned to world points (wheel loads, the centre of gravity, ...).
+    /// Labels pinned to world points (wheel loads, `LIFTED`, the tipping illustration).
     pub labels: Vec<Label>,
     /// The colour legend; `None` when nothing is coloured by a quantity.
     pub color_bar: Option<ColorBar>,
