@@ -823,7 +823,7 @@ impl SceneBuilder {
                         // A creeping truck's wheels turn by its travel too.
                         turned_rad: turned_rad
                             .unwrap_or(self.travel_m / (r - deflection).max(0.2 * r)),
-                        blocks: 16,
+                        blocks: 12,
                         // The inner tire of a pair hides its hub against the outer one.
                         outboard: (dy * outward >= 0.0).then_some(outward),
                     },

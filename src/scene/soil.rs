@@ -107,8 +107,8 @@ pub(crate) struct Patch {
 }
 
 /// Grid spacing across and along the track inside the focus (m).
-const FINE_Y_M: f32 = 0.03;
-const FINE_X_M: f32 = 0.05;
+const FINE_Y_M: f32 = 0.04;
+const FINE_X_M: f32 = 0.07;
 /// The coarsest spacing, towards the patch's edges (m), and the growth of one step to the next.
 const COARSE_M: f32 = 0.16;
 const GROWTH: f32 = 1.35;
