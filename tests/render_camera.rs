@@ -161,13 +161,8 @@ fn framing_fill(
         b.advance(t, &r);
         let scene = b.scene(t, &r);
         let (mut y0, mut y1) = (f32::MAX, f32::MIN);
-        for v in scene
-            .meshes
-            .iter()
-            .filter(|m| m.layer == Layer::Solid)
-            .flat_map(|m| &m.vertices)
-        {
-            let (x, y) = px(&scene.camera, Vec3::from(v.position));
+        for p in scene.solid_points() {
+            let (x, y) = px(&scene.camera, p);
             assert!(
                 x >= mx && x <= W as f32 - mx && y >= my && y <= H as f32 - my,
                 "t = {t}: a solid vertex at ({x}, {y}) px leaves the {W} x {H} frame"
@@ -278,13 +273,8 @@ fn on_the_cpu_adapter_the_machine_spans_at_least_40_percent_of_the_height() {
     let span = (bottom - top + 1) as f32 / h as f32;
     // The same frame projected on the CPU.
     let (mut y0, mut y1) = (f32::MAX, f32::MIN);
-    for v in scene
-        .meshes
-        .iter()
-        .filter(|m| m.layer == Layer::Solid)
-        .flat_map(|m| &m.vertices)
-    {
-        let (_, y) = scene.camera.project(Vec3::from(v.position), w, h).unwrap();
+    for p in scene.solid_points() {
+        let (_, y) = scene.camera.project(p, w, h).unwrap();
         (y0, y1) = (y0.min(y), y1.max(y));
     }
     let projected = (y1 - y0) / h as f32;

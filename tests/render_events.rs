@@ -10,7 +10,6 @@ use std::process::Command;
 
 use boomsim::events::{Event, EventDetector};
 use boomsim::output::job::frame_count;
-use boomsim::scene::colormap::ColorScale;
 use boomsim::scene::{
     Layer, SceneBuilder, SceneSettings, BANNER_HAZARD_SRGB, BANNER_ROLLOVER_SRGB,
 };
@@ -245,18 +244,11 @@ fn a_rollover_pose_has_the_tipping_ghost_and_a_stable_pose_has_none() {
         .iter()
         .find(|e| e.kind == boomsim::events::EventKind::Rollover)
         .unwrap();
-    let spec = &sc.render;
-    let mut builder = SceneBuilder::new(
-        &sc.machine,
-        SceneSettings {
-            color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 12e3),
-            camera: *spec.camera(),
-            creep_speed_m_per_s: 0.0,
-            duration_s: sc.animation.duration_s(),
-            margin_threshold_m: sc.safety.margin_threshold_m(),
-            look: boomsim::scene::Look::from_render(spec),
-        },
-    );
+    let settings = SceneSettings {
+        creep_speed_m_per_s: 0.0,
+        ..render_support::scenario_settings(&sc, [0.0, 12e3])
+    };
+    let mut builder = SceneBuilder::new(&sc.machine, settings);
     let scene_at = |builder: &mut SceneBuilder, t: f64| {
         let r = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap();
         builder.advance(t, &r);

@@ -10,8 +10,7 @@ mod render_support;
 use boomsim::physics::Machine;
 use boomsim::render::text::{self, Fonts, PxRect};
 use boomsim::scenario::{CameraPreset, ColorBy, PanelMode};
-use boomsim::scene::colormap::ColorScale;
-use boomsim::scene::{Scene, SceneBuilder, SceneSettings};
+use boomsim::scene::{Scene, SceneBuilder};
 use glam::Vec3;
 use image::RgbaImage;
 use render_support::*;
@@ -182,18 +181,7 @@ fn default_scene(t: f64, panel: Option<PanelMode>) -> Scene {
     }
     let sc = boomsim::scenario::load("paper-fig4", &sets).expect("preset loads");
     let res = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap();
-    let spec = &sc.render;
-    let mut b = SceneBuilder::new(
-        &sc.machine,
-        SceneSettings {
-            color: ColorScale::new(spec.color_by(), spec.colormap(), 300.0, 4500.0),
-            camera: *spec.camera(),
-            creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
-            duration_s: sc.animation.duration_s(),
-            margin_threshold_m: sc.safety.margin_threshold_m(),
-            look: boomsim::scene::Look::from_render(spec),
-        },
-    );
+    let mut b = SceneBuilder::new(&sc.machine, scenario_settings(&sc, [300.0, 4500.0]));
     b.advance(t, &res);
     b.scene(t, &res)
 }

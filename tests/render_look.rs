@@ -5,8 +5,7 @@
 mod render_support;
 
 use boomsim::scenario::CameraPreset;
-use boomsim::scene::colormap::ColorScale;
-use boomsim::scene::{SceneBuilder, SceneSettings};
+use boomsim::scene::SceneBuilder;
 use render_support::renderer;
 
 #[test]
@@ -25,19 +24,9 @@ fn preset_frames_for_people_to_look_at() {
         ("follow", CameraPreset::Follow, 9.0),
     ] {
         let res = boomsim::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap();
-        let spec = &sc.render;
-        let camera = spec.camera().with_preset(preset);
-        let mut b = SceneBuilder::new(
-            &sc.machine,
-            SceneSettings {
-                color: ColorScale::new(spec.color_by(), spec.colormap(), 300.0, 4500.0),
-                camera,
-                creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
-                duration_s: sc.animation.duration_s(),
-                margin_threshold_m: sc.safety.margin_threshold_m(),
-                look: boomsim::scene::Look::from_render(spec),
-            },
-        );
+        let mut settings = render_support::scenario_settings(&sc, [300.0, 4500.0]);
+        settings.camera = settings.camera.with_preset(preset);
+        let mut b = SceneBuilder::new(&sc.machine, settings);
         b.advance(t, &res);
         let img = r.render(&b.scene(t, &res)).unwrap();
         assert_eq!(img.dimensions(), (1280, 720));

@@ -322,11 +322,8 @@ impl SceneBuilder {
                 let scene = probe.compose(*t_s, result, None);
                 // Each corner once (a flat-shaded mesh repeats it per face).
                 let mut at: Vec<[u32; 3]> = scene
-                    .meshes
-                    .iter()
-                    .filter(|m| m.layer == Layer::Solid)
-                    .flat_map(|m| &m.vertices)
-                    .map(|v| v.position.map(f32::to_bits))
+                    .solid_points()
+                    .map(|p| p.to_array().map(f32::to_bits))
                     .collect();
                 at.sort_unstable();
                 at.dedup();
@@ -1267,11 +1264,7 @@ const TRUCK_POINTS: usize = 768;
 /// A sample of the solid meshes' vertices (every k-th, at most [`TRUCK_POINTS`]) and their
 /// six extreme vertices along x, y and z: their projection bounds the truck and the boom.
 fn truck_points(meshes: &[Mesh]) -> Vec<Vec3> {
-    let v: Vec<Vec3> = meshes
-        .iter()
-        .filter(|m| m.layer == Layer::Solid)
-        .flat_map(|m| m.vertices.iter().map(|v| Vec3::from(v.position)))
-        .collect();
+    let v: Vec<Vec3> = super::solid_points(meshes).collect();
     if v.is_empty() {
         return v;
     }

@@ -203,6 +203,12 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The positions of every vertex of the solid layer (truck, boom, wheels, user meshes),
+    /// world frame: what framing, the legend's placement and the tests measure the machine by.
+    pub fn solid_points(&self) -> impl Iterator<Item = Vec3> + '_ {
+        solid_points(&self.meshes)
+    }
+
     /// Triangles drawn in all: the meshes' and the static meshes'.
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(Mesh::triangle_count).sum::<usize>()
@@ -212,4 +218,12 @@ impl Scene {
                 .map(|s| s.mesh.triangle_count())
                 .sum::<usize>()
     }
+}
+
+/// The vertex positions of the solid-layer meshes among `meshes` (world frame).
+pub(crate) fn solid_points(meshes: &[Mesh]) -> impl Iterator<Item = Vec3> + '_ {
+    meshes
+        .iter()
+        .filter(|m| m.layer == Layer::Solid)
+        .flat_map(|m| m.vertices.iter().map(|v| Vec3::from(v.position)))
 }

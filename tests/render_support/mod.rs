@@ -165,6 +165,20 @@ pub fn settings(preset: CameraPreset, color_by: ColorBy, range_si: [f64; 2]) -> 
     }
 }
 
+/// The scene settings of a loaded scenario as its `[render]`, `[animation]` and `[safety]`
+/// give them, the colour scale over `range_si` (SI units of `render.color_by`).
+pub fn scenario_settings(sc: &boomsim::scenario::Scenario, range_si: [f64; 2]) -> SceneSettings {
+    let spec = &sc.render;
+    SceneSettings {
+        color: ColorScale::new(spec.color_by(), spec.colormap(), range_si[0], range_si[1]),
+        camera: *spec.camera(),
+        creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
+        duration_s: sc.animation.duration_s(),
+        margin_threshold_m: sc.safety.margin_threshold_m(),
+        look: boomsim::scene::Look::from_render(spec),
+    }
+}
+
 /// What to install when there is no adapter.
 pub const ADAPTER_PACKAGES: &str = "libvulkan1 mesa-vulkan-drivers";
 
