@@ -14,12 +14,15 @@
 //!   `#[target_feature]`, so the whole body is vectorised for it. No multiply-add is fused
 //!   unless written so, so every build gives the same bits.
 //! - Hand-written intrinsics, kept only where they beat the plain loops compiled that way
-//!   (numbers in `docs/sweep.md`): the AVX-512 windowed tire lookup (`lookup_main_avx512`)
-//!   and the AVX-512 one-pass lane reduction (`lane_stats_avx512`). The SSE2 pair
-//!   evaluation and the AVX2 change masks measured no faster than the plain loops
-//!   (`eval_pair`, `change_masks`) and were dropped.
-//!   They are safe `#[target_feature]` functions; the unsafe blocks inside them are the
-//!   pointer loads and stores, each with its bounds argument.
+//!   (callgrind instruction counts in `docs/sweep.md`; wall-clock times on the shared VM were
+//!   too noisy to decide): the AVX-512 windowed tire lookup (`lookup_main_avx512`), the AVX-512
+//!   one-pass lane reduction (`lane_stats_avx512`), the SSE2 pair evaluation (`eval_pair`,
+//!   x86_64's baseline, so it needs no dispatch) and the AVX2 change masks
+//!   (`change_masks_avx2`). The plain twins of the last two take 2.1 and 2.4 times their
+//!   instructions; they had been dropped on wall-clock evidence and came back on these counts.
+//!   The AVX ones are safe `#[target_feature]` functions; the unsafe blocks inside them are
+//!   the pointer loads and stores, each with its bounds argument (the SSE2 one's block also
+//!   covers the baseline intrinsics, which the compiler wants in `unsafe` there).
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
@@ -564,11 +567,29 @@ pub(crate) fn lane_stats_avx512(
 }
 
 /// The cubic `(c0 + c1 t) + t^2 (c2 + c3 t)` of `[c[m][0]]` and of `[c[m][1]]` at `t`: the
-/// table's own evaluation (Estrin's scheme), the same operations in the same order. A plain
-/// loop over it compiled for the set vectorises as well as the two-lane SSE2 version it
-/// replaced (see `docs/sweep.md`).
+/// table's own evaluation (Estrin's scheme), both cubics in one two-lane SSE2 vector on x86_64
+/// (SSE2 is the target's baseline, so no dispatch), [`eval_pair_portable`] elsewhere. The same
+/// multiplies and adds in the same order, no fusing: the same bits on every path (tested).
+///
+/// Hand-written because the compiler does not pair the two cubics itself, not even inside the
+/// AVX2 body: the plain twin costs 1.63e9 instructions on the test grid of `docs/sweep.md`
+/// ("Restoring the SSE2 pair evaluation and the AVX2 change masks") against 0.76e9 for this one.
 #[inline(always)]
 pub(crate) fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        eval_pair_sse2(c, t)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        eval_pair_portable(c, t)
+    }
+}
+
+/// [`eval_pair`] in plain scalar code: the portable twin and the reference of the tests.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+#[inline(always)]
+pub(crate) fn eval_pair_portable(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
     let t2 = t * t;
     (
         (c[0][0] + c[1][0] * t) + t2 * (c[2][0] + c[3][0] * t),
@@ -576,9 +597,40 @@ pub(crate) fn eval_pair(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
     )
 }
 
+/// [`eval_pair_portable`] with both cubics in one SSE2 vector `[R_x, A]`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn eval_pair_sse2(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86_64 target (the compiler still asks for `unsafe` around
+    // its intrinsics outside a `#[target_feature]` function), and each `c[m]` is two f64, the
+    // 16 bytes an unaligned two-lane load reads.
+    unsafe {
+        let [c0, c1, c2, c3] = c.each_ref().map(|p| _mm_loadu_pd(p.as_ptr()));
+        let tt = _mm_set1_pd(t);
+        let t2 = _mm_mul_pd(tt, tt);
+        let lo = _mm_add_pd(c0, _mm_mul_pd(c1, tt));
+        let hi = _mm_add_pd(c2, _mm_mul_pd(c3, tt));
+        let v = _mm_add_pd(lo, _mm_mul_pd(t2, hi));
+        (_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)))
+    }
+}
+
+impl SupportedIsa {
+    /// [`change_masks`], with the AVX2 compares where the set has them.
+    #[inline(always)]
+    pub(crate) fn change_masks(self, slots: &[u32], out: &mut [u64]) {
+        #[cfg(target_arch = "x86_64")]
+        if matches!(self.0, Isa::Avx2 | Isa::Avx512) {
+            // SAFETY: see the type (AVX-512 as checked includes AVX2).
+            return unsafe { change_masks_avx2(slots, out) };
+        }
+        change_masks(slots, out)
+    }
+}
+
 /// Bit b of `out[w]`: whether `slots[64 w + b] != slots[64 w + b + 1]`; `slots` must hold
-/// `64 out.len() + 1` values. A plain loop: compiled inside the AVX2 and AVX-512 bodies it
-/// vectorises as well as the hand-written AVX2 version it replaced (see `docs/sweep.md`).
+/// `64 out.len() + 1` values. The portable twin of [`change_masks_avx2`].
 #[inline(always)]
 pub(crate) fn change_masks(slots: &[u32], out: &mut [u64]) {
     for (w, o) in out.iter_mut().enumerate() {
@@ -586,6 +638,39 @@ pub(crate) fn change_masks(slots: &[u32], out: &mut [u64]) {
         let mut m = 0u64;
         for b in 0..64 {
             m |= ((s[b] != s[b + 1]) as u64) << b;
+        }
+        *o = m;
+    }
+}
+
+/// [`change_masks`] eight slots per AVX2 compare: each slot against its neighbour, the
+/// compare's sign bits read as one byte of the mask. The plain loop compiled for AVX2 takes
+/// 2.4 times the instructions (0.31e9 against 0.13e9 on the test grid of `docs/sweep.md`).
+///
+/// # Safety
+///
+/// Safe to call where AVX2 is enabled; elsewhere only with a [`SupportedIsa`] of AVX2 or
+/// AVX-512 in hand (see there).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) fn change_masks_avx2(slots: &[u32], out: &mut [u64]) {
+    use std::arch::x86_64::*;
+    assert!(slots.len() > 64 * out.len());
+    let p = slots.as_ptr();
+    for (w, o) in out.iter_mut().enumerate() {
+        let mut m = 0u64;
+        for g in 0..8 {
+            let q = 64 * w + 8 * g;
+            // SAFETY: q + 9 <= 64 w + 65 <= slots.len() (asserted), so both eight-slot loads
+            // are inside `slots`.
+            let (a, b) = unsafe {
+                (
+                    _mm256_loadu_si256(p.add(q) as *const __m256i),
+                    _mm256_loadu_si256(p.add(q + 1) as *const __m256i),
+                )
+            };
+            let eq = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))) as u32;
+            m |= ((!eq & 0xFF) as u64) << (8 * g);
         }
         *o = m;
     }
@@ -653,6 +738,52 @@ mod tests {
             assert_eq!(sa, sp, "case {case}");
             assert_eq!(bits(&wa), bits(&wp), "case {case}");
             assert!(p.slip + p.fine <= n as u64 && p.skid + p.fine <= n as u64);
+        }
+    }
+
+    /// The SSE2 pair evaluation and the AVX2 change masks give their portable twins' results
+    /// bit for bit (NaN, infinities, signed zeros and huge values among the coefficients).
+    #[test]
+    fn hand_written_twins_equal_the_portable_ones() {
+        let mut rng = crate::sweep::fixture::Rng(23);
+        let specials = [f64::NAN, f64::INFINITY, -0.0, 0.0, 1e300, -1e-310];
+        for case in 0..2000 {
+            let mut x = || {
+                if rng.next_f64() < 0.05 {
+                    specials[(rng.next_f64() * specials.len() as f64) as usize % specials.len()]
+                } else {
+                    (rng.next_f64() - 0.5) * 10f64.powi((rng.next_f64() * 12.0) as i32 - 6)
+                }
+            };
+            let c = [[x(), x()], [x(), x()], [x(), x()], [x(), x()]];
+            let t = x();
+            let (a, b) = eval_pair(&c, t);
+            let (p, q) = eval_pair_portable(&c, t);
+            assert_eq!(
+                (a.to_bits(), b.to_bits()),
+                (p.to_bits(), q.to_bits()),
+                "case {case}"
+            );
+        }
+        for isa in Isa::available() {
+            let isa = isa.check().unwrap();
+            for case in 0..200 {
+                let words = 1 + case % 5;
+                let p_change = [0.0, 0.05, 0.5, 1.0][case % 4];
+                let mut k = 7u32;
+                let slots: Vec<u32> = (0..64 * words + 1)
+                    .map(|_| {
+                        if rng.next_f64() < p_change {
+                            k = (rng.next_f64() * 5.0) as u32;
+                        }
+                        k
+                    })
+                    .collect();
+                let (mut got, mut want) = (vec![0u64; words], vec![0u64; words]);
+                isa.change_masks(&slots, &mut got);
+                change_masks(&slots, &mut want);
+                assert_eq!(got, want, "{} case {case}", isa.isa());
+            }
         }
     }
 

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep::simd::change_masks;
+use crate::sweep::simd::SupportedIsa;
 
 pub(crate) const HIST_BINS: usize = 200;
 
@@ -71,9 +71,10 @@ impl FastHist {
         )
     }
 
-    /// Counts the first `n` slots of `slots` (which it pads and truncates back to `n`).
+    /// Counts the first `n` slots of `slots` (which it pads and truncates back to `n`), finding
+    /// the runs with `isa`'s change masks.
     #[inline(always)]
-    pub(crate) fn add_runs(&mut self, slots: &mut Vec<u32>, n: usize) {
+    pub(crate) fn add_runs(&mut self, isa: SupportedIsa, slots: &mut Vec<u32>, n: usize) {
         // Above this many bin changes in 64 poses, counting them one by one is cheaper.
         const SCATTER_ABOVE: u32 = 12;
         // Neighbouring theta1 mostly share a bin: count runs of equal slots (one update per
@@ -94,7 +95,7 @@ impl FastHist {
         let mut w0 = 0;
         while w0 < words {
             let nw = (words - w0).min(masks.len());
-            change_masks(&slots[64 * w0..], &mut masks[..nw]);
+            isa.change_masks(&slots[64 * w0..], &mut masks[..nw]);
             for (w, &m) in masks[..nw].iter().enumerate() {
                 let mut m = m;
                 let at = 64 * (w0 + w);
@@ -197,11 +198,6 @@ mod tests {
                     k
                 })
                 .collect();
-            let mut fast = FastHist::new(&h);
-            let mut row = slots.clone();
-            fast.add_runs(&mut row, n);
-            assert_eq!(row, slots, "the slots are given back unchanged");
-            let got = fast.into_histogram(h.clone());
             let mut want = h.clone();
             for &k in &slots {
                 match k as usize {
@@ -210,7 +206,14 @@ mod tests {
                     _ => want.over += 1,
                 }
             }
-            assert_eq!(got, want, "case {case}, n {n}, p {p_change}");
+            for isa in crate::sweep::simd::Isa::available() {
+                let mut fast = FastHist::new(&h);
+                let mut row = slots.clone();
+                fast.add_runs(isa.check().unwrap(), &mut row, n);
+                assert_eq!(row, slots, "the slots are given back unchanged");
+                let got = fast.into_histogram(h.clone());
+                assert_eq!(got, want, "{isa}: case {case}, n {n}, p {p_change}");
+            }
         }
     }
 }

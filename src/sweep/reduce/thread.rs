@@ -272,8 +272,9 @@ impl ThreadAcc {
         }
         lower(&mut self.lmin, lane_min[6], cols[6]);
         lower(&mut self.latmin, lane_min[7], cols[7]);
+        let isa = self.isa;
         for (h, row) in self.fast.iter_mut().zip(slots.iter_mut()) {
-            h.add_runs(row, n1);
+            h.add_runs(isa, row, n1);
         }
         self.slot_rows = slots;
         if in_slice {
