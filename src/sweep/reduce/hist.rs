@@ -107,8 +107,11 @@ impl FastHist {
                         counts[(4 * slots[at - 1] as usize) & (HIST_CAP - 1)] +=
                             (at - start) as u64;
                     }
-                    for (b, &k) in slots[at..at + 64].iter().enumerate() {
-                        counts[(4 * k as usize + (b & 3)) & (HIST_CAP - 1)] += 1;
+                    // In groups of four, so that each pose's copy is a constant offset.
+                    for quad in slots[at..at + 64].chunks_exact(4) {
+                        for (copy, &k) in quad.iter().enumerate() {
+                            counts[(4 * k as usize + copy) & (HIST_CAP - 1)] += 1;
+                        }
                     }
                     start = at + 64;
                     continue;
