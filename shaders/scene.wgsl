@@ -1,16 +1,25 @@
 // Lit scene: hemisphere sky/ground light, a sun with a soft PCF shadow map, a procedural soil
 // texture and distance haze on the ground, and an x-ray pass that shows overlays where solids
-// hide them.
+// hide them. lavapipe shades every sample at MSAA 4 and runs both sides of a branch, so each
+// instruction here counts four times per pixel: what is linear in the vertex (the point in the
+// sun's clip space) is computed per vertex. (The noise from a lattice texture, one bilinear
+// lookup per octave, cost more than the eight hashes: docs/rendering.md.)
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
+// The shadow lookup's offset along the normal (m), against acne.
+const SHADOW_NORMAL_OFFSET_M: f32 = 0.02;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,
+    // The vertex in the sun's clip space (orthographic: w = 1), and the shift of the normal
+    // offset there (flipped with the normal where the surface is seen from behind).
+    @location(3) light: vec3<f32>,
+    @location(4) light_offset: vec3<f32>,
 };
 
 @vertex
@@ -20,12 +29,14 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.world = v.position;
     out.normal = v.normal;
     out.color = v.color;
+    out.light = (globals.light_view_proj * vec4<f32>(v.position, 1.0)).xyz;
+    out.light_offset =
+        (globals.light_view_proj * vec4<f32>(v.normal * SHADOW_NORMAL_OFFSET_M, 0.0)).xyz;
     return out;
 }
 
-fn sun_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
-    let light = globals.light_view_proj * vec4<f32>(world + n * 0.02, 1.0);
-    let ndc = light.xyz / light.w;
+// `ndc`: the point (offset along its normal) in the sun's clip space, which is orthographic.
+fn sun_visibility(ndc: vec3<f32>) -> f32 {
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
         return 1.0;
@@ -88,16 +99,15 @@ fn shade(in: VertexOut) -> vec3<f32> {
         return albedo;
     }
     var n = normalize(in.normal);
-    let to_eye = normalize(globals.eye.xyz - in.world);
-    if (dot(n, to_eye) < 0.0) {
-        n = -n;
-    }
+    // Seen from behind: light the side the camera sees (the sign needs no unit vector).
+    let facing = select(1.0, -1.0, dot(n, globals.eye.xyz - in.world) < 0.0);
+    n = n * facing;
     let sun = globals.sun_dir.xyz;
     let hemi = mix(globals.ground_bounce.rgb, globals.sky_zenith.rgb * 0.6, n.z * 0.5 + 0.5);
     let ndl = max(dot(n, sun), 0.0);
     var visibility = 1.0;
     if (ndl > 0.0) {
-        visibility = sun_visibility(in.world, n);
+        visibility = sun_visibility(in.light + in.light_offset * facing);
     }
     let diffuse = ndl * globals.sun_dir.w * visibility;
     var c = albedo * (hemi + vec3<f32>(diffuse));
