@@ -181,3 +181,102 @@ impl Renderer {
         Ok(img)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::scene::{Camera, Lighting, Overlay};
+
+    const W: u32 = 64;
+    const H: u32 = 48;
+
+    /// Nothing but the sky, seen from 2 m up looking along x and pitched by `pitch_deg`.
+    fn sky_only(r: &mut Renderer, pitch_deg: f32) -> RgbaImage {
+        let eye = Vec3::new(0.0, 0.0, 2.0);
+        let (s, c) = pitch_deg.to_radians().sin_cos();
+        let dir = Vec3::new(c, 0.0, s);
+        let up = if dir.z.abs() > 0.99 { Vec3::X } else { Vec3::Z };
+        let scene = Scene {
+            meshes: Vec::new(),
+            statics: Vec::new(),
+            camera: Camera {
+                eye,
+                target: eye + dir * 10.0,
+                up,
+                fov_y_rad: 40f32.to_radians(),
+                near_m: 0.1,
+                far_m: 400.0,
+            },
+            lighting: Lighting::default(),
+            shadow_bounds: (Vec3::ZERO, 10.0),
+            overlay: Overlay::default(),
+        };
+        r.render_3d(&scene).unwrap()
+    }
+
+    /// The horizon colour as the frame stores it (sRGB).
+    fn horizon_srgb() -> [u8; 3] {
+        Lighting::default().sky_horizon.map(|c| {
+            let s = if c <= 0.003_130_8 {
+                12.92 * c
+            } else {
+                1.055 * c.powf(1.0 / 2.4) - 0.055
+            };
+            (s * 255.0).round() as u8
+        })
+    }
+
+    fn is_horizon(p: &image::Rgba<u8>) -> bool {
+        let h = horizon_srgb();
+        (0..3).all(|k| p.0[k].abs_diff(h[k]) <= 1)
+    }
+
+    fn blue_minus_red(p: &image::Rgba<u8>) -> i32 {
+        p.0[2] as i32 - p.0[0] as i32
+    }
+
+    /// The sky is drawn above the horizon only (`vs_sky`): above it a gradient that gets bluer
+    /// upwards, below it the horizon colour the pass clears to; looking up it fills the frame,
+    /// looking straight down (no horizon in sight) it is not drawn at all.
+    #[test]
+    fn the_sky_covers_what_is_above_the_horizon_and_only_that() {
+        let mut r = match Renderer::new(RenderOptions {
+            width_px: W,
+            height_px: H,
+            msaa: 4,
+            adapter: AdapterChoice::Cpu,
+        }) {
+            Ok(r) => r,
+            Err(RenderError::NoAdapter) => return,
+            Err(e) => panic!("{e}"),
+        };
+        // Level: the horizon across the middle.
+        let level = sky_only(&mut r, 0.0);
+        for x in [0, W / 2, W - 1] {
+            let top = level.get_pixel(x, 0);
+            let near = level.get_pixel(x, H / 2 - 3);
+            assert!(!is_horizon(top), "no sky at the top: {top:?}");
+            assert!(
+                blue_minus_red(top) > blue_minus_red(near),
+                "no gradient up from the horizon: {top:?} vs {near:?}"
+            );
+            for y in H / 2 + 1..H {
+                let p = level.get_pixel(x, y);
+                assert!(is_horizon(p), "below the horizon ({x}, {y}): {p:?}");
+            }
+        }
+        // Looking 30 deg up (the horizon below the frame) and straight up: sky everywhere.
+        for pitch in [30.0, 90.0] {
+            let img = sky_only(&mut r, pitch);
+            for (x, y) in [(0, H - 1), (W - 1, H - 1), (W / 2, H / 2), (0, 0)] {
+                let p = img.get_pixel(x, y);
+                assert!(!is_horizon(p), "pitch {pitch}: no sky at ({x}, {y}): {p:?}");
+            }
+        }
+        // Straight down: no sky drawn anywhere.
+        let down = sky_only(&mut r, -90.0);
+        assert!(down.pixels().all(is_horizon), "sky drawn looking down");
+    }
+}

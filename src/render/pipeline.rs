@@ -479,7 +479,17 @@ impl Pipelines {
             pass.draw_indexed(solid.clone(), 0, 0..1);
         }
         {
-            let color = [Some(targets.color_attachment(wgpu::Color::WHITE))];
+            // Cleared to the horizon colour: what the sky is at the horizon and the hazy ground
+            // far away, and what shows below the horizon where nothing is drawn (the sky is
+            // drawn above it only).
+            let h = scene.lighting.sky_horizon.map(f64::from);
+            let clear = wgpu::Color {
+                r: h[0],
+                g: h[1],
+                b: h[2],
+                a: 1.0,
+            };
+            let color = [Some(targets.color_attachment(clear))];
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("colour"),
                 color_attachments: &color,
@@ -516,9 +526,10 @@ impl Pipelines {
                 pass.set_vertex_buffer(0, vb.slice(..));
                 pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
             }
-            // The sky last, at the far plane: it shades only what nothing covers.
+            // The sky last, at the far plane: it shades only what nothing covers, above the
+            // horizon (a quad, `vs_sky`).
             pass.set_pipeline(&self.sky);
-            pass.draw(0..3, 0..1);
+            pass.draw(0..6, 0..1);
             if !ghost.is_empty() {
                 pass.set_pipeline(&self.ghost);
                 pass.draw_indexed(ghost, 0, 0..1);
