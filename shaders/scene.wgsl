@@ -1,9 +1,9 @@
 // Lit scene: hemisphere sky/ground light, a sun with a soft PCF shadow map, a procedural soil
 // texture and distance haze on the ground, and an x-ray pass that shows overlays where solids
-// hide them. lavapipe shades every sample at MSAA 4 and runs both sides of a branch, so each
-// instruction here counts four times per pixel: what is linear in the vertex (the point in the
-// sun's clip space) is computed per vertex. (The noise from a lattice texture, one bilinear
-// lookup per octave, cost more than the eight hashes: docs/rendering.md.)
+// hide them. lavapipe appears to shade every sample at MSAA 4, so each instruction here counts
+// up to four times per pixel: what is linear in the vertex (the point in the sun's clip space)
+// is computed per vertex. (The noise from a lattice texture, one bilinear lookup per octave,
+// cost more than the eight hashes: docs/rendering.md, "Speed after issue 15's follow-up".)
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
