@@ -53,7 +53,8 @@ impl WheelId {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PoseVar {
-    /// Turntable rotation about the vertical axis (rad).
+    /// Turntable rotation about the vertical axis (rad; positive counter-clockwise seen from
+    /// above, from the truck's +x towards its +y).
     Theta1,
     /// Turntable boom (riser) angle from horizontal (rad).
     Theta2,

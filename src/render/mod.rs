@@ -187,6 +187,7 @@ mod tests {
     use glam::Vec3;
 
     use super::*;
+    use crate::scene::colormap::linear_to_srgb;
     use crate::scene::{Camera, Lighting, Overlay};
 
     const W: u32 = 64;
@@ -218,14 +219,7 @@ mod tests {
 
     /// The horizon colour as the frame stores it (sRGB).
     fn horizon_srgb() -> [u8; 3] {
-        Lighting::default().sky_horizon.map(|c| {
-            let s = if c <= 0.003_130_8 {
-                12.92 * c
-            } else {
-                1.055 * c.powf(1.0 / 2.4) - 0.055
-            };
-            (s * 255.0).round() as u8
-        })
+        linear_to_srgb(Lighting::default().sky_horizon)
     }
 
     fn is_horizon(p: &image::Rgba<u8>) -> bool {

@@ -66,6 +66,20 @@ pub(crate) fn srgb_to_linear(c: [u8; 3]) -> [f32; 3] {
     })
 }
 
+/// Linear to sRGB byte, the render target's own conversion (the inverse of
+/// [`srgb_to_linear`]), for tests that predict a stored colour.
+#[cfg(test)]
+pub(crate) fn linear_to_srgb(c: [f32; 3]) -> [u8; 3] {
+    c.map(|v| {
+        let s = if v <= 0.003_130_8 {
+            12.92 * v
+        } else {
+            1.055 * v.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0).round() as u8
+    })
+}
+
 /// The map position (0..1) whose colour has the nearest chromaticity to `rgb`: a way to read
 /// back what a lit, shaded pixel encodes, used by the pixel tests.
 pub fn position_of(map: Colormap, rgb: [u8; 3]) -> f64 {

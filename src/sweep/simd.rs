@@ -214,6 +214,17 @@ impl SupportedIsa {
         }
         lane_stats_portable(fast, cols, slots, worst)
     }
+
+    /// [`change_masks`], with the AVX2 compares where the set has them.
+    #[inline(always)]
+    pub(crate) fn change_masks(self, slots: &[u32], out: &mut [u64]) {
+        #[cfg(target_arch = "x86_64")]
+        if matches!(self.0, Isa::Avx2 | Isa::Avx512) {
+            // SAFETY: see the type (AVX-512 as checked includes AVX2).
+            return unsafe { change_masks_avx2(slots, out) };
+        }
+        change_masks(slots, out)
+    }
 }
 
 /// Code to run compiled for one instruction set: `run` must be `#[inline(always)]` (and so
@@ -613,19 +624,6 @@ fn eval_pair_sse2(c: &[[f64; 2]; 4], t: f64) -> (f64, f64) {
         let hi = _mm_add_pd(c2, _mm_mul_pd(c3, tt));
         let v = _mm_add_pd(lo, _mm_mul_pd(t2, hi));
         (_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)))
-    }
-}
-
-impl SupportedIsa {
-    /// [`change_masks`], with the AVX2 compares where the set has them.
-    #[inline(always)]
-    pub(crate) fn change_masks(self, slots: &[u32], out: &mut [u64]) {
-        #[cfg(target_arch = "x86_64")]
-        if matches!(self.0, Isa::Avx2 | Isa::Avx512) {
-            // SAFETY: see the type (AVX-512 as checked includes AVX2).
-            return unsafe { change_masks_avx2(slots, out) };
-        }
-        change_masks(slots, out)
     }
 }
 
