@@ -9,6 +9,7 @@ pub(crate) mod tree;
 
 pub use finite::{ensure_finite, NonFiniteError};
 
+use crate::events::{Event, EventKind};
 use crate::physics::terra::TireState;
 use crate::physics::{Pose, PoseResult, PoseWarning, Warning, WheelResult};
 
@@ -221,4 +222,30 @@ impl From<&PoseResult> for SolveRecord {
             warnings: r.warnings.iter().map(WarningRecord::from).collect(),
         }
     }
+}
+
+/// An event as written to `frames.json` and `events.json`: the detector's fields and whether
+/// it is a hazard ([`EventKind::is_hazard`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventRecord {
+    /// The event.
+    #[serde(flatten)]
+    pub event: Event,
+    /// Whether it is a hazard.
+    pub hazard: bool,
+}
+
+impl From<Event> for EventRecord {
+    fn from(event: Event) -> Self {
+        let hazard = event.kind.is_hazard();
+        Self { event, hazard }
+    }
+}
+
+/// An event kind as it is serialised (`lift_off`, `rollover`, ...).
+pub fn kind_name(kind: EventKind) -> String {
+    serde_json::to_value(kind)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }

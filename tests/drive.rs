@@ -415,13 +415,37 @@ fn drive_and_figure_route_write_their_files() {
     );
     let printed = String::from_utf8_lossy(&run.stdout);
     assert!(printed.contains("118 steps of 0.5 m"), "{printed}");
+    // route.json: the events and the summary; the steps are route.csv's rows, one a metre
+    // (the default record interval) and the route's end.
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("route.json")).unwrap()).unwrap();
-    let steps = json.as_array().unwrap();
-    assert_eq!(steps.len(), 118);
-    assert_eq!(steps[2]["route_distance_m"], 1.0);
+    let summary = &json["summary"];
+    assert_eq!(summary["steps"], 118);
+    assert_eq!(summary["record_every_m"], 1.0);
+    let length_m = summary["route_length_m"].as_f64().unwrap();
+    let rows = length_m.floor() as usize + 2;
+    assert_eq!(summary["rows"], rows);
+    let events = json["events"].as_array().unwrap();
+    assert_eq!(events.len() as u64, summary["events"].as_u64().unwrap());
+    assert!(!events.is_empty(), "the demo's lift-offs");
+    for e in events {
+        assert!(e["route_distance_m"].as_f64().unwrap() <= length_m, "{e}");
+        assert!(e["kind"].is_string(), "{e}");
+    }
     let csv = std::fs::read_to_string(dir.join("route.csv")).unwrap();
     let header = csv.lines().next().unwrap();
+    let col = header
+        .split(',')
+        .position(|c| c == "route_distance_m")
+        .unwrap();
+    let distances: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(distances.len(), rows);
+    assert_eq!(&distances[..3], &[0.0, 1.0, 2.0]);
+    assert_eq!(*distances.last().unwrap(), length_m);
     for column in [
         "route_distance_m",
         "position_z_m",
@@ -432,6 +456,19 @@ fn drive_and_figure_route_write_their_files() {
     ] {
         assert!(header.split(',').any(|c| c == column), "{column}");
     }
+    // Every step a row when the interval is the step.
+    let every = boomsim(&[
+        "drive",
+        DEMO,
+        "--step-m",
+        "0.5",
+        "--record-every-m",
+        "0.5",
+        "--out",
+        out,
+    ]);
+    assert!(every.status.success());
+    let csv = std::fs::read_to_string(dir.join("route.csv")).unwrap();
     assert_eq!(csv.lines().count(), 119);
     let figs = dir.join("figures");
     let fig = boomsim(&[

@@ -610,3 +610,107 @@ fn timing() {
         asc.len() / 1_000_000
     );
 }
+
+/// Route geometry the drive could not follow is refused when the scenario loads, at the
+/// waypoint, once (issue 20, item 6).
+#[test]
+fn route_geometry_is_refused_at_load_naming_the_waypoint_once() {
+    let route = |w: &str, extra: &str| {
+        Case::new(
+            &format!("[route]\nwaypoints_m = [\n{w}\n]\nspeed_m_per_s = 1.0\n{extra}"),
+            &[],
+        )
+    };
+    let cases = [
+        (
+            route(
+                "  [0.0, 0.0],\n  [10.0, 0.0],\n  [10.0000001, 0.0],\n  [10.0, 30.0],",
+                "",
+            ),
+            "[10.0000001, 0.0]",
+            "route.waypoints_m[2]",
+            "closer than the shortest segment",
+        ),
+        (
+            route(
+                "  [0.0, 0.0],\n  [10.0, 0.0],\n  [10.0, 2.0],\n  [20.0, 2.0],",
+                "corner_radius_m = 4.0\n",
+            ),
+            "[10.0, 0.0]",
+            "route.waypoints_m[1]",
+            "needs 8 m of the segment from waypoint 1 to 2, which is 2 m long",
+        ),
+        (
+            route("  [0.0, 0.0],\n  [10.0, 0.0],\n  [5.0, 0.0],", ""),
+            "[10.0, 0.0]",
+            "route.waypoints_m[1]",
+            "U-turn",
+        ),
+    ];
+    for (c, line_of, field, what) in cases {
+        let e = c.err();
+        let head = format!("{}: field `{field}`", c.place(line_of));
+        assert!(e.contains(&head), "{head} in {e}");
+        assert!(e.contains(what), "{e}");
+        assert_eq!(e.matches(what).count(), 1, "said once: {e}");
+    }
+}
+
+/// Grid heights, cell sizes and corners beyond their documented ranges are refused at load,
+/// naming the file and the field, in finite numbers (items 5 and 13).
+#[test]
+fn grid_heights_cell_sizes_and_corners_out_of_range_are_refused() {
+    let asc = flat_asc(4, 5, 1.0);
+    let mut lines: Vec<String> = asc.lines().map(String::from).collect();
+    lines[data_line(2) - 1] = "1 1 1e300 1 1".into();
+    let e = asc_case(&(lines.join("\n") + "\n")).err();
+    assert!(
+        e.contains(&format!(
+            "g.asc` line {} (data row 2), column 3",
+            data_line(2)
+        )) && e.contains("beyond +-100000 m"),
+        "{e}"
+    );
+    let low = flat_asc(3, 3, -2e5);
+    let e = asc_case(&low).err();
+    assert!(e.contains("height -200000 m"), "{e}");
+    // 1e5 m is the bound itself: loads.
+    asc_case(&flat_asc(3, 3, 1e5)).load().unwrap();
+    for bad in ["1e308", "20000", "0.0001"] {
+        let e =
+            asc_case(&flat_asc(3, 3, 1.0).replace("cellsize 1", &format!("cellsize {bad}"))).err();
+        assert!(
+            e.contains("g.asc` line 5") && e.contains("`cellsize` must be from 0.001 to 10000 m"),
+            "{e}"
+        );
+    }
+    for (key, line) in [("xllcorner", 3), ("yllcorner", 4)] {
+        let e =
+            asc_case(&flat_asc(3, 3, 1.0).replace(&format!("{key} 0"), &format!("{key} 1e308")))
+                .err();
+        assert!(
+            e.contains(&format!("g.asc` line {line}: `{key}`"))
+                && e.contains("within 1e7 m of the world origin"),
+            "{e}"
+        );
+        assert!(!e.contains("inf"), "{e}");
+    }
+}
+
+/// A grid too small for the wheels' reach says so, not with a reversed range (item 13).
+#[test]
+fn a_grid_smaller_than_the_wheels_reach_is_refused_sanely() {
+    let c = Case::new(
+        &format!("{GRID_TERRAIN}\n[route]\nwaypoints_m = [[3.0, 3.0], [4.0, 3.0]]\nspeed_m_per_s = 1.0\n"),
+        &[("g.asc", flat_asc(8, 8, 0.0).as_bytes())],
+    );
+    let e = c.err();
+    assert!(e.contains("field `route.waypoints_m`"), "{e}");
+    assert!(
+        e.contains("x 0.5 to 7.5, y 0.5 to 7.5 (7 x 7 m)")
+            && e.contains("reach 4.296 m")
+            && e.contains("more than 8.593 m wide and deep"),
+        "{e}"
+    );
+    assert!(!e.contains(" to -"), "no reversed range: {e}");
+}

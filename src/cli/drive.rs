@@ -1,21 +1,59 @@
-//! `boomsim drive`: drive the scenario's route, write `route.csv` and `route.json` (one record
-//! per step, streamed) into `out/<scenario name>/` (or `--out`), print a summary.
+//! `boomsim drive`: drive the scenario's route, write `route.csv` (one row per record
+//! interval, streamed) and `route.json` (the events and the summary) into
+//! `out/<scenario name>/` (or `--out`), print a summary.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use boomsim::physics::num::Fixed;
-use boomsim::report::drive::{self, AtDistance, DriveSummary};
+use boomsim::physics::terrain::ruts::DEFAULT_MAX_TILES;
+use boomsim::report::drive::{
+    self, AtDistance, DriveOptions, DriveOutput, DriveSummary, DEFAULT_MAX_STEPS,
+    DEFAULT_RECORD_EVERY_M, DEFAULT_STEP_M,
+};
 
 use super::common::ScenarioArgs;
+
+/// The work bounds of a drive (docs/limits.md), shared by `drive`, `solve --at-m` and
+/// `figure route`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RouteLimitArgs {
+    /// The most route steps (route length / --step-m, + 1); a longer drive is refused before
+    /// any work.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
+    pub max_steps: usize,
+    /// The most rut-field tiles (0.64 m squares of 8 KiB each; the default is 512 MiB, about
+    /// 16 km of route); a drive that needs more stops, naming the route distance.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_TILES)]
+    pub max_rut_tiles: usize,
+}
+
+impl RouteLimitArgs {
+    /// The drive options at `step_m`, recording every `record_every_m`.
+    pub fn options(&self, step_m: f64, record_every_m: f64) -> DriveOptions {
+        DriveOptions {
+            step_m,
+            record_every_m,
+            max_steps: self.max_steps,
+            max_rut_tiles: self.max_rut_tiles,
+        }
+    }
+}
 
 #[derive(Debug, clap::Args)]
 pub struct DriveArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Route step (m).
-    #[arg(long, value_name = "M", default_value_t = 0.01)]
+    /// Route step (m): the route is solved at every step (events and the summary's extremes
+    /// are caught there).
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_STEP_M)]
     pub step_m: f64,
+    /// Route distance between the rows of route.csv (m): a row at the start, at the first step
+    /// at or past each multiple, and at the end; at or below --step-m every step is a row.
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_RECORD_EVERY_M)]
+    pub record_every_m: f64,
+    #[command(flatten)]
+    pub limits: RouteLimitArgs,
     /// Output folder (default: out/<scenario name>/).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -27,7 +65,8 @@ pub fn run(args: DriveArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
-    let files = boomsim::output::drive::write_drive(&sc, args.step_m, &out)?;
+    let o = args.limits.options(args.step_m, args.record_every_m);
+    let files = boomsim::output::drive::write_drive(&sc, &o, &out)?;
     print_summary(&sc.name, &out, &files.summary);
     Ok(())
 }
@@ -47,11 +86,13 @@ fn at_text(a: &Option<AtDistance>, scale: f64, digits: usize, unit: &str) -> Str
 fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
     println!("boomsim drive: {name}");
     println!(
-        "route {} m, {} steps of {} m; wrote {} and {}",
+        "route {} m, {} steps of {} m; wrote {} ({} rows, one every {} m) and {}",
         Fixed(s.route_length_m, 2),
         s.steps,
         s.step_m,
         out.join("route.csv").display(),
+        s.rows,
+        s.record_every_m,
         out.join("route.json").display()
     );
     println!(
@@ -73,6 +114,11 @@ fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
     println!(
         "lowest stability margin: {}",
         at_text(&s.lowest_stability_margin_m, 1.0, 3, "m")
+    );
+    println!(
+        "largest total rolling resistance: {}; deepest sinkage: {}",
+        at_text(&s.max_total_rolling_resistance_n, 1e-3, 3, "kN"),
+        at_text(&s.max_sinkage_m, 1e3, 1, "mm")
     );
     match s.rollover_at_m {
         Some(d) => println!("rollover: YES, first at {} m", Fixed(d, 2)),
@@ -98,9 +144,11 @@ fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
 pub struct RouteFigureArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Route step of the drive (m); the figure plots at most 2000 of its steps.
-    #[arg(long, value_name = "M", default_value_t = 0.01)]
+    /// Route step of the drive (m); the figure plots at most 2000 samples of it.
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_STEP_M)]
     pub step_m: f64,
+    #[command(flatten)]
+    pub limits: RouteLimitArgs,
     /// Output folder [default: out/<scenario name>/figures].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -116,25 +164,22 @@ pub fn run_figure(args: RouteFigureArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("figures"));
-    figure::check_targets(&dir, "route")?;
     let length_m = drive::route_of(&sc)?.length_m();
-    let every = ((length_m / args.step_m) / FIGURE_SAMPLES).ceil().max(1.0) as usize;
+    // One sample per record interval: at most FIGURE_SAMPLES of them, plus the route's end.
+    let every_m = (length_m / (FIGURE_SAMPLES - 1.0)).max(args.step_m);
+    let o = args.limits.options(args.step_m, every_m);
+    // The work bound before the output check and the drive.
+    o.check(length_m)?;
+    figure::check_targets(&dir, "route")?;
     let mut series = RouteSeries::default();
-    let mut last = None;
-    let mut ruts = drive::virgin_ground()?;
-    let summary = drive::drive_scenario(&sc, args.step_m, &mut ruts, |r| -> anyhow::Result<()> {
-        if r.step % every == 0 {
+    let mut ruts = o.virgin_ground()?;
+    let summary = drive::drive_scenario(&sc, &o, &mut ruts, |out| -> anyhow::Result<()> {
+        if let DriveOutput::Row(r) = out {
             series.push(r);
-            last = None;
-        } else {
-            last = Some(r.clone());
         }
         Ok(())
     })
     .with_context(|| format!("driving the route of {}", sc.name))?;
-    if let Some(r) = last {
-        series.push(&r);
-    }
     let plot = RoutePlot {
         series: &series,
         title: format!("Driving the route of {}", sc.name),
@@ -143,10 +188,10 @@ pub fn run_figure(args: RouteFigureArgs) -> anyhow::Result<()> {
             Fixed(summary.route_length_m, 1),
             summary.steps,
             args.step_m,
-            if every == 1 {
+            if summary.rows == summary.steps {
                 "all drawn".to_string()
             } else {
-                format!("one in {every} drawn")
+                format!("{} drawn", summary.rows)
             },
             Fixed(summary.energy_per_m_j, 0)
         ),

@@ -21,14 +21,18 @@ pub struct SolveArgs {
     #[arg(long, value_name = "M")]
     pub at_m: Option<f64>,
     /// With `--at-m`: the route step of the drive there (m), as `boomsim drive --step-m`.
-    #[arg(long, value_name = "M", default_value_t = 0.01, requires = "at_m")]
+    #[arg(long, value_name = "M", default_value_t = drive::DEFAULT_STEP_M, requires = "at_m")]
     pub step_m: f64,
+    /// With `--at-m`: the work bounds of the drive there, as `boomsim drive`'s.
+    #[command(flatten)]
+    pub limits: super::drive::RouteLimitArgs,
 }
 
 pub fn run(args: SolveArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
     if let Some(at_m) = args.at_m {
-        return run_at(&sc, at_m, args.step_m, args.json);
+        let o = args.limits.options(args.step_m, args.step_m);
+        return run_at(&sc, at_m, &o, args.json);
     }
     let result = blame::solve_pose(&sc, &args.scenario.overrides())?;
     let rec = SolveRecord::from(&result);
@@ -51,8 +55,8 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
 }
 
 /// `solve --at-m`: the drive record at a route distance.
-fn run_at(sc: &Scenario, at_m: f64, step_m: f64, json: bool) -> anyhow::Result<()> {
-    let rec = drive::solve_at(sc, step_m, at_m)
+fn run_at(sc: &Scenario, at_m: f64, o: &drive::DriveOptions, json: bool) -> anyhow::Result<()> {
+    let rec = drive::solve_at_with(sc, o, at_m)
         .with_context(|| format!("solving {} on its route", sc.name))?;
     ensure_finite(&rec)?;
     if json {

@@ -14,13 +14,15 @@ use serde::Serialize;
 
 use super::columns::CsvColumns;
 use super::{io_err, OutputError, StreamedFile};
-use crate::events::{Event, EventKind};
+use crate::events::Event;
 use crate::physics::terrain::drive::DriveStep;
 use crate::physics::PoseResult;
 use crate::report::drive::{wheel_ground_records, RoutePlaceRecord, WheelGroundRecord};
 use crate::report::finite::check_tree;
 use crate::report::tree::{to_tree, Node};
 use crate::report::SolveRecord;
+/// The event records, defined in [`crate::report`] (the route's records use them too).
+pub use crate::report::{kind_name, EventRecord};
 
 /// One frame, as written to `frames.json`: its index and time, then exactly the keys of
 /// `solve --json` ([`SolveRecord`], flattened), then the events that fire at this frame.
@@ -46,32 +48,6 @@ pub struct FrameRecord {
     pub ground: Option<Vec<WheelGroundRecord>>,
     /// The events that fire at this frame.
     pub events: Vec<EventRecord>,
-}
-
-/// An event as written to `frames.json` and `events.json`: the detector's fields and whether
-/// it is a hazard ([`EventKind::is_hazard`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct EventRecord {
-    /// The event.
-    #[serde(flatten)]
-    pub event: Event,
-    /// Whether it is a hazard.
-    pub hazard: bool,
-}
-
-impl From<Event> for EventRecord {
-    fn from(event: Event) -> Self {
-        let hazard = event.kind.is_hazard();
-        Self { event, hazard }
-    }
-}
-
-/// An event kind as it is serialised (`lift_off`, `rollover`, ...).
-pub(crate) fn kind_name(kind: EventKind) -> String {
-    serde_json::to_value(kind)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
 }
 
 impl FrameRecord {

@@ -10,18 +10,19 @@
 
 use serde::Serialize;
 
-use super::SolveRecord;
+use super::{kind_name, EventRecord, SolveRecord};
 use crate::events::{Event, EventDetector, EventKind};
-use crate::output::frames_data::{kind_name, EventRecord};
+use crate::physics::num::Sig;
 use crate::physics::terrain::drive::{self, Drive, DriveError, DriveStep, RUT_CELL_M};
 use crate::physics::terrain::route::{Route, RouteError};
 use crate::physics::terrain::ruts::{RutError, RutField};
 use crate::physics::terrain::Terrain;
 use crate::physics::WheelId;
 use crate::scenario::Scenario;
+use crate::units::num::Count;
 
-/// Why a scenario could not be driven. Each says how to fix it.
-/// Why a scenario could not be driven. Each says how to fix it.
+/// Why a scenario could not be driven. Each says how to fix it (once: a variant that wraps
+/// another error shows its message and does not chain it again as a source).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DriveRunError {
     /// The scenario has no `[route]`.
@@ -31,11 +32,29 @@ pub enum DriveRunError {
         name: String,
     },
     /// The `[route]` does not make a route.
-    #[error("[route]: {0}")]
+    #[error(transparent)]
     Route(#[from] RouteError),
     /// The rut field could not be built.
-    #[error("rut field: {0}")]
+    #[error(transparent)]
     Rut(#[from] RutError),
+    /// More route steps than the limit, refused before any work.
+    #[error("the route is {} m: {} steps of {} m, above the limit of {limit} steps; give a coarser --step-m (a step of {} m or more fits) or raise the limit with --max-steps", Sig(*length_m), Count(*steps), Sig(*step_m), Sig(sig_up(length_m / (*limit as f64 - 1.0).max(1.0))))]
+    TooManySteps {
+        /// Steps the route needs (a count in f64: it may be huge).
+        steps: f64,
+        /// The limit.
+        limit: usize,
+        /// The step given, m.
+        step_m: f64,
+        /// The distance to drive, m.
+        length_m: f64,
+    },
+    /// A record interval that is not a positive finite number.
+    #[error("--record-every-m {} m: give a finite interval above 0 m (1 m is the default; at or below the step every step is recorded)", Sig(*record_every_m))]
+    BadRecordEvery {
+        /// The interval given, m.
+        record_every_m: f64,
+    },
     /// The drive stopped at a step.
     #[error(transparent)]
     Drive(#[from] DriveError),
@@ -85,7 +104,8 @@ pub struct DriveRecord {
     pub solve: SolveRecord,
     /// Each wheel's ground at this step.
     pub ground: Vec<WheelGroundRecord>,
-    /// The events at this step.
+    /// The events at this step (`solve --at-m`), or in a row of `drive`, those since the
+    /// row before (the steps between rows are solved, not recorded).
     pub events: Vec<EventRecord>,
 }
 
@@ -193,6 +213,15 @@ pub struct DriveCsvRow<'a> {
     events: Vec<String>,
 }
 
+/// `x` rounded up to 3 significant digits (a step printed as "at least" must hold).
+fn sig_up(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let e = 10f64.powf(x.log10().floor() - 2.0);
+    (x / e).ceil() * e
+}
+
 /// A value at a place on the route.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AtDistance {
@@ -213,6 +242,10 @@ pub struct DriveSummary {
     pub steps: usize,
     /// Route distance between steps, m.
     pub step_m: f64,
+    /// Route distance between the rows of `route.csv` (m; the step where that is larger).
+    pub record_every_m: f64,
+    /// Rows recorded (`route.csv`'s lines after the header).
+    pub rows: usize,
     /// The largest wheel load (N) and where; `None` for a drive of no steps.
     pub max_wheel_load_n: Option<AtDistance>,
     /// The smallest wheel load (N) and where; `None` for a drive of no steps.
@@ -221,6 +254,11 @@ pub struct DriveSummary {
     pub lift_offs: Vec<AtDistance>,
     /// The lowest stability margin (m) and where; `None` for a drive of no steps.
     pub lowest_stability_margin_m: Option<AtDistance>,
+    /// The largest total rolling resistance (N) and where; `None` for a drive of no steps.
+    pub max_total_rolling_resistance_n: Option<AtDistance>,
+    /// The deepest wheel sinkage (m, after the multi-pass rule) and where; `None` for a drive
+    /// of no steps.
+    pub max_sinkage_m: Option<AtDistance>,
     /// The first rollover, if any.
     pub rollover_at_m: Option<f64>,
     /// Where a wheel became immobilised (the `immobilised` events).
@@ -233,24 +271,143 @@ pub struct DriveSummary {
     pub events: usize,
 }
 
-/// Folds records into a [`DriveSummary`].
+/// The route step `drive`, `solve --at-m` and `figure route` default to (m).
+pub const DEFAULT_STEP_M: f64 = 0.01;
+
+/// The route distance between two rows of `route.csv` by default (m): the route is still
+/// solved at every step, and its events and extremes caught there.
+pub const DEFAULT_RECORD_EVERY_M: f64 = 1.0;
+
+/// The most route steps a drive makes unless told otherwise (`--max-steps`): 100 km at the
+/// 1 cm default step, a few minutes of a release build (docs/limits.md).
+pub const DEFAULT_MAX_STEPS: usize = 10_000_000;
+
+/// How a scenario is driven: the step, the record interval and the work bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveOptions {
+    /// Route step (m): the route is solved at every step.
+    pub step_m: f64,
+    /// Route distance between recorded rows (m): a row at the first step, at the first step at
+    /// or past each multiple of it, and at the last step. At or below `step_m`: every step.
+    pub record_every_m: f64,
+    /// The most steps; a route of more is refused before any work.
+    pub max_steps: usize,
+    /// The most rut tiles ([`RutField::with_max_tiles`]); a drive that needs more stops with
+    /// an error naming the route distance.
+    pub max_rut_tiles: usize,
+}
+
+impl Default for DriveOptions {
+    fn default() -> Self {
+        Self {
+            step_m: DEFAULT_STEP_M,
+            record_every_m: DEFAULT_RECORD_EVERY_M,
+            max_steps: DEFAULT_MAX_STEPS,
+            max_rut_tiles: crate::physics::terrain::ruts::DEFAULT_MAX_TILES,
+        }
+    }
+}
+
+impl DriveOptions {
+    /// The defaults at another step, recording every step.
+    pub fn every_step(step_m: f64) -> Self {
+        Self {
+            step_m,
+            record_every_m: step_m,
+            ..Self::default()
+        }
+    }
+
+    /// Refuses a record interval that is not a positive finite number, and a drive to `end_m`
+    /// of more steps than [`DriveOptions::max_steps`] (counted in f64, before any work).
+    pub fn check(&self, end_m: f64) -> Result<(), DriveRunError> {
+        if !(self.step_m.is_finite() && self.step_m >= drive::MIN_STEP_M) {
+            return Err(DriveRunError::Drive(DriveError::BadStep {
+                step_m: self.step_m,
+            }));
+        }
+        if !(self.record_every_m.is_finite() && self.record_every_m > 0.0) {
+            return Err(DriveRunError::BadRecordEvery {
+                record_every_m: self.record_every_m,
+            });
+        }
+        let steps = drive::step_count(self.step_m, end_m);
+        if !(steps <= self.max_steps as f64) {
+            return Err(DriveRunError::TooManySteps {
+                steps,
+                limit: self.max_steps,
+                step_m: self.step_m,
+                length_m: end_m,
+            });
+        }
+        Ok(())
+    }
+
+    /// A fresh rut field with the drive's cell size and this tile limit.
+    pub fn virgin_ground(&self) -> Result<RutField, DriveRunError> {
+        Ok(virgin_ground()?.with_max_tiles(self.max_rut_tiles))
+    }
+}
+
+/// An event of a drive as `route.json` lists it: where on the route, then the event
+/// (`frame` is the step index).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RouteEventRecord {
+    /// Distance along the route, m.
+    pub route_distance_m: f64,
+    /// The event.
+    #[serde(flatten)]
+    pub event: EventRecord,
+}
+
+/// What a drive hands its caller: a recorded row, or an event (at every step it fires).
+#[derive(Debug, Clone, Copy)]
+pub enum DriveOutput<'a> {
+    /// A recorded row (a `route.csv` line).
+    Row(&'a DriveRecord),
+    /// An event, at the step it fired.
+    Event(&'a RouteEventRecord),
+}
+
+/// Folds every step into a [`DriveSummary`].
 #[derive(Debug, Clone)]
 struct Summariser {
     s: DriveSummary,
     last: Option<(f64, f64)>,
 }
 
+/// Keeps `best` the extreme of the values seen: `better(new, old)` says when to replace.
+fn keep(
+    best: &mut Option<AtDistance>,
+    value: f64,
+    d: f64,
+    wheel: Option<&'static str>,
+    better: impl Fn(f64, f64) -> bool,
+) {
+    if best.as_ref().is_none_or(|m| better(value, m.value)) {
+        *best = Some(AtDistance {
+            value,
+            route_distance_m: d,
+            wheel,
+        });
+    }
+}
+
 impl Summariser {
-    fn new(length_m: f64, step_m: f64) -> Self {
+    fn new(length_m: f64, o: &DriveOptions) -> Self {
         Self {
             s: DriveSummary {
                 route_length_m: length_m,
                 steps: 0,
-                step_m,
+                step_m: o.step_m,
+                record_every_m: o.record_every_m.max(o.step_m),
+                rows: 0,
                 max_wheel_load_n: None,
                 min_wheel_load_n: None,
                 lift_offs: Vec::new(),
                 lowest_stability_margin_m: None,
+                max_total_rolling_resistance_n: None,
+                max_sinkage_m: None,
                 rollover_at_m: None,
                 immobilised: Vec::new(),
                 rolling_energy_j: 0.0,
@@ -261,59 +418,49 @@ impl Summariser {
         }
     }
 
-    fn add(&mut self, r: &DriveRecord) {
+    /// Every step, recorded or not.
+    fn add(&mut self, st: &DriveStep<'_>, events: &[Event]) {
         let s = &mut self.s;
-        let d = r.route_distance_m;
+        let d = st.route_distance_m;
+        let r = &st.result;
         s.steps += 1;
-        for w in &r.solve.wheels {
-            let name = WheelId::ALL
-                .into_iter()
-                .find(|id| id.name() == w.name)
-                .map(|id| id.name());
-            let here = AtDistance {
-                value: w.normal_load_n,
-                route_distance_m: d,
-                wheel: name,
-            };
-            if s.max_wheel_load_n
-                .as_ref()
-                .is_none_or(|m| w.normal_load_n > m.value)
-            {
-                s.max_wheel_load_n = Some(here.clone());
-            }
-            if s.min_wheel_load_n
-                .as_ref()
-                .is_none_or(|m| w.normal_load_n < m.value)
-            {
-                s.min_wheel_load_n = Some(here);
-            }
-        }
-        let margin = r.solve.stability_margin_m;
-        if s.lowest_stability_margin_m
-            .as_ref()
-            .is_none_or(|m| margin < m.value)
-        {
-            s.lowest_stability_margin_m = Some(AtDistance {
-                value: margin,
-                route_distance_m: d,
-                wheel: None,
+        for w in &r.wheels {
+            let (load, name) = (w.tire.normal_load_n, Some(w.id.name()));
+            keep(&mut s.max_wheel_load_n, load, d, name, |a, b| a > b);
+            keep(&mut s.min_wheel_load_n, load, d, name, |a, b| a < b);
+            keep(&mut s.max_sinkage_m, w.tire.sinkage_m, d, name, |a, b| {
+                a > b
             });
         }
-        for e in &r.events {
+        keep(
+            &mut s.lowest_stability_margin_m,
+            r.stability.margin_m,
+            d,
+            None,
+            |a, b| a < b,
+        );
+        let rx = r.total_rolling_resistance_n;
+        keep(
+            &mut s.max_total_rolling_resistance_n,
+            rx,
+            d,
+            None,
+            |a, b| a > b,
+        );
+        for e in events {
             s.events += 1;
             let at = AtDistance {
-                value: e.event.stability_margin_m,
+                value: e.stability_margin_m,
                 route_distance_m: d,
-                wheel: e.event.wheel,
+                wheel: e.wheel,
             };
-            match e.event.kind {
+            match e.kind {
                 EventKind::LiftOff => s.lift_offs.push(at),
                 EventKind::Immobilised => s.immobilised.push(at),
                 EventKind::Rollover if s.rollover_at_m.is_none() => s.rollover_at_m = Some(d),
                 _ => {}
             }
         }
-        let rx = r.solve.total_rolling_resistance_n;
         if let Some((d0, rx0)) = self.last {
             s.rolling_energy_j += 0.5 * (rx0 + rx) * (d - d0);
         }
@@ -328,6 +475,38 @@ impl Summariser {
             self.last.map_or(0.0, |l| l.1)
         };
         self.s
+    }
+}
+
+/// Which steps become rows: the first, the first at or past each multiple of the interval,
+/// and the last.
+#[derive(Debug, Clone, Copy)]
+struct Recorder {
+    every_m: f64,
+    step_m: f64,
+    next_m: f64,
+}
+
+impl Recorder {
+    fn new(o: &DriveOptions) -> Self {
+        Self {
+            every_m: o.record_every_m,
+            step_m: o.step_m,
+            next_m: 0.0,
+        }
+    }
+
+    fn wants(&mut self, d: f64, last: bool) -> bool {
+        if self.every_m <= self.step_m {
+            return true;
+        }
+        // A step within 1e-9 steps of the multiple counts as on it (k * step rounds).
+        if last || d >= self.next_m - 1e-9 * self.step_m {
+            self.next_m =
+                ((d + 1e-9 * self.step_m) / self.every_m).floor() * self.every_m + self.every_m;
+            return true;
+        }
+        false
     }
 }
 
@@ -364,7 +543,7 @@ fn with_drive<T, E: From<DriveRunError>>(
     f(&d)
 }
 
-/// A fresh rut field with the drive's cell size.
+/// A fresh rut field with the drive's cell size (and the default tile limit).
 pub fn virgin_ground() -> Result<RutField, DriveRunError> {
     Ok(RutField::new(RUT_CELL_M)?)
 }
@@ -381,23 +560,43 @@ impl<E> From<DriveError> for Stop<E> {
     }
 }
 
-/// Drives the scenario's route at `step_m` over `ruts` (virgin: [`virgin_ground`]; pass the
-/// same field again for a second pass), each step's record (events included) to `on_record`
-/// as it is made; returns the summary.
+/// The steps of the whole route: checks `o` against the route first (the step count before
+/// any work), then drives it over `ruts` (virgin: [`DriveOptions::virgin_ground`]; pass the
+/// same field again for a second pass). Each step is summarised and its events handed to
+/// `out` as they fire ([`DriveOutput::Event`]); the rows of the record interval go to `out`
+/// as [`DriveOutput::Row`], each with the events since the row before. Returns the summary.
 pub fn drive_scenario<E: From<DriveRunError>>(
     sc: &Scenario,
-    step_m: f64,
+    o: &DriveOptions,
     ruts: &mut RutField,
-    mut on_record: impl FnMut(&DriveRecord) -> Result<(), E>,
+    mut out: impl FnMut(DriveOutput<'_>) -> Result<(), E>,
 ) -> Result<DriveSummary, E> {
     with_drive(sc, |d| {
+        let length_m = d.route.length_m();
+        o.check(length_m)?;
         let mut detector = EventDetector::new(sc.safety.margin_threshold_m());
-        let mut summary = Summariser::new(d.route.length_m(), step_m);
-        let driven = drive::drive(d, step_m, ruts, |s| {
+        let mut summary = Summariser::new(length_m, o);
+        let mut recorder = Recorder::new(o);
+        let mut pending: Vec<Event> = Vec::new();
+        let driven = drive::drive(d, o.step_m, ruts, |s| {
             let events = detector.step(s.index, s.time_s, &s.result);
-            let rec = DriveRecord::new(s, &events);
-            summary.add(&rec);
-            on_record(&rec).map_err(Stop::Caller)
+            summary.add(s, &events);
+            for e in &events {
+                let rec = RouteEventRecord {
+                    route_distance_m: s.route_distance_m,
+                    event: EventRecord::from(e.clone()),
+                };
+                out(DriveOutput::Event(&rec)).map_err(Stop::Caller)?;
+            }
+            pending.extend(events);
+            let last = s.route_distance_m >= length_m;
+            if recorder.wants(s.route_distance_m, last) {
+                let rec = DriveRecord::new(s, &pending);
+                pending.clear();
+                summary.s.rows += 1;
+                out(DriveOutput::Row(&rec)).map_err(Stop::Caller)?;
+            }
+            Ok(())
         });
         match driven {
             Ok(_) => Ok(summary.finish()),
@@ -407,24 +606,39 @@ pub fn drive_scenario<E: From<DriveRunError>>(
     })
 }
 
-/// [`drive_scenario`] over virgin ground, collecting the records (a short route).
+/// [`drive_scenario`] over virgin ground at `step_m`, every step a row, collecting the
+/// records (a short route).
 pub fn drive_scenario_collect(
     sc: &Scenario,
     step_m: f64,
 ) -> Result<(Vec<DriveRecord>, DriveSummary), DriveRunError> {
-    let mut ruts = virgin_ground()?;
+    let o = DriveOptions::every_step(step_m);
+    let mut ruts = o.virgin_ground()?;
     let mut records = Vec::new();
-    let summary = drive_scenario(sc, step_m, &mut ruts, |r| {
-        records.push(r.clone());
+    let summary = drive_scenario(sc, &o, &mut ruts, |r| {
+        if let DriveOutput::Row(r) = r {
+            records.push(r.clone());
+        }
         Ok::<(), DriveRunError>(())
     })?;
     Ok((records, summary))
 }
 
-/// The record at route distance `distance_m` (`solve --at-m`): the route driven there from
-/// the start over virgin ground at `step_m`, so the rear wheels find the front wheels' ruts
-/// and the events are those of the drive up to there.
+/// The record at route distance `distance_m` (`solve --at-m`) with the default bounds: see
+/// [`solve_at_with`].
 pub fn solve_at(sc: &Scenario, step_m: f64, distance_m: f64) -> Result<DriveRecord, DriveRunError> {
+    solve_at_with(sc, &DriveOptions::every_step(step_m), distance_m)
+}
+
+/// The record at route distance `distance_m` (`solve --at-m`): the route driven there from
+/// the start over virgin ground at `o.step_m` (the steps counted against `o.max_steps`
+/// first), so the rear wheels find the front wheels' ruts and the events are those of the
+/// drive up to there; the record's `events` are those of its own step.
+pub fn solve_at_with(
+    sc: &Scenario,
+    o: &DriveOptions,
+    distance_m: f64,
+) -> Result<DriveRecord, DriveRunError> {
     with_drive(sc, |d| {
         let length_m = d.route.length_m();
         if !(distance_m >= 0.0 && distance_m <= length_m) {
@@ -434,14 +648,20 @@ pub fn solve_at(sc: &Scenario, step_m: f64, distance_m: f64) -> Result<DriveReco
             }
             .into());
         }
-        let mut ruts = virgin_ground()?;
+        o.check(distance_m)?;
+        let mut ruts = o.virgin_ground()?;
         let mut detector = EventDetector::new(sc.safety.margin_threshold_m());
         let mut last = None;
-        drive::drive_to(d, step_m, distance_m, &mut ruts, |s| {
+        drive::drive_to(d, o.step_m, distance_m, &mut ruts, |s| {
             let events = detector.step(s.index, s.time_s, &s.result);
-            last = Some(DriveRecord::new(s, &events));
+            // Only the step asked for becomes a record.
+            if s.route_distance_m >= distance_m {
+                last = Some(DriveRecord::new(s, &events));
+            }
             Ok::<(), DriveError>(())
         })?;
-        last.ok_or(DriveRunError::Drive(DriveError::BadStep { step_m }))
+        last.ok_or(DriveRunError::Drive(DriveError::BadStep {
+            step_m: o.step_m,
+        }))
     })
 }

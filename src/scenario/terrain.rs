@@ -16,8 +16,10 @@ use super::build::{preset_soil, Check};
 use super::ranges::{num, MAX_GRID_FILE_BYTES, MAX_GRID_NODES, MAX_GRID_SIDE};
 use super::soils;
 use super::spec::{FeatureSpec, RouteSectionSpec, ScenarioSpec, SoilMapSpec, TerrainSpec};
+use crate::physics::num::Sig;
 use crate::physics::terrain::features::{Feature, FeatureError};
 use crate::physics::terrain::grid::HeightGrid;
+use crate::physics::terrain::route::{Route, RouteError, MIN_SEGMENT_M};
 use crate::physics::terrain::soil_map::{
     LabelGrid, Polygon, Ring, SoilMap, SoilMapError, SoilRegion,
 };
@@ -108,6 +110,17 @@ fn grid_size_ok(shown: &str, rows: usize, cols: usize) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// Smallest and largest grid cell size read (m): 1 mm to 10 km.
+pub(crate) const MIN_GRID_CELL_M: f64 = 1e-3;
+/// See [`MIN_GRID_CELL_M`].
+pub(crate) const MAX_GRID_CELL_M: f64 = 1e4;
+/// How far from the world origin a grid file may lie (m, each axis): 1e7 m, the range of a
+/// UTM northing, and the rut field's ([`crate::physics::terrain::ruts`]).
+pub(crate) const MAX_GRID_COORDINATE_M: f64 = 1e7;
+/// The largest height a height grid holds (m, either sign), after its offset and scale: 100 km,
+/// far above and below any ground.
+pub(crate) const MAX_GRID_HEIGHT_M: f64 = 1e5;
 
 /// An ESRI ASCII grid as written: header values and the data, rows north first.
 #[derive(Debug, Clone, PartialEq)]
@@ -211,15 +224,35 @@ pub(crate) fn parse_asc(shown: &str, text: &str) -> Result<AscGrid, String> {
         ));
     }
     let cellsize = match get("cellsize") {
-        Some((v, _)) if v > 0.0 => v,
+        Some((v, _)) if (MIN_GRID_CELL_M..=MAX_GRID_CELL_M).contains(&v) => v,
         Some((v, l)) => {
             return Err(format!(
-                "`{shown}` line {l}: `cellsize` must be a positive number of metres (got {})",
+                "`{shown}` line {l}: `cellsize` must be from {} to {} m (got {})",
+                num(MIN_GRID_CELL_M),
+                num(MAX_GRID_CELL_M),
                 num(v)
             ))
         }
         None => return Err(format!("`{shown}`: the header has no `cellsize`")),
     };
+    // The whole grid within the world's coordinate range, each corner key on its own line.
+    for (key_corner, key_centre, v, n) in [
+        ("xllcorner", "xllcenter", xll, ncols),
+        ("yllcorner", "yllcenter", yll, nrows),
+    ] {
+        let key = if cx { key_corner } else { key_centre };
+        let line = get(key).map_or(0, |g| g.1);
+        let far = v + n as f64 * cellsize;
+        if !(v.abs() <= MAX_GRID_COORDINATE_M && far.abs() <= MAX_GRID_COORDINATE_M) {
+            return Err(format!(
+                "`{shown}` line {line}: `{key}` {} puts the grid at {} to {} m; the whole grid must lie within {} m of the world origin (shift the coordinates to a local origin)",
+                num(v),
+                num(v),
+                num(far),
+                num(MAX_GRID_COORDINATE_M)
+            ));
+        }
+    }
     let nodata = get("nodata_value").map(|v| v.0);
     let mut values = Vec::with_capacity(nrows * ncols);
     let mut row_lines = Vec::with_capacity(nrows);
@@ -345,6 +378,24 @@ fn height_asc(
         .origin_m
         .map(DVec2::from)
         .unwrap_or(DVec2::new(g.xll + half, g.yll + half));
+    for (k, v) in g.values.iter().enumerate() {
+        let h = v + t.vertical_offset_m;
+        if !(h.abs() <= MAX_GRID_HEIGHT_M) {
+            let (row, col) = (k / g.ncols, k % g.ncols);
+            return Err((
+                field("file"),
+                format!(
+                    "`{shown}` line {} (data row {}), column {}: height {} m{} is beyond +-{} m, no ground's (check the units and the no-data value)",
+                    g.row_lines[row],
+                    row + 1,
+                    col + 1,
+                    num(h),
+                    if t.vertical_offset_m != 0.0 { " (with terrain.vertical_offset_m)" } else { "" },
+                    num(MAX_GRID_HEIGHT_M)
+                ),
+            ));
+        }
+    }
     let mut heights = Vec::with_capacity(g.values.len());
     for row in (0..g.nrows).rev() {
         let r = &g.values[row * g.ncols..(row + 1) * g.ncols];
@@ -397,6 +448,26 @@ fn height_png(
     let (cols, rows) = (img.width() as usize, img.height() as usize);
     grid_size_ok(shown, rows, cols).map_err(|m| (field("file"), m))?;
     let raw = img.as_raw();
+    // Every height lies between those of the lowest and highest grey levels present.
+    let (lo, hi) = raw
+        .iter()
+        .fold((u16::MAX, 0u16), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    for level in [lo, hi] {
+        let h = t.vertical_offset_m + scale * f64::from(level);
+        if !(h.abs() <= MAX_GRID_HEIGHT_M) {
+            let k = raw.iter().position(|&v| v == level).unwrap_or(0);
+            return Err((
+                field("file"),
+                format!(
+                    "`{shown}` pixel row {}, column {} (level {level}): height {} m (terrain.vertical_offset_m + terrain.vertical_scale_m x level) is beyond +-{} m, no ground's",
+                    k / cols + 1,
+                    k % cols + 1,
+                    num(h),
+                    num(MAX_GRID_HEIGHT_M)
+                ),
+            ));
+        }
+    }
     let mut heights = Vec::with_capacity(rows * cols);
     for row in (0..rows).rev() {
         let r = &raw[row * cols..(row + 1) * cols];
@@ -847,9 +918,38 @@ fn route(
             return None;
         }
     };
+    // The geometry the drive needs, checked once here: segments, U-turns, corners that fit.
+    if let Err(e) = Route::new(
+        &spec.waypoints_m,
+        spec.corner_radius_m.unwrap_or(0.0),
+        spec.speed_m_per_s,
+    ) {
+        let (path, message) = route_geometry_issue(&e);
+        c.fail(path, message);
+        return None;
+    }
     if let Some((lo, hi)) = terrain.and_then(|t| t.extent()) {
         let reach = wheel_reach_m(machine);
         let (a, b) = (lo + DVec2::splat(reach), hi - DVec2::splat(reach));
+        if a.x > b.x || a.y > b.y {
+            // No waypoint can fit: say so, not a reversed range.
+            let size = hi - lo;
+            c.fail(
+                "route.waypoints_m",
+                format!(
+                    "cannot stay on the terrain: the grid spans x {} to {}, y {} to {} ({} x {} m), and the wheels reach {} m from the rear axle centre, so the grid must be more than {} m wide and deep for any waypoint to fit (extend the grid)",
+                    num(lo.x),
+                    num(hi.x),
+                    num(lo.y),
+                    num(hi.y),
+                    num(size.x),
+                    num(size.y),
+                    num((reach * 1000.0).round() / 1000.0),
+                    num((2.0 * reach * 1000.0).round() / 1000.0),
+                ),
+            );
+            return None;
+        }
         let mut ok = true;
         for (i, w) in spec.waypoints_m.iter().enumerate() {
             if !(w.x >= a.x && w.x <= b.x && w.y >= a.y && w.y <= b.y) {
@@ -878,6 +978,49 @@ fn route(
         }
     }
     Some(spec)
+}
+
+/// The field and the message of a route the drive could not follow (the waypoints' own
+/// checks, count and finiteness, are [`RouteSpec::new`]'s).
+fn route_geometry_issue(e: &RouteError) -> (String, String) {
+    let at = |i: usize| format!("route.waypoints_m[{i}]");
+    match e {
+        RouteError::ZeroLengthSegment { index, length_m } => (
+            at(index + 1),
+            format!(
+                "is {} m from waypoint {index}, closer than the shortest segment a route takes ({} m): remove the repeated waypoint or move it apart",
+                Sig(*length_m),
+                Sig(MIN_SEGMENT_M)
+            ),
+        ),
+        RouteError::Reversal { index } => (
+            at(*index),
+            "turns the route straight back on itself (a U-turn), which a truck driving forward cannot: add a waypoint to make a turn".into(),
+        ),
+        RouteError::CornerTooTight {
+            index,
+            radius_m,
+            turn_deg,
+            segment,
+            needed_m,
+            available_m,
+        } => (
+            at(*index),
+            format!(
+                "is a corner of radius {} m turning {:.1} deg, which needs {} m of the segment from waypoint {} to {}, which is {} m long (shared with the corner at its other end): lower route.corner_radius_m or move the waypoints apart",
+                Sig(*radius_m),
+                turn_deg,
+                Sig(*needed_m),
+                segment.0,
+                segment.1,
+                Sig(*available_m)
+            ),
+        ),
+        RouteError::BadCornerRadius { .. } => ("route.corner_radius_m".into(), e.to_string()),
+        RouteError::BadSpeed { .. } => ("route.speed_m_per_s".into(), e.to_string()),
+        RouteError::NotFinite { index } => (at(*index), e.to_string()),
+        _ => ("route.waypoints_m".into(), e.to_string()),
+    }
 }
 
 #[cfg(test)]

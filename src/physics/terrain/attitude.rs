@@ -24,6 +24,11 @@ use glam::{DMat3, DVec3};
 use crate::physics::model::{Ground, WheelId};
 use crate::physics::num::Sig;
 
+/// The steepest pitch or roll the model holds (deg): the limit of `[ground]`'s
+/// `side_tilt_deg` and `inclination_deg` (the range table, `scenario::ranges`; MODEL.md's
+/// statics on a slope). A route footing beyond it is refused, naming the route distance.
+pub const MAX_ATTITUDE_DEG: f64 = 45.0;
+
 /// The fitted attitude of the truck on four ground points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Attitude {

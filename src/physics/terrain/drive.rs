@@ -30,13 +30,13 @@
 
 use glam::{DVec2, DVec3};
 
-use super::attitude::{self, AttitudeError};
+use super::attitude::{self, AttitudeError, MAX_ATTITUDE_DEG};
 use super::route::{wheel_ground_points, Route, RouteError};
 use super::ruts::{pass_over_rut, Footprint, RutError, RutField, RutPass, WheelTrack};
 use super::soil_map::SoilMap;
 use super::Surface;
 use crate::physics::mobility;
-use crate::physics::num::Sig;
+use crate::physics::num::{Fixed, Sig};
 use crate::physics::solve::{solve_pose_on, Footing, GroundPoints};
 use crate::physics::{Machine, Pose, PoseResult, PoseWarning, Soil, SolveError, Warning};
 
@@ -44,22 +44,23 @@ use crate::physics::{Machine, Pose, PoseResult, PoseWarning, Soil, SolveError, W
 pub(crate) const MIN_STEP_M: f64 = 1e-4;
 
 /// Why a drive stopped. Each names the route distance where it did.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+///
+/// The message of a variant with a `source` holds the source's message: it is the whole
+/// story, and [`std::error::Error::source`] is `None` so that a chain printed by `anyhow`
+/// (`{:#}`) says it once.
+#[derive(Debug, Clone, PartialEq)]
 pub enum DriveError {
     /// The route step is too small or not finite.
-    #[error("route step {} m: give a finite step of at least {} m (0.01 m is the default)", Sig(*step_m), Sig(MIN_STEP_M))]
     BadStep {
         /// The step given, m.
         step_m: f64,
     },
     /// The start time is negative or not finite.
-    #[error("route start time {} s: give a finite time of 0 s or more", Sig(*start_time_s))]
     BadStartTime {
         /// The start time given, s.
         start_time_s: f64,
     },
     /// The clock time at a step is not finite.
-    #[error("at route distance {} m: the clock time {} s is not a finite number", Sig(*distance_m), Sig(*time_s))]
     BadTime {
         /// Route distance of the step, m.
         distance_m: f64,
@@ -67,7 +68,6 @@ pub enum DriveError {
         time_s: f64,
     },
     /// A distance asked for is outside the route.
-    #[error("route distance {} m is outside the route: give a distance from 0 to {} m", Sig(*distance_m), Sig(*length_m))]
     Outside {
         /// The distance asked for, m.
         distance_m: f64,
@@ -75,7 +75,6 @@ pub enum DriveError {
         length_m: f64,
     },
     /// A distance behind the previous step's.
-    #[error("route distance {} m is behind the previous step's {} m: a drive only goes forward", Sig(*distance_m), Sig(*previous_m))]
     Backwards {
         /// The distance asked for, m.
         distance_m: f64,
@@ -83,42 +82,111 @@ pub enum DriveError {
         previous_m: f64,
     },
     /// The route could not be evaluated at a step.
-    #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Route {
         /// Route distance of the step, m.
         distance_m: f64,
         /// What the route reported.
-        #[source]
         source: RouteError,
     },
     /// The ground attitude could not be fitted at a step.
-    #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Attitude {
         /// Route distance of the step, m.
         distance_m: f64,
         /// What the attitude fit reported.
-        #[source]
         source: AttitudeError,
     },
+    /// The footing at a step is steeper than the model holds ([`MAX_ATTITUDE_DEG`], the
+    /// limit `[ground]`'s slope shorthand has).
+    TooSteep {
+        /// Route distance of the step, m.
+        distance_m: f64,
+        /// `roll` or `pitch`.
+        quantity: &'static str,
+        /// The fitted angle, deg.
+        angle_deg: f64,
+    },
     /// The pose could not be solved at a step.
-    #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Solve {
         /// Route distance of the step, m.
         distance_m: f64,
         /// What the pose solve reported.
-        #[source]
         source: SolveError,
     },
     /// The rut field refused a pass at a step.
-    #[error("at route distance {} m: {source}", Sig(*distance_m))]
     Rut {
         /// Route distance of the step, m.
         distance_m: f64,
         /// What the rut field reported.
-        #[source]
         source: RutError,
     },
 }
+
+impl std::fmt::Display for DriveError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DriveError::BadStep { step_m } => write!(
+                f,
+                "route step {} m: give a finite step of at least {} m (0.01 m is the default)",
+                Sig(*step_m),
+                Sig(MIN_STEP_M)
+            ),
+            DriveError::BadStartTime { start_time_s } => write!(
+                f,
+                "route start time {} s: give a finite time of 0 s or more",
+                Sig(*start_time_s)
+            ),
+            DriveError::BadTime { distance_m, time_s } => write!(
+                f,
+                "at route distance {} m: the clock time {} s is not a finite number",
+                Sig(*distance_m),
+                Sig(*time_s)
+            ),
+            DriveError::Outside {
+                distance_m,
+                length_m,
+            } => write!(
+                f,
+                "route distance {} m is outside the route: give a distance from 0 to {} m",
+                Sig(*distance_m),
+                Sig(*length_m)
+            ),
+            DriveError::Backwards {
+                distance_m,
+                previous_m,
+            } => write!(
+                f,
+                "route distance {} m is behind the previous step's {} m: a drive only goes forward",
+                Sig(*distance_m),
+                Sig(*previous_m)
+            ),
+            DriveError::Route { distance_m, source } => {
+                write!(f, "at route distance {} m: {source}", Sig(*distance_m))
+            }
+            DriveError::Attitude { distance_m, source } => {
+                write!(f, "at route distance {} m: {source}", Sig(*distance_m))
+            }
+            DriveError::TooSteep {
+                distance_m,
+                quantity,
+                angle_deg,
+            } => write!(
+                f,
+                "route at {} m: {quantity} {} deg exceeds the model's {} deg (the limit of [ground]'s slopes); the terrain is too steep there for the model: move the route or flatten the terrain",
+                Fixed(*distance_m, 2),
+                Fixed(*angle_deg, 1),
+                Sig(MAX_ATTITUDE_DEG)
+            ),
+            DriveError::Solve { distance_m, source } => {
+                write!(f, "at route distance {} m: {source}", Sig(*distance_m))
+            }
+            DriveError::Rut { distance_m, source } => {
+                write!(f, "at route distance {} m: {source}", Sig(*distance_m))
+            }
+        }
+    }
+}
+
+impl std::error::Error for DriveError {}
 
 /// What a drive needs: the machine, the ground, the route and the boom's clock.
 #[derive(Clone, Copy)]
@@ -171,8 +239,16 @@ pub struct DriveStep<'a> {
     pub wheels: [DriveWheel<'a>; 4],
 }
 
+/// How many steps a drive to `end_m` at `step_m` makes ([`step_distances_m`]'s count), in
+/// f64 so that an absurd route (1e7 m at 1e-4 m) gives a huge count to refuse, never a
+/// wrapped one. Not a number when the step is not positive and finite.
+pub fn step_count(step_m: f64, end_m: f64) -> f64 {
+    (end_m / step_m - 1e-9).ceil().max(0.0) + 1.0
+}
+
 /// The route distances a drive to `end_m` visits: `0, step, 2 step, ...` below `end_m`, then
-/// `end_m` itself (a multiple of the step within 1e-9 steps counts as the end).
+/// `end_m` itself (a multiple of the step within 1e-9 steps counts as the end). Lazy: nothing
+/// is allocated however many steps there are (count them first with [`step_count`]).
 pub fn step_distances_m(step_m: f64, end_m: f64) -> impl Iterator<Item = f64> {
     let n = (end_m / step_m - 1e-9).ceil().max(0.0) as usize;
     (0..n)
@@ -233,9 +309,10 @@ pub fn drive_to<'a, E: From<DriveError>>(
                 .time_at_s(distance_m)
                 .map_err(|source| DriveError::Route { distance_m, source })?)
     };
-    let distances: Vec<f64> = step_distances_m(step_m, end_m).collect();
+    // Streamed: the distances are made as they are driven, a batch at a time.
+    let mut distances = step_distances_m(step_m, end_m);
     if d.machine.options.sinkage_in_statics {
-        for &distance_m in &distances {
+        for distance_m in distances {
             let step = driver.step_at(distance_m, time_at(distance_m)?, ruts)?;
             on_step(&step)?;
         }
@@ -255,10 +332,14 @@ pub fn drive_to<'a, E: From<DriveError>>(
                 })
                 .collect()
         };
-        let mut batches = distances.chunks(BATCH_STEPS);
-        let mut solved = batches.next().map(solve_batch);
+        let mut next_distances = || -> Option<Vec<f64>> {
+            let batch: Vec<f64> = distances.by_ref().take(BATCH_STEPS).collect();
+            (!batch.is_empty()).then_some(batch)
+        };
+        let mut solved = next_distances().map(|b| solve_batch(&b));
         while let Some(current) = solved.take() {
-            let next_batch = batches.next();
+            let next_batch = next_distances();
+            let next_batch = next_batch.as_deref();
             let ruts = &mut *ruts;
             let driver = &mut driver;
             let on_step = &mut on_step;
@@ -279,7 +360,12 @@ pub fn drive_to<'a, E: From<DriveError>>(
         }
     }
     let count = driver.steps();
+    let last_m = driver.last_distance_m;
     driver.finish(ruts);
+    ruts.check_full().map_err(|source| DriveError::Rut {
+        distance_m: last_m,
+        source,
+    })?;
     Ok(count)
 }
 
@@ -440,6 +526,19 @@ fn solve_step<'a>(
     });
     let fitted = attitude::fit(&points, route_pose.heading_rad)
         .map_err(|source| DriveError::Attitude { distance_m, source })?;
+    for (quantity, angle_rad) in [
+        ("roll", fitted.ground.side_tilt_rad),
+        ("pitch", fitted.ground.inclination_rad),
+    ] {
+        let angle_deg = angle_rad.to_degrees();
+        if !(angle_deg.abs() <= MAX_ATTITUDE_DEG * (1.0 + 1e-12)) {
+            return Err(DriveError::TooSteep {
+                distance_m,
+                quantity,
+                angle_deg,
+            });
+        }
+    }
     let footing = Footing {
         ground: fitted.ground,
         offset_m: fitted.offset_m,
@@ -512,6 +611,8 @@ fn rut_step<'a>(
         }
         passes[i] = Some(pass);
     }
+    // A stamp the field had no room for was dropped: the drive must not go on without it.
+    ruts.check_full().map_err(rut_err)?;
     rut_totals(d.machine, &mut result);
     let plane = fitted.plane_in_world;
     let o = route_pose.origin_in_world;

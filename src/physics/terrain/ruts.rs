@@ -99,7 +99,23 @@ pub enum RutError {
         /// The rut depth z_prev left by earlier passes, m.
         rut_depth_m: f64,
     },
+    /// The field holds its limit of tiles and a stamp needed another.
+    #[error("the rut field would need more than {limit} tiles of {} m square ({} MiB; the wheels crossed that much new ground): drive a shorter route, or raise the limit with --max-rut-tiles", Sig(*tile_m), Sig(*limit as f64 * TILE_BYTES as f64 / 1048576.0))]
+    TooManyTiles {
+        /// The limit, tiles.
+        limit: usize,
+        /// A tile's side, m.
+        tile_m: f64,
+    },
 }
+
+/// Bytes of one tile's cells.
+pub const TILE_BYTES: usize = TILE_LEN * std::mem::size_of::<f64>();
+
+/// The most tiles a [`RutField::new`] field allocates: 65 536 tiles of 8 KiB, 512 MiB (at
+/// 2 cm cells about 16 km of route: a 1 km route of two wheel tracks takes about 4 000).
+/// [`RutField::with_max_tiles`] sets another limit.
+pub const DEFAULT_MAX_TILES: usize = 65_536;
 
 /// A tire's contact patch on the ground, as an oriented rectangle in world XY.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -241,6 +257,11 @@ pub struct RutField {
     tiles: Tiles,
     /// The allocated tiles, in the order they were first written.
     cells: Vec<Box<Tile>>,
+    /// The most tiles allocated.
+    max_tiles: usize,
+    /// A stamp needed a tile beyond `max_tiles` (its cells were not raised): see
+    /// [`RutField::check_full`].
+    overflowed: bool,
 }
 
 /// Two fields are equal when they hold the same depths: the same tiles with the same cells,
@@ -300,7 +321,32 @@ impl RutField {
             cell_m,
             tiles: Tiles::default(),
             cells: Vec::new(),
+            max_tiles: DEFAULT_MAX_TILES,
+            overflowed: false,
         })
+    }
+
+    /// The field with at most `max_tiles` tiles (memory `max_tiles` x [`TILE_BYTES`]).
+    pub fn with_max_tiles(mut self, max_tiles: usize) -> RutField {
+        self.max_tiles = max_tiles;
+        self
+    }
+
+    /// The most tiles this field allocates.
+    pub fn max_tiles(&self) -> usize {
+        self.max_tiles
+    }
+
+    /// Refuses a field that needed more tiles than its limit ([`RutError::TooManyTiles`]):
+    /// the stamps that needed them were dropped, so a drive must stop at that step.
+    pub fn check_full(&self) -> Result<(), RutError> {
+        if self.overflowed {
+            return Err(RutError::TooManyTiles {
+                limit: self.max_tiles,
+                tile_m: self.cell_m * TILE_CELLS as f64,
+            });
+        }
+        Ok(())
     }
 
     /// Cell size of the rut grid, m.
@@ -383,7 +429,7 @@ impl RutField {
             });
         }
         self.raise(footprint, z0_m);
-        Ok(())
+        self.check_full()
     }
 
     /// `stamp` for a depth known to be finite and non-negative.
@@ -392,16 +438,25 @@ impl RutField {
             return;
         }
         let (tiles, cells) = (&mut self.tiles, &mut self.cells);
+        let (max_tiles, overflowed) = (self.max_tiles, &mut self.overflowed);
         // Successive runs mostly fall in the tile before: look it up once.
         let mut cached: Option<((i64, i64), usize)> = None;
         Self::runs(self.cell_m, footprint, |run| {
             let place = match cached {
                 Some((key, place)) if key == run.tile => place,
                 _ => {
-                    let place = *tiles.entry(run.tile).or_insert_with(|| {
-                        cells.push(Box::new([0.0; TILE_LEN]));
-                        cells.len() - 1
-                    });
+                    let place = match tiles.get(&run.tile) {
+                        Some(&p) => p,
+                        None if cells.len() >= max_tiles => {
+                            *overflowed = true;
+                            return;
+                        }
+                        None => {
+                            cells.push(Box::new([0.0; TILE_LEN]));
+                            tiles.insert(run.tile, cells.len() - 1);
+                            cells.len() - 1
+                        }
+                    };
                     cached = Some((run.tile, place));
                     place
                 }
