@@ -488,3 +488,32 @@ fn the_multi_pass_rule_on_the_reference_soil_matches_eq12_differences() {
         assert!((pass.compaction_resistance_n - want).abs() <= 1e-12 * want);
     }
 }
+
+/// The field allocates no tile beyond its limit: the stamp that needs one is refused, the field
+/// reports itself full, and its memory stays at the limit (issue 20, item 1).
+#[test]
+fn a_rut_field_stops_at_its_tile_limit() {
+    use boomsim::physics::terrain::ruts::{RutError, TILE_BYTES};
+    let mut field = RutField::new(0.02).unwrap().with_max_tiles(3);
+    assert_eq!(field.max_tiles(), 3);
+    // 0.2 m footprints at the centres of 0.64 m tiles: one new tile each.
+    for k in 0..3 {
+        let fp = Footprint::new(DVec2::new(0.64 * k as f64 + 0.32, 0.32), 0.0, 0.2, 0.2).unwrap();
+        field.stamp(&fp, 0.05).unwrap();
+    }
+    assert_eq!(field.tile_count(), 3);
+    field.check_full().unwrap();
+    // Inside an allocated tile: still fine.
+    let again = Footprint::new(DVec2::new(0.35, 0.32), 0.0, 0.2, 0.2).unwrap();
+    field.stamp(&again, 0.08).unwrap();
+    let beyond = Footprint::new(DVec2::new(5.3, 0.32), 0.0, 0.2, 0.2).unwrap();
+    let e = field.stamp(&beyond, 0.05).unwrap_err();
+    assert!(
+        matches!(e, RutError::TooManyTiles { limit: 3, .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("--max-rut-tiles"), "{e}");
+    assert_eq!(field.tile_count(), 3);
+    assert_eq!(field.allocated_bytes(), 3 * TILE_BYTES);
+    assert_eq!(field.check_full(), Err(e));
+}

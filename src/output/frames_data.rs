@@ -215,6 +215,7 @@ fn write_json(node: &Node, out: &mut Vec<u8>) -> serde_json::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::events::EventKind;
 
     #[test]
     fn a_nan_in_a_frame_is_refused_with_its_key_path_and_nothing_is_left() {
