@@ -279,7 +279,7 @@ pub const DEFAULT_STEP_M: f64 = 0.01;
 pub const DEFAULT_RECORD_EVERY_M: f64 = 1.0;
 
 /// The most route steps a drive makes unless told otherwise (`--max-steps`): 100 km at the
-/// 1 cm default step, a few minutes of a release build (docs/limits.md).
+/// 1 cm default step, several minutes of a release build (docs/limits.md).
 pub const DEFAULT_MAX_STEPS: usize = 10_000_000;
 
 /// How a scenario is driven: the step, the record interval and the work bounds.
