@@ -28,7 +28,7 @@ pub use crate::report::{kind_name, EventRecord};
 /// `solve --json` ([`SolveRecord`], flattened), then the events that fire at this frame.
 ///
 /// A frame of a route render also carries where the truck stands, with the keys of
-/// `route.json` ([`RoutePlaceRecord`], flattened after `time_s`: `route_distance_m`,
+/// the drive's record ([`RoutePlaceRecord`], flattened after `time_s`: `route_distance_m`,
 /// `position_m`, `heading_deg`, `pitch_deg`, `roll_deg`) and each wheel's ground
 /// ([`WheelGroundRecord`]s, `ground`, before `events`); frames without a route have neither.
 #[derive(Debug, Clone, Serialize)]

@@ -1,10 +1,14 @@
-//! A drive along a scenario's route as records: one [`DriveRecord`] per route step (the keys of
-//! `solve --json`, flattened, plus where the truck is and what the ground did to each wheel),
-//! the events that fire at each step, and a [`DriveSummary`] of the whole drive.
+//! A drive along a scenario's route as records: a [`DriveRecord`] per recorded route step (the
+//! keys of `solve --json`, flattened, plus where the truck is and what the ground did to each
+//! wheel), the events that fire at each step ([`RouteEventRecord`]), and a [`DriveSummary`] of
+//! the whole drive, taken over every step.
 //!
-//! `boomsim drive` writes the records to `route.csv` (through [`crate::output::columns`], the
-//! table `frames.csv` uses) and `route.json`; `solve --at-m` prints the record at one distance;
-//! `figure route` plots them. The physics is [`crate::physics::terrain::drive`]; this module
+//! [`DriveOptions`] holds the step, the record interval (rows at most every
+//! `record_every_m`; the route is solved, and its events and extremes caught, at every step)
+//! and the work bounds (steps counted before any work, rut tiles). `boomsim drive` writes the
+//! rows to `route.csv` (the table `frames.csv` uses) and the events and summary to
+//! `route.json` ([`crate::output::drive`]); `solve --at-m` prints the record at one distance;
+//! `figure route` plots the rows. The physics is [`crate::physics::terrain::drive`]; this module
 //! binds it to a [`Scenario`] (its terrain, soil map, route, `[animation]` keyframes and
 //! `[safety]` threshold) and names the results.
 
@@ -81,8 +85,9 @@ pub struct WheelGroundRecord {
     pub in_rut: bool,
 }
 
-/// One route step as written to `route.json`: where, when and how the truck stands, then
-/// exactly the keys of `solve --json`, then the wheels' ground and the events at this step.
+/// One recorded route step (a `route.csv` row, `solve --at-m --json`): where, when and how
+/// the truck stands, then exactly the keys of `solve --json`, then the wheels' ground and the
+/// events (see [`DriveRecord::events`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DriveRecord {
     /// Step index, from 0 at the route's start.
@@ -138,7 +143,7 @@ impl RoutePlaceRecord {
     }
 }
 
-/// The four wheels' ground records of a step, in [`WheelId::ALL`] order (`route.json`'s and
+/// The four wheels' ground records of a step, in [`WheelId::ALL`] order (the drive record's and
 /// `frames.json`'s `ground`).
 pub(crate) fn wheel_ground_records(s: &DriveStep<'_>) -> Vec<WheelGroundRecord> {
     WheelId::ALL

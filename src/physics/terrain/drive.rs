@@ -241,8 +241,11 @@ pub struct DriveStep<'a> {
 
 /// How many steps a drive to `end_m` at `step_m` makes ([`step_distances_m`]'s count), in
 /// f64 so that an absurd route (1e7 m at 1e-4 m) gives a huge count to refuse, never a
-/// wrapped one. Not a number when the step is not positive and finite.
+/// wrapped one. Not a number (NaN, above no limit) when the step is not positive and finite.
 pub fn step_count(step_m: f64, end_m: f64) -> f64 {
+    if !(step_m.is_finite() && step_m > 0.0) {
+        return f64::NAN;
+    }
     (end_m / step_m - 1e-9).ceil().max(0.0) + 1.0
 }
 
@@ -668,5 +671,25 @@ fn rut_totals(machine: &Machine, r: &mut PoseResult) {
         };
         let at = at.map_or(r.warnings.len(), |i| i.min(r.warnings.len()));
         r.warnings.insert(at, warning);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_step_count_is_the_distances_count_and_huge_ones_stay_numbers() {
+        for (step_m, end_m) in [(0.25, 1.0), (0.3, 1.0), (0.01, 77.94), (1.0, 0.0)] {
+            let n = step_distances_m(step_m, end_m).count();
+            assert_eq!(step_count(step_m, end_m), n as f64, "{step_m} {end_m}");
+        }
+        // 1e11 steps: counted, and the distances are made lazily (nothing allocated up front).
+        assert_eq!(step_count(1e-4, 1e7), 1e11 + 1.0);
+        let first: Vec<f64> = step_distances_m(1e-4, 1e7).take(3).collect();
+        assert_eq!(first, [0.0, 1e-4, 2e-4]);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(step_count(bad, 1.0).is_nan(), "{bad}");
+        }
     }
 }
