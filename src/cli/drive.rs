@@ -83,6 +83,24 @@ fn at_text(a: &Option<AtDistance>, scale: f64, digits: usize, unit: &str) -> Str
     }
 }
 
+/// The most lift-offs (and immobilisations) the summary prints; route.json lists them all.
+const PRINTED_PLACES: usize = 20;
+
+fn more(count: usize, what: &str) {
+    if count > PRINTED_PLACES {
+        // The summary keeps the first MAX_SUMMARY_PLACES: at that count there may be more.
+        let at_least = if count >= drive::MAX_SUMMARY_PLACES {
+            "at least "
+        } else {
+            ""
+        };
+        println!(
+            "  ... {at_least}{} more {what} (route.json's events list every one)",
+            count - PRINTED_PLACES
+        );
+    }
+}
+
 fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
     println!("boomsim drive: {name}");
     println!(
@@ -103,13 +121,14 @@ fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
     if s.lift_offs.is_empty() {
         println!("lift-off: none");
     } else {
-        for l in &s.lift_offs {
+        for l in s.lift_offs.iter().take(PRINTED_PLACES) {
             println!(
                 "lift-off: {} at {} m",
                 l.wheel.unwrap_or("a wheel"),
                 Fixed(l.route_distance_m, 2)
             );
         }
+        more(s.lift_offs.len(), "lift-offs");
     }
     println!(
         "lowest stability margin: {}",
@@ -124,13 +143,14 @@ fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
         Some(d) => println!("rollover: YES, first at {} m", Fixed(d, 2)),
         None => println!("rollover: no"),
     }
-    for i in &s.immobilised {
+    for i in s.immobilised.iter().take(PRINTED_PLACES) {
         println!(
             "immobilised: {} at {} m",
             i.wheel.unwrap_or("a wheel"),
             Fixed(i.route_distance_m, 2)
         );
     }
+    more(s.immobilised.len(), "immobilisations");
     println!(
         "rolling resistance: {} kJ over the route, {} J/m (the mean total R_x, N); {} events",
         Fixed(s.rolling_energy_j / 1e3, 2),

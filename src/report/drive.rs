@@ -110,7 +110,8 @@ pub struct DriveRecord {
     /// Each wheel's ground at this step.
     pub ground: Vec<WheelGroundRecord>,
     /// The events at this step (`solve --at-m`), or in a row of `drive`, those since the
-    /// row before (the steps between rows are solved, not recorded).
+    /// row before, the first of each kind and wheel (the steps between rows are solved, not
+    /// recorded; `route.json` lists every event).
     pub events: Vec<EventRecord>,
 }
 
@@ -255,7 +256,7 @@ pub struct DriveSummary {
     pub max_wheel_load_n: Option<AtDistance>,
     /// The smallest wheel load (N) and where; `None` for a drive of no steps.
     pub min_wheel_load_n: Option<AtDistance>,
-    /// Where a wheel lifted off (the `lift_off` events).
+    /// Where a wheel lifted off (the `lift_off` events; the first [`MAX_SUMMARY_PLACES`]).
     pub lift_offs: Vec<AtDistance>,
     /// The lowest stability margin (m) and where; `None` for a drive of no steps.
     pub lowest_stability_margin_m: Option<AtDistance>,
@@ -266,7 +267,8 @@ pub struct DriveSummary {
     pub max_sinkage_m: Option<AtDistance>,
     /// The first rollover, if any.
     pub rollover_at_m: Option<f64>,
-    /// Where a wheel became immobilised (the `immobilised` events).
+    /// Where a wheel became immobilised (the `immobilised` events; the first
+    /// [`MAX_SUMMARY_PLACES`]).
     pub immobilised: Vec<AtDistance>,
     /// Work against the total rolling resistance over the route (J), trapezoidal in distance.
     pub rolling_energy_j: f64,
@@ -374,6 +376,11 @@ pub enum DriveOutput<'a> {
     Event(&'a RouteEventRecord),
 }
 
+/// The most places [`DriveSummary::lift_offs`] and [`DriveSummary::immobilised`] each list
+/// (the first ones; `route.json`'s `events` has them all): a wheel that lifts and lands at
+/// every step of a long route does not grow the summary without bound.
+pub const MAX_SUMMARY_PLACES: usize = 1000;
+
 /// Folds every step into a [`DriveSummary`].
 #[derive(Debug, Clone)]
 struct Summariser {
@@ -460,8 +467,12 @@ impl Summariser {
                 wheel: e.wheel,
             };
             match e.kind {
-                EventKind::LiftOff => s.lift_offs.push(at),
-                EventKind::Immobilised => s.immobilised.push(at),
+                EventKind::LiftOff if s.lift_offs.len() < MAX_SUMMARY_PLACES => {
+                    s.lift_offs.push(at)
+                }
+                EventKind::Immobilised if s.immobilised.len() < MAX_SUMMARY_PLACES => {
+                    s.immobilised.push(at)
+                }
                 EventKind::Rollover if s.rollover_at_m.is_none() => s.rollover_at_m = Some(d),
                 _ => {}
             }
@@ -593,7 +604,15 @@ pub fn drive_scenario<E: From<DriveRunError>>(
                 };
                 out(DriveOutput::Event(&rec)).map_err(Stop::Caller)?;
             }
-            pending.extend(events);
+            // Each kind (and wheel) once per row: bounded however many steps a row spans.
+            for e in events {
+                if !pending
+                    .iter()
+                    .any(|p| p.kind == e.kind && p.wheel == e.wheel)
+                {
+                    pending.push(e);
+                }
+            }
             let last = s.route_distance_m >= length_m;
             if recorder.wants(s.route_distance_m, last) {
                 let rec = DriveRecord::new(s, &pending);
