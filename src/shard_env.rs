@@ -13,6 +13,12 @@
 //! The environment is read only when asked (`env`): a run inside an array for other reasons
 //! is not split behind its back.
 
+/// Most shards a run may be split into (`--shard i/N`, `env/N` and the engines' counts), and
+/// a shard file may claim: far more than any array a cluster runs, and small enough that a
+/// merge's table of shards stays small. Each command also refuses shards that would be empty
+/// (an uncertainty study of fewer samples, a sweep of fewer outer tuples: docs/cluster.md).
+pub const MAX_SHARDS: u64 = 1_000_000;
+
 /// Why the shard could not be found.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ShardEnvError {
@@ -22,6 +28,14 @@ pub enum ShardEnvError {
     /// A shard index not in `0..count`, or a count of 0.
     #[error("--shard {index}/{count}: the index must be in 0..count and count >= 1")]
     Range {
+        /// The index.
+        index: u64,
+        /// The count.
+        count: u64,
+    },
+    /// A count above [`MAX_SHARDS`].
+    #[error("--shard {index}/{count}: at most {MAX_SHARDS} shards")]
+    TooMany {
         /// The index.
         index: u64,
         /// The count.
@@ -44,6 +58,30 @@ pub enum ShardEnvError {
     /// A Slurm array stepping by more than 1; the step.
     #[error("--shard env: the Slurm array steps by {0} (SLURM_ARRAY_TASK_STEP); use consecutive task ids (--array=0-N)")]
     SlurmStep(u64),
+    /// A Slurm task id below the array's first id.
+    #[error("--shard env: SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}: not a task of this array")]
+    SlurmIdBelowMin {
+        /// The task id.
+        id: u64,
+        /// The array's first id.
+        min: u64,
+    },
+    /// A Slurm task id above the array's last id.
+    #[error("--shard env: SLURM_ARRAY_TASK_ID {id} is above SLURM_ARRAY_TASK_MAX {max}: not a task of this array")]
+    SlurmIdAboveMax {
+        /// The task id.
+        id: u64,
+        /// The array's last id.
+        max: u64,
+    },
+    /// A Slurm array whose last id is below its first.
+    #[error("--shard env: SLURM_ARRAY_TASK_MAX {max} is below SLURM_ARRAY_TASK_MIN {min}: the array's range is reversed")]
+    SlurmReversed {
+        /// The array's first id.
+        min: u64,
+        /// The array's last id.
+        max: u64,
+    },
     /// A Kubernetes index without a count.
     #[error("--shard env: JOB_COMPLETION_INDEX gives the index only: give the count as --shard env/N or BOOMSIM_SHARD_COUNT")]
     KubernetesCount,
@@ -79,6 +117,9 @@ pub fn resolve(
     };
     if count == 0 || index >= count {
         return Err(ShardEnvError::Range { index, count });
+    }
+    if count > MAX_SHARDS {
+        return Err(ShardEnvError::TooMany { index, count });
     }
     Ok((index, count))
 }
@@ -116,15 +157,24 @@ fn from_env(
             return Err(ShardEnvError::SlurmStep(step));
         }
         let min = get("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let count = match (get("SLURM_ARRAY_TASK_COUNT")?, get("SLURM_ARRAY_TASK_MAX")?) {
+        let max = get("SLURM_ARRAY_TASK_MAX")?;
+        if id < min {
+            return Err(ShardEnvError::SlurmIdBelowMin { id, min });
+        }
+        if let Some(max) = max {
+            if max < min {
+                return Err(ShardEnvError::SlurmReversed { min, max });
+            }
+            if id > max {
+                return Err(ShardEnvError::SlurmIdAboveMax { id, max });
+            }
+        }
+        let count = match (get("SLURM_ARRAY_TASK_COUNT")?, max) {
             (Some(n), _) => check(n, "SLURM_ARRAY_TASK_COUNT")?,
-            (None, Some(max)) => check(
-                max.saturating_sub(min).saturating_add(1),
-                "SLURM_ARRAY_TASK_MAX",
-            )?,
+            (None, Some(max)) => check((max - min).saturating_add(1), "SLURM_ARRAY_TASK_MAX")?,
             (None, None) => flag_count.ok_or(ShardEnvError::SlurmCount)?,
         };
-        return Ok((id.saturating_sub(min), count));
+        return Ok((id - min, count));
     }
     if let Some(index) = get("JOB_COMPLETION_INDEX")? {
         let count = match (flag_count, get("BOOMSIM_SHARD_COUNT")?) {
@@ -173,6 +223,14 @@ mod tests {
             Err(ShardEnvError::Syntax(_))
         ));
         assert_eq!(resolve("env", &none), Err(ShardEnvError::NoEnvironment));
+        assert_eq!(resolve("999999/1000000", &none), Ok((999_999, 1_000_000)));
+        assert_eq!(
+            resolve("3/18446744073709551615", &none),
+            Err(ShardEnvError::TooMany {
+                index: 3,
+                count: u64::MAX
+            })
+        );
     }
 
     #[test]
@@ -201,6 +259,34 @@ mod tests {
             ("SLURM_ARRAY_TASK_MAX", "7"),
         ];
         assert_eq!(resolve("env", &with(&e)), Ok((0, 7)));
+        // An id below MIN, above MAX, or MAX below MIN: refused, not shard 0.
+        let e = [
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "5"),
+            ("SLURM_ARRAY_TASK_MAX", "9"),
+        ];
+        assert_eq!(
+            resolve("env", &with(&e)),
+            Err(ShardEnvError::SlurmIdBelowMin { id: 2, min: 5 })
+        );
+        let e = [
+            ("SLURM_ARRAY_TASK_ID", "12"),
+            ("SLURM_ARRAY_TASK_MIN", "5"),
+            ("SLURM_ARRAY_TASK_MAX", "9"),
+        ];
+        assert_eq!(
+            resolve("env", &with(&e)),
+            Err(ShardEnvError::SlurmIdAboveMax { id: 12, max: 9 })
+        );
+        let e = [
+            ("SLURM_ARRAY_TASK_ID", "5"),
+            ("SLURM_ARRAY_TASK_MIN", "5"),
+            ("SLURM_ARRAY_TASK_MAX", "3"),
+        ];
+        assert_eq!(
+            resolve("env", &with(&e)),
+            Err(ShardEnvError::SlurmReversed { min: 5, max: 3 })
+        );
         let e = [("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_STEP", "4")];
         assert_eq!(resolve("env", &with(&e)), Err(ShardEnvError::SlurmStep(4)));
         let e = [("SLURM_ARRAY_TASK_ID", "x")];

@@ -74,6 +74,7 @@ fn options(goal: Goal, lattice: &str, stage_m: f64, min_margin_m: f64) -> PlanOp
         rates: fast_rates(),
         margins: Margins::default(),
         refine_sweeps: 0,
+        max_stage_poses: boomsim::plan::DEFAULT_MAX_STAGE_POSES,
         progress: false,
     }
 }

@@ -59,6 +59,10 @@ pub struct PlanSetup {
     /// stay at the travel pose [default: plan.lattice, else theta1=15,theta3=10].
     #[arg(long, value_name = "SPEC")]
     pub lattice: Option<String>,
+    /// Most stage-poses (stages x lattice poses), counted from the route's length, --stage-m
+    /// and --lattice before any work.
+    #[arg(long, value_name = "N", default_value_t = boomsim::plan::DEFAULT_MAX_STAGE_POSES, value_parser = super::common::parse_count)]
+    pub max_stage_poses: u64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -113,7 +117,13 @@ fn parse_envelope(s: &str) -> anyhow::Result<Envelope> {
 /// Loads the scenario and plans it.
 fn make_plan(a: &PlanSetup) -> anyhow::Result<(boomsim::scenario::Scenario, Plan, bool)> {
     let sc = a.scenario.load()?;
-    let settings = boomsim::scenario::plan::settings(&sc);
+    let (plan, rates_from_file) = plan_loaded(a, &sc)?;
+    Ok((sc, plan, rates_from_file))
+}
+
+/// Plans a loaded scenario.
+fn plan_loaded(a: &PlanSetup, sc: &boomsim::scenario::Scenario) -> anyhow::Result<(Plan, bool)> {
+    let settings = boomsim::scenario::plan::settings(sc);
     let envelope = match &a.travel_envelope {
         Some(s) => parse_envelope(s)?,
         None => Envelope::default(),
@@ -131,25 +141,27 @@ fn make_plan(a: &PlanSetup) -> anyhow::Result<(boomsim::scenario::Scenario, Plan
         rates: settings.rates,
         margins: a.margins.unwrap_or_default(),
         refine_sweeps: a.refine,
+        max_stage_poses: a.max_stage_poses,
         progress: std::io::stderr().is_terminal(),
     };
-    let plan = boomsim::plan::plan_scenario(&sc, &opts)
+    let plan = boomsim::plan::plan_scenario(sc, &opts)
         .with_context(|| format!("planning the route of {}", sc.name))?;
-    Ok((sc, plan, settings.rates_from_file))
+    Ok((plan, settings.rates_from_file))
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<()> {
-    let (sc, plan, rates_from_file) = make_plan(&args.setup)?;
+    let sc = args.setup.scenario.load()?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("plan"));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    // Every output before the work: writable, and none of them an input of the scenario.
+    let [json_path, toml_path] = files::output_paths(&sc, &out);
+    files::check_outputs(&sc, &[json_path.clone(), toml_path.clone()])?;
+    let (plan, rates_from_file) = plan_loaded(&args.setup, &sc)?;
     let json = files::plan_json(&plan)?;
-    let json_path = out.join("plan.json");
     boomsim::output::write_atomic(&json_path, json.as_bytes())
         .with_context(|| format!("writing {}", json_path.display()))?;
-    let toml_path = out.join(format!("{}.toml", files::planned_name(&sc)));
     let text = files::planned_scenario_toml(&sc, &plan)?;
     boomsim::output::write_atomic(&toml_path, text.as_bytes())
         .with_context(|| format!("writing {}", toml_path.display()))?;

@@ -37,10 +37,15 @@ pub struct UncertaintyArgs {
     /// Extension step of `--over pose-grid` (m), in (0, 10].
     #[arg(long, default_value_t = boomsim::uncertainty::study::DEFAULT_EXT_STEP_M)]
     pub ext_step_m: f64,
-    /// Most poses of `--over pose-grid` per sample, counted from the grid before any work
-    /// (about 0.3 s per 1e6 pose-samples per core, docs/uncertainty.md).
+    /// Most points per sample, counted before any work: the poses of `--over pose-grid` (from
+    /// the grid), the stages of `--over route` (from the route's length and --stage-m).
     #[arg(long, default_value_t = boomsim::uncertainty::study::DEFAULT_MAX_POSES, value_name = "N", value_parser = super::common::parse_count)]
     pub max_poses: u64,
+    /// Most pose-samples (points x samples of this run, a shard's share when sharded), counted
+    /// before any work [default: 1e10 for fig4 and pose-grid, about 0.3 s per 1e6 per core;
+    /// 1e8 for route and with model.sinkage_in_statics, where each is a full solve].
+    #[arg(long, value_name = "N", value_parser = super::common::parse_count)]
+    pub max_pose_samples: Option<u64>,
     /// Stage length of `--over route` (m): the drive's step, at least 1e-4.
     #[arg(long, default_value_t = 1.0)]
     pub stage_m: f64,
@@ -118,6 +123,7 @@ pub fn run(args: UncertaintyArgs) -> anyhow::Result<()> {
         ext_step_m: args.ext_step_m,
         max_poses: args.max_poses,
         stage_m: args.stage_m,
+        max_pose_samples: args.max_pose_samples,
         shard,
         half_width: args.half_width,
     };

@@ -2,6 +2,8 @@
 //! keyframes in `[animation]`, so that `boomsim drive` and `boomsim render` replay it). The
 //! caller writes them (`output::write_atomic`).
 
+use std::path::{Path, PathBuf};
+
 use super::{Plan, PlanError};
 use crate::physics::PoseVar;
 use crate::scenario::spec::{AnimationSpec, KeyframeSpec};
@@ -15,6 +17,66 @@ pub fn plan_json(plan: &Plan) -> Result<String, PlanError> {
 /// The planned scenario's name: `<name>-plan`.
 pub fn planned_name(sc: &Scenario) -> String {
     format!("{}-plan", sc.name)
+}
+
+/// The files `boomsim plan` writes into `dir`: `plan.json` and the planned scenario.
+pub fn output_paths(sc: &Scenario, dir: &Path) -> [PathBuf; 2] {
+    [
+        dir.join("plan.json"),
+        dir.join(format!("{}.toml", planned_name(sc))),
+    ]
+}
+
+/// The files a scenario was read from: its own file (not for a preset) and its `[terrain]`
+/// and `[soil_map]` grids.
+fn input_paths(sc: &Scenario) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    if !sc.origin.starts_with("preset:") {
+        v.push(PathBuf::from(&sc.origin));
+    }
+    let base = crate::scenario::terrain::base_dir(&sc.origin);
+    let files = [
+        sc.spec.terrain.as_ref().and_then(|t| t.file.as_ref()),
+        sc.spec.soil_map.as_ref().and_then(|m| m.file.as_ref()),
+    ];
+    v.extend(files.into_iter().flatten().map(|f| base.join(f)));
+    v
+}
+
+/// A path made absolute with its links resolved, also for a file not yet there (its folder
+/// resolved, its name kept); `None` where neither resolves.
+fn resolved(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = p.canonicalize() {
+        return Some(c);
+    }
+    let name = p.file_name()?;
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    dir.canonicalize().ok().map(|d| d.join(name))
+}
+
+/// Before the plan: every output path can be written (`output::preflight`: not a folder, its
+/// folder can be made and takes a file), and none is a file the scenario was read from (a plan
+/// of `NAME-plan.toml` into its own folder would replace its input). Paths are compared
+/// canonicalised, so `./a/../a/x.toml` and a link to it are the same file.
+pub fn check_outputs(sc: &Scenario, outputs: &[PathBuf]) -> Result<(), PlanError> {
+    crate::output::preflight(outputs).map_err(|e| PlanError::Output(e.to_string()))?;
+    let inputs: Vec<(PathBuf, PathBuf)> = input_paths(sc)
+        .into_iter()
+        .filter_map(|p| resolved(&p).map(|r| (p, r)))
+        .collect();
+    for out in outputs {
+        let Some(r) = resolved(out) else { continue };
+        if let Some((input, _)) = inputs.iter().find(|(_, i)| *i == r) {
+            return Err(PlanError::OverwritesInput {
+                output: out.clone(),
+                input: input.clone(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The scenario with the plan's keyframes, as TOML. File paths in `[terrain]` and

@@ -63,7 +63,7 @@ pub enum LatticeError {
         var: &'static str,
     },
     /// A lattice of too many poses.
-    #[error("--lattice: the lattice would hold {poses} poses, above the limit of {MAX_POSES}; use larger steps")]
+    #[error("--lattice: the lattice would hold {} poses, above the limit of {MAX_POSES}; use larger steps", crate::units::num::Count(*poses))]
     TooLarge {
         /// The poses it would hold.
         poses: f64,

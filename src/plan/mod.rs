@@ -40,6 +40,7 @@ use crate::scenario::plan::BoomRates;
 use crate::scenario::Scenario;
 use crate::sweep::interference::Interference;
 use crate::sweep::kernel::KernelError;
+use crate::units::num::Count;
 use dp::{Cost, Path, Problem};
 use fast::{flag, Constraints, FastModel, Margins};
 use ground::RouteGround;
@@ -107,10 +108,20 @@ pub struct PlanOptions {
     pub margins: Margins,
     /// Sweeps of the local refinement off the lattice after the DP (0: none).
     pub refine_sweeps: usize,
+    /// Most stage-poses (stages x lattice poses) the plan may hold, counted before any work
+    /// (`--max-stage-poses`; not written to `plan.json`).
+    #[serde(skip)]
+    pub max_stage_poses: u64,
     /// Whether to draw a progress bar (not written to `plan.json`).
     #[serde(skip)]
     pub progress: bool,
 }
+
+/// Default of `--max-stage-poses`: stages x lattice poses of a plan. The DP keeps a 2-byte
+/// back-pointer per stage-pose (40 MB at the limit) and evaluates each about once per move
+/// offset; the paper preset's default lattice (theta1=15, theta3=10: 494 poses) over a 10 km
+/// route at 0.5 m stages is 9.9e6.
+pub const DEFAULT_MAX_STAGE_POSES: u64 = 20_000_000;
 
 /// Why a plan could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -154,6 +165,22 @@ pub enum PlanError {
     /// The lattice could not be built.
     #[error(transparent)]
     Lattice(#[from] LatticeError),
+    /// More stage-poses than the limit.
+    #[error("the plan would hold {} stage-poses ({} stages of {} m over the route's {} m x {} lattice poses), above the limit of {}; use a longer --stage-m, a coarser --lattice, or raise the limit with --max-stage-poses", Count(*stage_poses), Count(*stages), Sig(*stage_m), Sig(*length_m), Count(*poses as f64), Count(*limit as f64))]
+    TooLarge {
+        /// Stages x lattice poses.
+        stage_poses: f64,
+        /// Stages of the plan.
+        stages: f64,
+        /// The stage length, m.
+        stage_m: f64,
+        /// The route's length, m.
+        length_m: f64,
+        /// Lattice poses.
+        poses: usize,
+        /// The limit.
+        limit: u64,
+    },
     /// The fast model (tire tables, statics) could not be built.
     #[error(transparent)]
     Kernel(#[from] KernelError),
@@ -171,6 +198,17 @@ pub enum PlanError {
         /// What the solve reported.
         #[source]
         source: SolveError,
+    },
+    /// An output path cannot be written (checked before the plan).
+    #[error("{0}")]
+    Output(String),
+    /// An output path is one of the scenario's input files.
+    #[error("{}: this output would replace an input of the scenario ({}); give another --out", output.display(), input.display())]
+    OverwritesInput {
+        /// The output path.
+        output: std::path::PathBuf,
+        /// The input file it would replace.
+        input: std::path::PathBuf,
     },
     /// `plan.json` could not be serialised.
     #[error("writing plan.json: {0}")]
@@ -476,6 +514,20 @@ pub fn with_model<T>(
     let machine = rg.machine;
     let t0 = Instant::now();
     let length_m = rg.route.length_m();
+    // The work, counted before any footing is found: stages x lattice poses.
+    let lattice = Lattice::parse(&o.lattice, machine, &input.travel_pose)?;
+    let n_stages = (length_m / o.stage_m - 1e-9).ceil().max(0.0) + 1.0;
+    let stage_poses = n_stages * lattice.n_poses as f64;
+    if !(stage_poses <= o.max_stage_poses as f64) {
+        return Err(PlanError::TooLarge {
+            stage_poses,
+            stages: n_stages,
+            stage_m: o.stage_m,
+            length_m,
+            poses: lattice.n_poses,
+            limit: o.max_stage_poses,
+        });
+    }
     let distance_m: Vec<f64> = step_distances_m(o.stage_m, length_m).collect();
     let n = distance_m.len();
     let halves: Vec<f64> = distance_m.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
@@ -517,7 +569,6 @@ pub fn with_model<T>(
         distance_m,
         short_last,
     };
-    let lattice = Lattice::parse(&o.lattice, machine, &input.travel_pose)?;
     let stage_dt_s = o.stage_m / rg.route.speed_m_per_s();
     let moves = Moves::new(&lattice, &o.rates, stage_dt_s)?;
     let t2 = Instant::now();

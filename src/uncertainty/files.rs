@@ -13,6 +13,7 @@ use super::state::{MergeError, Over, StudyState};
 use super::study::{fig4_poses, grid_poses, maps, StudyError};
 use crate::output::{finite_json, write_atomic, OutputError};
 use crate::scenario::Scenario;
+use crate::units::num::{Count, Sig};
 
 /// Why an uncertainty study could not run, merge or write its files.
 #[derive(Debug, thiserror::Error)]
@@ -23,6 +24,44 @@ pub enum FilesError {
     /// `--samples 0`.
     #[error("--samples must be at least 1")]
     NoSamples,
+    /// More shards than samples: some shard would be empty.
+    #[error("--shard {index}/{count}: {count} shards of {samples} samples would leave shards empty; use at most {samples} shards")]
+    EmptyShards {
+        /// The shard's index.
+        index: u64,
+        /// Shards asked for.
+        count: u64,
+        /// Samples of the study.
+        samples: u64,
+    },
+    /// More points per sample than `--max-poses` (a route's stages).
+    #[error("--over route: the route of {} m at --stage-m {} would make {} stages per sample, above the limit of {} (--max-poses); use a longer --stage-m or raise the limit with --max-poses", Sig(*length_m), Sig(*stage_m), Count(*stages), Count(*limit as f64))]
+    TooManyStages {
+        /// The route's length, m.
+        length_m: f64,
+        /// The stage length, m.
+        stage_m: f64,
+        /// Stages per sample.
+        stages: f64,
+        /// The limit.
+        limit: u64,
+    },
+    /// More pose-samples in this run than `--max-pose-samples`.
+    #[error("the study would evaluate {} pose-samples ({} {points} x {} samples{shard}), above the limit of {} per run; use fewer --samples or points, split it with --shard i/N, or raise the limit with --max-pose-samples", Count(*work), Count(*per_sample as f64), Count(*samples as f64), Count(*limit as f64))]
+    TooMuchWork {
+        /// Pose-samples of this run.
+        work: f64,
+        /// Points per sample.
+        per_sample: u64,
+        /// `poses` or `route stages`.
+        points: &'static str,
+        /// Samples of this run.
+        samples: u64,
+        /// ` in this shard`, or empty.
+        shard: &'static str,
+        /// The limit.
+        limit: u64,
+    },
     /// The study's poses could not be made.
     #[error(transparent)]
     Study(#[from] StudyError),
@@ -68,6 +107,9 @@ pub struct RunOptions {
     pub max_poses: u64,
     /// Route stage step (m).
     pub stage_m: f64,
+    /// Most pose-samples (points x samples) this run evaluates; `None`: the default for the
+    /// study ([`default_max_pose_samples`]).
+    pub max_pose_samples: Option<u64>,
     /// `(index, count)`.
     pub shard: (u64, u64),
     /// Requested 95% half-width for the sample-count estimate.
@@ -84,9 +126,26 @@ impl Default for RunOptions {
             ext_step_m: super::study::DEFAULT_EXT_STEP_M,
             max_poses: super::study::DEFAULT_MAX_POSES,
             stage_m: 1.0,
+            max_pose_samples: None,
             shard: (0, 1),
             half_width: 0.01,
         }
+    }
+}
+
+/// Default of `--max-pose-samples` for the fast path (`fig4`, `pose-grid` without coupled
+/// sinkage): about 0.3 s per 1e6 pose-samples per core, so about 50 minutes on one core.
+pub const DEFAULT_MAX_POSE_SAMPLES: u64 = 10_000_000_000;
+/// Default of `--max-pose-samples` where every point of every sample is a full solve (`route`,
+/// one drive step each; `model.sinkage_in_statics`): a hundredth of the fast path's.
+pub const DEFAULT_MAX_POSE_SAMPLES_EXACT: u64 = 100_000_000;
+
+/// The default limit of pose-samples of a study over `over`, with or without coupled sinkage.
+pub fn default_max_pose_samples(over: Over, coupled_sinkage: bool) -> u64 {
+    if over == Over::Route || coupled_sinkage {
+        DEFAULT_MAX_POSE_SAMPLES_EXACT
+    } else {
+        DEFAULT_MAX_POSE_SAMPLES
     }
 }
 
@@ -112,9 +171,34 @@ pub(crate) fn run_state(
     if scatter.samples == 0 {
         return Err(FilesError::NoSamples);
     }
+    if o.shard.1 > scatter.samples {
+        return Err(FilesError::EmptyShards {
+            index: o.shard.0,
+            count: o.shard.1,
+            samples: scatter.samples,
+        });
+    }
     let total = {
         let [a, b] = super::state::sample_range(scatter.samples, o.shard.0, o.shard.1);
         b - a
+    };
+    let limit = o
+        .max_pose_samples
+        .unwrap_or_else(|| default_max_pose_samples(o.over, sc.machine.options.sinkage_in_statics));
+    // The work of this run, counted before any pose is solved.
+    let check_work = |per_sample: u64, points: &'static str| {
+        let work = per_sample as f64 * total as f64;
+        if work > limit as f64 {
+            return Err(FilesError::TooMuchWork {
+                work,
+                per_sample,
+                points,
+                samples: total,
+                shard: if o.shard.1 > 1 { " in this shard" } else { "" },
+                limit,
+            });
+        }
+        Ok(())
     };
     let run = |study: &dyn super::eval::Sampler| {
         StudyState::run(
@@ -128,6 +212,16 @@ pub(crate) fn run_state(
         )
     };
     if o.over == Over::Route {
+        let (length_m, stages) = super::route::stage_count(sc, o.stage_m)?;
+        if stages > o.max_poses as f64 {
+            return Err(FilesError::TooManyStages {
+                length_m,
+                stage_m: o.stage_m,
+                stages,
+                limit: o.max_poses,
+            });
+        }
+        check_work(stages as u64, "route stages")?;
         let study = super::route::RouteStudy::new(sc, &scatter, o.stage_m)?;
         let mut s = run(&study);
         s.route_m = Some(study.distances_m.clone());
@@ -144,6 +238,7 @@ pub(crate) fn run_state(
         )?,
         _ => fig4_poses(&sc.machine, &sc.pose),
     };
+    check_work(poses.poses.len() as u64, "poses")?;
     let study = Study::new(&sc.machine, &scatter, poses.poses)?;
     let mut s = run(&study);
     s.grid_deg = poses.grid_deg;

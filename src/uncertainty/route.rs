@@ -61,6 +61,19 @@ fn scatter_map(m: &SoilMap, s: &Scatter, draw: &super::scatter::Draw) -> SoilMap
     m
 }
 
+/// The scenario's route length (m) and the stages of a study at `stage_m` (the drive's steps,
+/// the route's end included), counted in f64 before any step is driven.
+pub fn stage_count(sc: &Scenario, stage_m: f64) -> Result<(f64, f64), RouteStudyError> {
+    if sc.route.is_none() {
+        return Err(RouteStudyError::NoRoute(sc.name.clone()));
+    }
+    if !(stage_m >= drive::MIN_STEP_M) {
+        return Err(RouteStudyError::BadStage(stage_m));
+    }
+    let length_m = crate::report::drive::route_of(sc)?.length_m();
+    Ok((length_m, (length_m / stage_m - 1e-9).ceil().max(0.0) + 1.0))
+}
+
 impl<'a> RouteStudy<'a> {
     /// Drives the route once on the nominal soils to find the stages.
     pub fn new(

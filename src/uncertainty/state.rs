@@ -27,7 +27,8 @@ pub(crate) const MAX_PER_SAMPLE: u64 = 20_000_000;
 pub enum Over {
     /// The Fig. 4 sweep: theta1 over its joint limits by 1 deg, the rest at `[pose]`.
     Fig4,
-    /// The sweep's grid in theta1 and theta3 (its steps), the rest at `[pose]`.
+    /// The sweep's whole grid: every joint by --step-deg and ext by --ext-step-m (maps over
+    /// theta1 x theta3, each cell the worst over theta2, theta4 and ext).
     PoseGrid,
     /// The scenario's `[route]`, one point per drive stage.
     Route,
@@ -127,6 +128,64 @@ pub(crate) fn sample_range(samples: u64, index: u64, count: u64) -> [u64; 2] {
     [at(index), at(index + 1)]
 }
 
+/// Whether a study of `samples` samples over `n_poses` points keeps its per-sample rows (at
+/// most [`MAX_PER_SAMPLE`] pose-samples).
+pub(crate) fn keeps_rows(samples: u64, n_poses: usize) -> bool {
+    (samples as u128 * n_poses as u128) <= MAX_PER_SAMPLE as u128
+}
+
+/// What a run accumulates over some of its samples.
+struct Part {
+    counts: Vec<EventCounts>,
+    rx_sum_micro_n: Vec<u64>,
+    tire_series: u64,
+    tire_exact: u64,
+    flags: Vec<u8>,
+    rx: Vec<u8>,
+}
+
+impl Part {
+    fn new(n_poses: usize) -> Part {
+        Part {
+            counts: vec![EventCounts::default(); n_poses],
+            rx_sum_micro_n: vec![0; n_poses],
+            tire_series: 0,
+            tire_exact: 0,
+            flags: Vec::new(),
+            rx: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, o: &super::eval::SampleOutcome, tires: u64, keep: bool) {
+        self.tire_series += o.series_tires as u64;
+        self.tire_exact += tires - o.series_tires as u64;
+        for (p, &f) in o.flags.iter().enumerate() {
+            self.counts[p].add_flags(f);
+            if f & FAILED == 0 {
+                self.rx_sum_micro_n[p] += (o.rx_n[p] * 1e6).round() as u64;
+            }
+        }
+        if keep {
+            self.flags.extend_from_slice(&o.flags);
+            self.rx.extend(o.rx_n.iter().flat_map(|x| x.to_le_bytes()));
+        }
+    }
+
+    /// Adds a following part (its samples after ours).
+    fn absorb(&mut self, o: Part) {
+        for (a, b) in self.counts.iter_mut().zip(&o.counts) {
+            a.add(b);
+        }
+        for (a, b) in self.rx_sum_micro_n.iter_mut().zip(&o.rx_sum_micro_n) {
+            *a += b;
+        }
+        self.tire_series += o.tire_series;
+        self.tire_exact += o.tire_exact;
+        self.flags.extend(o.flags);
+        self.rx.extend(o.rx);
+    }
+}
+
 /// Why uncertainty shards could not be merged. Each names the file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MergeError {
@@ -142,7 +201,7 @@ pub enum MergeError {
         found: String,
     },
     /// A shard of another study.
-    #[error("{file}: {what} differs from {first}'s; shards of one study must share the scenario, the poses, samples, seed and shard count")]
+    #[error("{file}: {what} differs from {first}'s{values}; shards of one study must share the scenario, the poses, samples, seed and shard count")]
     Mismatch {
         /// The file.
         file: String,
@@ -150,6 +209,16 @@ pub enum MergeError {
         first: String,
         /// What differs (`scenario`, `poses`, `samples`, ...).
         what: &'static str,
+        /// Both values with their files (` (4 in a.json, 8 in b.json)`), or empty.
+        values: String,
+    },
+    /// A file that does not hold together (counts above its samples, sizes that disagree).
+    #[error("{file}: not a consistent uncertainty shard: {why}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        why: String,
     },
     /// Two files of one shard.
     #[error("shard {index}/{count} is given twice: {a} and {b}")]
@@ -216,50 +285,56 @@ impl StudyState {
         let scatter = study.scatter();
         let [start, end] = sample_range(scatter.samples, index, count);
         let n_poses = study.poses().len();
-        let keep = (scatter.samples as u128 * n_poses as u128) <= MAX_PER_SAMPLE as u128;
+        let keep = keeps_rows(scatter.samples, n_poses);
+        let tires = study.machine().tires.len() as u64;
         const CHUNK: u64 = 32;
         let done = AtomicU64::new(0);
-        let chunks: Vec<u64> = (start..end).step_by(CHUNK as usize).collect();
-        let parts: Vec<StudyState> = chunks
-            .par_iter()
-            .map(|&a| {
-                let b = (a + CHUNK).min(end);
-                let mut part =
-                    StudyState::empty(scenario, scenario_toml, over, study, index, count);
-                part.sample_range = [a, b];
-                let mut flags = Vec::new();
-                let mut rx = Vec::new();
-                for j in a..b {
-                    let o = study.sample(j);
-                    let tires = study.machine().tires.len() as u64;
-                    part.tire_series += o.series_tires as u64;
-                    part.tire_exact += tires - o.series_tires as u64;
-                    for p in 0..n_poses {
-                        part.counts[p].add_flags(o.flags[p]);
-                        if o.flags[p] & FAILED == 0 {
-                            part.rx_sum_micro_n[p] += (o.rx_n[p] * 1e6).round() as u64;
-                        }
-                    }
-                    if keep {
-                        flags.extend_from_slice(&o.flags);
-                        rx.extend(o.rx_n.iter().flat_map(|x| x.to_le_bytes()));
-                    }
-                }
-                part.flags_b64 = b64().encode(&flags);
-                part.rx_b64 = b64().encode(&rx);
-                progress(done.fetch_add(b - a, Ordering::Relaxed) + (b - a));
-                part
-            })
-            .collect();
+        let n_chunks = (end - start).div_ceil(CHUNK);
+        // One chunk of samples into a part: counts, sums and (when kept) its rows.
+        let run_chunk = |mut part: Part, c: u64| {
+            let a = start + c * CHUNK;
+            let b = (a + CHUNK).min(end);
+            for j in a..b {
+                let o = study.sample(j);
+                part.add(&o, tires, keep);
+            }
+            progress(done.fetch_add(b - a, Ordering::Relaxed) + (b - a));
+            part
+        };
         let mut s = StudyState::empty(scenario, scenario_toml, over, study, index, count);
         s.sample_range = [start, end];
-        let mut flags = Vec::new();
-        let mut rx = Vec::new();
-        for part in &parts {
-            s.absorb(part, &mut flags, &mut rx);
-        }
-        s.flags_b64 = b64().encode(&flags);
-        s.rx_b64 = b64().encode(&rx);
+        let whole = if keep {
+            // The rows must be concatenated in sample order: one part per chunk, in order (at
+            // most MAX_PER_SAMPLE pose-samples in all, so the parts are bounded).
+            let parts: Vec<Part> = (0..n_chunks)
+                .into_par_iter()
+                .map(|c| run_chunk(Part::new(n_poses), c))
+                .collect();
+            let mut whole = Part::new(n_poses);
+            for p in parts {
+                whole.absorb(p);
+            }
+            whole
+        } else {
+            // Counts and integer sums only: order-free, so a few accumulators (one per
+            // rayon split) whatever the sample count; memory does not grow with the samples.
+            (0..n_chunks)
+                .into_par_iter()
+                .fold(|| Part::new(n_poses), run_chunk)
+                .reduce(
+                    || Part::new(n_poses),
+                    |mut a, b| {
+                        a.absorb(b);
+                        a
+                    },
+                )
+        };
+        s.counts = whole.counts;
+        s.rx_sum_micro_n = whole.rx_sum_micro_n;
+        s.tire_series = whole.tire_series;
+        s.tire_exact = whole.tire_exact;
+        s.flags_b64 = b64().encode(&whole.flags);
+        s.rx_b64 = b64().encode(&whole.rx);
         s
     }
 
@@ -306,21 +381,6 @@ impl StudyState {
         }
     }
 
-    /// Adds a following part (its samples right after ours) to this state.
-    fn absorb(&mut self, part: &StudyState, flags: &mut Vec<u8>, rx: &mut Vec<u8>) {
-        for (a, b) in self.counts.iter_mut().zip(&part.counts) {
-            a.add(b);
-        }
-        for (a, b) in self.rx_sum_micro_n.iter_mut().zip(&part.rx_sum_micro_n) {
-            *a += b;
-        }
-        self.tire_series += part.tire_series;
-        self.tire_exact += part.tire_exact;
-        // Rows decoded here were encoded by this crate; broken ones are caught by `merge`.
-        flags.extend(b64().decode(&part.flags_b64).unwrap_or_default());
-        rx.extend(b64().decode(&part.rx_b64).unwrap_or_default());
-    }
-
     /// Samples covered.
     pub fn covered(&self) -> u64 {
         self.sample_range[1] - self.sample_range[0]
@@ -339,53 +399,214 @@ impl StudyState {
         (flags.len() == want && rx.len() == want && want > 0).then_some((flags, rx))
     }
 
+    /// Checks that a state read from a file holds together (`file` names it): the shard and
+    /// its sample range, one count and one sum per pose, no count above the samples covered,
+    /// the per-sample rows present exactly when the study keeps them, their decoded lengths
+    /// those of the samples and poses, and the counts those of the rows.
+    pub fn validate(&self, file: &str) -> Result<(), MergeError> {
+        let bad = |why: String| {
+            Err(MergeError::Invalid {
+                file: file.to_string(),
+                why,
+            })
+        };
+        if self.format != FORMAT {
+            return Err(MergeError::Format {
+                file: file.to_string(),
+                found: self.format.clone(),
+            });
+        }
+        let [index, count] = self.shard;
+        if count == 0 || count > crate::shard_env::MAX_SHARDS || index >= count {
+            return bad(format!(
+                "shard {index}/{count}: the count must be 1 to {} and the index below it",
+                crate::shard_env::MAX_SHARDS
+            ));
+        }
+        if self.samples == 0 || count > self.samples {
+            return bad(format!(
+                "{count} shards of {} samples: every shard must hold at least one sample",
+                self.samples
+            ));
+        }
+        if self.sample_range != sample_range(self.samples, index, count) {
+            return Err(MergeError::Range {
+                file: file.to_string(),
+                index,
+                count,
+                start: self.sample_range[0],
+                end: self.sample_range[1],
+            });
+        }
+        let n = self.poses.len();
+        if n == 0 {
+            return bad("no poses".into());
+        }
+        if self.counts.len() != n || self.rx_sum_micro_n.len() != n {
+            return bad(format!(
+                "{} poses but {} event counts and {} R_x sums (one of each per pose)",
+                n,
+                self.counts.len(),
+                self.rx_sum_micro_n.len()
+            ));
+        }
+        if let Some(i) = self
+            .poses
+            .iter()
+            .position(|p| p.iter().any(|v| !v.is_finite()))
+        {
+            return bad(format!("pose {i} is not finite"));
+        }
+        match (&self.over, &self.route_m, &self.grid_deg) {
+            (Over::Route, Some(r), None) if r.len() == n && r.iter().all(|d| d.is_finite()) => {}
+            (Over::Route, _, _) => return bad(format!(
+                "a route study needs route_m, one finite distance per pose ({n}), and no grid_deg"
+            )),
+            (Over::PoseGrid, None, Some((t1, t3)))
+                if !t1.is_empty()
+                    && !t3.is_empty()
+                    && t1.iter().chain(t3).all(|v| v.is_finite()) => {}
+            (Over::PoseGrid, _, _) => return bad(
+                "a pose-grid study needs grid_deg (finite theta1 and theta3 values) and no route_m"
+                    .into(),
+            ),
+            (Over::Fig4, None, None) => {}
+            (Over::Fig4, _, _) => {
+                return bad("a fig4 study has neither grid_deg nor route_m".into())
+            }
+        }
+        let covered = self.covered();
+        for (p, c) in self.counts.iter().enumerate() {
+            let events = [
+                c.immobilised,
+                c.longitudinal_mobility_lost,
+                c.lateral_mobility_lost,
+                c.rollover,
+            ];
+            if c.failed > covered || events.iter().any(|&e| e > covered - c.failed) {
+                return bad(format!(
+                    "pose {p}: counts {} failed, events {:?} of {covered} samples (failed at most the samples, each event at most the samples not failed)",
+                    c.failed, events
+                ));
+            }
+        }
+        match self.tire_series.checked_add(self.tire_exact) {
+            Some(t) if t % covered == 0 => {}
+            _ => {
+                return bad(format!(
+                    "tire_series {} + tire_exact {} is not a whole number of tires per sample over {covered} samples",
+                    self.tire_series, self.tire_exact
+                ))
+            }
+        }
+        let decode = |what: &str, text: &str| {
+            b64().decode(text).map_err(|e| MergeError::Rows {
+                file: file.to_string(),
+                why: format!("{what} are not base64: {e}"),
+            })
+        };
+        let flags = decode("outcome rows (flags_b64)", &self.flags_b64)?;
+        let rx = decode("R_x rows (rx_b64)", &self.rx_b64)?;
+        let rows = |why: String| {
+            Err(MergeError::Rows {
+                file: file.to_string(),
+                why,
+            })
+        };
+        if !keeps_rows(self.samples, n) {
+            if !flags.is_empty() || !rx.is_empty() {
+                return rows(format!(
+                    "{} samples x {n} poses is above {MAX_PER_SAMPLE} pose-samples, whose rows are not kept, yet the file holds some",
+                    self.samples
+                ));
+            }
+            return Ok(());
+        }
+        let want = covered as usize * n;
+        if flags.len() != want || rx.len() != 8 * want {
+            return rows(format!(
+                "{} outcome bytes and {} R_x bytes decoded, expected {want} and {} ({covered} samples x {n} poses)",
+                flags.len(),
+                rx.len(),
+                8 * want
+            ));
+        }
+        let mut counts = vec![EventCounts::default(); n];
+        let mut sums = vec![0u64; n];
+        for (k, (&f, x)) in flags.iter().zip(rx.chunks_exact(8)).enumerate() {
+            let p = k % n;
+            if f >= 2 * FAILED {
+                return rows(format!(
+                    "outcome byte {k} is {f}: not a set of outcome bits"
+                ));
+            }
+            counts[p].add_flags(f);
+            let x = f64::from_le_bytes(x.try_into().expect("8 bytes"));
+            if f & FAILED == 0 {
+                if !(x.is_finite() && x >= 0.0) {
+                    return rows(format!("R_x {x} of a solved pose (row {k})"));
+                }
+                sums[p] = sums[p].saturating_add((x * 1e6).round() as u64);
+            }
+        }
+        if counts != self.counts || sums != self.rx_sum_micro_n {
+            return rows("the counts or the R_x sums are not those of the rows".into());
+        }
+        Ok(())
+    }
+
     /// Merges the shards of one study, given in any order, into the whole study's state.
-    /// `files` names each state in errors.
+    /// `files` names each state in errors; each state is validated first ([`Self::validate`]).
     pub fn merge(states: &[(String, StudyState)]) -> Result<StudyState, MergeError> {
         let (first_name, first) = states.first().ok_or(MergeError::Empty)?;
         for (file, s) in states {
-            if s.format != FORMAT {
-                return Err(MergeError::Format {
-                    file: file.clone(),
-                    found: s.format.clone(),
-                });
-            }
+            s.validate(file)?;
             let what = if s.scenario_toml != first.scenario_toml {
-                Some("the resolved scenario")
-            } else if s.over != first.over || s.poses != first.poses || s.route_m != first.route_m {
-                Some("the poses (--over and the grid)")
+                Some(("the resolved scenario", String::new(), String::new()))
+            } else if s.over != first.over {
+                Some(("--over", first.over.name().into(), s.over.name().into()))
+            } else if s.poses != first.poses || s.route_m != first.route_m {
+                Some((
+                    "the poses (the grid or the route's stages)",
+                    format!("{} poses", first.poses.len()),
+                    format!("{} poses", s.poses.len()),
+                ))
             } else if s.samples != first.samples {
-                Some("the sample count")
+                Some((
+                    "the sample count",
+                    first.samples.to_string(),
+                    s.samples.to_string(),
+                ))
             } else if s.seed != first.seed {
-                Some("the seed")
+                Some(("the seed", first.seed.to_string(), s.seed.to_string()))
             } else if s.shard[1] != first.shard[1] {
-                Some("the shard count")
+                Some((
+                    "the shard count",
+                    first.shard[1].to_string(),
+                    s.shard[1].to_string(),
+                ))
             } else {
                 None
             };
-            if let Some(what) = what {
+            if let Some((what, a, b)) = what {
                 return Err(MergeError::Mismatch {
                     file: file.clone(),
                     first: first_name.clone(),
                     what,
+                    values: if a.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({a} in {first_name}, {b} in {file})")
+                    },
                 });
             }
         }
         let count = first.shard[1];
+        // At most MAX_SHARDS entries (validated).
         let mut by_index: Vec<Option<&(String, StudyState)>> = vec![None; count as usize];
         for e in states {
             let (file, s) = e;
             let index = s.shard[0];
-            let [start, end] = sample_range(s.samples, index, count);
-            if index >= count || s.sample_range != [start, end] {
-                return Err(MergeError::Range {
-                    file: file.clone(),
-                    index,
-                    count,
-                    start: s.sample_range[0],
-                    end: s.sample_range[1],
-                });
-            }
             if let Some((a, _)) = by_index[index as usize] {
                 return Err(MergeError::Duplicate {
                     index,
@@ -399,15 +620,7 @@ impl StudyState {
         let mut merged = first.clone();
         merged.shard = [0, 1];
         merged.sample_range = [0, first.samples];
-        merged
-            .counts
-            .iter_mut()
-            .for_each(|c| *c = EventCounts::default());
-        merged.rx_sum_micro_n.iter_mut().for_each(|c| *c = 0);
-        merged.tire_series = 0;
-        merged.tire_exact = 0;
-        let mut flags = Vec::new();
-        let mut rx = Vec::new();
+        let mut whole = Part::new(first.poses.len());
         for (index, e) in by_index.iter().enumerate() {
             let Some((file, s)) = e else {
                 let [start, end] = sample_range(first.samples, index as u64, count);
@@ -418,18 +631,36 @@ impl StudyState {
                     end,
                 });
             };
-            for (what, text) in [("outcome rows", &s.flags_b64), ("R_x rows", &s.rx_b64)] {
-                if b64().decode(text).is_err() {
-                    return Err(MergeError::Rows {
-                        file: file.clone(),
-                        why: format!("{what} are not base64"),
-                    });
-                }
+            let overflow = || MergeError::Invalid {
+                file: file.clone(),
+                why: "its R_x sums or tire counts overflow the merged totals".into(),
+            };
+            for (a, b) in whole.rx_sum_micro_n.iter_mut().zip(&s.rx_sum_micro_n) {
+                *a = a.checked_add(*b).ok_or_else(overflow)?;
             }
-            merged.absorb(s, &mut flags, &mut rx);
+            whole.tire_series = whole
+                .tire_series
+                .checked_add(s.tire_series)
+                .ok_or_else(overflow)?;
+            whole.tire_exact = whole
+                .tire_exact
+                .checked_add(s.tire_exact)
+                .ok_or_else(overflow)?;
+            // Counts cannot overflow: each is at most its shard's samples (validated).
+            for (a, b) in whole.counts.iter_mut().zip(&s.counts) {
+                a.add(b);
+            }
+            whole
+                .flags
+                .extend(b64().decode(&s.flags_b64).unwrap_or_default());
+            whole.rx.extend(b64().decode(&s.rx_b64).unwrap_or_default());
         }
-        merged.flags_b64 = b64().encode(&flags);
-        merged.rx_b64 = b64().encode(&rx);
+        merged.counts = whole.counts;
+        merged.rx_sum_micro_n = whole.rx_sum_micro_n;
+        merged.tire_series = whole.tire_series;
+        merged.tire_exact = whole.tire_exact;
+        merged.flags_b64 = b64().encode(&whole.flags);
+        merged.rx_b64 = b64().encode(&whole.rx);
         Ok(merged)
     }
 }
