@@ -142,6 +142,16 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         None => Shard::WHOLE,
     };
     args.grid.check_work(&sc.machine, Some(shard.count))?;
+    if shard.count > 1 {
+        let n_outer = boomsim::sweep::grid::PoseGrid::new(&sc.machine, args.grid.spec())?.n_outer();
+        if shard.count > n_outer {
+            anyhow::bail!(
+                "--shard {}/{}: the grid has {n_outer} outer tuples (theta2 x theta3 x theta4 x ext values), the sweep's work units: use at most {n_outer} shards so that none is empty",
+                shard.index,
+                shard.count
+            );
+        }
+    }
     let dir = args
         .out
         .clone()

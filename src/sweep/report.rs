@@ -37,12 +37,27 @@ pub enum ReportError {
         /// What is wrong with it (the parser's message or the format found).
         msg: String,
     },
-    /// Two shards of different runs (scenario or grid settings differ).
-    #[error("shard files are from different scenarios or settings: `{a}` and `{b}`; merge shards of one run")]
+    /// A shard file that is not a regular file, or larger than [`MAX_SHARD_FILE_BYTES`]
+    /// (the message names the file).
+    #[error("{0}")]
+    Input(String),
+    /// A shard file that parses but does not hold together (counts above the poses, sizes
+    /// that disagree with the grid).
+    #[error("{path}: not a consistent sweep shard file: {why}")]
+    Inconsistent {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// Two shards of different runs: which setting differs, with both values.
+    #[error("{what} differs ({a} in the first, {b} in this one); merge shards of one run")]
     Mismatch {
-        /// The first shard's scenario origin.
+        /// The setting (`--step-deg`, `the resolved scenario`, ...).
+        what: String,
+        /// Its value in the shards merged so far.
         a: String,
-        /// The other shard's scenario origin.
+        /// Its value in the other file.
         b: String,
     },
     /// The shards' accumulators do not merge (different layouts).
@@ -54,6 +69,10 @@ pub enum ReportError {
 }
 
 pub(crate) const SHARD_FORMAT: &str = "boomsim-sweep-shard/1";
+
+/// Largest sweep shard file a merge reads (a shard of the default grid is a few MB: its maps
+/// are at most 512 x 256 cells whatever the grid).
+pub const MAX_SHARD_FILE_BYTES: u64 = 64 << 20;
 
 /// One grid axis as stored in a shard file: the pose variable and its values in internal units (rad
 /// or m), ascending.
@@ -148,23 +167,239 @@ impl ShardFile {
     }
 
     /// Reads and checks a shard file (JSON of this format); errors name the file.
+    /// Only a regular file is opened (a FIFO would block, a device would not end), and at most
+    /// [`MAX_SHARD_FILE_BYTES`] of it read; then [`ShardFile::validate`].
     pub fn read(path: &Path) -> Result<ShardFile, ReportError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ReportError::Io {
-            action: "reading",
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let f: ShardFile = serde_json::from_str(&text).map_err(|e| ReportError::BadShardFile {
-            path: path.to_path_buf(),
-            msg: e.to_string(),
-        })?;
+        let bytes = crate::input::read_capped(path, MAX_SHARD_FILE_BYTES)
+            .map_err(|e| ReportError::Input(e.to_string()))?;
+        ShardFile::parse(path, &bytes)
+    }
+
+    /// Parses and checks the bytes of a shard file; `path` names it in errors.
+    pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShardFile, ReportError> {
+        let f: ShardFile =
+            serde_json::from_slice(bytes).map_err(|e| ReportError::BadShardFile {
+                path: path.to_path_buf(),
+                msg: e.to_string(),
+            })?;
         if f.format != SHARD_FORMAT {
             return Err(ReportError::BadShardFile {
                 path: path.to_path_buf(),
                 msg: format!("format `{}`, expected `{SHARD_FORMAT}`", f.format),
             });
         }
+        f.validate().map_err(|why| ReportError::Inconsistent {
+            path: path.to_path_buf(),
+            why,
+        })?;
         Ok(f)
+    }
+
+    /// Checks that the file holds together: its grid (finite axes, the fingerprint of its
+    /// accumulator), its shards (1 to `MAX_SHARDS`, none empty) and the outer tuples they
+    /// cover, the counts against the poses covered, and every histogram, map, extreme and
+    /// front point against the grid.
+    pub fn validate(&self) -> Result<(), String> {
+        let all_axes = std::iter::once(&self.theta1).chain(&self.outer);
+        for a in all_axes {
+            if a.values.is_empty() || a.values.iter().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "the {} axis has no values or a non-finite one",
+                    a.var.field_name()
+                ));
+            }
+            if a.values.windows(2).any(|w| !(w[0] < w[1])) {
+                return Err(format!("the {} axis is not ascending", a.var.field_name()));
+            }
+        }
+        if !(self.spec.step_deg.is_finite() && self.spec.ext_step_m.is_finite()) {
+            return Err("the grid steps are not finite".into());
+        }
+        let n1 = self.theta1.values.len() as u64;
+        let n_outer = self
+            .outer
+            .iter()
+            .try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64))
+            .ok_or("the grid's outer tuples overflow")?;
+        let n_poses = n_outer.checked_mul(n1).ok_or("the grid's poses overflow")?;
+        if self.accum.grid_fingerprint != super::reduce::layout::fingerprint(&self.grid()) {
+            return Err("the accumulator's grid fingerprint is not that of the stored axes".into());
+        }
+        if self.shards.is_empty() {
+            return Err("no shards listed".into());
+        }
+        for sh in &self.shards {
+            if sh.count == 0 || sh.count > crate::shard_env::MAX_SHARDS || sh.index >= sh.count {
+                return Err(format!(
+                    "shard {}/{}: the count must be 1 to {} and the index below it",
+                    sh.index,
+                    sh.count,
+                    crate::shard_env::MAX_SHARDS
+                ));
+            }
+            if sh.count > n_outer {
+                return Err(format!(
+                    "{} shards of {n_outer} outer tuples: every shard must hold at least one",
+                    sh.count
+                ));
+            }
+        }
+        let a = &self.accum;
+        let mut last_end = 0u64;
+        let mut covered = 0u64;
+        for (i, &(lo, hi)) in a.covered.iter().enumerate() {
+            if lo > hi || hi > n_outer || (i > 0 && lo < last_end) {
+                return Err(format!(
+                    "covered range {lo}..{hi} is not an ordered, disjoint range of 0..{n_outer}"
+                ));
+            }
+            last_end = hi;
+            covered += hi - lo;
+        }
+        if let [sh] = self.shards.as_slice() {
+            let (lo, hi) = sh.outer_range(n_outer);
+            if a.covered != [(lo, hi)] {
+                return Err(format!(
+                    "shard {}/{} covers outer tuples {:?}, not its own {lo}..{hi}",
+                    sh.index, sh.count, a.covered
+                ));
+            }
+        }
+        let total = covered * n1;
+        if a.poses_total != total {
+            return Err(format!(
+                "poses_total {} is not the {total} poses of the tuples covered",
+                a.poses_total
+            ));
+        }
+        if a.poses_interfering.checked_add(a.poses_evaluated) != Some(total) {
+            return Err(format!(
+                "poses_interfering {} + poses_evaluated {} is not poses_total {total}",
+                a.poses_interfering, a.poses_evaluated
+            ));
+        }
+        let sub = [
+            ("poses_failed", a.poses_failed),
+            ("poses_rollover", a.poses_rollover),
+            ("poses_liftoff", a.poses_liftoff),
+            ("poses_longitudinal_slip", a.poses_longitudinal_slip),
+            ("poses_lateral_skid", a.poses_lateral_skid),
+            ("poses_stable_and_mobile", a.poses_stable_and_mobile),
+        ];
+        for (name, v) in sub {
+            if v > a.poses_evaluated {
+                return Err(format!(
+                    "{name} {v} is above poses_evaluated {}",
+                    a.poses_evaluated
+                ));
+            }
+        }
+        if a.pair_hits.len() != self.pair_names.len() || a.pair_hits.iter().any(|&h| h > total) {
+            return Err(format!(
+                "{} interference counts for {} pairs (one per pair, each at most the poses)",
+                a.pair_hits.len(),
+                self.pair_names.len()
+            ));
+        }
+        let hists = [&a.hist_margin, &a.hist_rx]
+            .into_iter()
+            .chain(a.hist_load.iter());
+        for h in hists {
+            let sum = h
+                .counts
+                .iter()
+                .chain([&h.under, &h.over])
+                .try_fold(0u64, |s, &c| s.checked_add(c));
+            if h.counts.is_empty()
+                || h.counts.len() > 1 << 20
+                || !(h.lo.is_finite() && h.hi.is_finite() && h.lo < h.hi)
+                || !sum.is_some_and(|s| s <= total)
+            {
+                return Err(format!(
+                    "the histogram of {} is broken (no bins, a bad range, or more counts than poses)",
+                    h.quantity
+                ));
+            }
+        }
+        let extremes = a
+            .wheel_min_load
+            .iter()
+            .chain(&a.wheel_max_load)
+            .chain([
+                &a.margin_min,
+                &a.margin_max,
+                &a.rx_min,
+                &a.rx_max,
+                &a.longitudinal_min,
+                &a.lateral_min,
+            ])
+            .flatten();
+        for e in extremes {
+            if !e.value.is_finite() || e.index >= n_poses {
+                return Err(format!(
+                    "an extreme ({} at pose {}) is not finite or not a pose of the grid",
+                    e.value, e.index
+                ));
+            }
+        }
+        if !(a.front_rx_step_n.is_finite() && a.front_rx_step_n > 0.0)
+            || a.front
+                .iter()
+                .any(|p| !(p.rx_n.is_finite() && p.margin_m.is_finite()) || p.index >= n_poses)
+        {
+            return Err("the Pareto front has a non-finite point, a pose off the grid or a bad column width".into());
+        }
+        let axis_len = |v: PoseVar| {
+            if v == PoseVar::Theta1 {
+                Some(n1 as usize)
+            } else {
+                self.outer
+                    .iter()
+                    .find(|a| a.var == v)
+                    .map(|a| a.values.len())
+            }
+        };
+        let bins_ok = |b: &super::reduce::Binning, v: PoseVar, cells: usize| {
+            axis_len(v) == Some(b.n)
+                && b.factor >= 1
+                && b.cells == b.n.div_ceil(b.factor)
+                && b.cells == cells
+        };
+        for m in [&a.worst_margin, &a.slice_margin, &a.slice_rx] {
+            if !bins_ok(&m.x_bins, m.x_var, m.nx)
+                || !bins_ok(&m.y_bins, m.y_var, m.ny)
+                || m.nx.checked_mul(m.ny) != Some(m.cells.len())
+                || m.cells.iter().flatten().any(|v| !v.is_finite())
+            {
+                return Err(format!(
+                    "the map of {} does not fit its axes ({} x {} cells, {} given)",
+                    m.quantity,
+                    m.nx,
+                    m.ny,
+                    m.cells.len()
+                ));
+            }
+        }
+        let r = &a.rollover_map;
+        if !bins_ok(&r.x_bins, r.x_var, r.nx)
+            || !bins_ok(&r.y_bins, r.y_var, r.ny)
+            || r.nx.checked_mul(r.ny) != Some(r.rollover.len())
+            || r.evaluated.len() != r.rollover.len()
+            || r.rollover.iter().zip(&r.evaluated).any(|(a, b)| a > b)
+        {
+            return Err(
+                "the rollover map does not fit its axes or counts more rollovers than poses".into(),
+            );
+        }
+        for &(v, i) in &a.slice.fixed {
+            if axis_len(v).is_none_or(|n| i as usize >= n) {
+                return Err(format!(
+                    "the maps' slice index {i} of {} is off its axis",
+                    v.field_name()
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The shard as JSON (what `sweep --shard` writes).
@@ -174,11 +409,8 @@ impl ShardFile {
 
     /// Merges another shard of the same run.
     pub fn merge(&mut self, o: &ShardFile) -> Result<(), ReportError> {
-        if self.scenario_toml != o.scenario_toml || self.spec != o.spec {
-            return Err(ReportError::Mismatch {
-                a: self.origin.clone(),
-                b: o.origin.clone(),
-            });
+        if let Some((what, a, b)) = self.differs(o) {
+            return Err(ReportError::Mismatch { what, a, b });
         }
         self.accum.merge(&o.accum)?;
         self.shards.extend(&o.shards);
@@ -186,6 +418,46 @@ impl ShardFile {
         self.setup_s += o.setup_s;
         self.sweep_s += o.sweep_s;
         Ok(())
+    }
+
+    /// The first setting in which `o` differs from this state, with both values.
+    fn differs(&self, o: &ShardFile) -> Option<(String, String, String)> {
+        let pair = |w: &str, a: String, b: String| Some((w.to_string(), a, b));
+        if self.spec.step_deg != o.spec.step_deg {
+            return pair(
+                "--step-deg",
+                self.spec.step_deg.to_string(),
+                o.spec.step_deg.to_string(),
+            );
+        }
+        if self.spec.ext_step_m != o.spec.ext_step_m {
+            return pair(
+                "--ext-step-m",
+                self.spec.ext_step_m.to_string(),
+                o.spec.ext_step_m.to_string(),
+            );
+        }
+        if self.scenario_toml != o.scenario_toml {
+            // The first line of the resolved scenarios that differs.
+            let line = self
+                .scenario_toml
+                .lines()
+                .zip(o.scenario_toml.lines())
+                .find(|(a, b)| a != b)
+                .map(|(a, b)| (a.trim().to_string(), b.trim().to_string()))
+                .unwrap_or_else(|| ("(shorter)".into(), "(longer)".into()));
+            let origins = if self.origin == o.origin {
+                String::new()
+            } else {
+                format!(" ({} against {})", self.origin, o.origin)
+            };
+            return pair(
+                &format!("the resolved scenario{origins}"),
+                format!("`{}`", line.0),
+                format!("`{}`", line.1),
+            );
+        }
+        None
     }
 }
 

@@ -85,6 +85,9 @@ pub enum FilesError {
         /// What went wrong.
         message: String,
     },
+    /// A shard file that is not a regular file or is too large (the message names it).
+    #[error("{0}")]
+    Input(String),
     /// A figure could not be drawn; the figure's message.
     #[error("{0}")]
     Figure(String),
@@ -327,22 +330,34 @@ pub(crate) fn write_all(
     Ok(summary)
 }
 
-/// Reads shard files.
+/// Largest uncertainty shard file a merge reads: a study keeps per-sample rows up to
+/// `MAX_PER_SAMPLE` (2e7) pose-samples, 240 MB of base64, and a pose grid of `--max-poses`
+/// 2e6 poses adds about 500 MB of poses and counts.
+pub const MAX_SHARD_FILE_BYTES: u64 = 1 << 30;
+
+/// Reads shard files: only regular files are opened (a FIFO would block, a device would not
+/// end), at most [`MAX_SHARD_FILE_BYTES`] each, and every one is checked to hold together
+/// ([`StudyState::validate`]).
 pub(crate) fn read_states(files: &[PathBuf]) -> Result<Vec<(String, StudyState)>, FilesError> {
     files
         .iter()
         .map(|p| {
-            let text = std::fs::read_to_string(p).map_err(|e| FilesError::Read {
-                path: p.clone(),
-                message: e.to_string(),
-            })?;
-            let s: StudyState = serde_json::from_str(&text).map_err(|e| FilesError::Read {
-                path: p.clone(),
-                message: format!("not an uncertainty shard file: {e}"),
-            })?;
-            Ok((p.display().to_string(), s))
+            let bytes = crate::input::read_capped(p, MAX_SHARD_FILE_BYTES)
+                .map_err(|e| FilesError::Input(e.to_string()))?;
+            let name = p.display().to_string();
+            Ok((name.clone(), parse_state(&name, &bytes)?))
         })
         .collect()
+}
+
+/// Parses and validates the bytes of one shard file; `name` names it in errors.
+pub fn parse_state(name: &str, bytes: &[u8]) -> Result<StudyState, FilesError> {
+    let s: StudyState = serde_json::from_slice(bytes).map_err(|e| FilesError::Read {
+        path: PathBuf::from(name),
+        message: format!("not an uncertainty shard file: {e}"),
+    })?;
+    s.validate(name)?;
+    Ok(s)
 }
 
 /// Merges shard files and writes every output (to `out`, default the first file's folder).

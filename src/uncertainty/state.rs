@@ -459,9 +459,11 @@ impl StudyState {
         }
         match (&self.over, &self.route_m, &self.grid_deg) {
             (Over::Route, Some(r), None) if r.len() == n && r.iter().all(|d| d.is_finite()) => {}
-            (Over::Route, _, _) => return bad(format!(
+            (Over::Route, _, _) => {
+                return bad(format!(
                 "a route study needs route_m, one finite distance per pose ({n}), and no grid_deg"
-            )),
+            ))
+            }
             (Over::PoseGrid, None, Some((t1, t3)))
                 if !t1.is_empty()
                     && !t3.is_empty()

@@ -26,13 +26,14 @@ pub enum SweepJobError {
         source: crate::sweep::run::SweepError,
     },
     /// A shard file could not be read or merged.
-    #[error("merging {path}: {source}")]
+    #[error("{}: does not merge with {}: {error}", path.display(), first.display())]
     Merge {
         /// The file.
         path: PathBuf,
-        /// What the merge reported.
-        #[source]
-        source: report::ReportError,
+        /// The first file, which the others are merged into.
+        first: PathBuf,
+        /// What the merge reported (in the message, not repeated as a cause).
+        error: report::ReportError,
     },
     /// No shard file given.
     #[error("no shard files given; name the `shard-i-of-N.json` files to merge")]
@@ -86,12 +87,11 @@ pub fn merge_shards(files: &[PathBuf], dir: Option<&Path>) -> Result<Merged, Swe
     let mut merged = ShardFile::read(first)?;
     for f in rest {
         let other = ShardFile::read(f)?;
-        merged
-            .merge(&other)
-            .map_err(|source| SweepJobError::Merge {
-                path: f.clone(),
-                source,
-            })?;
+        merged.merge(&other).map_err(|error| SweepJobError::Merge {
+            path: f.clone(),
+            first: first.clone(),
+            error,
+        })?;
     }
     let n_outer = merged.grid().n_outer();
     let partial = (!merged.accum.is_complete(n_outer))
