@@ -32,8 +32,18 @@ pub(crate) fn wilson(count: u64, samples: u64) -> Probability {
         count,
         samples,
         probability: p,
-        wilson_lo: (centre - half).max(0.0),
-        wilson_hi: (centre + half).min(1.0),
+        // Exactly 0 with no event and 1 with every sample an event: `centre - half` is 0
+        // there in exact arithmetic, about 1e-19 in f64.
+        wilson_lo: if count == 0 {
+            0.0
+        } else {
+            (centre - half).max(0.0)
+        },
+        wilson_hi: if count >= samples {
+            1.0
+        } else {
+            (centre + half).min(1.0)
+        },
         standard_error: (p * (1.0 - p) / n).sqrt(),
     }
 }
@@ -78,6 +88,23 @@ mod tests {
         let one = wilson(50, 50);
         assert_eq!(one.wilson_hi, 1.0);
         assert!(one.wilson_lo < 1.0 && one.wilson_lo > 0.9);
+    }
+
+    #[test]
+    fn wilson_bounds_are_exact_at_no_event_and_at_every_sample() {
+        for n in [1, 7, 20, 50, 386, 1000, 12345, 1_000_000_000] {
+            let none = wilson(0, n);
+            assert_eq!(none.wilson_lo.to_bits(), 0f64.to_bits(), "0 of {n}");
+            assert!(none.wilson_hi > 0.0 && none.wilson_hi < 1.0, "0 of {n}");
+            let all = wilson(n, n);
+            assert_eq!(all.wilson_hi, 1.0, "{n} of {n}");
+            assert!(all.wilson_lo > 0.0 && all.wilson_lo < 1.0, "{n} of {n}");
+            // One event off either end: strictly inside.
+            if n > 1 {
+                let w = wilson(1, n);
+                assert!(w.wilson_lo > 0.0 && w.wilson_hi < 1.0, "1 of {n}");
+            }
+        }
     }
 
     #[test]
