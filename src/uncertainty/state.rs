@@ -457,24 +457,19 @@ impl StudyState {
         {
             return bad(format!("pose {i} is not finite"));
         }
-        match (&self.over, &self.route_m, &self.grid_deg) {
-            (Over::Route, Some(r), None) if r.len() == n && r.iter().all(|d| d.is_finite()) => {}
-            (Over::Route, _, _) => {
+        if let Some(r) = &self.route_m {
+            if r.len() != n || r.iter().any(|d| !d.is_finite()) {
                 return bad(format!(
-                "a route study needs route_m, one finite distance per pose ({n}), and no grid_deg"
-            ))
+                    "route_m holds {} distances for {n} poses (one finite distance per pose)",
+                    r.len()
+                ));
             }
-            (Over::PoseGrid, None, Some((t1, t3)))
-                if !t1.is_empty()
-                    && !t3.is_empty()
-                    && t1.iter().chain(t3).all(|v| v.is_finite()) => {}
-            (Over::PoseGrid, _, _) => return bad(
-                "a pose-grid study needs grid_deg (finite theta1 and theta3 values) and no route_m"
-                    .into(),
-            ),
-            (Over::Fig4, None, None) => {}
-            (Over::Fig4, _, _) => {
-                return bad("a fig4 study has neither grid_deg nor route_m".into())
+        }
+        if let Some((t1, t3)) = &self.grid_deg {
+            if t1.is_empty() || t3.is_empty() || t1.iter().chain(t3).any(|v| !v.is_finite()) {
+                return bad(
+                    "grid_deg needs finite theta1 and theta3 values, at least one each".into(),
+                );
             }
         }
         let covered = self.covered();
