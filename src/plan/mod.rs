@@ -119,8 +119,8 @@ pub struct PlanOptions {
 
 /// Default of `--max-stage-poses`: stages x lattice poses of a plan. The DP keeps a 2-byte
 /// back-pointer per stage-pose (40 MB at the limit) and evaluates each about once per move
-/// offset; the paper preset's default lattice (theta1=15, theta3=10: 494 poses) over a 10 km
-/// route at 0.5 m stages is 9.9e6.
+/// offset; the default lattice (theta1=15, theta3=10) of the right-of-way preset, 324 poses,
+/// over a 10 km route at 0.5 m stages is 6.5e6.
 pub const DEFAULT_MAX_STAGE_POSES: u64 = 20_000_000;
 
 /// Why a plan could not be made.
