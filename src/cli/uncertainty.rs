@@ -5,7 +5,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use boomsim::uncertainty::files::{merge_files, run_study, RunOptions};
+use boomsim::output::uncertainty::{merge_files, run_study};
+use boomsim::uncertainty::files::RunOptions;
 use boomsim::uncertainty::report::Summary;
 use boomsim::uncertainty::Over;
 

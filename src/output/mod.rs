@@ -24,6 +24,7 @@ pub mod png;
 pub mod review;
 pub mod side_by_side;
 pub mod still;
+pub mod uncertainty;
 pub mod video;
 
 use std::io::Write;

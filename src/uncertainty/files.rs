@@ -1,21 +1,17 @@
-//! A study run end to end, and its files: `summary.json` (the [`Summary`], every pose),
-//! `poses.csv` (one row per pose, through the column table `output::columns`),
-//! `shard-i-of-N.json` (the mergeable [`StudyState`]), for a pose grid the probability maps
-//! (PNG heat maps drawn by `output::figure::heatmap`), for the Fig. 4 sweep the figure with
-//! Wilson bands (`uncertainty_theta1.png` and `.svg`, [`super::figure`]). Every file is written whole or not
-//! at all (`output::write_atomic`).
+//! A study run end to end as data: the options, the run of one shard (or the whole study)
+//! into its mergeable [`StudyState`], and the shard files read back and merged. The study
+//! computes; it does not draw or write: `output::uncertainty` writes `summary.json`,
+//! `poses.csv`, the shard file, the maps and the figure.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::eval::{EvalError, Study};
-use super::report::{summarise, Summary};
 use super::state::{MergeError, Over, StudyState};
-use super::study::{fig4_poses, grid_poses, maps, StudyError};
-use crate::output::{finite_json, write_atomic, OutputError};
+use super::study::{fig4_poses, grid_poses, StudyError};
 use crate::scenario::Scenario;
 use crate::units::num::{Count, Sig};
 
-/// Why an uncertainty study could not run, merge or write its files.
+/// Why an uncertainty study could not run, or its shards not be read or merged.
 #[derive(Debug, thiserror::Error)]
 pub enum FilesError {
     /// The scenario's soil has no scatter; the scenario's name.
@@ -74,9 +70,6 @@ pub enum FilesError {
     /// The shards do not merge.
     #[error(transparent)]
     Merge(#[from] MergeError),
-    /// Writing a file failed.
-    #[error(transparent)]
-    Output(#[from] OutputError),
     /// A shard file could not be read or parsed.
     #[error("{path}: {message}")]
     Read {
@@ -88,9 +81,6 @@ pub enum FilesError {
     /// A shard file that is not a regular file or is too large (the message names it).
     #[error("{0}")]
     Input(String),
-    /// A figure could not be drawn; the figure's message.
-    #[error("{0}")]
-    Figure(String),
 }
 
 /// What to run.
@@ -155,8 +145,9 @@ pub fn default_max_pose_samples(over: Over, coupled_sinkage: bool) -> u64 {
 /// Progress: called with the samples done and the samples of the run.
 pub type Progress<'a> = &'a (dyn Fn(u64, u64) + Sync);
 
-/// Runs one shard (or the whole study) of a scenario and returns its state.
-pub(crate) fn run_state(
+/// Runs one shard (or the whole study) of a scenario and returns its state (nothing is
+/// written: `output::uncertainty::run_study` writes it).
+pub fn run_state(
     sc: &Scenario,
     o: &RunOptions,
     progress: Progress,
@@ -253,83 +244,6 @@ pub fn shard_file(index: u64, count: u64) -> String {
     format!("shard-{index}-of-{count}.json")
 }
 
-/// Runs and writes: a shard writes only its shard file (`None`); a whole run writes every
-/// output and returns the summary.
-pub fn run_study(
-    sc: &Scenario,
-    o: &RunOptions,
-    dir: &Path,
-    progress: Progress,
-) -> Result<Option<Summary>, FilesError> {
-    let shard_path = dir.join(shard_file(o.shard.0, o.shard.1));
-    crate::output::preflight(std::slice::from_ref(&shard_path))?;
-    let s = run_state(sc, o, progress)?;
-    if o.shard.1 > 1 {
-        write_json(&shard_path, &s)?;
-        return Ok(None);
-    }
-    write_all(&s, o.half_width, dir).map(Some)
-}
-
-fn write_json(path: &Path, v: &impl serde::Serialize) -> Result<(), FilesError> {
-    let text = finite_json(path, v)?;
-    write_atomic(path, text.as_bytes())?;
-    Ok(())
-}
-
-/// Writes every output of a whole state to `dir`.
-pub(crate) fn write_all(
-    s: &StudyState,
-    half_width: f64,
-    dir: &Path,
-) -> Result<Summary, FilesError> {
-    let summary = summarise(s, half_width);
-    let csv = crate::output::columns::to_csv(&summary.poses)
-        .map_err(|e| FilesError::Figure(format!("poses.csv: {e}")))?;
-    let mut pngs = Vec::new();
-    if let Some((t1, t3)) = &s.grid_deg {
-        for m in maps(&summary, t1, t3) {
-            let map = crate::output::figure::heatmap::HeatMap::new(&m)
-                .map_err(|e| FilesError::Figure(e.to_string()))?;
-            let png = crate::output::figure::canvas::to_png_at(&map, 1.0, 1)
-                .map_err(|e| FilesError::Figure(e.to_string()))?;
-            pngs.push((m.file.to_string(), png));
-        }
-    }
-    let mut svg = None;
-    let stem = if s.over == Over::Route {
-        super::figure::ROUTE_STEM
-    } else {
-        super::figure::STEM
-    };
-    if s.over != Over::PoseGrid && summary.poses.len() > 1 {
-        let r = crate::output::figure::render(&super::figure::BandsPlot { summary: &summary })
-            .map_err(|e| FilesError::Figure(e.to_string()))?;
-        pngs.push((format!("{stem}.png"), r.png));
-        svg = Some(r.svg);
-    }
-    let mut targets: Vec<PathBuf> = ["summary.json", "poses.csv", &shard_file(0, 1)]
-        .iter()
-        .map(|f| dir.join(f))
-        .collect();
-    targets.extend(pngs.iter().map(|(f, _)| dir.join(f)));
-    let svg_path = dir.join(format!("{stem}.svg"));
-    if svg.is_some() {
-        targets.push(svg_path.clone());
-    }
-    crate::output::preflight(&targets)?;
-    write_json(&dir.join("summary.json"), &summary)?;
-    write_atomic(&dir.join("poses.csv"), csv.as_bytes())?;
-    write_json(&dir.join(shard_file(0, 1)), s)?;
-    for (f, png) in &pngs {
-        write_atomic(&dir.join(f), png)?;
-    }
-    if let Some(svg) = svg {
-        write_atomic(&svg_path, svg.as_bytes())?;
-    }
-    Ok(summary)
-}
-
 /// Largest uncertainty shard file a merge reads: a study keeps per-sample rows up to
 /// `MAX_PER_SAMPLE` (2e7) pose-samples, 240 MB of base64, and a pose grid of `--max-poses`
 /// 2e6 poses adds about 500 MB of poses and counts.
@@ -360,22 +274,9 @@ pub fn parse_state(name: &str, bytes: &[u8]) -> Result<StudyState, FilesError> {
     Ok(s)
 }
 
-/// Merges shard files and writes every output (to `out`, default the first file's folder).
-pub fn merge_files(
-    files: &[PathBuf],
-    out: Option<&Path>,
-    half_width: f64,
-) -> Result<Summary, FilesError> {
+/// Reads and merges shard files into the whole study's state (see [`read_states`] and
+/// [`StudyState::merge`]).
+pub fn merge_states(files: &[PathBuf]) -> Result<StudyState, FilesError> {
     let states = read_states(files)?;
-    let merged = StudyState::merge(&states)?;
-    let dir = out
-        .map(Path::to_path_buf)
-        .or_else(|| {
-            files
-                .first()
-                .and_then(|f| f.parent())
-                .map(Path::to_path_buf)
-        })
-        .unwrap_or_default();
-    write_all(&merged, half_width, &dir)
+    Ok(StudyState::merge(&states)?)
 }

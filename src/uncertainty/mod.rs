@@ -11,11 +11,12 @@
 //! - [`report`]: probabilities with Wilson intervals, R_x percentiles, convergence.
 //! - `stats`: the Wilson interval, percentiles, sample counts for a width.
 //! - [`study`]: the poses of `--over fig4` and `--over pose-grid`, and the pose-grid maps.
-//! - [`files`]: a run end to end and its files; [`figure`]: the Fig. 4 view with Wilson bands.
+//! - [`files`]: a run end to end into its state, and shard files read and merged. The study
+//!   computes; `output::uncertainty` writes its files and `output::figure::uncertainty` draws
+//!   the Fig. 4 view with Wilson bands.
 
 pub mod curve;
 pub mod eval;
-pub mod figure;
 pub mod files;
 pub mod report;
 pub mod rng;

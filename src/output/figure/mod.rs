@@ -14,6 +14,7 @@
 //! - [`heatmap`]: heat maps over two pose variables; [`sweep`](mod@sweep): a sweep's files
 //!   (its heat maps, Pareto front, summary and shard file).
 //! - [`plan`]: a boom plan against the fixed travel pose along a route (`boomsim plan`).
+//! - [`uncertainty`](mod@uncertainty): an uncertainty study's probabilities with Wilson bands.
 //! - [`route`]: a drive along a scenario's route against route distance, soils shaded.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`jobs`]: the figure commands as library calls (a scenario in, files out).
@@ -37,6 +38,7 @@ pub mod reference;
 pub mod resistance;
 pub mod route;
 pub mod sweep;
+pub mod uncertainty;
 
 use std::path::PathBuf;
 

@@ -1,13 +1,15 @@
-//! The Fig. 4 view of a study: against theta1, each event's probability with its 95% Wilson
-//! band (top), and the total rolling resistance's median with its 5-95% band (bottom). Drawn
-//! on the figures' canvas (`output::figure::canvas`: embedded fonts, PNG and SVG).
+//! The Fig. 4 view of an uncertainty study (`boomsim uncertainty`): against theta1 (or route
+//! distance), each event's probability with its 95% Wilson band (top), and the total rolling
+//! resistance's median with its 5-95% band (bottom), drawn from the study's
+//! [`Summary`](crate::uncertainty::report::Summary) on the figures' canvas
+//! ([`super::canvas`]: embedded fonts, PNG and SVG).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::report::Summary;
-use crate::output::figure::canvas::{self, draw_err, Plot, Scale, Swatch};
-use crate::output::figure::FigureError;
+use super::canvas::{self, draw_err, Plot, Scale, Swatch};
+use super::FigureError;
+use crate::uncertainty::report::{PoseUncertainty, Summary};
 
 /// The figure's file stem (`uncertainty_route` for a route).
 pub(crate) const STEM: &str = "uncertainty_theta1";
@@ -33,8 +35,7 @@ impl Plot for BandsPlot<'_> {
         s: Scale,
     ) -> Result<(), FigureError> {
         let sm = self.summary;
-        let x_of =
-            |p: &super::report::PoseUncertainty| p.route_distance_m.unwrap_or(p.pose.theta1_deg);
+        let x_of = |p: &PoseUncertainty| p.route_distance_m.unwrap_or(p.pose.theta1_deg);
         let route = sm
             .poses
             .first()
@@ -84,7 +85,7 @@ impl Plot for BandsPlot<'_> {
             .build_cartesian_2d(x0..x1, -0.02..1.02)
             .map_err(draw_err)?;
         mesh(&mut top, s, x_desc, "probability")?;
-        let events = |p: &super::report::PoseUncertainty| {
+        let events = |p: &PoseUncertainty| {
             [
                 p.immobilised,
                 p.longitudinal_mobility_lost,
