@@ -280,12 +280,37 @@ impl StudyState {
         count: u64,
         progress: &(dyn Fn(u64) + Sync),
     ) -> StudyState {
+        let keep = keeps_rows(study.scatter().samples, study.poses().len());
+        Self::run_keeping(
+            study,
+            scenario,
+            scenario_toml,
+            over,
+            index,
+            count,
+            keep,
+            progress,
+        )
+    }
+
+    /// [`Self::run`], keeping the per-sample rows or not (`keep`): with them the parts are
+    /// concatenated in sample order, without them folded in any order.
+    #[allow(clippy::too_many_arguments)]
+    fn run_keeping(
+        study: &dyn Sampler,
+        scenario: &str,
+        scenario_toml: &str,
+        over: Over,
+        index: u64,
+        count: u64,
+        keep: bool,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> StudyState {
         use rayon::prelude::*;
         use std::sync::atomic::{AtomicU64, Ordering};
         let scatter = study.scatter();
         let [start, end] = sample_range(scatter.samples, index, count);
         let n_poses = study.poses().len();
-        let keep = keeps_rows(scatter.samples, n_poses);
         let tires = study.machine().tires.len() as u64;
         const CHUNK: u64 = 32;
         let done = AtomicU64::new(0);
@@ -664,4 +689,41 @@ impl StudyState {
 
 fn b64() -> base64::engine::GeneralPurpose {
     base64::engine::general_purpose::STANDARD
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The folded path (a study too large to keep its rows) gives the ordered path's counts,
+    /// sums and tire counts exactly, without rows; and both validate.
+    #[test]
+    fn folded_counts_equal_the_ordered_run() {
+        let sets: Vec<String> = [
+            "soil.uncertainty.samples=70",
+            "soil.uncertainty.n.distribution=normal",
+            "soil.uncertainty.n.sd=0.1",
+        ]
+        .map(String::from)
+        .to_vec();
+        let sc = crate::scenario::load("paper-fig4", &sets).unwrap();
+        let scatter = sc.uncertainty.as_ref().unwrap();
+        let poses = super::super::study::fig4_poses(&sc.machine, &sc.pose)
+            .poses
+            .into_iter()
+            .step_by(40)
+            .collect();
+        let study = super::super::eval::Study::new(&sc.machine, scatter, poses).unwrap();
+        let run = |keep| StudyState::run_keeping(&study, "t", "", Over::Fig4, 1, 2, keep, &|_| {});
+        let (kept, folded) = (run(true), run(false));
+        assert!(!kept.flags_b64.is_empty() && folded.flags_b64.is_empty());
+        assert!(kept.rx_sum_micro_n.iter().all(|&x| x > 0));
+        assert_eq!(kept.counts, folded.counts);
+        assert_eq!(kept.rx_sum_micro_n, folded.rx_sum_micro_n);
+        assert_eq!(
+            (kept.tire_series, kept.tire_exact),
+            (folded.tire_series, folded.tire_exact)
+        );
+        kept.validate("kept").unwrap();
+    }
 }
