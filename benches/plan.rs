@@ -72,6 +72,8 @@ fn main() {
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(0),
+        // The bench measures the sizes it is given: no work bound.
+        max_stage_poses: u64::MAX,
         progress: false,
     };
     let t = Instant::now();

@@ -281,7 +281,8 @@ fn uncertainty_merge_does_not_trust_its_files() {
     };
     let out = d.join("merged");
     let out = out.to_str().unwrap();
-    let cases: [(&str, &dyn Fn(&mut serde_json::Value), &str); 5] = [
+    type Edit<'a> = &'a dyn Fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &str); 5] = [
         (
             "failed.json",
             &|v| v["counts"][0]["failed"] = (1u64 << 63).into(),

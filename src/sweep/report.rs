@@ -313,7 +313,7 @@ impl ShardFile {
             if h.counts.is_empty()
                 || h.counts.len() > 1 << 20
                 || !(h.lo.is_finite() && h.hi.is_finite() && h.lo < h.hi)
-                || !sum.is_some_and(|s| s <= total)
+                || sum.is_none_or(|s| s > total)
             {
                 return Err(format!(
                     "the histogram of {} is broken (no bins, a bad range, or more counts than poses)",
