@@ -93,6 +93,21 @@ fn uncertainty_counts_its_work_before_it_starts() {
             && e.contains("--max-pose-samples"),
         "{e}"
     );
+    // Past the documented range of the sample count.
+    let e = refused(&with_scatter(&[
+        "uncertainty",
+        "paper-fig4",
+        "--samples",
+        "2e9",
+        "--max-pose-samples",
+        "1e15",
+        "--out",
+        out,
+    ]));
+    assert!(
+        e.contains("--samples 2000000000 must be at most 1000000000"),
+        "{e}"
+    );
     // A route at the least stage: its stages counted from the route's length.
     let e = refused(&with_scatter(&[
         "uncertainty",

@@ -20,6 +20,9 @@ pub enum FilesError {
     /// `--samples 0`.
     #[error("--samples must be at least 1")]
     NoSamples,
+    /// `--samples` above the range of `soil.uncertainty.samples`; the value given.
+    #[error("--samples {} must be at most {} (the range of soil.uncertainty.samples)", Count(*.0 as f64), Count(MAX_SAMPLES as f64))]
+    TooManySamples(u64),
     /// More shards than samples: some shard would be empty.
     #[error("--shard {index}/{count}: {count} shards of {samples} samples would leave shards empty; use at most {samples} shards")]
     EmptyShards {
@@ -126,6 +129,9 @@ impl Default for RunOptions {
     }
 }
 
+/// Most samples of a study (`--samples`, `soil.uncertainty.samples`: 1 to 1e9).
+pub const MAX_SAMPLES: u64 = 1_000_000_000;
+
 /// Default of `--max-pose-samples` for the fast path (`fig4`, `pose-grid` without coupled
 /// sinkage): about 0.3 s per 1e6 pose-samples per core, so about 50 minutes on one core.
 pub const DEFAULT_MAX_POSE_SAMPLES: u64 = 10_000_000_000;
@@ -164,6 +170,9 @@ pub fn run_state(
     }
     if scatter.samples == 0 {
         return Err(FilesError::NoSamples);
+    }
+    if scatter.samples > MAX_SAMPLES {
+        return Err(FilesError::TooManySamples(scatter.samples));
     }
     if o.shard.1 > scatter.samples {
         return Err(FilesError::EmptyShards {
