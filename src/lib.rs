@@ -27,6 +27,7 @@
 pub mod check;
 pub mod events;
 pub mod input;
+pub mod mesh_io;
 pub mod output;
 pub mod physics;
 pub mod plan;

@@ -2,10 +2,10 @@
 //! links (issue 15), and the layout of user and event captions.
 
 use boomsim::events::{Event, EventKind};
-use boomsim::scenario::video::{Caption, CaptionPosition};
+use boomsim::mesh_io::gltf::{self as gltf_mesh, GltfMeshError};
+use boomsim::scenario::video::{Caption, CaptionPosition as UserPosition};
 use boomsim::scenario::{self, ScenarioError};
-use boomsim::scene::captions::{self, CaptionSource, TimedCaption};
-use boomsim::scene::gltf_mesh::{self, GltfMeshError};
+use boomsim::scene::captions::{self, CaptionPosition, CaptionSource, TimedCaption};
 
 /// A GLB with one triangle-list mesh: `tris` triangles side by side in the glTF x-y plane,
 /// no normals, one material with the base colour `rgb`, under a node moved by `move_y` along
@@ -37,9 +37,19 @@ fn glb(tris: usize, rgb: [f32; 3], move_y: f32) -> Vec<u8> {
         bin.len(),
         bin.len()
     );
-    let mut json = json.into_bytes();
+    pack_glb(&json, &bin)
+}
+
+/// A GLB container, byte by byte: the 12-byte header, the JSON chunk (padded with spaces),
+/// the BIN chunk (padded with zeros).
+fn pack_glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut json = json.as_bytes().to_vec();
     while json.len() % 4 != 0 {
         json.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while bin.len() % 4 != 0 {
+        bin.push(0);
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();
     let mut out = Vec::with_capacity(total);
@@ -74,7 +84,7 @@ fn a_tiny_glb_loads_in_truck_axes_with_its_colour_and_face_normals() {
             (n[0] - 1.0).abs() < 1e-6 && n[1].abs() < 1e-6 && n[2].abs() < 1e-6,
             "{n:?}"
         );
-        assert_eq!(&v.color[..3], &[0.2, 0.4, 0.6]);
+        assert_eq!(v.rgb, [0.2, 0.4, 0.6]);
     }
 }
 
@@ -285,7 +295,350 @@ fn missing_malformed_and_misnamed_meshes_name_the_field() {
     }
 }
 
-fn user(start: f64, end: f64, position: CaptionPosition) -> Caption {
+/// One triangle's positions (glTF x-y plane), 36 bytes; `far` scales them.
+fn triangle_bin(far: f32) -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in [[0.0, 0.0, 0.0], [far, 0.0, 0.0], [0.0, far, 0.0]] {
+        for v in p {
+            bin.extend_from_slice(&f32::to_le_bytes(v));
+        }
+    }
+    bin
+}
+
+/// The glTF JSON of one triangle (36 bytes of positions in buffer 0), with `nodes` and
+/// `scenes` as given and `buffer` as buffer 0's object.
+fn one_triangle_json(nodes: &str, scenes: &str, position: usize, buffer: &str) -> String {
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":{scenes},"nodes":{nodes},
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":{position}}}}}]}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},
+ {{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}}],"buffers":[{buffer}]}}"#
+    )
+}
+
+/// The issue's graph: 40 levels of two nodes, each node a parent of both nodes of the next
+/// level (2^40 paths from the root), the mesh on the last level only.
+fn shared_children_glb() -> Vec<u8> {
+    let levels = 40;
+    let mut nodes = Vec::new();
+    for l in 0..levels {
+        for _ in 0..2 {
+            nodes.push(if l + 1 < levels {
+                format!(r#"{{"children":[{},{}]}}"#, 2 * l + 2, 2 * l + 3)
+            } else {
+                r#"{"mesh":0}"#.to_string()
+            });
+        }
+    }
+    let nodes = format!("[{}]", nodes.join(","));
+    let json = one_triangle_json(&nodes, r#"[{"nodes":[0]}]"#, 0, r#"{"byteLength":36}"#);
+    pack_glb(&json, &triangle_bin(1.0))
+}
+
+fn the_mesh_issue(dir: &std::path::Path, file: &str, scale: Option<f64>) -> String {
+    let issues = issues_of(load_edited(dir, |t| set_part_mesh(t, file, scale)));
+    assert_eq!(issues.len(), 1, "one issue, said once: {issues:?}");
+    assert_eq!(issues[0].0, "truck.parts[0].mesh", "{issues:?}");
+    issues[0].1.clone()
+}
+
+#[test]
+fn a_node_graph_with_shared_children_is_refused_at_once_naming_the_node() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = shared_children_glb();
+    assert!(bytes.len() < 4096, "a small file: {} bytes", bytes.len());
+    std::fs::write(dir.path().join("dag.glb"), &bytes).unwrap();
+    let t0 = std::time::Instant::now();
+    let m = the_mesh_issue(dir.path(), "dag.glb", None);
+    // Walking every path would not end: the refusal comes from looking at each node once.
+    assert!(t0.elapsed().as_secs_f64() < 10.0, "{:?}", t0.elapsed());
+    assert!(
+        m.contains("dag.glb: ")
+            && m.contains(
+                "`nodes[1].children[0]` names node 2, which is already a child of node 0"
+            ),
+        "{m}"
+    );
+    // A node listed twice by one parent, and a scene root that is a child, are the same fault.
+    for (nodes, scenes, says) in [
+        (
+            r#"[{"children":[1,1]},{"mesh":0}]"#,
+            r#"[{"nodes":[0]}]"#,
+            "`nodes[0].children[1]` names node 1, which is already a child of node 0",
+        ),
+        (
+            r#"[{"children":[1]},{"mesh":0}]"#,
+            r#"[{"nodes":[0,1]}]"#,
+            "`scenes[0].nodes[1]` names node 1, which is a child of node 0",
+        ),
+        (
+            r#"[{"children":[0],"mesh":0}]"#,
+            r#"[{"nodes":[0]}]"#,
+            "`nodes[0].children[0]` names node 0 itself",
+        ),
+    ] {
+        let json = one_triangle_json(nodes, scenes, 0, r#"{"byteLength":36}"#);
+        let e =
+            gltf_mesh::from_bytes("g.glb", &pack_glb(&json, &triangle_bin(1.0)), None).unwrap_err();
+        assert!(matches!(e, GltfMeshError::Malformed { .. }), "{e}");
+        assert!(e.to_string().contains(says), "{says}: {e}");
+    }
+    // A plain tree of two nodes still loads.
+    let json = one_triangle_json(
+        r#"[{"children":[1]},{"mesh":0}]"#,
+        r#"[{"nodes":[0]}]"#,
+        0,
+        r#"{"byteLength":36}"#,
+    );
+    let m = gltf_mesh::from_bytes("g.glb", &pack_glb(&json, &triangle_bin(1.0)), None).unwrap();
+    assert_eq!(m.triangle_count(), 1);
+}
+
+#[test]
+fn a_position_past_the_accessors_is_refused_naming_the_index_and_the_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let nodes = r#"[{"mesh":0}]"#;
+    let scenes = r#"[{"nodes":[0]}]"#;
+    let json = one_triangle_json(nodes, scenes, 7, r#"{"byteLength":36}"#);
+    std::fs::write(
+        dir.path().join("acc.glb"),
+        pack_glb(&json, &triangle_bin(1.0)),
+    )
+    .unwrap();
+    let m = the_mesh_issue(dir.path(), "acc.glb", None);
+    assert!(
+        m.contains(
+            "`meshes[0].primitives[0].attributes.POSITION` names accessor 7, but the file has \
+             2 accessors (0 to 1)"
+        ),
+        "{m}"
+    );
+    // Every other index a read object names is checked the same way before the gltf crate
+    // sees the document.
+    for (from, to, says) in [
+        (
+            r#""mesh":0"#,
+            r#""mesh":3"#,
+            "`nodes[0].mesh` names mesh 3, but the file has 1 mesh",
+        ),
+        (
+            r#""nodes":[0]"#,
+            r#""nodes":[9]"#,
+            "`scenes[0].nodes[0]` names node 9",
+        ),
+        (
+            r#""buffer":0"#,
+            r#""buffer":1"#,
+            "`bufferViews[0].buffer` names buffer 1",
+        ),
+        (
+            r#""bufferView":0,"#,
+            r#""bufferView":4,"#,
+            "`accessors[0].bufferView` names buffer view 4",
+        ),
+        (
+            r#""scene":0"#,
+            r#""scene":-1"#,
+            "`scene` must be an index (a whole number from 0), got -1",
+        ),
+    ] {
+        let json =
+            one_triangle_json(nodes, scenes, 0, r#"{"byteLength":36}"#).replacen(from, to, 1);
+        let e =
+            gltf_mesh::from_bytes("i.glb", &pack_glb(&json, &triangle_bin(1.0)), None).unwrap_err();
+        assert!(e.to_string().contains(says), "{says}: {e}");
+    }
+}
+
+#[test]
+fn buffer_uris_are_percent_decoded_on_byte_boundaries_and_bad_escapes_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let nodes = r#"[{"mesh":0}]"#;
+    let scenes = r#"[{"nodes":[0]}]"#;
+    let with_uri = |uri: &str| {
+        one_triangle_json(
+            nodes,
+            scenes,
+            0,
+            &format!(r#"{{"byteLength":36,"uri":"{uri}"}}"#),
+        )
+    };
+    std::fs::write(dir.path().join("bad.gltf"), with_uri("%a\u{2603}.bin")).unwrap();
+    let m = the_mesh_issue(dir.path(), "bad.gltf", None);
+    assert!(
+        m.contains("buffers[0].uri \"%a\u{2603}.bin\": the `%` at byte 0 is not followed by two hex digits"),
+        "{m}"
+    );
+    // Escapes decode to the file beside: `%E2%98%83` is the snowman, `%20` a space.
+    std::fs::write(dir.path().join("\u{2603} tri.bin"), triangle_bin(1.0)).unwrap();
+    for uri in ["%E2%98%83%20tri.bin", "\u{2603}%20tri.bin"] {
+        std::fs::write(dir.path().join("ok.gltf"), with_uri(uri)).unwrap();
+        let sc = load_edited(dir.path(), |t| set_part_mesh(t, "ok.gltf", None))
+            .unwrap_or_else(|e| panic!("{uri}: {e}"));
+        let mesh = sc.video.part_meshes[0].as_ref().unwrap();
+        assert_eq!(mesh.mesh.triangle_count(), 1, "{uri}");
+    }
+    for (uri, says) in [("tri%2.bin", "byte 3"), ("%FF.bin", "not UTF-8")] {
+        std::fs::write(dir.path().join("e.gltf"), with_uri(uri)).unwrap();
+        let m = the_mesh_issue(dir.path(), "e.gltf", None);
+        assert!(
+            m.contains("buffers[0].uri") && m.contains(says),
+            "{uri}: {m}"
+        );
+    }
+}
+
+#[test]
+fn a_mesh_reaching_far_beyond_its_part_is_refused_with_its_extent() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = one_triangle_json(
+        r#"[{"mesh":0}]"#,
+        r#"[{"nodes":[0]}]"#,
+        0,
+        r#"{"byteLength":36}"#,
+    )
+    .replace(r#""max":[1,1,0]}"#, r#""max":[3e38,3e38,0]}"#);
+    std::fs::write(
+        dir.path().join("far.glb"),
+        pack_glb(&json, &triangle_bin(3e38)),
+    )
+    .unwrap();
+    let m = the_mesh_issue(dir.path(), "far.glb", None);
+    // glTF x and y are truck y and z; part 0 (the frame) spans z 0.62 to 0.9 m.
+    assert!(
+        m.starts_with("far.glb: ")
+            && m.contains("spans x 0 to 0, y 0 to 3e38, z 0 to 3e38 m")
+            && m.contains("more than 10 m beyond the box it is drawn for")
+            && m.contains("z 0.62 to 0.9 m"),
+        "{m}"
+    );
+    // A unit triangle is refused scaled by 1e4 (10 km), accepted at 6 (6 m above the frame).
+    std::fs::write(dir.path().join("tri.glb"), glb(1, [1.0; 3], 0.0)).unwrap();
+    let m = the_mesh_issue(dir.path(), "tri.glb", Some(1e4));
+    assert!(m.contains("z 0 to 10000 m"), "{m}");
+    assert!(load_edited(dir.path(), |t| set_part_mesh(t, "tri.glb", Some(6.0))).is_ok());
+}
+
+fn the_caption_issue(text: &str) -> (String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let issues = issues_of(load_edited(dir.path(), |t| {
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![caption(1.0, 2.0, text, "lower_left")]),
+        );
+    }));
+    assert_eq!(issues.len(), 1, "{text:?}: {issues:?}");
+    issues[0].clone()
+}
+
+#[test]
+fn invisible_format_and_separator_characters_are_refused_in_captions_and_cards() {
+    for (text, says) in [
+        (
+            "\u{200b}",
+            "character 1 is U+200B, an invisible format character",
+        ),
+        (
+            "boom\u{2028}up",
+            "character 5 is U+2028, a line or paragraph separator",
+        ),
+        ("boom\u{2029}up", "U+2029"),
+        ("abc\u{202e}def", "character 4 is U+202E"),
+        ("out\u{ad}riggers", "U+00AD"),
+        ("tag\u{e0041}", "U+E0041"),
+        ("x\u{fdd0}", "U+FDD0, a noncharacter"),
+        ("x\u{fffe}", "U+FFFE, a noncharacter"),
+        ("x\u{e123}", "U+E123, a private-use character"),
+        (
+            "\u{3164} \u{2800}",
+            "shows nothing: it has only spaces and blank characters",
+        ),
+    ] {
+        let (field, message) = the_caption_issue(text);
+        assert_eq!(field, "captions[0].text", "{text:?}");
+        assert!(message.contains(says), "{text:?}: {message}");
+    }
+    // Visible text in any script, with no-break spaces, still loads.
+    let dir = tempfile::tempdir().unwrap();
+    let sc = load_edited(dir.path(), |t| {
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![caption(
+                1.0,
+                2.0,
+                "fl\u{e8}che\u{a0}\u{2192} \u{8d77}\u{91cd}\u{673a}",
+                "top",
+            )]),
+        );
+    })
+    .unwrap();
+    assert_eq!(sc.video.captions.len(), 1);
+    // A card's title and subtitle share the rule.
+    let issues = issues_of(load_edited(dir.path(), |t| {
+        let r = t
+            .entry("render")
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        let mut card = toml::Table::new();
+        card.insert("title".into(), "right\u{202e}left".into());
+        card.insert("subtitle".into(), "\u{2060}".into());
+        r.as_table_mut()
+            .unwrap()
+            .insert("title_card".into(), toml::Value::Table(card));
+    }));
+    let fields: Vec<&str> = issues.iter().map(|(f, _)| f.as_str()).collect();
+    assert_eq!(
+        fields,
+        ["render.title_card.title", "render.title_card.subtitle"],
+        "{issues:?}"
+    );
+    assert!(issues[0].1.contains("U+202E"), "{issues:?}");
+}
+
+#[test]
+fn a_caption_shorter_than_one_frame_is_refused_naming_its_times() {
+    let dir = tempfile::tempdir().unwrap();
+    let issues = issues_of(load_edited(dir.path(), |t| {
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![caption(5e-324, 1e-323, "never shown", "top")]),
+        );
+    }));
+    assert_eq!(issues.len(), 1, "{issues:?}");
+    assert_eq!(issues[0].0, "captions[0].end_s");
+    let m = &issues[0].1;
+    assert!(
+        m.contains("from 5e-324 s to 1e-323 s")
+            && m.contains("shorter than one frame (0.0333333 s at render.fps = 30)"),
+        "{m}"
+    );
+    // One frame long is enough (frames fall every 1/fps s, so one lands in it); at 60 fps a
+    // caption of 1/40 s is too.
+    let sc = load_edited(dir.path(), |t| {
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![caption(1.0, 1.0 + 1.0 / 30.0, "one frame", "top")]),
+        );
+    })
+    .unwrap();
+    assert_eq!(sc.video.captions.len(), 1);
+    let sc = load_edited(dir.path(), |t| {
+        small_render(t, 64, 48);
+        t["render"]
+            .as_table_mut()
+            .unwrap()
+            .insert("fps".into(), 60.into());
+        t.insert(
+            "captions".into(),
+            toml::Value::Array(vec![caption(1.0, 1.025, "a quick one", "top")]),
+        );
+    })
+    .unwrap();
+    assert_eq!(sc.video.captions.len(), 1);
+}
+
+fn user(start: f64, end: f64, position: UserPosition) -> Caption {
     Caption {
         start_s: start,
         end_s: end,
@@ -321,8 +674,8 @@ fn assert_no_overlap(cs: &[TimedCaption]) {
 #[test]
 fn overlapping_user_and_event_captions_are_laid_out_without_overlap() {
     let users = [
-        user(0.0, 5.0, CaptionPosition::LowerCentre),
-        user(1.0, 2.0, CaptionPosition::Top),
+        user(0.0, 5.0, UserPosition::LowerCentre),
+        user(1.0, 2.0, UserPosition::Top),
     ];
     let events = captions::event_captions(
         &[
@@ -434,11 +787,10 @@ fn lower_right_captions_keep_clear_of_the_colour_bar_and_long_ones_are_cut() {
 #[test]
 fn a_card_darkens_the_frame_and_writes_its_title() {
     use boomsim::render::text::{self, Fonts};
-    use boomsim::scenario::video::Card;
+    use boomsim::scene::captions::Card;
     let fonts = Fonts::load().unwrap();
     let mut img = image::RgbaImage::from_pixel(640, 360, image::Rgba([255, 255, 255, 255]));
     let card = Card {
-        duration_s: 3.0,
         title: "liftoff".into(),
         subtitle: vec!["2026-12-16".into()],
     };
@@ -454,7 +806,7 @@ fn a_card_darkens_the_frame_and_writes_its_title() {
 
 #[test]
 fn the_streamed_track_places_captions_as_the_whole_layout_does() {
-    let users = [user(0.0, 5.0, CaptionPosition::LowerCentre)];
+    let users = [user(0.0, 5.0, UserPosition::LowerCentre)];
     let evs = [
         event(EventKind::LiftOff, 1.0, Some("rear_right")),
         event(EventKind::MarginLow, 1.5, None),
@@ -565,22 +917,7 @@ fn two_sided(rgb: [f32; 3]) -> Vec<u8> {
 "bufferViews":[{{"buffer":0,"byteLength":72}}],"buffers":[{{"byteLength":72}}]}}"#,
         rgb[0], rgb[1], rgb[2]
     );
-    let mut json = json.into_bytes();
-    while json.len() % 4 != 0 {
-        json.push(b' ');
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
-    out.extend_from_slice(&bin);
-    out
+    pack_glb(&json, &bin)
 }
 
 fn small_render(t: &mut toml::Table, w: i64, h: i64) {

@@ -1168,7 +1168,7 @@ fn write_run_record(dir: &Path, record: &RunRecord) -> Result<(), OutputError> {
 fn push_card(v: &VideoEncoder, w: u32, h: u32, fps: f64, card: &Card) -> Result<usize, JobError> {
     let fonts = crate::render::text::Fonts::load()?;
     let mut img = RgbaImage::from_pixel(w, h, image::Rgba([0, 0, 0, 255]));
-    crate::render::text::draw_card(&mut img, &fonts, card);
+    crate::render::text::draw_card(&mut img, &fonts, &card.into());
     let img = Arc::new(img);
     let n = ((card.duration_s * fps).round() as usize).max(1);
     for _ in 0..n {

@@ -688,7 +688,7 @@ pub fn caption_rect(
     bar_left_px: f32,
     c: &crate::scene::captions::TimedCaption,
 ) -> ([f32; 4], f32, String) {
-    use crate::scenario::video::CaptionPosition as P;
+    use crate::scene::captions::CaptionPosition as P;
     let size = font_px(h as u32) * 1.2;
     let pad = (size * 0.5).round();
     let margin = (h * 0.04).round().max(2.0);
@@ -830,7 +830,7 @@ fn draw_caption_rects(img: &mut RgbaImage, fonts: &Fonts, placed: &[(PxRect, f32
 
 /// Draws a title or end card over a frame: the frame darkened to [`CAPTION_STRIP_SRGB`] at
 /// 0.88, the title large and centred a little above the middle, the subtitle lines below.
-pub fn draw_card(img: &mut RgbaImage, fonts: &Fonts, card: &crate::scenario::video::Card) {
+pub fn draw_card(img: &mut RgbaImage, fonts: &Fonts, card: &crate::scene::captions::Card) {
     let (w, h) = (img.width() as f32, img.height() as f32);
     fill_rect(img, 0, 0, w as i32, h as i32, CAPTION_STRIP_SRGB, 0.88);
     if img.height() < SMALL_FRAME_PX {

@@ -4,20 +4,24 @@
 //! instead of their box. The mass model always keeps the box: a mesh changes only the picture.
 //!
 //! `video` validates the spec once, when the scenario is loaded: caption times inside the
-//! animation, non-empty single-line text of at most `MAX_CAPTION_CHARS` characters, no two
-//! captions at one position at once; card durations and texts; each mesh file read and parsed
-//! ([`crate::scene::gltf_mesh`]), relative to the scenario file. Every error names the field.
+//! animation and at least one frame apart, text of one visible line of at most
+//! `MAX_CAPTION_CHARS` characters (no control, format, separator, private-use or
+//! noncharacter code points: `text_issue`), no two captions at one position at once; card
+//! durations and texts; each mesh file read and parsed ([`crate::mesh_io::gltf`]), relative to
+//! the scenario file, and placed within [`MESH_REACH_M`] of the box it replaces. Every error
+//! names the field.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::{EulerRot, Mat4, Quat, Vec3};
+use glam::{DMat4, DQuat, DVec3, EulerRot, Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::build::Check;
 use super::ranges::num;
 use super::spec::{PartSpec, ScenarioSpec};
-use crate::scene::Mesh;
+use crate::mesh_io::TriangleMesh;
+use crate::units::num::Sig;
 
 /// Longest caption (characters): two seconds of reading at 720p across a lower third.
 pub(crate) const MAX_CAPTION_CHARS: usize = 120;
@@ -30,6 +34,12 @@ pub(crate) const MAX_SUBTITLE_CHARS: usize = 160;
 
 /// Most user captions in one scenario.
 pub(crate) const MAX_CAPTIONS: usize = 500;
+
+/// How far a user mesh, placed by its `mesh_transform`, may reach beyond the box of the part or
+/// link it is drawn for, on every axis (m): room for a model larger than the mass model's box
+/// or with its origin elsewhere, while the auto-framed camera still shows the truck (a mesh
+/// reaching 3e38 m frames only sky).
+pub const MESH_REACH_M: f64 = 10.0;
 
 /// Where a caption is drawn.
 #[derive(
@@ -90,7 +100,7 @@ fn default_card_s() -> f64 {
 }
 
 /// `mesh_transform`: from the file's axes (already turned to the truck's, see
-/// [`crate::scene::gltf_mesh`]) into the part's or link's frame: scaled, then rotated about x,
+/// [`crate::mesh_io::gltf`]) into the part's or link's frame: scaled, then rotated about x,
 /// y and z (in that order), then moved.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -130,6 +140,16 @@ impl MeshTransformSpec {
             Vec3::from_array(self.translation_m.map(|v| v as f32)),
         )
     }
+
+    /// The same transform in f64, for the extent check (a far point overflows no f32 there).
+    fn matrix_f64(&self) -> DMat4 {
+        let r = self.rotation_deg.map(f64::to_radians);
+        DMat4::from_scale_rotation_translation(
+            DVec3::splat(self.scale),
+            DQuat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
+            DVec3::from_array(self.translation_m),
+        )
+    }
 }
 
 /// A validated caption.
@@ -161,12 +181,12 @@ pub struct Card {
 pub struct UserMesh {
     /// The file as written in the scenario.
     pub file: String,
-    /// The mesh, shared.
-    pub mesh: Arc<Mesh>,
+    /// The mesh, shared, placed by its `mesh_transform`.
+    pub mesh: Arc<TriangleMesh>,
 }
 
 /// Per part (or link), by index: its user mesh, or `None` for its box.
-pub(crate) type MeshSlots = Vec<Option<Arc<Mesh>>>;
+pub(crate) type MeshSlots = Vec<Option<Arc<TriangleMesh>>>;
 
 /// The validated training-video inputs of a scenario.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -221,7 +241,7 @@ pub(crate) fn video(
     base_dir: &Path,
     date: &str,
 ) -> VideoSettings {
-    let captions = captions(c, &spec.captions, duration_s);
+    let captions = captions(c, &spec.captions, duration_s, spec.render.fps);
     let title_card = card(
         c,
         "render.title_card",
@@ -239,7 +259,15 @@ pub(crate) fn video(
         .parts
         .iter()
         .enumerate()
-        .map(|(i, p)| user_mesh(c, &format!("truck.parts[{i}]"), part_mesh_of(p), base_dir))
+        .map(|(i, p)| {
+            user_mesh(
+                c,
+                &format!("truck.parts[{i}]"),
+                part_mesh_of(p),
+                (p.min_m, p.max_m),
+                base_dir,
+            )
+        })
         .collect();
     let link_meshes = spec
         .boom
@@ -251,6 +279,7 @@ pub(crate) fn video(
                 c,
                 &format!("boom.links[{i}]"),
                 (l.mesh.as_deref(), l.mesh_transform.as_ref()),
+                (l.min_m, l.max_m),
                 base_dir,
             )
         })
@@ -271,21 +300,109 @@ fn part_mesh_of(p: &PartSpec) -> (Option<&str>, Option<&MeshTransformSpec>) {
     (p.mesh.as_deref(), p.mesh_transform.as_ref())
 }
 
-/// A single line of text, 1 to `max` characters; `None` when it is fine.
-fn text_issue(text: &str, max: usize) -> Option<String> {
-    let n = text.chars().count();
-    if text.trim().is_empty() {
-        Some("must not be empty".into())
-    } else if n > max {
-        Some(format!("has {n} characters, more than the {max} allowed"))
-    } else if text.chars().any(char::is_control) {
-        Some("must be one line without control characters (no newlines or tabs)".into())
+/// Unicode's format characters (general category Cf, Unicode 15.1), inclusive ranges: zero
+/// width spaces and joiners, bidirectional marks, embeddings, overrides and isolates, the soft
+/// hyphen, the byte order mark, interlinear annotation marks, the tag characters and a few
+/// script-specific marks. None is drawn as a glyph; some reorder or hide the text around them.
+const FORMAT_CHARS: [(u32, u32); 21] = [
+    (0x00AD, 0x00AD),
+    (0x0600, 0x0605),
+    (0x061C, 0x061C),
+    (0x06DD, 0x06DD),
+    (0x070F, 0x070F),
+    (0x0890, 0x0891),
+    (0x08E2, 0x08E2),
+    (0x180E, 0x180E),
+    (0x200B, 0x200F),
+    (0x202A, 0x202E),
+    (0x2060, 0x2064),
+    (0x2066, 0x206F),
+    (0xFEFF, 0xFEFF),
+    (0xFFF9, 0xFFFB),
+    (0x110BD, 0x110BD),
+    (0x110CD, 0x110CD),
+    (0x13430, 0x1343F),
+    (0x1BCA0, 0x1BCA3),
+    (0x1D173, 0x1D17A),
+    (0xE0001, 0xE0001),
+    (0xE0020, 0xE007F),
+];
+
+/// Code points that draw nothing though they are not format characters (the rest of Unicode's
+/// default-ignorable set, and the braille blank): a text of only these and spaces shows an
+/// empty strip.
+const BLANK_CHARS: [(u32, u32); 10] = [
+    (0x034F, 0x034F),
+    (0x115F, 0x1160),
+    (0x17B4, 0x17B5),
+    (0x180B, 0x180F),
+    (0x2800, 0x2800),
+    (0x3164, 0x3164),
+    (0xFE00, 0xFE0F),
+    (0xFFA0, 0xFFA0),
+    (0xFFF0, 0xFFF8),
+    (0xE0100, 0xE01EF),
+];
+
+fn in_table(table: &[(u32, u32)], ch: char) -> bool {
+    let u = u32::from(ch);
+    table.iter().any(|&(a, b)| (a..=b).contains(&u))
+}
+
+/// Why `ch` may not stand in a caption or card, or `None`.
+fn refused_char(ch: char) -> Option<&'static str> {
+    let u = u32::from(ch);
+    if ch.is_control() {
+        Some("a control character: the text must be one line, without newlines or tabs")
+    } else if u == 0x2028 || u == 0x2029 {
+        Some("a line or paragraph separator: the text must be one line")
+    } else if (0xFDD0..=0xFDEF).contains(&u) || u & 0xFFFE == 0xFFFE {
+        Some("a noncharacter")
+    } else if in_table(&FORMAT_CHARS, ch) {
+        Some(
+            "an invisible format character (zero-width space or joiner, bidirectional control, \
+             soft hyphen, tag, ...)",
+        )
+    } else if (0xE000..=0xF8FF).contains(&u) || u >= 0xF0000 {
+        Some("a private-use character, which the caption font has no glyph for")
     } else {
         None
     }
 }
 
-fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64) -> Vec<Caption> {
+/// A single line of visible text, 1 to `max` characters; `None` when it is fine. Refused: an
+/// empty text, a control, line or paragraph separator, format, private-use or noncharacter code
+/// point (naming the first, with its position), a text of only spaces and blank characters.
+pub(crate) fn text_issue(text: &str, max: usize) -> Option<String> {
+    let n = text.chars().count();
+    if text.trim().is_empty() {
+        return Some("must not be empty".into());
+    }
+    if n > max {
+        return Some(format!("has {n} characters, more than the {max} allowed"));
+    }
+    if let Some((i, ch, why)) = text
+        .chars()
+        .enumerate()
+        .find_map(|(i, ch)| refused_char(ch).map(|why| (i, ch, why)))
+    {
+        return Some(format!(
+            "character {} is U+{:04X}, {why}",
+            i + 1,
+            u32::from(ch)
+        ));
+    }
+    if text
+        .chars()
+        .all(|ch| ch.is_whitespace() || in_table(&BLANK_CHARS, ch))
+    {
+        return Some("shows nothing: it has only spaces and blank characters".into());
+    }
+    None
+}
+
+/// The user's captions, validated; `fps` is `render.fps` (a caption must be shown on a frame).
+fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64, fps: f64) -> Vec<Caption> {
     if specs.len() > MAX_CAPTIONS {
         c.fail(
             "captions",
@@ -323,6 +440,24 @@ fn captions(c: &mut Check, specs: &[CaptionSpec], duration_s: f64) -> Vec<Captio
                     num(s.start_s),
                     num(duration_s),
                     num(s.end_s)
+                ),
+            );
+            ok = false;
+        }
+        // Frames are drawn at multiples of 1/fps: a shorter caption may fall between two.
+        // (An fps outside its range is the range table's to say.)
+        let frame_s = 1.0 / fps;
+        if ok && (1.0..=120.0).contains(&fps) && s.end_s - s.start_s < frame_s {
+            c.fail(
+                format!("{p}.end_s"),
+                format!(
+                    "shows the caption from {} s to {} s, {} s: shorter than one frame \
+                     ({} s at render.fps = {}), so no frame may show it",
+                    num(s.start_s),
+                    num(s.end_s),
+                    Sig(s.end_s - s.start_s),
+                    Sig(frame_s),
+                    num(fps)
                 ),
             );
             ok = false;
@@ -455,6 +590,7 @@ fn user_mesh(
     c: &mut Check,
     owner: &str,
     (file, transform): (Option<&str>, Option<&MeshTransformSpec>),
+    part_box: ([f64; 3], [f64; 3]),
     base_dir: &Path,
 ) -> Option<UserMesh> {
     let Some(file) = file else {
@@ -476,7 +612,7 @@ fn user_mesh(
         return None;
     }
     let path = base_dir.join(file);
-    let mut mesh = match crate::scene::gltf_mesh::load(&path) {
+    let mut mesh = match crate::mesh_io::gltf::load(&path) {
         Ok(m) => m,
         Err(e) => {
             c.fail(field, e.to_string());
@@ -484,6 +620,10 @@ fn user_mesh(
         }
     };
     let t = transform.cloned().unwrap_or_default();
+    if let Some(m) = extent_issue(&mesh, &t, part_box) {
+        c.fail(field, format!("{file}: {m}"));
+        return None;
+    }
     let m = t.matrix();
     let normal_m = m.inverse().transpose();
     for v in &mut mesh.vertices {
@@ -497,6 +637,54 @@ fn user_mesh(
         file: file.to_string(),
         mesh: Arc::new(mesh),
     })
+}
+
+/// Whether `mesh`, placed by `t`, reaches more than [`MESH_REACH_M`] beyond `part_box` on some
+/// axis; `None` when it does not, or when the box or the transform is not finite (the range
+/// table says so, naming the field).
+fn extent_issue(
+    mesh: &TriangleMesh,
+    t: &MeshTransformSpec,
+    (box_min, box_max): ([f64; 3], [f64; 3]),
+) -> Option<String> {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if !(finite(&box_min)
+        && finite(&box_max)
+        && finite(&t.translation_m)
+        && finite(&t.rotation_deg)
+        && t.scale.is_finite())
+    {
+        return None;
+    }
+    let m = t.matrix_f64();
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for v in &mesh.vertices {
+        let p = m.transform_point3(Vec3::from(v.position).as_dvec3());
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let (bmin, bmax) = (DVec3::from(box_min), DVec3::from(box_max));
+    let outside = (0..3).any(|k| lo[k] < bmin[k] - MESH_REACH_M || hi[k] > bmax[k] + MESH_REACH_M);
+    if !outside {
+        return None;
+    }
+    let span = |a: DVec3, b: DVec3, n: &dyn Fn(f64) -> String| {
+        ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(k, axis)| format!("{axis} {} to {}", n(a[k]), n(b[k])))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    Some(format!(
+        "placed in its owner's frame (after mesh_transform), the mesh spans {} m, more \
+         than {} m beyond the box it is drawn for ({} m); check the file's units and \
+         mesh_transform.scale",
+        span(lo, hi, &|x| Sig(x).to_string()),
+        num(MESH_REACH_M),
+        span(bmin, bmax, &num),
+    ))
 }
 
 #[cfg(test)]
@@ -516,6 +704,38 @@ mod tests {
         assert!(text_issue("  ", 10).is_some());
         assert!(text_issue("two\nlines", 20).is_some());
         assert!(text_issue(&"x".repeat(11), 10).is_some());
+        // Visible non-ASCII text passes: accents, CJK, a no-break space between words.
+        assert!(text_issue("Grue \u{e0} fl\u{e8}che\u{a0}1", 40).is_none());
+        assert!(text_issue("\u{8d77}\u{91cd}\u{673a}", 10).is_none());
+        for (text, says) in [
+            ("a\u{2028}b", "U+2028, a line or paragraph separator"),
+            ("a\u{2029}b", "U+2029"),
+            ("abc\u{202e}d", "character 4 is U+202E, an invisible format"),
+            ("\u{200b}", "U+200B"),
+            ("soft\u{ad}hyphen", "U+00AD"),
+            ("tag\u{e0041}", "U+E0041"),
+            ("x\u{feff}", "U+FEFF"),
+            ("non\u{fdd0}", "U+FDD0, a noncharacter"),
+            ("non\u{fffe}", "U+FFFE, a noncharacter"),
+            ("non\u{10ffff}", "U+10FFFF, a noncharacter"),
+            ("pua\u{e000}", "U+E000, a private-use"),
+            ("\u{3164}\u{2800} \u{fe0f}", "shows nothing"),
+        ] {
+            let got = text_issue(text, 40);
+            assert!(
+                got.as_deref().is_some_and(|m| m.contains(says)),
+                "{text:?}: {got:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn format_table_is_sorted_and_disjoint() {
+        for t in [&FORMAT_CHARS[..], &BLANK_CHARS[..]] {
+            for w in t.windows(2) {
+                assert!(w[0].0 <= w[0].1 && w[0].1 < w[1].0, "{w:?}");
+            }
+        }
     }
 
     #[test]

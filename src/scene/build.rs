@@ -20,7 +20,9 @@
 //! illustration of where the truck is going, not a dynamic simulation (docs/rendering.md).
 //! `event_banner` turns the events of a frame into the text panel's warning strip.
 
-use glam::{Affine3A, DAffine3, DMat3, DVec3, Mat3, Quat, Vec3};
+use std::sync::Arc;
+
+use glam::{Affine3A, DAffine3, DMat3, DVec3, Mat3, Mat4, Quat, Vec3};
 
 use super::camera::{CameraRig, FramePoint, Framing};
 use super::colormap::{quantity, wheel_value, ColorScale};
@@ -31,6 +33,7 @@ use super::truck::{PartLook, ShapeContext};
 use super::Camera;
 use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
 use crate::events::{Event, EventKind};
+use crate::mesh_io::TriangleMesh;
 use crate::physics::stability::support_polygon;
 use crate::physics::terrain::drive::DriveStep;
 use crate::physics::terrain::ruts::{Footprint, RutField};
@@ -99,8 +102,8 @@ pub struct SceneBuilder {
     solids_only: bool,
     /// User meshes drawn instead of the boxes, per part and per link, in the owner's frame
     /// ([`SceneBuilder::with_user_meshes`]).
-    part_meshes: Vec<Option<std::sync::Arc<Mesh>>>,
-    link_meshes: Vec<Option<std::sync::Arc<Mesh>>>,
+    part_meshes: Vec<Option<Arc<TriangleMesh>>>,
+    link_meshes: Vec<Option<Arc<TriangleMesh>>>,
 }
 
 /// The world-placed half of a route render's scene.
@@ -523,8 +526,8 @@ impl SceneBuilder {
     /// tipping ghost keep the boxes.
     pub(crate) fn with_user_meshes(
         mut self,
-        parts: Vec<Option<std::sync::Arc<Mesh>>>,
-        links: Vec<Option<std::sync::Arc<Mesh>>>,
+        parts: Vec<Option<Arc<TriangleMesh>>>,
+        links: Vec<Option<Arc<TriangleMesh>>>,
     ) -> Self {
         self.part_meshes = parts;
         self.link_meshes = links;
@@ -559,7 +562,7 @@ impl SceneBuilder {
         let look = &self.settings.look.truck;
         for (i, part) in self.machine.parts.iter().enumerate() {
             match self.part_meshes.get(i).and_then(Option::as_ref) {
-                Some(m) => super::gltf_mesh::append_placed(&mut solid, m, world_from_truck),
+                Some(m) => append_placed(&mut solid, m, world_from_truck),
                 None => add_solid(&mut solid, world_from_truck, part, look.part_shape(i, part)),
             }
         }
@@ -576,7 +579,7 @@ impl SceneBuilder {
             let at = world_from_truck * affine(truck_from_link);
             let shape = look.link_shape(i, &link.solid);
             match self.link_meshes.get(i).and_then(Option::as_ref) {
-                Some(m) => super::gltf_mesh::append_placed(&mut solid, m, at),
+                Some(m) => append_placed(&mut solid, m, at),
                 None if shape == PartLook::Box => add_solid(&mut solid, at, &link.solid, shape),
                 None => super::truck::add_shape(
                     &mut solid,
@@ -1387,9 +1390,65 @@ fn fit_plane(pts: &[(f32, f32, f32)]) -> (f32, f32, f32) {
     ((mz - b * mx - c * my) as f32, b as f32, c as f32)
 }
 
+/// Appends a user mesh `src` (read by [`crate::mesh_io`], in its owner's frame) to `dst`,
+/// placed by `world_from_local` (normals turned with it; a mirroring transform flips the
+/// winding so that faces stay outward), lit.
+fn append_placed(dst: &mut Mesh, src: &TriangleMesh, world_from_local: Affine3A) {
+    let m = Mat4::from(world_from_local);
+    let normal_m = m.inverse().transpose();
+    let mirrored = m.determinant() < 0.0;
+    let base = dst.vertices.len() as u32;
+    for v in &src.vertices {
+        dst.push_vertex(
+            m.transform_point3(Vec3::from(v.position)),
+            normal_m
+                .transform_vector3(Vec3::from(v.normal))
+                .normalize_or(Vec3::Z),
+            v.rgb,
+            Material::Lit,
+        );
+    }
+    for t in src.indices.chunks_exact(3) {
+        let t = if mirrored {
+            [t[0], t[2], t[1]]
+        } else {
+            [t[0], t[1], t[2]]
+        };
+        dst.indices.extend(t.map(|i| base + i));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn placed_meshes_move_and_keep_their_faces_outward() {
+        use crate::mesh_io::MeshVertex;
+        let src = TriangleMesh {
+            vertices: [Vec3::ZERO, Vec3::X, Vec3::Y]
+                .map(|p| MeshVertex {
+                    position: p.to_array(),
+                    normal: [0.0, 0.0, 1.0],
+                    rgb: [1.0; 3],
+                })
+                .to_vec(),
+            indices: vec![0, 1, 2],
+        };
+        let mut dst = Mesh::new(Layer::Solid);
+        append_placed(&mut dst, &src, Affine3A::from_translation(Vec3::Z));
+        append_placed(
+            &mut dst,
+            &src,
+            Affine3A::from_scale(Vec3::new(1.0, 1.0, -1.0)),
+        );
+        assert_eq!(dst.vertices[0].position, [0.0, 0.0, 1.0]);
+        assert_eq!(dst.vertices[0].color, [1.0, 1.0, 1.0, Material::Lit.code()]);
+        assert_eq!(&dst.indices[..3], &[0, 1, 2]);
+        // Mirrored in z: the normal points down and the winding is flipped to match.
+        assert_eq!(dst.vertices[3].normal, [0.0, 0.0, -1.0]);
+        assert_eq!(&dst.indices[3..], &[3, 5, 4]);
+    }
 
     fn event(kind: EventKind, message: &str) -> Event {
         Event {

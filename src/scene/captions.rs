@@ -1,6 +1,8 @@
 //! Captions over time: the run's events turned into short captions ("rear right wheel lifts
 //! off", "rollover towards the left side"), and all captions, the user's and the events',
-//! laid out so that no two are drawn over each other.
+//! laid out so that no two are drawn over each other. The scene's own caption and card types
+//! ([`CaptionPosition`], [`TimedCaption`], [`Card`]) are what the renderer draws: the
+//! scenario's validated captions and cards are converted into them here, once.
 //!
 //! Layout rule (the one labels follow): captions are placed in order (the user's first, as
 //! written, then the events' by time); each takes the lowest free row at its position, row 0
@@ -12,13 +14,55 @@
 //! Pure functions of the events and the captions: nothing is drawn here.
 
 use crate::events::{Event, EventKind};
-use crate::scenario::video::{Caption, CaptionPosition};
+use crate::scenario::video::{self, Caption};
 
 /// How long an event caption stays up (s).
 pub(crate) const EVENT_CAPTION_S: f64 = 3.0;
 
 /// Most caption rows stacked at one position.
 pub const MAX_ROWS: usize = 3;
+
+/// Which edge of the frame a caption sits at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum CaptionPosition {
+    /// Lower third, left-aligned.
+    LowerLeft,
+    /// Lower third, centred.
+    LowerCentre,
+    /// Lower third, right-aligned (clear of the colour bar).
+    LowerRight,
+    /// A strip at the top of the frame.
+    Top,
+}
+
+impl From<video::CaptionPosition> for CaptionPosition {
+    fn from(p: video::CaptionPosition) -> Self {
+        match p {
+            video::CaptionPosition::LowerLeft => Self::LowerLeft,
+            video::CaptionPosition::LowerCentre => Self::LowerCentre,
+            video::CaptionPosition::LowerRight => Self::LowerRight,
+            video::CaptionPosition::Top => Self::Top,
+        }
+    }
+}
+
+/// A title or end card as drawn: a title line and the lines under it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Card {
+    /// The title line.
+    pub title: String,
+    /// Lines under the title.
+    pub subtitle: Vec<String>,
+}
+
+impl From<&video::Card> for Card {
+    fn from(c: &video::Card) -> Self {
+        Self {
+            title: c.title.clone(),
+            subtitle: c.subtitle.clone(),
+        }
+    }
+}
 
 /// Where a caption comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -162,7 +206,7 @@ fn user_timed(user: &[Caption]) -> impl Iterator<Item = TimedCaption> + '_ {
         start_s: c.start_s,
         end_s: c.end_s,
         text: c.text.clone(),
-        position: c.position,
+        position: c.position.into(),
         row: 0,
         source: CaptionSource::User,
     })

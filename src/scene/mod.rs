@@ -8,17 +8,17 @@
 //! - [`soil`]: deformable soil patches and the ground around them.
 //! - [`terrain`]: a route render's terrain (chunks, levels of detail) and ruts.
 //! - [`camera`]: presets and free placement.
-//! - [`gltf_mesh`]: user meshes read from glTF 2.0 files.
-//! - [`captions`]: event captions and the layout of all captions over time.
+//! - [`captions`]: the scene's captions and cards (converted once from the scenario's), event
+//!   captions and the layout of all captions over time.
 //! - [`truck`]: the procedural shapes of the truck and the boom drawn over the mass model's boxes.
-//! - [`build`]: [`SceneBuilder`], the machine + result to [`Scene`] step; the event banner and,
-//!   at a rollover, the ghosted tipping illustration.
+//! - [`build`]: [`SceneBuilder`], the machine + result to [`Scene`] step (user meshes, read by
+//!   [`crate::mesh_io`], placed instead of their boxes); the event banner and, at a rollover,
+//!   the ghosted tipping illustration.
 
 pub mod build;
 pub mod camera;
 pub mod captions;
 pub mod colormap;
-pub mod gltf_mesh;
 pub mod mesh;
 pub mod soil;
 pub mod terrain;

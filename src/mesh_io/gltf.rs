@@ -1,5 +1,5 @@
-//! User meshes: a glTF 2.0 file (`.glb`, or `.gltf` with its buffers embedded as `data:` URIs
-//! or in files beside it) read into the crate's [`Mesh`], for a part or link that names one
+//! glTF 2.0 files (`.glb`, or `.gltf` with its buffers embedded as `data:` URIs or in files
+//! beside it) read into a [`TriangleMesh`], for a part or link that names one
 //! (`mesh = "file.glb"`, `docs/scenario.md`). Only what the scene draws is read: triangle
 //! positions, normals (computed per face when the file has none) and each primitive's base
 //! colour factor (linear RGB, as glTF stores it). Textures, skins, animations, cameras and
@@ -9,17 +9,28 @@
 //! the left, z up. A glTF point `(x, y, z)` is therefore the truck-frame point `(z, x, y)` (a
 //! rotation, not a mirror), before the scenario's `mesh_transform` is applied.
 //!
-//! Bounded: files over `MAX_FILE_BYTES` (the file and each external buffer) and meshes over
-//! [`MAX_TRIANGLES`] triangles are refused, as are files that do not parse, primitives whose
-//! indices point past their vertices, non-finite positions and files with no triangles at all.
-//! Errors name the file; the scenario loader adds the field.
+//! Checked before the `gltf` crate sees the document (its validator and reader trust some of
+//! what they read): every index a read object names (scene, node, mesh, accessor, buffer view,
+//! buffer, material, texture, image, sampler, skin, camera, animation sampler) against the
+//! length of the array it names, with the JSON path of the field, the index and the count; and
+//! the node graph: a node is the child of one node at most, and a scene lists only root nodes,
+//! so that the walk is a tree and visits each node once (a part mesh has no use for instanced
+//! subtrees; a graph that shares them, 2^40 paths in 2 KB, is refused, naming the node).
+//!
+//! Bounded: files over `MAX_FILE_BYTES` (the file and each external buffer), meshes over
+//! [`MAX_TRIANGLES`] triangles and node hierarchies deeper than 64 are refused, as are files
+//! that do not parse, primitives whose indices point past their vertices, non-finite positions
+//! (in the file or once moved by the node transforms), buffer URIs with a malformed `%` escape
+//! and files with no triangles at all. Errors name the file; the scenario loader adds the field.
 
 use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 use glam::{Mat4, Vec3};
 
-use super::mesh::{Layer, Material, Mesh};
+use serde_json::Value;
+
+use super::TriangleMesh;
 
 /// Largest glTF file, and largest external buffer, read (bytes): 64 MiB.
 pub(crate) const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
@@ -86,7 +97,7 @@ pub enum GltfMeshError {
 }
 
 /// Reads a `.glb` / `.gltf` file into a mesh in the truck's axes (see the module docs).
-pub fn load(path: &Path) -> Result<Mesh, GltfMeshError> {
+pub fn load(path: &Path) -> Result<TriangleMesh, GltfMeshError> {
     let file = path.display().to_string();
     let bytes = read_bounded(path, &file)?;
     from_bytes(&file, &bytes, path.parent())
@@ -119,7 +130,7 @@ pub fn from_bytes(
     file: &str,
     bytes: &[u8],
     base_dir: Option<&Path>,
-) -> Result<Mesh, GltfMeshError> {
+) -> Result<TriangleMesh, GltfMeshError> {
     let malformed = |message: String| GltfMeshError::Malformed {
         file: file.to_string(),
         message,
@@ -130,15 +141,27 @@ pub fn from_bytes(
             len: bytes.len().to_string(),
         });
     }
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
+    // The JSON is checked first: the gltf crate's validator indexes some arrays unchecked
+    // (a POSITION past the accessors panics in it), and its reader walks shared subtrees once
+    // per path.
+    let json: std::borrow::Cow<'_, [u8]> = if bytes.starts_with(b"glTF") {
+        ::gltf::Glb::from_slice(bytes)
+            .map_err(|e| malformed(e.to_string()))?
+            .json
+    } else {
+        bytes.into()
+    };
+    let root: Value = serde_json::from_slice(&json).map_err(|e| malformed(format!("JSON: {e}")))?;
+    check_document(&root).map_err(malformed)?;
+    let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.buffers() {
         let data = match b.source() {
-            gltf::buffer::Source::Bin => gltf
+            ::gltf::buffer::Source::Bin => gltf
                 .blob
                 .clone()
                 .ok_or_else(|| malformed(format!("buffer {} has no BIN chunk", b.index())))?,
-            gltf::buffer::Source::Uri(uri) => buffer_from_uri(file, uri, base_dir)?,
+            ::gltf::buffer::Source::Uri(uri) => buffer_from_uri(file, b.index(), uri, base_dir)?,
         };
         if data.len() < b.length() {
             return Err(malformed(format!(
@@ -151,7 +174,7 @@ pub fn from_bytes(
         buffers.push(data);
     }
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
-    let mut mesh = Mesh::new(Layer::Solid);
+    let mut mesh = TriangleMesh::default();
     // glTF (x, y, z) -> truck (z, x, y).
     let axes = Mat4::from_cols_array_2d(&[
         [0.0, 1.0, 0.0, 0.0],
@@ -186,8 +209,260 @@ pub fn from_bytes(
     Ok(mesh)
 }
 
+/// The arrays of a glTF document that objects name by index, with the word for one element.
+const COLLECTIONS: [(&str, &str); 13] = [
+    ("accessors", "accessor"),
+    ("animations", "animation"),
+    ("bufferViews", "buffer view"),
+    ("buffers", "buffer"),
+    ("cameras", "camera"),
+    ("images", "image"),
+    ("materials", "material"),
+    ("meshes", "mesh"),
+    ("nodes", "node"),
+    ("samplers", "sampler"),
+    ("scenes", "scene"),
+    ("skins", "skin"),
+    ("textures", "texture"),
+];
+
+/// The top-level JSON object, with what the index checks need of it.
+struct Doc<'a> {
+    root: &'a serde_json::Map<String, Value>,
+}
+
+impl<'a> Doc<'a> {
+    /// The elements of a top-level array (none when it is absent).
+    fn items(&self, key: &str) -> &'a [Value] {
+        self.root
+            .get(key)
+            .and_then(Value::as_array)
+            .map_or(&[], Vec::as_slice)
+    }
+}
+
+/// `v` as an index into `target` (a key of [`COLLECTIONS`] or an inner array of `len`
+/// elements), at the JSON path `field`.
+fn index_into(v: &Value, field: &str, target: &str, len: usize) -> Result<usize, String> {
+    let Some(i) = v.as_u64() else {
+        let shown = v.to_string();
+        let shown = if shown.chars().count() > 40 {
+            format!("{}...", shown.chars().take(40).collect::<String>())
+        } else {
+            shown
+        };
+        return Err(format!(
+            "`{field}` must be an index (a whole number from 0), got {shown}"
+        ));
+    };
+    let word = COLLECTIONS
+        .iter()
+        .find(|(k, _)| *k == target)
+        .map_or(target, |(_, w)| *w);
+    if i >= len as u64 {
+        let has = match len {
+            0 => format!("the file has no {target}"),
+            1 => format!("the file has 1 {word} (index 0)"),
+            n => format!("the file has {n} {target} (0 to {})", n - 1),
+        };
+        return Err(format!("`{field}` names {word} {i}, but {has}"));
+    }
+    Ok(i as usize)
+}
+
+/// Checks the index at `obj[key]`, if there is one.
+fn opt_index(
+    doc: &Doc<'_>,
+    obj: &Value,
+    path: &str,
+    key: &str,
+    target: &str,
+) -> Result<Option<usize>, String> {
+    match obj.get(key) {
+        None => Ok(None),
+        Some(v) => {
+            index_into(v, &format!("{path}.{key}"), target, doc.items(target).len()).map(Some)
+        }
+    }
+}
+
+/// The elements of the array at `obj[key]` (none when it is absent; refused when it is not an
+/// array).
+fn inner_array<'v>(obj: &'v Value, path: &str, key: &str) -> Result<&'v [Value], String> {
+    match obj.get(key) {
+        None => Ok(&[]),
+        Some(Value::Array(a)) => Ok(a),
+        Some(_) => Err(format!("`{path}.{key}` must be an array")),
+    }
+}
+
+/// Every index the document's objects name, and the node graph (see the module docs).
+fn check_document(root: &Value) -> Result<(), String> {
+    let Some(obj) = root.as_object() else {
+        return Err("the JSON is not an object".into());
+    };
+    for (key, _) in COLLECTIONS {
+        if obj.get(key).is_some_and(|v| !v.is_array()) {
+            return Err(format!("`{key}` must be an array"));
+        }
+    }
+    let doc = Doc { root: obj };
+    let len = |key: &str| doc.items(key).len();
+    let each = |key: &'static str| {
+        doc.items(key)
+            .iter()
+            .enumerate()
+            .map(move |(i, v)| (format!("{key}[{i}]"), v))
+    };
+    if let Some(v) = obj.get("scene") {
+        index_into(v, "scene", "scenes", len("scenes"))?;
+    }
+    // Nodes: their references, and one parent each.
+    let mut parent: Vec<Option<usize>> = vec![None; len("nodes")];
+    for (i, (path, n)) in each("nodes").enumerate() {
+        opt_index(&doc, n, &path, "mesh", "meshes")?;
+        opt_index(&doc, n, &path, "camera", "cameras")?;
+        opt_index(&doc, n, &path, "skin", "skins")?;
+        for (k, c) in inner_array(n, &path, "children")?.iter().enumerate() {
+            let field = format!("{path}.children[{k}]");
+            let c = index_into(c, &field, "nodes", len("nodes"))?;
+            if c == i {
+                return Err(format!("`{field}` names node {i} itself (a cycle)"));
+            }
+            if let Some(p) = parent[c] {
+                return Err(format!(
+                    "`{field}` names node {c}, which is already a child of node {p}; a node \
+                     may have one parent only (shared subtrees are not read)"
+                ));
+            }
+            parent[c] = Some(i);
+        }
+    }
+    for (path, s) in each("scenes") {
+        let mut listed = std::collections::HashSet::new();
+        for (k, r) in inner_array(s, &path, "nodes")?.iter().enumerate() {
+            let field = format!("{path}.nodes[{k}]");
+            let r = index_into(r, &field, "nodes", len("nodes"))?;
+            if let Some(p) = parent[r] {
+                return Err(format!(
+                    "`{field}` names node {r}, which is a child of node {p}; a scene lists \
+                     root nodes only"
+                ));
+            }
+            if !listed.insert(r) {
+                return Err(format!("`{field}` names node {r} a second time"));
+            }
+        }
+    }
+    for (path, m) in each("meshes") {
+        for (k, p) in inner_array(m, &path, "primitives")?.iter().enumerate() {
+            let path = format!("{path}.primitives[{k}]");
+            if let Some(attrs) = p.get("attributes") {
+                let Some(attrs) = attrs.as_object() else {
+                    return Err(format!("`{path}.attributes` must be an object"));
+                };
+                for (name, a) in attrs {
+                    index_into(
+                        a,
+                        &format!("{path}.attributes.{name}"),
+                        "accessors",
+                        len("accessors"),
+                    )?;
+                }
+            }
+            opt_index(&doc, p, &path, "indices", "accessors")?;
+            opt_index(&doc, p, &path, "material", "materials")?;
+            for (t, target) in inner_array(p, &path, "targets")?.iter().enumerate() {
+                let Some(target) = target.as_object() else {
+                    return Err(format!("`{path}.targets[{t}]` must be an object"));
+                };
+                for (name, a) in target {
+                    index_into(
+                        a,
+                        &format!("{path}.targets[{t}].{name}"),
+                        "accessors",
+                        len("accessors"),
+                    )?;
+                }
+            }
+        }
+    }
+    for (path, a) in each("accessors") {
+        opt_index(&doc, a, &path, "bufferView", "bufferViews")?;
+        if let Some(sparse) = a.get("sparse") {
+            for part in ["indices", "values"] {
+                if let Some(p) = sparse.get(part) {
+                    opt_index(
+                        &doc,
+                        p,
+                        &format!("{path}.sparse.{part}"),
+                        "bufferView",
+                        "bufferViews",
+                    )?;
+                }
+            }
+        }
+    }
+    for (path, v) in each("bufferViews") {
+        opt_index(&doc, v, &path, "buffer", "buffers")?;
+    }
+    for (path, m) in each("materials") {
+        if let Some(pbr) = m.get("pbrMetallicRoughness") {
+            for key in ["baseColorTexture", "metallicRoughnessTexture"] {
+                if let Some(t) = pbr.get(key) {
+                    let at = format!("{path}.pbrMetallicRoughness.{key}");
+                    opt_index(&doc, t, &at, "index", "textures")?;
+                }
+            }
+        }
+        for key in ["normalTexture", "occlusionTexture", "emissiveTexture"] {
+            if let Some(t) = m.get(key) {
+                opt_index(&doc, t, &format!("{path}.{key}"), "index", "textures")?;
+            }
+        }
+    }
+    for (path, t) in each("textures") {
+        opt_index(&doc, t, &path, "source", "images")?;
+        opt_index(&doc, t, &path, "sampler", "samplers")?;
+    }
+    for (path, i) in each("images") {
+        opt_index(&doc, i, &path, "bufferView", "bufferViews")?;
+    }
+    for (path, s) in each("skins") {
+        opt_index(&doc, s, &path, "inverseBindMatrices", "accessors")?;
+        opt_index(&doc, s, &path, "skeleton", "nodes")?;
+        for (k, j) in inner_array(s, &path, "joints")?.iter().enumerate() {
+            index_into(j, &format!("{path}.joints[{k}]"), "nodes", len("nodes"))?;
+        }
+    }
+    for (path, a) in each("animations") {
+        let samplers = inner_array(a, &path, "samplers")?;
+        for (k, s) in samplers.iter().enumerate() {
+            let at = format!("{path}.samplers[{k}]");
+            opt_index(&doc, s, &at, "input", "accessors")?;
+            opt_index(&doc, s, &at, "output", "accessors")?;
+        }
+        for (k, c) in inner_array(a, &path, "channels")?.iter().enumerate() {
+            let at = format!("{path}.channels[{k}]");
+            if let Some(v) = c.get("sampler") {
+                index_into(
+                    v,
+                    &format!("{at}.sampler"),
+                    &format!("{path}.samplers"),
+                    samplers.len(),
+                )?;
+            }
+            if let Some(t) = c.get("target") {
+                opt_index(&doc, t, &format!("{at}.target"), "node", "nodes")?;
+            }
+        }
+    }
+    Ok(())
+}
+
 fn buffer_from_uri(
     file: &str,
+    index: usize,
     uri: &str,
     base_dir: Option<&Path>,
 ) -> Result<Vec<u8>, GltfMeshError> {
@@ -197,7 +472,9 @@ fn buffer_from_uri(
     };
     if let Some(rest) = uri.strip_prefix("data:") {
         let Some((_, data)) = rest.split_once(";base64,") else {
-            return Err(malformed("a data: URI buffer must be base64".into()));
+            return Err(malformed(format!(
+                "buffers[{index}].uri: a data: URI buffer must be base64"
+            )));
         };
         if data.len() as u64 > MAX_FILE_BYTES / 3 * 4 + 4 {
             return Err(GltfMeshError::TooLarge {
@@ -207,50 +484,74 @@ fn buffer_from_uri(
         }
         return base64::engine::general_purpose::STANDARD
             .decode(data)
-            .map_err(|e| malformed(format!("bad base64 in a data: URI buffer ({e})")));
+            .map_err(|e| {
+                malformed(format!(
+                    "buffers[{index}].uri: bad base64 in a data: URI buffer ({e})"
+                ))
+            });
     }
     let Some(dir) = base_dir else {
         return Err(malformed(format!(
-            "external buffer `{uri}` cannot be read here"
+            "buffers[{index}].uri: external buffer {} cannot be read here",
+            quoted(uri)
         )));
     };
-    let rel = PathBuf::from(urlencoding_decode(uri));
+    let rel = PathBuf::from(
+        percent_decode(uri)
+            .map_err(|m| malformed(format!("buffers[{index}].uri {}: {m}", quoted(uri))))?,
+    );
     if rel.is_absolute()
         || rel
             .components()
             .any(|c| c == std::path::Component::ParentDir)
     {
         return Err(malformed(format!(
-            "external buffer `{uri}` must be a file beside the glTF file"
+            "buffers[{index}].uri: external buffer {} must be a file beside the glTF file",
+            quoted(uri)
         )));
     }
     let path = dir.join(rel);
     read_bounded(&path, &path.display().to_string())
 }
 
-/// `%20` and friends in a relative URI.
-fn urlencoding_decode(uri: &str) -> String {
+/// A URI as a quoted string for a message, cut to 80 characters.
+fn quoted(uri: &str) -> String {
+    if uri.chars().count() > 80 {
+        format!("{:?}...", uri.chars().take(80).collect::<String>())
+    } else {
+        format!("{uri:?}")
+    }
+}
+
+/// `%20` and friends in a relative URI, decoded byte by byte (an escape is `%` and two hex
+/// digits; the bytes decoded must be UTF-8). A `%` without two hex digits after it is refused,
+/// naming its byte offset.
+fn percent_decode(uri: &str) -> Result<String, String> {
     let b = uri.as_bytes();
+    let hex = |i: usize| b.get(i).and_then(|&c| char::from(c).to_digit(16));
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
     while i < b.len() {
-        if b[i] == b'%' && i + 2 < b.len() {
-            if let Ok(v) = u8::from_str_radix(&uri[i + 1..i + 3], 16) {
-                out.push(v);
-                i += 3;
-                continue;
-            }
+        if b[i] == b'%' {
+            let (Some(hi), Some(lo)) = (hex(i + 1), hex(i + 2)) else {
+                return Err(format!(
+                    "the `%` at byte {i} is not followed by two hex digits (write a `%` as %25)"
+                ));
+            };
+            out.push((hi * 16 + lo) as u8);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
         }
-        out.push(b[i]);
-        i += 1;
     }
-    String::from_utf8_lossy(&out).into_owned()
+    String::from_utf8(out).map_err(|_| "its % escapes decode to bytes that are not UTF-8".into())
 }
 
 /// Whether the reader can read `a` without panicking: a plain (not sparse) accessor of at
 /// least one element, of the type its use needs, inside its buffer view and buffer.
-fn check_accessor(a: &gltf::Accessor<'_>, what: &str, buffers: &[Vec<u8>]) -> Result<(), String> {
-    use gltf::accessor::{DataType, Dimensions};
+fn check_accessor(a: &::gltf::Accessor<'_>, what: &str, buffers: &[Vec<u8>]) -> Result<(), String> {
+    use ::gltf::accessor::{DataType, Dimensions};
     let name = format!("accessor {} ({what})", a.index());
     if a.sparse().is_some() {
         return Err(format!("{name} is sparse; sparse accessors are not read"));
@@ -315,7 +616,7 @@ fn check_accessor(a: &gltf::Accessor<'_>, what: &str, buffers: &[Vec<u8>]) -> Re
 struct Walk<'a> {
     file: &'a str,
     buffers: &'a [Vec<u8>],
-    mesh: &'a mut Mesh,
+    mesh: &'a mut TriangleMesh,
     triangles: usize,
 }
 
@@ -329,7 +630,7 @@ impl Walk<'_> {
 
     fn node(
         &mut self,
-        n: &gltf::Node<'_>,
+        n: &::gltf::Node<'_>,
         parent: Mat4,
         depth: usize,
     ) -> Result<(), GltfMeshError> {
@@ -352,18 +653,18 @@ impl Walk<'_> {
         Ok(())
     }
 
-    fn mesh(&mut self, mesh: &gltf::Mesh<'_>, m: Mat4) -> Result<(), GltfMeshError> {
+    fn mesh(&mut self, mesh: &::gltf::Mesh<'_>, m: Mat4) -> Result<(), GltfMeshError> {
         let normal_m = m.inverse().transpose();
         let mirrored = m.determinant() < 0.0;
         for p in mesh.primitives() {
-            if p.mode() != gltf::mesh::Mode::Triangles {
+            if p.mode() != ::gltf::mesh::Mode::Triangles {
                 continue;
             }
             // The reader trusts accessor counts, strides and types (it panics or misreads
             // otherwise): each accessor read is checked first.
             for (what, a) in [
-                ("POSITION", p.get(&gltf::Semantic::Positions)),
-                ("NORMAL", p.get(&gltf::Semantic::Normals)),
+                ("POSITION", p.get(&::gltf::Semantic::Positions)),
+                ("NORMAL", p.get(&::gltf::Semantic::Normals)),
                 ("indices", p.indices()),
             ] {
                 if let Some(a) = a {
@@ -423,12 +724,19 @@ impl Walk<'_> {
                 DEFAULT_RGB
             };
             let world: Vec<Vec3> = positions.iter().map(|&v| m.transform_point3(v)).collect();
+            if world.iter().any(|v| !v.is_finite()) {
+                return Err(self.malformed(format!(
+                    "mesh {}: its nodes' transforms move a position past the range of a \
+                     32-bit float",
+                    mesh.index()
+                )));
+            }
             match normals {
                 Some(ns) => {
                     let base = self.mesh.vertices.len() as u32;
                     for (v, n) in world.iter().zip(&ns) {
                         let n = normal_m.transform_vector3(*n).normalize_or(Vec3::Z);
-                        self.mesh.push_vertex(*v, n, rgb, Material::Lit);
+                        self.mesh.push_vertex(*v, n, rgb);
                     }
                     for t in indices.chunks_exact(3) {
                         let t = if mirrored {
@@ -452,7 +760,7 @@ impl Walk<'_> {
                         }
                         let n = (c[1] - c[0]).cross(c[2] - c[0]).normalize_or(Vec3::Z);
                         for v in c {
-                            let i = self.mesh.push_vertex(v, n, rgb, Material::Lit);
+                            let i = self.mesh.push_vertex(v, n, rgb);
                             self.mesh.indices.push(i);
                         }
                     }
@@ -463,62 +771,22 @@ impl Walk<'_> {
     }
 }
 
-/// Appends `src` to `dst`, placed by `world_from_local` (normals turned with it; a mirroring
-/// transform flips the winding so that faces stay outward).
-pub(crate) fn append_placed(dst: &mut Mesh, src: &Mesh, world_from_local: glam::Affine3A) {
-    let m = Mat4::from(world_from_local);
-    let normal_m = m.inverse().transpose();
-    let mirrored = m.determinant() < 0.0;
-    let base = dst.vertices.len() as u32;
-    dst.vertices.extend(src.vertices.iter().map(|v| {
-        let mut v = *v;
-        v.position = m.transform_point3(Vec3::from(v.position)).to_array();
-        v.normal = normal_m
-            .transform_vector3(Vec3::from(v.normal))
-            .normalize_or(Vec3::Z)
-            .to_array();
-        v
-    }));
-    for t in src.indices.chunks_exact(3) {
-        let t = if mirrored {
-            [t[0], t[2], t[1]]
-        } else {
-            [t[0], t[1], t[2]]
-        };
-        dst.indices.extend(t.map(|i| base + i));
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn placed_meshes_move_and_keep_their_faces_outward() {
-        let mut src = Mesh::new(Layer::Solid);
-        for p in [Vec3::ZERO, Vec3::X, Vec3::Y] {
-            src.push_vertex(p, Vec3::Z, [1.0; 3], Material::Lit);
-        }
-        src.indices.extend([0, 1, 2]);
-        let mut dst = Mesh::new(Layer::Solid);
-        append_placed(&mut dst, &src, glam::Affine3A::from_translation(Vec3::Z));
-        append_placed(
-            &mut dst,
-            &src,
-            glam::Affine3A::from_scale(Vec3::new(1.0, 1.0, -1.0)),
-        );
-        assert_eq!(dst.vertices[0].position, [0.0, 0.0, 1.0]);
-        assert_eq!(&dst.indices[..3], &[0, 1, 2]);
-        // Mirrored in z: the normal points down and the winding is flipped to match.
-        assert_eq!(dst.vertices[3].normal, [0.0, 0.0, -1.0]);
-        assert_eq!(&dst.indices[3..], &[3, 5, 4]);
-    }
-
-    #[test]
     fn percent_escapes_are_decoded() {
-        assert_eq!(urlencoding_decode("a%20b.bin"), "a b.bin");
-        assert_eq!(urlencoding_decode("plain.bin"), "plain.bin");
-        assert_eq!(urlencoding_decode("bad%2"), "bad%2");
+        assert_eq!(percent_decode("a%20b.bin").unwrap(), "a b.bin");
+        assert_eq!(percent_decode("plain.bin").unwrap(), "plain.bin");
+        assert_eq!(percent_decode("end%41").unwrap(), "endA");
+        assert_eq!(percent_decode("%E2%98%83.bin").unwrap(), "\u{2603}.bin");
+        assert_eq!(percent_decode("\u{2603}.bin").unwrap(), "\u{2603}.bin");
+        for bad in ["bad%2", "%a\u{2603}.bin", "%\u{2603}", "%zz", "%"] {
+            let e = percent_decode(bad).unwrap_err();
+            assert!(e.contains("byte "), "{bad}: {e}");
+        }
+        assert!(percent_decode("%FF.bin").unwrap_err().contains("UTF-8"));
     }
 
     #[test]
