@@ -145,6 +145,15 @@ pub fn from_bytes(
     // (a POSITION past the accessors panics in it), and its reader walks shared subtrees once
     // per path.
     let json: std::borrow::Cow<'_, [u8]> = if bytes.starts_with(b"glTF") {
+        // The gltf crate subtracts the header's size from the length it states unchecked.
+        let stated = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        if let Some(n) = stated.filter(|&n| n < 12) {
+            return Err(malformed(format!(
+                "the GLB header states a length of {n} bytes, less than the header's 12"
+            )));
+        }
         ::gltf::Glb::from_slice(bytes)
             .map_err(|e| malformed(e.to_string()))?
             .json
@@ -153,7 +162,7 @@ pub fn from_bytes(
     };
     let root: Value = serde_json::from_slice(&json).map_err(|e| malformed(format!("JSON: {e}")))?;
     check_document(&root).map_err(malformed)?;
-    let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
+    let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(gltf_error(&e)))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.buffers() {
         let data = match b.source() {
@@ -458,6 +467,24 @@ fn check_document(root: &Value) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The gltf crate's error in one line: of a validation's list of faults, the first three.
+fn gltf_error(e: &::gltf::Error) -> String {
+    match e {
+        ::gltf::Error::Validation(faults) if faults.len() > 3 => {
+            let first: Vec<String> = faults[..3]
+                .iter()
+                .map(|(path, fault)| format!("{path}: {fault}"))
+                .collect();
+            format!(
+                "invalid glTF: {}; and {} more",
+                first.join("; "),
+                faults.len() - 3
+            )
+        }
+        e => e.to_string().replace('\n', " "),
+    }
 }
 
 fn buffer_from_uri(
