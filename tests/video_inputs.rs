@@ -91,9 +91,14 @@ fn a_tiny_glb_loads_in_truck_axes_with_its_colour_and_face_normals() {
 #[test]
 fn malformed_truncated_and_empty_glbs_are_refused_by_name() {
     let good = glb(1, [1.0, 1.0, 1.0], 0.0);
+    // A header that states a length shorter than itself (the gltf crate's subtraction
+    // overflowed on it).
+    let mut short_header = good.clone();
+    short_header[8..12].copy_from_slice(&0u32.to_le_bytes());
     for (bytes, what) in [
         (b"not a gltf at all".to_vec(), "text"),
         (good[..good.len() - 10].to_vec(), "truncated"),
+        (short_header, "header length 0"),
     ] {
         let e = gltf_mesh::from_bytes("bad.glb", &bytes, None).unwrap_err();
         assert!(matches!(e, GltfMeshError::Malformed { .. }), "{what}: {e}");

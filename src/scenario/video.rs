@@ -221,7 +221,7 @@ impl VideoSettings {
         self.end_card.as_ref().map_or(0.0, |c| c.duration_s)
     }
 
-    /// The meshes for [`crate::scene::SceneBuilder::with_user_meshes`]: parts, links.
+    /// The meshes for the scene builder (`SceneBuilder::with_user_meshes`): parts, links.
     pub(crate) fn scene_meshes(&self) -> (MeshSlots, MeshSlots) {
         let of = |v: &[Option<UserMesh>]| {
             v.iter()
