@@ -67,7 +67,7 @@ const BASE_JSON: &str = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"node
 
 fn pack_glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
     let mut json = json.to_vec();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();
@@ -291,7 +291,7 @@ fn load_with_mesh(dir: &std::path::Path) -> Result<scenario::Scenario, ScenarioE
 
 fn check_mesh(m: &TriangleMesh) -> Result<(), String> {
     let n = m.triangle_count();
-    if n == 0 || n > MAX_TRIANGLES || m.indices.len() % 3 != 0 {
+    if n == 0 || n > MAX_TRIANGLES || !m.indices.len().is_multiple_of(3) {
         return Err(format!("accepted with {n} triangles"));
     }
     if let Some(i) = m.indices.iter().find(|&&i| i as usize >= m.vertices.len()) {
@@ -350,7 +350,7 @@ fn run_case(seed: u64, dir: &std::path::Path) -> Result<bool, String> {
         }
     };
     // Every few cases, the whole way: through the scenario loader.
-    if seed % SCENARIO_EVERY != 0 {
+    if !seed.is_multiple_of(SCENARIO_EVERY) {
         return Ok(e.is_none());
     }
     std::fs::write(dir.join("m.glb"), &bytes).unwrap();
