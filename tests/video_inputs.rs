@@ -110,6 +110,36 @@ fn malformed_truncated_and_empty_glbs_are_refused_by_name() {
 }
 
 #[test]
+fn buffers_past_the_bin_chunk_or_over_256_mib_together_are_refused_before_reading() {
+    let nodes = r#"[{"mesh":0}]"#;
+    let scenes = r#"[{"nodes":[0]}]"#;
+    // A second buffer without a URI would be a second copy of the BIN chunk.
+    let json = one_triangle_json(nodes, scenes, 0, r#"{"byteLength":36},{"byteLength":36}"#);
+    let e =
+        gltf_mesh::from_bytes("two.glb", &pack_glb(&json, &triangle_bin(1.0)), None).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("buffers[1] has no uri; only buffers[0] may be a GLB's BIN chunk"),
+        "{e}"
+    );
+    // Five buffers naming one 64 MiB file: refused from their byteLength, nothing read (the
+    // file is not there).
+    let big = 64 * 1024 * 1024;
+    let buffers: Vec<String> = (0..5)
+        .map(|_| format!(r#"{{"byteLength":{big},"uri":"big.bin"}}"#))
+        .collect();
+    let json = one_triangle_json(nodes, scenes, 0, &buffers.join(","));
+    let dir = tempfile::tempdir().unwrap();
+    let e = gltf_mesh::from_bytes("many.gltf", json.as_bytes(), Some(dir.path())).unwrap_err();
+    assert!(matches!(e, GltfMeshError::BuffersTooLarge { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .contains("declare 335544320 bytes together (byteLength), more than the 268435456"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_glb_over_the_triangle_limit_is_refused() {
     let e = gltf_mesh::from_bytes(
         "big.glb",

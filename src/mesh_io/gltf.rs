@@ -17,7 +17,8 @@
 //! so that the walk is a tree and visits each node once (a part mesh has no use for instanced
 //! subtrees; a graph that shares them, 2^40 paths in 2 KB, is refused, naming the node).
 //!
-//! Bounded: files over `MAX_FILE_BYTES` (the file and each external buffer), meshes over
+//! Bounded: files over `MAX_FILE_BYTES` (the file and each external buffer), buffers over
+//! `MAX_BUFFERS_BYTES` together, meshes over
 //! [`MAX_TRIANGLES`] triangles and node hierarchies deeper than 64 are refused, as are files
 //! that do not parse, primitives whose indices point past their vertices, non-finite positions
 //! (in the file or once moved by the node transforms), buffer URIs with a malformed `%` escape
@@ -34,6 +35,10 @@ use super::TriangleMesh;
 
 /// Largest glTF file, and largest external buffer, read (bytes): 64 MiB.
 pub(crate) const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+
+/// Most bytes the buffers of one file may declare together (`byteLength`; a file may name one
+/// external buffer of `MAX_FILE_BYTES` many times): 256 MiB.
+pub(crate) const MAX_BUFFERS_BYTES: u64 = 4 * MAX_FILE_BYTES;
 
 /// Most triangles one user mesh may have: a detailed truck model is some 10^5.
 pub const MAX_TRIANGLES: usize = 500_000;
@@ -71,6 +76,17 @@ pub enum GltfMeshError {
         file: String,
         /// Its size in bytes, as text.
         len: String,
+    },
+    /// Buffers declaring more than 256 MiB together.
+    #[error(
+        "{file}: its buffers declare {total} bytes together (byteLength), more than the \
+         {MAX_BUFFERS_BYTES} (256 MiB) a mesh may read"
+    )]
+    BuffersTooLarge {
+        /// The path as written.
+        file: String,
+        /// The sum of the buffers' `byteLength`.
+        total: u64,
     },
     /// Not glTF 2.0, or a buffer, accessor or index out of range.
     #[error("{file}: not a valid glTF 2.0 file: {message}")]
@@ -162,16 +178,32 @@ pub fn from_bytes(
     };
     let root: Value = serde_json::from_slice(&json).map_err(|e| malformed(format!("JSON: {e}")))?;
     check_document(&root).map_err(malformed)?;
-    let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(gltf_error(&e)))?;
+    let mut gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(gltf_error(&e)))?;
+    let mut blob = gltf.blob.take();
+    let declared: u64 = gltf.buffers().map(|b| b.length() as u64).sum();
+    if declared > MAX_BUFFERS_BYTES {
+        return Err(GltfMeshError::BuffersTooLarge {
+            file: file.to_string(),
+            total: declared,
+        });
+    }
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.buffers() {
         let data = match b.source() {
-            ::gltf::buffer::Source::Bin => gltf
-                .blob
-                .clone()
-                .ok_or_else(|| malformed(format!("buffer {} has no BIN chunk", b.index())))?,
+            // The glTF spec: only the first buffer may be the GLB's BIN chunk (read once: a
+            // hundred buffers without a URI would otherwise copy it a hundred times).
+            ::gltf::buffer::Source::Bin if b.index() == 0 => blob.take().ok_or_else(|| {
+                malformed("buffers[0] has no uri and the file no BIN chunk".into())
+            })?,
+            ::gltf::buffer::Source::Bin => {
+                return Err(malformed(format!(
+                    "buffers[{}] has no uri; only buffers[0] may be a GLB's BIN chunk",
+                    b.index()
+                )))
+            }
             ::gltf::buffer::Source::Uri(uri) => buffer_from_uri(file, b.index(), uri, base_dir)?,
         };
+
         if data.len() < b.length() {
             return Err(malformed(format!(
                 "buffer {} has {} bytes, fewer than its byteLength {}",
@@ -180,6 +212,10 @@ pub fn from_bytes(
                 b.length()
             )));
         }
+        // Only `byteLength` bytes are the buffer's: what is kept stays within the sum above.
+        let mut data = data;
+        data.truncate(b.length());
+        data.shrink_to_fit();
         buffers.push(data);
     }
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
