@@ -140,6 +140,56 @@ fn buffers_past_the_bin_chunk_or_over_256_mib_together_are_refused_before_readin
 }
 
 #[test]
+fn a_mesh_instanced_by_many_nodes_is_bounded_by_the_work_it_reads() {
+    // One triangle indexed into 1 000 001 positions, named by two nodes: over the 2 million
+    // vertices allowed at the second, though the file has two triangles.
+    let count = 1_000_001;
+    let mut bin = vec![0u8; count * 12];
+    for i in [0u16, 1, 2, 0] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    let nodes: Vec<String> = (0..2).map(|_| r#"{"mesh":0}"#.to_string()).collect();
+    let roots: Vec<String> = (0..2).map(|i| i.to_string()).collect();
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[{}]}}],"nodes":[{}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":{count},"type":"VEC3","min":[0,0,0],"max":[0,0,0]}},
+ {{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}}],
+"bufferViews":[{{"buffer":0,"byteLength":{}}},{{"buffer":0,"byteOffset":{},"byteLength":6}}],
+"buffers":[{{"byteLength":{}}}]}}"#,
+        roots.join(","),
+        nodes.join(","),
+        count * 12,
+        count * 12,
+        bin.len()
+    );
+    let e = gltf_mesh::from_bytes("inst.glb", &pack_glb(&json, &bin), None).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("reads more than 2000000 vertices (each node's instance counted)"),
+        "{e}"
+    );
+    // 101 instances of a mesh of 1000 primitives of points (not drawn, still walked).
+    let nodes: Vec<String> = (0..101).map(|_| r#"{"mesh":0}"#.to_string()).collect();
+    let roots: Vec<String> = (0..101).map(|i: usize| i.to_string()).collect();
+    let points = vec![r#"{"attributes":{"POSITION":0},"mode":0}"#; 1000].join(",");
+    let json = one_triangle_json(
+        &format!("[{}]", nodes.join(",")),
+        &format!(r#"[{{"nodes":[{}]}}]"#, roots.join(",")),
+        0,
+        r#"{"byteLength":36}"#,
+    )
+    .replace(r#"{"attributes":{"POSITION":0}}"#, &points);
+    let e =
+        gltf_mesh::from_bytes("pts.glb", &pack_glb(&json, &triangle_bin(1.0)), None).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("reads more than 100000 primitives (each node's instance counted)"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_glb_over_the_triangle_limit_is_refused() {
     let e = gltf_mesh::from_bytes(
         "big.glb",

@@ -18,8 +18,9 @@
 //! subtrees; a graph that shares them, 2^40 paths in 2 KB, is refused, naming the node).
 //!
 //! Bounded: files over `MAX_FILE_BYTES` (the file and each external buffer), buffers over
-//! `MAX_BUFFERS_BYTES` together, meshes over
-//! [`MAX_TRIANGLES`] triangles and node hierarchies deeper than 64 are refused, as are files
+//! `MAX_BUFFERS_BYTES` together, meshes over [`MAX_TRIANGLES`] triangles, over 100 000
+//! primitives or 2 million vertices read (a mesh instanced by many nodes is read once per
+//! node, each counted) and node hierarchies deeper than 64 are refused, as are files
 //! that do not parse, primitives whose indices point past their vertices, non-finite positions
 //! (in the file or once moved by the node transforms), buffer URIs with a malformed `%` escape
 //! and files with no triangles at all. Errors name the file; the scenario loader adds the field.
@@ -42,6 +43,14 @@ pub(crate) const MAX_BUFFERS_BYTES: u64 = 4 * MAX_FILE_BYTES;
 
 /// Most triangles one user mesh may have: a detailed truck model is some 10^5.
 pub const MAX_TRIANGLES: usize = 500_000;
+
+/// Most primitives read, each instance (a node naming the mesh) counted: a detailed model has
+/// some thousands.
+const MAX_PRIMITIVES: usize = 100_000;
+
+/// Most vertices read, each instance counted: four per triangle allowed (a plain list of the
+/// most triangles has three per triangle, and is refused for its triangles).
+const MAX_VERTICES: usize = 4 * MAX_TRIANGLES;
 
 /// Deepest node hierarchy walked (a deeper one is taken as malformed).
 const MAX_NODE_DEPTH: usize = 64;
@@ -232,6 +241,8 @@ pub fn from_bytes(
         buffers: &buffers,
         mesh: &mut mesh,
         triangles: 0,
+        primitives: 0,
+        vertices: 0,
     };
     match scene {
         Some(s) => {
@@ -681,6 +692,10 @@ struct Walk<'a> {
     buffers: &'a [Vec<u8>],
     mesh: &'a mut TriangleMesh,
     triangles: usize,
+    /// Primitives read so far, each instance counted.
+    primitives: usize,
+    /// Vertices (POSITION elements) read so far, each instance counted.
+    vertices: usize,
 }
 
 impl Walk<'_> {
@@ -720,8 +735,22 @@ impl Walk<'_> {
         let normal_m = m.inverse().transpose();
         let mirrored = m.determinant() < 0.0;
         for p in mesh.primitives() {
+            // Work bounds, counted before the read: a mesh instanced by many nodes is read once
+            // per node.
+            self.primitives += 1;
+            if self.primitives > MAX_PRIMITIVES {
+                return Err(self.malformed(format!(
+                    "reads more than {MAX_PRIMITIVES} primitives (each node's instance counted)"
+                )));
+            }
             if p.mode() != ::gltf::mesh::Mode::Triangles {
                 continue;
+            }
+            self.vertices += p.get(&::gltf::Semantic::Positions).map_or(0, |a| a.count());
+            if self.vertices > MAX_VERTICES {
+                return Err(self.malformed(format!(
+                    "reads more than {MAX_VERTICES} vertices (each node's instance counted)"
+                )));
             }
             // The reader trusts accessor counts, strides and types (it panics or misreads
             // otherwise): each accessor read is checked first.
