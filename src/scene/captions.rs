@@ -314,6 +314,24 @@ mod tests {
     }
 
     #[test]
+    fn the_scenarios_positions_convert_in_order() {
+        use video::CaptionPosition as U;
+        let all = [U::LowerLeft, U::LowerCentre, U::LowerRight, U::Top];
+        let ours: Vec<CaptionPosition> = all.iter().map(|&p| p.into()).collect();
+        assert_eq!(
+            ours,
+            [
+                CaptionPosition::LowerLeft,
+                CaptionPosition::LowerCentre,
+                CaptionPosition::LowerRight,
+                CaptionPosition::Top
+            ]
+        );
+        // The layout sorts by position: the order is the scenario's.
+        assert!(ours.windows(2).all(|w| w[0] < w[1]) && all.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
     fn event_captions_are_cut_at_the_end() {
         let c = event_captions(&[ev(EventKind::MarginLow, 9.0, None, "")], 10.0);
         assert_eq!(c.len(), 1);
