@@ -12,8 +12,11 @@ fn main() -> std::process::ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     match cli::run() {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        // 0, or 3 for a `check` whose verdict is FAIL (cli::EXIT_CHECK_FAILED).
+        Ok(code) => code,
         Err(e) => {
+            // Every error (bad input, refused work, I/O) is status 1; clap exits 2 on a usage
+            // error before we get here.
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }

@@ -5,6 +5,7 @@ use boomsim::check::{pose_grid, run_case, Case};
 use boomsim::physics::{solve_pose, Machine, PoseVar};
 use boomsim::scenario;
 use boomsim::sweep::grid::{axis_values, chain_order, Axis, GridSpec, PoseGrid};
+use std::process::Output;
 
 mod cli_support;
 use cli_support::boomsim;
@@ -103,11 +104,6 @@ fn check_command_reports_both_cases_and_renders_the_worst_poses() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let cases = v["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 2);
@@ -115,12 +111,98 @@ fn check_command_reports_both_cases_and_renders_the_worst_poses() {
         v["passed"].as_bool(),
         Some(cases.iter().all(|c| c["passed"] == true))
     );
+    // The exit status is the verdict: 0 PASS, 3 FAIL (never an error's 1).
+    let expected = if v["passed"] == true { 0 } else { 3 };
+    assert_eq!(
+        out.status.code(),
+        Some(expected),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for c in cases {
         let png = dir.path().join(c["worst_png"].as_str().unwrap());
         let img = image::open(&png).unwrap();
         assert_eq!((img.width(), img.height()), (160, 90));
     }
     assert!(dir.path().join("check.json").exists());
+}
+
+/// Runs `check SCENARIO` on a coarse grid without rendering, writing to `out`.
+fn check_run(scenario: &str, sets: &[&str], json: bool, out: &std::path::Path) -> Output {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_boomsim"));
+    cmd.args([
+        "check",
+        scenario,
+        "--no-render",
+        "--step-deg",
+        "15",
+        "--ext-step-m",
+        "1",
+    ]);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    if json {
+        cmd.arg("--json");
+    }
+    cmd.arg("--out").arg(out).output().unwrap()
+}
+
+#[test]
+fn check_exits_3_on_a_fail_verdict_and_still_writes_its_report() {
+    // `boomsim check truck.toml && ...` must stop at a failing truck (the README's use).
+    let dir = tempfile::tempdir().unwrap();
+    let fail = dir.path().join("fail");
+    let out = check_run("side-slope-rollover", &[], false, &fail);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("verdict: FAIL"), "{stdout}");
+    assert!(stdout.contains("wrote "), "{stdout}");
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("error:"));
+    let file: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(fail.join("check.json")).unwrap()).unwrap();
+    assert_eq!(file["passed"], false);
+
+    // With --json the same record is printed, the status still the verdict's.
+    let json_dir = dir.path().join("json");
+    let out = check_run("side-slope-rollover", &[], true, &json_dir);
+    assert_eq!(out.status.code(), Some(3));
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(json_dir.join("check.json")).unwrap()).unwrap();
+    assert_eq!(printed["passed"], false);
+    assert_eq!(printed["cases"], written["cases"]);
+    assert_eq!(printed["grid_poses"], written["grid_poses"]);
+
+    // A truck that passes (the paper preset rated 20 kg) exits 0.
+    let pass = dir.path().join("pass");
+    let out = check_run(
+        "paper-fig4",
+        &["boom.rated_platform_load_kg=20"],
+        false,
+        &pass,
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("verdict: PASS"), "{stdout}");
+    assert!(pass.join("check.json").exists());
+
+    // An error stays status 1, distinct from a FAIL.
+    let out = check_run("side-slope-rollover", &["soil.n=-1"], false, &pass);
+    assert_eq!(out.status.code(), Some(1));
+
+    // `check --help` documents the statuses.
+    let help = String::from_utf8(boomsim(&["check", "--help"]).stdout).unwrap();
+    assert!(help.contains("Exit status:"), "{help}");
+    assert!(
+        help.contains("3  the check ran and a case failed"),
+        "{help}"
+    );
 }
 
 /// The grid of the check before it took the sweep's: each axis from its lower to its upper

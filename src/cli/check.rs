@@ -1,7 +1,9 @@
 //! `boomsim check`: the stability-standard check (ANSI/SAIA A92.2 style) over the whole pose
-//! space: 1.5 x rated platform load on firm level ground, 1 1/3 x on a 5 deg slope.
+//! space: 1.5 x rated platform load on firm level ground, 1 1/3 x on a 5 deg slope. Its exit
+//! status is the verdict: 0 PASS, [`super::EXIT_CHECK_FAILED`] (3) FAIL, 1 an error.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use boomsim::check::report::{run_check, CheckOptions};
 use boomsim::check::DEFAULT_MAX_POSES;
@@ -9,6 +11,15 @@ use boomsim::render::AdapterChoice;
 use boomsim::sweep::grid::GridSpec;
 
 use super::common::ScenarioArgs;
+
+/// The exit statuses, as `check --help` lists them (keep in step with [`super::EXIT_CHECK_FAILED`]
+/// and docs/safety.md).
+pub const EXIT_STATUS_HELP: &str = "Exit status:\n  \
+    0  the check ran and every case passed (verdict: PASS)\n  \
+    3  the check ran and a case failed (verdict: FAIL); the report is still printed and \
+    check.json still written, so `boomsim check truck.toml && ...` stops at a failing truck\n  \
+    1  an error (bad scenario or flag, refused work, an output that cannot be written)\n  \
+    2  a usage error (unknown flag, missing argument)";
 
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
@@ -41,7 +52,9 @@ pub struct CheckArgs {
     pub max_poses: u64,
 }
 
-pub fn run(args: CheckArgs) -> anyhow::Result<()> {
+/// Runs the check and prints its report; `Ok` with status 0 on PASS and
+/// [`super::EXIT_CHECK_FAILED`] on FAIL, `Err` when the check could not run.
+pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     if !(1..=360).contains(&args.directions) {
         anyhow::bail!("--directions must be in [1, 360] (got {})", args.directions);
     }
@@ -68,9 +81,14 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
     let report = run_check(&sc, &opts);
     bar.finish_and_clear();
     let report = report?;
+    let status = if report.record.passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(super::EXIT_CHECK_FAILED)
+    };
     if args.json {
         println!("{}", report.json);
-        return Ok(());
+        return Ok(status);
     }
     let rec = &report.record;
     println!(
@@ -106,5 +124,5 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
         println!("wrote {}", png.display());
     }
     println!("wrote {}", report.json_path.display());
-    Ok(())
+    Ok(status)
 }

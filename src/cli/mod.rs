@@ -47,9 +47,12 @@ pub enum Command {
     Uncertainty(uncertainty::UncertaintyArgs),
     /// Find the pose that best meets a goal.
     Advise(advise::AdviseArgs),
-    /// Stability-standard check over the whole pose space.
+    /// Stability-standard check over the whole pose space; exit status 3 when the verdict is
+    /// FAIL.
+    #[command(after_help = check::EXIT_STATUS_HELP)]
     Check(check::CheckArgs),
     /// A self-contained HTML review page.
+    #[command(after_help = review::EXIT_STATUS_HELP)]
     Review(review::ReviewArgs),
     /// Render the default demo (the paper preset, a turntable sweep) to out/demo/.
     Demo(demo::DemoArgs),
@@ -57,9 +60,16 @@ pub enum Command {
     Presets,
 }
 
-pub fn run() -> anyhow::Result<()> {
+/// Exit status of `boomsim check` when the check ran and its verdict is FAIL (the report is
+/// still printed and `check.json` still written). 1 is an error (main.rs), 2 clap's usage error.
+pub const EXIT_CHECK_FAILED: u8 = 3;
+
+/// Runs the command line; the exit status on success is 0, except for `check` with a FAIL
+/// verdict ([`EXIT_CHECK_FAILED`]).
+pub fn run() -> anyhow::Result<std::process::ExitCode> {
     let cli = Cli::parse();
-    match cli.command {
+    let done = match cli.command {
+        Command::Check(a) => return check::run(a),
         Command::Solve(a) => solve::run(a),
         Command::Drive(a) => drive::run(a),
         Command::Tire(a) => tire::run(a),
@@ -69,11 +79,11 @@ pub fn run() -> anyhow::Result<()> {
         Command::Plan(a) => plan::run(a),
         Command::Uncertainty(a) => uncertainty::run(a),
         Command::Advise(a) => advise::run(a),
-        Command::Check(a) => check::run(a),
         Command::Review(a) => review::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Presets => presets(),
-    }
+    };
+    done.map(|()| std::process::ExitCode::SUCCESS)
 }
 
 fn presets() -> anyhow::Result<()> {

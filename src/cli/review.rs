@@ -5,6 +5,9 @@
 //! The work is [`boomsim::output::review::review_scenario`]: the page is built from the
 //! render's own records in memory (the same solved frames the video shows), not solved again
 //! and not read back from the files the render wrote.
+//!
+//! The exit status does not follow the check's verdict: a page of a failing truck is a review
+//! done (status 0); `boomsim check` is the command that exits 3 on FAIL.
 
 use std::path::PathBuf;
 
@@ -15,6 +18,14 @@ use boomsim::render::AdapterChoice;
 use boomsim::sweep::grid::GridSpec;
 
 use super::common::ScenarioArgs;
+
+/// The exit statuses, as `review --help` lists them: a page of a truck that fails the
+/// stability check is still a review done (the page shows the verdict; `check` gates on it).
+pub const EXIT_STATUS_HELP: &str = "Exit status:\n  \
+    0  the page was written, whatever the stability check's verdict (the page shows PASS or \
+    FAIL; gate on `boomsim check`, which exits 3 on FAIL)\n  \
+    1  an error (bad scenario or flag, refused work, an output that cannot be written)\n  \
+    2  a usage error (unknown flag, missing argument)";
 
 #[derive(Debug, clap::Args)]
 pub struct ReviewArgs {
