@@ -551,6 +551,60 @@ fn oversized_and_special_files_are_refused_before_reading() {
     assert!(!out.status.success() && e.contains("is a directory"), "{e}");
 }
 
+/// Runs `boomsim ARGS` in the folder `dir`.
+fn boomsim_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_boomsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_folder_named_like_a_preset_does_not_shadow_it() {
+    // As `render liftoff --out liftoff` leaves behind.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("liftoff")).unwrap();
+    std::fs::create_dir(dir.path().join("my-truck")).unwrap();
+    let out = boomsim_in(dir.path(), &["solve", "liftoff", "--json"]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{e}");
+    // The same answer as in a folder without the shadow.
+    let clean = tempfile::tempdir().unwrap();
+    let plain = boomsim_in(clean.path(), &["solve", "liftoff", "--json"]);
+    assert!(plain.status.success() && plain.stderr.is_empty());
+    assert_eq!(out.stdout, plain.stdout);
+    // One line on stderr says which was taken; stdout stays the JSON.
+    let notes: Vec<&str> = e.lines().filter(|l| l.starts_with("note:")).collect();
+    assert_eq!(notes.len(), 1, "{e}");
+    assert!(
+        notes[0].contains("`liftoff` here is a folder") && notes[0].contains("the preset"),
+        "{e}"
+    );
+    // Without the folder, no note.
+    let out = boomsim_in(dir.path(), &["solve", "paper-fig4", "--json"]);
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("note:"));
+    // A folder that is no preset's name, or a path written as a path, keeps the refusal.
+    for path in ["my-truck", "./liftoff", "liftoff/"] {
+        let out = boomsim_in(dir.path(), &["solve", path]);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{path}: {e}");
+        assert!(
+            e.contains(&format!(
+                "{path}: is a directory; a scenario must be a regular TOML file"
+            )),
+            "{path}: {e}"
+        );
+    }
+    // A regular file of a preset's name is the file.
+    std::fs::write(dir.path().join("paper-fig4"), "not toml [").unwrap();
+    let out = boomsim_in(dir.path(), &["solve", "paper-fig4"]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(e.contains("paper-fig4: ") && !e.contains("preset:"), "{e}");
+}
+
 #[test]
 fn bytes_go_through_the_same_checks() {
     let e = scenario::from_bytes("b.toml", b"name = \"x\"\n\xc3\x28", &[])

@@ -46,6 +46,19 @@ impl ScenarioArgs {
 pub fn load_scenario(source: &str, sets: &[String]) -> anyhow::Result<boomsim::scenario::Scenario> {
     let sc = boomsim::scenario::load(source, sets)
         .with_context(|| format!("loading scenario `{source}`"))?;
+    let here = std::path::Path::new(source);
+    if sc.origin.strip_prefix("preset:") == Some(source) && here.exists() {
+        // A folder (or other non-file) of a preset's name, as `render liftoff --out liftoff`
+        // leaves: the bare name still means the preset; say so once.
+        let what = if here.is_dir() {
+            "a folder"
+        } else {
+            "not a regular file"
+        };
+        eprintln!(
+            "note: `{source}` here is {what}, not a scenario file; using the preset `{source}`"
+        );
+    }
     for w in &sc.warnings {
         eprintln!("warning: {w}");
     }

@@ -285,10 +285,14 @@ fn format_invalid(file: &str, issues: &[Located]) -> String {
 }
 
 /// The text of a source: a file, or an embedded preset by name. A file must be a regular
-/// file of at most `MAX_FILE_BYTES` bytes of UTF-8; no more than that is ever read.
+/// file of at most `MAX_FILE_BYTES` bytes of UTF-8; no more than that is ever read. A preset's
+/// bare name (`liftoff`) is the preset unless a regular file of that name exists: a folder
+/// `liftoff/` (as `render liftoff --out liftoff` makes) does not shadow it. Any other path that
+/// is not a regular file is refused.
 pub fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
     let path = Path::new(source);
-    if path.exists() {
+    let shadowed_preset = PRESETS.iter().any(|(n, _)| *n == source) && !path.is_file();
+    if path.exists() && !shadowed_preset {
         let io = |error| ScenarioError::Io {
             file: source.to_string(),
             error,
