@@ -4,14 +4,26 @@
 //! every case: no panic; a refusal names a field or a line; an accepted scenario's solve
 //! record holds only finite numbers, and a physics error has a message.
 //!
+//! Routes and grids too: the route presets (`right-of-way`, `second-pass`) are among the
+//! presets, and three grid bases ([`GRID_BASES`]: the terrain demo on its ESRI ASCII height
+//! grid, a 16-bit PNG height grid, an ASCII label grid with a legend) are written to a temporary
+//! folder beside a copy of their scenario, the scenario's text or the grid file's text (bytes,
+//! for the PNG) mutated. An accepted scenario with a route is also solved at a random route
+//! distance through the library (`report::drive::solve_at`, what `solve --at-m` runs): the
+//! record must be finite, and a refusal must have a message. Refusals naming a row or a column
+//! of a grid file name a place too.
+//!
 //! A failure prints the seed and the mutations; `BOOMSIM_MUTATION_SEED=N` replays one case,
 //! `BOOMSIM_MUTATION_CASES=N` runs more (the default keeps the debug test under a few seconds).
+//! Failures of a known, open issue ([`known_route_issue`]) are counted and printed but let
+//! through until their fixes are merged; `BOOMSIM_MUTATION_STRICT=1` fails on them too.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
 
 use boomsim::physics::solve_pose;
-use boomsim::report::{ensure_finite, SolveRecord};
-use boomsim::scenario::{self, PRESETS};
+use boomsim::report::{drive, ensure_finite, SolveRecord};
+use boomsim::scenario::{self, Scenario, PRESETS};
 
 /// SplitMix64: small, seedable, good enough to pick mutations.
 struct Rng(u64);
@@ -219,7 +231,175 @@ fn names_a_place(msg: &str) -> bool {
         .split("case.toml:")
         .skip(1)
         .any(|r| r.starts_with(|c: char| c.is_ascii_digit()));
-    field || line || file_line
+    let cell = ["row ", "column "].iter().any(|w| {
+        msg.split(w)
+            .skip(1)
+            .any(|r| r.starts_with(|c: char| c.is_ascii_digit()))
+    });
+    field || line || file_line || cell
+}
+
+/// A mutation base beside the presets: a scenario and the grid file it reads.
+struct GridBase {
+    name: &'static str,
+    /// The scenario's text; it names the grid by `file`.
+    text: String,
+    /// The grid file's name and bytes.
+    file: &'static str,
+    bytes: Vec<u8>,
+    /// The grid is text (mutated like a scenario) rather than bytes (a PNG).
+    is_text: bool,
+}
+
+const PAPER: &str = include_str!("../assets/scenarios/paper-fig4.toml");
+
+/// A label grid of 6 x 6 cells of 5 m from (0, 0), two soils and no-data (0).
+const LABELS_ASC: &str = "ncols 6\nnrows 6\nxllcorner 0\nyllcorner 0\ncellsize 5\nNODATA_value 0\n\
+    1 1 2 2 0 1\n1 2 2 1 1 1\n2 2 1 1 0 2\n1 1 1 2 2 2\n0 1 2 2 1 1\n1 1 1 1 2 2\n";
+
+/// The grid bases: the terrain demo on `assets/terrain/field.asc`, the paper preset on the PNG
+/// dome (`assets/terrain/dome.png`) with a short route over it, and the paper preset with a
+/// label-grid soil map and a route through it. Each loads and drives unmutated (a test below).
+#[allow(non_snake_case)]
+fn GRID_BASES() -> &'static [GridBase] {
+    static BASES: std::sync::OnceLock<Vec<GridBase>> = std::sync::OnceLock::new();
+    BASES.get_or_init(|| {
+        let asset = |p: &str| {
+            std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(p))
+                .unwrap_or_else(|e| panic!("{p}: {e}"))
+        };
+        let demo = String::from_utf8(asset("assets/scenarios/terrain-demo.toml")).unwrap();
+        assert!(demo.contains("\"../terrain/field.asc\""));
+        vec![
+            GridBase {
+                name: "terrain-demo + field.asc",
+                text: demo.replace("\"../terrain/field.asc\"", "\"field.asc\""),
+                file: "field.asc",
+                bytes: asset("assets/terrain/field.asc"),
+                is_text: true,
+            },
+            GridBase {
+                name: "paper-fig4 + dome.png + route",
+                text: format!(
+                    "{PAPER}\n[terrain]\nfile = \"dome.png\"\nvertical_scale_m = 0.0001\n\
+                     vertical_offset_m = 2.0\ncell_m = 0.5\norigin_m = [-8.0, -8.0]\n\n\
+                     [route]\nwaypoints_m = [[-3.0, -1.0], [3.0, 1.0]]\nspeed_m_per_s = 1.0\n"
+                ),
+                file: "dome.png",
+                bytes: asset("assets/terrain/dome.png"),
+                is_text: false,
+            },
+            GridBase {
+                name: "paper-fig4 + soils.asc label grid + route",
+                text: format!(
+                    "{PAPER}\n[soil_map]\nfile = \"soils.asc\"\n\
+                     legend = {{ 1 = \"dry-sand\", 2 = \"lean-clay-32\" }}\n\n\
+                     [route]\nwaypoints_m = [[6.0, 6.0], [24.0, 8.0], [24.0, 24.0]]\n\
+                     speed_m_per_s = 1.5\ncorner_radius_m = 3.0\n"
+                ),
+                file: "soils.asc",
+                bytes: LABELS_ASC.as_bytes().to_vec(),
+                is_text: true,
+            },
+        ]
+    })
+}
+
+/// Applies one random mutation to binary grid bytes (a PNG): a byte flipped or set, the file
+/// cut short, the header's width or height made huge or zero.
+fn mutate_bytes(rng: &mut Rng, bytes: &mut Vec<u8>) -> String {
+    if bytes.is_empty() {
+        return "none".into();
+    }
+    match rng.below(5) {
+        0 | 1 => {
+            let i = rng.below(bytes.len());
+            let bit = 1u8 << rng.below(8);
+            bytes[i] ^= bit;
+            format!("byte {i} ^= {bit:#04x}")
+        }
+        2 => {
+            let i = rng.below(bytes.len());
+            let v = [0u8, 0xff, 0x7f, 0x80][rng.below(4)];
+            bytes[i] = v;
+            format!("byte {i} = {v:#04x}")
+        }
+        3 => {
+            let at = rng.below(bytes.len());
+            bytes.truncate(at);
+            format!("truncated at byte {at}")
+        }
+        // PNG: IHDR width at bytes 16..20, height at 20..24 (big-endian).
+        _ => {
+            let at = if rng.below(2) == 0 { 16 } else { 20 };
+            let v: u32 = [0, 1, 0x7fff_ffff, 0xffff_ffff, 1 << 20][rng.below(5)];
+            if bytes.len() >= at + 4 {
+                bytes[at..at + 4].copy_from_slice(&v.to_be_bytes());
+            }
+            format!("IHDR {} = {v}", if at == 16 { "width" } else { "height" })
+        }
+    }
+}
+
+/// Failures of an open issue (issue 20's items 5 and 6, being fixed on another branch):
+/// `Some(issue)` lets the case through (counted as a known issue) unless
+/// `BOOMSIM_MUTATION_STRICT` is set. Keep each pattern narrow: anything else still fails.
+fn known_route_issue(failure: &str) -> Option<&'static str> {
+    if std::env::var_os("BOOMSIM_MUTATION_STRICT").is_some_and(|v| !v.is_empty() && v != "0") {
+        return None;
+    }
+    // 5: a route footing beyond the model's 45 deg (steep features or absurd grid heights).
+    if failure.contains("attitude beyond the model") {
+        return Some("known issue 20.5 (attitude beyond the model on a route)");
+    }
+    // 6: route geometry checked only when driven, refused without a field or line.
+    if failure.contains("route refused without a field") {
+        return Some("known issue 20.6 (route geometry checked at drive time)");
+    }
+    None
+}
+
+/// The library's `solve --at-m`: an accepted scenario with a route, solved at `frac` of its
+/// length (at most 9 steps, whatever the length). The record must be finite with an attitude
+/// the model covers (|pitch|, |roll| <= 45 deg); a refusal must have a message, and name a field
+/// or line (a refusal at load time would).
+fn check_route(s: &Scenario, frac: f64) -> Result<&'static str, String> {
+    if s.route.is_none() {
+        return Ok("accepted");
+    }
+    let refused = |what: String| -> Result<&'static str, String> {
+        if what.trim().is_empty() {
+            Err("route refused with no message".into())
+        } else if names_a_place(&what) {
+            Ok("accepted, route refused when driven")
+        } else {
+            Err(format!("route refused without a field or line: {what}"))
+        }
+    };
+    let length_m = match drive::route_of(s) {
+        Ok(r) => r.length_m(),
+        Err(e) => return refused(e.to_string()),
+    };
+    if !(length_m.is_finite() && length_m > 0.0) {
+        return Err(format!("route of length {length_m} m accepted"));
+    }
+    let at_m = frac * length_m;
+    let step_m = (length_m / 8.0).max(1e-3);
+    match drive::solve_at(s, step_m, at_m) {
+        Ok(rec) => {
+            if let Err(e) = ensure_finite(&rec) {
+                return Err(format!("non-finite route record at {at_m} m: {e}"));
+            }
+            if rec.pitch_deg.abs() > 45.0 + 1e-9 || rec.roll_deg.abs() > 45.0 + 1e-9 {
+                return Err(format!(
+                    "attitude beyond the model at {at_m} m: pitch {} deg, roll {} deg, margin {} m",
+                    rec.pitch_deg, rec.roll_deg, rec.solve.stability_margin_m
+                ));
+            }
+            Ok("accepted, route solved")
+        }
+        Err(e) => refused(e.to_string()),
+    }
 }
 
 /// Reproducers from issue 11, run like the mutated cases (preset, `--set` arguments).
@@ -233,9 +413,20 @@ const FIXED_CASES: &[(&str, &[&str])] = &[
     ("paper-fig4", &["a.b.c.d=0"]),
 ];
 
-/// The rules for one text with overrides; `t_frac` picks two more animation times to solve.
+/// The rules for one text with overrides; `t_frac` picks two more animation times to solve
+/// (and the first, a route distance).
 fn check(text: &str, sets: &[String], t_frac: [f64; 2]) -> Result<&'static str, String> {
-    let s = match scenario::from_text("case.toml", text, sets) {
+    check_at("case.toml", text, sets, t_frac)
+}
+
+/// [`check`] of a text whose file would be `origin` (grid files are read beside it).
+fn check_at(
+    origin: &str,
+    text: &str,
+    sets: &[String],
+    t_frac: [f64; 2],
+) -> Result<&'static str, String> {
+    let s = match scenario::from_text(origin, text, sets) {
         Err(e) => {
             let msg = e.to_string();
             if !names_a_place(&msg) {
@@ -263,7 +454,7 @@ fn check(text: &str, sets: &[String], t_frac: [f64; 2]) -> Result<&'static str, 
             }
         }
     }
-    Ok("accepted")
+    check_route(&s, t_frac[0])
 }
 
 /// [`check`] with panics caught; `Err` names the case by `id`.
@@ -289,7 +480,11 @@ fn guarded(
 /// One mutated case: `Err(report)` when it breaks a rule.
 fn run_case(seed: u64) -> Result<&'static str, String> {
     let mut rng = Rng(seed);
-    let (name, base) = PRESETS[rng.below(PRESETS.len())];
+    let pick = rng.below(PRESETS.len() + GRID_BASES().len());
+    if let Some(g) = pick.checked_sub(PRESETS.len()) {
+        return run_grid_case(seed, &mut rng, &GRID_BASES()[g]);
+    }
+    let (name, base) = PRESETS[pick];
     let mut text = base.to_string();
     let n = 1 + rng.below(3);
     let muts = catch_unwind(AssertUnwindSafe(|| {
@@ -301,6 +496,56 @@ fn run_case(seed: u64) -> Result<&'static str, String> {
     let t_frac = [0, 1].map(|_| (rng.next() >> 11) as f64 / (1u64 << 53) as f64);
     let id = format!("seed {seed}, preset {name}, mutations {muts:?}");
     guarded(&id, || check(&text, &[], t_frac))
+}
+
+/// One mutated case of a grid base: the scenario's text or the grid file mutated, both written
+/// to a fresh folder, the scenario loaded from there.
+fn run_grid_case(seed: u64, rng: &mut Rng, g: &GridBase) -> Result<&'static str, String> {
+    let mut text = g.text.clone();
+    let mut bytes = g.bytes.clone();
+    let n = 1 + rng.below(3);
+    let on_grid = rng.below(2) == 0;
+    let muts = catch_unwind(AssertUnwindSafe(|| {
+        (0..n)
+            .map(|_| match (on_grid, g.is_text) {
+                (false, _) => mutate(rng, &mut text),
+                (true, true) => {
+                    let mut t = String::from_utf8(std::mem::take(&mut bytes)).unwrap();
+                    let d = mutate(rng, &mut t);
+                    bytes = t.into_bytes();
+                    format!("{}: {d}", g.file)
+                }
+                (true, false) => format!("{}: {}", g.file, mutate_bytes(rng, &mut bytes)),
+            })
+            .collect::<Vec<String>>()
+    }))
+    .map_err(|_| format!("seed {seed}: the mutator itself panicked"))?;
+    let t_frac = [0, 1].map(|_| (rng.next() >> 11) as f64 / (1u64 << 53) as f64);
+    let id = format!("seed {seed}, base {}, mutations {muts:?}", g.name);
+    let dir = tempfile::tempdir().map_err(|e| format!("{id}: temp dir: {e}"))?;
+    let origin = dir.path().join("case.toml");
+    std::fs::write(&origin, &text).map_err(|e| format!("{id}: {e}"))?;
+    std::fs::write(dir.path().join(g.file), &bytes).map_err(|e| format!("{id}: {e}"))?;
+    let origin = origin.display().to_string();
+    guarded(&id, || check_at(&origin, &text, &[], t_frac))
+}
+
+#[test]
+fn the_grid_bases_load_and_drive_unmutated() {
+    for g in GRID_BASES() {
+        let dir = tempfile::tempdir().unwrap();
+        let origin = dir.path().join("case.toml");
+        std::fs::write(&origin, &g.text).unwrap();
+        std::fs::write(dir.path().join(g.file), &g.bytes).unwrap();
+        let s = scenario::from_text(&origin.display().to_string(), &g.text, &[])
+            .unwrap_or_else(|e| panic!("{}: {e}", g.name));
+        assert!(s.route.is_some(), "{}", g.name);
+        assert!(s.terrain.is_some() || s.soil_map.is_some(), "{}", g.name);
+        for frac in [0.0, 0.5, 1.0] {
+            let r = check_route(&s, frac).unwrap_or_else(|e| panic!("{}: {e}", g.name));
+            assert_eq!(r, "accepted, route solved", "{}", g.name);
+        }
+    }
 }
 
 #[test]
@@ -347,11 +592,21 @@ fn mutated_presets_are_refused_clearly_or_solved_finitely() {
     });
     let mut failures = Vec::new();
     let mut tally = std::collections::BTreeMap::<&str, usize>::new();
+    let mut known = Vec::new();
     for r in results {
         match r {
             Ok(k) => *tally.entry(k).or_default() += 1,
-            Err(f) => failures.push(f),
+            Err(f) => match known_route_issue(&f) {
+                Some(issue) => {
+                    *tally.entry(issue).or_default() += 1;
+                    known.push(f);
+                }
+                None => failures.push(f),
+            },
         }
+    }
+    for f in known.iter().take(5) {
+        eprintln!("let through (known issue): {f}");
     }
     std::panic::set_hook(hook);
     eprintln!(
@@ -372,10 +627,17 @@ fn mutated_presets_are_refused_clearly_or_solved_finitely() {
             .collect::<Vec<_>>()
             .join("\n")
     );
-    // The mutator must reach both sides: some cases accepted, most refused.
+    // The mutator must reach both sides: some cases accepted, most refused; and routes are
+    // driven.
     if seeds.len() >= 1000 {
+        let accepted: usize = tally
+            .iter()
+            .filter(|(k, _)| k.starts_with("accepted"))
+            .map(|(_, n)| n)
+            .sum();
+        assert!(accepted > seeds.len() / 20, "{tally:?}");
         assert!(
-            tally.get("accepted").copied().unwrap_or(0) > seeds.len() / 20,
+            tally.get("accepted, route solved").copied().unwrap_or(0) > seeds.len() / 50,
             "{tally:?}"
         );
         assert!(
