@@ -109,9 +109,12 @@ fn walk(v: &Value, path: &str, keys: &mut BTreeSet<String>, nulls: &mut BTreeSet
     }
 }
 
+/// `(file, key)` rows of a table.
+type Rows = BTreeSet<(String, String)>;
+
 /// The `(file, key)` rows of the tables of docs/json.md's "Nullable keys" section: the main
 /// table, and the rows under its "not produced" heading.
-fn doc_rows() -> (BTreeSet<(String, String)>, BTreeSet<(String, String)>) {
+fn doc_rows() -> (Rows, Rows) {
     let start = DOCS
         .find("\n## Nullable keys")
         .expect("docs/json.md has a `## Nullable keys` section");

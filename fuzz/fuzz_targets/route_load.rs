@@ -76,7 +76,10 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
     };
-    assert!(length_m.is_finite() && length_m > 0.0, "route length {length_m}");
+    assert!(
+        length_m.is_finite() && length_m > 0.0,
+        "route length {length_m}"
+    );
     let step_m = (length_m / 8.0).max(1e-3);
     for frac in [0.0, 0.5, 1.0] {
         match boomsim::report::drive::solve_at(&s, step_m, frac * length_m) {
