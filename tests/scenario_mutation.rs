@@ -15,8 +15,7 @@
 //!
 //! A failure prints the seed and the mutations; `BOOMSIM_MUTATION_SEED=N` replays one case,
 //! `BOOMSIM_MUTATION_CASES=N` runs more (the default keeps the debug test under a few seconds).
-//! Failures of a known, open issue ([`known_route_issue`]) are counted and printed but let
-//! through until their fixes are merged; `BOOMSIM_MUTATION_STRICT=1` fails on them too.
+//! A refusal made while driving names its route distance (`route at 30.72 m: ...`) instead.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
@@ -341,22 +340,12 @@ fn mutate_bytes(rng: &mut Rng, bytes: &mut Vec<u8>) -> String {
     }
 }
 
-/// Failures of an open issue (issue 20's items 5 and 6, being fixed on another branch):
-/// `Some(issue)` lets the case through (counted as a known issue) unless
-/// `BOOMSIM_MUTATION_STRICT` is set. Keep each pattern narrow: anything else still fails.
-fn known_route_issue(failure: &str) -> Option<&'static str> {
-    if std::env::var_os("BOOMSIM_MUTATION_STRICT").is_some_and(|v| !v.is_empty() && v != "0") {
-        return None;
-    }
-    // 5: a route footing beyond the model's 45 deg (steep features or absurd grid heights).
-    if failure.contains("attitude beyond the model") {
-        return Some("known issue 20.5 (attitude beyond the model on a route)");
-    }
-    // 6: route geometry checked only when driven, refused without a field or line.
-    if failure.contains("route refused without a field") {
-        return Some("known issue 20.6 (route geometry checked at drive time)");
-    }
-    None
+/// A refusal made while driving (a footing beyond the model's attitude, say) names its place
+/// on the route: `route at 30.72 m: ...`.
+fn names_a_route_distance(msg: &str) -> bool {
+    msg.split("route at ")
+        .skip(1)
+        .any(|r| r.starts_with(|c: char| c.is_ascii_digit() || c == '-') && r.contains(" m"))
 }
 
 /// The library's `solve --at-m`: an accepted scenario with a route, solved at `frac` of its
@@ -370,7 +359,7 @@ fn check_route(s: &Scenario, frac: f64) -> Result<&'static str, String> {
     let refused = |what: String| -> Result<&'static str, String> {
         if what.trim().is_empty() {
             Err("route refused with no message".into())
-        } else if names_a_place(&what) {
+        } else if names_a_place(&what) || names_a_route_distance(&what) {
             Ok("accepted, route refused when driven")
         } else {
             Err(format!("route refused without a field or line: {what}"))
@@ -592,21 +581,11 @@ fn mutated_presets_are_refused_clearly_or_solved_finitely() {
     });
     let mut failures = Vec::new();
     let mut tally = std::collections::BTreeMap::<&str, usize>::new();
-    let mut known = Vec::new();
     for r in results {
         match r {
             Ok(k) => *tally.entry(k).or_default() += 1,
-            Err(f) => match known_route_issue(&f) {
-                Some(issue) => {
-                    *tally.entry(issue).or_default() += 1;
-                    known.push(f);
-                }
-                None => failures.push(f),
-            },
+            Err(f) => failures.push(f),
         }
-    }
-    for f in known.iter().take(5) {
-        eprintln!("let through (known issue): {f}");
     }
     std::panic::set_hook(hook);
     eprintln!(
