@@ -298,7 +298,7 @@ fn softer_soil_raises_the_probabilities() {
         (
             c.clone().map(|c| c.immobilised).sum::<u64>(),
             c.map(|c| c.longitudinal_mobility_lost).sum::<u64>(),
-            s.rx_sum_micro_n.iter().sum::<u64>(),
+            s.rx_sum_micro_n.iter().sum::<u128>(),
         )
     };
     let (hi, hl, hr) = total(&hard);
@@ -680,7 +680,7 @@ fn a_route_study_equals_the_drive_without_scatter_and_shards_merge() {
     let shards: Vec<(String, StudyState)> =
         (0..3).rev().map(|i| (format!("s{i}"), run(i, 3))).collect();
     assert_eq!(StudyState::merge(&shards).unwrap(), whole);
-    let sums: u64 = whole.rx_sum_micro_n.iter().sum();
+    let sums: u128 = whole.rx_sum_micro_n.iter().sum();
     let zero_state = StudyState::run(
         &RouteStudy::new(&zero, zero.uncertainty.as_ref().unwrap(), 2.0).unwrap(),
         &zero.name,
@@ -690,7 +690,7 @@ fn a_route_study_equals_the_drive_without_scatter_and_shards_merge() {
         1,
         &|_| {},
     );
-    assert_ne!(sums / 6, zero_state.rx_sum_micro_n.iter().sum::<u64>() / 2);
+    assert_ne!(sums / 6, zero_state.rx_sum_micro_n.iter().sum::<u128>() / 2);
     // No route: refused.
     let e = RouteStudy::new(&load("paper-fig4", &[]), scatter, 1.0)
         .err()

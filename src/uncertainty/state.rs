@@ -110,8 +110,9 @@ pub struct StudyState {
     pub poses: Vec<[f64; 5]>,
     /// Events per pose, in pose order.
     pub counts: Vec<EventCounts>,
-    /// Per pose, the sum over non-failed samples of total R_x rounded to micronewtons.
-    pub rx_sum_micro_n: Vec<u64>,
+    /// Per pose, the sum over non-failed samples of total R_x rounded to micronewtons (128
+    /// bits: 1e9 samples of 1e6 N each are 1e21 uN, past a u64).
+    pub rx_sum_micro_n: Vec<u128>,
     /// Per sample (sample-major), each pose's outcome bits, base64; empty when too large.
     pub flags_b64: String,
     /// Per sample (sample-major), each pose's total R_x as little-endian f64, base64.
@@ -137,7 +138,7 @@ pub(crate) fn keeps_rows(samples: u64, n_poses: usize) -> bool {
 /// What a run accumulates over some of its samples.
 struct Part {
     counts: Vec<EventCounts>,
-    rx_sum_micro_n: Vec<u64>,
+    rx_sum_micro_n: Vec<u128>,
     tire_series: u64,
     tire_exact: u64,
     flags: Vec<u8>,
@@ -162,7 +163,7 @@ impl Part {
         for (p, &f) in o.flags.iter().enumerate() {
             self.counts[p].add_flags(f);
             if f & FAILED == 0 {
-                self.rx_sum_micro_n[p] += (o.rx_n[p] * 1e6).round() as u64;
+                self.rx_sum_micro_n[p] += (o.rx_n[p] * 1e6).round() as u128;
             }
         }
         if keep {
@@ -554,7 +555,7 @@ impl StudyState {
             ));
         }
         let mut counts = vec![EventCounts::default(); n];
-        let mut sums = vec![0u64; n];
+        let mut sums = vec![0u128; n];
         for (k, (&f, x)) in flags.iter().zip(rx.chunks_exact(8)).enumerate() {
             let p = k % n;
             if f >= 2 * FAILED {
@@ -568,7 +569,7 @@ impl StudyState {
                 if !(x.is_finite() && x >= 0.0) {
                     return rows(format!("R_x {x} of a solved pose (row {k})"));
                 }
-                sums[p] = sums[p].saturating_add((x * 1e6).round() as u64);
+                sums[p] = sums[p].saturating_add((x * 1e6).round() as u128);
             }
         }
         if counts != self.counts || sums != self.rx_sum_micro_n {
@@ -725,5 +726,23 @@ mod tests {
             (folded.tire_series, folded.tire_exact)
         );
         kept.validate("kept").unwrap();
+    }
+
+    /// The R_x sums hold what a u64 of micronewtons cannot: two samples of 1e13 N at a pose
+    /// are 2e19 uN (u64::MAX is 1.8e19), summed exactly, not wrapped or saturated.
+    #[test]
+    fn rx_sums_past_a_u64_of_micronewtons_are_exact() {
+        let o = super::super::eval::SampleOutcome {
+            flags: vec![0],
+            rx_n: vec![1e13],
+            series_tires: 0,
+        };
+        let mut part = Part::new(1);
+        part.add(&o, 4, false);
+        let mut other = Part::new(1);
+        other.add(&o, 4, false);
+        part.absorb(other);
+        assert!(part.rx_sum_micro_n[0] > u128::from(u64::MAX));
+        assert_eq!(part.rx_sum_micro_n[0], 20_000_000_000_000_000_000);
     }
 }
