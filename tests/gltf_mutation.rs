@@ -13,26 +13,8 @@ use boomsim::mesh_io::gltf::{self, MAX_TRIANGLES};
 use boomsim::mesh_io::TriangleMesh;
 use boomsim::scenario::{self, ScenarioError};
 
-/// SplitMix64: small, seedable, good enough to pick mutations.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-
-    fn pick<'a>(&mut self, xs: &[&'a str]) -> &'a str {
-        xs[self.below(xs.len())]
-    }
-}
+mod mutation_support;
+use mutation_support::Rng;
 
 /// Positions (3 x VEC3), normals (3 x VEC3), indices (3 x u16 and 2 bytes of padding).
 fn base_bin() -> Vec<u8> {

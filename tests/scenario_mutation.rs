@@ -24,22 +24,8 @@ use boomsim::physics::solve_pose;
 use boomsim::report::{drive, ensure_finite, SolveRecord};
 use boomsim::scenario::{self, Scenario, PRESETS};
 
-/// SplitMix64: small, seedable, good enough to pick mutations.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
+mod mutation_support;
+use mutation_support::Rng;
 
 /// Byte ranges of the numbers written in `text` (outside comments and strings).
 fn number_tokens(text: &str) -> Vec<std::ops::Range<usize>> {
