@@ -13,6 +13,7 @@
 //! - [`solve`]: one pose, end to end.
 //! - [`warning`]: the caveats a successful solve carries, as typed values with stable codes.
 
+pub mod dynamics;
 pub mod kinematics;
 pub mod mass;
 pub mod mobility;
