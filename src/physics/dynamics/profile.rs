@@ -1,1 +1,619 @@
-//! The motion profile (shared/MODEL.md 11.1, "Motion profile"): to be written.
+//! The motion profile (shared/MODEL.md 11.1, "Motion profile"): the pose trajectory `q(t)` with
+//! its rates `q'(t)` and accelerations `q''(t)`, from keyframes joined per joint by a trapezoidal
+//! velocity profile. Inertial loads need a continuous velocity for the acceleration to be finite;
+//! this is the one profile every consumer of the quasi-static mode reads.
+//!
+//! Between keyframes `k` and `k + 1` (duration `T`), each joint with displacement `d = q_{k+1} -
+//! q_k` (`D = |d|`, sign `s`) starts at rest, accelerates at its acceleration limit `a`, cruises at
+//! the peak rate `v`, brakes at its stopping limit `b` and is at rest at `q_{k+1}` at exactly
+//! `t_{k+1}`. With `c = 1/a + 1/b` the distance is `D = v T - v² c / 2`, whose smaller root is the
+//! peak rate
+//!
+//! ```text
+//! v = (T - sqrt(T² - 2 D c)) / c  =  2 D / (T + sqrt(T² - 2 D c))   (the second form has no
+//!                                                                     cancellation for small D)
+//! accelerate  0      <= τ < v/a         q = q_k + s a τ²/2,                q' = s a τ,  q'' =  s a
+//! cruise      v/a    <= τ < T - v/b     q = q_k + s (v²/(2a) + v (τ - v/a)), q' = s v,  q'' =  0
+//! brake       T - v/b <= τ < T          q = q_{k+1} - s b (T - τ)²/2,       q' = s b (T - τ), q'' = -s b
+//! ```
+//!
+//! with `τ = t - t_k`. The cruise lasts `sqrt(T² - 2 D c)`; it vanishes (a triangle profile) when
+//! `T` is the shortest time the acceleration and stopping limits allow, `sqrt(2 D c)`. A segment
+//! is refused ([`ProfileError`]) when `T² < 2 D c` (the limits cannot cover the distance in
+//! time) or when `v` exceeds the joint's rate limit; either error gives the shortest duration the
+//! limits allow, `sqrt(2 D c)` when the triangle's peak `sqrt(2 D / c)` is within the rate limit
+//! `r`, else `D / r + r c / 2`. A joint that does not move between two keyframes stays at rest.
+//!
+//! Intervals are half-open, so where `q''` jumps (each phase boundary and each keyframe) the
+//! profile gives the value just after the jump, as `solve --at-s` reports it. Before the first
+//! keyframe the pose is at rest at the first; after the last, at rest at the last.
+//!
+//! Units: radians (rad/s, rad/s²) for the four angles, metres (m/s, m/s²) for the extension, in
+//! the order of [`PoseVar::ALL`].
+
+use std::f64::consts::PI;
+
+use crate::physics::model::{Pose, PoseVar};
+use crate::physics::num::Sig;
+
+/// Default turntable (theta1) acceleration limit, deg/s². An assumption, not from a cited
+/// source: the default turntable rate (6 deg/s, about a turn a minute) reached in 3 s.
+pub const DEFAULT_TURNTABLE_ACCEL_DEG_PER_S2: f64 = 2.0;
+/// Default turntable (theta1) stopping limit, deg/s². An assumption, not from a cited source:
+/// a firm stop from the default 6 deg/s in 1.5 s (a bucket at 12 m radius then decelerates at
+/// about 0.8 m/s²).
+pub const DEFAULT_TURNTABLE_STOP_DEG_PER_S2: f64 = 4.0;
+/// Default acceleration limit of the boom angles (theta2, theta3, theta4), deg/s². An
+/// assumption, not from a cited source: the default boom rate (4.5 deg/s) reached in about 2 s.
+pub const DEFAULT_BOOM_ACCEL_DEG_PER_S2: f64 = 2.0;
+/// Default stopping limit of the boom angles (theta2, theta3, theta4), deg/s². An assumption,
+/// not from a cited source: a stop from the default 4.5 deg/s in about 1.1 s.
+pub const DEFAULT_BOOM_STOP_DEG_PER_S2: f64 = 4.0;
+/// Default telescope (ext) acceleration limit, m/s². An assumption, not from a cited source:
+/// the default extension rate (0.15 m/s) reached in 1.5 s.
+pub const DEFAULT_TELESCOPE_ACCEL_M_PER_S2: f64 = 0.1;
+/// Default telescope (ext) stopping limit, m/s². An assumption, not from a cited source: a
+/// stop from the default 0.15 m/s in 0.75 s.
+pub const DEFAULT_TELESCOPE_STOP_M_PER_S2: f64 = 0.2;
+
+/// A peak rate this little above the rate limit, relative, is rounding, not a violation (a
+/// segment planned at exactly the limit must pass).
+const RATE_ROUNDING: f64 = 1e-12;
+/// `T² - 2 D c` this little below zero, relative to `T²`, is a triangle profile computed with
+/// rounding, not an infeasible segment.
+const TRIANGLE_ROUNDING: f64 = 1e-12;
+
+/// One joint's motion limits, each positive and finite. Units per joint: rad (angles) or m
+/// (extension), per second or per second squared.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// The largest rate |q'|, rad/s or m/s (`[boom.rates]`).
+    pub rate_max_per_s: f64,
+    /// The largest acceleration while speeding up (q'' along the motion), rad/s² or m/s².
+    pub accel_max_per_s2: f64,
+    /// The largest deceleration while braking (q'' against the motion), rad/s² or m/s².
+    pub stop_max_per_s2: f64,
+}
+
+/// The motion limits of the five joints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileLimits {
+    /// Turntable rotation, rad/s and rad/s².
+    pub theta1: JointLimits,
+    /// Riser, rad/s and rad/s².
+    pub theta2: JointLimits,
+    /// Boom articulation, rad/s and rad/s².
+    pub theta3: JointLimits,
+    /// Bucket articulation, rad/s and rad/s².
+    pub theta4: JointLimits,
+    /// Telescopic extension, m/s and m/s².
+    pub ext: JointLimits,
+}
+
+impl ProfileLimits {
+    /// The given rate limits (rad/s for the angles, m/s for the extension, in [`PoseVar::ALL`]
+    /// order) with the default acceleration and stopping limits (the `DEFAULT_*` constants of
+    /// this module, converted from deg/s² to rad/s² for the angles).
+    pub fn with_default_accelerations(rates_per_s: [f64; 5]) -> ProfileLimits {
+        let deg = PI / 180.0;
+        let angle = |rate, accel_deg, stop_deg| JointLimits {
+            rate_max_per_s: rate,
+            accel_max_per_s2: accel_deg * deg,
+            stop_max_per_s2: stop_deg * deg,
+        };
+        let boom = |rate| {
+            angle(
+                rate,
+                DEFAULT_BOOM_ACCEL_DEG_PER_S2,
+                DEFAULT_BOOM_STOP_DEG_PER_S2,
+            )
+        };
+        ProfileLimits {
+            theta1: angle(
+                rates_per_s[0],
+                DEFAULT_TURNTABLE_ACCEL_DEG_PER_S2,
+                DEFAULT_TURNTABLE_STOP_DEG_PER_S2,
+            ),
+            theta2: boom(rates_per_s[1]),
+            theta3: boom(rates_per_s[2]),
+            theta4: boom(rates_per_s[3]),
+            ext: JointLimits {
+                rate_max_per_s: rates_per_s[4],
+                accel_max_per_s2: DEFAULT_TELESCOPE_ACCEL_M_PER_S2,
+                stop_max_per_s2: DEFAULT_TELESCOPE_STOP_M_PER_S2,
+            },
+        }
+    }
+
+    /// The limits of one joint.
+    pub fn get(&self, var: PoseVar) -> JointLimits {
+        match var {
+            PoseVar::Theta1 => self.theta1,
+            PoseVar::Theta2 => self.theta2,
+            PoseVar::Theta3 => self.theta3,
+            PoseVar::Theta4 => self.theta4,
+            PoseVar::Ext => self.ext,
+        }
+    }
+}
+
+/// A pose the boom is at rest in at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Keyframe {
+    /// When the boom is at the pose, s (finite; strictly increasing along the keyframes).
+    pub time_s: f64,
+    /// The pose (rad, m; finite).
+    pub pose: Pose,
+}
+
+/// The pose, its rates and its accelerations at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseState {
+    /// The pose q (rad, m).
+    pub q: Pose,
+    /// The rates q' in [`PoseVar::ALL`] order (rad/s for the angles, m/s for the extension).
+    pub q_dot: [f64; 5],
+    /// The accelerations q'' in [`PoseVar::ALL`] order (rad/s², m/s²); where q'' jumps, the
+    /// value just after the jump.
+    pub q_ddot: [f64; 5],
+}
+
+impl PoseState {
+    /// The rate of one joint, rad/s or m/s.
+    pub fn rate(&self, var: PoseVar) -> f64 {
+        self.q_dot[index(var)]
+    }
+
+    /// The acceleration of one joint, rad/s² or m/s².
+    pub fn acceleration(&self, var: PoseVar) -> f64 {
+        self.q_ddot[index(var)]
+    }
+}
+
+/// Why keyframes and limits make no motion profile.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProfileError {
+    /// There are no keyframes; give at least one.
+    #[error("motion profile: no keyframes (give at least one)")]
+    NoKeyframes,
+    /// A keyframe's time is NaN or infinite; give a finite time in seconds.
+    #[error("motion profile: keyframes[{keyframe}].time_s = {} is not a finite time", Sig(*time_s))]
+    TimeNotFinite {
+        /// The keyframe's index (0-based).
+        keyframe: usize,
+        /// The time given, s.
+        time_s: f64,
+    },
+    /// A keyframe's time is not after the previous one's; order the keyframes by time, without
+    /// two at the same time.
+    #[error(
+        "motion profile: keyframes[{keyframe}].time_s = {} s is not after keyframes[{}].time_s = {} s (times must increase strictly)",
+        Sig(*time_s), keyframe - 1, Sig(*previous_s)
+    )]
+    TimesNotIncreasing {
+        /// The keyframe's index (0-based, at least 1).
+        keyframe: usize,
+        /// Its time, s.
+        time_s: f64,
+        /// The previous keyframe's time, s.
+        previous_s: f64,
+    },
+    /// Two keyframes are so far apart in time that their difference is not a finite number of
+    /// seconds; bring the times closer.
+    #[error(
+        "motion profile: keyframes[{keyframe}] to keyframes[{}] last longer than any finite duration",
+        keyframe + 1
+    )]
+    DurationNotFinite {
+        /// The segment's first keyframe (0-based).
+        keyframe: usize,
+    },
+    /// A pose variable of a keyframe is NaN or infinite; give a finite pose.
+    #[error("motion profile: keyframes[{keyframe}]: {} = {} is not finite", joint_name(*joint), Sig(*value))]
+    PoseNotFinite {
+        /// The keyframe's index (0-based).
+        keyframe: usize,
+        /// The variable.
+        joint: PoseVar,
+        /// The value given (rad or m).
+        value: f64,
+    },
+    /// A joint limit is zero, negative or not finite; give a positive finite limit.
+    #[error("motion profile: {} {limit} = {} is not a positive finite limit", joint_name(*joint), Sig(*value))]
+    LimitNotPositive {
+        /// The joint.
+        joint: PoseVar,
+        /// Which limit (`rate_max_per_s`, `accel_max_per_s2` or `stop_max_per_s2`).
+        limit: &'static str,
+        /// The value given (SI: rad or m per s or s²).
+        value: f64,
+    },
+    /// The joint's acceleration and stopping limits cannot cover the displacement in the time
+    /// between the keyframes, even without cruising; give the segment at least
+    /// `min_duration_s` or raise the limits.
+    #[error(
+        "motion profile: keyframes[{keyframe}] to keyframes[{}]: {} must move {} in {} s, but its acceleration limit {} and stopping limit {} need at least {} s for that",
+        keyframe + 1, joint_name(*joint), user(*joint, *displacement, ""), Sig(*duration_s),
+        user(*joint, *accel_max_per_s2, "/s^2"), user(*joint, *stop_max_per_s2, "/s^2"),
+        Sig(*min_duration_s)
+    )]
+    AccelerationLimit {
+        /// The segment's first keyframe (0-based); the segment ends at the next one.
+        keyframe: usize,
+        /// The joint.
+        joint: PoseVar,
+        /// The signed displacement, rad or m.
+        displacement: f64,
+        /// The time between the keyframes, s.
+        duration_s: f64,
+        /// The joint's acceleration limit, rad/s² or m/s².
+        accel_max_per_s2: f64,
+        /// The joint's stopping limit, rad/s² or m/s².
+        stop_max_per_s2: f64,
+        /// The shortest duration the joint's rate, acceleration and stopping limits allow, s.
+        min_duration_s: f64,
+    },
+    /// Arriving on time needs a peak rate above the joint's rate limit; give the segment at
+    /// least `min_duration_s` or raise the rate limit.
+    #[error(
+        "motion profile: keyframes[{keyframe}] to keyframes[{}]: {} must move {} in {} s, which needs a peak rate of {} above its rate limit {} (with its acceleration and stopping limits the move takes at least {} s)",
+        keyframe + 1, joint_name(*joint), user(*joint, *displacement, ""), Sig(*duration_s),
+        user(*joint, *peak_rate_per_s, "/s"), user(*joint, *rate_max_per_s, "/s"),
+        Sig(*min_duration_s)
+    )]
+    RateLimit {
+        /// The segment's first keyframe (0-based); the segment ends at the next one.
+        keyframe: usize,
+        /// The joint.
+        joint: PoseVar,
+        /// The signed displacement, rad or m.
+        displacement: f64,
+        /// The time between the keyframes, s.
+        duration_s: f64,
+        /// The peak rate arriving on time needs, rad/s or m/s.
+        peak_rate_per_s: f64,
+        /// The joint's rate limit, rad/s or m/s.
+        rate_max_per_s: f64,
+        /// The shortest duration the joint's rate, acceleration and stopping limits allow, s.
+        min_duration_s: f64,
+    },
+}
+
+/// The joint's name as users know it (without the unit).
+fn joint_name(joint: PoseVar) -> &'static str {
+    match joint {
+        PoseVar::Theta1 => "theta1",
+        PoseVar::Theta2 => "theta2",
+        PoseVar::Theta3 => "theta3",
+        PoseVar::Theta4 => "theta4",
+        PoseVar::Ext => "ext",
+    }
+}
+
+/// An SI amount of a joint in user units: degrees for the angles, metres for the extension,
+/// `per` the time part of the unit (`""`, `"/s"`, `"/s^2"`).
+fn user(joint: PoseVar, si: f64, per: &str) -> String {
+    if joint.is_angle() {
+        format!("{} deg{per}", Sig(si.to_degrees()))
+    } else {
+        format!("{} m{per}", Sig(si))
+    }
+}
+
+/// The variable's position in [`PoseVar::ALL`].
+fn index(var: PoseVar) -> usize {
+    var as usize
+}
+
+/// One joint's trapezoid over one segment, times from the segment's start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct JointSegment {
+    /// Where the joint starts, rad or m.
+    q_start: f64,
+    /// Where it ends, rad or m.
+    q_end: f64,
+    /// The direction of motion: +1, -1, or 0 for a joint at rest.
+    sign: f64,
+    /// The peak rate (positive, or 0 at rest), rad/s or m/s.
+    peak_per_s: f64,
+    /// The acceleration limit, rad/s² or m/s².
+    accel_per_s2: f64,
+    /// The stopping limit, rad/s² or m/s².
+    stop_per_s2: f64,
+    /// When the cruise starts, s after the segment's start.
+    cruise_from_s: f64,
+    /// When braking starts, s after the segment's start.
+    brake_from_s: f64,
+    /// The segment's duration, s.
+    duration_s: f64,
+}
+
+impl JointSegment {
+    /// A placeholder, overwritten before use.
+    const REST: JointSegment = JointSegment {
+        q_start: 0.0,
+        q_end: 0.0,
+        sign: 0.0,
+        peak_per_s: 0.0,
+        accel_per_s2: 1.0,
+        stop_per_s2: 1.0,
+        cruise_from_s: 0.0,
+        brake_from_s: 0.0,
+        duration_s: 0.0,
+    };
+
+    /// Position, rate and acceleration `tau_s` after the segment's start (`0 <= tau_s <
+    /// duration_s`).
+    fn at(&self, tau_s: f64) -> (f64, f64, f64) {
+        let s = self.sign;
+        if s == 0.0 {
+            (self.q_start, 0.0, 0.0)
+        } else if tau_s < self.cruise_from_s {
+            let a = self.accel_per_s2;
+            (
+                self.q_start + s * a * tau_s * tau_s / 2.0,
+                s * a * tau_s,
+                s * a,
+            )
+        } else if tau_s < self.brake_from_s {
+            let v = self.peak_per_s;
+            let ramp = v * self.cruise_from_s / 2.0;
+            (
+                self.q_start + s * (ramp + v * (tau_s - self.cruise_from_s)),
+                s * v,
+                0.0,
+            )
+        } else {
+            let b = self.stop_per_s2;
+            let left_s = self.duration_s - tau_s;
+            (
+                self.q_end - s * b * left_s * left_s / 2.0,
+                s * b * left_s,
+                -s * b,
+            )
+        }
+    }
+}
+
+/// The shortest time a joint with limits `lim` takes to move `distance` (>= 0) from rest to
+/// rest, s.
+fn min_duration_s(distance: f64, lim: &JointLimits) -> f64 {
+    let c = 1.0 / lim.accel_max_per_s2 + 1.0 / lim.stop_max_per_s2;
+    let r = lim.rate_max_per_s;
+    let triangle_peak = distance.sqrt() * (2.0 / c).sqrt();
+    if triangle_peak <= r {
+        (2.0 * distance).sqrt() * c.sqrt()
+    } else {
+        distance / r + r * c / 2.0
+    }
+}
+
+/// The trapezoid of one joint over one segment, or why it cannot be done.
+fn plan_joint(
+    keyframe: usize,
+    joint: PoseVar,
+    q_start: f64,
+    q_end: f64,
+    duration_s: f64,
+    lim: &JointLimits,
+) -> Result<JointSegment, ProfileError> {
+    let displacement = q_end - q_start;
+    let distance = displacement.abs();
+    let (a, b) = (lim.accel_max_per_s2, lim.stop_max_per_s2);
+    let mut seg = JointSegment {
+        q_start,
+        q_end,
+        sign: 0.0,
+        peak_per_s: 0.0,
+        accel_per_s2: a,
+        stop_per_s2: b,
+        cruise_from_s: 0.0,
+        brake_from_s: duration_s,
+        duration_s,
+    };
+    if displacement == 0.0 {
+        return Ok(seg);
+    }
+    let c = 1.0 / a + 1.0 / b;
+    // x = sqrt(2 D c), the triangle's duration; the cruise lasts sqrt((T - x)(T + x)), written
+    // so that neither T² nor 2 D c need be representable.
+    let triangle_s = (2.0 * distance).sqrt() * c.sqrt();
+    let t = duration_s;
+    let short_s = t - triangle_s;
+    if short_s < -TRIANGLE_ROUNDING * t || short_s.is_nan() {
+        return Err(ProfileError::AccelerationLimit {
+            keyframe,
+            joint,
+            displacement,
+            duration_s,
+            accel_max_per_s2: a,
+            stop_max_per_s2: b,
+            min_duration_s: min_duration_s(distance, lim),
+        });
+    }
+    let cruise_s = short_s.max(0.0).sqrt() * (t + triangle_s).sqrt();
+    let peak = distance / (t / 2.0 + cruise_s / 2.0);
+    if peak > lim.rate_max_per_s * (1.0 + RATE_ROUNDING) {
+        return Err(ProfileError::RateLimit {
+            keyframe,
+            joint,
+            displacement,
+            duration_s,
+            peak_rate_per_s: peak,
+            rate_max_per_s: lim.rate_max_per_s,
+            min_duration_s: min_duration_s(distance, lim),
+        });
+    }
+    seg.sign = displacement.signum();
+    seg.peak_per_s = peak;
+    seg.cruise_from_s = peak / a;
+    seg.brake_from_s = (seg.cruise_from_s + cruise_s).min(t);
+    Ok(seg)
+}
+
+/// The pose trajectory through keyframes, validated: q, q' and q'' at any time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionProfile {
+    keyframes: Vec<Keyframe>,
+    limits: ProfileLimits,
+    /// Per segment (keyframe k to k + 1), the five joints' trapezoids in [`PoseVar::ALL`] order.
+    segments: Vec<[JointSegment; 5]>,
+}
+
+impl MotionProfile {
+    /// Validates the keyframes (at least one; times finite and strictly increasing; poses
+    /// finite) and the limits (positive and finite), and plans every segment's trapezoids.
+    /// Refuses a segment a joint cannot do within its limits, naming the keyframe and the joint.
+    pub fn new(
+        keyframes: Vec<Keyframe>,
+        limits: ProfileLimits,
+    ) -> Result<MotionProfile, ProfileError> {
+        validate_limits(&limits)?;
+        validate_keyframes(&keyframes)?;
+        let mut segments = Vec::with_capacity(keyframes.len().saturating_sub(1));
+        for (k, pair) in keyframes.windows(2).enumerate() {
+            let duration_s = pair[1].time_s - pair[0].time_s;
+            if !duration_s.is_finite() {
+                return Err(ProfileError::DurationNotFinite { keyframe: k });
+            }
+            let mut joints = [JointSegment::REST; 5];
+            for (slot, var) in joints.iter_mut().zip(PoseVar::ALL) {
+                *slot = plan_joint(
+                    k,
+                    var,
+                    pair[0].pose.get(var),
+                    pair[1].pose.get(var),
+                    duration_s,
+                    &limits.get(var),
+                )?;
+            }
+            segments.push(joints);
+        }
+        Ok(MotionProfile {
+            keyframes,
+            limits,
+            segments,
+        })
+    }
+
+    /// The keyframes, in time order.
+    pub fn keyframes(&self) -> &[Keyframe] {
+        &self.keyframes
+    }
+
+    /// The limits the profile was planned with.
+    pub fn limits(&self) -> &ProfileLimits {
+        &self.limits
+    }
+
+    /// The first keyframe's time, s.
+    pub fn start_s(&self) -> f64 {
+        self.keyframes[0].time_s
+    }
+
+    /// The last keyframe's time, s.
+    pub fn end_s(&self) -> f64 {
+        self.keyframes[self.keyframes.len() - 1].time_s
+    }
+
+    /// Every time where some joint's q'' may jump (keyframes and phase boundaries), sorted,
+    /// without repeats, s. Between two consecutive ones every q is a quadratic in t.
+    pub fn breakpoints_s(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = self.keyframes.iter().map(|k| k.time_s).collect();
+        for (seg, kf) in self.segments.iter().zip(&self.keyframes) {
+            for j in seg.iter().filter(|j| j.sign != 0.0) {
+                out.push(kf.time_s + j.cruise_from_s);
+                out.push(kf.time_s + j.brake_from_s);
+            }
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// The pose, rates and accelerations at `t_s`. Before the first keyframe (NaN counts as
+    /// before) the boom is at rest at the first keyframe; from the last on, at rest at the last.
+    /// Where q'' jumps, the value just after the jump.
+    pub fn at(&self, t_s: f64) -> PoseState {
+        let first = &self.keyframes[0];
+        // `!(t >= start)` also holds for NaN.
+        if !(t_s >= first.time_s) {
+            return at_rest(first.pose);
+        }
+        // The last keyframe with time <= t_s.
+        let k = self.keyframes.partition_point(|kf| kf.time_s <= t_s) - 1;
+        let Some(seg) = self.segments.get(k) else {
+            return at_rest(self.keyframes[k].pose);
+        };
+        let tau_s = t_s - self.keyframes[k].time_s;
+        let mut state = at_rest(first.pose);
+        for (j, var) in seg.iter().zip(PoseVar::ALL) {
+            let (q, v, a) = j.at(tau_s);
+            state.q.set(var, q);
+            state.q_dot[index(var)] = v;
+            state.q_ddot[index(var)] = a;
+        }
+        state
+    }
+}
+
+/// The boom at rest in `pose`.
+fn at_rest(pose: Pose) -> PoseState {
+    PoseState {
+        q: pose,
+        q_dot: [0.0; 5],
+        q_ddot: [0.0; 5],
+    }
+}
+
+fn validate_limits(limits: &ProfileLimits) -> Result<(), ProfileError> {
+    for joint in PoseVar::ALL {
+        let l = limits.get(joint);
+        for (limit, value) in [
+            ("rate_max_per_s", l.rate_max_per_s),
+            ("accel_max_per_s2", l.accel_max_per_s2),
+            ("stop_max_per_s2", l.stop_max_per_s2),
+        ] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(ProfileError::LimitNotPositive {
+                    joint,
+                    limit,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn validate_keyframes(keyframes: &[Keyframe]) -> Result<(), ProfileError> {
+    if keyframes.is_empty() {
+        return Err(ProfileError::NoKeyframes);
+    }
+    for (k, kf) in keyframes.iter().enumerate() {
+        if !kf.time_s.is_finite() {
+            return Err(ProfileError::TimeNotFinite {
+                keyframe: k,
+                time_s: kf.time_s,
+            });
+        }
+        if k > 0 && kf.time_s <= keyframes[k - 1].time_s {
+            return Err(ProfileError::TimesNotIncreasing {
+                keyframe: k,
+                time_s: kf.time_s,
+                previous_s: keyframes[k - 1].time_s,
+            });
+        }
+        if let Some(joint) = PoseVar::ALL
+            .into_iter()
+            .find(|&v| !kf.pose.get(v).is_finite())
+        {
+            return Err(ProfileError::PoseNotFinite {
+                keyframe: k,
+                joint,
+                value: kf.pose.get(joint),
+            });
+        }
+    }
+    Ok(())
+}
