@@ -59,8 +59,8 @@ pub const DEFAULT_TELESCOPE_STOP_M_PER_S2: f64 = 0.2;
 /// A peak rate this little above the rate limit, relative, is rounding, not a violation (a
 /// segment planned at exactly the limit must pass).
 const RATE_ROUNDING: f64 = 1e-12;
-/// `T² - 2 D c` this little below zero, relative to `T²`, is a triangle profile computed with
-/// rounding, not an infeasible segment.
+/// A duration `T` this close to the triangle's `sqrt(2 D c)`, relative, is the triangle
+/// computed with rounding: neither an infeasible segment (below) nor a cruise (above).
 const TRIANGLE_ROUNDING: f64 = 1e-12;
 
 /// One joint's motion limits, each positive and finite. Units per joint: rad (angles) or m
@@ -431,7 +431,13 @@ fn plan_joint(
             min_duration_s: min_duration_s(distance, lim),
         });
     }
-    let cruise_s = short_s.max(0.0).sqrt() * (t + triangle_s).sqrt();
+    // Within rounding of the triangle the cruise is none: its square root would turn one
+    // rounding unit of `T - x` into a cruise of sqrt(ulp) seconds.
+    let cruise_s = if short_s <= TRIANGLE_ROUNDING * t {
+        0.0
+    } else {
+        short_s.sqrt() * (t + triangle_s).sqrt()
+    };
     let peak = distance / (t / 2.0 + cruise_s / 2.0);
     if peak > lim.rate_max_per_s * (1.0 + RATE_ROUNDING) {
         return Err(ProfileError::RateLimit {
@@ -616,4 +622,470 @@ fn validate_keyframes(keyframes: &[Keyframe]) -> Result<(), ProfileError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pose(q: [f64; 5]) -> Pose {
+        Pose {
+            theta1_rad: q[0],
+            theta2_rad: q[1],
+            theta3_rad: q[2],
+            theta4_rad: q[3],
+            ext_m: q[4],
+        }
+    }
+
+    fn kf(time_s: f64, q: [f64; 5]) -> Keyframe {
+        Keyframe {
+            time_s,
+            pose: pose(q),
+        }
+    }
+
+    fn joint(rate: f64, accel: f64, stop: f64) -> JointLimits {
+        JointLimits {
+            rate_max_per_s: rate,
+            accel_max_per_s2: accel,
+            stop_max_per_s2: stop,
+        }
+    }
+
+    /// The same limits for every joint.
+    fn uniform(l: JointLimits) -> ProfileLimits {
+        ProfileLimits {
+            theta1: l,
+            theta2: l,
+            theta3: l,
+            theta4: l,
+            ext: l,
+        }
+    }
+
+    /// Different limits per joint, with stopping and acceleration limits apart, so that a mixed
+    /// up limit shows.
+    fn mixed_limits() -> ProfileLimits {
+        ProfileLimits {
+            theta1: joint(0.2, 0.05, 0.1),
+            theta2: joint(0.1, 0.04, 0.08),
+            theta3: joint(0.1, 0.04, 0.06),
+            theta4: joint(0.15, 0.05, 0.1),
+            ext: joint(0.15, 0.1, 0.2),
+        }
+    }
+
+    /// Four keyframes: joints moving both ways, a short segment near its triangle, theta2 still
+    /// over the first two segments.
+    fn mixed_profile() -> MotionProfile {
+        let keyframes = vec![
+            kf(1.0, [0.0, 0.26, 0.0, 0.0, 0.0]),
+            kf(11.0, [1.0, 0.26, 0.5, -0.2, 1.0]),
+            kf(13.0, [1.0, 0.26, 0.46, -0.2, 0.9]),
+            kf(25.0, [-0.5, 0.3, 0.0, 0.3, 0.0]),
+        ];
+        MotionProfile::new(keyframes, mixed_limits()).expect("the mixed profile is feasible")
+    }
+
+    /// Times over the whole profile and a little beyond, every `step_s`.
+    fn grid(p: &MotionProfile, step_s: f64) -> Vec<f64> {
+        let (a, b) = (p.start_s() - 1.0, p.end_s() + 1.0);
+        let n = ((b - a) / step_s).ceil() as usize;
+        (0..=n).map(|i| a + i as f64 * step_s).collect()
+    }
+
+    #[test]
+    fn arrives_exactly_at_each_keyframe_at_its_time() {
+        let p = mixed_profile();
+        let h = 1e-6;
+        for (k, key) in p.keyframes().iter().enumerate() {
+            let s = p.at(key.time_s);
+            assert_eq!(s.q, key.pose, "keyframe {k}");
+            assert!(s.q_dot.iter().all(|&v| v == 0.0), "keyframe {k}: {s:?}");
+            // Arriving from the left: braking at most b h²/2 away.
+            let before = p.at(key.time_s - h);
+            for var in PoseVar::ALL {
+                let gap = (before.q.get(var) - key.pose.get(var)).abs();
+                let bound = p.limits().get(var).stop_max_per_s2 * h * h / 2.0 + 1e-15;
+                assert!(gap <= bound, "keyframe {k} {var:?}: {gap} > {bound}");
+            }
+        }
+    }
+
+    #[test]
+    fn position_and_rate_are_continuous_everywhere() {
+        let p = mixed_profile();
+        let lim = p.limits();
+        let h = 1e-7;
+        let mut times = p.breakpoints_s();
+        assert!(
+            times.len() > p.keyframes().len(),
+            "phase boundaries are listed"
+        );
+        times.extend(grid(&p, 1e-2));
+        for t in times {
+            let (l, r) = (p.at(t - h), p.at(t + h));
+            for var in PoseVar::ALL {
+                let jl = lim.get(var);
+                let dq = (r.q.get(var) - l.q.get(var)).abs();
+                assert!(
+                    dq <= 2.0 * h * jl.rate_max_per_s + 1e-12,
+                    "q jumps at {t} {var:?}"
+                );
+                let dv = (r.rate(var) - l.rate(var)).abs();
+                let a = jl.accel_max_per_s2.max(jl.stop_max_per_s2);
+                assert!(dv <= 2.0 * h * a + 1e-12, "q' jumps by {dv} at {t} {var:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn rates_and_accelerations_stay_within_the_limits() {
+        let p = mixed_profile();
+        let mut times = grid(&p, 1e-3);
+        for bp in p.breakpoints_s() {
+            times.extend([bp - 1e-9, bp, bp + 1e-9]);
+        }
+        let mut saw = [false; 2];
+        for t in times {
+            let s = p.at(t);
+            for var in PoseVar::ALL {
+                let l = p.limits().get(var);
+                let (v, a) = (s.rate(var), s.acceleration(var));
+                assert!(
+                    v.abs() <= l.rate_max_per_s * (1.0 + 1e-12),
+                    "{t} {var:?}: q' {v}"
+                );
+                let tol = 1.0 + 1e-12;
+                if v * a > 0.0 {
+                    saw[0] = true;
+                    assert!(a.abs() <= l.accel_max_per_s2 * tol, "{t} {var:?}: {a}");
+                } else if v * a < 0.0 {
+                    saw[1] = true;
+                    assert!(a.abs() <= l.stop_max_per_s2 * tol, "{t} {var:?}: {a}");
+                } else {
+                    let most = l.accel_max_per_s2.max(l.stop_max_per_s2);
+                    assert!(a.abs() <= most * tol, "{t} {var:?}: {a}");
+                }
+            }
+        }
+        assert_eq!(
+            saw,
+            [true, true],
+            "both speeding up and braking were sampled"
+        );
+    }
+
+    #[test]
+    fn integral_of_the_rate_is_the_displacement() {
+        let p = mixed_profile();
+        let n = 20_000; // Simpson panels per segment (even)
+        for (k, pair) in p.keyframes().windows(2).enumerate() {
+            let (t0, t1) = (pair[0].time_s, pair[1].time_s);
+            let h = (t1 - t0) / n as f64;
+            for var in PoseVar::ALL {
+                let v = |i: usize| p.at(t0 + i as f64 * h).rate(var);
+                let mut sum = v(0) + v(n);
+                for i in 1..n {
+                    sum += if i % 2 == 1 { 4.0 } else { 2.0 } * v(i);
+                }
+                let integral = sum * h / 3.0;
+                let d = pair[1].pose.get(var) - pair[0].pose.get(var);
+                // Simpson is exact on the linear pieces of q'; each of the four kinks of the
+                // trapezoid (slope jumps a, a, b, b) costs at most its jump times h².
+                let l = p.limits().get(var);
+                let tol = 2.0 * (l.accel_max_per_s2 + l.stop_max_per_s2) * h * h + 1e-12;
+                assert!(
+                    (integral - d).abs() <= tol,
+                    "segment {k} {var:?}: integral {integral} vs displacement {d}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rate_and_acceleration_are_the_derivatives() {
+        let p = mixed_profile();
+        let h = 1e-4;
+        let bps = p.breakpoints_s();
+        let mut checked = 0;
+        for t in grid(&p, 0.01) {
+            if bps.iter().any(|&b| (b - t).abs() < 2.0 * h) {
+                continue;
+            }
+            let (l, m, r) = (p.at(t - h), p.at(t), p.at(t + h));
+            for var in PoseVar::ALL {
+                let dq = (r.q.get(var) - l.q.get(var)) / (2.0 * h);
+                assert!(
+                    (dq - m.rate(var)).abs() < 1e-9,
+                    "{t} {var:?}: {dq} vs {m:?}"
+                );
+                let dv = (r.rate(var) - l.rate(var)) / (2.0 * h);
+                let a = m.acceleration(var);
+                assert!((dv - a).abs() < 1e-9, "{t} {var:?}: {dv} vs {a}");
+            }
+            checked += 1;
+        }
+        assert!(checked > 2000, "{checked}");
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    }
+
+    fn assert_state(p: &MotionProfile, t: f64, var: PoseVar, want: [f64; 3]) {
+        let s = p.at(t);
+        let got = [s.q.get(var), s.rate(var), s.acceleration(var)];
+        assert!(
+            got.iter().zip(want).all(|(&g, w)| close(g, w)),
+            "t = {t}: got {got:?}, want {want:?}"
+        );
+    }
+
+    #[test]
+    fn triangle_profile_matches_the_hand_computation() {
+        // a = 1, b = 3, D = 1.5, T = 2: c = 4/3 and 2 D c = 4 = T², so no cruise: the peak
+        // v = T/c = 1.5 is reached at v/a = 1.5 s, then a 0.5 s brake at 3 rad/s².
+        let lim = uniform(joint(2.0, 1.0, 3.0));
+        let keys = vec![kf(0.0, [0.0; 5]), kf(2.0, [0.0, 0.0, 1.5, 0.0, 0.0])];
+        let p = MotionProfile::new(keys.clone(), lim).expect("exactly the triangle");
+        let th3 = PoseVar::Theta3;
+        assert_state(&p, 0.0, th3, [0.0, 0.0, 1.0]);
+        assert_state(&p, 1.0, th3, [0.5, 1.0, 1.0]);
+        assert_state(&p, 1.5, th3, [1.125, 1.5, -3.0]); // just after the jump: braking
+        assert_state(&p, 1.75, th3, [1.40625, 0.75, -3.0]);
+        assert_state(&p, 2.0, th3, [1.5, 0.0, 0.0]);
+        let j = &p.segments[0][index(th3)];
+        assert!((j.brake_from_s - j.cruise_from_s).abs() < 1e-9, "{j:?}");
+        // A little shorter and it cannot be done: refused with the triangle's 2 s.
+        let mut short = keys;
+        short[1].time_s = 2.0 * (1.0 - 1e-6);
+        match MotionProfile::new(short, lim) {
+            Err(ProfileError::AccelerationLimit {
+                keyframe: 0,
+                joint: PoseVar::Theta3,
+                min_duration_s,
+                ..
+            }) => assert!(close(min_duration_s, 2.0), "{min_duration_s}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn trapezoid_profile_matches_the_hand_computation() {
+        // ext: a = 0.5, b = 1, peak 1 m/s: 2 s speeding up (1 m), 1 s cruise (1 m), 1 s braking
+        // (0.5 m): D = 2.5 m in T = 4 s; the peak from the formula is
+        // (4 - sqrt(16 - 2 * 2.5 * 3)) / 3 = 1. Then back to 0 by t = 8 s, mirrored.
+        let lim = uniform(joint(1.2, 0.5, 1.0));
+        let keys = vec![
+            kf(0.0, [0.0; 5]),
+            kf(4.0, [0.0, 0.0, 0.0, 0.0, 2.5]),
+            kf(8.0, [0.0; 5]),
+        ];
+        let p = MotionProfile::new(keys, lim).expect("feasible");
+        let ext = PoseVar::Ext;
+        assert_state(&p, 1.0, ext, [0.25, 0.5, 0.5]);
+        assert_state(&p, 2.0, ext, [1.0, 1.0, 0.0]);
+        assert_state(&p, 2.5, ext, [1.5, 1.0, 0.0]);
+        assert_state(&p, 3.0, ext, [2.0, 1.0, -1.0]);
+        assert_state(&p, 3.5, ext, [2.375, 0.5, -1.0]);
+        assert_state(&p, 4.0, ext, [2.5, 0.0, -0.5]); // the next segment starts speeding up
+        assert_state(&p, 5.0, ext, [2.25, -0.5, -0.5]);
+        assert_state(&p, 6.5, ext, [1.0, -1.0, 0.0]);
+        assert_state(&p, 7.5, ext, [0.125, -0.5, 1.0]);
+        assert_state(&p, 8.0, ext, [0.0, 0.0, 0.0]);
+        let mut bps = vec![0.0, 2.0, 3.0, 4.0, 6.0, 7.0, 8.0];
+        for (got, want) in p.breakpoints_s().iter().zip(&mut bps) {
+            assert!(close(*got, *want), "{got} vs {want}");
+        }
+        assert_eq!(p.breakpoints_s().len(), bps.len());
+    }
+
+    #[test]
+    fn an_infeasible_segment_is_refused_naming_the_keyframe_and_the_joint() {
+        // theta3 (a = 0.04, b = 0.06 rad/s²) cannot move 0.2 rad in 2 s: the triangle takes
+        // sqrt(2 * 0.2 * (25 + 50/3)) = sqrt(50/3) s.
+        let keys = vec![
+            kf(0.0, [0.0; 5]),
+            kf(10.0, [0.1, 0.0, 0.1, 0.0, 0.0]),
+            kf(12.0, [0.1, 0.0, 0.3, 0.0, 0.0]),
+        ];
+        let e = MotionProfile::new(keys, mixed_limits()).unwrap_err();
+        match &e {
+            ProfileError::AccelerationLimit {
+                keyframe: 1,
+                joint: PoseVar::Theta3,
+                displacement,
+                duration_s,
+                min_duration_s,
+                ..
+            } => {
+                assert!(close(*displacement, 0.2), "{e:?}");
+                assert!(close(*duration_s, 2.0), "{e:?}");
+                assert!(close(*min_duration_s, (50.0f64 / 3.0).sqrt()), "{e:?}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let msg = e.to_string();
+        for part in [
+            "keyframes[1] to keyframes[2]",
+            "theta3",
+            "11.4592 deg",
+            "in 2 s",
+        ] {
+            assert!(msg.contains(part), "{part:?} not in {msg}");
+        }
+        assert!(msg.contains("4.08248 s"), "{msg}"); // sqrt(50/3)
+    }
+
+    #[test]
+    fn a_segment_past_the_rate_limit_is_refused_with_its_shortest_duration() {
+        // theta1 rate 0.1 rad/s, a = b = 1: 2 rad in 10 s needs a peak of about 0.204 rad/s;
+        // the shortest duration is D/r + r c/2 = 20 + 0.1 s, and that one is accepted.
+        let lim = uniform(joint(0.1, 1.0, 1.0));
+        let keys = |t1| vec![kf(0.0, [0.0; 5]), kf(t1, [2.0, 0.0, 0.0, 0.0, 0.0])];
+        let e = MotionProfile::new(keys(10.0), lim).unwrap_err();
+        match &e {
+            ProfileError::RateLimit {
+                keyframe: 0,
+                joint: PoseVar::Theta1,
+                peak_rate_per_s,
+                min_duration_s,
+                ..
+            } => {
+                let want = 2.0 / (5.0 + (100.0f64 - 8.0).sqrt() / 2.0);
+                assert!(close(*peak_rate_per_s, want), "{e:?}");
+                assert!(close(*min_duration_s, 20.1), "{e:?}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let msg = e.to_string();
+        assert!(
+            msg.contains("keyframes[0] to keyframes[1]") && msg.contains("theta1"),
+            "{msg}"
+        );
+        assert!(msg.contains("5.72958 deg/s"), "{msg}"); // the 0.1 rad/s limit
+        let p = MotionProfile::new(keys(20.1), lim).expect("the shortest duration is feasible");
+        let peak = p.at(10.0).rate(PoseVar::Theta1);
+        assert!(close(peak, 0.1), "{peak}");
+    }
+
+    #[test]
+    fn before_the_first_and_after_the_last_keyframe_at_rest() {
+        let p = mixed_profile();
+        let (first, last) = (p.keyframes()[0].pose, p.keyframes()[3].pose);
+        for t in [-100.0, 0.999, f64::NEG_INFINITY, f64::NAN] {
+            assert_eq!(p.at(t), at_rest(first), "t = {t}");
+        }
+        for t in [25.0, 25.001, 1e9, f64::INFINITY] {
+            assert_eq!(p.at(t), at_rest(last), "t = {t}");
+        }
+        // Moving just inside, so the rest outside is not the whole profile standing still.
+        assert!(p.at(1.5).rate(PoseVar::Theta1) > 0.0);
+        assert!(p.at(24.5).rate(PoseVar::Theta1) < 0.0);
+        // One keyframe: at rest there always.
+        let one = MotionProfile::new(vec![kf(3.0, [0.1; 5])], mixed_limits()).expect("one");
+        for t in [0.0, 3.0, 10.0] {
+            assert_eq!(one.at(t), at_rest(pose([0.1; 5])));
+        }
+    }
+
+    #[test]
+    fn a_joint_that_does_not_move_stays_at_rest() {
+        let p = mixed_profile();
+        // theta2 is 0.26 rad at keyframes 0, 1 and 2 (1 s to 13 s) while the others move.
+        let mut moving = false;
+        for t in grid(&p, 1e-3)
+            .into_iter()
+            .filter(|t| (1.0..13.0).contains(t))
+        {
+            let s = p.at(t);
+            assert_eq!(s.q.theta2_rad, 0.26, "t = {t}");
+            assert_eq!(s.rate(PoseVar::Theta2), 0.0, "t = {t}");
+            assert_eq!(s.acceleration(PoseVar::Theta2), 0.0, "t = {t}");
+            moving |= s.rate(PoseVar::Theta1) != 0.0;
+        }
+        assert!(moving);
+    }
+
+    #[test]
+    fn bad_keyframes_and_limits_are_refused() {
+        let lim = mixed_limits();
+        let new = |keys| MotionProfile::new(keys, lim);
+        assert_eq!(new(vec![]), Err(ProfileError::NoKeyframes));
+        let e = new(vec![kf(0.0, [0.0; 5]), kf(f64::NAN, [0.0; 5])]).unwrap_err();
+        assert!(
+            matches!(e, ProfileError::TimeNotFinite { keyframe: 1, .. }),
+            "{e:?}"
+        );
+        let e = new(vec![
+            kf(0.0, [0.0; 5]),
+            kf(5.0, [0.0; 5]),
+            kf(5.0, [0.0; 5]),
+        ])
+        .unwrap_err();
+        assert!(
+            matches!(e, ProfileError::TimesNotIncreasing { keyframe: 2, .. }),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("keyframes[2].time_s = 5 s"), "{e}");
+        let e = new(vec![kf(0.0, [0.0, 0.0, 0.0, f64::INFINITY, 0.0])]).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ProfileError::PoseNotFinite {
+                    keyframe: 0,
+                    joint: PoseVar::Theta4,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        let e = new(vec![kf(-1e308, [0.0; 5]), kf(1e308, [0.0; 5])]).unwrap_err();
+        assert_eq!(e, ProfileError::DurationNotFinite { keyframe: 0 });
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let mut l = lim;
+            l.ext.stop_max_per_s2 = bad;
+            let e = MotionProfile::new(vec![kf(0.0, [0.0; 5])], l).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    ProfileError::LimitNotPositive {
+                        joint: PoseVar::Ext,
+                        limit: "stop_max_per_s2",
+                        ..
+                    }
+                ),
+                "{bad}: {e:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn default_limits_are_the_documented_constants_in_si() {
+        let l = ProfileLimits::with_default_accelerations([0.1, 0.2, 0.3, 0.4, 0.5]);
+        let deg = PI / 180.0;
+        for (var, rate) in PoseVar::ALL.into_iter().zip([0.1, 0.2, 0.3, 0.4, 0.5]) {
+            assert_eq!(l.get(var).rate_max_per_s, rate, "{var:?}");
+        }
+        assert!(close(l.theta1.accel_max_per_s2, 2.0 * deg));
+        assert!(close(l.theta1.stop_max_per_s2, 4.0 * deg));
+        for j in [l.theta2, l.theta3, l.theta4] {
+            assert!(close(
+                j.accel_max_per_s2,
+                DEFAULT_BOOM_ACCEL_DEG_PER_S2.to_radians()
+            ));
+            assert!(close(
+                j.stop_max_per_s2,
+                DEFAULT_BOOM_STOP_DEG_PER_S2.to_radians()
+            ));
+        }
+        assert_eq!(l.ext.accel_max_per_s2, DEFAULT_TELESCOPE_ACCEL_M_PER_S2);
+        assert_eq!(l.ext.stop_max_per_s2, DEFAULT_TELESCOPE_STOP_M_PER_S2);
+        // A quarter turn at the default 6 deg/s fits in 20 s: 15 s cruising plus the ramps.
+        let lim = ProfileLimits::with_default_accelerations([6.0 * deg, 0.1, 0.1, 0.1, 0.1]);
+        let quarter = vec![kf(0.0, [0.0; 5]), kf(20.0, [PI / 2.0, 0.0, 0.0, 0.0, 0.0])];
+        assert!(MotionProfile::new(quarter, lim).is_ok());
+    }
 }
