@@ -784,13 +784,22 @@ mod tests {
         for (k, pair) in p.keyframes().windows(2).enumerate() {
             let (t0, t1) = (pair[0].time_s, pair[1].time_s);
             let h = (t1 - t0) / n as f64;
-            for var in PoseVar::ALL {
-                let v = |i: usize| p.at(t0 + i as f64 * h).rate(var);
-                let mut sum = v(0) + v(n);
-                for i in 1..n {
-                    sum += if i % 2 == 1 { 4.0 } else { 2.0 } * v(i);
+            let mut sum = [0.0; 5];
+            for i in 0..=n {
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                let s = p.at(t0 + i as f64 * h);
+                for (acc, v) in sum.iter_mut().zip(s.q_dot) {
+                    *acc += w * v;
                 }
-                let integral = sum * h / 3.0;
+            }
+            for var in PoseVar::ALL {
+                let integral = sum[index(var)] * h / 3.0;
                 let d = pair[1].pose.get(var) - pair[0].pose.get(var);
                 // Simpson is exact on the linear pieces of q'; each of the four kinks of the
                 // trapezoid (slope jumps a, a, b, b) costs at most its jump times h².
