@@ -975,6 +975,11 @@ mod tests {
             "{msg}"
         );
         assert!(msg.contains("5.72958 deg/s"), "{msg}"); // the 0.1 rad/s limit
+        let just_short = MotionProfile::new(keys(20.1 * (1.0 - 1e-9)), lim);
+        assert!(
+            matches!(just_short, Err(ProfileError::RateLimit { .. })),
+            "{just_short:?}"
+        );
         let p = MotionProfile::new(keys(20.1), lim).expect("the shortest duration is feasible");
         let peak = p.at(10.0).rate(PoseVar::Theta1);
         assert!(close(peak, 0.1), "{peak}");
