@@ -10,22 +10,29 @@
 //! peak rate
 //!
 //! ```text
-//! v = (T - sqrt(T² - 2 D c)) / c  =  2 D / (T + sqrt(T² - 2 D c))   (the second form has no
-//!                                                                     cancellation for small D)
-//! accelerate  0      <= τ < v/a         q = q_k + s a τ²/2,                q' = s a τ,  q'' =  s a
-//! cruise      v/a    <= τ < T - v/b     q = q_k + s (v²/(2a) + v (τ - v/a)), q' = s v,  q'' =  0
-//! brake       T - v/b <= τ < T          q = q_{k+1} - s b (T - τ)²/2,       q' = s b (T - τ), q'' = -s b
+//! v = (T - sqrt(T² - 2 D c)) / c = 2 D / (T + sqrt(T² - 2 D c))
+//!
+//! phase       τ = t - t_k             q                                 q'            q''
+//! accelerate  0       <= τ < v/a      q_k + s a τ²/2                    s a τ         s a
+//! cruise      v/a     <= τ < T - v/b  q_k + s (v²/(2a) + v (τ - v/a))   s v           0
+//! brake       T - v/b <= τ < T        q_{k+1} - s b (T - τ)²/2          s b (T - τ)   -s b
 //! ```
 //!
-//! with `τ = t - t_k`. The cruise lasts `sqrt(T² - 2 D c)`; it vanishes (a triangle profile) when
-//! `T` is the shortest time the acceleration and stopping limits allow, `sqrt(2 D c)`. A segment
-//! is refused ([`ProfileError`]) when `T² < 2 D c` (the limits cannot cover the distance in
-//! time) or when `v` exceeds the joint's rate limit; either error gives the shortest duration the
-//! limits allow, `sqrt(2 D c)` when the triangle's peak `sqrt(2 D / c)` is within the rate limit
-//! `r`, else `D / r + r c / 2`. A joint that does not move between two keyframes stays at rest.
+//! The cruise lasts `sqrt(T² - 2 D c)`; it vanishes (a triangle profile) when `T` is the
+//! shortest time the acceleration and stopping limits allow, `x = sqrt(2 D c)`. A segment is
+//! refused ([`ProfileError`]) when `T < x` (the limits cannot cover the distance in time) or when
+//! `v` exceeds the joint's rate limit `r`; either error gives the shortest duration the limits
+//! allow: `x` when the triangle's peak `sqrt(2 D / c)` is within `r`, else `D / r + r c / 2`. A
+//! joint that does not move between two keyframes stays at rest.
+//!
+//! The code uses the second form of `v` (no cancellation when `D` is small) and computes the
+//! cruise as `sqrt(T - x) sqrt(T + x)`, so that neither square need be representable; a `T`
+//! within 1e-12 (relative) of `x` is the triangle computed with rounding: below `x` it is not
+//! refused, and above it the square root does not turn one rounding unit into a cruise of about
+//! 1e-8 `T` (which would lower the peak as much).
 //!
 //! Intervals are half-open, so where `q''` jumps (each phase boundary and each keyframe) the
-//! profile gives the value just after the jump, as `solve --at-s` reports it. Before the first
+//! profile gives the value just after the jump (what MODEL.md has `solve --at-s` report). Before the first
 //! keyframe the pose is at rest at the first; after the last, at rest at the last.
 //!
 //! Units: radians (rad/s, rad/s²) for the four angles, metres (m/s, m/s²) for the extension, in
