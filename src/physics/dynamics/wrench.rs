@@ -17,8 +17,9 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
+use crate::physics::kinematics::BoomState;
 use crate::physics::mass::{self, PointMass};
-use crate::physics::model::Ground;
+use crate::physics::model::{Ground, Machine, Solid, WheelId};
 use crate::physics::num::Sig;
 use crate::units::G_M_PER_S2;
 
@@ -242,6 +243,56 @@ pub(crate) fn fixed_points(masses: &[PointMass]) -> Vec<MassItem> {
         .iter()
         .map(|p| MassItem::Point(MovingPoint::fixed(p.mass_kg, p.at_in_truck)))
         .collect()
+}
+
+/// Every mass of the machine at this pose as [`mass::point_masses`] lists them, in the same
+/// order: truck parts and boom links (the turntable included) as boxes of their solids' edges
+/// (`box_max - box_min`, turned by the link's frame; a cylinder part weighs as its box), the
+/// unsprung masses and the payload as points. All are still relative to the truck: the caller
+/// sets the boom links' `vel_rel`, `accel_rel`, `omega_rel` and `alpha_rel` from the pose
+/// trajectory (the links follow the parts, then the four unsprung masses, in `boom.links` order).
+pub fn machine_items(machine: &Machine, boom: &BoomState) -> Vec<MassItem> {
+    let edges = |s: &Solid| (s.box_max - s.box_min).to_array();
+    let mut out = Vec::with_capacity(machine.parts.len() + 4 + boom.com_in_truck.len() + 1);
+    out.extend(machine.parts.iter().map(|p| {
+        MassItem::Box(MovingBox::fixed(
+            p.mass_kg,
+            p.com,
+            DMat3::IDENTITY,
+            edges(p),
+        ))
+    }));
+    out.extend(WheelId::ALL.iter().map(|&w| {
+        MassItem::Point(MovingPoint::fixed(
+            machine.wheels[w.index()].unsprung_mass_kg,
+            machine.wheel_centre_in_truck(w),
+        ))
+    }));
+    out.extend(
+        machine
+            .boom
+            .links
+            .iter()
+            .zip(&boom.com_in_truck)
+            .zip(&boom.truck_from_link)
+            .map(|((l, &c), frame)| {
+                MassItem::Box(MovingBox::fixed(
+                    l.solid.mass_kg,
+                    c,
+                    frame.matrix3,
+                    edges(&l.solid),
+                ))
+            }),
+    );
+    if let Some(p) = boom.payload_in_truck {
+        if machine.boom.payload_kg > 0.0 {
+            out.push(MassItem::Point(MovingPoint::fixed(
+                machine.boom.payload_kg,
+                p,
+            )));
+        }
+    }
+    out
 }
 
 /// What one item puts on the truck: the force `m (g - a)` at its centre, its inertial force
@@ -934,6 +985,53 @@ mod tests {
             assert!((e.stabilising_nm - stab).abs() < 1e-12 * stab, "{e:?}");
             assert!((e.overturning_nm - over).abs() < 1e-12 * stab, "{e:?}");
             assert_eq!(e.ratio().is_none(), roll > 0.0);
+        }
+    }
+
+    #[test]
+    fn the_reference_machine_at_rest_weighs_as_section_2_says() {
+        let sc = crate::scenario::load("paper-fig4", &[]).unwrap();
+        let ground = Ground {
+            side_tilt_rad: -4f64.to_radians(),
+            inclination_rad: 3f64.to_radians(),
+        };
+        let machine = sc.machine_on(ground);
+        let mut pose = sc.pose;
+        for (theta1_deg, ext_m) in [(-15.0, 0.0), (90.0, 3.683), (200.0, 1.5)] {
+            pose.theta1_rad = f64::to_radians(theta1_deg);
+            pose.ext_m = ext_m;
+            let (boom, masses) = crate::physics::solve::posed_masses(&machine, &pose);
+            let items = machine_items(&machine, &boom);
+            assert_eq!(items.len(), masses.len());
+            for (i, p) in items.iter().zip(&masses) {
+                assert_eq!(
+                    (i.centre().mass_kg, i.centre().at_m),
+                    (p.mass_kg, p.at_in_truck)
+                );
+            }
+            let w = applied_wrench(
+                &items,
+                &TruckMotion::AT_REST,
+                gravity_in_truck_m_s2(&ground),
+            )
+            .unwrap();
+            let load = mass::weight_load(&masses, &ground);
+            assert!((w.zero_moment_point_m - load.point_in_truck).length() < 1e-12);
+            assert!((w.normal_force_n - load.normal_n).abs() < 1e-12 * load.normal_n);
+            // Yawing, the boxes add couples: the moment is no longer the points' alone.
+            let yaw = TruckMotion {
+                omega_rad_s: DVec3::Z * 0.3,
+                omega_dot_rad_s2: DVec3::Z * 0.2,
+                ..TruckMotion::AT_REST
+            };
+            let boxes = applied_wrench(&items, &yaw, DVec3::new(0.0, 0.0, -G)).unwrap();
+            let points =
+                applied_wrench(&fixed_points(&masses), &yaw, DVec3::new(0.0, 0.0, -G)).unwrap();
+            assert_eq!(boxes.force_n, points.force_n);
+            assert!(
+                (boxes.moment_nm.z - points.moment_nm.z).abs() > 1.0,
+                "{theta1_deg}"
+            );
         }
     }
 
