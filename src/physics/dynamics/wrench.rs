@@ -245,8 +245,8 @@ pub(crate) fn fixed_points(masses: &[PointMass]) -> Vec<MassItem> {
         .collect()
 }
 
-/// Every mass of the machine at this pose as [`mass::point_masses`] lists them, in the same
-/// order: truck parts and boom links (the turntable included) as boxes of their solids' edges
+/// Every mass of the machine at this pose, in the order `physics::mass::point_masses` lists
+/// them: truck parts and boom links (the turntable included) as boxes of their solids' edges
 /// (`box_max - box_min`, turned by the link's frame; a cylinder part weighs as its box), the
 /// unsprung masses and the payload as points. All are still relative to the truck: the caller
 /// sets the boom links' `vel_rel`, `accel_rel`, `omega_rel` and `alpha_rel` from the pose
