@@ -4,9 +4,9 @@
 //! (no partial output).
 //!
 //! Before any work the route and its step count are checked ([`DriveOptions::check`]), every
-//! output path is checked ([`super::preflight`]), an output that is the scenario file itself is
+//! output path is checked (`output::preflight`), an output that is the scenario file itself is
 //! refused, and the temporary files that killed runs left in the folder are removed
-//! ([`super::remove_stale_partials`]).
+//! (`output::remove_stale_partials`).
 
 use std::path::{Path, PathBuf};
 

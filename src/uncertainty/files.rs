@@ -283,7 +283,7 @@ pub fn parse_state(name: &str, bytes: &[u8]) -> Result<StudyState, FilesError> {
     Ok(s)
 }
 
-/// Reads and merges shard files into the whole study's state (see [`read_states`] and
+/// Reads and merges shard files into the whole study's state (see `read_states` and
 /// [`StudyState::merge`]).
 pub fn merge_states(files: &[PathBuf]) -> Result<StudyState, FilesError> {
     let states = read_states(files)?;

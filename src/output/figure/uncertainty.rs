@@ -1,7 +1,7 @@
 //! The Fig. 4 view of an uncertainty study (`boomsim uncertainty`): against theta1 (or route
 //! distance), each event's probability with its 95% Wilson band (top), and the total rolling
 //! resistance's median with its 5-95% band (bottom), drawn from the study's
-//! [`Summary`](crate::uncertainty::report::Summary) on the figures' canvas
+//! [`Summary`] on the figures' canvas
 //! ([`super::canvas`]: embedded fonts, PNG and SVG).
 
 use plotters::coord::Shift;
