@@ -82,7 +82,7 @@ pub fn link_rates(boom: &Boom, state: &PoseState) -> BoomRates {
         .zip(&posed.truck_from_link)
         .zip(&posed.com_in_truck)
     {
-        let origin = DVec3::from(frame.translation);
+        let origin = frame.translation;
         let d = origin - parent_origin;
         let w = parent.omega;
         let mut this = FrameRates {
@@ -311,7 +311,7 @@ mod tests {
             panic!("the reference turntable is revolute");
         };
         assert_eq!(var, PoseVar::Theta1);
-        (DVec3::from(posed.truck_from_link[0].translation), axis)
+        (posed.truck_from_link[0].translation, axis)
     }
 
     #[test]
