@@ -3,7 +3,7 @@
 //! truck and in truck-frame components, from the pose, its rates and its accelerations.
 //!
 //! Exact, by propagating the rigid-body formulas down the serial chain of
-//! [`kinematics::forward`](crate::physics::kinematics::forward) (the same frames, so the rates
+//! [`kinematics::forward`] (the same frames, so the rates
 //! belong to the positions the statics weighs). For link `i` with parent frame `P` (the mount
 //! for the first link), joint axis `u = R_P axis` in the truck frame, rate `q'` and acceleration
 //! `q''` of its variable, and `d` the vector from `P`'s origin to link `i`'s origin:
