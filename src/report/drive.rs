@@ -531,11 +531,7 @@ pub fn route_of(sc: &Scenario) -> Result<Route, DriveRunError> {
     let spec = sc.route.as_ref().ok_or_else(|| DriveRunError::NoRoute {
         name: sc.name.clone(),
     })?;
-    Ok(Route::new(
-        &spec.waypoints_m,
-        spec.corner_radius_m.unwrap_or(0.0),
-        spec.speed_m_per_s,
-    )?)
+    Ok(Route::from_spec(spec, false)?)
 }
 
 /// Runs `f` with the scenario's [`Drive`]: its machine, terrain (or the plane `z = 0`), soil

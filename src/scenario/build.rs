@@ -1017,6 +1017,12 @@ mod tests {
             speed_m_per_s: 1.0,
             start_time_s: 2.0,
             corner_radius_m: Some(10.0),
+            speeds: vec![crate::scenario::spec::RouteSpeedSpec {
+                from_m: 5.0,
+                speed_m_per_s: 2.0,
+            }],
+            accel_m_per_s2: Some(1.0),
+            brake_m_per_s2: Some(2.0),
         });
         s
     }

@@ -510,13 +510,9 @@ fn build_scenario(
     let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
     // Captions run on the video's clock: the animation, or the route's drive when longer.
     let route_end_s = ground.route.as_ref().and_then(|r| {
-        crate::physics::terrain::route::Route::new(
-            &r.waypoints_m,
-            r.corner_radius_m.unwrap_or(0.0),
-            r.speed_m_per_s,
-        )
-        .ok()
-        .map(|route| r.start_time_s + route.duration_s())
+        crate::physics::terrain::route::Route::from_spec(r, false)
+            .ok()
+            .map(|route| r.start_time_s + route.duration_s())
     });
     // A camera path runs on the animation's clock (a route render refuses one).
     let render = settings::render(

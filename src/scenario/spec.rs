@@ -507,6 +507,30 @@ pub struct RouteSectionSpec {
     /// Corners rounded with this radius (m); none: sharp corners.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub corner_radius_m: Option<f64>,
+    /// Speed sections (`[[route.speeds]]`): each sets the speed from its `from_m` on, in
+    /// increasing `from_m`; `speed_m_per_s` holds before the first. None: one speed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub speeds: Vec<RouteSpeedSpec>,
+    /// Acceleration limit (m/s^2), 0.01 to 10, default 1 (assumption): how fast the truck
+    /// speeds up from rest and after a slower section in the quasi-static mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_m_per_s2: Option<f64>,
+    /// Braking limit (m/s^2, a deceleration), 0.01 to 10, default 3.4 (AASHTO's comfortable
+    /// deceleration): how hard it brakes ahead of a slower section and to the stop at the end
+    /// in the quasi-static mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brake_m_per_s2: Option<f64>,
+}
+
+/// One speed section of a route (`[[route.speeds]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RouteSpeedSpec {
+    /// Where the section starts (m along the route as driven, corners rounded), above 0,
+    /// after the section before and before the route's end; 0 to 1e7.
+    pub from_m: f64,
+    /// The section's speed (m/s), 1e-3 to 30, as `route.speed_m_per_s`.
+    pub speed_m_per_s: f64,
 }
 
 /// A pose in user units.

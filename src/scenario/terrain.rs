@@ -23,6 +23,9 @@ use crate::physics::terrain::route::{Route, RouteError, MIN_SEGMENT_M};
 use crate::physics::terrain::soil_map::{
     LabelGrid, Polygon, Ring, SoilMap, SoilMapError, SoilRegion,
 };
+use crate::physics::terrain::speed::{
+    SpeedLimits, SpeedProfile, SpeedSection, DEFAULT_ACCEL_M_PER_S2, DEFAULT_BRAKE_M_PER_S2,
+};
 use crate::physics::terrain::{RouteSpec, RouteSpecError, Surface, Terrain};
 use crate::physics::Machine;
 
@@ -918,14 +921,34 @@ fn route(
             return None;
         }
     };
+    let mut spec = spec;
+    spec.speeds = r
+        .speeds
+        .iter()
+        .map(|s| SpeedSection {
+            from_m: s.from_m,
+            speed_m_per_s: s.speed_m_per_s,
+        })
+        .collect();
+    spec.limits = SpeedLimits {
+        accel_m_per_s2: r.accel_m_per_s2.unwrap_or(DEFAULT_ACCEL_M_PER_S2),
+        brake_m_per_s2: r.brake_m_per_s2.unwrap_or(DEFAULT_BRAKE_M_PER_S2),
+    };
     // The geometry the drive needs, checked once here: segments, U-turns, corners that fit.
-    if let Err(e) = Route::new(
+    let route = match Route::new(
         &spec.waypoints_m,
         spec.corner_radius_m.unwrap_or(0.0),
         spec.speed_m_per_s,
     ) {
-        let (path, message) = route_geometry_issue(&e);
-        c.fail(path, message);
+        Ok(route) => route,
+        Err(e) => {
+            let (path, message) = route_geometry_issue(&e);
+            c.fail(path, message);
+            return None;
+        }
+    };
+    // The speed sections on the rounded route, and the limits (both modes build from them).
+    if !speed_sections_ok(c, &spec, route.length_m()) {
         return None;
     }
     if let Some((lo, hi)) = terrain.and_then(|t| t.extent()) {
@@ -978,6 +1001,50 @@ fn route(
         }
     }
     Some(spec)
+}
+
+/// Checks `[[route.speeds]]` against the route's length as driven (corners rounded) and the
+/// ramped profile's limits; every issue goes to `c` naming its field.
+fn speed_sections_ok(c: &mut Check, spec: &RouteSpec, length_m: f64) -> bool {
+    let mut ok = true;
+    let mut previous_m = 0.0;
+    for (i, s) in spec.speeds.iter().enumerate() {
+        let message = if !(s.from_m > 0.0) {
+            Some(format!(
+                "is {} m: a speed section starts above 0 m (route.speed_m_per_s holds from the start; give it the first section's speed instead)",
+                num(s.from_m)
+            ))
+        } else if !(s.from_m > previous_m) {
+            Some(format!(
+                "is {} m, not after the section before it (from_m = {} m): list [[route.speeds]] in increasing from_m",
+                num(s.from_m),
+                num(previous_m)
+            ))
+        } else if !(s.from_m < length_m) {
+            Some(format!(
+                "is {} m, at or past the route's end: the route is {} m long as driven (corners rounded); give a from_m below that",
+                num(s.from_m),
+                num(mm_down(length_m))
+            ))
+        } else {
+            None
+        };
+        if let Some(message) = message {
+            c.fail(format!("route.speeds[{i}].from_m"), message);
+            ok = false;
+        }
+        previous_m = previous_m.max(s.from_m);
+    }
+    if ok {
+        // Any refusal left is the profile's own (a speed or limit the ranges let through).
+        if let Err(e) = SpeedProfile::stepped(length_m, &spec.sections())
+            .and_then(|_| SpeedProfile::ramped(length_m, &spec.sections(), spec.limits))
+        {
+            c.fail("route", e.to_string());
+            ok = false;
+        }
+    }
+    ok
 }
 
 /// The field and the message of a route the drive could not follow (the waypoints' own

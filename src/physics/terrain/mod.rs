@@ -14,6 +14,9 @@
 //!   and each ground point's warp offset `e_i`.
 //! - [`route`]: route kinematics (rear-axle path following, heading, wheel ground points).
 //! - [`ruts`]: the rut field (deepest sinkage so far, sparse tiles) and the multi-pass rule.
+//! - [`speed`]: the speed profile over route distance (one speed or sections; stepped in the
+//!   static mode, from rest to rest within acceleration and braking limits in the quasi-static
+//!   one) and its time mapping.
 //! - [`drive`]: the drive loop (route pose, footing, statics, multi-pass, stamping) step by step.
 
 use glam::DVec2;
@@ -25,6 +28,7 @@ pub mod grid;
 pub mod route;
 pub mod ruts;
 pub mod soil_map;
+pub mod speed;
 
 /// Ground elevation `z = H(x, y)` in the world frame.
 pub trait Surface: Sync {
@@ -145,6 +149,11 @@ pub struct RouteSpec {
     pub start_time_s: f64,
     /// Corners rounded with this radius (m); `None`: sharp corners.
     pub corner_radius_m: Option<f64>,
+    /// Later speed sections (`[[route.speeds]]`): each changes the speed from its `from_m` on
+    /// (m along the rounded route, increasing, above 0); empty: one speed.
+    pub speeds: Vec<speed::SpeedSection>,
+    /// The acceleration and braking limits of the quasi-static mode's profile.
+    pub limits: speed::SpeedLimits,
 }
 
 impl RouteSpec {
@@ -188,7 +197,23 @@ impl RouteSpec {
             speed_m_per_s,
             start_time_s,
             corner_radius_m,
+            speeds: Vec::new(),
+            limits: speed::SpeedLimits {
+                accel_m_per_s2: speed::DEFAULT_ACCEL_M_PER_S2,
+                brake_m_per_s2: speed::DEFAULT_BRAKE_M_PER_S2,
+            },
         })
+    }
+
+    /// Every speed section, the first (`speed_m_per_s`) from 0.
+    pub fn sections(&self) -> Vec<speed::SpeedSection> {
+        let first = speed::SpeedSection {
+            from_m: 0.0,
+            speed_m_per_s: self.speed_m_per_s,
+        };
+        std::iter::once(first)
+            .chain(self.speeds.iter().copied())
+            .collect()
     }
 
     /// Length of the polyline through the waypoints (m), corners not rounded.

@@ -14,13 +14,26 @@
 //!
 //! Headings are radians counterclockwise from world x (east), unwrapped along the route: they
 //! stay continuous through +-pi, so a route that circles twice ends near 4 pi. Curvature is
-//! signed, positive in a left turn. Time is counted from the start of the route at the travel
-//! speed; the scenario's start time is the caller's offset.
+//! signed, positive in a left turn. Time is counted from the start of the route by the route's
+//! [`SpeedProfile`] (one travel speed unless [`Route::with_speeds`] says otherwise); the
+//! scenario's start time is the caller's offset.
+//!
+//! [`Route::motion_at`] gives the truck's motion along the route at a distance (MODEL.md 11.1):
+//! speed and acceleration from the profile, the path's curvature from the geometry (constant on
+//! each line and arc, so its rate is 0 and at a joint the value just after is given), and the
+//! vertical curvature from the terrain as the rate of the fitted pitch per metre.
 
 use glam::{DVec2, DVec3};
 
-use super::Surface;
+use super::speed::{SpeedError, SpeedLimits, SpeedProfile, SpeedSection};
+use super::{RouteSpec, Surface};
+use crate::physics::dynamics::wrench::RouteMotion;
 use crate::physics::num::Sig;
+
+/// The half-width of the differences that give the vertical curvature from the fitted pitch
+/// (m): a quarter of a tire's diameter. The fitted pitch already averages the ground over the
+/// wheelbase; finer differences only add a bilinear grid's kinks.
+pub const VERTICAL_CURVATURE_STEP_M: f64 = 0.25;
 
 /// Shortest segment a route accepts (m): below it the segment's direction is rounding noise.
 pub(crate) const MIN_SEGMENT_M: f64 = 1e-6;
@@ -100,6 +113,9 @@ pub enum RouteError {
         /// The drive's duration, s.
         duration_s: f64,
     },
+    /// The speed profile refused its sections or limits.
+    #[error(transparent)]
+    Speed(#[from] SpeedError),
     /// A wheel's ground point is outside the terrain's extent.
     #[error("wheel {wheel}: its ground point ({}, {}) m is outside the terrain; extend the terrain or keep the route farther from its edge", Sig(point_in_world.x), Sig(point_in_world.y))]
     OffSurface {
@@ -196,13 +212,14 @@ impl Span {
     }
 }
 
-/// A validated route: waypoints with rounded corners, and a travel speed.
+/// A validated route: waypoints with rounded corners, and its speed profile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Route {
     spans: Vec<Span>,
     length_m: f64,
     speed_m_per_s: f64,
     corner_radius_m: f64,
+    profile: SpeedProfile,
 }
 
 impl Route {
@@ -316,7 +333,46 @@ impl Route {
             length_m: start_m,
             speed_m_per_s,
             corner_radius_m,
+            profile: SpeedProfile::constant(start_m, speed_m_per_s)?,
         })
+    }
+
+    /// The same route driven by speed sections (the first from 0, the travel speed given to
+    /// [`Route::new`] is replaced by them): stepped without `limits` (the static mode), from
+    /// rest to rest within `limits` with them (the quasi-static mode). See [`SpeedProfile`].
+    pub fn with_speeds(
+        self,
+        sections: &[SpeedSection],
+        limits: Option<SpeedLimits>,
+    ) -> Result<Route, RouteError> {
+        let profile = match limits {
+            None => SpeedProfile::stepped(self.length_m, sections)?,
+            Some(l) => SpeedProfile::ramped(self.length_m, sections, l)?,
+        };
+        Ok(Route {
+            speed_m_per_s: sections[0].speed_m_per_s,
+            profile,
+            ..self
+        })
+    }
+
+    /// A scenario's route: its waypoints, corner radius and speed sections; `ramped` (the
+    /// quasi-static mode) starts and ends it at rest within the spec's limits.
+    pub fn from_spec(spec: &RouteSpec, ramped: bool) -> Result<Route, RouteError> {
+        let route = Route::new(
+            &spec.waypoints_m,
+            spec.corner_radius_m.unwrap_or(0.0),
+            spec.speed_m_per_s,
+        )?;
+        if spec.speeds.is_empty() && !ramped {
+            return Ok(route);
+        }
+        route.with_speeds(&spec.sections(), ramped.then_some(spec.limits))
+    }
+
+    /// The speed profile: speed, acceleration and time over route distance.
+    pub fn profile(&self) -> &SpeedProfile {
+        &self.profile
     }
 
     /// Arc length of the route (m), along the rounded path.
@@ -324,7 +380,7 @@ impl Route {
         self.length_m
     }
 
-    /// The travel speed, m/s (> 0).
+    /// The travel speed, m/s (> 0): the first section's (the profile has the rest).
     pub fn speed_m_per_s(&self) -> f64 {
         self.speed_m_per_s
     }
@@ -334,9 +390,9 @@ impl Route {
         self.corner_radius_m
     }
 
-    /// Time to drive the whole route at the travel speed (s).
+    /// Time to drive the whole route by its speed profile (s); one speed: length / speed.
     pub fn duration_s(&self) -> f64 {
-        self.length_m / self.speed_m_per_s
+        self.profile.duration_s()
     }
 
     /// The truck's pose at `distance_m` from the start, 0 to [`Route::length_m`].
@@ -363,7 +419,7 @@ impl Route {
                 length_m: self.length_m,
             });
         }
-        Ok(distance_m / self.speed_m_per_s)
+        Ok(self.profile.time_at_s(distance_m)?)
     }
 
     /// Distance along the route at `time_s` since the start of the drive (m).
@@ -372,7 +428,68 @@ impl Route {
         if !(time_s >= 0.0 && time_s <= duration_s) {
             return Err(RouteError::TimeOutside { time_s, duration_s });
         }
-        Ok((time_s * self.speed_m_per_s).min(self.length_m))
+        Ok(self.profile.distance_at_clamped_m(time_s))
+    }
+
+    /// Distance along the route at `time_s` since the start of the drive, for any time: 0
+    /// before the start (and for NaN), the route's end after it (a render's clock).
+    pub fn distance_at_clamped_m(&self, time_s: f64) -> f64 {
+        self.profile.distance_at_clamped_m(time_s)
+    }
+
+    /// The truck's motion along the route at `distance_m` (MODEL.md 11.1): speed and
+    /// acceleration from the speed profile; the path curvature of the line or arc there (the
+    /// one just after a joint) and its rate 0 (lines and arcs have constant curvature; the jump
+    /// at a joint is not a rate); the vertical curvature `kappa_v = dTheta/ds` and its rate
+    /// `d^2 Theta / ds^2` from `pitch_at_rad`, the fitted pitch (nose up) at a route distance,
+    /// by central differences over [`VERTICAL_CURVATURE_STEP_M`] (one-sided within that of the
+    /// route's ends, where the rate is taken as 0). `kappa_v > 0` in a sag.
+    pub fn motion_at<E: From<RouteError>>(
+        &self,
+        distance_m: f64,
+        mut pitch_at_rad: impl FnMut(f64) -> Result<f64, E>,
+    ) -> Result<RouteMotion, E> {
+        let pose = self.pose_at(distance_m)?;
+        let speed_m_s = self
+            .profile
+            .speed_m_per_s(distance_m)
+            .map_err(RouteError::from)?;
+        let accel_m_s2 = self
+            .profile
+            .accel_m_per_s2(distance_m)
+            .map_err(RouteError::from)?;
+        let h = VERTICAL_CURVATURE_STEP_M;
+        let (s1, s2) = (
+            (distance_m - h).max(0.0),
+            (distance_m + h).min(self.length_m),
+        );
+        let (h1, h2) = (distance_m - s1, s2 - distance_m);
+        let pitch = pitch_at_rad(distance_m)?;
+        let (p1, p2) = (
+            if h1 > 0.0 { pitch_at_rad(s1)? } else { pitch },
+            if h2 > 0.0 { pitch_at_rad(s2)? } else { pitch },
+        );
+        // Three-point differences on the (possibly uneven) stencil: exact for a quadratic.
+        let vertical_curvature_1_m = if h1 > 0.0 && h2 > 0.0 {
+            (h1 * h1 * p2 - h2 * h2 * p1 + (h2 * h2 - h1 * h1) * pitch) / (h1 * h2 * (h1 + h2))
+        } else if h1 + h2 > 0.0 {
+            (p2 - p1) / (h1 + h2)
+        } else {
+            0.0
+        };
+        let vertical_curvature_rate_1_m2 = if h1 > 0.0 && h2 > 0.0 {
+            2.0 * (h1 * p2 - (h1 + h2) * pitch + h2 * p1) / (h1 * h2 * (h1 + h2))
+        } else {
+            0.0
+        };
+        Ok(RouteMotion {
+            speed_m_s,
+            accel_m_s2,
+            curvature_1_m: pose.curvature_per_m,
+            curvature_rate_1_m2: 0.0,
+            vertical_curvature_1_m,
+            vertical_curvature_rate_1_m2,
+        })
     }
 }
 
@@ -523,6 +640,50 @@ mod tests {
         assert!(route.pose_at(f64::NAN).is_err());
         assert!(route.distance_at_m(0.5 + 1e-12).is_err());
         assert!(route.time_at_s(f64::INFINITY).is_err());
+    }
+
+    #[test]
+    fn route_motion_has_the_arcs_curvature_and_the_pitchs_rates() {
+        // East 10 m, a left quarter turn of radius 4, north 10 m; ramped 2 m/s.
+        let w = [DVec2::ZERO, DVec2::new(10.0, 0.0), DVec2::new(10.0, 10.0)];
+        let route = Route::new(&w, 4.0, 2.0)
+            .unwrap()
+            .with_speeds(
+                &[SpeedSection {
+                    from_m: 0.0,
+                    speed_m_per_s: 2.0,
+                }],
+                Some(SpeedLimits {
+                    accel_m_per_s2: 1.0,
+                    brake_m_per_s2: 1.0,
+                }),
+            )
+            .unwrap();
+        // A pitch quadratic in s: Theta = 0.01 s + 0.002 s^2 (central differences are exact).
+        let pitch = |s: f64| Ok::<f64, RouteError>(0.01 * s + 0.002 * s * s);
+        let s = 6.0 + 1.0; // 1 m into the arc
+        let m = route.motion_at(s, pitch).unwrap();
+        assert_eq!(m.curvature_1_m, 0.25);
+        assert_eq!(m.curvature_rate_1_m2, 0.0);
+        assert_eq!((m.speed_m_s, m.accel_m_s2), (2.0, 0.0));
+        assert!(close(m.vertical_curvature_1_m, 0.01 + 0.004 * s, 1e-12));
+        assert!(close(m.vertical_curvature_rate_1_m2, 0.004, 1e-9));
+        // At the arc's start the value just after the joint; at the start, from rest.
+        assert_eq!(route.motion_at(6.0, pitch).unwrap().curvature_1_m, 0.25);
+        let start = route.motion_at(0.0, pitch).unwrap();
+        assert_eq!((start.speed_m_s, start.accel_m_s2), (0.0, 1.0));
+        assert!(close(
+            start.vertical_curvature_1_m,
+            0.01 + 0.002 * 0.25,
+            1e-12
+        ));
+        assert_eq!(start.vertical_curvature_rate_1_m2, 0.0);
+        // Near the end the differences are one-sided towards the inside, still exact here.
+        let near = route.length_m() - 0.1;
+        let m = route.motion_at(near, pitch).unwrap();
+        assert!(close(m.vertical_curvature_rate_1_m2, 0.004, 1e-8));
+        assert!(close(m.vertical_curvature_1_m, 0.01 + 0.004 * near, 1e-12));
+        assert!(route.motion_at(route.length_m() + 1e-9, pitch).is_err());
     }
 
     struct Bounded;
