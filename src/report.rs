@@ -51,8 +51,12 @@ impl From<&Warning> for WarningRecord {
 pub struct WheelRecord {
     /// The wheel's name (`front_left`, ...), or the tire's for `boomsim tire`.
     pub name: String,
-    /// Normal load, N.
+    /// Normal load, N: of the load model in use (`dynamics`).
     pub normal_load_n: f64,
+    /// The static model's normal load beside it, N (the same number in the static mode);
+    /// absent for `boomsim tire`, which has no pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_normal_load_n: Option<f64>,
     /// Whether the wheel touches the ground.
     pub in_contact: bool,
     /// Mode eq. 1 predicts (`rigid`, `elastic`).
@@ -93,6 +97,7 @@ impl WheelRecord {
         Self {
             name: name.to_string(),
             normal_load_n: t.normal_load_n,
+            static_normal_load_n: None,
             in_contact,
             mode_predicted: t.mode_predicted.name(),
             mode_used: t.mode_used.name(),
@@ -113,7 +118,10 @@ impl WheelRecord {
     }
 
     pub(crate) fn from_wheel(w: &WheelResult) -> Self {
-        Self::from_tire(w.id.name(), w.in_contact, &w.tire)
+        Self {
+            static_normal_load_n: Some(w.static_normal_load_n),
+            ..Self::from_tire(w.id.name(), w.in_contact, &w.tire)
+        }
     }
 }
 
@@ -164,6 +172,60 @@ impl From<&Pose> for PoseRecord {
     }
 }
 
+/// The boom's rates in user units (deg/s, m/s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseRatesRecord {
+    /// Turntable rate, deg/s.
+    pub theta1_deg_per_s: f64,
+    /// Riser rate, deg/s.
+    pub theta2_deg_per_s: f64,
+    /// Boom articulation rate, deg/s.
+    pub theta3_deg_per_s: f64,
+    /// Bucket articulation rate, deg/s.
+    pub theta4_deg_per_s: f64,
+    /// Extension rate, m/s.
+    pub ext_m_per_s: f64,
+}
+
+impl From<&[f64; 5]> for PoseRatesRecord {
+    fn from(q: &[f64; 5]) -> Self {
+        Self {
+            theta1_deg_per_s: q[0].to_degrees(),
+            theta2_deg_per_s: q[1].to_degrees(),
+            theta3_deg_per_s: q[2].to_degrees(),
+            theta4_deg_per_s: q[3].to_degrees(),
+            ext_m_per_s: q[4],
+        }
+    }
+}
+
+/// The boom's accelerations in user units (deg/s^2, m/s^2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseAccelerationsRecord {
+    /// Turntable acceleration, deg/s^2.
+    pub theta1_deg_per_s2: f64,
+    /// Riser acceleration, deg/s^2.
+    pub theta2_deg_per_s2: f64,
+    /// Boom articulation acceleration, deg/s^2.
+    pub theta3_deg_per_s2: f64,
+    /// Bucket articulation acceleration, deg/s^2.
+    pub theta4_deg_per_s2: f64,
+    /// Extension acceleration, m/s^2.
+    pub ext_m_per_s2: f64,
+}
+
+impl From<&[f64; 5]> for PoseAccelerationsRecord {
+    fn from(q: &[f64; 5]) -> Self {
+        Self {
+            theta1_deg_per_s2: q[0].to_degrees(),
+            theta2_deg_per_s2: q[1].to_degrees(),
+            theta3_deg_per_s2: q[2].to_degrees(),
+            theta4_deg_per_s2: q[3].to_degrees(),
+            ext_m_per_s2: q[4],
+        }
+    }
+}
+
 /// Everything `solve --json` prints (keys, units and nulls: docs/json.md).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolveRecord {
@@ -198,6 +260,30 @@ pub struct SolveRecord {
     pub cog_m: [f64; 3],
     /// Where the line of gravity meets the ground plane, truck frame x, y, m.
     pub weight_point_m: [f64; 2],
+    /// The load model of this record: `static` or `quasi-static` (docs/dynamics.md).
+    pub dynamics: &'static str,
+    /// The static model's stability margin beside the one in use, m (the same in the static
+    /// mode).
+    pub static_stability_margin_m: f64,
+    /// The static model's moment ratio; null when nothing overturns.
+    pub static_stability_moment_ratio: Option<f64>,
+    /// Whether the static model says the truck rolls over.
+    pub static_rollover: bool,
+    /// `Σ -m a` over every mass, truck frame [x, y, z], N (zero in the static mode).
+    pub inertial_force_n: [f64; 3],
+    /// `Σ r x (-m a)` plus the inertial couples about the truck-frame origin, [x, y, z], N m.
+    pub inertial_moment_nm: [f64; 3],
+    /// Where the statics put the normal force: the zero-moment point (quasi-static) or the
+    /// weight point (static), truck frame [x, y], m.
+    pub zero_moment_point_m: [f64; 2],
+    /// The boom's rates the solve took (zero in the static mode).
+    pub pose_rates: PoseRatesRecord,
+    /// The boom's accelerations the solve took (zero in the static mode).
+    pub pose_accelerations: PoseAccelerationsRecord,
+    /// The truck frame's origin acceleration, truck frame [x, y, z], m/s^2.
+    pub truck_acceleration_m_per_s2: [f64; 3],
+    /// The truck frame's angular velocity, truck frame [x, y, z], rad/s.
+    pub truck_angular_velocity_rad_per_s: [f64; 3],
     /// `[{code, wheel, message}]` (docs/json.md lists the codes).
     pub warnings: Vec<WarningRecord>,
 }
@@ -219,6 +305,17 @@ impl From<&PoseResult> for SolveRecord {
             normal_weight_n: r.normal_weight_n,
             cog_m: r.cog_in_truck.to_array(),
             weight_point_m: r.weight_point_in_truck.to_array(),
+            dynamics: r.dynamics.name(),
+            static_stability_margin_m: r.static_stability.margin_m,
+            static_stability_moment_ratio: r.static_stability.moment_ratio,
+            static_rollover: r.static_stability.rollover,
+            inertial_force_n: r.inertial_force_n.to_array(),
+            inertial_moment_nm: r.inertial_moment_nm.to_array(),
+            zero_moment_point_m: r.zero_moment_point_in_truck.to_array(),
+            pose_rates: PoseRatesRecord::from(&r.pose_rates),
+            pose_accelerations: PoseAccelerationsRecord::from(&r.pose_accelerations),
+            truck_acceleration_m_per_s2: r.truck_motion.accel_m_s2.to_array(),
+            truck_angular_velocity_rad_per_s: r.truck_motion.omega_rad_s.to_array(),
             warnings: r.warnings.iter().map(WarningRecord::from).collect(),
         }
     }

@@ -18,6 +18,11 @@ pub struct ScenarioArgs {
     /// Shorthand for `--set ground.inclination_deg=X`.
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub inclination_deg: Option<f64>,
+    /// The load model: `static` (the study's, the default) or `quasi-static` (the inertial loads
+    /// of the boom's motion profile and of the truck's route, docs/dynamics.md). Shorthand for
+    /// `--set dynamics.mode=MODE`.
+    #[arg(long, value_name = "MODE", value_parser = ["static", "quasi-static"])]
+    pub dynamics: Option<String>,
 }
 
 impl ScenarioArgs {
@@ -30,6 +35,9 @@ impl ScenarioArgs {
         }
         if let Some(v) = self.inclination_deg {
             sets.push(format!("ground.inclination_deg={v}"));
+        }
+        if let Some(m) = &self.dynamics {
+            sets.push(format!("dynamics.mode={m}"));
         }
         sets
     }

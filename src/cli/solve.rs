@@ -23,6 +23,15 @@ pub struct SolveArgs {
     /// With `--at-m`: the route step of the drive there (m), as `boomsim drive --step-m`.
     #[arg(long, value_name = "M", default_value_t = drive::DEFAULT_STEP_M, requires = "at_m")]
     pub step_m: f64,
+    /// Solve the animation at this time (s, 0 to its end): the pose, rates and accelerations of
+    /// the motion profile then (`--dynamics quasi-static`; the static mode takes the pose alone).
+    #[arg(
+        long,
+        value_name = "S",
+        conflicts_with = "at_m",
+        allow_hyphen_values = true
+    )]
+    pub at_s: Option<f64>,
     /// With `--at-m`: the work bounds of the drive there, as `boomsim drive`'s.
     #[command(flatten)]
     pub limits: super::drive::RouteLimitArgs,
@@ -34,7 +43,25 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
         let o = args.limits.options(args.step_m, args.step_m);
         return run_at(&sc, at_m, &o, args.json);
     }
-    let result = blame::solve_pose(&sc, &args.scenario.overrides())?;
+    let result = match args.at_s {
+        None => blame::solve_pose(&sc, &args.scenario.overrides())?,
+        Some(t_s) => {
+            let end_s = sc.animation.duration_s();
+            if !(t_s.is_finite() && (0.0..=end_s).contains(&t_s)) {
+                anyhow::bail!(
+                    "--at-s {t_s}: give a time from 0 to the animation's end, {end_s} s ({})",
+                    sc.origin
+                );
+            }
+            if sc.route.is_some() {
+                anyhow::bail!(
+                    "--at-s on {}: the scenario drives a route; solve a place on it with --at-m",
+                    sc.origin
+                );
+            }
+            blame::solve_state(&sc, &sc.animation.state_at(t_s), &args.scenario.overrides())?
+        }
+    };
     let rec = SolveRecord::from(&result);
     // Before anything is printed, JSON or table: a NaN must not pass as `null` or `NaN`.
     ensure_finite(&rec)?;

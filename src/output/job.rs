@@ -36,7 +36,7 @@ use crate::events::{Event, EventDetector};
 use crate::physics::terrain::drive::{Drive, DriveError, DriveStep, Driver};
 use crate::physics::terrain::ruts::RutField;
 use crate::physics::terrain::Terrain;
-use crate::physics::{solve_pose, Machine, Pose, SolveError};
+use crate::physics::{solve_state, Machine, SolveError};
 use crate::render::{AdapterChoice, AdapterSummary, RenderError, RenderOptions, Renderer};
 use crate::report::drive::{route_of, virgin_ground, DriveRunError};
 use crate::scenario::video::{Card, VideoSettings};
@@ -129,7 +129,7 @@ pub struct RenderJob<'a> {
     /// Forward creep (m/s), 0 to 5.
     pub creep_speed_m_per_s: f64,
     /// The pose at a time (s).
-    pub pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+    pub state_at: &'a (dyn Fn(f64) -> crate::physics::dynamics::profile::PoseState + Sync),
     /// Half-open frame range; `None` is every frame.
     pub frames: Option<(usize, Option<usize>)>,
     /// The output folder (created if missing).
@@ -419,7 +419,7 @@ impl Solved<'_> {
 /// stops with its error when it gets there).
 fn framing_samples(
     machine: &Machine,
-    pose_at: &(dyn Fn(f64) -> Pose + Sync),
+    state_at: &(dyn Fn(f64) -> crate::physics::dynamics::profile::PoseState + Sync),
     count: usize,
     fps: f64,
 ) -> Vec<(f64, crate::physics::PoseResult)> {
@@ -427,7 +427,7 @@ fn framing_samples(
         .into_iter()
         .filter_map(|i| {
             let t = i as f64 / fps;
-            solve_pose(machine, &pose_at(t)).ok().map(|r| (t, r))
+            solve_state(machine, &state_at(t)).ok().map(|r| (t, r))
         })
         .collect()
 }
@@ -435,7 +435,7 @@ fn framing_samples(
 struct Frames<'a> {
     fps: f64,
     machine: &'a Machine,
-    pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+    state_at: &'a (dyn Fn(f64) -> crate::physics::dynamics::profile::PoseState + Sync),
     route: Option<(Drive<'a>, Driver<'a>, RutField)>,
 }
 
@@ -443,7 +443,7 @@ impl<'a> Frames<'a> {
     fn new(
         fps: f64,
         machine: &'a Machine,
-        pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+        state_at: &'a (dyn Fn(f64) -> crate::physics::dynamics::profile::PoseState + Sync),
         route: Option<&Drive<'a>>,
     ) -> Result<Self, JobError> {
         let route = match route {
@@ -460,7 +460,7 @@ impl<'a> Frames<'a> {
         Ok(Self {
             fps,
             machine,
-            pose_at,
+            state_at,
             route,
         })
     }
@@ -469,12 +469,13 @@ impl<'a> Frames<'a> {
     fn solve(&mut self, frame: usize) -> Result<(f64, Solved<'a>), JobError> {
         let t = frame as f64 / self.fps;
         let Some((d, driver, ruts)) = &mut self.route else {
-            let r =
-                solve_pose(self.machine, &(self.pose_at)(t)).map_err(|source| JobError::Solve {
+            let r = solve_state(self.machine, &(self.state_at)(t)).map_err(|source| {
+                JobError::Solve {
                     frame,
                     time_s: t,
                     source,
-                })?;
+                }
+            })?;
             return Ok((t, Solved::Pose(r)));
         };
         let s = route_distance_at_m(d, t);
@@ -553,7 +554,7 @@ fn color_scale(
         return Ok(scale);
     }
     let mut finder = ScaleFinder::new(&job.render);
-    let mut frames = Frames::new(fps, job.machine, job.pose_at, route)?;
+    let mut frames = Frames::new(fps, job.machine, job.state_at, route)?;
     for i in 0..count {
         let (_, r) = frames.solve(i)?;
         finder.add(r.result());
@@ -679,7 +680,7 @@ fn with_scenario_drive<T>(
     sc: &Scenario,
     f: impl FnOnce(Option<&Drive<'_>>) -> T,
 ) -> Result<T, JobError> {
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let route = sc.route.as_ref().map(|_| route_of(sc)).transpose()?;
     let flat = Terrain::default();
     let drive = route.as_ref().map(|route| Drive {
@@ -688,7 +689,7 @@ fn with_scenario_drive<T>(
         soil_map: sc.soil_map.as_deref(),
         route,
         start_time_s: sc.route.as_ref().map_or(0.0, |r| r.start_time_s),
-        pose_at: &pose_at,
+        state_at: &state_at,
     });
     Ok(f(drive.as_ref()))
 }
@@ -699,7 +700,7 @@ fn render_scenario_on(
     keep: bool,
     drive: Option<&Drive<'_>>,
 ) -> Result<RenderRecords, JobError> {
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let job = RenderJob {
         name: sc.name.clone(),
         origin: sc.origin.clone(),
@@ -709,7 +710,7 @@ fn render_scenario_on(
         margin_threshold_m: sc.safety.margin_threshold_m(),
         duration_s: render_duration_s(sc)?,
         creep_speed_m_per_s: sc.animation.creep_speed_m_per_s,
-        pose_at: &pose_at,
+        state_at: &state_at,
         frames: opts.frames,
         out_dir: opts.out_dir.clone(),
         adapter: opts.adapter,
@@ -791,13 +792,13 @@ fn run_job(
             .with_looks(v.part_looks.clone(), v.link_looks.clone());
     }
     if route.is_none() {
-        let samples = framing_samples(job.machine, job.pose_at, count, fps);
+        let samples = framing_samples(job.machine, job.state_at, count, fps);
         builder = builder.framed_on(&samples, spec.width_px() as f32 / spec.height_px() as f32);
     }
     // Captions: the user's, and the events' as they fire (with `render.event_captions`).
     let mut captions = CaptionTrack::new(inputs.map_or(&[][..], |v| &v.captions), job.duration_s);
     let event_captions = inputs.is_some_and(|v| v.event_captions);
-    let mut solver = Frames::new(fps, job.machine, job.pose_at, route)?;
+    let mut solver = Frames::new(fps, job.machine, job.state_at, route)?;
     let (w, h) = (spec.width_px(), spec.height_px());
     // Which frames need drawing; the GPU opens only if some do.
     let missing: Vec<bool> = (first..end)
@@ -1117,13 +1118,13 @@ fn render_alone_on(
         Some(d) => builder.with_terrain(TerrainScene::for_drive(d)),
         None => builder,
     };
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     if drive.is_none() {
         let count = checked_frame_count(render_duration_s(sc)?, spec.fps(), usize::MAX)?;
-        let samples = framing_samples(&sc.machine, &pose_at, count, spec.fps());
+        let samples = framing_samples(&sc.machine, &state_at, count, spec.fps());
         builder = builder.framed_on(&samples, spec.width_px() as f32 / spec.height_px() as f32);
     }
-    let mut solver = Frames::new(spec.fps(), &sc.machine, &pose_at, drive)?;
+    let mut solver = Frames::new(spec.fps(), &sc.machine, &state_at, drive)?;
     let scene_of = |builder: &SceneBuilder, solver: &Frames<'_>, t: f64, solved: &Solved<'_>| match (
         solved,
         solver.ruts(),

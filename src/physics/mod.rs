@@ -29,5 +29,5 @@ pub mod terrain;
 pub mod warning;
 
 pub use model::*;
-pub use solve::{solve_pose, PoseResult, SolveError, WheelResult};
+pub use solve::{solve_pose, solve_state, PoseResult, SolveError, WheelResult};
 pub use warning::{PoseWarning, Warning};

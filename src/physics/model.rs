@@ -458,6 +458,10 @@ pub struct ModelOptions {
     /// loads on a hard surface.
     #[serde(default)]
     pub sinkage_in_statics: bool,
+    /// The load model (MODEL.md 11.1): static (the study's, default) or quasi-static with the
+    /// inertial loads of the motion.
+    #[serde(default)]
+    pub dynamics: crate::physics::dynamics::DynamicsMode,
 }
 
 /// Everything about the machine and its situation that does not change with the pose.

@@ -8,6 +8,10 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
+use super::dynamics::profile::PoseState;
+use super::dynamics::rates;
+use super::dynamics::wrench::{self, EdgeLine, TruckMotion, WrenchError};
+use super::dynamics::DynamicsMode;
 use super::kinematics::{self, BoomState};
 use super::mass::{self, PointMass};
 use super::mobility;
@@ -24,8 +28,12 @@ use super::warning::{PoseWarning, Warning};
 pub struct WheelResult {
     /// Which wheel.
     pub id: WheelId,
-    /// Ground reaction normal to the ground plane, N (0 when lifted off).
+    /// Ground reaction normal to the ground plane, N (0 when lifted off), of the load model in
+    /// use ([`PoseResult::dynamics`]).
     pub normal_load_n: f64,
+    /// The static model's reaction at this wheel, N: [`Self::normal_load_n`] itself in the
+    /// static mode; in the quasi-static mode the reaction with the inertial loads left out.
+    pub static_normal_load_n: f64,
     /// Whether the wheel touches the ground (false: lifted off).
     pub in_contact: bool,
     /// Spring compression on the solved plane (m); negative is the lift-off height.
@@ -60,8 +68,12 @@ pub struct PoseResult {
     pub side_force_n: f64,
     /// The four wheels, in [`WheelId::ALL`] order.
     pub wheels: [WheelResult; 4],
-    /// Stability margin, tipping edge and moment ratio.
+    /// Stability margin, tipping edge and moment ratio of the load model in use: the weight
+    /// point's (static) or the zero-moment point's (quasi-static).
     pub stability: Stability,
+    /// The static model's stability: [`Self::stability`] itself in the static mode; in the
+    /// quasi-static mode that of the weight alone, beside the dynamic one.
+    pub static_stability: Stability,
     /// Whether the truck rolls over (no static equilibrium with every load at least 0); the wheel
     /// loads are then those at tipping.
     pub rollover: bool,
@@ -80,6 +92,32 @@ pub struct PoseResult {
     pub ground: Ground,
     /// Each wheel's ground point above that plane, along its normal (m); zero on a plane.
     pub ground_offset_m: [f64; 4],
+    /// The load model the result comes from.
+    pub dynamics: DynamicsMode,
+    /// The boom's rates and accelerations the solve took (zero in the static mode, which
+    /// neglects them), in [`PoseVar::ALL`] order: rad/s, rad/s^2 for the angles, m/s, m/s^2 for
+    /// the extension.
+    pub pose_rates: [f64; 5],
+    /// See [`Self::pose_rates`].
+    pub pose_accelerations: [f64; 5],
+    /// The truck frame's own motion the solve took ([`TruckMotion::AT_REST`] in the static mode).
+    pub truck_motion: TruckMotion,
+    /// `Σ -m a` over every mass, truck frame, N (zero in the static mode).
+    pub inertial_force_n: DVec3,
+    /// `Σ r x (-m a)` plus the links' and parts' inertial couples, about the truck-frame
+    /// origin, truck frame, N m (zero in the static mode).
+    pub inertial_moment_nm: DVec3,
+    /// Where the statics put the normal force: the zero-moment point of the applied wrench
+    /// (quasi-static), or the weight point (static), truck frame, m.
+    pub zero_moment_point_in_truck: DVec2,
+    /// The longitudinal demand besides the rolling resistance (N): the grade's `|m g_x|`, less
+    /// the along-heading inertial force in the quasi-static mode (travel forwards: the force
+    /// that pulls the truck backwards adds). The longitudinal margin is the driven capacity over
+    /// [`Self::total_rolling_resistance_n`] plus this.
+    pub longitudinal_demand_n: f64,
+    /// The lateral demand (N): `|F_y|` of gravity (static) or of gravity and inertia
+    /// (quasi-static).
+    pub lateral_demand_n: f64,
 }
 
 /// Why a pose could not be solved.
@@ -120,6 +158,9 @@ pub enum SolveError {
         /// The last step's largest load change, as a fraction of the normal weight.
         change_rel: f64,
     },
+    /// The inertial wrench could not be formed (quasi-static mode).
+    #[error(transparent)]
+    Dynamics(#[from] WrenchError),
     /// A finite input gave a number outside f64's range (an input of absurd size).
     #[error("the {} is not a finite number (an input is too large for the model to evaluate)", quantity.describe())]
     NotFinite {
@@ -218,6 +259,17 @@ pub(crate) fn tipping_reactions(
     }
 }
 
+/// Solves the boom at `state` (pose, rates, accelerations) on a truck at rest on the machine's
+/// own uniform ground and soil ([`solve_moving_on`]).
+pub fn solve_state(machine: &Machine, state: &PoseState) -> Result<PoseResult, SolveError> {
+    solve_moving_on(
+        machine,
+        state,
+        &TruckMotion::AT_REST,
+        &Footing::uniform(machine),
+    )
+}
+
 /// Solves one pose on the machine's own uniform ground and soil.
 pub fn solve_pose(machine: &Machine, pose: &Pose) -> Result<PoseResult, SolveError> {
     solve_pose_on(machine, pose, &Footing::uniform(machine))
@@ -232,10 +284,39 @@ pub fn solve_pose_on(
     pose: &Pose,
     footing: &Footing,
 ) -> Result<PoseResult, SolveError> {
+    solve_moving_on(
+        machine,
+        &PoseState::at_rest(*pose),
+        &TruckMotion::AT_REST,
+        footing,
+    )
+}
+
+/// Solves the boom at `state` (pose, rates, accelerations) on a truck moving as `motion`, on a
+/// footing. The load model is `machine.options.dynamics`: the static one ignores the rates and
+/// the motion (exactly [`solve_pose_on`] of `state.q`); the quasi-static one solves section 2
+/// for the applied wrench of gravity and inertia (MODEL.md 11.1) and keeps the static loads and
+/// margin beside it.
+pub fn solve_moving_on(
+    machine: &Machine,
+    state: &PoseState,
+    motion: &TruckMotion,
+    footing: &Footing,
+) -> Result<PoseResult, SolveError> {
+    let pose = &state.q;
     check_pose(machine, pose)?;
     let (boom, masses) = posed_masses(machine, pose);
+    let moving = match machine.options.dynamics {
+        DynamicsMode::Static => None,
+        DynamicsMode::QuasiStatic => Some(Moving {
+            items: rates::moving_items(machine, state),
+            state,
+            motion,
+        }),
+    };
+    let moving = moving.as_ref();
     if !machine.options.sinkage_in_statics {
-        return solve_posed(machine, pose, boom, &masses, footing);
+        return solve_posed(machine, pose, boom, &masses, moving, footing);
     }
     let ground = footing.ground_points(machine);
     // Under-relaxed fixed point on the sinkages: a wheel that sinks deeper loses compression
@@ -255,7 +336,7 @@ pub fn solve_pose_on(
             soil: footing.soil,
             points: footing.points,
         };
-        let r = solve_posed(machine, pose, boom.clone(), &masses, &here)?;
+        let r = solve_posed(machine, pose, boom.clone(), &masses, moving, &here)?;
         let loads = r.wheels.each_ref().map(|w| w.normal_load_n);
         let residual_m = (0..4)
             .map(|i| (r.wheels[i].tire.sinkage_m - sinkage_m[i]).abs())
@@ -361,12 +442,87 @@ impl<'a> Footing<'a> {
     }
 }
 
-/// One solve on a fixed footing (no sinkage coupling).
+/// The boom's motion and the truck's for a quasi-static solve, with the masses they move.
+struct Moving<'a> {
+    items: Vec<wrench::MassItem>,
+    state: &'a PoseState,
+    motion: &'a TruckMotion,
+}
+
+/// What section 2 balances: a normal force at a point, with the stability it gives, and the
+/// in-plane demands of section 6.
+struct Applied {
+    normal_n: f64,
+    point_in_truck: DVec2,
+    stability: Stability,
+    longitudinal_demand_n: f64,
+    lateral_demand_n: f64,
+    inertial_force_n: DVec3,
+    inertial_moment_nm: DVec3,
+}
+
+/// The applied wrench of gravity and inertia (MODEL.md 11.1): its normal force at its
+/// zero-moment point, the margin from that point, the moment ratio from each item's term about
+/// the tipping edge, and the demands with the inertial forces in them.
+fn applied_by_motion(
+    contacts: &[DVec2; 4],
+    moving: &Moving,
+    ground: &Ground,
+) -> Result<Applied, SolveError> {
+    let g = wrench::gravity_in_truck_m_s2(ground);
+    let w = wrench::applied_wrench(&moving.items, moving.motion, g)?;
+    let hull = stability::support_polygon(contacts);
+    let (edge, margin_m) = stability::nearest_edge(&hull, w.zero_moment_point_m);
+    let a = contacts[edge.from.index()];
+    let edge_line = EdgeLine {
+        point_m: a,
+        dir: contacts[edge.to.index()] - a,
+    };
+    let moments = wrench::edge_moments(&moving.items, moving.motion, g, &edge_line)?;
+    Ok(Applied {
+        normal_n: w.normal_force_n,
+        point_in_truck: w.zero_moment_point_m,
+        stability: Stability {
+            margin_m,
+            tipping_edge: edge,
+            moment_ratio: moments.ratio(),
+            rollover: margin_m < 0.0,
+        },
+        longitudinal_demand_n: (w.mass_kg * g.x).abs() - w.inertial_force_n.x,
+        lateral_demand_n: w.force_n.y.abs(),
+        inertial_force_n: w.inertial_force_n,
+        inertial_moment_nm: w.inertial_moment_nm,
+    })
+}
+
+/// Section 2's reactions for a normal force at a point, or the loads at tipping when there is
+/// no equilibrium (then `true`).
+fn reactions_for(
+    machine: &Machine,
+    contacts: &[DVec2; 4],
+    normal_n: f64,
+    point_in_truck: DVec2,
+    stab: &Stability,
+    offset_m: &[f64; 4],
+) -> Result<(Reactions, bool), SolveError> {
+    match statics::solve_exact_offset(&supports(machine), normal_n, point_in_truck, offset_m) {
+        Ok(r) if !stab.rollover => Ok((r, false)),
+        Ok(_) | Err(StaticsError::NoEquilibrium) => Ok((
+            tipping_reactions(contacts, stab.tipping_edge, normal_n, point_in_truck),
+            true,
+        )),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// One solve on a fixed footing (no sinkage coupling); `moving` is `Some` in the quasi-static
+/// mode.
 fn solve_posed(
     machine: &Machine,
     pose: &Pose,
     boom: BoomState,
     masses: &[PointMass],
+    moving: Option<&Moving>,
     footing: &Footing,
 ) -> Result<PoseResult, SolveError> {
     let load = mass::weight_load(masses, &footing.ground);
@@ -386,39 +542,63 @@ fn solve_posed(
     )?;
     let g_dir = mass::gravity_dir_in_truck(&footing.ground);
     let contacts = contact_points(machine);
-    let stab = stability::assess(&contacts, load.point_in_truck, masses, g_dir);
+    let static_stab = stability::assess(&contacts, load.point_in_truck, masses, g_dir);
+    let applied = match moving {
+        None => Applied {
+            normal_n: load.normal_n,
+            point_in_truck: load.point_in_truck,
+            stability: static_stab.clone(),
+            longitudinal_demand_n: load.along_x_n.abs(),
+            lateral_demand_n: load.along_y_n.abs(),
+            inertial_force_n: DVec3::ZERO,
+            inertial_moment_nm: DVec3::ZERO,
+        },
+        Some(m) => applied_by_motion(&contacts, m, &footing.ground)?,
+    };
+    let stab = applied.stability.clone();
     finite_or(
-        stab.margin_m.is_finite() && stab.moment_ratio.is_none_or(f64::is_finite),
+        [&stab, &static_stab]
+            .iter()
+            .all(|s| s.margin_m.is_finite() && s.moment_ratio.is_none_or(f64::is_finite)),
         PoseQuantity::Stability,
     )?;
     let mut warnings = Vec::new();
-    let reactions = match statics::solve_exact_offset(
-        &supports(machine),
-        load.normal_n,
-        load.point_in_truck,
+    let (reactions, tipped) = reactions_for(
+        machine,
+        &contacts,
+        applied.normal_n,
+        applied.point_in_truck,
+        &stab,
         &footing.offset_m,
-    ) {
-        Ok(r) if !stab.rollover => r,
-        Ok(_) | Err(StaticsError::NoEquilibrium) => {
-            warnings.push(PoseWarning {
-                wheel: None,
-                warning: Warning::Rollover {
-                    overhang_m: -stab.margin_m,
-                    edge: stab.tipping_edge,
-                },
-            });
-            tipping_reactions(
+    )?;
+    if tipped {
+        warnings.push(PoseWarning {
+            wheel: None,
+            warning: Warning::Rollover {
+                overhang_m: -stab.margin_m,
+                edge: stab.tipping_edge,
+            },
+        });
+    }
+    let static_load_n = match moving {
+        None => reactions.load_n,
+        Some(_) => {
+            reactions_for(
+                machine,
                 &contacts,
-                stab.tipping_edge,
                 load.normal_n,
                 load.point_in_truck,
-            )
+                &static_stab,
+                &footing.offset_m,
+            )?
+            .0
+            .load_n
         }
-        Err(e) => return Err(e.into()),
     };
     finite_or(
         reactions.load_n.iter().all(|v| v.is_finite())
-            && reactions.compression_m.iter().all(|v| v.is_finite()),
+            && reactions.compression_m.iter().all(|v| v.is_finite())
+            && static_load_n.iter().all(|v| v.is_finite()),
         PoseQuantity::WheelLoads,
     )?;
     let mut wheels = Vec::with_capacity(4);
@@ -450,6 +630,7 @@ fn solve_posed(
         wheels.push(WheelResult {
             id: w,
             normal_load_n: reactions.load_n[i].max(0.0),
+            static_normal_load_n: static_load_n[i].max(0.0),
             in_contact: reactions.in_contact[i],
             compression_m: reactions.compression_m[i],
             tire: state,
@@ -464,8 +645,9 @@ fn solve_posed(
         .map(|w| w.shear_capacity_n)
         .sum();
     let all_capacity: f64 = wheels.iter().map(|w| w.shear_capacity_n).sum();
-    let longitudinal_margin = mobility::margin(driven_capacity, total_rx + load.along_x_n.abs());
-    let lateral_margin = mobility::margin(all_capacity, load.along_y_n.abs());
+    let longitudinal_margin =
+        mobility::margin(driven_capacity, total_rx + applied.longitudinal_demand_n);
+    let lateral_margin = mobility::margin(all_capacity, applied.lateral_demand_n);
     if let Some(m) = longitudinal_margin.filter(|&m| m < 1.0) {
         warnings.push(PoseWarning {
             wheel: None,
@@ -478,6 +660,20 @@ fn solve_posed(
             warning: Warning::LateralMobilityLost { margin: m },
         });
     }
+    let (dynamics, pose_rates, pose_accelerations, truck_motion) = match moving {
+        None => (
+            DynamicsMode::Static,
+            [0.0; 5],
+            [0.0; 5],
+            TruckMotion::AT_REST,
+        ),
+        Some(m) => (
+            DynamicsMode::QuasiStatic,
+            m.state.q_dot,
+            m.state.q_ddot,
+            *m.motion,
+        ),
+    };
     Ok(PoseResult {
         pose: *pose,
         boom,
@@ -490,6 +686,7 @@ fn solve_posed(
         side_force_n: load.along_y_n,
         rollover: stab.rollover,
         stability: stab,
+        static_stability: static_stab,
         wheels,
         total_rolling_resistance_n: total_rx,
         longitudinal_margin,
@@ -497,6 +694,15 @@ fn solve_posed(
         warnings,
         ground: footing.ground,
         ground_offset_m: footing.offset_m,
+        dynamics,
+        pose_rates,
+        pose_accelerations,
+        truck_motion,
+        inertial_force_n: applied.inertial_force_n,
+        inertial_moment_nm: applied.inertial_moment_nm,
+        zero_moment_point_in_truck: applied.point_in_truck,
+        longitudinal_demand_n: applied.longitudinal_demand_n,
+        lateral_demand_n: applied.lateral_demand_n,
     })
 }
 

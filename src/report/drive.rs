@@ -547,14 +547,14 @@ fn with_drive<T, E: From<DriveRunError>>(
     let route = route_of(sc)?;
     let flat = Terrain::default();
     let surface: &Terrain = sc.terrain.as_deref().unwrap_or(&flat);
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let d = Drive {
         machine: &sc.machine,
         surface,
         soil_map: sc.soil_map.as_deref(),
         route: &route,
         start_time_s: sc.route.as_ref().map_or(0.0, |r| r.start_time_s),
-        pose_at: &pose_at,
+        state_at: &state_at,
     };
     f(&d)
 }

@@ -44,6 +44,19 @@ pub fn solve_pose(sc: &Scenario, overrides: &[String]) -> Result<PoseResult, Bla
     })
 }
 
+/// [`physics::solve_state`] on the scenario's machine at `state` (the animation's pose, rates and
+/// accelerations at a time), with refusals traced to their fields.
+pub fn solve_state(
+    sc: &Scenario,
+    state: &crate::physics::dynamics::profile::PoseState,
+    overrides: &[String],
+) -> Result<PoseResult, Blamed> {
+    physics::solve_state(&sc.machine, state).map_err(|e| {
+        let (lead, fields) = solve_fields(&sc.spec, &e);
+        blamed(sc, overrides, lead, fields, &e.to_string())
+    })
+}
+
 /// [`terra::solve_tire`] for one of the scenario's tires at `load_n`, with refusals traced to
 /// their fields.
 pub fn solve_tire(
@@ -115,6 +128,7 @@ pub(crate) fn solve_fields(spec: &ScenarioSpec, e: &SolveError) -> (&'static str
         // Real ground and coupled sinkage have no scenario keys yet: nothing to name.
         SolveError::Attitude(_) => ("terrain", Vec::new()),
         SolveError::SinkageNotConverged { .. } => ("soil", Vec::new()),
+        SolveError::Dynamics(_) => ("motion", Vec::new()),
     }
 }
 

@@ -627,6 +627,7 @@ pub(crate) fn machine(c: &mut Check, s: &ScenarioSpec) -> Machine {
             entry_arc: s.model.entry_arc,
             bulldozing: s.model.bulldozing,
             sinkage_in_statics: s.model.sinkage_in_statics,
+            dynamics: s.dynamics.mode,
         },
     }
 }

@@ -8,6 +8,7 @@
 
 pub mod blame;
 pub mod build;
+pub mod dynamics;
 pub mod locate;
 pub mod overrides;
 pub mod plan;
@@ -123,6 +124,7 @@ impl Scenario {
         one.animation = Animation {
             keyframes: vec![(0.0, pose)],
             creep_speed_m_per_s: 0.0,
+            profile: None,
         };
         let s = &mut one.spec;
         s.boom.payload_kg = payload_kg;
@@ -164,6 +166,9 @@ pub struct Animation {
     pub keyframes: Vec<(f64, Pose)>,
     /// Forward creep speed (m/s), 0 to 5.
     pub creep_speed_m_per_s: f64,
+    /// The quasi-static mode's motion profile through the keyframes (MODEL.md 11.1): every
+    /// consumer's pose, rates and accelerations; `None` in the static mode (linear in between).
+    pub profile: Option<crate::physics::dynamics::profile::MotionProfile>,
 }
 
 impl Animation {
@@ -172,8 +177,25 @@ impl Animation {
         self.keyframes.last().map(|k| k.0).unwrap_or(0.0)
     }
 
-    /// The pose at `t_s`, held at the ends.
+    /// The pose, its rates and its accelerations at `t_s`: the motion profile's in the
+    /// quasi-static mode, else the linear pose at rest (the static mode neglects the rates).
+    pub fn state_at(&self, t_s: f64) -> crate::physics::dynamics::profile::PoseState {
+        match &self.profile {
+            Some(p) => p.at(t_s),
+            None => crate::physics::dynamics::profile::PoseState::at_rest(self.linear_pose_at(t_s)),
+        }
+    }
+
+    /// The pose at `t_s`, held at the ends: the motion profile's in the quasi-static mode, else
+    /// linear between the keyframes.
     pub fn pose_at(&self, t_s: f64) -> Pose {
+        match &self.profile {
+            Some(p) => p.at(t_s).q,
+            None => self.linear_pose_at(t_s),
+        }
+    }
+
+    fn linear_pose_at(&self, t_s: f64) -> Pose {
         let k = &self.keyframes;
         if t_s <= k[0].0 || k.len() == 1 {
             return k[0].1;
@@ -504,7 +526,15 @@ fn build_scenario(
         build::check_deflection_capacity(&mut c, &spec, &machine);
     }
     let pose = build::pose(&mut c, "pose", &spec.pose, &spec.boom.limits);
-    let animation = animation(&mut c, &spec, &pose, &machine);
+    let mut animation = animation(&mut c, &spec, &pose, &machine);
+    if spec.animation.is_none()
+        && spec.dynamics.mode == crate::physics::dynamics::DynamicsMode::QuasiStatic
+    {
+        dynamics::retime_default(
+            &mut animation,
+            &dynamics::limits_of(&spec.boom.rates.clone().unwrap_or_default()),
+        );
+    }
     let safety = settings::safety(&spec.safety);
     let ground = terrain::ground(&mut c, &spec, &terrain::base_dir(origin), &machine);
     let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
@@ -534,6 +564,9 @@ fn build_scenario(
     );
     if c.issues.is_empty() {
         build::check_machine(&mut c, &machine, &pose, &animation.keyframes);
+    }
+    if c.issues.is_empty() {
+        animation.profile = dynamics::profile(&mut c, &spec, &animation);
     }
     let place = |i: build::FieldIssue| {
         let mut l = locate(&i.path);
@@ -602,6 +635,7 @@ fn default_animation(pose: &Pose, machine: &Machine) -> Animation {
     Animation {
         keyframes,
         creep_speed_m_per_s: 0.0,
+        profile: None,
     }
 }
 
@@ -664,5 +698,6 @@ fn animation(c: &mut Check, spec: &ScenarioSpec, base: &Pose, machine: &Machine)
     Animation {
         keyframes: out,
         creep_speed_m_per_s: *creep_speed_m_per_s,
+        profile: None,
     }
 }

@@ -27,6 +27,36 @@ pub struct RatesSpec {
     /// Telescope rate (m/s), 1e-4 to 5.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ext_m_per_s: Option<f64>,
+    /// Turntable acceleration limit of the quasi-static motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta1_accel_deg_per_s2: Option<f64>,
+    /// Turntable stopping (braking) limit of the motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta1_stop_deg_per_s2: Option<f64>,
+    /// Riser acceleration limit of the quasi-static motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta2_accel_deg_per_s2: Option<f64>,
+    /// Riser stopping (braking) limit of the motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta2_stop_deg_per_s2: Option<f64>,
+    /// Boom elevation acceleration limit of the quasi-static motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta3_accel_deg_per_s2: Option<f64>,
+    /// Boom elevation stopping (braking) limit of the motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta3_stop_deg_per_s2: Option<f64>,
+    /// Bucket articulation acceleration limit of the quasi-static motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta4_accel_deg_per_s2: Option<f64>,
+    /// Bucket articulation stopping (braking) limit of the motion profile (deg/s^2), 1e-3 to 3600.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta4_stop_deg_per_s2: Option<f64>,
+    /// Telescope acceleration limit of the motion profile (m/s^2), 1e-4 to 50.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ext_accel_m_per_s2: Option<f64>,
+    /// Telescope stopping limit of the motion profile (m/s^2), 1e-4 to 50.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ext_stop_m_per_s2: Option<f64>,
 }
 
 /// `[plan]`: defaults of `boomsim plan` (its flags override them).
@@ -106,18 +136,23 @@ pub struct PlanSettings {
     pub lattice: String,
 }
 
-/// The planning inputs of a loaded scenario.
-pub fn settings(sc: &Scenario) -> PlanSettings {
-    let r = sc.spec.boom.rates.clone().unwrap_or_default();
+/// The rates of `[boom.rates]` in SI, `DEFAULT_RATES` where a rate is left out.
+pub(crate) fn rates_of(r: &RatesSpec) -> BoomRates {
     let deg = |x: Option<f64>, d: f64| x.map_or(d, f64::to_radians);
     let d = DEFAULT_RATES;
-    let rates = BoomRates {
+    BoomRates {
         theta1_rad_per_s: deg(r.theta1_deg_per_s, d.theta1_rad_per_s),
         theta2_rad_per_s: deg(r.theta2_deg_per_s, d.theta2_rad_per_s),
         theta3_rad_per_s: deg(r.theta3_deg_per_s, d.theta3_rad_per_s),
         theta4_rad_per_s: deg(r.theta4_deg_per_s, d.theta4_rad_per_s),
         ext_m_per_s: r.ext_m_per_s.unwrap_or(d.ext_m_per_s),
-    };
+    }
+}
+
+/// The planning inputs of a loaded scenario.
+pub fn settings(sc: &Scenario) -> PlanSettings {
+    let r = sc.spec.boom.rates.clone().unwrap_or_default();
+    let rates = rates_of(&r);
     let rates_from_file = [
         r.theta1_deg_per_s,
         r.theta2_deg_per_s,

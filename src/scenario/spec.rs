@@ -56,6 +56,9 @@ pub struct ScenarioSpec {
     /// Defaults of `boomsim plan` (docs/plan.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plan: Option<super::plan::PlanSpec>,
+    /// `[dynamics]`: the load model (docs/dynamics.md); default static.
+    #[serde(default, skip_serializing_if = "DynamicsSpec::is_default")]
+    pub dynamics: DynamicsSpec,
     /// `[[captions]]`: timed lower-thirds for training videos (docs/rendering.md).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub captions: Vec<super::video::CaptionSpec>,
@@ -558,6 +561,22 @@ pub struct KeyframeSpec {
     /// Telescopic extension (m), as `pose.ext_m`.
     #[serde(default)]
     pub ext_m: Option<f64>,
+}
+
+/// `[dynamics]`: which load model every solve of the scenario uses (MODEL.md 11.1).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsSpec {
+    /// `static` (default: the study's model, inertia neglected) or `quasi-static` (the inertial
+    /// loads of the boom's motion profile and the truck's route through the same statics).
+    #[serde(default)]
+    pub mode: crate::physics::dynamics::DynamicsMode,
+}
+
+impl DynamicsSpec {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// `[model]`: which variants of the model the solver uses (MODEL.md).

@@ -120,6 +120,7 @@ pub fn reference_like_machine() -> Machine {
             entry_arc: EntryArcModel::Paper,
             bulldozing: false,
             sinkage_in_statics: false,
+            ..Default::default()
         },
     }
 }

@@ -115,14 +115,14 @@ impl<'a> RouteStudy<'a> {
     ) -> Result<usize, DriveError> {
         let flat = Terrain::default();
         let surface: &Terrain = self.sc.terrain.as_deref().unwrap_or(&flat);
-        let pose_at = |t: f64| self.sc.animation.pose_at(t);
+        let state_at = |t: f64| self.sc.animation.state_at(t);
         let d = Drive {
             machine,
             surface,
             soil_map,
             route: &self.route,
             start_time_s: self.sc.route.as_ref().map_or(0.0, |r| r.start_time_s),
-            pose_at: &pose_at,
+            state_at: &state_at,
         };
         let mut ruts =
             crate::physics::terrain::ruts::RutField::new(drive::RUT_CELL_M).map_err(|source| {

@@ -9,3 +9,52 @@
 pub mod profile;
 pub mod rates;
 pub mod wrench;
+
+use serde::{Deserialize, Serialize};
+
+/// Which model of the loads a solve uses (`[dynamics] mode`, `--dynamics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DynamicsMode {
+    /// The reference study's model: the boom frozen in each pose, inertia neglected (section 2).
+    #[default]
+    Static,
+    /// d'Alembert inertial loads through the same statics (section 11.1): the wrench's normal
+    /// force at its zero-moment point in place of the normal weight at the weight point.
+    QuasiStatic,
+}
+
+impl DynamicsMode {
+    /// The mode's name as the scenario file and the records write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            DynamicsMode::Static => "static",
+            DynamicsMode::QuasiStatic => "quasi-static",
+        }
+    }
+}
+
+impl std::str::FromStr for DynamicsMode {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "static" => Ok(DynamicsMode::Static),
+            "quasi-static" => Ok(DynamicsMode::QuasiStatic),
+            _ => Err(format!(
+                "`{s}` is not a dynamics mode: give `static` or `quasi-static`"
+            )),
+        }
+    }
+}
+
+impl profile::PoseState {
+    /// The boom at rest in `pose`: every rate and acceleration zero.
+    pub fn at_rest(pose: crate::physics::model::Pose) -> Self {
+        profile::PoseState {
+            q: pose,
+            q_dot: [0.0; 5],
+            q_ddot: [0.0; 5],
+        }
+    }
+}

@@ -382,9 +382,9 @@ impl JointSegment {
     }
 }
 
-/// The shortest time a joint with limits `lim` takes to move `distance` (>= 0) from rest to
+/// The shortest time a joint with limits `lim` takes to move `distance` (>= 0, rad or m) from rest to
 /// rest, s.
-fn min_duration_s(distance: f64, lim: &JointLimits) -> f64 {
+pub fn min_duration_s(distance: f64, lim: &JointLimits) -> f64 {
     let c = 1.0 / lim.accel_max_per_s2 + 1.0 / lim.stop_max_per_s2;
     let r = lim.rate_max_per_s;
     let triangle_peak = distance.sqrt() * (2.0 / c).sqrt();

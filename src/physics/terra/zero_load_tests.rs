@@ -44,6 +44,7 @@ fn cases() -> Vec<(Tire, Soil, ModelOptions)> {
                         entry_arc,
                         bulldozing: false,
                         sinkage_in_statics: false,
+                        ..Default::default()
                     };
                     out.push((t, soil.clone(), options));
                 }
@@ -188,6 +189,7 @@ fn with_bulldozing_the_coefficient_follows_the_cohesion_term() {
         entry_arc: EntryArcModel::Exact,
         bulldozing: true,
         sinkage_in_statics: false,
+        ..Default::default()
     };
     let f = |soil: &Soil, w: f64| {
         solve_tire(&t, soil, w, &options, 0.3)
@@ -212,6 +214,7 @@ fn the_lift_off_load_of_the_issue_gives_finite_resistances() {
         entry_arc: EntryArcModel::Paper,
         bulldozing: false,
         sinkage_in_statics: false,
+        ..Default::default()
     };
     let s = solve_tire(&t, &medium_soil(), 3.1e-12, &options, 0.3).unwrap();
     assert!(

@@ -35,10 +35,11 @@ use super::route::{wheel_ground_points, Route, RouteError};
 use super::ruts::{pass_over_rut, Footprint, RutError, RutField, RutPass, WheelTrack};
 use super::soil_map::SoilMap;
 use super::Surface;
+use crate::physics::dynamics::wrench::TruckMotion;
 use crate::physics::mobility;
 use crate::physics::num::{Fixed, Sig};
-use crate::physics::solve::{solve_pose_on, Footing, GroundPoints};
-use crate::physics::{Machine, Pose, PoseResult, PoseWarning, Soil, SolveError, Warning};
+use crate::physics::solve::{solve_moving_on, Footing, GroundPoints};
+use crate::physics::{Machine, PoseResult, PoseWarning, Soil, SolveError, Warning};
 
 /// Smallest route step accepted (m).
 pub(crate) const MIN_STEP_M: f64 = 1e-4;
@@ -202,7 +203,7 @@ pub struct Drive<'a> {
     /// When the truck leaves the route's start, on the animation clock (s).
     pub start_time_s: f64,
     /// The boom pose at a time on the animation clock (the scenario's keyframes).
-    pub pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+    pub state_at: &'a (dyn Fn(f64) -> crate::physics::dynamics::profile::PoseState + Sync),
 }
 
 /// One wheel at one step: where it stands and what the rut did to it.
@@ -551,8 +552,10 @@ fn solve_step<'a>(
             points_in_world: points,
         }),
     };
-    let pose = (d.pose_at)(time_s);
-    let result = solve_pose_on(d.machine, &pose, &footing)
+    let state = (d.state_at)(time_s);
+    // The truck's own motion along the route joins the boom's in the quasi-static mode (the
+    // route's speed profile: issue 21); until then the truck creeps, as the study assumes.
+    let result = solve_moving_on(d.machine, &state, &TruckMotion::AT_REST, &footing)
         .map_err(|source| DriveError::Solve { distance_m, source })?;
     Ok(Solved {
         distance_m,
@@ -655,7 +658,7 @@ fn rut_totals(machine: &Machine, r: &mut PoseResult) {
         .sum();
     r.longitudinal_margin = mobility::margin(
         driven_capacity,
-        r.total_rolling_resistance_n + r.grade_force_n.abs(),
+        r.total_rolling_resistance_n + r.longitudinal_demand_n,
     );
     let is_lost = |w: &PoseWarning| matches!(w.warning, Warning::LongitudinalMobilityLost { .. });
     // In the place `solve` gives it: before the lateral margin's warning, if any.
