@@ -130,10 +130,23 @@ fn print_summary(name: &str, out: &Path, s: &DriveSummary) {
         }
         more(s.lift_offs.len(), "lift-offs");
     }
-    println!(
-        "lowest stability margin: {}",
-        at_text(&s.lowest_stability_margin_m, 1.0, 3, "m")
-    );
+    if s.dynamics == "static" {
+        println!(
+            "lowest stability margin: {}",
+            at_text(&s.lowest_stability_margin_m, 1.0, 3, "m")
+        );
+    } else {
+        println!(
+            "lowest stability margin: {} {}; static model: {}",
+            s.dynamics,
+            at_text(&s.lowest_stability_margin_m, 1.0, 3, "m"),
+            at_text(&s.lowest_static_stability_margin_m, 1.0, 3, "m")
+        );
+        println!(
+            "driven from rest to rest in {} s",
+            Fixed(s.route_duration_s, 2)
+        );
+    }
     println!(
         "largest total rolling resistance: {}; deepest sinkage: {}",
         at_text(&s.max_total_rolling_resistance_n, 1e-3, 3, "kN"),

@@ -376,16 +376,17 @@ fn output_paths(job: &RenderJob<'_>, frames_dir: &Path, first: usize, end: usize
 }
 
 /// The route distance of a route render at clock time `t_s`: the truck stands at the start
-/// before the route's start time and at the end after it,
-/// `clamp((t - start_time_s) * speed, 0, length)`.
+/// before the route's start time and at the end after it, and drives by the route's speed
+/// profile in between (one speed in the static mode: `clamp((t - start_time_s) * speed, 0,
+/// length)`).
 pub fn route_distance_at_m(d: &Drive<'_>, t_s: f64) -> f64 {
-    let length = d.route.length_m();
-    ((t_s - d.start_time_s).max(0.0) * d.route.speed_m_per_s()).min(length)
+    d.route
+        .distance_at_clamped_m((t_s - d.start_time_s).max(0.0))
 }
 
 /// How long a scenario's render lasts (s): its animation (the last keyframe's time); with a
-/// route, at least until the truck reaches the route's end (start time + length / speed,
-/// the length with the corners rounded).
+/// route, at least until the truck reaches the route's end (start time + the route's duration
+/// by its speed profile, the length with the corners rounded).
 pub fn render_duration_s(sc: &Scenario) -> Result<f64, JobError> {
     let animation_s = sc.animation.duration_s();
     let Some(spec) = &sc.route else {

@@ -16,6 +16,7 @@ use serde::Serialize;
 
 use super::{kind_name, EventRecord, SolveRecord};
 use crate::events::{Event, EventDetector, EventKind};
+use crate::physics::dynamics::DynamicsMode;
 use crate::physics::num::Sig;
 use crate::physics::terrain::drive::{self, Drive, DriveError, DriveStep, RUT_CELL_M};
 use crate::physics::terrain::route::{Route, RouteError};
@@ -96,6 +97,13 @@ pub struct DriveRecord {
     pub route_distance_m: f64,
     /// On the `[animation]` clock (s).
     pub time_s: f64,
+    /// The route speed at this step, m/s (the speed profile's: one speed, or the section's
+    /// in the static mode; from rest to rest in the quasi-static mode).
+    pub route_speed_m_per_s: f64,
+    /// The route speed's rate `dv/dt` at this step, m/s^2 (0 in the static mode; in the
+    /// quasi-static mode the acceleration or braking limit, or 0 at a held speed, and the
+    /// same number as `truck_acceleration_m_per_s2[0]`).
+    pub route_accel_m_per_s2: f64,
     /// The truck frame origin (ground under the rear axle centre), world x, y, z (m).
     pub position_m: [f64; 3],
     /// From east, counter-clockwise (deg), unwrapped along the route.
@@ -172,6 +180,8 @@ impl DriveRecord {
             step: s.index,
             route_distance_m: place.route_distance_m,
             time_s: s.time_s,
+            route_speed_m_per_s: s.speed_m_per_s,
+            route_accel_m_per_s2: s.accel_m_per_s2,
             position_m: place.position_m,
             heading_deg: place.heading_deg,
             pitch_deg: place.pitch_deg,
@@ -188,6 +198,8 @@ impl DriveRecord {
             step: self.step,
             route_distance_m: self.route_distance_m,
             time_s: self.time_s,
+            route_speed_m_per_s: self.route_speed_m_per_s,
+            route_accel_m_per_s2: self.route_accel_m_per_s2,
             position_m: self.position_m,
             heading_deg: self.heading_deg,
             pitch_deg: self.pitch_deg,
@@ -209,6 +221,8 @@ pub struct DriveCsvRow<'a> {
     step: usize,
     route_distance_m: f64,
     time_s: f64,
+    route_speed_m_per_s: f64,
+    route_accel_m_per_s2: f64,
     position_m: [f64; 3],
     heading_deg: f64,
     pitch_deg: f64,
@@ -244,6 +258,10 @@ pub struct AtDistance {
 pub struct DriveSummary {
     /// Route length, m.
     pub route_length_m: f64,
+    /// The load model of the drive: `static` or `quasi-static` (docs/dynamics.md).
+    pub dynamics: &'static str,
+    /// Time from the route's start to its end by the speed profile, s.
+    pub route_duration_s: f64,
     /// Steps driven.
     pub steps: usize,
     /// Route distance between steps, m.
@@ -258,8 +276,13 @@ pub struct DriveSummary {
     pub min_wheel_load_n: Option<AtDistance>,
     /// Where a wheel lifted off (the `lift_off` events; the first [`MAX_SUMMARY_PLACES`]).
     pub lift_offs: Vec<AtDistance>,
-    /// The lowest stability margin (m) and where; `None` for a drive of no steps.
+    /// The lowest stability margin (m) of the load model in use and where; `None` for a drive
+    /// of no steps.
     pub lowest_stability_margin_m: Option<AtDistance>,
+    /// The static model's lowest stability margin (m) and where, beside the one in use (the
+    /// same in the static mode; in the quasi-static mode the margin with the inertial loads
+    /// left out); `None` for a drive of no steps.
+    pub lowest_static_stability_margin_m: Option<AtDistance>,
     /// The largest total rolling resistance (N) and where; `None` for a drive of no steps.
     pub max_total_rolling_resistance_n: Option<AtDistance>,
     /// The deepest wheel sinkage (m, after the multi-pass rule) and where; `None` for a drive
@@ -406,10 +429,12 @@ fn keep(
 }
 
 impl Summariser {
-    fn new(length_m: f64, o: &DriveOptions) -> Self {
+    fn new(d: &Drive<'_>, o: &DriveOptions) -> Self {
         Self {
             s: DriveSummary {
-                route_length_m: length_m,
+                route_length_m: d.route.length_m(),
+                dynamics: d.machine.options.dynamics.name(),
+                route_duration_s: d.route.duration_s(),
                 steps: 0,
                 step_m: o.step_m,
                 record_every_m: o.record_every_m.max(o.step_m),
@@ -418,6 +443,7 @@ impl Summariser {
                 min_wheel_load_n: None,
                 lift_offs: Vec::new(),
                 lowest_stability_margin_m: None,
+                lowest_static_stability_margin_m: None,
                 max_total_rolling_resistance_n: None,
                 max_sinkage_m: None,
                 rollover_at_m: None,
@@ -447,6 +473,13 @@ impl Summariser {
         keep(
             &mut s.lowest_stability_margin_m,
             r.stability.margin_m,
+            d,
+            None,
+            |a, b| a < b,
+        );
+        keep(
+            &mut s.lowest_static_stability_margin_m,
+            r.static_stability.margin_m,
             d,
             None,
             |a, b| a < b,
@@ -526,12 +559,15 @@ impl Recorder {
     }
 }
 
-/// The scenario's route, built for driving (corners rounded with its corner radius).
+/// The scenario's route, built for driving (corners rounded with its corner radius), with its
+/// speed profile: stepped in the static mode (one speed: `t = s / v`), from rest to rest within
+/// `[route]`'s acceleration and braking limits in the quasi-static mode.
 pub fn route_of(sc: &Scenario) -> Result<Route, DriveRunError> {
     let spec = sc.route.as_ref().ok_or_else(|| DriveRunError::NoRoute {
         name: sc.name.clone(),
     })?;
-    Ok(Route::from_spec(spec, false)?)
+    let ramped = sc.machine.options.dynamics == DynamicsMode::QuasiStatic;
+    Ok(Route::from_spec(spec, ramped)?)
 }
 
 /// Runs `f` with the scenario's [`Drive`]: its machine, terrain (or the plane `z = 0`), soil
@@ -587,7 +623,7 @@ pub fn drive_scenario<E: From<DriveRunError>>(
         let length_m = d.route.length_m();
         o.check(length_m)?;
         let mut detector = EventDetector::new(sc.safety.margin_threshold_m());
-        let mut summary = Summariser::new(length_m, o);
+        let mut summary = Summariser::new(d, o);
         let mut recorder = Recorder::new(o);
         let mut pending: Vec<Event> = Vec::new();
         let driven = drive::drive(d, o.step_m, ruts, |s| {

@@ -65,6 +65,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "second-pass",
         include_str!("../../assets/scenarios/second-pass.toml"),
     ),
+    (
+        "curve-at-speed",
+        include_str!("../../assets/scenarios/curve-at-speed.toml"),
+    ),
 ];
 
 /// A loaded, validated scenario.
@@ -540,7 +544,9 @@ fn build_scenario(
     let scatter = uncertainty::scatter(&mut c, &spec.soil, &machine.soil);
     // Captions run on the video's clock: the animation, or the route's drive when longer.
     let route_end_s = ground.route.as_ref().and_then(|r| {
-        crate::physics::terrain::route::Route::from_spec(r, false)
+        let ramped =
+            machine.options.dynamics == crate::physics::dynamics::DynamicsMode::QuasiStatic;
+        crate::physics::terrain::route::Route::from_spec(r, ramped)
             .ok()
             .map(|route| r.start_time_s + route.duration_s())
     });

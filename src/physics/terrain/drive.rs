@@ -9,8 +9,12 @@
 //! 2. the footing: the attitude fitted to those points ([`attitude::fit`]: pitch, roll and
 //!    each point's warp offset `e_i`), and each wheel's soil from the soil map at its ground
 //!    point, else the machine's soil;
-//! 3. statics and the tire model on that footing ([`solve_pose_on`]) for the boom pose at the
-//!    step's time (`start_time_s + s / speed` on the animation clock);
+//! 3. statics and the tire model on that footing ([`solve_moving_on`]) for the boom state at
+//!    the step's time (`start_time_s + t(s)` on the animation clock, `t(s)` the route's speed
+//!    profile: `s / speed` for one speed in the static mode). In the quasi-static mode the
+//!    truck's own motion there joins the boom's ([`Route::motion_at`]: the profile's speed and
+//!    acceleration, the path's curvature, the fitted pitch's rate per metre as the vertical
+//!    curvature; at rest before the route's start time);
 //! 4. the multi-pass rule per wheel ([`pass_over_rut`]): the mean rut depth `z_prev` under the
 //!    wheel's footprint before the pass; compaction resistance from `z_prev` to the virgin
 //!    sinkage `z0` (0 in the rut); the wheel's sinkage, compaction and rolling resistance, the
@@ -36,6 +40,7 @@ use super::ruts::{pass_over_rut, Footprint, RutError, RutField, RutPass, WheelTr
 use super::soil_map::SoilMap;
 use super::Surface;
 use crate::physics::dynamics::wrench::TruckMotion;
+use crate::physics::dynamics::DynamicsMode;
 use crate::physics::mobility;
 use crate::physics::num::{Fixed, Sig};
 use crate::physics::solve::{solve_moving_on, Footing, GroundPoints};
@@ -228,6 +233,12 @@ pub struct DriveStep<'a> {
     pub route_distance_m: f64,
     /// On the animation clock (s).
     pub time_s: f64,
+    /// The route speed at this step (m/s): the speed profile's at the step's distance, 0 when
+    /// the truck stands before the route's start time (a render).
+    pub speed_m_per_s: f64,
+    /// The speed's rate `dv/dt` at this step (m/s^2): the profile's (0 in the static mode's
+    /// stepped profile; the value just after a change), 0 when standing.
+    pub accel_m_per_s2: f64,
     /// The truck frame origin (ground under the rear axle centre) on the fitted plane (m).
     pub position_in_world: DVec3,
     /// From +x (east), counter-clockwise (rad), unwrapped along the route.
@@ -507,6 +518,8 @@ fn on_route(length_m: f64, distance_m: f64, time_s: f64) -> Result<(), DriveErro
 struct Solved<'a> {
     distance_m: f64,
     time_s: f64,
+    speed_m_per_s: f64,
+    accel_m_per_s2: f64,
     route_pose: super::route::RoutePose,
     points: [DVec3; 4],
     soil: [&'a Soil; 4],
@@ -553,19 +566,89 @@ fn solve_step<'a>(
         }),
     };
     let state = (d.state_at)(time_s);
-    // The truck's own motion along the route joins the boom's in the quasi-static mode (the
-    // route's speed profile: issue 21); until then the truck creeps, as the study assumes.
-    let result = solve_moving_on(d.machine, &state, &TruckMotion::AT_REST, &footing)
+    // Before the route's start time the truck stands at the start (a render's clock).
+    let standing = time_s < d.start_time_s;
+    let profile = d.route.profile();
+    let (speed_m_per_s, accel_m_per_s2) = if standing {
+        (0.0, 0.0)
+    } else {
+        (
+            profile
+                .speed_m_per_s(distance_m)
+                .map_err(|e| at(e.into()))?,
+            profile
+                .accel_m_per_s2(distance_m)
+                .map_err(|e| at(e.into()))?,
+        )
+    };
+    let motion = match d.machine.options.dynamics {
+        DynamicsMode::QuasiStatic if !standing => {
+            TruckMotion::along_route(&route_motion_at(d, contacts, distance_m, &fitted)?)
+        }
+        _ => TruckMotion::AT_REST,
+    };
+    let result = solve_moving_on(d.machine, &state, &motion, &footing)
         .map_err(|source| DriveError::Solve { distance_m, source })?;
     Ok(Solved {
         distance_m,
         time_s,
+        speed_m_per_s,
+        accel_m_per_s2,
         route_pose,
         points,
         soil,
         fitted,
         result,
     })
+}
+
+/// Why a route motion could not be made: the route's refusal, or the drive's at a
+/// neighbouring distance.
+enum MotionFail {
+    Route(RouteError),
+    Drive(DriveError),
+}
+
+impl From<RouteError> for MotionFail {
+    fn from(e: RouteError) -> Self {
+        MotionFail::Route(e)
+    }
+}
+
+/// The truck's motion along the route at `distance_m` ([`Route::motion_at`]), the vertical
+/// curvature from the fitted pitch at the neighbouring distances (`fitted` is the step's own).
+pub(crate) fn route_motion_at(
+    d: &Drive<'_>,
+    contacts: &[DVec2; 4],
+    distance_m: f64,
+    fitted: &attitude::Attitude,
+) -> Result<crate::physics::dynamics::wrench::RouteMotion, DriveError> {
+    let pitch_at = |s: f64| -> Result<f64, MotionFail> {
+        if s == distance_m {
+            return Ok(fitted.ground.inclination_rad);
+        }
+        let fail = |e| MotionFail::Drive(e);
+        let pose = d.route.pose_at(s)?;
+        let points = wheel_ground_points(pose, contacts, d.surface).map_err(|source| {
+            fail(DriveError::Route {
+                distance_m: s,
+                source,
+            })
+        })?;
+        let a = attitude::fit(&points, pose.heading_rad).map_err(|source| {
+            fail(DriveError::Attitude {
+                distance_m: s,
+                source,
+            })
+        })?;
+        Ok(a.ground.inclination_rad)
+    };
+    d.route
+        .motion_at(distance_m, pitch_at)
+        .map_err(|e| match e {
+            MotionFail::Route(source) => DriveError::Route { distance_m, source },
+            MotionFail::Drive(e) => e,
+        })
 }
 
 fn rut_step<'a>(
@@ -578,6 +661,8 @@ fn rut_step<'a>(
     let Solved {
         distance_m,
         time_s,
+        speed_m_per_s,
+        accel_m_per_s2,
         route_pose,
         points,
         soil,
@@ -638,6 +723,8 @@ fn rut_step<'a>(
         index,
         route_distance_m: distance_m,
         time_s,
+        speed_m_per_s,
+        accel_m_per_s2,
         position_in_world: DVec3::new(o.x, o.y, plane.x + plane.y * o.x + plane.z * o.y),
         heading_rad: route_pose.heading_rad,
         result,
