@@ -949,6 +949,16 @@ mod tests {
             theta3_deg_per_s: Some(4.5),
             theta4_deg_per_s: Some(6.0),
             ext_m_per_s: Some(0.15),
+            theta1_accel_deg_per_s2: Some(2.0),
+            theta1_stop_deg_per_s2: Some(4.0),
+            theta2_accel_deg_per_s2: Some(2.0),
+            theta2_stop_deg_per_s2: Some(4.0),
+            theta3_accel_deg_per_s2: Some(2.0),
+            theta3_stop_deg_per_s2: Some(4.0),
+            theta4_accel_deg_per_s2: Some(2.0),
+            theta4_stop_deg_per_s2: Some(4.0),
+            ext_accel_m_per_s2: Some(0.1),
+            ext_stop_m_per_s2: Some(0.2),
         });
         s.plan = Some(crate::scenario::plan::PlanSpec {
             stage_m: Some(0.5),
