@@ -5,12 +5,13 @@
 mod cli_support;
 
 use boomsim::output::columns::CsvColumns;
+use boomsim::physics::dynamics::profile::PoseState;
 use boomsim::physics::terrain::drive::{drive_collect, Drive, DriveStep, RUT_CELL_M};
 use boomsim::physics::terrain::features::Feature;
 use boomsim::physics::terrain::route::Route;
 use boomsim::physics::terrain::ruts::RutField;
 use boomsim::physics::terrain::{Surface, Terrain};
-use boomsim::physics::{solve_pose, Ground, Pose, PoseResult};
+use boomsim::physics::{solve_pose, Ground, PoseResult};
 use boomsim::report::drive::{drive_scenario_collect, solve_at};
 use boomsim::report::ensure_finite;
 use boomsim::scenario::{load, Scenario};
@@ -51,7 +52,7 @@ fn steps<'a>(
     sc: &'a Scenario,
     surface: &'a dyn Surface,
     route: &'a Route,
-    pose_at: &'a (dyn Fn(f64) -> Pose + Sync),
+    state_at: &'a (dyn Fn(f64) -> PoseState + Sync),
     ruts: &mut RutField,
 ) -> Vec<DriveStep<'a>> {
     let d = Drive {
@@ -60,7 +61,7 @@ fn steps<'a>(
         soil_map: None,
         route,
         start_time_s: 3.0,
-        pose_at,
+        state_at,
     };
     drive_collect(&d, 0.25, ruts).unwrap()
 }
@@ -99,7 +100,8 @@ fn a_planar_terrain_gives_the_slope_shorthand_at_every_step() {
     for (heading_rad, grade, cross_slope) in [(0.3, 0.06, 0.04), (2.5, -0.05, -0.08)] {
         let (terrain, route) = planar(heading_rad, grade, cross_slope);
         let mut ruts = RutField::new(RUT_CELL_M).unwrap();
-        let got = steps(&sc, &terrain, &route, &pose_at, &mut ruts);
+        let state_at = |t: f64| PoseState::at_rest(pose_at(t));
+        let got = steps(&sc, &terrain, &route, &state_at, &mut ruts);
         assert_eq!(got.len(), 49, "12 m at 0.25 m: 0, 0.25, ..., 12");
         // The slope shorthand's angles for this plane, by hand: the plane normal in the
         // heading frame is (-grade, -cross_slope, 1); the truck's z axis after pitching by the
@@ -155,11 +157,11 @@ fn a_planar_terrain_gives_the_slope_shorthand_at_every_step() {
 #[test]
 fn a_second_pass_in_the_same_ruts_compacts_nothing_at_the_same_load() {
     let sc = load("soft-soil-traction", &[]).unwrap();
-    let pose_at = |_t: f64| sc.pose;
+    let state_at = |_t: f64| PoseState::at_rest(sc.pose);
     let (terrain, route) = planar(0.0, 0.03, 0.0);
     let mut ruts = RutField::new(RUT_CELL_M).unwrap();
-    let first = steps(&sc, &terrain, &route, &pose_at, &mut ruts);
-    let second = steps(&sc, &terrain, &route, &pose_at, &mut ruts);
+    let first = steps(&sc, &terrain, &route, &state_at, &mut ruts);
+    let second = steps(&sc, &terrain, &route, &state_at, &mut ruts);
     assert_eq!(first.len(), second.len());
     let mut paid = 0.0;
     for (a, b) in first.iter().zip(&second) {
@@ -276,14 +278,14 @@ fn route_timing_one_km_at_one_cm() {
     let waypoints: Vec<DVec2> = (0..8 * 4 + 1).map(|i| DVec2::from(lap[i % 4])).collect();
     let route = Route::new(&waypoints, 6.0, 1.5).unwrap();
     assert!(route.length_m() > 1000.0);
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let d = Drive {
         machine: &sc.machine,
         surface: terrain,
         soil_map: sc.soil_map.as_deref(),
         route: &route,
         start_time_s: 2.0,
-        pose_at: &pose_at,
+        state_at: &state_at,
     };
     let (step_m, end_m) = (0.01, 1000.0);
     // This thread's CPU time, so that other load on a shared machine does not count.
@@ -364,7 +366,7 @@ fn route_timing_one_km_at_one_cm() {
             points_in_world: points,
         };
         let footing = Footing::on_terrain(gp, soil).unwrap();
-        let pose = pose_at(2.0 + s / 1.5);
+        let pose = state_at(2.0 + s / 1.5).q;
         sink += solve_pose_on(&sc.machine, &pose, &footing)
             .unwrap()
             .normal_weight_n;
@@ -372,7 +374,7 @@ fn route_timing_one_km_at_one_cm() {
     let solved = per_s(n, t);
     let t = Instant::now();
     for s in step_distances_m(step_m, end_m) {
-        sink += solve_pose(&sc.machine, &pose_at(2.0 + s / 1.5))
+        sink += solve_pose(&sc.machine, &state_at(2.0 + s / 1.5).q)
             .unwrap()
             .normal_weight_n;
     }
@@ -502,14 +504,14 @@ fn the_stepper_repeats_the_drive_and_stands_still_in_flat_memory() {
     let sc = load(DEMO, &[]).unwrap();
     let route = boomsim::report::drive::route_of(&sc).unwrap();
     let terrain = sc.terrain.as_deref().unwrap();
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let d = Drive {
         machine: &sc.machine,
         surface: terrain,
         soil_map: sc.soil_map.as_deref(),
         route: &route,
         start_time_s: 1.0,
-        pose_at: &pose_at,
+        state_at: &state_at,
     };
     let step_m = 0.5;
     let mut ruts_a = RutField::new(RUT_CELL_M).unwrap();

@@ -61,14 +61,14 @@ fn story(sc: &Scenario, step_m: f64, dt_s: f64) -> Vec<Beat> {
     let route = route_of(sc).unwrap();
     let flat = Terrain::default();
     let surface = sc.terrain.as_deref().unwrap_or(&flat);
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let d = Drive {
         machine: &sc.machine,
         surface,
         soil_map: sc.soil_map.as_deref(),
         route: &route,
         start_time_s: sc.route.as_ref().unwrap().start_time_s,
-        pose_at: &pose_at,
+        state_at: &state_at,
     };
     let mut ruts = RutField::new(RUT_CELL_M).unwrap();
     let mut driver = Driver::new(d).unwrap();
@@ -301,14 +301,14 @@ fn the_parallel_drive_equals_the_sequential_stepper() {
         let sc = load(name, &[]).unwrap();
         let route = route_of(&sc).unwrap();
         let flat = Terrain::default();
-        let pose_at = |t: f64| sc.animation.pose_at(t);
+        let state_at = |t: f64| sc.animation.state_at(t);
         let d = Drive {
             machine: &sc.machine,
             surface: sc.terrain.as_deref().unwrap_or(&flat),
             soil_map: sc.soil_map.as_deref(),
             route: &route,
             start_time_s: sc.route.as_ref().unwrap().start_time_s,
-            pose_at: &pose_at,
+            state_at: &state_at,
         };
         let step_m = 0.04;
         let mut ruts_par = RutField::new(RUT_CELL_M).unwrap();

@@ -53,14 +53,14 @@ fn route_frames_carry_the_drives_records_at_the_same_distances() {
         assert_eq!(frames.len(), range.1.unwrap() - range.0);
         // The same drive, stepped by hand at every frame's distance from frame 0.
         let route = boomsim::report::drive::route_of(&sc).unwrap();
-        let pose_at = |t: f64| sc.animation.pose_at(t);
+        let state_at = |t: f64| sc.animation.state_at(t);
         let d = Drive {
             machine: &sc.machine,
             surface: sc.terrain.as_deref().unwrap(),
             soil_map: sc.soil_map.as_deref(),
             route: &route,
             start_time_s: sc.route.as_ref().unwrap().start_time_s,
-            pose_at: &pose_at,
+            state_at: &state_at,
         };
         let mut driver = Driver::new(d).unwrap();
         let mut ruts = RutField::new(RUT_CELL_M).unwrap();
@@ -194,7 +194,7 @@ fn drive_scenes(w: &World, end_m: f64, n: usize) -> (SceneBuilder, DriveStep<'_>
         soil_map: Some(&w.soils),
         route: &w.route,
         start_time_s: 0.0,
-        pose_at: &stowed,
+        state_at: &|t| boomsim::physics::dynamics::profile::PoseState::at_rest(stowed(t)),
     };
     let terrain = TerrainScene::for_drive(&d);
     let mut builder = SceneBuilder::new(
@@ -490,14 +490,14 @@ fn bench_route_render_on_a_1024_grid() {
         1.5,
     )
     .unwrap();
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let d = Drive {
         machine: &sc.machine,
         surface: &terrain,
         soil_map: Some(&soils),
         route: &route,
         start_time_s: 0.0,
-        pose_at: &pose_at,
+        state_at: &state_at,
     };
     let (w, h) = (1280, 720);
     let Some(mut r) = renderer(w, h, 4) else {

@@ -65,6 +65,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "second-pass",
         include_str!("../../assets/scenarios/second-pass.toml"),
     ),
+    (
+        "swing-stop",
+        include_str!("../../assets/scenarios/swing-stop.toml"),
+    ),
 ];
 
 /// A loaded, validated scenario.
