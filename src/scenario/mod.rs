@@ -66,6 +66,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         include_str!("../../assets/scenarios/second-pass.toml"),
     ),
     (
+        "swing-stop",
+        include_str!("../../assets/scenarios/swing-stop.toml"),
+    ),
+    (
         "curve-at-speed",
         include_str!("../../assets/scenarios/curve-at-speed.toml"),
     ),
