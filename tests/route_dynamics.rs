@@ -278,3 +278,41 @@ fn bad_speed_sections_and_limits_are_refused_naming_the_field() {
         );
     }
 }
+
+#[test]
+fn the_render_clock_follows_the_speed_profile() {
+    use boomsim::output::job::{render_duration_s, route_distance_at_m};
+    use boomsim::physics::terrain::drive::Drive;
+    use boomsim::physics::terrain::Terrain;
+    let sc = scenario(&["route.start_time_s=3.0".into()]);
+    let route = boomsim::report::drive::route_of(&sc).unwrap();
+    let state_at = |t: f64| sc.animation.state_at(t);
+    let flat = Terrain::default();
+    let d = Drive {
+        machine: &sc.machine,
+        surface: &flat,
+        soil_map: None,
+        route: &route,
+        start_time_s: 3.0,
+        state_at: &state_at,
+    };
+    // Standing before the start, then from rest at 1 m/s^2: s = t^2 / 2 up to 4 m/s at 8 m.
+    assert_eq!(route_distance_at_m(&d, 0.0), 0.0);
+    assert_eq!(route_distance_at_m(&d, 3.0), 0.0);
+    assert!(rel(route_distance_at_m(&d, 5.0), 2.0, 1.0) < 1e-12);
+    assert!(rel(route_distance_at_m(&d, 3.0 + 4.0 + 1.0), 8.0 + 4.0, 1.0) < 1e-12);
+    assert_eq!(route_distance_at_m(&d, 1e4), route.length_m());
+    // The render lasts until the truck has stopped at the end.
+    let end_s = 3.0 + route.duration_s();
+    assert_eq!(render_duration_s(&sc).unwrap(), end_s);
+    // 12.5 m east, a quarter of radius 12.5, 7.5 m north; 4 s (8 m) up to 4 m/s, braking at
+    // 3.4 m/s^2 over 16 / 6.8 m in 4 / 3.4 s.
+    let length_m = 20.0 + 12.5 * std::f64::consts::FRAC_PI_2;
+    assert!(rel(route.length_m(), length_m, 1.0) < 1e-12);
+    let want_s = 4.0 + (length_m - 8.0 - 16.0 / 6.8) / 4.0 + 4.0 / 3.4;
+    assert!(rel(route.duration_s(), want_s, 1.0) < 1e-12);
+    // The static mode's clock is length / speed.
+    let st = scenario(&["dynamics.mode=static".into()]);
+    let r = boomsim::report::drive::route_of(&st).unwrap();
+    assert_eq!(r.duration_s(), r.length_m() / 4.0);
+}
