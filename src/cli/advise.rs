@@ -60,6 +60,7 @@ fn goal_name(goal: Goal) -> String {
 
 pub fn run(args: AdviseArgs) -> anyhow::Result<()> {
     let sc = args.scenario.load()?;
+    super::common::note_static_study(&sc, "advise's search");
     let constraints = Constraints {
         min_margin_m: args.min_margin_m.unwrap_or(sc.safety.margin_threshold_m()),
         bucket_height_min_m: args.bucket_height_min_m,

@@ -59,6 +59,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--directions must be in [1, 360] (got {})", args.directions);
     }
     let sc = args.scenario.load()?;
+    super::common::note_static_study(&sc, "check's pose space");
     let opts = CheckOptions {
         grid: GridSpec {
             step_deg: args.step_deg,

@@ -107,3 +107,14 @@ mod tests {
         }
     }
 }
+
+/// Says on stderr, in the quasi-static mode, that `what` is the static study: its pose-space
+/// kernel does not read `[dynamics] mode` (docs/dynamics.md).
+pub fn note_static_study(sc: &boomsim::scenario::Scenario, what: &str) {
+    if sc.machine.options.dynamics == boomsim::physics::dynamics::DynamicsMode::QuasiStatic {
+        eprintln!(
+            "note: {what} is the static study (the weight alone, at rest): [dynamics] mode = \"quasi-static\" of {} does not change it; solve, render, drive and figure swing-limit take the inertial loads",
+            sc.origin
+        );
+    }
+}

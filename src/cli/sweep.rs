@@ -129,6 +129,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .as_ref()
         .context("give a scenario (file or preset name), or `merge FILES...`")?;
     let sc = sa.load()?;
+    super::common::note_static_study(&sc, "the sweep");
     if args.bench {
         let r = boomsim::sweep::bench::run(&sc.machine, &sc.pose, args.grid.spec(), 2000, 100_000)?;
         println!("{}", serde_json::to_string_pretty(&r)?);
