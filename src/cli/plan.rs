@@ -117,6 +117,7 @@ fn parse_envelope(s: &str) -> anyhow::Result<Envelope> {
 /// Loads the scenario and plans it.
 fn make_plan(a: &PlanSetup) -> anyhow::Result<(boomsim::scenario::Scenario, Plan, bool)> {
     let sc = a.scenario.load()?;
+    super::common::note_static_study(&sc, "the plan's search and its check of the stages");
     let (plan, rates_from_file) = plan_loaded(a, &sc)?;
     Ok((sc, plan, rates_from_file))
 }
@@ -151,6 +152,7 @@ fn plan_loaded(a: &PlanSetup, sc: &boomsim::scenario::Scenario) -> anyhow::Resul
 
 pub fn run(args: PlanArgs) -> anyhow::Result<()> {
     let sc = args.setup.scenario.load()?;
+    super::common::note_static_study(&sc, "the plan's search and its check of the stages");
     let out = args
         .out
         .clone()
