@@ -213,7 +213,7 @@ fn speed_sections_set_the_times_of_both_modes() {
     for rec in &ramped {
         let s = rec.route_distance_m;
         let v = rec.route_speed_m_per_s;
-        if s >= 10.0 && s < 20.0 {
+        if (10.0..20.0).contains(&s) {
             assert_eq!(v, 0.5, "at {s} m");
         } else if s > brake_from_m && s < 10.0 {
             assert_eq!(rec.route_accel_m_per_s2, -3.4, "at {s} m");
