@@ -227,7 +227,18 @@ pub fn run_figure(args: RouteFigureArgs) -> anyhow::Result<()> {
                 format!("{} drawn", summary.rows)
             },
             Fixed(summary.energy_per_m_j, 0)
-        ),
+        ) + &match (
+            summary.dynamics,
+            &summary.lowest_stability_margin_m,
+            &summary.lowest_static_stability_margin_m,
+        ) {
+            ("quasi-static", Some(m), Some(st)) => format!(
+                "; quasi-static: least margin {} m (static model {} m, grey)",
+                Fixed(m.value, 3),
+                Fixed(st.value, 3)
+            ),
+            _ => String::new(),
+        },
     };
     let files = figure::write_figure(&dir, "route", &plot, &series.to_csv()?)
         .with_context(|| format!("writing the figure to {}", dir.display()))?;

@@ -1,6 +1,7 @@
 //! The route figure: a drive along a scenario's route against route distance, in five panels
 //! (ground elevation under each wheel, wheel loads, total rolling resistance R_x, sinkage, the
-//! stability margin), with the soil under the front axle shaded behind every panel. The data
+//! stability margin; in the quasi-static mode the static model's margin beside it, grey), with
+//! the soil under the front axle shaded behind every panel. The data
 //! are the drive's records ([`crate::report::drive::DriveRecord`]), sampled into a
 //! [`RouteSeries`]; the CSV holds exactly what is drawn.
 
@@ -21,6 +22,9 @@ const SOIL_FILLS: [RGBColor; 5] = [
     RGBColor(230, 159, 0),
 ];
 
+/// The static model's margin beside the quasi-static one: a grey under the truck's line.
+const STATIC_COLOR: RGBColor = RGBColor(150, 150, 150);
+
 /// A drive, one sample per plotted step.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RouteSeries {
@@ -34,8 +38,12 @@ pub struct RouteSeries {
     pub sinkage_m: [Vec<f64>; 4],
     /// Total rolling resistance per sample, N.
     pub total_rolling_resistance_n: Vec<f64>,
-    /// Stability margin per sample, m.
+    /// Stability margin per sample, m (of the load model in use).
     pub stability_margin_m: Vec<f64>,
+    /// The static model's stability margin per sample, m (the same in the static mode).
+    pub static_stability_margin_m: Vec<f64>,
+    /// Whether the records are the quasi-static mode's (the static margin is then drawn too).
+    pub quasi_static: bool,
     /// The soil under the front left wheel.
     pub soil: Vec<String>,
 }
@@ -55,6 +63,9 @@ impl RouteSeries {
         self.total_rolling_resistance_n
             .push(r.solve.total_rolling_resistance_n);
         self.stability_margin_m.push(r.solve.stability_margin_m);
+        self.static_stability_margin_m
+            .push(r.solve.static_stability_margin_m);
+        self.quasi_static |= r.solve.dynamics == "quasi-static";
         self.soil.push(
             r.ground
                 .iter()
@@ -92,6 +103,7 @@ impl RouteSeries {
                 .collect(),
             total_rolling_resistance_n: self.total_rolling_resistance_n[k],
             stability_margin_m: self.stability_margin_m[k],
+            static_stability_margin_m: self.static_stability_margin_m[k],
             soil: &self.soil[k],
         });
         Ok(crate::output::columns::to_csv(rows)?)
@@ -139,6 +151,7 @@ struct RouteRow<'a> {
     wheels: Vec<WheelRow>,
     total_rolling_resistance_n: f64,
     stability_margin_m: f64,
+    static_stability_margin_m: f64,
     soil: &'a str,
 }
 
@@ -192,6 +205,9 @@ impl Plot for RoutePlot<'_> {
             })
             .collect();
         legend.push((Swatch::Line(canvas::TEXT_COLOR), "whole truck".into()));
+        if d.quasi_static {
+            legend.push((Swatch::Line(STATIC_COLOR), "static model (margin)".into()));
+        }
         legend.push((Swatch::Dashed(canvas::ROLLOVER_FILL), "limit".into()));
         for name in &soils {
             legend.push((Swatch::Band(fill_of(name), 0.35), format!("soil: {name}")));
@@ -237,7 +253,14 @@ impl Plot for RoutePlot<'_> {
             },
             Panel {
                 y_desc: "stab. margin (m)",
-                lines: whole(&d.stability_margin_m, 1.0),
+                lines: if d.quasi_static {
+                    let mut l = whole(&d.static_stability_margin_m, 1.0);
+                    l[0].0 = STATIC_COLOR;
+                    l.extend(whole(&d.stability_margin_m, 1.0));
+                    l
+                } else {
+                    whole(&d.stability_margin_m, 1.0)
+                },
                 limit: Some(0.0),
             },
         ];
@@ -311,6 +334,7 @@ mod tests {
             route_distance_m: vec![0.0, 1.0, 2.0, 3.0],
             total_rolling_resistance_n: vec![1.0; 4],
             stability_margin_m: vec![0.5; 4],
+            static_stability_margin_m: vec![0.6; 4],
             soil: ["a", "a", "b", "a"].map(String::from).to_vec(),
             ..Default::default()
         };
@@ -338,7 +362,9 @@ mod tests {
         let mut lines = csv.lines();
         let header = lines.next().unwrap();
         assert!(header.starts_with("route_distance_m,front_left_ground_elevation_m,"));
-        assert!(header.ends_with(",total_rolling_resistance_n,stability_margin_m,soil"));
+        assert!(header.ends_with(
+            ",total_rolling_resistance_n,stability_margin_m,static_stability_margin_m,soil"
+        ));
         assert_eq!(lines.count(), 4);
     }
 }
