@@ -320,38 +320,38 @@ fn the_render_clock_follows_the_speed_profile() {
 #[test]
 fn the_route_figure_draws_the_static_margin_beside_the_dynamic_one() {
     let dir = tempfile::tempdir().unwrap();
-    let csv_of = |mode: &str| {
-        let out = dir.path().join(mode);
-        let o = boomsim(&[
-            "figure",
-            "route",
-            "curve-at-speed",
-            "--dynamics",
-            mode,
-            "--step-m",
-            "0.5",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let text = std::fs::read_to_string(out.join("route.csv")).unwrap();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-        let (m, st) = (col("stability_margin_m"), col("static_stability_margin_m"));
-        lines
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                (f[m].parse::<f64>().unwrap(), f[st].parse::<f64>().unwrap())
-            })
-            .collect::<Vec<_>>()
-    };
-    let quasi = csv_of("quasi-static");
-    let stat = csv_of("static");
+    let o = boomsim(&[
+        "figure",
+        "route",
+        "curve-at-speed",
+        "--step-m",
+        "1.0",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(dir.path().join("route.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (d, m, st) = (
+        col("route_distance_m"),
+        col("stability_margin_m"),
+        col("static_stability_margin_m"),
+    );
+    let quasi: Vec<[f64; 3]> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            [d, m, st].map(|k| f[k].parse::<f64>().unwrap())
+        })
+        .collect();
+    // The static column is the static drive's margin at the same distances; the dynamic one
+    // drops below it in the corner.
+    let (stat, _) = drive(&scenario(&["dynamics.mode=static".into()]), 1.0);
     assert_eq!(quasi.len(), stat.len());
-    assert!(stat.iter().all(|(m, st)| m == st));
-    // The static column of the quasi-static figure is the static figure's margin; the dynamic
-    // one drops below it in the corner.
-    assert!(quasi.iter().zip(&stat).all(|(q, s)| q.1 == s.0));
-    assert!(quasi.iter().any(|(m, st)| *m < st - 0.1));
+    for (q, s) in quasi.iter().zip(&stat) {
+        assert_eq!(q[0], s.route_distance_m);
+        assert_eq!(q[2], s.solve.stability_margin_m, "at {} m", q[0]);
+    }
+    assert!(quasi.iter().any(|q| q[1] < q[2] - 0.1));
 }
