@@ -355,3 +355,38 @@ fn the_route_figure_draws_the_static_margin_beside_the_dynamic_one() {
     }
     assert!(quasi.iter().any(|q| q[1] < q[2] - 0.1));
 }
+
+#[test]
+fn a_crest_unloads_the_wheels_and_a_sag_loads_them() {
+    // Straight east over a cosine bump 0.3 m high, 6 m in radius, at 3 m/s: over its top the
+    // fitted pitch falls (a crest, kappa_v < 0), at its feet it rises (sags).
+    let sets = [
+        "route.waypoints_m=[[-16.0, 0.0], [16.0, 0.0]]".to_string(),
+        "route.speed_m_per_s=3.0".into(),
+        "route.accel_m_per_s2=10.0".into(),
+        "route.brake_m_per_s2=10.0".into(),
+        "terrain.features=[{kind = \"bump\", centre_m = [0.0, 0.0], height_m = 0.3, radius_m = 6.0}]"
+            .into(),
+    ];
+    let (records, _) = drive(&scenario(&sets), 0.25);
+    // The truck frame's origin is the rear axle; its wheels straddle the bump's top when the
+    // rear axle is half the wheelbase (4.19 m) behind it.
+    let centred = records.iter().find(|r| r.position_m[0] >= -2.095).unwrap();
+    let s = &centred.solve;
+    assert!(s.inertial_force_n[2] > 0.0, "{:?}", s.inertial_force_n);
+    assert!(s.truck_acceleration_m_per_s2[2] < 0.0);
+    let loads = |r: &DriveRecord| -> (f64, f64) {
+        let w = &r.solve.wheels;
+        (
+            w.iter().map(|w| w.normal_load_n).sum(),
+            w.iter().map(|w| w.static_normal_load_n.unwrap()).sum(),
+        )
+    };
+    let (dynamic, statics) = loads(centred);
+    assert!(dynamic < statics, "{dynamic} {statics}");
+    // Somewhere at the bump's feet it is a sag: the wheels carry more than the weight.
+    assert!(records.iter().any(|r| {
+        let (d, s) = loads(r);
+        r.solve.truck_acceleration_m_per_s2[2] > 0.0 && d > s
+    }));
+}
