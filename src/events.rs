@@ -4,7 +4,15 @@
 //! [`EventDetector`] is fed one solved frame at a time and reports transitions, so it needs no
 //! memory of the whole run. A state that is already bad at the first frame is reported there.
 //!
-//! Once the truck has rolled over, the static model goes on solving the poses as if it still
+//! Each event says which load model raised it ([`Event::model`]). In the static mode (the
+//! study's) that is the static model, always. In the quasi-static mode (MODEL.md 11.1) the
+//! detector follows two models side by side: the dynamic one, the mode in use (its margin,
+//! wheel contacts, rollover, and the mobility and sinkage, which only it has), and the static
+//! one beside it ([`PoseResult::static_stability`] and each wheel's static load: a wheel whose
+//! static load is 0 has lifted off in that model); their messages start with `dynamic model: `
+//! or `static model: `. A frame's dynamic events come first.
+//!
+//! Once the truck has rolled over (in the model in use), the static model goes on solving the poses as if it still
 //! stood on its wheels; what it reports after that (the rollover ending, wheels touching down,
 //! margins) is what would have happened had the truck not tipped. Every event at a frame after
 //! the first rollover is therefore marked [`Event::hypothetical`], and its message starts with
@@ -13,6 +21,8 @@
 
 use serde::Serialize;
 
+use crate::physics::dynamics::DynamicsMode;
+use crate::physics::stability::Stability;
 use crate::physics::{PoseResult, WheelId};
 
 /// What changed between two frames.
@@ -72,9 +82,12 @@ pub struct Event {
     pub time_s: f64,
     /// What changed.
     pub kind: EventKind,
+    /// The load model that raised it: `static` (every event in the static mode) or
+    /// `quasi-static` (the dynamic model's, in the quasi-static mode, beside the static model's).
+    pub model: DynamicsMode,
     /// The wheel concerned, for wheel events.
     pub wheel: Option<&'static str>,
-    /// The stability margin at that frame, m.
+    /// The stability margin at that frame of the model that raised it, m.
     pub stability_margin_m: f64,
     /// The event as a sentence (with the hypothetical prefix after a rollover).
     pub message: String,
@@ -83,37 +96,84 @@ pub struct Event {
     pub hypothetical: bool,
 }
 
+/// What one load model says at a frame: the wheels on the ground, the margin against the
+/// threshold, the rollover.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct State {
+struct ModelState {
     in_contact: [bool; 4],
-    immobilised: [bool; 4],
     margin_low: bool,
     rollover: bool,
+}
+
+impl ModelState {
+    /// Everything fine: wheels down, margin met.
+    const GOOD: ModelState = ModelState {
+        in_contact: [true; 4],
+        margin_low: false,
+        rollover: false,
+    };
+}
+
+/// Mobility and sinkage: of the load model in use only (the solve keeps no static sinkage or
+/// mobility margin beside them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MobilityState {
+    immobilised: [bool; 4],
     lateral_lost: bool,
     longitudinal_lost: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct State {
+    /// The load model in use ([`PoseResult::dynamics`]).
+    in_use: ModelState,
+    /// The static model's beside it (quasi-static mode; in the static mode `in_use` is it).
+    static_model: ModelState,
+    mobility: MobilityState,
 }
 
 impl State {
     fn of(r: &PoseResult, threshold_m: f64) -> Self {
         Self {
-            in_contact: r.wheels.each_ref().map(|w| w.in_contact),
-            immobilised: r.wheels.each_ref().map(|w| w.tire.immobilised),
-            margin_low: r.stability.margin_m < threshold_m,
-            rollover: r.rollover,
-            lateral_lost: r.lateral_margin.is_some_and(|m| m < 1.0),
-            longitudinal_lost: r.longitudinal_margin.is_some_and(|m| m < 1.0),
+            in_use: ModelState {
+                in_contact: r.wheels.each_ref().map(|w| w.in_contact),
+                margin_low: r.stability.margin_m < threshold_m,
+                rollover: r.rollover,
+            },
+            static_model: ModelState {
+                in_contact: r.wheels.each_ref().map(|w| w.static_normal_load_n > 0.0),
+                margin_low: r.static_stability.margin_m < threshold_m,
+                rollover: r.static_stability.rollover,
+            },
+            mobility: MobilityState {
+                immobilised: r.wheels.each_ref().map(|w| w.tire.immobilised),
+                lateral_lost: r.lateral_margin.is_some_and(|m| m < 1.0),
+                longitudinal_lost: r.longitudinal_margin.is_some_and(|m| m < 1.0),
+            },
         }
     }
 
     /// The state before the first frame: everything fine.
     const GOOD: State = State {
-        in_contact: [true; 4],
-        immobilised: [false; 4],
-        margin_low: false,
-        rollover: false,
-        lateral_lost: false,
-        longitudinal_lost: false,
+        in_use: ModelState::GOOD,
+        static_model: ModelState::GOOD,
+        mobility: MobilityState {
+            immobilised: [false; 4],
+            lateral_lost: false,
+            longitudinal_lost: false,
+        },
     };
+}
+
+/// How one model's events are worded and tagged at a frame.
+struct Voice<'a> {
+    model: DynamicsMode,
+    /// The model's stability (margin, tipping edge).
+    stability: &'a Stability,
+    /// Put before every message: empty in the static mode, else the model's name.
+    prefix: &'static str,
+    /// Where the model puts the normal force (for the end of a rollover).
+    load_point: &'static str,
 }
 
 /// Streams frames, reports transitions.
@@ -121,7 +181,7 @@ impl State {
 pub struct EventDetector {
     threshold_m: f64,
     prev: State,
-    /// The frame of the first rollover, once there was one.
+    /// The frame of the first rollover of the load model in use, once there was one.
     tipped_at: Option<usize>,
 }
 
@@ -137,28 +197,102 @@ impl EventDetector {
 
     /// The events between the previous frame's state and this one's (`r`, solved at `frame` and
     /// `time_s`); before the first frame the state is all good (wheels down, margins met).
+    ///
+    /// In the static mode these are the static model's events. In the quasi-static mode the
+    /// dynamic model's come first (every kind), then the static model's beside it (lift-off
+    /// and touch-down from the static loads, rollover, low margin), each tagged with its model.
     pub fn step(&mut self, frame: usize, time_s: f64, r: &PoseResult) -> Vec<Event> {
         let now = State::of(r, self.threshold_m);
         let prev = std::mem::replace(&mut self.prev, now);
-        let mut out = Vec::new();
-        let margin = r.stability.margin_m;
         let hypothetical = self.tipped_at.is_some_and(|f| f < frame);
-        if now.rollover && self.tipped_at.is_none() {
+        if now.in_use.rollover && self.tipped_at.is_none() {
             self.tipped_at = Some(frame);
         }
+        let mut out = Vec::new();
+        let at = At {
+            frame,
+            time_s,
+            hypothetical,
+            threshold_m: self.threshold_m,
+        };
+        match r.dynamics {
+            DynamicsMode::Static => {
+                let voice = Voice {
+                    model: DynamicsMode::Static,
+                    stability: &r.stability,
+                    prefix: "",
+                    load_point: "weight point",
+                };
+                at.model_events(
+                    &mut out,
+                    &voice,
+                    prev.in_use,
+                    now.in_use,
+                    Some((prev.mobility, now.mobility, r)),
+                );
+            }
+            DynamicsMode::QuasiStatic => {
+                let dynamic = Voice {
+                    model: DynamicsMode::QuasiStatic,
+                    stability: &r.stability,
+                    prefix: "dynamic model: ",
+                    load_point: "zero-moment point",
+                };
+                at.model_events(
+                    &mut out,
+                    &dynamic,
+                    prev.in_use,
+                    now.in_use,
+                    Some((prev.mobility, now.mobility, r)),
+                );
+                let stat = Voice {
+                    model: DynamicsMode::Static,
+                    stability: &r.static_stability,
+                    prefix: "static model: ",
+                    load_point: "weight point",
+                };
+                at.model_events(&mut out, &stat, prev.static_model, now.static_model, None);
+            }
+        }
+        out
+    }
+}
+
+/// The frame the events are detected at.
+struct At {
+    frame: usize,
+    time_s: f64,
+    hypothetical: bool,
+    threshold_m: f64,
+}
+
+impl At {
+    /// One model's events between `prev` and `now`, with the mobility and sinkage events when
+    /// `mobility` is given (the model in use: the previous frame's, this one's, and its result).
+    fn model_events(
+        &self,
+        out: &mut Vec<Event>,
+        voice: &Voice,
+        prev: ModelState,
+        now: ModelState,
+        mobility: Option<(MobilityState, MobilityState, &PoseResult)>,
+    ) {
+        let margin = voice.stability.margin_m;
         let mut push = |kind, wheel: Option<WheelId>, message: String| {
+            let message = format!("{}{message}", voice.prefix);
             out.push(Event {
-                frame,
-                time_s,
+                frame: self.frame,
+                time_s: self.time_s,
                 kind,
+                model: voice.model,
                 wheel: wheel.map(|w| w.name()),
                 stability_margin_m: margin,
-                message: if hypothetical {
+                message: if self.hypothetical {
                     format!("{HYPOTHETICAL_PREFIX}{message}")
                 } else {
                     message
                 },
-                hypothetical,
+                hypothetical: self.hypothetical,
             })
         };
         // During a rollover the contact flags describe the tipping edge, not lift-off.
@@ -180,26 +314,28 @@ impl EventDetector {
                 }
             }
         }
-        for w in WheelId::ALL {
-            let i = w.index();
-            if !prev.immobilised[i] && now.immobilised[i] {
-                push(
-                    EventKind::Immobilised,
-                    Some(w),
-                    format!(
-                        "{} wheel immobilised (sinkage beyond the model's range)",
-                        w.name()
-                    ),
-                );
-            } else if prev.immobilised[i] && !now.immobilised[i] {
-                push(
-                    EventKind::Freed,
-                    Some(w),
-                    format!("{} wheel no longer immobilised", w.name()),
-                );
+        if let Some((p, n, _)) = &mobility {
+            for w in WheelId::ALL {
+                let i = w.index();
+                if !p.immobilised[i] && n.immobilised[i] {
+                    push(
+                        EventKind::Immobilised,
+                        Some(w),
+                        format!(
+                            "{} wheel immobilised (sinkage beyond the model's range)",
+                            w.name()
+                        ),
+                    );
+                } else if p.immobilised[i] && !n.immobilised[i] {
+                    push(
+                        EventKind::Freed,
+                        Some(w),
+                        format!("{} wheel no longer immobilised", w.name()),
+                    );
+                }
             }
         }
-        let edge = r.stability.tipping_edge.describe();
+        let edge = voice.stability.tipping_edge.describe();
         match (prev.rollover, now.rollover) {
             (false, true) => push(
                 EventKind::Rollover,
@@ -209,7 +345,7 @@ impl EventDetector {
             (true, false) => push(
                 EventKind::RolloverEnded,
                 None,
-                "weight point back inside the support polygon".into(),
+                format!("{} back inside the support polygon", voice.load_point),
             ),
             _ => {}
         }
@@ -229,7 +365,10 @@ impl EventDetector {
             ),
             _ => {}
         }
-        match (prev.lateral_lost, now.lateral_lost) {
+        let Some((p, n, r)) = mobility else {
+            return;
+        };
+        match (p.lateral_lost, n.lateral_lost) {
             (false, true) => push(
                 EventKind::LateralMobilityLost,
                 None,
@@ -245,7 +384,7 @@ impl EventDetector {
             ),
             _ => {}
         }
-        match (prev.longitudinal_lost, now.longitudinal_lost) {
+        match (p.longitudinal_lost, n.longitudinal_lost) {
             (false, true) => push(
                 EventKind::LongitudinalMobilityLost,
                 None,
@@ -261,6 +400,5 @@ impl EventDetector {
             ),
             _ => {}
         }
-        out
     }
 }

@@ -737,6 +737,7 @@ fn event(kind: EventKind, t: f64, wheel: Option<&'static str>) -> Event {
         frame: 0,
         time_s: t,
         kind,
+        model: boomsim::physics::dynamics::DynamicsMode::Static,
         wheel,
         stability_margin_m: 0.2,
         message: String::new(),

@@ -243,6 +243,7 @@ mod tests {
             frame: 1,
             time_s: 0.1,
             kind,
+            model: crate::physics::dynamics::DynamicsMode::Static,
             wheel,
             stability_margin_m: 1e-7,
             message: message.into(),

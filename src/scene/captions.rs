@@ -284,6 +284,7 @@ mod tests {
             frame: 0,
             time_s: t,
             kind,
+            model: crate::physics::dynamics::DynamicsMode::Static,
             wheel,
             stability_margin_m: 0.1,
             message: message.into(),
