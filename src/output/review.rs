@@ -11,6 +11,12 @@
 //! render's records in memory (its frames, events, event thumbnails, the resolved scenario
 //! and the run record), not from the files the render wrote, and writes it with its figures.
 //! [`html`] turns a [`Review`] into the page.
+//!
+//! A quasi-static render (`[dynamics] mode = "quasi-static"`, MODEL.md 11.1) also shows the
+//! static model beside the dynamic one: both stability margins on the margins figure (with a
+//! legend), the least of each in the summary, each wheel's least and greatest load of both
+//! models over the animation, and a column naming the model that raised each event. A static
+//! render's page is as it always was.
 
 use std::path::{Path, PathBuf};
 
@@ -24,6 +30,7 @@ use super::frames_data::{kind_name, FrameRecord};
 use super::job::{self, JobError, JobOptions, Progress, RenderRecords};
 use super::{preflight, remove_stale_partials, write_atomic, OutputError};
 use crate::check::{pose_grid_capped, run_case, Case};
+use crate::physics::dynamics::DynamicsMode;
 use crate::render::AdapterChoice;
 use crate::report::PoseRecord;
 use crate::scenario::Scenario;
@@ -135,6 +142,8 @@ pub struct EventRow {
     pub hazard: bool,
     /// The event as a sentence.
     pub message: String,
+    /// The load model that raised it (see [`crate::events::Event::model`]).
+    pub model: DynamicsMode,
     /// PNG bytes of the event frame's thumbnail.
     pub thumbnail_png: Option<Vec<u8>>,
 }
@@ -144,6 +153,19 @@ impl EventRow {
     pub(crate) fn is_hypothetical(&self) -> bool {
         self.message.starts_with(crate::events::HYPOTHETICAL_PREFIX)
     }
+}
+
+/// One wheel's loads over the animation, of both models (quasi-static renders), kN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelLoadRow {
+    /// The wheel's name (`front_left`, ...).
+    pub wheel: String,
+    /// The least and the greatest load of the static model, kN.
+    pub static_kn: [f64; 2],
+    /// The least and the greatest load of the dynamic (quasi-static) model, kN.
+    pub dynamic_kn: [f64; 2],
+    /// The largest `dynamic - static` at one frame, by magnitude, kN, and its time (s).
+    pub largest_change: (f64, f64),
 }
 
 /// One stability-check case.
@@ -166,8 +188,13 @@ pub struct Review {
     pub subtitle: String,
     /// The video, embedded or beside the page.
     pub video: VideoRef,
+    /// The load model of the render: the static one, or the quasi-static one (whose page also
+    /// shows the static model beside it).
+    pub dynamics: DynamicsMode,
     /// The events, in time order.
     pub events: Vec<EventRow>,
+    /// Each wheel's loads of both models (quasi-static renders; empty for a static one).
+    pub wheel_loads: Vec<WheelLoadRow>,
     /// (caption, PNG bytes)
     pub figures: Vec<(String, Vec<u8>)>,
     /// The stability check's cases.
@@ -318,18 +345,30 @@ pub fn html(r: &Review) -> String {
             "<p>No events: no lift-off, no low margin, no rollover, no loss of mobility.</p>",
         );
     } else {
+        let quasi_static = r.dynamics == DynamicsMode::QuasiStatic;
         if r.events.iter().any(EventRow::is_hypothetical) {
+            // The truck tips where the model in use says so.
             let at = r
                 .events
                 .iter()
-                .find(|e| e.kind == "rollover" && !e.is_hypothetical())
+                .find(|e| e.kind == "rollover" && e.model == r.dynamics && !e.is_hypothetical())
                 .map(|e| format!("at frame {} ({:.2} s)", e.frame, e.time_s))
                 .unwrap_or_else(|| "before the first event".into());
+            let (who, goes) = if quasi_static {
+                (" in the dynamic model", "Both models go")
+            } else {
+                ("", "The static model goes")
+            };
             h.push_str(&format!(
-                "<p class=\"hypothetical\">The truck rolls over {at}. The static model goes on as if it still stood on its wheels: the events after the rollover (in grey, marked <em>hypothetical</em>) are what would have happened had it not tipped, not what happens to a truck on its side.</p>"
+                "<p class=\"hypothetical\">The truck rolls over {at}{who}. {goes} on as if it still stood on its wheels: the events after the rollover (in grey, marked <em>hypothetical</em>) are what would have happened had it not tipped, not what happens to a truck on its side.</p>"
             ));
         }
-        h.push_str("<table><tr><th>frame</th><th>time</th><th>event</th><th>what happened</th><th>thumbnail (click a row to jump)</th></tr>");
+        if quasi_static {
+            h.push_str("<p>Quasi-static render (MODEL.md 11.1): each event says which model raised it, the dynamic one (with the inertial loads of the motion: the model in use) or the static one beside it.</p>");
+            h.push_str("<table><tr><th>frame</th><th>time</th><th>event</th><th>model</th><th>what happened</th><th>thumbnail (click a row to jump)</th></tr>");
+        } else {
+            h.push_str("<table><tr><th>frame</th><th>time</th><th>event</th><th>what happened</th><th>thumbnail (click a row to jump)</th></tr>");
+        }
         for e in &r.events {
             let thumb = e
                 .thumbnail_png
@@ -348,8 +387,13 @@ pub fn html(r: &Review) -> String {
             } else {
                 e.kind.clone()
             };
+            let model = if quasi_static {
+                format!("<td class=\"model\">{}</td>", model_word(e.model))
+            } else {
+                String::new()
+            };
             h.push_str(&format!(
-                "<tr class=\"event{}{}\" onclick=\"jump({:.3})\"><td>{}</td><td>{:.2} s</td><td class=\"kind\">{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr class=\"event{}{}\" onclick=\"jump({:.3})\"><td>{}</td><td>{:.2} s</td><td class=\"kind\">{}</td>{model}<td>{}</td><td>{}</td></tr>",
                 if e.hazard { " hazard" } else { "" },
                 if hypothetical { " hypothetical" } else { "" },
                 e.time_s,
@@ -363,6 +407,22 @@ pub fn html(r: &Review) -> String {
         h.push_str("</table>");
     }
     h.push_str("</section>\n");
+    if !r.wheel_loads.is_empty() {
+        h.push_str("<section class=\"wide\"><h2>Wheel loads over the animation: static and dynamic</h2><table><tr><th>wheel</th><th>least, static</th><th>least, dynamic</th><th>greatest, static</th><th>greatest, dynamic</th><th>largest change by the inertial loads</th></tr>");
+        for w in &r.wheel_loads {
+            h.push_str(&format!(
+                "<tr class=\"loads\"><td>{}</td><td>{:.2} kN</td><td>{:.2} kN</td><td>{:.2} kN</td><td>{:.2} kN</td><td>{:+.2} kN at {:.2} s</td></tr>",
+                escape(&w.wheel),
+                w.static_kn[0],
+                w.dynamic_kn[0],
+                w.static_kn[1],
+                w.dynamic_kn[1],
+                w.largest_change.0,
+                w.largest_change.1
+            ));
+        }
+        h.push_str("</table><p>Static: the weight alone, as the reference study; dynamic: with the inertial loads of the boom's and the truck's motion (MODEL.md 11.1), the loads the render shows.</p></section>\n");
+    }
     // Figures.
     h.push_str("<section class=\"wide\"><h2>Figures</h2>");
     for (caption, png) in &r.figures {
@@ -381,6 +441,14 @@ pub fn html(r: &Review) -> String {
     ));
     h.push_str("</main></body></html>\n");
     h
+}
+
+/// A model as the page names it.
+fn model_word(m: DynamicsMode) -> &'static str {
+    match m {
+        DynamicsMode::Static => "static",
+        DynamicsMode::QuasiStatic => "dynamic",
+    }
 }
 
 /// What [`review_scenario`] does and where: the output folder (frames already rendered there
@@ -533,6 +601,8 @@ pub fn build_review(
         });
     }
     on_step(2, "events and figures (from the render's records)");
+    let dynamics = sc.machine.options.dynamics;
+    let quasi_static = dynamics == DynamicsMode::QuasiStatic;
     let events = records
         .events
         .iter()
@@ -542,6 +612,7 @@ pub fn build_review(
             kind: kind_name(e.event.kind).replace('_', " "),
             hazard: e.hazard,
             message: e.event.message.clone(),
+            model: e.event.model,
             thumbnail_png: records
                 .event_thumbnails
                 .get(&e.event.frame)
@@ -552,8 +623,16 @@ pub fn build_review(
     let (loads_png, loads_files) = loads_figure(sc, &fig_dir)?;
     let (margins_png, margins_files) =
         margins_figure(&records.frames, &out_dir.join("frames.csv"), &fig_dir)?;
+    let loads_caption = if quasi_static {
+        format!(
+            "{} (at rest: the static model; the loads in motion are in the table above)",
+            LOADS_FIGURE.caption
+        )
+    } else {
+        LOADS_FIGURE.caption.to_string()
+    };
     let figures = vec![
-        (LOADS_FIGURE.caption.to_string(), loads_png),
+        (loads_caption, loads_png),
         (MARGINS_FIGURE.caption.to_string(), margins_png),
     ];
     on_step(3, "stability-standard check");
@@ -566,7 +645,7 @@ pub fn build_review(
         Ok(_) => VideoRef::Beside("video.mp4".into()),
         Err(_) => VideoRef::None,
     };
-    let facts = vec![
+    let mut facts = vec![
         (
             "scenario".to_string(),
             format!("{} ({})", run.name, run.origin),
@@ -585,13 +664,22 @@ pub fn build_review(
                 run.frame_count, run.fps, run.width_px, run.height_px
             ),
         ),
-        ("boomsim".to_string(), run.version.to_string()),
     ];
+    if quasi_static {
+        facts.extend(dynamics_facts(&records.frames));
+    }
+    facts.push(("boomsim".to_string(), run.version.to_string()));
     let review = Review {
         title: format!("boomsim review: {}", run.name),
         subtitle: sc.spec.description.clone(),
         video,
+        dynamics,
         events,
+        wheel_loads: if quasi_static {
+            wheel_loads(&records.frames)
+        } else {
+            Vec::new()
+        },
         figures,
         check,
         check_note,
@@ -599,6 +687,75 @@ pub fn build_review(
         facts,
     };
     Ok((review, vec![loads_files, margins_files]))
+}
+
+/// The summary's lines of a quasi-static render: the load model, and the least stability
+/// margin of each model over the frames, with where it falls.
+pub fn dynamics_facts(frames: &[FrameRecord]) -> Vec<(String, String)> {
+    let least = |margin: fn(&FrameRecord) -> f64| {
+        frames
+            .iter()
+            .min_by(|a, b| margin(a).total_cmp(&margin(b)))
+            .map(|f| {
+                format!(
+                    "{:.3} m at {:.2} s (frame {})",
+                    margin(f),
+                    f.time_s,
+                    f.frame
+                )
+            })
+            .unwrap_or_else(|| "no frames".into())
+    };
+    vec![
+        (
+            "load model".to_string(),
+            "quasi-static: the inertial loads of the motion (MODEL.md 11.1), the static model beside it".to_string(),
+        ),
+        (
+            "least stability margin, dynamic".to_string(),
+            least(|f| f.solve.stability_margin_m),
+        ),
+        (
+            "least stability margin, static".to_string(),
+            least(|f| f.solve.static_stability_margin_m),
+        ),
+    ]
+}
+
+/// Each wheel's least and greatest load of both models over the frames, and the largest change
+/// the inertial loads make at one frame.
+pub fn wheel_loads(frames: &[FrameRecord]) -> Vec<WheelLoadRow> {
+    let Some(first) = frames.first() else {
+        return Vec::new();
+    };
+    (0..first.solve.wheels.len())
+        .map(|i| {
+            let mut row = WheelLoadRow {
+                wheel: first.solve.wheels[i].name.clone(),
+                static_kn: [f64::INFINITY, f64::NEG_INFINITY],
+                dynamic_kn: [f64::INFINITY, f64::NEG_INFINITY],
+                largest_change: (0.0, first.time_s),
+            };
+            for f in frames {
+                let w = &f.solve.wheels[i];
+                let dynamic_kn = w.normal_load_n / 1e3;
+                let static_kn = w.static_normal_load_n.unwrap_or(w.normal_load_n) / 1e3;
+                row.static_kn = [
+                    row.static_kn[0].min(static_kn),
+                    row.static_kn[1].max(static_kn),
+                ];
+                row.dynamic_kn = [
+                    row.dynamic_kn[0].min(dynamic_kn),
+                    row.dynamic_kn[1].max(dynamic_kn),
+                ];
+                let change = dynamic_kn - static_kn;
+                if change.abs() > row.largest_change.0.abs() {
+                    row.largest_change = (change, f.time_s);
+                }
+            }
+            row
+        })
+        .collect()
 }
 
 /// A thumbnail as PNG bytes; `None` (no thumbnail on the page) if encoding fails.
@@ -630,12 +787,18 @@ fn loads_figure(
 }
 
 /// The margins of the render's frames, as `figure margins` reads them from its `frames.csv`
-/// (every column present, a null an empty cell; no threshold line).
+/// (every column present, a null an empty cell; no threshold line; the static model's margin
+/// beside the dynamic one in a quasi-static render).
 pub fn margins_of_frames(frames: &[FrameRecord]) -> MarginsSeries {
     let col = |f: fn(&FrameRecord) -> Option<f64>| Some(frames.iter().map(f).collect());
+    let quasi_static = frames
+        .iter()
+        .any(|f| f.solve.dynamics == DynamicsMode::QuasiStatic.name());
     MarginsSeries {
         time_s: frames.iter().map(|f| f.time_s).collect(),
         stability_margin_m: col(|f| Some(f.solve.stability_margin_m)),
+        static_stability_margin_m: col(|f| Some(f.solve.static_stability_margin_m))
+            .filter(|_| quasi_static),
         ratios: [
             col(|f| f.solve.longitudinal_margin),
             col(|f| f.solve.lateral_margin),
@@ -717,12 +880,15 @@ mod tests {
             title: "t <1>".into(),
             subtitle: "s".into(),
             video: VideoRef::Beside("video.mp4".into()),
+            dynamics: DynamicsMode::Static,
+            wheel_loads: vec![],
             events: vec![EventRow {
                 time_s: 1.25,
                 frame: 5,
                 kind: "rollover".into(),
                 hazard: true,
                 message: "ROLLOVER over the \"left\" edge".into(),
+                model: DynamicsMode::Static,
                 thumbnail_png: Some(vec![1, 2, 3]),
             }],
             figures: vec![("loads".into(), vec![9, 9])],
@@ -824,6 +990,7 @@ mod tests {
                 "{}weight point back inside the support polygon",
                 crate::events::HYPOTHETICAL_PREFIX
             ),
+            model: DynamicsMode::Static,
             thumbnail_png: None,
         });
         let h = html(&r);

@@ -9,6 +9,11 @@
 //! (`true`/`false`, or `1`/`0`) are drawn when present. An empty cell is a gap (a margin that
 //! does not apply to that frame, e.g. no side force on flat ground). The figure's own CSV
 //! ([`MarginsSeries::to_csv`]) has the same columns, those that were drawn.
+//!
+//! A quasi-static render (its `dynamics` column says `quasi-static`, MODEL.md 11.1) also has the
+//! static model's margin beside the dynamic one: its `static_stability_margin_m` is drawn on the
+//! same panel, both curves named in the legend. A static render's figure is as it always was
+//! (the column is there, equal to the margin, and not drawn twice).
 
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::coord::Shift;
@@ -38,13 +43,20 @@ const RATIOS: [(&str, &str, RGBColor); 3] = [
     ),
 ];
 
+/// The static model's margin's colour, beside the dynamic one (quasi-static renders).
+const STATIC_MARGIN_COLOR: RGBColor = RGBColor(213, 94, 0);
+
 /// Margins per frame; `None` where a column is absent, `Some(None)` cells where it is empty.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MarginsSeries {
     /// Time on the animation clock per frame, s.
     pub time_s: Vec<f64>,
-    /// Stability margin per frame, m.
+    /// Stability margin per frame, m (of the load model in use: the dynamic one in a
+    /// quasi-static render).
     pub stability_margin_m: Option<Vec<Option<f64>>>,
+    /// The static model's stability margin per frame beside it, m: quasi-static renders only
+    /// (`None` for a static one, whose margin is the static model's).
+    pub static_stability_margin_m: Option<Vec<Option<f64>>>,
     /// Longitudinal margin, lateral margin, moment ratio, in that order.
     pub ratios: [Option<Vec<Option<f64>>>; 3],
     /// Whether each frame rolls over; `None` where the column is absent.
@@ -77,6 +89,7 @@ pub fn margins_along(
     Ok(MarginsSeries {
         time_s: samples.iter().map(|s| s.0).collect(),
         stability_margin_m: Some(results.iter().map(|r| Some(r.stability.margin_m)).collect()),
+        static_stability_margin_m: None,
         ratios: [
             Some(results.iter().map(|r| r.longitudinal_margin).collect()),
             Some(results.iter().map(|r| r.lateral_margin).collect()),
@@ -96,6 +109,15 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
         return Err(err(hl, "the header has no `time_s` column".into()));
     };
     let m_col = csv.column(&["stability_margin_m"]);
+    // The static model's margin, drawn beside the dynamic one in a quasi-static render only.
+    let quasi_static = csv.column(&["dynamics"]).is_some_and(|c| {
+        csv.rows().iter().any(|row| {
+            csv.text(row, c) == crate::physics::dynamics::DynamicsMode::QuasiStatic.name()
+        })
+    });
+    let sm_col = csv
+        .column(&["static_stability_margin_m"])
+        .filter(|_| quasi_static && m_col.is_some());
     let r_cols = RATIOS.map(|(name, _, _)| csv.column(&[name]));
     let ro_col = csv.column(&["rollover"]);
     if m_col.is_none() && r_cols.iter().all(Option::is_none) {
@@ -116,6 +138,7 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
     let mut s = MarginsSeries {
         time_s: Vec::new(),
         stability_margin_m: m_col.map(|_| Vec::new()),
+        static_stability_margin_m: sm_col.map(|_| Vec::new()),
         ratios: r_cols.map(|c| c.map(|_| Vec::new())),
         rollover: ro_col.map(|_| Vec::new()),
         margin_threshold_m: None,
@@ -130,6 +153,9 @@ pub fn parse_frames(origin: &str, text: &str) -> Result<MarginsSeries, FigureErr
         }
         s.time_s.push(t);
         if let (Some(i), Some(v)) = (m_col, s.stability_margin_m.as_mut()) {
+            v.push(csv.number(row, i)?);
+        }
+        if let (Some(i), Some(v)) = (sm_col, s.static_stability_margin_m.as_mut()) {
             v.push(csv.number(row, i)?);
         }
         for (c, v) in r_cols.iter().zip(s.ratios.iter_mut()) {
@@ -155,6 +181,8 @@ struct MarginsRow {
     #[serde(skip_serializing_if = "Option::is_none")]
     stability_margin_m: Option<Option<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    static_stability_margin_m: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     longitudinal_margin: Option<Option<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     lateral_margin: Option<Option<f64>>,
@@ -172,6 +200,7 @@ impl MarginsSeries {
         let rows = (0..self.time_s.len()).map(|i| MarginsRow {
             time_s: self.time_s[i],
             stability_margin_m: at(&self.stability_margin_m, i),
+            static_stability_margin_m: at(&self.static_stability_margin_m, i),
             longitudinal_margin: at(&self.ratios[0], i),
             lateral_margin: at(&self.ratios[1], i),
             stability_moment_ratio: at(&self.ratios[2], i),
@@ -223,7 +252,18 @@ impl Plot for MarginsPlot<'_> {
         let d = self.series;
         let mut legend = Vec::new();
         if d.stability_margin_m.is_some() {
-            legend.push((Swatch::Line(canvas::TEXT_COLOR), "stability margin".into()));
+            if d.static_stability_margin_m.is_some() {
+                legend.push((
+                    Swatch::Line(canvas::TEXT_COLOR),
+                    "stability margin, dynamic (quasi-static)".into(),
+                ));
+                legend.push((
+                    Swatch::Line(STATIC_MARGIN_COLOR),
+                    "stability margin, static".into(),
+                ));
+            } else {
+                legend.push((Swatch::Line(canvas::TEXT_COLOR), "stability margin".into()));
+            }
         }
         for (r, (_, label, color)) in d.ratios.iter().zip(RATIOS) {
             if r.is_some() {
@@ -274,9 +314,15 @@ impl Plot for MarginsPlot<'_> {
                     THRESHOLD_COLOR,
                 ));
             }
+            let mut lines = Vec::new();
+            if let Some(sm) = &d.static_stability_margin_m {
+                // Under the dynamic curve, which is the one in use.
+                lines.push((STATIC_MARGIN_COLOR, segments(&d.time_s, sm)));
+            }
+            lines.push((canvas::TEXT_COLOR, segments(&d.time_s, m)));
             let panel = TimePanel {
                 y_desc: "stability margin (m)",
-                lines: vec![(canvas::TEXT_COLOR, segments(&d.time_s, m))],
+                lines,
                 limits,
                 log: false,
             };
