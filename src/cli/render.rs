@@ -73,9 +73,10 @@ pub fn parse_frames(s: &str) -> anyhow::Result<(usize, Option<usize>)> {
 }
 
 impl RenderArgs {
-    /// The flags as `--set` overrides, so the scenario validates them like the file.
+    /// The flags as `--set` overrides (after the scenario's own, `--dynamics` and the slope
+    /// shorthands included), so the scenario validates them like the file.
     fn overrides(&self) -> Vec<String> {
-        let mut set = self.scenario.set.clone();
+        let mut set = self.scenario.overrides();
         let mut push = |k: &str, v: Option<String>| {
             if let Some(v) = v {
                 set.push(format!("render.{k}={v}"));

@@ -34,6 +34,7 @@ use super::Camera;
 use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
 use crate::events::{Event, EventKind};
 use crate::mesh_io::TriangleMesh;
+use crate::physics::dynamics::DynamicsMode;
 use crate::physics::stability::support_polygon;
 use crate::physics::terrain::drive::DriveStep;
 use crate::physics::terrain::ruts::{Footprint, RutField};
@@ -194,6 +195,23 @@ pub(crate) fn event_banner(events: &[Event]) -> Option<Banner> {
             text_rgb: [0, 0, 0],
         }
     })
+}
+
+/// The panel's name of the stability margin: of the static model (the study's), or the dynamic
+/// one's in the quasi-static mode.
+fn margin_name(r: &PoseResult) -> &'static str {
+    match r.dynamics {
+        DynamicsMode::Static => "stability margin",
+        DynamicsMode::QuasiStatic => "dynamic margin",
+    }
+}
+
+/// The static model's margin after the dynamic one (quasi-static mode; nothing in the static).
+fn static_margin_text(r: &PoseResult) -> String {
+    match r.dynamics {
+        DynamicsMode::Static => String::new(),
+        DynamicsMode::QuasiStatic => format!("   static {:+.3} m", r.static_stability.margin_m),
+    }
 }
 
 /// The world from the ground (and truck) frame on a slope: pitch by the inclination about y,
@@ -965,9 +983,11 @@ impl SceneBuilder {
         let line = |text: String, rgb: [u8; 3], bold: bool| PanelLine { text, rgb, bold };
         let mut out = vec![line(
             format!(
-                "t = {t_s:.2} s   stability margin {:+.3} m ({})",
+                "t = {t_s:.2} s   {} {:+.3} m ({}){}",
+                margin_name(r),
                 r.stability.margin_m,
-                r.stability.tipping_edge.describe()
+                r.stability.tipping_edge.describe(),
+                static_margin_text(r)
             ),
             self.margin_rgb(r),
             true,
@@ -1013,7 +1033,11 @@ impl SceneBuilder {
         let mut out = Vec::new();
         if r.rollover {
             out.push(line(
-                "ROLLOVER: no static equilibrium".into(),
+                match r.dynamics {
+                    DynamicsMode::Static => "ROLLOVER: no static equilibrium",
+                    DynamicsMode::QuasiStatic => "ROLLOVER (dynamic model): tip onset",
+                }
+                .into(),
                 ALARM_TEXT_SRGB,
                 true,
             ));
@@ -1081,9 +1105,11 @@ impl SceneBuilder {
         let opt = ratio_text;
         out.push(line(
             format!(
-                "stability margin {:+.3} m ({})   moment ratio {}",
+                "{} {:+.3} m ({}){}   moment ratio {}",
+                margin_name(r),
                 r.stability.margin_m,
                 r.stability.tipping_edge.describe(),
+                static_margin_text(r),
                 opt(r.stability.moment_ratio)
             ),
             self.margin_rgb(r),
@@ -1455,6 +1481,7 @@ mod tests {
             frame: 3,
             time_s: 0.1,
             kind,
+            model: crate::physics::dynamics::DynamicsMode::Static,
             wheel: None,
             stability_margin_m: -0.01,
             message: message.into(),
