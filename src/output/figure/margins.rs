@@ -255,7 +255,7 @@ impl Plot for MarginsPlot<'_> {
             if d.static_stability_margin_m.is_some() {
                 legend.push((
                     Swatch::Line(canvas::TEXT_COLOR),
-                    "stability margin, dynamic (quasi-static)".into(),
+                    "stability margin, dynamic".into(),
                 ));
                 legend.push((
                     Swatch::Line(STATIC_MARGIN_COLOR),
