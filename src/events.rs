@@ -73,6 +73,14 @@ impl EventKind {
 /// How the message of a hypothetical event begins.
 pub const HYPOTHETICAL_PREFIX: &str = "hypothetical, had the truck not tipped: ";
 
+/// How the message of a dynamic model's event begins (quasi-static mode), after
+/// [`HYPOTHETICAL_PREFIX`] where that applies.
+pub const DYNAMIC_PREFIX: &str = "dynamic model: ";
+
+/// How the message of the static model's event begins in the quasi-static mode (in the static
+/// mode the messages name no model), after [`HYPOTHETICAL_PREFIX`] where that applies.
+pub const STATIC_PREFIX: &str = "static model: ";
+
 /// One event, as `events.json` writes it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Event {
@@ -98,6 +106,32 @@ pub struct Event {
 
 /// What one load model says at a frame: the wheels on the ground, the margin against the
 /// threshold, the rollover.
+impl Event {
+    /// The message without the hypothetical prefix and the model's name: the event itself
+    /// ("ROLLOVER over the left side edge").
+    pub fn plain_message(&self) -> &str {
+        let m = self
+            .message
+            .strip_prefix(HYPOTHETICAL_PREFIX)
+            .unwrap_or(&self.message);
+        [DYNAMIC_PREFIX, STATIC_PREFIX]
+            .iter()
+            .find_map(|p| m.strip_prefix(p))
+            .unwrap_or(m)
+    }
+
+    /// Whether this is the static model's event beside the dynamic one (quasi-static mode),
+    /// not the model in use's.
+    pub fn is_beside(&self) -> bool {
+        self.model == DynamicsMode::Static
+            && self
+                .message
+                .strip_prefix(HYPOTHETICAL_PREFIX)
+                .unwrap_or(&self.message)
+                .starts_with(STATIC_PREFIX)
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ModelState {
     in_contact: [bool; 4],
@@ -235,7 +269,7 @@ impl EventDetector {
                 let dynamic = Voice {
                     model: DynamicsMode::QuasiStatic,
                     stability: &r.stability,
-                    prefix: "dynamic model: ",
+                    prefix: DYNAMIC_PREFIX,
                     load_point: "zero-moment point",
                 };
                 at.model_events(
@@ -248,7 +282,7 @@ impl EventDetector {
                 let stat = Voice {
                     model: DynamicsMode::Static,
                     stability: &r.static_stability,
-                    prefix: "static model: ",
+                    prefix: STATIC_PREFIX,
                     load_point: "weight point",
                 };
                 at.model_events(&mut out, &stat, prev.static_model, now.static_model, None);

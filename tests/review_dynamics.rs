@@ -123,7 +123,7 @@ fn static_mode_events_are_the_static_models_and_only_gain_the_model_key() {
         .into_iter()
         .filter(|e| e.model == DynamicsMode::Static)
         .map(|mut e| {
-            e.message = strip(&e.message, "static model: ");
+            e.message = strip(&e.message, boomsim::events::STATIC_PREFIX);
             e
         })
         .collect();

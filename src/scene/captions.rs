@@ -132,7 +132,7 @@ pub(crate) fn event_text(e: &Event) -> Option<String> {
         return None;
     }
     let w = wheel_words(e.wheel);
-    Some(match e.kind {
+    let text = match e.kind {
         EventKind::LiftOff => format!("{w} wheel lifts off"),
         EventKind::TouchDown => format!("{w} wheel back on the ground"),
         EventKind::MarginLow => format!("stability margin low: {:.2} m", e.stability_margin_m),
@@ -140,7 +140,7 @@ pub(crate) fn event_text(e: &Event) -> Option<String> {
         EventKind::Rollover => {
             // The detector's message: "ROLLOVER over the {edge} edge".
             let edge = e
-                .message
+                .plain_message()
                 .strip_prefix("ROLLOVER over the ")
                 .and_then(|m| m.strip_suffix(" edge"));
             match edge {
@@ -155,6 +155,12 @@ pub(crate) fn event_text(e: &Event) -> Option<String> {
         EventKind::LongitudinalMobilityRegained => "traction regained".into(),
         EventKind::Immobilised => format!("{w} wheel stuck"),
         EventKind::Freed => format!("{w} wheel free again"),
+    };
+    // The static model's event beside the dynamic one (quasi-static mode) says so.
+    Some(if e.is_beside() {
+        format!("{}{text}", crate::events::STATIC_PREFIX)
+    } else {
+        text
     })
 }
 
@@ -312,6 +318,33 @@ mod tests {
         let mut e = ev(EventKind::TouchDown, 1.0, Some("front_left"), "");
         e.hypothetical = true;
         assert_eq!(event_text(&e), None);
+    }
+
+    /// Quasi-static mode: the dynamic model's events read as the static mode's, the static
+    /// model's beside them say so.
+    #[test]
+    fn quasi_static_texts_name_the_static_model_beside_the_dynamic_one() {
+        let mut e = ev(
+            EventKind::Rollover,
+            1.0,
+            None,
+            "dynamic model: ROLLOVER over the left side edge",
+        );
+        e.model = crate::physics::dynamics::DynamicsMode::QuasiStatic;
+        assert_eq!(
+            event_text(&e).as_deref(),
+            Some("rollover towards the left side")
+        );
+        let e = ev(
+            EventKind::LiftOff,
+            1.0,
+            Some("rear_right"),
+            "static model: rear_right wheel lifts off",
+        );
+        assert_eq!(
+            event_text(&e).as_deref(),
+            Some("static model: rear right wheel lifts off")
+        );
     }
 
     #[test]
