@@ -184,14 +184,14 @@ fn drive_loop() {
     let lap = [(12.0, 12.0), (52.0, 12.0), (52.0, 52.0), (12.0, 52.0)];
     let waypoints: Vec<DVec2> = (0..8 * 4 + 1).map(|i| DVec2::from(lap[i % 4])).collect();
     let route = Route::new(&waypoints, 6.0, 1.5).expect("a valid route");
-    let pose_at = |t: f64| sc.animation.pose_at(t);
+    let state_at = |t: f64| sc.animation.state_at(t);
     let d = Drive {
         machine: &sc.machine,
         surface: terrain,
         soil_map: sc.soil_map.as_deref(),
         route: &route,
         start_time_s: 2.0,
-        pose_at: &pose_at,
+        state_at: &state_at,
     };
     let (step_m, end_m) = (0.01, 1000.0);
     println!(

@@ -94,6 +94,17 @@ pub fn margin_text(m: Option<f64>, none: &str) -> String {
     }
 }
 
+/// Says on stderr, in the quasi-static mode, that `what` is the static study: its pose-space
+/// kernel does not read `[dynamics] mode` (docs/dynamics.md).
+pub fn note_static_study(sc: &boomsim::scenario::Scenario, what: &str) {
+    if sc.machine.options.dynamics == boomsim::physics::dynamics::DynamicsMode::QuasiStatic {
+        eprintln!(
+            "note: {what} is the static study (the weight alone, at rest): [dynamics] mode = \"quasi-static\" of {} does not change it; solve, render, drive and figure swing-limit take the inertial loads",
+            sc.origin
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::parse_count;
@@ -105,16 +116,5 @@ mod tests {
         for bad in ["0", "-5", "1.5", "1e16", "NaN", "inf", "many"] {
             assert!(parse_count(bad).is_err(), "{bad}");
         }
-    }
-}
-
-/// Says on stderr, in the quasi-static mode, that `what` is the static study: its pose-space
-/// kernel does not read `[dynamics] mode` (docs/dynamics.md).
-pub fn note_static_study(sc: &boomsim::scenario::Scenario, what: &str) {
-    if sc.machine.options.dynamics == boomsim::physics::dynamics::DynamicsMode::QuasiStatic {
-        eprintln!(
-            "note: {what} is the static study (the weight alone, at rest): [dynamics] mode = \"quasi-static\" of {} does not change it; solve, render, drive and figure swing-limit take the inertial loads",
-            sc.origin
-        );
     }
 }

@@ -9,7 +9,7 @@
 //! 2. the footing: the attitude fitted to those points ([`attitude::fit`]: pitch, roll and
 //!    each point's warp offset `e_i`), and each wheel's soil from the soil map at its ground
 //!    point, else the machine's soil;
-//! 3. statics and the tire model on that footing ([`solve_pose_on`]) for the boom pose at the
+//! 3. statics and the tire model on that footing ([`solve_moving_on`]) for the boom pose at the
 //!    step's time (`start_time_s + s / speed` on the animation clock);
 //! 4. the multi-pass rule per wheel ([`pass_over_rut`]): the mean rut depth `z_prev` under the
 //!    wheel's footprint before the pass; compaction resistance from `z_prev` to the virgin
