@@ -8,4 +8,5 @@
 
 pub mod profile;
 pub mod rates;
+pub mod swing;
 pub mod wrench;
