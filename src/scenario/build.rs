@@ -949,6 +949,7 @@ mod tests {
             theta3_deg_per_s: Some(4.5),
             theta4_deg_per_s: Some(6.0),
             ext_m_per_s: Some(0.15),
+            ..Default::default()
         });
         s.plan = Some(crate::scenario::plan::PlanSpec {
             stage_m: Some(0.5),

@@ -44,7 +44,7 @@ use glam::DVec2;
 use super::profile::{JointLimits, PoseState};
 use super::rates::moving_items;
 use super::wrench::{applied_wrench, gravity_in_truck_m_s2, TruckMotion, WrenchError};
-use crate::physics::model::{Ground, Machine, Pose, WheelId};
+use crate::physics::model::{Ground, Machine, Pose};
 use crate::physics::num::Sig;
 use crate::physics::solve::contact_points;
 use crate::physics::stability::{nearest_edge, support_polygon, Edge};
@@ -430,8 +430,7 @@ fn limit_of(model: &SwingModel, machine: &Machine, limits: &JointLimits, m: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::dynamics::profile::ProfileLimits;
-    use crate::physics::model::{Joint, Link, PoseVar, ShapeKind, Solid};
+    use crate::physics::model::{Joint, Link, PoseVar, ShapeKind, Solid, WheelId};
     use crate::units::G_M_PER_S2;
     use glam::DVec3;
 
@@ -520,14 +519,7 @@ mod tests {
         pose.theta3_rad = 30f64.to_radians();
         pose.theta4_rad = 12f64.to_radians();
         pose.ext_m = 3.0;
-        let rates = crate::scenario::plan::settings(&sc).rates;
-        let l = ProfileLimits::with_default_accelerations([
-            rates.theta1_rad_per_s,
-            rates.theta2_rad_per_s,
-            rates.theta3_rad_per_s,
-            rates.theta4_rad_per_s,
-            rates.ext_m_per_s,
-        ]);
+        let l = crate::scenario::dynamics::profile_limits(&sc);
         (machine, pose, ground, l.theta1)
     }
 
@@ -554,12 +546,10 @@ mod tests {
         let (a, b, m_req) = (0.05, 0.2, 0.1);
         let theta = 60f64.to_radians();
         let n = (M_TRUCK + M_BOOM) * G;
-        let (ur, ut) = (
-            DVec2::new(theta.cos(), theta.sin()),
-            DVec2::new(-theta.sin(), theta.cos()),
-        );
+        let ur = DVec2::new(theta.cos(), theta.sin());
         // The weight point, and the zmp's shift per unit of inertial force at height H:
-        // p = p0 + H f / N with f = M_BOOM R (w² u_r - alpha u_t).
+        // p = p0 + H f / N with f = M_BOOM R (w² u_r - alpha u_t),
+        // u_t = (-sin, cos).
         let mass_at = DVec2::new(MOUNT_X, 0.0) + R * ur;
         let p0 = (M_TRUCK * DVec2::new(CG_X, 0.0) + M_BOOM * mass_at) / (M_TRUCK + M_BOOM);
         let k = H * M_BOOM * R / n;
