@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use boomsim::output::figure::jobs::{self, Reference, TireFigure};
 use boomsim::output::figure::range::{Grid, Sweep};
+use boomsim::output::figure::swing_limit;
 use boomsim::output::figure::FigureFiles;
 use boomsim::output::job::Progress;
 
@@ -29,6 +30,10 @@ pub enum FigureCommand {
     /// A boom plan along the route against the fixed travel pose: R_x work, R_x, stability
     /// margin and the planned pose against route distance (docs/plan.md).
     Plan(super::plan::PlanFigureArgs),
+    /// The largest safe turntable swing rate over theta1 x ext at the scenario's boom elevation
+    /// (theta2, theta3, theta4 of [pose]): accelerating, cruising and stopping at the
+    /// scenario's turntable limits with its required margin (docs/figures.md).
+    SwingLimit(SwingLimitArgs),
 }
 
 /// What every scenario figure takes: the scenario with its overrides (shared with the other
@@ -89,6 +94,20 @@ pub struct MarginsArgs {
     pub step_s: Option<f64>,
 }
 
+#[derive(Debug, clap::Args)]
+pub struct SwingLimitArgs {
+    #[command(flatten)]
+    pub scenario: FigureScenarioArgs,
+    /// theta1 step of the grid over its joint limits, deg (0.1 to 90; shortened so that both
+    /// limits are cells).
+    #[arg(long, value_name = "DEG", default_value_t = swing_limit::DEFAULT_THETA1_STEP_DEG, allow_hyphen_values = true)]
+    pub theta1_step_deg: f64,
+    /// ext step of the grid over its joint limits, m (0.001 to 10; shortened so that both
+    /// limits are cells).
+    #[arg(long, value_name = "M", default_value_t = swing_limit::DEFAULT_EXT_STEP_M, allow_hyphen_values = true)]
+    pub ext_step_m: f64,
+}
+
 pub fn run(cmd: FigureCommand) -> anyhow::Result<()> {
     match cmd {
         FigureCommand::Loads(a) => run_loads(a),
@@ -97,6 +116,7 @@ pub fn run(cmd: FigureCommand) -> anyhow::Result<()> {
         FigureCommand::Margins(a) => run_margins(a),
         FigureCommand::Route(a) => super::drive::run_figure(a),
         FigureCommand::Plan(a) => super::plan::run_figure(a),
+        FigureCommand::SwingLimit(a) => run_swing_limit(a),
     }
 }
 
@@ -173,6 +193,21 @@ fn run_margins(args: MarginsArgs) -> anyhow::Result<()> {
     let bar = progress_bar("solving frames");
     let files = jobs::margins_figure(&sc, args.step_s, &dir, Progress::Bar(&bar))
         .with_context(|| format!("the margins figure into {}", dir.display()))?;
+    bar.finish_and_clear();
+    report(&files);
+    Ok(())
+}
+
+fn run_swing_limit(args: SwingLimitArgs) -> anyhow::Result<()> {
+    let steps = swing_limit::SwingSteps {
+        theta1_step_deg: args.theta1_step_deg,
+        ext_step_m: args.ext_step_m,
+    };
+    let sc = args.scenario.source.load()?;
+    let dir = out_dir(&args.scenario, &sc.name);
+    let bar = progress_bar("swing limits");
+    let files = jobs::swing_limit_figure(&sc, &steps, &dir, Progress::Bar(&bar))
+        .with_context(|| format!("the swing-limit figure into {}", dir.display()))?;
     bar.finish_and_clear();
     report(&files);
     Ok(())

@@ -159,34 +159,53 @@ impl Plot for HeatMap<'_> {
                 })
             }))
             .map_err(draw_err)?;
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(s.px(12.0))
-            .margin_bottom(s.px(67.0))
-            .margin_right(s.px(10.0))
-            .y_label_area_size(s.px(100.0))
-            .build_cartesian_2d(0.0..1.0, lo..hi)
-            .map_err(draw_err)?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_desc(self.0.unit)
-            .label_style(s.font(14.0))
-            .axis_desc_style(s.font(15.0))
-            .y_label_formatter(&canvas::tick)
-            .draw()
-            .map_err(draw_err)?;
-        let steps = 128;
-        cb.draw_series((0..steps).map(|k| {
-            let a = lo + (hi - lo) * k as f64 / steps as f64;
-            let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
-            Rectangle::new(
-                [(0.0, a), (1.0, b)],
-                viridis((k as f64 + 0.5) / steps as f64).filled(),
-            )
-        }))
-        .map_err(draw_err)?;
-        Ok(())
+        draw_colour_bar(&bar, s, (lo, hi), self.0.unit, &[])
     }
+}
+
+/// The colour bar beside a map: viridis from `lo` (bottom) to `hi`, `unit` on its axis, and a
+/// black line across it at each value of `marks` inside the range (a threshold the map marks).
+pub(crate) fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    s: Scale,
+    (lo, hi): (f64, f64),
+    unit: &str,
+    marks: &[f64],
+) -> Result<(), FigureError> {
+    let mut cb = ChartBuilder::on(bar)
+        .margin_top(s.px(12.0))
+        .margin_bottom(s.px(67.0))
+        .margin_right(s.px(10.0))
+        .y_label_area_size(s.px(100.0))
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(draw_err)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(unit)
+        .label_style(s.font(14.0))
+        .axis_desc_style(s.font(15.0))
+        .y_label_formatter(&canvas::tick)
+        .draw()
+        .map_err(draw_err)?;
+    let steps = 128;
+    cb.draw_series((0..steps).map(|k| {
+        let a = lo + (hi - lo) * k as f64 / steps as f64;
+        let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            viridis((k as f64 + 0.5) / steps as f64).filled(),
+        )
+    }))
+    .map_err(draw_err)?;
+    for &m in marks.iter().filter(|m| (lo..=hi).contains(*m)) {
+        cb.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, m), (1.0, m)],
+            s.stroke(BLACK, 2.5),
+        )))
+        .map_err(draw_err)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 //!   ([`Reference`]).
 //! - [`margins_figure`]: margins along a scenario's animation; [`margins_figure_from_frames`]:
 //!   from a render run's `frames.csv`.
+//! - [`swing_limit_figure`]: the largest safe swing rate over theta1 x ext.
 //!
 //! Solves report their progress as the render job does ([`Progress`]).
 
@@ -21,6 +22,7 @@ use super::margins::{self, MarginsPlot};
 use super::range::{self, Grid, Sweep};
 use super::reference::{self, ReferenceRow};
 use super::resistance::{self, ResistancePlot, SinkagePlot, TireCurves};
+use super::swing_limit::{self, SwingLimitPlot, SwingSteps};
 use super::{FigureError, FigureFiles};
 use crate::output::job::Progress;
 use crate::physics::{Machine, Pose, PoseVar};
@@ -382,6 +384,54 @@ pub fn margins_figure_from_frames(
         subtitle: format!("from {}", frames_csv.display()),
     };
     super::write_figure(&dir, "margins", &plot, &series.to_csv()?)
+}
+
+/// The swing-limit map of `scenario` (the largest safe turntable swing rate over theta1 x ext
+/// at its `[pose]` elevation, on its `[ground]`, with its turntable limits and
+/// `safety.margin_threshold_m`) in `steps` into `dir`, as `swing_limit.{png,svg,csv}`. The
+/// grid, the steps and `[pose]` are checked before any work.
+pub fn swing_limit_figure(
+    scenario: &Scenario,
+    steps: &SwingSteps,
+    dir: &Path,
+    progress: Progress<'_>,
+) -> Result<FigureFiles, FigureError> {
+    let machine = &scenario.machine;
+    let grid = swing_limit::grid(machine, steps)?;
+    let base = &scenario.pose;
+    // Only [pose]'s theta2, theta3 and theta4 are held; theta1 and ext stay inside the limits.
+    let corner = swing_limit::cell_pose(machine, base, grid.0[0], grid.1[0]);
+    if let Err(crate::physics::SolveError::PoseOutsideLimits {
+        var,
+        value,
+        min,
+        max,
+    }) = crate::physics::solve::check_pose(machine, &corner)
+    {
+        let tidy = |x: f64| (x * 1e9).round() / 1e9;
+        return Err(FigureError::PoseOutsideLimits {
+            field: "[pose]",
+            var,
+            value: tidy(value),
+            min: tidy(min),
+            max: tidy(max),
+            unit: if var.ends_with("_m") { "m" } else { "deg" },
+        });
+    }
+    super::check_targets(dir, "swing_limit")?;
+    let limits = crate::scenario::dynamics::profile_limits(scenario).theta1;
+    let counter = Counter::start(progress, grid.0.len() * grid.1.len());
+    let map = swing_limit::swing_map(
+        machine,
+        base,
+        &machine.ground,
+        &limits,
+        scenario.safety.margin_threshold_m(),
+        grid,
+        &|| counter.step(),
+    )?;
+    let plot = SwingLimitPlot::new(&map, &scenario.name);
+    super::write_figure(dir, "swing_limit", &plot, &map.to_csv()?)
 }
 
 #[cfg(test)]

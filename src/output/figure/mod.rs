@@ -15,6 +15,8 @@
 //!   (its heat maps, Pareto front, summary and shard file).
 //! - [`plan`]: a boom plan against the fixed travel pose along a route (`boomsim plan`).
 //! - [`uncertainty`](mod@uncertainty): an uncertainty study's probabilities with Wilson bands.
+//! - [`swing_limit`]: the largest safe turntable swing rate over theta1 x ext
+//!   (`boomsim figure swing-limit`).
 //! - [`route`]: a drive along a scenario's route against route distance, soils shaded.
 //! - [`reference`](mod@reference): published reference points read from a CSV.
 //! - [`jobs`]: the figure commands as library calls (a scenario in, files out).
@@ -38,6 +40,7 @@ pub mod reference;
 pub mod resistance;
 pub mod route;
 pub mod sweep;
+pub mod swing_limit;
 pub mod uncertainty;
 
 use std::path::PathBuf;
@@ -82,6 +85,16 @@ pub enum FigureError {
         value: f64,
         /// What the solve reported.
         error: crate::physics::SolveError,
+    },
+    /// The largest safe swing rate of a cell of the swing-limit map could not be computed.
+    #[error("the largest safe swing rate at theta1 = {theta1_deg} deg, ext = {ext_m} m: {error}")]
+    Swing {
+        /// The cell's theta1, deg.
+        theta1_deg: f64,
+        /// The cell's extension, m.
+        ext_m: f64,
+        /// What the swing limit reported.
+        error: crate::physics::dynamics::swing::SwingError,
     },
     /// A tire could not be solved at a load of the figure.
     #[error("--loads-kn at {load_kn} kN: {error}")]
