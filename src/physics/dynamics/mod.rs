@@ -8,6 +8,7 @@
 
 pub mod profile;
 pub mod rates;
+pub mod swing;
 pub mod wrench;
 
 use serde::{Deserialize, Serialize};
