@@ -159,7 +159,18 @@ fn affine(d: &DAffine3) -> Affine3A {
 /// red if one is a rollover, amber otherwise, grey when all are hypothetical (after a rollover;
 /// their messages say so); `None` when none is a hazard.
 pub(crate) fn event_banner(events: &[Event]) -> Option<Banner> {
-    let hazards: Vec<&Event> = events.iter().filter(|e| e.kind.is_hazard()).collect();
+    // The static model's event beside the dynamic one (quasi-static mode) only where the
+    // dynamic model does not say the same thing at this frame.
+    let echoed = |e: &Event| {
+        e.is_beside()
+            && events
+                .iter()
+                .any(|d| d.model != e.model && d.kind == e.kind && d.wheel == e.wheel)
+    };
+    let hazards: Vec<&Event> = events
+        .iter()
+        .filter(|e| e.kind.is_hazard() && !echoed(e))
+        .collect();
     if hazards.is_empty() {
         return None;
     }
@@ -1557,6 +1568,40 @@ mod tests {
         assert!(!b.text.contains("back on the ground"));
         assert!(event_banner(&[back]).is_none());
         assert!(event_banner(&[]).is_none());
+    }
+
+    /// Quasi-static mode: the static model's hazard shows beside the dynamic ones unless the
+    /// dynamic model says the same at this frame.
+    #[test]
+    fn the_banner_leaves_out_the_static_models_echo_of_a_dynamic_event() {
+        let mut dynamic = event(
+            EventKind::LiftOff,
+            "dynamic model: rear_right wheel lifts off",
+        );
+        dynamic.model = crate::physics::dynamics::DynamicsMode::QuasiStatic;
+        dynamic.wheel = Some("rear_right");
+        let mut echo = event(
+            EventKind::LiftOff,
+            "static model: rear_right wheel lifts off",
+        );
+        echo.wheel = Some("rear_right");
+        let low = event(
+            EventKind::MarginLow,
+            "static model: stability margin 0.100 m below 0.150 m (left side edge)",
+        );
+        let b = event_banner(&[dynamic.clone(), echo.clone()]).unwrap();
+        assert_eq!(b.text, "dynamic model: rear_right wheel lifts off");
+        let b = event_banner(&[dynamic, echo.clone(), low]).unwrap();
+        assert!(
+            b.text.ends_with(
+                "|   static model: stability margin 0.100 m below 0.150 m (left side edge)"
+            ),
+            "{}",
+            b.text
+        );
+        // Alone, the static model's event is shown.
+        let b = event_banner(&[echo]).unwrap();
+        assert_eq!(b.text, "static model: rear_right wheel lifts off");
     }
 
     #[test]
