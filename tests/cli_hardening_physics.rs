@@ -9,6 +9,8 @@ use serde_json::Value;
 /// number.
 const NULLABLE: &[&str] = &[
     "stability_moment_ratio",
+    "static_stability_moment_ratio",
+    "max_safe_swing_rate_deg_s",
     "longitudinal_margin",
     "lateral_margin",
     // `warnings[i].wheel`: a warning about the whole pose (or from `tire`) names no wheel.

@@ -2,9 +2,11 @@
 //! is the one on the scenario's route at that distance, on its terrain and ruts.
 
 use anyhow::Context;
+use boomsim::physics::dynamics::swing::max_safe_swing_rate;
 use boomsim::physics::num::Fixed;
 use boomsim::report::drive;
 use boomsim::report::{ensure_finite, SolveRecord};
+use boomsim::scenario::dynamics::profile_limits;
 use boomsim::scenario::{blame, Scenario};
 
 use super::common::{margin_text, ScenarioArgs};
@@ -62,11 +64,23 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
             blame::solve_state(&sc, &sc.animation.state_at(t_s), &args.scenario.overrides())?
         }
     };
+    let swing = max_safe_swing_rate(
+        &sc.machine,
+        &result.pose,
+        &result.ground,
+        &profile_limits(&sc).theta1,
+        sc.safety.margin_threshold_m(),
+    )
+    .with_context(|| format!("the largest safe swing rate of {}", sc.name))?;
     let rec = SolveRecord::from(&result);
+    let out = SolveOutput {
+        solve: &rec,
+        max_safe_swing_rate_deg_s: swing.max_rate_deg_s(),
+    };
     // Before anything is printed, JSON or table: a NaN must not pass as `null` or `NaN`.
-    ensure_finite(&rec)?;
+    ensure_finite(&out)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rec)?);
+        println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let m = &sc.machine;
@@ -78,7 +92,33 @@ pub fn run(args: SolveArgs) -> anyhow::Result<()> {
         m.soil.name,
     );
     print_table(&sc, &rec, &ground);
+    let rate_limit_deg_s = swing.rate_limit_rad_s.to_degrees();
+    match (swing.max_rate_deg_s(), swing.binding) {
+        (None, _) => println!(
+            "largest safe swing rate: unbounded (no swing rate brings the margin below {} m; turntable rate limit {} deg/s)",
+            Fixed(sc.safety.margin_threshold_m(), 2),
+            Fixed(rate_limit_deg_s, 1)
+        ),
+        (Some(w), b) => println!(
+            "largest safe swing rate: {} deg/s against the turntable's rate limit {} deg/s{}{}",
+            Fixed(w, 1),
+            Fixed(rate_limit_deg_s, 1),
+            if w < rate_limit_deg_s { " (BELOW the limit: a full-rate swing breaks the margin)" } else { "" },
+            b.map(|b| format!("; binds {} over the {} edge", b.phase.name(), b.edge.describe()))
+                .unwrap_or_default()
+        ),
+    }
     Ok(())
+}
+
+/// `solve --json`: the pose's record and the operator limit of a swing through it.
+#[derive(serde::Serialize)]
+struct SolveOutput<'a> {
+    #[serde(flatten)]
+    solve: &'a SolveRecord,
+    /// The largest turntable swing rate that keeps the required margin (deg/s); null:
+    /// unbounded (docs/json.md).
+    max_safe_swing_rate_deg_s: Option<f64>,
 }
 
 /// `solve --at-m`: the drive record at a route distance.
