@@ -34,6 +34,7 @@ use super::Camera;
 use super::{Banner, ColorBar, Label, Lighting, Overlay, PanelLine, Scene};
 use crate::events::{Event, EventKind};
 use crate::mesh_io::TriangleMesh;
+use crate::physics::dynamics::DynamicsMode;
 use crate::physics::stability::support_polygon;
 use crate::physics::terrain::drive::DriveStep;
 use crate::physics::terrain::ruts::{Footprint, RutField};
@@ -158,7 +159,18 @@ fn affine(d: &DAffine3) -> Affine3A {
 /// red if one is a rollover, amber otherwise, grey when all are hypothetical (after a rollover;
 /// their messages say so); `None` when none is a hazard.
 pub(crate) fn event_banner(events: &[Event]) -> Option<Banner> {
-    let hazards: Vec<&Event> = events.iter().filter(|e| e.kind.is_hazard()).collect();
+    // The static model's event beside the dynamic one (quasi-static mode) only where the
+    // dynamic model does not say the same thing at this frame.
+    let echoed = |e: &Event| {
+        e.is_beside()
+            && events
+                .iter()
+                .any(|d| d.model != e.model && d.kind == e.kind && d.wheel == e.wheel)
+    };
+    let hazards: Vec<&Event> = events
+        .iter()
+        .filter(|e| e.kind.is_hazard() && !echoed(e))
+        .collect();
     if hazards.is_empty() {
         return None;
     }
@@ -194,6 +206,23 @@ pub(crate) fn event_banner(events: &[Event]) -> Option<Banner> {
             text_rgb: [0, 0, 0],
         }
     })
+}
+
+/// The panel's name of the stability margin: of the static model (the study's), or the dynamic
+/// one's in the quasi-static mode.
+fn margin_name(r: &PoseResult) -> &'static str {
+    match r.dynamics {
+        DynamicsMode::Static => "stability margin",
+        DynamicsMode::QuasiStatic => "dynamic margin",
+    }
+}
+
+/// The static model's margin after the dynamic one (quasi-static mode; nothing in the static).
+fn static_margin_text(r: &PoseResult) -> String {
+    match r.dynamics {
+        DynamicsMode::Static => String::new(),
+        DynamicsMode::QuasiStatic => format!("   static {:+.3} m", r.static_stability.margin_m),
+    }
 }
 
 /// The world from the ground (and truck) frame on a slope: pitch by the inclination about y,
@@ -965,9 +994,11 @@ impl SceneBuilder {
         let line = |text: String, rgb: [u8; 3], bold: bool| PanelLine { text, rgb, bold };
         let mut out = vec![line(
             format!(
-                "t = {t_s:.2} s   stability margin {:+.3} m ({})",
+                "t = {t_s:.2} s   {} {:+.3} m ({}){}",
+                margin_name(r),
                 r.stability.margin_m,
-                r.stability.tipping_edge.describe()
+                r.stability.tipping_edge.describe(),
+                static_margin_text(r)
             ),
             self.margin_rgb(r),
             true,
@@ -1013,7 +1044,11 @@ impl SceneBuilder {
         let mut out = Vec::new();
         if r.rollover {
             out.push(line(
-                "ROLLOVER: no static equilibrium".into(),
+                match r.dynamics {
+                    DynamicsMode::Static => "ROLLOVER: no static equilibrium",
+                    DynamicsMode::QuasiStatic => "ROLLOVER (dynamic model): tip onset",
+                }
+                .into(),
                 ALARM_TEXT_SRGB,
                 true,
             ));
@@ -1081,9 +1116,11 @@ impl SceneBuilder {
         let opt = ratio_text;
         out.push(line(
             format!(
-                "stability margin {:+.3} m ({})   moment ratio {}",
+                "{} {:+.3} m ({}){}   moment ratio {}",
+                margin_name(r),
                 r.stability.margin_m,
                 r.stability.tipping_edge.describe(),
+                static_margin_text(r),
                 opt(r.stability.moment_ratio)
             ),
             self.margin_rgb(r),
@@ -1455,6 +1492,7 @@ mod tests {
             frame: 3,
             time_s: 0.1,
             kind,
+            model: crate::physics::dynamics::DynamicsMode::Static,
             wheel: None,
             stability_margin_m: -0.01,
             message: message.into(),
@@ -1530,6 +1568,40 @@ mod tests {
         assert!(!b.text.contains("back on the ground"));
         assert!(event_banner(&[back]).is_none());
         assert!(event_banner(&[]).is_none());
+    }
+
+    /// Quasi-static mode: the static model's hazard shows beside the dynamic ones unless the
+    /// dynamic model says the same at this frame.
+    #[test]
+    fn the_banner_leaves_out_the_static_models_echo_of_a_dynamic_event() {
+        let mut dynamic = event(
+            EventKind::LiftOff,
+            "dynamic model: rear_right wheel lifts off",
+        );
+        dynamic.model = crate::physics::dynamics::DynamicsMode::QuasiStatic;
+        dynamic.wheel = Some("rear_right");
+        let mut echo = event(
+            EventKind::LiftOff,
+            "static model: rear_right wheel lifts off",
+        );
+        echo.wheel = Some("rear_right");
+        let low = event(
+            EventKind::MarginLow,
+            "static model: stability margin 0.100 m below 0.150 m (left side edge)",
+        );
+        let b = event_banner(&[dynamic.clone(), echo.clone()]).unwrap();
+        assert_eq!(b.text, "dynamic model: rear_right wheel lifts off");
+        let b = event_banner(&[dynamic, echo.clone(), low]).unwrap();
+        assert!(
+            b.text.ends_with(
+                "|   static model: stability margin 0.100 m below 0.150 m (left side edge)"
+            ),
+            "{}",
+            b.text
+        );
+        // Alone, the static model's event is shown.
+        let b = event_banner(&[echo]).unwrap();
+        assert_eq!(b.text, "static model: rear_right wheel lifts off");
     }
 
     #[test]
