@@ -185,10 +185,25 @@ fn component_name(key: &str, i: usize, n: usize) -> String {
     } else {
         i.to_string()
     };
-    match key.rsplit_once('_') {
-        Some((stem, unit)) if !stem.is_empty() => format!("{stem}_{axis}_{unit}"),
-        _ => format!("{key}_{axis}"),
+    match unit_split(key) {
+        Some((stem, unit)) => format!("{stem}_{axis}_{unit}"),
+        None => format!("{key}_{axis}"),
     }
+}
+
+/// `key` as stem and unit suffix: the last word (`inertial_force_n`: `n`), or a rate unit of
+/// two words around `per` (`truck_acceleration_m_per_s2`: `m_per_s2`).
+fn unit_split(key: &str) -> Option<(&str, &str)> {
+    let (stem, last) = key.rsplit_once('_')?;
+    if let Some(before_per) = stem.strip_suffix("_per") {
+        if let Some((stem2, first)) = before_per.rsplit_once('_') {
+            if !stem2.is_empty() {
+                debug_assert!(!first.is_empty() && !last.is_empty());
+                return Some((stem2, &key[stem2.len() + 1..]));
+            }
+        }
+    }
+    (!stem.is_empty()).then_some((stem, last))
 }
 
 /// Writes records as CSV lines: the header from the first, then one line per record.
@@ -585,6 +600,14 @@ mod tests {
         assert_eq!(component_name("weight_point_m", 1, 2), "weight_point_y_m");
         assert_eq!(component_name("v", 2, 3), "v_z");
         assert_eq!(component_name("samples_s", 4, 6), "samples_4_s");
+        assert_eq!(
+            component_name("truck_acceleration_m_per_s2", 0, 3),
+            "truck_acceleration_x_m_per_s2"
+        );
+        assert_eq!(
+            component_name("truck_angular_velocity_rad_per_s", 2, 3),
+            "truck_angular_velocity_z_rad_per_s"
+        );
     }
 
     #[test]

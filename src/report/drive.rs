@@ -274,7 +274,8 @@ pub struct DriveSummary {
     pub max_wheel_load_n: Option<AtDistance>,
     /// The smallest wheel load (N) and where; `None` for a drive of no steps.
     pub min_wheel_load_n: Option<AtDistance>,
-    /// Where a wheel lifted off (the `lift_off` events; the first [`MAX_SUMMARY_PLACES`]).
+    /// Where a wheel lifted off (the load model in use's `lift_off` events; the first
+    /// [`MAX_SUMMARY_PLACES`]).
     pub lift_offs: Vec<AtDistance>,
     /// The lowest stability margin (m) of the load model in use and where; `None` for a drive
     /// of no steps.
@@ -288,7 +289,7 @@ pub struct DriveSummary {
     /// The deepest wheel sinkage (m, after the multi-pass rule) and where; `None` for a drive
     /// of no steps.
     pub max_sinkage_m: Option<AtDistance>,
-    /// The first rollover, if any.
+    /// The first rollover of the load model in use, if any.
     pub rollover_at_m: Option<f64>,
     /// Where a wheel became immobilised (the `immobilised` events; the first
     /// [`MAX_SUMMARY_PLACES`]).
@@ -494,6 +495,11 @@ impl Summariser {
         );
         for e in events {
             s.events += 1;
+            // The places are the model in use's; the static model's events beside them (in the
+            // quasi-static mode) are in `events`, and its least margin in the summary.
+            if e.is_beside() {
+                continue;
+            }
             let at = AtDistance {
                 value: e.stability_margin_m,
                 route_distance_m: d,

@@ -101,12 +101,13 @@ impl TruckMotion {
         let v = route.speed_m_s;
         let dv = route.accel_m_s2;
         let (k, kv) = (route.curvature_1_m, route.vertical_curvature_1_m);
+        // `+ 0.0` turns a negated zero into 0 (records print `0`, not `-0`, on the level).
         TruckMotion {
             accel_m_s2: DVec3::new(dv, v * v * k, v * v * kv),
-            omega_rad_s: DVec3::new(0.0, -v * kv, v * k),
+            omega_rad_s: DVec3::new(0.0, -v * kv + 0.0, v * k),
             omega_dot_rad_s2: DVec3::new(
                 0.0,
-                -(dv * kv + v * v * route.vertical_curvature_rate_1_m2),
+                -(dv * kv + v * v * route.vertical_curvature_rate_1_m2) + 0.0,
                 dv * k + v * v * route.curvature_rate_1_m2,
             ),
         }
