@@ -117,13 +117,35 @@ fn parse_envelope(s: &str) -> anyhow::Result<Envelope> {
 /// Loads the scenario and plans it.
 fn make_plan(a: &PlanSetup) -> anyhow::Result<(boomsim::scenario::Scenario, Plan, bool)> {
     let sc = a.scenario.load()?;
-    super::common::note_static_study(&sc, "the plan's search and its check of the stages");
     let (plan, rates_from_file) = plan_loaded(a, &sc)?;
     Ok((sc, plan, rates_from_file))
 }
 
+/// The plan times its stages at the route's one constant speed (`s / speed_m_per_s`): a route
+/// whose speed changes along it (speed sections, or the quasi-static mode's ramp from rest to
+/// rest) is refused rather than planned on the wrong clock.
+fn one_speed(sc: &boomsim::scenario::Scenario) -> anyhow::Result<()> {
+    let Some(route) = &sc.spec.route else {
+        return Ok(());
+    };
+    if !route.speeds.is_empty() {
+        anyhow::bail!(
+            "{}: field `route.speeds`: plan times its stages at one constant speed (`route.speed_m_per_s`); a route with speed sections is not planned yet: remove [[route.speeds]] to plan it",
+            sc.origin
+        );
+    }
+    if sc.machine.options.dynamics == boomsim::physics::dynamics::DynamicsMode::QuasiStatic {
+        anyhow::bail!(
+            "{}: field `dynamics.mode` = \"quasi-static\": plan times its stages at the route's constant speed, while the quasi-static mode drives it from rest to rest within route.accel_m_per_s2 and route.brake_m_per_s2; plan with --dynamics static, then drive or render the planned scenario with --dynamics quasi-static to see its dynamic loads (its keyframes then run ahead of the slower start by up to speed / (2 accel))",
+            sc.origin
+        );
+    }
+    Ok(())
+}
+
 /// Plans a loaded scenario.
 fn plan_loaded(a: &PlanSetup, sc: &boomsim::scenario::Scenario) -> anyhow::Result<(Plan, bool)> {
+    one_speed(sc)?;
     let settings = boomsim::scenario::plan::settings(sc);
     let envelope = match &a.travel_envelope {
         Some(s) => parse_envelope(s)?,
@@ -152,7 +174,6 @@ fn plan_loaded(a: &PlanSetup, sc: &boomsim::scenario::Scenario) -> anyhow::Resul
 
 pub fn run(args: PlanArgs) -> anyhow::Result<()> {
     let sc = args.setup.scenario.load()?;
-    super::common::note_static_study(&sc, "the plan's search and its check of the stages");
     let out = args
         .out
         .clone()
