@@ -386,3 +386,15 @@ fn a_keyframe_the_joint_limits_cannot_reach_in_time_is_refused_naming_it() {
         "{f:?}"
     );
 }
+
+#[test]
+fn plan_refuses_the_quasi_static_mode_rather_than_plan_on_the_wrong_clock() {
+    // curve-at-speed drives its route in the quasi-static mode: from rest to rest.
+    let out = boomsim(&["plan", "curve-at-speed", "--goal", "min-energy", "--json"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("dynamics.mode") && err.contains("--dynamics static"),
+        "{err}"
+    );
+}
