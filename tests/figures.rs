@@ -821,7 +821,13 @@ fn cli_loads_csv_matches_boomsim_solve_json_at_the_same_poses() {
     for row in &rows {
         let set = format!("pose.theta1_deg={}", row[0]);
         let out = ok(&boomsim(&["solve", "paper-fig4", "--set", &set, "--json"]));
-        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        // `solve`'s own analysis of the pose (docs/json.md), not a column of the figures.
+        assert!(v
+            .as_object_mut()
+            .unwrap()
+            .remove("max_safe_swing_rate_deg_s")
+            .is_some());
         // Every key of `solve --json`, flattened by the column table's rules, is a column of
         // the CSV with the same value; the CSV has nothing else but the swept value.
         let solve = boomsim::output::columns::flatten(&v).unwrap();

@@ -53,7 +53,17 @@ fn expected_columns(solve: &Value) -> BTreeSet<String> {
                 }
             }
             (_, Value::Array(xs)) if !xs.is_empty() && xs.iter().all(Value::is_number) => {
-                let (stem, unit) = k.rsplit_once('_').unwrap();
+                // The unit is the last word, or a rate's `a_per_b` (docs/figures.md).
+                let (stem, unit) = match k.split_once("_per_") {
+                    Some((before, after)) => {
+                        let (stem, first) = before.rsplit_once('_').unwrap();
+                        (stem.to_string(), format!("{first}_per_{after}"))
+                    }
+                    None => {
+                        let (stem, unit) = k.rsplit_once('_').unwrap();
+                        (stem.to_string(), unit.to_string())
+                    }
+                };
                 for axis in ["x", "y", "z"].iter().take(xs.len()) {
                     cols.insert(format!("{stem}_{axis}_{unit}"));
                 }
@@ -89,7 +99,14 @@ fn cells(line: &str) -> Vec<String> {
 fn frames_json_and_csv_speak_solve_json_s_vocabulary() {
     // A pose on a side slope, so that the side-force margin and the moment ratio are numbers.
     let set = "ground.side_tilt_deg=8";
-    let solve = cli_support::json(&["solve", "paper-fig4", "--set", set, "--json"]);
+    let mut solve = cli_support::json(&["solve", "paper-fig4", "--set", set, "--json"]);
+    // `solve`'s own analysis of the pose (docs/json.md): not a quantity of the pose's solve,
+    // so frames do not carry it (`figure swing-limit` maps it).
+    let swing = solve
+        .as_object_mut()
+        .unwrap()
+        .remove("max_safe_swing_rate_deg_s");
+    assert!(swing.is_some_and(|v| v.is_number() || v.is_null()));
     let sc = boomsim::scenario::load("paper-fig4", &[set.to_string()]).unwrap();
     let r = boomsim::physics::solve_pose(&sc.machine, &sc.pose).unwrap();
 
