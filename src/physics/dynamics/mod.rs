@@ -9,6 +9,7 @@
 pub mod profile;
 pub mod rates;
 pub mod swing;
+pub mod wheel_force;
 pub mod wrench;
 
 use serde::{Deserialize, Serialize};
