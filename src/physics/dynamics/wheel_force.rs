@@ -182,6 +182,9 @@ pub struct LoadingCurve {
     rolling_resistance_slope: Vec<f64>,
     contact_area_m2: Vec<f64>,
     contact_area_slope: Vec<f64>,
+    /// Where the tire's predicted mode switches above the table's top, N
+    /// ([`LoadingCurve::tabulate_below_mode_switch`]).
+    mode_switch_load_n: Option<f64>,
 }
 
 /// The default top of a table: [`MAX_LOAD_WEIGHT_FACTOR`] times the whole truck's weight, N.
@@ -286,7 +289,82 @@ impl LoadingCurve {
             rolling_resistance_slope,
             contact_area_m2,
             contact_area_slope,
+            mode_switch_load_n: None,
         })
+    }
+
+    /// [`Self::tabulate`], except where the tire's mode is `auto` and eq. 1 switches it (rigid
+    /// to elastic) below `max_load_n` so that the curve would fall there: then the table stops
+    /// just below the switch load (found by bisection to 1e-9 relative), and
+    /// [`Self::mode_switch_load_n`] says where it is. Above it the curve goes on straight
+    /// ([`NormalForce::beyond_table`]), so a caller should warn when a wheel gets there. The
+    /// presets with `mode = "auto"` on medium mineral soil switch at about 32 kN (front) and
+    /// 65 kN (rear), where the rigid wheel's sinkage already exceeds its radius. Any other
+    /// fall is refused as by [`Self::tabulate`].
+    pub fn tabulate_below_mode_switch(
+        tire: &Tire,
+        soil: &Soil,
+        options: &ModelOptions,
+        ground_clearance_m: f64,
+        stiffness_n_per_m: f64,
+        max_load_n: f64,
+        unloading: SoilUnloading,
+    ) -> Result<LoadingCurve, WheelForceError> {
+        let tab = |max| {
+            LoadingCurve::tabulate(
+                tire,
+                soil,
+                options,
+                ground_clearance_m,
+                stiffness_n_per_m,
+                max,
+                unloading,
+            )
+        };
+        let err = match tab(max_load_n) {
+            Err(e @ WheelForceError::NotMonotonic { .. }) => e,
+            other => return other,
+        };
+        let WheelForceError::NotMonotonic {
+            previous_load_n,
+            load_n,
+            ..
+        } = err
+        else {
+            unreachable!("matched above")
+        };
+        let mode_at = |w| {
+            terra::solve_tire(tire, soil, w, options, ground_clearance_m)
+                .map(|s| s.mode_predicted)
+                .map_err(|source| WheelForceError::Tire {
+                    tire: tire.name.clone(),
+                    soil: soil.name.clone(),
+                    max_load_n,
+                    source,
+                })
+        };
+        let (mut lo, mut hi) = (previous_load_n, load_n);
+        let below = mode_at(lo)?;
+        if tire.mode != crate::physics::model::ModeSetting::Auto || mode_at(hi)? == below {
+            return Err(err);
+        }
+        while hi - lo > 1e-9 * hi {
+            let mid = 0.5 * (lo + hi);
+            if mode_at(mid)? == below {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let mut curve = tab(lo)?;
+        curve.mode_switch_load_n = Some(hi);
+        Ok(curve)
+    }
+
+    /// The load at which the tire's predicted mode switches just above the table's top, N, for
+    /// a table that [`Self::tabulate_below_mode_switch`] stopped there; `None` otherwise.
+    pub fn mode_switch_load_n(&self) -> Option<f64> {
+        self.mode_switch_load_n
     }
 
     /// The tire's name.
@@ -839,7 +917,7 @@ mod tests {
     /// The largest relative gap between the table and the tire model at the static loads of
     /// the reference poses, measured 9.6e-8 (the cubic's own error between the nodes of
     /// [`TABLE_INTERVALS`] graded intervals); the bound is that with a margin of 2.5.
-    const STATIC_TABLE_TOL: f64 = 2.5e-7;
+    pub(super) const STATIC_TABLE_TOL: f64 = 2.5e-7;
 
     #[test]
     fn the_table_reproduces_the_static_model_at_the_static_loads() {
@@ -871,7 +949,6 @@ mod tests {
                 );
             }
         }
-        eprintln!("worst relative gap {worst:.3e}");
     }
 
     #[test]
@@ -1144,5 +1221,68 @@ mod tests {
         // A top load at which the tire deflects beyond its radius (eq. 3) does not solve.
         let e = tab(4e5, 1e7, d).unwrap_err();
         assert!(matches!(e, WheelForceError::Tire { .. }), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod preset_tests {
+    use super::*;
+    use crate::physics::model::WheelId;
+    use crate::physics::solve::solve_pose;
+
+    /// Every preset's wheels tabulate to twice the truck's weight, the `auto`-mode ones below
+    /// the switch of eq. 1 (and those only: a forced mode never switches).
+    #[test]
+    fn every_preset_tabulates_its_wheels() {
+        for (name, _) in crate::scenario::PRESETS {
+            let sc = crate::scenario::load(name, &[]).unwrap();
+            let m = &sc.machine;
+            let r = solve_pose(m, &sc.pose).unwrap();
+            let max = default_max_load_n(r.weight_n);
+            for w in WheelId::ALL {
+                let tire = m.tire_of(w);
+                let k = m.support_stiffness_n_per_m(w);
+                let args = (&m.soil, &m.options, m.ground_clearance_m, k, max);
+                let plain = LoadingCurve::tabulate(
+                    tire,
+                    args.0,
+                    args.1,
+                    args.2,
+                    args.3,
+                    args.4,
+                    SoilUnloading::DEFAULT,
+                );
+                let c = LoadingCurve::tabulate_below_mode_switch(
+                    tire,
+                    args.0,
+                    args.1,
+                    args.2,
+                    args.3,
+                    args.4,
+                    SoilUnloading::DEFAULT,
+                )
+                .unwrap_or_else(|e| panic!("{name} {w:?}: {e}"));
+                match c.mode_switch_load_n() {
+                    None => assert_eq!(Ok(&c), plain.as_ref(), "{name} {w:?}"),
+                    Some(at) => {
+                        assert!(matches!(plain, Err(WheelForceError::NotMonotonic { .. })));
+                        assert_eq!(tire.mode, crate::physics::model::ModeSetting::Auto);
+                        assert!(c.max_load_n() < at && at - c.max_load_n() <= 1e-9 * at);
+                        let s = |l| {
+                            terra::solve_tire(tire, args.0, l, args.1, args.2)
+                                .unwrap()
+                                .mode_predicted
+                        };
+                        assert_ne!(s(c.max_load_n()), s(at), "{name} {w:?}");
+                    }
+                }
+                // The static load of the preset's pose is inside every table.
+                let static_n = r.wheels[w.index()].normal_load_n;
+                assert!(static_n < c.max_load_n(), "{name} {w:?}: {static_n}");
+                let expect = static_n / k + r.wheels[w.index()].tire.sinkage_m;
+                let gap = (c.penetration_m(static_n) - expect).abs() / expect;
+                assert!(gap <= super::tests::STATIC_TABLE_TOL, "{name} {w:?}: {gap}");
+            }
+        }
     }
 }
