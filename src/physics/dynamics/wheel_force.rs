@@ -67,9 +67,10 @@ pub struct SoilUnloading {
 
 impl SoilUnloading {
     /// The defaults, both assumptions (no measured values for the presets' soils): `k0 = 0`
-    /// and `A_u = 5e8 N/m^4`, of the order of the values Wong tabulates for mineral soils. On
-    /// the medium mineral soil at 3 cm sinkage that is `k_u = 1.5e7 Pa/m`, about four times
-    /// the loading curve's tangent `n p / z` there.
+    /// and `A_u = 5e8 N/m^4`, of the order of the values Wong tabulates for mineral soils (not
+    /// checked against his table here). Under the reference front tire at its static load on
+    /// medium mineral soil (11.7 kN, 7.4 cm sinkage, 0.028 m^2 patch) that gives
+    /// `k_u A = 1.05e6 N/m`, 1.75 times the soil curve's own tangent there (5.96e5 N/m).
     pub const DEFAULT: SoilUnloading = SoilUnloading {
         k0_pa_per_m: 0.0,
         a_u_pa_per_m2: 5e8,
@@ -299,8 +300,8 @@ impl LoadingCurve {
     /// [`Self::mode_switch_load_n`] says where it is. Above it the curve goes on straight
     /// ([`NormalForce::beyond_table`]), so a caller should warn when a wheel gets there. The
     /// presets with `mode = "auto"` on medium mineral soil switch at about 32 kN (front) and
-    /// 65 kN (rear), where the rigid wheel's sinkage already exceeds its radius. Any other
-    /// fall is refused as by [`Self::tabulate`].
+    /// 65 kN (rear), well above their static loads. Any other fall is refused as by
+    /// [`Self::tabulate`].
     pub fn tabulate_below_mode_switch(
         tire: &Tire,
         soil: &Soil,
