@@ -626,6 +626,8 @@ pub struct NormalForce {
 /// The normal force at penetration `h` (m, positive into the soil) moving at `h'` (m/s,
 /// positive deeper), with the soil's memory before this instant; returns the force and the
 /// memory after it. `damping_n_s_per_m` is the wheel's damper ([`damping_n_s_per_m`]).
+/// The inputs must be finite (the engine's state; a NaN penetration or rate reads as off the
+/// ground or as no force, so the caller checks its state, not this result).
 pub fn step(
     curve: &LoadingCurve,
     memory: &SoilMemory,
