@@ -8,6 +8,7 @@
 
 pub mod profile;
 pub mod rates;
+pub mod rigid;
 pub mod swing;
 pub mod wrench;
 
