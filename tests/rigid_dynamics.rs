@@ -189,7 +189,7 @@ fn swing_run(seconds: f64) -> Vec<u64> {
     let m = reference_like_machine();
     let mut springs = LinearGroundSprings::of_machine(&m, 0.3);
     let mut w = RigidWorld::new(&m, &swing(0.0), DVec3::ZERO, DQuat::IDENTITY).unwrap();
-    let profile: &PoseProfile = &swing;
+    let profile: &PoseProfile<'_> = &swing;
     let mut bits = Vec::new();
     w.run_until(
         seconds,

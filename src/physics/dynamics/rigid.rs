@@ -12,14 +12,15 @@
 //! - **Boom.** One body per link in the link's frame (forward kinematics), its solid's box
 //!   inertia about its centre of mass, the payload as a point mass at the payload link's centre
 //!   of mass; each link on a revolute, prismatic or fixed joint to its parent at the link's
-//!   origin, driven toward the pose profile `q(t)` and its rate by a stiff position motor
-//!   ([`MOTOR_FREQUENCY_HZ`], critically damped), so its reactions act on the chassis.
+//!   origin, driven along the pose profile `q(t)` by a stiff velocity servo with position
+//!   feedback ([`MOTOR_FREQUENCY_HZ`], [`MOTOR_HARDNESS`]), so its reactions act on the chassis.
 //! - **Colliders.** The same boxes on the chassis and every link, colliding with the ground
 //!   only (not with each other); they carry no mass. The ground is a half-space.
 //! - **Wheels.** Force elements at the four ground contact points `(x_i, y_i, 0)` of the truck
 //!   frame, applied once per step from a [`WheelForces`] model of the bodies' state. The stand-in
 //!   here is a linear spring-damper along the ground normal that never pulls
-//!   ([`LinearGroundSprings`]); the soil's force elements replace it.
+//!   ([`LinearGroundSprings`]); the soil's force elements replace it. The contact points are
+//!   carried [`FORCE_LEAD`] of a step ahead before the model sees them (energy without drift).
 //! - **Determinism.** rapier runs single-threaded (no `parallel` feature) with
 //!   `enhanced-determinism`: the same inputs give the same bits, run to run and on any thread
 //!   count of the caller.
@@ -346,7 +347,7 @@ fn outboard_inertia(machine: &Machine, posed: &BoomState, index: usize) -> f64 {
     (index..machine.boom.links.len())
         .map(|j| {
             let m = link_mass(machine, j);
-            let r = DMat3::from(posed.truck_from_link[j].matrix3);
+            let r = posed.truck_from_link[j].matrix3;
             let inertia = r * m.inertia_kg_m2 * r.transpose();
             let d = posed.com_in_truck[j] - origin;
             let perp = d - axis * d.dot(axis);
@@ -356,7 +357,7 @@ fn outboard_inertia(machine: &Machine, posed: &BoomState, index: usize) -> f64 {
 }
 
 /// A pose profile: the boom's pose, rates and accelerations at time `t` (s).
-pub type PoseProfile = dyn Fn(f64) -> PoseState;
+pub type PoseProfile<'a> = dyn Fn(f64) -> PoseState + 'a;
 
 /// The machine as a rapier world, stepped at [`STEP_S`].
 pub struct RigidWorld {
@@ -585,7 +586,7 @@ impl RigidWorld {
     /// Returns those forces.
     pub fn step(
         &mut self,
-        profile: &PoseProfile,
+        profile: &PoseProfile<'_>,
         wheels: &mut dyn WheelForces,
     ) -> Result<[DVec3; 4], RigidError> {
         let state = self.chassis_state_ahead(FORCE_LEAD * STEP_S);
@@ -609,7 +610,7 @@ impl RigidWorld {
     pub fn run_until(
         &mut self,
         until_s: f64,
-        profile: &PoseProfile,
+        profile: &PoseProfile<'_>,
         wheels: &mut dyn WheelForces,
         mut each: impl FnMut(&RigidWorld, &[DVec3; 4]),
     ) -> Result<(), RigidError> {
@@ -787,7 +788,7 @@ mod tests {
         });
         let i_bodies = bodies.iter().fold(DMat3::ZERO, |acc, (b, f)| {
             let at = f.transform_point3(b.com_m);
-            acc + inertia_in_truck_kg_m2(f.matrix3.into(), b.inertia_kg_m2)
+            acc + inertia_in_truck_kg_m2(f.matrix3, b.inertia_kg_m2)
                 + parallel_axis(b.mass_kg, at - com_items)
         });
         let d = (i_items - i_bodies).to_cols_array();
