@@ -249,5 +249,5 @@ fn motors_follow_the_swing() {
     })
     .unwrap();
     eprintln!("turntable lag: worst {:.2e} rad", worst);
-    assert!(worst < 2e-3, "{worst}");
+    assert!(worst < 5e-4, "{worst}");
 }

@@ -581,7 +581,7 @@ impl RigidWorld {
         }
     }
 
-    /// One step of [`STEP_S`]: the motors aim at the profile at the step's end; the wheel
+    /// One step of [`STEP_S`]: the motors follow the profile (see [`MOTOR_FREQUENCY_HZ`]); the wheel
     /// forces, of the contact points carried [`FORCE_LEAD`] of a step ahead, act through it.
     /// Returns those forces.
     pub fn step(
@@ -591,7 +591,10 @@ impl RigidWorld {
     ) -> Result<[DVec3; 4], RigidError> {
         let state = self.chassis_state_ahead(FORCE_LEAD * STEP_S);
         let forces = wheels.wheel_forces(&state);
-        let target = profile(self.time_s + STEP_S);
+        // The servo closes the error against the pose now and moves at the profile's rate at
+        // mid-step (the step's mean rate where the acceleration is constant).
+        let mut target = profile(self.time_s);
+        target.q_dot = profile(self.time_s + 0.5 * STEP_S).q_dot;
         self.drive_to(&target)?;
         let b = &mut self.world.bodies[self.chassis];
         b.reset_forces(false);
