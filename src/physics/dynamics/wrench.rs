@@ -19,7 +19,7 @@ use glam::{DMat3, DVec2, DVec3};
 
 use crate::physics::kinematics::BoomState;
 use crate::physics::mass::{self, PointMass};
-use crate::physics::model::{Ground, Machine, Solid, WheelId};
+use crate::physics::model::{Ground, Machine, Solid};
 use crate::physics::num::Sig;
 use crate::units::G_M_PER_S2;
 
@@ -253,47 +253,34 @@ pub(crate) fn fixed_points(masses: &[PointMass]) -> Vec<MassItem> {
 /// sets the boom links' `vel_rel`, `accel_rel`, `omega_rel` and `alpha_rel` from the pose
 /// trajectory (the links follow the parts, then the four unsprung masses, in `boom.links` order).
 pub fn machine_items(machine: &Machine, boom: &BoomState) -> Vec<MassItem> {
+    // The masses and their places are the statics' own list; this adds each body's box.
     let edges = |s: &Solid| (s.box_max - s.box_min).to_array();
-    let mut out = Vec::with_capacity(machine.parts.len() + 4 + boom.com_in_truck.len() + 1);
-    out.extend(machine.parts.iter().map(|p| {
-        MassItem::Box(MovingBox::fixed(
-            p.mass_kg,
-            p.com,
-            DMat3::IDENTITY,
-            edges(p),
-        ))
-    }));
-    out.extend(WheelId::ALL.iter().map(|&w| {
-        MassItem::Point(MovingPoint::fixed(
-            machine.wheels[w.index()].unsprung_mass_kg,
-            machine.wheel_centre_in_truck(w),
-        ))
-    }));
-    out.extend(
-        machine
-            .boom
-            .links
-            .iter()
-            .zip(&boom.com_in_truck)
-            .zip(&boom.truck_from_link)
-            .map(|((l, &c), frame)| {
-                MassItem::Box(MovingBox::fixed(
-                    l.solid.mass_kg,
-                    c,
-                    frame.matrix3,
-                    edges(&l.solid),
-                ))
-            }),
-    );
-    if let Some(p) = boom.payload_in_truck {
-        if machine.boom.payload_kg > 0.0 {
-            out.push(MassItem::Point(MovingPoint::fixed(
-                machine.boom.payload_kg,
-                p,
-            )));
-        }
-    }
-    out
+    let n_parts = machine.parts.len();
+    let first_link = n_parts + 4;
+    mass::point_masses(machine, boom)
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let link = i
+                .checked_sub(first_link)
+                .filter(|&k| k < boom.com_in_truck.len());
+            match (i < n_parts, link) {
+                (true, _) => MassItem::Box(MovingBox::fixed(
+                    p.mass_kg,
+                    p.at_in_truck,
+                    DMat3::IDENTITY,
+                    edges(&machine.parts[i]),
+                )),
+                (false, Some(k)) => MassItem::Box(MovingBox::fixed(
+                    p.mass_kg,
+                    p.at_in_truck,
+                    boom.truck_from_link[k].matrix3,
+                    edges(&machine.boom.links[k].solid),
+                )),
+                (false, None) => MassItem::Point(MovingPoint::fixed(p.mass_kg, p.at_in_truck)),
+            }
+        })
+        .collect()
 }
 
 /// What one item puts on the truck: the force `m (g - a)` at its centre, its inertial force
