@@ -398,3 +398,28 @@ fn plan_refuses_the_quasi_static_mode_rather_than_plan_on_the_wrong_clock() {
         "{err}"
     );
 }
+
+#[test]
+fn the_margins_figure_of_a_quasi_static_scenario_draws_both_models() {
+    let sc = scenario::load("swing-stop", &[]).unwrap();
+    let samples: Vec<(f64, PoseState)> = (0..=80)
+        .map(|i| {
+            let t = i as f64 * 0.1;
+            (t, sc.animation.state_at(t))
+        })
+        .collect();
+    let s = boomsim::output::figure::margins::margins_along(&sc.machine, &samples, None, &|| {})
+        .unwrap();
+    let dynamic = s.stability_margin_m.unwrap();
+    let stat = s
+        .static_stability_margin_m
+        .expect("the static margin beside it");
+    let least = |v: &[Option<f64>]| v.iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
+    // The stop takes the dynamic margin below the static one (0.147 m against 0.245 m).
+    assert!(
+        least(&dynamic) < least(&stat) - 0.05,
+        "{} vs {}",
+        least(&dynamic),
+        least(&stat)
+    );
+}

@@ -863,10 +863,10 @@ fn cli_loads_csv_matches_boomsim_solve_json_at_the_same_poses() {
 #[test]
 fn margins_along_an_animation_are_those_of_solve_pose() {
     let sc = boomsim::scenario::load("paper-fig4", &["ground.side_tilt_deg=12".into()]).unwrap();
-    let samples: Vec<(f64, Pose)> = (0..=60)
+    let samples: Vec<(f64, boomsim::physics::dynamics::profile::PoseState)> = (0..=60)
         .map(|i| {
             let t = i as f64 * 0.2;
-            (t, sc.animation.pose_at(t))
+            (t, sc.animation.state_at(t))
         })
         .collect();
     let s = margins::margins_along(&sc.machine, &samples, Some(0.15), &|| {}).unwrap();
@@ -884,7 +884,7 @@ fn margins_along_an_animation_are_those_of_solve_pose() {
     );
     let mut rolled = 0;
     for (row, (t, pose)) in rows.iter().zip(&samples) {
-        let r = physics::solve_pose(&sc.machine, pose).unwrap();
+        let r = physics::solve_pose(&sc.machine, &pose.q).unwrap();
         let cell = |i: usize| -> Option<f64> { row[i].parse().ok() };
         assert_eq!(cell(0), Some(*t));
         assert_eq!(cell(1), Some(r.stability.margin_m));

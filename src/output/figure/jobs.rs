@@ -25,7 +25,7 @@ use super::resistance::{self, ResistancePlot, SinkagePlot, TireCurves};
 use super::swing_limit::{self, SwingLimitPlot, SwingSteps};
 use super::{FigureError, FigureFiles};
 use crate::output::job::Progress;
-use crate::physics::{Machine, Pose, PoseVar};
+use crate::physics::{Machine, PoseVar};
 use crate::scenario::Scenario;
 use crate::units::num::{trim_decimals, Precise};
 
@@ -336,10 +336,10 @@ pub fn margins_figure(
         });
     }
     super::check_targets(dir, "margins")?;
-    let samples: Vec<(f64, Pose)> = (0..n)
+    let samples: Vec<(f64, crate::physics::dynamics::profile::PoseState)> = (0..n)
         .map(|i| {
             let t = (i as f64 * step_s).min(duration_s);
-            (t, scenario.animation.pose_at(t))
+            (t, scenario.animation.state_at(t))
         })
         .collect();
     let counter = Counter::start(progress, n);

@@ -69,19 +69,20 @@ pub struct MarginsSeries {
 /// called once per solved pose.
 pub fn margins_along(
     machine: &crate::physics::Machine,
-    samples: &[(f64, crate::physics::Pose)],
+    samples: &[(f64, crate::physics::dynamics::profile::PoseState)],
     margin_threshold_m: Option<f64>,
     on_pose: &(dyn Fn() + Sync),
 ) -> Result<MarginsSeries, FigureError> {
     use rayon::prelude::*;
     let results: Vec<crate::physics::PoseResult> = samples
         .par_iter()
-        .map(|(t, pose)| {
-            let r = crate::physics::solve_pose(machine, pose).map_err(|error| FigureError::Solve {
-                var: "time_s",
-                value: *t,
-                error,
-            });
+        .map(|(t, state)| {
+            let r =
+                crate::physics::solve_state(machine, state).map_err(|error| FigureError::Solve {
+                    var: "time_s",
+                    value: *t,
+                    error,
+                });
             on_pose();
             r
         })
@@ -89,7 +90,15 @@ pub fn margins_along(
     Ok(MarginsSeries {
         time_s: samples.iter().map(|s| s.0).collect(),
         stability_margin_m: Some(results.iter().map(|r| Some(r.stability.margin_m)).collect()),
-        static_stability_margin_m: None,
+        // Beside the dynamic margin in the quasi-static mode, as a render's frames give it.
+        static_stability_margin_m: (machine.options.dynamics
+            == crate::physics::dynamics::DynamicsMode::QuasiStatic)
+            .then(|| {
+                results
+                    .iter()
+                    .map(|r| Some(r.static_stability.margin_m))
+                    .collect()
+            }),
         ratios: [
             Some(results.iter().map(|r| r.longitudinal_margin).collect()),
             Some(results.iter().map(|r| r.lateral_margin).collect()),
