@@ -44,7 +44,10 @@ fn builder(m: &Machine, preset: CameraPreset, inset: InsetChoice) -> SceneBuilde
 /// metre near the wheel is about 40 px across at 720p and the patch, foreshortened at the
 /// camera's elevation, projects to about 1260 px (asserted above 1000: the geometry); the tire
 /// and its fender hide up to a third of it. Before issue 24 the stain was a glow
-/// fading over 0.55 m that changed the soil by a few levels at its rim only.
+/// fading over 0.55 m that changed the soil by a few levels at its rim only. Measured: 853 px
+/// of 1393 (824 before the patch grid was made finer on 2026-12-22 evening: the old 16 cm
+/// cells beyond the focus smeared the stain's edge outward; 765 with the finer grid while the
+/// edge's ramp still ended at the stain's reach instead of being centred on it).
 #[test]
 fn the_deepest_wheels_patch_covers_a_real_share_of_a_720p_frame() {
     let (w, h) = (1280, 720);
@@ -109,6 +112,7 @@ fn the_deepest_wheels_patch_covers_a_real_share_of_a_720p_frame() {
             }
         }
     }
+    eprintln!("{wheel:?}: {changed} px changed of a patch of {area} px");
     assert!(area > 1000.0, "patch projects to {area} px only");
     assert!(
         changed as f32 >= 0.5 * area && changed >= 800,
@@ -468,4 +472,120 @@ fn the_rut_edge_shows_a_gradient_at_the_default_iso_camera() {
         run_px >= 2.0 && between,
         "a step, not a gradient: {run_px} px from {lo} to {hi}: {lum:?}"
     );
+}
+
+/// The rut's rim reads in the wheel close-up: paper-fig4's inset wheel at its deepest frame,
+/// seen through the inset's own camera at the inset's size for a 1280 x 720 frame (320 x
+/// 240), the ground alone (the machine's shadow would cross the line), soil texture off.
+/// Along a line on the ground out from the tire's outer side at the contact's centre, through
+/// the rut and its rim to the stained soil beyond: past the rut's edge the rim shows a lit
+/// side at least 10 levels lighter than that flat soil and a shaded side at least 20 darker,
+/// and the shaded flank rises back to the flat over at least 3 px through intermediate levels
+/// (a lit, rounded lip, not a decal or a step). With the rim off (`GroundLook::rim`), the soil
+/// past the rut's edge is flat along the same line: the light and shade come from the relief.
+/// Measured: lit 204 and shaded 135 against the flat's 190; without the rim, 190 past the
+/// edge. Before 2026-12-22 evening (a 2 cm swell over 22 cm on a 4 cm grid, a rut as wide as
+/// the contact's 0.2 m crown only, under the tire) none of this showed.
+#[test]
+fn the_rim_and_the_rut_read_in_the_close_up() {
+    let (w, h) = (320, 240);
+    let Some(mut r) = renderer(w, h, 1) else {
+        return;
+    };
+    let sc = boomsim::scenario::load("paper-fig4", &[]).unwrap();
+    let m = &sc.machine;
+    let fps = sc.render.fps();
+    let n = boomsim::output::job::frame_count(sc.animation.duration_s(), fps);
+    let samples: Vec<(f64, PoseResult)> = boomsim::scene::camera::framing_frames(n)
+        .iter()
+        .map(|&i| {
+            let t = i as f64 / fps;
+            (t, solve(m, &sc.animation.pose_at(t)))
+        })
+        .collect();
+    let wheel = boomsim::scene::inset::deepest(samples.iter().map(|s| &s.1)).unwrap();
+    let sink = |r: &PoseResult| r.wheels[wheel.index()].tire.sinkage_m;
+    let (t, res) = samples
+        .iter()
+        .max_by(|a, b| sink(&a.1).total_cmp(&sink(&b.1)))
+        .cloned()
+        .unwrap();
+    let tire = m.tire_of(wheel);
+    let half_w = 0.5 * boomsim::scene::build::outer_width_m(tire);
+    let s_m = sink(&res) as f32;
+    let c = m.wheels[wheel.index()].contact_in_truck.as_vec2();
+    let out = c.y.signum();
+    // From 2 cm inside the tire's side out to 0.3 m beyond it (the rim ends at
+    // 0.045 + 1.5 s out, about 0.17 m here; the stain reaches 0.35 m).
+    let ys: Vec<f32> = (0..=64)
+        .map(|k| c.y + out * (half_w - 0.02 + 0.29 * k as f32 / 64.0))
+        .collect();
+    let profile = |r: &mut boomsim::render::Renderer, rim: bool| {
+        let mut s = scenario_settings(&sc, [0.0, 4000.0]);
+        s.look.ground.inset = InsetChoice::Wheel(wheel);
+        s.look.ground.rim = rim;
+        let mut b = SceneBuilder::new(m, s).framed_on(&samples, 16.0 / 9.0);
+        b.advance(t, &res);
+        let mut scene = b.scene(t, &res);
+        scene.camera = scene.overlay.inset.as_ref().expect("inset on").camera;
+        // The ground alone: the machine's shadow would cross the line.
+        scene.meshes.retain(|mesh| mesh.layer == Layer::Ground);
+        scene.lighting.ground_texture = 0.0;
+        let img = r.render_3d(&scene).unwrap();
+        let line: Vec<((f32, f32), f32)> = ys
+            .iter()
+            .map(|&y| {
+                let (px, py) = scene
+                    .camera
+                    .project(on_ground(&m.ground, c.x, y), w, h)
+                    .unwrap();
+                ((px, py), luminance(img.get_pixel(px as u32, py as u32)))
+            })
+            .collect();
+        line
+    };
+    let with_rim = profile(&mut r, true);
+    let lum: Vec<f32> = with_rim.iter().map(|s| s.1).collect();
+    eprintln!("{wheel:?} at t = {t} s, sinkage {s_m} m: {lum:?}");
+    // The flat stained soil: the last 10 samples, 0.23-0.27 m out, beyond the rim (which
+    // ends 0.045 + 1.5 s, 0.18 m, out of the tire's side here).
+    let flat_of = |lum: &[f32]| lum[55..].iter().sum::<f32>() / 10.0;
+    // Out of the rut: the first sample at the flat's level (the wall's top or the lit rim).
+    let out_of_rut = |lum: &[f32], flat: f32| (0..65).find(|&k| lum[k] >= flat - 3.0).unwrap();
+    let flat = flat_of(&lum);
+    let k_out = out_of_rut(&lum, flat);
+    let (k_dip, dip) = (k_out..65)
+        .map(|k| (k, lum[k]))
+        .fold((k_out, f32::MAX), |a, b| if b.1 < a.1 { b } else { a });
+    let crest = lum[k_out..].iter().fold(f32::MIN, |a, &b| a.max(b));
+    assert!(
+        crest - flat >= 10.0,
+        "no lit rim: {crest} vs flat {flat}: {lum:?}"
+    );
+    assert!(
+        flat - dip >= 20.0,
+        "no shaded flank: {dip} vs flat {flat}: {lum:?}"
+    );
+    // From the shaded flank back up to the flat soil (20 % to 80 % of the way): a rounded
+    // flank, at least 3 px with at least 2 samples of intermediate level.
+    let (lo, hi) = (dip + 0.2 * (flat - dip), dip + 0.8 * (flat - dip));
+    let k_lo = (k_dip..65).take_while(|&k| lum[k] <= lo).last().unwrap();
+    let k_hi = (k_lo..65).find(|&k| lum[k] >= hi).unwrap();
+    let ((x0, y0), (x1, y1)) = (with_rim[k_lo].0, with_rim[k_hi].0);
+    let run_px = (x1 - x0).hypot(y1 - y0);
+    let between = (k_lo + 1..k_hi)
+        .filter(|&k| lum[k] > lo && lum[k] < hi)
+        .count();
+    assert!(
+        run_px >= 3.0 && between >= 2,
+        "the rim's flank steps: {run_px} px, {between} samples between: {lum:?}"
+    );
+    // Without the rim: past the rut's edge the soil is flat, no shaded flank.
+    let lum0: Vec<f32> = profile(&mut r, false).iter().map(|s| s.1).collect();
+    eprintln!("without the rim: {lum0:?}");
+    let flat0 = flat_of(&lum0);
+    let dip0 = lum0[out_of_rut(&lum0, flat0)..]
+        .iter()
+        .fold(f32::MAX, |a, &b| a.min(b));
+    assert!(flat0 - dip0 < 5.0, "a shaded flank without a rim: {lum0:?}");
 }

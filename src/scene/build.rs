@@ -151,8 +151,8 @@ struct RouteScene {
 /// The longest stretch between two steps that one wheel's paint sweeps over (m).
 const MAX_SWEEP_M: f64 = 3.0;
 
-/// One wheel's paint for [`RouteScene::paint_wheels`]: its contact patch's length and width
-/// (m), its sinkage (m) and its colour-by value.
+/// One wheel's paint for [`RouteScene::paint_wheels`]: its contact patch's length and the rut's width
+/// (m: the wider of the contact's and the drawn tire's), its sinkage (m) and its colour-by value.
 type WheelPaint = (f64, f64, f64, f64);
 
 impl RouteScene {
@@ -551,6 +551,7 @@ impl SceneBuilder {
     /// value, and moves the chase camera.
     pub fn advance_on_route(&mut self, step: &DriveStep<'_>) {
         let color_by = self.settings.color.color_by;
+        let rut_widths = self.rut_widths_m();
         let framing = self.framing.clone();
         let Some(route) = self.route.as_mut() else {
             return;
@@ -561,7 +562,12 @@ impl SceneBuilder {
             w.in_contact.then(|| {
                 let t = &w.tire;
                 let value = wheel_value(color_by, w);
-                (t.contact_length_m, t.contact_width_m, t.sinkage_m, value)
+                (
+                    t.contact_length_m,
+                    rut_widths[i].max(t.contact_width_m),
+                    t.sinkage_m,
+                    value,
+                )
             })
         });
         route.paint_wheels(points, step.heading_rad, paint);
@@ -631,6 +637,7 @@ impl SceneBuilder {
     /// sinkage, and moves the chase camera after the simulated chassis.
     pub fn advance_simulated_on_route(&mut self, result: &PoseResult, sample: &MotionSample) {
         let color_by = self.settings.color.color_by;
+        let rut_widths = self.rut_widths_m();
         let target = simulated_chase_target(&self.framing, sample);
         let Some(route) = self.route.as_mut() else {
             return;
@@ -641,7 +648,12 @@ impl SceneBuilder {
             s.in_contact.then(|| {
                 let t = &w.tire;
                 let value = wheel_value(color_by, w);
-                (t.contact_length_m, t.contact_width_m, s.sinkage_m, value)
+                (
+                    t.contact_length_m,
+                    rut_widths[i].max(t.contact_width_m),
+                    s.sinkage_m,
+                    value,
+                )
             })
         });
         route.paint_wheels(points, sample.yaw_rad, paint);
@@ -741,7 +753,7 @@ impl SceneBuilder {
             .wheels
             .iter()
             .filter(|w| w.in_contact && w.tire.sinkage_m > 0.0)
-            .map(|w| self.imprint(w))
+            .map(|w| self.imprint(w, w.tire.sinkage_m as f32 * self.exaggeration()))
             .collect();
         for p in &mut self.patches {
             for imp in &imprints {
@@ -762,10 +774,9 @@ impl SceneBuilder {
         for (w, s) in result.wheels.iter().zip(&sample.wheels) {
             let i = w.id.index();
             if s.in_contact && s.sinkage_m > 0.0 {
-                let mut imp = self.imprint(w);
+                let mut imp = self.imprint(w, s.sinkage_m as f32 * self.exaggeration());
                 imp.centre_x_m = s.contact_point_m.x as f32;
                 imp.centre_y_m = s.contact_point_m.y as f32;
-                imp.sinkage_m = s.sinkage_m as f32 * self.exaggeration();
                 self.sim_prints[i] = Some(imp);
                 imprints.push(imp);
             } else if let Some(mut imp) = self.sim_prints[i].filter(|_| s.rut_depth_m > 0.0) {
@@ -780,21 +791,37 @@ impl SceneBuilder {
         }
     }
 
+    /// Each wheel's drawn tire width (m, both tires of a pair): a rut is at least this wide,
+    /// so that the tire drawn in it does not cut the soil beside it (the contact's width, eq.
+    /// 4, is that of the tire's flattened crown only).
+    fn rut_widths_m(&self) -> [f64; 4] {
+        WheelId::ALL.map(|w| outer_width_m(self.machine.tire_of(w)) as f64)
+    }
+
     /// `render.sinkage_exaggeration`: the drawn depth of ruts and tires per computed metre.
     fn exaggeration(&self) -> f32 {
         self.settings.look.ground.sinkage_exaggeration.max(1.0)
     }
 
-    fn imprint(&self, w: &WheelResult) -> Imprint {
+    /// The imprint of wheel `w` pressed `sinkage_m` deep (as drawn): the rut the drawn tire
+    /// sits in. Its floor is the contact's length (eq. 5) and the wider of the contact's width
+    /// (eq. 4) and the drawn tire's; it reaches the ground ahead and behind where the tire's
+    /// round, flattened by its deflection, cuts the ground plane.
+    fn imprint(&self, w: &WheelResult, sinkage_m: f32) -> Imprint {
         let wheel = &self.machine.wheels[w.id.index()];
         let tire = self.machine.tire_of(w.id);
         let c = wheel.contact_in_truck.as_vec2();
+        let length_m = w.tire.contact_length_m as f32;
+        let d = tire.diameter_m as f32;
+        let h = (sinkage_m + w.tire.deflection_m as f32).clamp(0.0, 0.5 * d);
+        let half_chord_m = (h * (d - h)).sqrt();
         Imprint {
             centre_x_m: c.x + self.travel_m,
             centre_y_m: c.y,
-            length_m: w.tire.contact_length_m as f32,
-            width_m: w.tire.contact_width_m as f32,
-            sinkage_m: w.tire.sinkage_m as f32 * self.exaggeration(),
+            length_m,
+            width_m: (w.tire.contact_width_m as f32).max(outer_width_m(tire)),
+            ramp_x_m: (half_chord_m - 0.5 * length_m).max(0.0),
+            sinkage_m,
             halo_half_width_m: 0.5 * outer_width_m(tire) + 0.35,
             value_si: wheel_value(self.settings.color.color_by, w) as f32,
         }
@@ -1843,7 +1870,7 @@ fn simulated_chase_target(framing: &Framing, sample: &MotionSample) -> Vec3 {
 }
 
 /// Width of the position's outer tire edges (m): a dual pair is two tires and a gap.
-pub(super) fn outer_width_m(tire: &crate::physics::Tire) -> f32 {
+pub fn outer_width_m(tire: &crate::physics::Tire) -> f32 {
     let sw = tire.single_section_width_m as f32;
     if tire.dual {
         2.0 * sw + DUAL_GAP_M
@@ -2236,6 +2263,41 @@ mod tests {
                 (physics - model).length() < 1e-12,
                 "{phi_deg} {theta_deg}: {physics}"
             );
+        }
+    }
+
+    /// The rut each wheel presses holds the tire drawn in it: as wide as the drawn tire (or
+    /// pair; the contact's width, eq. 4, is the flattened crown's, narrower), as long as the
+    /// contact, and reaching the ground ahead and behind where the drawn tire's round cuts it.
+    #[test]
+    fn the_rut_holds_the_drawn_tire() {
+        let sc = crate::scenario::load("paper-fig4", &[]).unwrap();
+        let res = crate::physics::solve_pose(&sc.machine, &sc.animation.pose_at(0.0)).unwrap();
+        let spec = &sc.render;
+        let b = SceneBuilder::new(
+            &sc.machine,
+            SceneSettings {
+                color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0),
+                camera: *spec.camera(),
+                creep_speed_m_per_s: 0.0,
+                duration_s: 1.0,
+                margin_threshold_m: 0.15,
+                look: super::super::Look::from_render(spec),
+            },
+        );
+        for w in &res.wheels {
+            let tire = sc.machine.tire_of(w.id);
+            let s = w.tire.sinkage_m as f32;
+            let imp = b.imprint(w, s);
+            assert!(imp.width_m >= outer_width_m(tire), "{:?}", w.id);
+            assert!(imp.width_m > w.tire.contact_width_m as f32, "{:?}", w.id);
+            assert_eq!(imp.length_m, w.tire.contact_length_m as f32);
+            // The drawn tire's bottom, at -s over the contact's flat, is on the ground at the
+            // rut's end: centre at r - s - delta above the ground.
+            let r = tire.radius_m() as f32;
+            let zc = r - s - w.tire.deflection_m as f32;
+            let x_end = 0.5 * imp.length_m + imp.ramp_x_m;
+            assert!((zc * zc + x_end * x_end - r * r).abs() < 1e-4, "{:?}", w.id);
         }
     }
 

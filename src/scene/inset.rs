@@ -162,14 +162,15 @@ pub fn deepest<'a>(results: impl IntoIterator<Item = &'a PoseResult>) -> Option<
 
 /// The close-up camera of a wheel whose contact is at `contact` (world), `outward` the
 /// horizontal unit vector away from the truck on its side, `forward` the truck's, `radius_m`
-/// the tire's: from beside and ahead of it, a little above, looking at the contact's rim.
+/// the tire's: from outside and ahead of it, low (about 17 degrees above the ground), looking
+/// at the contact's outer edge, so that the rut's rim stands against the tire.
 pub fn camera(contact: Vec3, outward: Vec3, forward: Vec3, radius_m: f32) -> Camera {
     let r = radius_m.max(0.2);
     // The contact's outer edge, where the rut and its rim show beside and ahead of the tire.
     let target = contact + outward * (0.35 * r) + Vec3::Z * (0.25 * r);
-    let dir = (outward * 1.0 + forward * 0.8 + Vec3::Z * 0.62).normalize();
+    let dir = (outward * 1.0 + forward * 0.6 + Vec3::Z * 0.35).normalize();
     Camera {
-        eye: target + dir * (6.5 * r),
+        eye: target + dir * (5.5 * r),
         target,
         up: Vec3::Z,
         fov_y_rad: 32f32.to_radians(),

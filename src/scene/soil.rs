@@ -94,8 +94,14 @@ pub(crate) struct Imprint {
     /// Contact centre on the undisturbed ground (world x, y).
     pub centre_x_m: f32,
     pub centre_y_m: f32,
+    /// The rut's floor, at the full sinkage: the contact's length along the track and, across
+    /// it, the wider of the contact and the tire drawn in it (the drawn tire never cuts the
+    /// soil beside the rut).
     pub length_m: f32,
     pub width_m: f32,
+    /// How far ahead and behind the floor the rut reaches the ground: where the drawn tire's
+    /// round cuts it (at least the side walls' width, `0.03 + s/2`).
+    pub ramp_x_m: f32,
     pub sinkage_m: f32,
     /// Half-width of the stained halo across the track (the tire's outer half-width + margin).
     pub halo_half_width_m: f32,
@@ -133,9 +139,11 @@ pub(crate) struct Patch {
     rim: bool,
 }
 
-/// Grid spacing across and along the track inside the focus (m).
-const FINE_Y_M: f32 = 0.04;
-const FINE_X_M: f32 = 0.07;
+/// Grid spacing across and along the track inside the focus (m): fine enough that the rut's
+/// side wall (`0.03 + s/2` wide) and the rim (`0.015 + s`) take several vertices each (at 4 cm
+/// across, before, the rim of an 8 cm rut was one vertex and did not read).
+const FINE_Y_M: f32 = 0.015;
+const FINE_X_M: f32 = 0.03;
 /// The coarsest spacing, towards the patch's edges (m), and the growth of one step to the next.
 const COARSE_M: f32 = 0.16;
 const GROWTH: f32 = 1.35;
@@ -143,12 +151,27 @@ const GROWTH: f32 = 1.35;
 const MAX_NX: usize = 2400;
 /// Fore-aft reach of the stain beyond the contact patch (m).
 const HALO_LENGTH_M: f32 = 0.55;
-/// Width of the stain's edge ramp (m).
+/// Width of the stain's edge ramp (m), centred on the stain's reach (half strength there;
+/// before 2026-12-22 evening the ramp ended at the reach, 4 cm inside it at half strength).
 const STAIN_EDGE_M: f32 = 0.08;
 /// The rim bulge holds this share of the rut's volume (the rest: compaction), at most
 /// [`RIM_MAX_OF_SINKAGE`] of the sinkage high.
 const RIM_VOLUME_SHARE: f32 = 0.5;
-const RIM_MAX_OF_SINKAGE: f32 = 0.4;
+const RIM_MAX_OF_SINKAGE: f32 = 0.6;
+/// The rim's ring: from this share of the rut's wall out (it rises from the wall's top) to
+/// `RIM_WIDTH_M + RIM_WIDTH_OF_SINKAGE s` beyond the wall, a lip at the rut's edge as soil
+/// pushed aside forms (before 2026-12-22 evening a swell 0.06 + 1.5 s wide, 2 cm high for
+/// an 8 cm rut, that no light picked out).
+const RIM_START_OF_EDGE: f32 = 0.9;
+const RIM_WIDTH_M: f32 = 0.015;
+const RIM_WIDTH_OF_SINKAGE: f32 = 1.0;
+/// Cavity shading of the patch: brightness changes by `-CAVITY_M` times the drawn surface's
+/// Laplacian (1/m), at most [`CAVITY_DARK`] darker in a hollow (the rut's floor meeting its
+/// wall, the crease outside the rim) and [`CAVITY_LIGHT`] lighter on a crest (the rim's top,
+/// the wall's lip): the relief reads in the shade, where the sun's light does not pick it out.
+const CAVITY_M: f32 = 0.003;
+const CAVITY_DARK: f32 = 0.35;
+const CAVITY_LIGHT: f32 = 0.2;
 
 /// Grid lines over `[a0, a1]`: `fine` apart over `[f0, f1]`, growing by [`GROWTH`] per step
 /// up to [`COARSE_M`] outside it; the ends and the focus ends are lines.
@@ -260,16 +283,23 @@ impl Patch {
 
     /// Presses `imp` into the patch, keeping the deeper of old and new at every vertex.
     ///
-    /// Display only, from the computed sinkage: a rim bulge around the contact, a ring of
-    /// width `0.06 + 1.5 s` just outside the rut's edge holding [`RIM_VOLUME_SHARE`] of the
-    /// rut's volume `L W s` (capped at [`RIM_MAX_OF_SINKAGE`] of `s`), like soil pushed aside.
+    /// The rut: the floor `L x W` at the sinkage `s`, its walls rising to the ground over
+    /// `0.03 + s/2` beside it and over `ramp_x_m` (at least that) ahead and behind.
+    /// Display only, from the computed sinkage: a rim bulge around the rut, a ring from the
+    /// wall's top out to [`RIM_WIDTH_M`]` + `[`RIM_WIDTH_OF_SINKAGE]` s` beyond it, holding
+    /// [`RIM_VOLUME_SHARE`] of the rut's volume `L W s` (capped at [`RIM_MAX_OF_SINKAGE`] of
+    /// `s`), like soil pushed aside.
     /// A rut pressed later over a rim flattens it; a rim never fills an older rut.
     pub(crate) fn press(&mut self, imp: &Imprint) {
         let edge = 0.03 + 0.5 * imp.sinkage_m;
-        let rim_w = 0.06 + 1.5 * imp.sinkage_m;
+        // Distances ahead and behind count shorter by this: the rut reaches the ground
+        // `ramp_x_m` beyond its floor there, `edge` beside it.
+        let x_scale = edge / imp.ramp_x_m.max(edge);
+        let rim_w = RIM_WIDTH_M + RIM_WIDTH_OF_SINKAGE * imp.sinkage_m;
         let rim_reach = edge + rim_w;
-        let hl = (0.5 * imp.length_m + HALO_LENGTH_M).max(0.5 * imp.length_m + rim_reach);
-        let hw = imp.halo_half_width_m.max(0.5 * imp.width_m + rim_reach);
+        let hl = (0.5 * imp.length_m + HALO_LENGTH_M + 0.5 * STAIN_EDGE_M)
+            .max(0.5 * imp.length_m + rim_reach / x_scale);
+        let hw = (imp.halo_half_width_m + 0.5 * STAIN_EDGE_M).max(0.5 * imp.width_m + rim_reach);
         if imp.centre_x_m + hl < self.rect.x0
             || imp.centre_x_m - hl > self.rect.x1
             || imp.centre_y_m + hw < self.rect.y0
@@ -278,10 +308,13 @@ impl Patch {
             return;
         }
         let (l, w, s) = (imp.length_m, imp.width_m, imp.sinkage_m);
-        // The ring's profile (4u(1-u))^2 over u in 0..1 averages 8/15.
-        let perimeter = 2.0 * (l + w) + std::f32::consts::PI * (edge + rim_w);
+        // The ring from `st` to `rim_reach` out of the floor; its profile (4u(1-u))^2 over u
+        // in 0..1 averages 8/15; its length, the floor's outline offset to the ring's middle.
+        let st = RIM_START_OF_EDGE * edge;
+        let ring_w = rim_reach - st;
+        let perimeter = 2.0 * (l + w) + std::f32::consts::TAU * (st + 0.5 * ring_w);
         let rim_h = if self.rim && s > 0.0 {
-            (RIM_VOLUME_SHARE * l * w * s / (perimeter * rim_w * 8.0 / 15.0))
+            (RIM_VOLUME_SHARE * l * w * s / (perimeter * ring_w * 8.0 / 15.0))
                 .min(RIM_MAX_OF_SINKAGE * s)
         } else {
             0.0
@@ -298,7 +331,7 @@ impl Patch {
                     continue;
                 }
                 let k = j * nx + i;
-                let ex = (dx - 0.5 * l).max(0.0);
+                let ex = (dx - 0.5 * l).max(0.0) * x_scale;
                 let ey = (dy - 0.5 * w).max(0.0);
                 let r = (ex * ex + ey * ey).sqrt();
                 let depth = s * smooth(1.0 - r / edge);
@@ -306,7 +339,7 @@ impl Patch {
                     self.depth_m[k] = depth;
                 }
                 if s > 0.0 {
-                    let u = (r - 0.5 * edge) / (rim_reach - 0.5 * edge);
+                    let u = (r - st) / ring_w;
                     let ring = if (0.0..1.0).contains(&u) {
                         let b = 4.0 * u * (1.0 - u);
                         b * b
@@ -317,11 +350,13 @@ impl Patch {
                     let keep = 1.0 - smooth(self.depth_m[k] / (0.5 * s));
                     self.rise_m[k] = (self.rise_m[k] * flatten).max(rim_h * ring * keep);
                 }
-                if dx <= 0.5 * imp.length_m + HALO_LENGTH_M && dy <= imp.halo_half_width_m {
-                    // A patch with a crisp edge (a soft 8 cm ramp), not a glow: it reads as the
-                    // ground the wheel works, its colour the colour-by value.
-                    let stain = smooth((0.5 * imp.length_m + HALO_LENGTH_M - dx) / STAIN_EDGE_M)
-                        .min(smooth((imp.halo_half_width_m - dy) / STAIN_EDGE_M));
+                let (sx, sy) = (0.5 * imp.length_m + HALO_LENGTH_M, imp.halo_half_width_m);
+                if dx <= sx + 0.5 * STAIN_EDGE_M && dy <= sy + 0.5 * STAIN_EDGE_M {
+                    // A patch with a crisp edge (a soft 8 cm ramp, at half strength on the
+                    // stain's reach), not a glow: it reads as the ground the wheel works, its
+                    // colour the colour-by value.
+                    let stain = smooth((sx - dx) / STAIN_EDGE_M + 0.5)
+                        .min(smooth((sy - dy) / STAIN_EDGE_M + 0.5));
                     if stain >= self.stain[k] {
                         self.stain[k] = stain;
                         self.value_si[k] = imp.value_si;
@@ -359,7 +394,22 @@ impl Patch {
                 // the rim pushed up lighter.
                 let depth = self.depth_m[k];
                 let rise = self.rise_m[k];
-                let dark = 1.0 - (6.0 * depth).min(0.45) + (4.0 * rise).min(0.12);
+                let d2x = if i > 0 && i + 1 < nx {
+                    2.0 * ((at(ir, j) - at(i, j)) / (self.xs[ir] - self.xs[i])
+                        - (at(i, j) - at(il, j)) / (self.xs[i] - self.xs[il]))
+                        / (self.xs[ir] - self.xs[il])
+                } else {
+                    0.0
+                };
+                let d2y = if j > 0 && j + 1 < ny {
+                    2.0 * ((at(i, jr) - at(i, j)) / (self.ys[jr] - self.ys[j])
+                        - (at(i, j) - at(i, jl)) / (self.ys[j] - self.ys[jl]))
+                        / (self.ys[jr] - self.ys[jl])
+                } else {
+                    0.0
+                };
+                let cavity = (-(d2x + d2y) * CAVITY_M).clamp(-CAVITY_DARK, CAVITY_LIGHT);
+                let dark = 1.0 - (6.0 * depth).min(0.45) + (4.0 * rise).min(0.12) + cavity;
                 let v = mesh.push_vertex(
                     Vec3::new(self.xs[i], self.ys[j], at(i, j)),
                     n,
@@ -436,6 +486,7 @@ mod tests {
             centre_y_m: 0.0,
             length_m: 0.3,
             width_m: 0.2,
+            ramp_x_m: 0.0,
             sinkage_m: sinkage,
             halo_half_width_m: 0.2,
             value_si: 1.0,
@@ -561,6 +612,60 @@ mod tests {
             (q.height_at(0.0, 0.0) + s).abs() < 1e-6,
             "{}",
             q.height_at(0.0, 0.0)
+        );
+    }
+
+    /// The rut's side wall and its rim are drawn with several vertices each across the track
+    /// (a rounded wall and lip that light and shade pick out; at the 4 cm grid of before, an
+    /// 8 cm rut's rim was one vertex and a wall of one vertex reads as a step), and the rim
+    /// stands at least a quarter of the sinkage high.
+    #[test]
+    fn the_ruts_wall_and_rim_take_several_vertices_across_the_track() {
+        let r = Rect {
+            x0: -1.0,
+            y0: -0.7,
+            x1: 1.0,
+            y1: 0.7,
+        };
+        let focus = Rect {
+            x0: -0.6,
+            y0: -0.45,
+            x1: 0.6,
+            y1: 0.45,
+        };
+        let mut p = Patch::new(r, focus);
+        let s = 0.08;
+        let imp = Imprint {
+            width_m: 0.25,
+            ramp_x_m: 0.15,
+            halo_half_width_m: 0.5,
+            ..imprint(0.0, s)
+        };
+        p.press(&imp);
+        let across: Vec<(f32, f32)> =
+            p.ys.iter()
+                .filter(|&&y| y > 0.0)
+                .map(|&y| (y, p.height_at(0.0, y)))
+                .collect();
+        let wall = across
+            .iter()
+            .filter(|(_, h)| *h > -s + 2e-3 && *h < -2e-3)
+            .count();
+        let rim: Vec<f32> = across.iter().map(|a| a.1).filter(|&h| h > 2e-3).collect();
+        let top = rim.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert!(wall >= 3, "wall: {across:?}");
+        assert!(rim.len() >= 5, "rim: {across:?}");
+        assert!(
+            top >= 0.25 * s && top <= RIM_MAX_OF_SINKAGE * s + 1e-6,
+            "{top}"
+        );
+        // Ahead of the floor the rut reaches the ground over `ramp_x_m`, not the side wall's
+        // `0.03 + s/2`.
+        let ahead = 0.5 * imp.length_m + 0.6 * imp.ramp_x_m;
+        assert!(
+            p.height_at(ahead, 0.0) < -0.1 * s,
+            "{}",
+            p.height_at(ahead, 0.0)
         );
     }
 
