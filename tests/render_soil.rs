@@ -483,8 +483,9 @@ fn the_rut_edge_shows_a_gradient_at_the_default_iso_camera() {
 /// and the shaded flank rises back to the flat over at least 3 px through intermediate levels
 /// (a lit, rounded lip, not a decal or a step). With the rim off (`GroundLook::rim`), the soil
 /// past the rut's edge is flat along the same line: the light and shade come from the relief.
-/// Measured: lit 204 and shaded 135 against the flat's 190; without the rim, 190 past the
-/// edge. Before 2026-12-22 evening (a 2 cm swell over 22 cm on a 4 cm grid, a rut as wide as
+/// Measured: lit 218 and shaded 121 against the flat's 190; without the rim, 190 past the
+/// edge. Fails (tried) with the rim off, with the rim of before (a 2 cm swell over 22 cm: no
+/// shaded flank) and with the relief band's grid at 4 cm (the flank steps over 2.5 px). Before 2026-12-22 evening (a 2 cm swell over 22 cm on a 4 cm grid, a rut as wide as
 /// the contact's 0.2 m crown only, under the tire) none of this showed.
 #[test]
 fn the_rim_and_the_rut_read_in_the_close_up() {

@@ -422,18 +422,13 @@ impl SceneBuilder {
         let world_from_ground = world_from_ground(&machine.ground).as_mat3();
         let travel_total =
             (settings.creep_speed_m_per_s.max(0.0) * settings.duration_s.max(0.0)) as f32;
-        let rim = settings.look.ground.rim;
-        let patches = patch_rects(machine, settings.creep_speed_m_per_s > 0.0, travel_total)
-            .into_iter()
-            .map(|(rect, focus)| {
-                let p = Patch::new(rect, focus);
-                if rim {
-                    p
-                } else {
-                    p.without_rim()
-                }
-            })
-            .collect();
+        let detail = match settings.look.ground.inset {
+            super::inset::InsetChoice::Off => Vec::new(),
+            super::inset::InsetChoice::Wheel(w) => vec![w],
+            // Which wheel the run's close-up shows is known once framed (`framed_on`).
+            super::inset::InsetChoice::Auto => WheelId::ALL.to_vec(),
+        };
+        let patches = build_patches(machine, &settings, &detail);
         let framing = Framing {
             centre,
             radius_m: radius.max(1.0),
@@ -517,6 +512,10 @@ impl SceneBuilder {
         }
         if !samples.is_empty() {
             self.inset_pick = super::inset::deepest(samples.iter().map(|s| s.1));
+            if self.settings.look.ground.inset == super::inset::InsetChoice::Auto {
+                let detail: Vec<WheelId> = self.inset_pick.into_iter().collect();
+                self.patches = build_patches(&self.machine, &self.settings, &detail);
+            }
         }
         if aspect.is_finite() && aspect > 0.0 {
             self.framing.aspect = aspect;
@@ -1963,6 +1962,44 @@ fn horizon_ring(camera: &Camera) -> Mesh {
     m
 }
 
+/// The soil patches ([`patch_rects`]), those holding a wheel of `detail` (the close-up's)
+/// with the close-up's grid: finer along the track and across it beside each of its tires
+/// ([`Patch::banded`]); the rest with the grid the main view needs (finer would only cost:
+/// the default iso camera's pixel is about 2.5 cm of ground there).
+fn build_patches(machine: &Machine, settings: &SceneSettings, detail: &[WheelId]) -> Vec<Patch> {
+    let creeping = settings.creep_speed_m_per_s > 0.0;
+    let travel_total =
+        (settings.creep_speed_m_per_s.max(0.0) * settings.duration_s.max(0.0)) as f32;
+    patch_rects(machine, creeping, travel_total)
+        .into_iter()
+        .map(|(rect, focus)| {
+            let inside = |w: WheelId| {
+                let c = machine.wheels[w.index()].contact_in_truck.as_vec2();
+                (c.x > rect.x0 - 1e-3 && c.x < rect.x1 + travel_total + 1e-3)
+                    && (c.y > rect.y0 && c.y < rect.y1)
+            };
+            let bands: Vec<(f32, f32)> = detail
+                .iter()
+                .filter(|&&w| inside(w))
+                .flat_map(|&w| {
+                    let c = machine.wheels[w.index()].contact_in_truck.as_vec2();
+                    super::soil::relief_bands(c.y, outer_width_m(machine.tire_of(w)))
+                })
+                .collect();
+            let p = if bands.is_empty() {
+                Patch::new(rect, focus)
+            } else {
+                Patch::banded(rect, focus, &bands)
+            };
+            if settings.look.ground.rim {
+                p
+            } else {
+                p.without_rim()
+            }
+        })
+        .collect()
+}
+
 /// The soil patches and the focus of each (where its grid is fine): per wheel when standing,
 /// per side along the whole track when creeping. Each reaches well past the rut's rim (1 m
 /// beyond the tire ahead and behind, 0.9 m beside it) so that the ground around stays flat.
@@ -2298,6 +2335,67 @@ mod tests {
             let zc = r - s - w.tire.deflection_m as f32;
             let x_end = 0.5 * imp.length_m + imp.ramp_x_m;
             assert!((zc * zc + x_end * x_end - r * r).abs() < 1e-4, "{:?}", w.id);
+        }
+    }
+
+    /// Only the close-up's wheel gets the close-up's grid: `render.inset` naming a wheel gives
+    /// its patch the fine grid and the others the main view's; `off` gives none; `auto` gives
+    /// every patch the fine grid until framed, then only the run's deepest wheel's.
+    #[test]
+    fn only_the_close_ups_wheel_gets_the_fine_grid() {
+        use super::super::inset::InsetChoice;
+        let sc = crate::scenario::load("paper-fig4", &[]).unwrap();
+        let spec = &sc.render;
+        let settings = |inset| {
+            let mut look = super::super::Look::from_render(spec);
+            look.ground.inset = inset;
+            SceneSettings {
+                color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0),
+                camera: *spec.camera(),
+                creep_speed_m_per_s: 0.0,
+                duration_s: 1.0,
+                margin_threshold_m: 0.15,
+                look,
+            }
+        };
+        let counts = |b: &SceneBuilder| -> Vec<usize> {
+            b.patches.iter().map(|p| p.vertex_count()).collect()
+        };
+        let patch_of = |b: &SceneBuilder, w: WheelId| {
+            let c = sc.machine.wheels[w.index()].contact_in_truck.as_vec2();
+            b.patches
+                .iter()
+                .position(|p| {
+                    c.x > p.rect.x0 && c.x < p.rect.x1 && c.y > p.rect.y0 && c.y < p.rect.y1
+                })
+                .unwrap()
+        };
+        let off = counts(&SceneBuilder::new(&sc.machine, settings(InsetChoice::Off)));
+        let one = SceneBuilder::new(&sc.machine, settings(InsetChoice::Wheel(WheelId::RearLeft)));
+        let k = patch_of(&one, WheelId::RearLeft);
+        for (i, (&n, &n0)) in counts(&one).iter().zip(&off).enumerate() {
+            if i == k {
+                assert!(n >= 2 * n0, "the close-up's patch: {n} against {n0}");
+            } else {
+                assert_eq!(n, n0, "patch {i}");
+            }
+        }
+        let auto = SceneBuilder::new(&sc.machine, settings(InsetChoice::Auto));
+        assert!(counts(&auto).iter().zip(&off).all(|(n, n0)| *n >= 2 * n0));
+        let samples: Vec<(f64, PoseResult)> = [0.0, 2.0, 4.0]
+            .iter()
+            .map(|&t| {
+                (
+                    t,
+                    crate::physics::solve_pose(&sc.machine, &sc.animation.pose_at(t)).unwrap(),
+                )
+            })
+            .collect();
+        let pick = super::super::inset::deepest(samples.iter().map(|s| &s.1)).unwrap();
+        let framed = auto.framed_on(&samples, 16.0 / 9.0);
+        let k = patch_of(&framed, pick);
+        for (i, (&n, &n0)) in counts(&framed).iter().zip(&off).enumerate() {
+            assert_eq!(n > n0, i == k, "patch {i}: {n} against {n0}");
         }
     }
 

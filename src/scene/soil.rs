@@ -139,11 +139,21 @@ pub(crate) struct Patch {
     rim: bool,
 }
 
-/// Grid spacing across and along the track inside the focus (m): fine enough that the rut's
-/// side wall (`0.03 + s/2` wide) and the rim (`0.015 + s`) take several vertices each (at 4 cm
-/// across, before, the rim of an 8 cm rut was one vertex and did not read).
-const FINE_Y_M: f32 = 0.015;
-const FINE_X_M: f32 = 0.03;
+/// Grid spacing across and along the track inside the focus (m): what the main view needs
+/// (at the default iso camera a pixel is about 2.5 cm of ground beside a wheel).
+const FINE_Y_M: f32 = 0.04;
+const FINE_X_M: f32 = 0.07;
+/// The close-up's grid (`Patch::banded`, the wheel the inset shows): along the track, and
+/// across it inside a relief band beside each tire's side, [`RELIEF_INSIDE_M`] inside it to
+/// [`RELIEF_REACH_M`] out of it, where the rut's side wall (`0.03 + s/2` wide) and its rim
+/// (`0.015 + s`) stand: fine enough that each takes several vertices for a drawn sinkage up
+/// to 0.1 m (at the main view's 4 cm an 8 cm rut's rim is one vertex across and does not
+/// read). Only there: this grid over every patch made the paper preset's default render
+/// 25-35 % slower on lavapipe (35k ground triangles; 13k now with one wheel's patch fine).
+const CLOSE_UP_X_M: f32 = 0.03;
+const RELIEF_Y_M: f32 = 0.015;
+const RELIEF_INSIDE_M: f32 = 0.02;
+const RELIEF_REACH_M: f32 = 0.22;
 /// The coarsest spacing, towards the patch's edges (m), and the growth of one step to the next.
 const COARSE_M: f32 = 0.16;
 const GROWTH: f32 = 1.35;
@@ -211,17 +221,63 @@ fn graded(a0: f32, a1: f32, f0: f32, f1: f32, fine: f32) -> Vec<f32> {
     xs
 }
 
+/// `lines` with every interval that overlaps one of `bands` split to at most `fine` long.
+fn refined(lines: Vec<f32>, bands: &[(f32, f32)], fine: f32) -> Vec<f32> {
+    let mut out = Vec::with_capacity(lines.len());
+    for w in lines.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        out.push(a);
+        if bands.iter().any(|&(b0, b1)| a < b1 && b > b0) && b - a > fine {
+            let n = ((b - a) / fine).ceil() as usize;
+            out.extend((1..n).map(|k| a + (b - a) * k as f32 / n as f32));
+        }
+    }
+    out.extend(lines.last());
+    out
+}
+
+/// The two relief bands across the track (y ranges, m) of a tire (or pair) centred at
+/// `centre_y_m` and `outer_width_m` wide: where its rut's side walls and rim stand.
+pub(crate) fn relief_bands(centre_y_m: f32, outer_width_m: f32) -> [(f32, f32); 2] {
+    let hw = 0.5 * outer_width_m;
+    [
+        (
+            centre_y_m - hw - RELIEF_REACH_M,
+            centre_y_m - hw + RELIEF_INSIDE_M,
+        ),
+        (
+            centre_y_m + hw - RELIEF_INSIDE_M,
+            centre_y_m + hw + RELIEF_REACH_M,
+        ),
+    ]
+}
+
 impl Patch {
     /// A patch over `rect`, fine over `focus` (where the wheels press), with the rim bulge.
     pub fn new(rect: Rect, focus: Rect) -> Self {
-        let mut xs = graded(rect.x0, rect.x1, focus.x0, focus.x1, FINE_X_M);
+        Self::banded(rect, focus, &[])
+    }
+
+    /// [`Patch::new`] with the close-up's grid: finer along the track over the focus, and
+    /// across it inside `bands_y` (y ranges: [`relief_bands`]).
+    pub(crate) fn banded(rect: Rect, focus: Rect, bands_y: &[(f32, f32)]) -> Self {
+        let fine_x = if bands_y.is_empty() {
+            FINE_X_M
+        } else {
+            CLOSE_UP_X_M
+        };
+        let mut xs = graded(rect.x0, rect.x1, focus.x0, focus.x1, fine_x);
         if xs.len() > MAX_NX {
             let n = MAX_NX - 1;
             xs = (0..=n)
                 .map(|i| rect.x0 + (rect.x1 - rect.x0) * i as f32 / n as f32)
                 .collect();
         }
-        let ys = graded(rect.y0, rect.y1, focus.y0, focus.y1, FINE_Y_M);
+        let ys = refined(
+            graded(rect.y0, rect.y1, focus.y0, focus.y1, FINE_Y_M),
+            bands_y,
+            RELIEF_Y_M,
+        );
         let n = xs.len() * ys.len();
         Self {
             rect,
@@ -239,6 +295,12 @@ impl Patch {
     pub(crate) fn without_rim(mut self) -> Self {
         self.rim = false;
         self
+    }
+
+    /// How many vertices the patch's grid has.
+    #[cfg(test)]
+    pub(crate) fn vertex_count(&self) -> usize {
+        self.xs.len() * self.ys.len()
     }
 
     fn nx(&self) -> usize {
@@ -308,13 +370,15 @@ impl Patch {
             return;
         }
         let (l, w, s) = (imp.length_m, imp.width_m, imp.sinkage_m);
-        // The ring from `st` to `rim_reach` out of the floor; its profile (4u(1-u))^2 over u
-        // in 0..1 averages 8/15; its length, the floor's outline offset to the ring's middle.
+        // The ring from `st` to `rim_reach` out of the floor; its profile (4u(1-u))^3 over u
+        // in 0..1 (its curvature goes to 0 at both ends, so that the cavity shading has no
+        // step there) averages 16/35; its length, the floor's outline offset to the ring's
+        // middle.
         let st = RIM_START_OF_EDGE * edge;
         let ring_w = rim_reach - st;
         let perimeter = 2.0 * (l + w) + std::f32::consts::TAU * (st + 0.5 * ring_w);
         let rim_h = if self.rim && s > 0.0 {
-            (RIM_VOLUME_SHARE * l * w * s / (perimeter * ring_w * 8.0 / 15.0))
+            (RIM_VOLUME_SHARE * l * w * s / (perimeter * ring_w * 16.0 / 35.0))
                 .min(RIM_MAX_OF_SINKAGE * s)
         } else {
             0.0
@@ -334,7 +398,7 @@ impl Patch {
                 let ex = (dx - 0.5 * l).max(0.0) * x_scale;
                 let ey = (dy - 0.5 * w).max(0.0);
                 let r = (ex * ex + ey * ey).sqrt();
-                let depth = s * smooth(1.0 - r / edge);
+                let depth = s * smoother(1.0 - r / edge);
                 if depth > self.depth_m[k] {
                     self.depth_m[k] = depth;
                 }
@@ -342,7 +406,7 @@ impl Patch {
                     let u = (r - st) / ring_w;
                     let ring = if (0.0..1.0).contains(&u) {
                         let b = 4.0 * u * (1.0 - u);
-                        b * b
+                        b * b * b
                     } else {
                         0.0
                     };
@@ -429,6 +493,13 @@ impl Patch {
             }
         }
     }
+}
+
+/// The rut's wall: 0 to 1 over `t` in 0..1 with zero slope and curvature at both ends
+/// (smootherstep), so that the cavity shading has no step at the wall's foot or top.
+fn smoother(t: f32) -> f32 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * t * (t * (6.0 * t - 15.0) + 10.0)
 }
 
 fn smooth(t: f32) -> f32 {
@@ -633,7 +704,7 @@ mod tests {
             x1: 0.6,
             y1: 0.45,
         };
-        let mut p = Patch::new(r, focus);
+        let mut p = Patch::banded(r, focus, &relief_bands(0.0, 0.25));
         let s = 0.08;
         let imp = Imprint {
             width_m: 0.25,
