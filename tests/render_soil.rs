@@ -461,7 +461,9 @@ fn the_rut_edge_shows_a_gradient_at_the_default_iso_camera() {
     // at most 1.5 px apart, with none between). Measured: 2.2 px, one pixel between (the
     // edge and rim are about 0.27 m, some 12 px, at this view; most of the rise is the rim's
     // near flank). What it does not tell apart: a hard-edged rut without the rim also passes,
-    // as the patch's 7 cm grid and its smooth normals ramp any edge over a cell (tried).
+    // as the patch's 7 cm grid and its smooth normals ramp any edge over a cell (tried); the
+    // close-up test below and `scene::soil`'s wall-and-rim test catch those (tried: a hard
+    // edge, the rim off, the old rim, a 4 cm relief grid each fail one of them).
     let (lo, hi) = (floor + 0.1 * (top - floor), floor + 0.8 * (top - floor));
     let k_hi = (16..40).find(|&k| lum[k] >= hi).unwrap();
     let k_lo = (16..k_hi).rev().find(|&k| lum[k] <= lo).unwrap_or(15);
