@@ -295,6 +295,43 @@ fn on_ground(g: &boomsim::physics::model::Ground, x: f32, y: f32) -> Vec3 {
     (r * glam::DVec3::new(x as f64, y as f64, 0.0)).as_vec3()
 }
 
+/// The paper preset's run at its framing frames, its deepest wheel (the inset's pick) and
+/// that wheel's deepest frame.
+struct DeepestFrame {
+    sc: boomsim::scenario::Scenario,
+    samples: Vec<(f64, PoseResult)>,
+    wheel: WheelId,
+    t: f64,
+    res: PoseResult,
+}
+
+fn deepest_frame_of_the_paper_preset() -> DeepestFrame {
+    let sc = boomsim::scenario::load("paper-fig4", &[]).unwrap();
+    let fps = sc.render.fps();
+    let n = boomsim::output::job::frame_count(sc.animation.duration_s(), fps);
+    let samples: Vec<(f64, PoseResult)> = boomsim::scene::camera::framing_frames(n)
+        .iter()
+        .map(|&i| {
+            let t = i as f64 / fps;
+            (t, solve(&sc.machine, &sc.animation.pose_at(t)))
+        })
+        .collect();
+    let wheel = boomsim::scene::inset::deepest(samples.iter().map(|s| &s.1)).unwrap();
+    let sink = |r: &PoseResult| r.wheels[wheel.index()].tire.sinkage_m;
+    let (t, res) = samples
+        .iter()
+        .max_by(|a, b| sink(&a.1).total_cmp(&sink(&b.1)))
+        .cloned()
+        .unwrap();
+    DeepestFrame {
+        sc,
+        samples,
+        wheel,
+        t,
+        res,
+    }
+}
+
 /// The pixels of `wheel`'s stained patch (contact plus the stain's reach, as `soil.rs` draws
 /// it) that change between `flat` (unpressed, unstained soil) and `pressed`, and the patch's
 /// projected area (px), seen by `camera`.
@@ -406,25 +443,14 @@ fn the_rut_edge_shows_a_gradient_at_the_default_iso_camera() {
     let Some(mut r) = renderer(w, h, 4) else {
         return;
     };
-    let sc = boomsim::scenario::load("paper-fig4", &[]).unwrap();
+    let DeepestFrame {
+        sc,
+        samples,
+        wheel,
+        t,
+        res,
+    } = deepest_frame_of_the_paper_preset();
     let m = &sc.machine;
-    let fps = sc.render.fps();
-    let n = boomsim::output::job::frame_count(sc.animation.duration_s(), fps);
-    let samples: Vec<(f64, PoseResult)> = boomsim::scene::camera::framing_frames(n)
-        .iter()
-        .map(|&i| {
-            let t = i as f64 / fps;
-            (t, solve(m, &sc.animation.pose_at(t)))
-        })
-        .collect();
-    // The run's deepest wheel (the inset's pick), at its deepest frame.
-    let wheel = boomsim::scene::inset::deepest(samples.iter().map(|s| &s.1)).unwrap();
-    let sink = |r: &PoseResult| r.wheels[wheel.index()].tire.sinkage_m;
-    let (t, res) = samples
-        .iter()
-        .max_by(|a, b| sink(&a.1).total_cmp(&sink(&b.1)))
-        .cloned()
-        .unwrap();
     let mut s = scenario_settings(&sc, [0.0, 4000.0]);
     s.look.ground.inset = InsetChoice::Off;
     let mut b = SceneBuilder::new(m, s).framed_on(&samples, w as f32 / h as f32);
@@ -487,35 +513,26 @@ fn the_rut_edge_shows_a_gradient_at_the_default_iso_camera() {
 /// past the rut's edge is flat along the same line: the light and shade come from the relief.
 /// Measured: lit 218 and shaded 121 against the flat's 190; without the rim, 190 past the
 /// edge. Fails (tried) with the rim off, with the rim of before (a 2 cm swell over 22 cm: no
-/// shaded flank) and with the relief band's grid at 4 cm (the flank steps over 2.5 px). Before 2026-12-22 evening (a 2 cm swell over 22 cm on a 4 cm grid, a rut as wide as
-/// the contact's 0.2 m crown only, under the tire) none of this showed.
+/// shaded flank) and with the relief band's grid at 4 cm (the flank steps over 2.5 px).
+/// Before 2026-12-22 evening (that swell on a 4 cm grid, a rut as wide as the contact's 0.2 m
+/// crown only, under the tire) none of this showed.
 #[test]
 fn the_rim_and_the_rut_read_in_the_close_up() {
     let (w, h) = (320, 240);
     let Some(mut r) = renderer(w, h, 1) else {
         return;
     };
-    let sc = boomsim::scenario::load("paper-fig4", &[]).unwrap();
+    let DeepestFrame {
+        sc,
+        samples,
+        wheel,
+        t,
+        res,
+    } = deepest_frame_of_the_paper_preset();
     let m = &sc.machine;
-    let fps = sc.render.fps();
-    let n = boomsim::output::job::frame_count(sc.animation.duration_s(), fps);
-    let samples: Vec<(f64, PoseResult)> = boomsim::scene::camera::framing_frames(n)
-        .iter()
-        .map(|&i| {
-            let t = i as f64 / fps;
-            (t, solve(m, &sc.animation.pose_at(t)))
-        })
-        .collect();
-    let wheel = boomsim::scene::inset::deepest(samples.iter().map(|s| &s.1)).unwrap();
-    let sink = |r: &PoseResult| r.wheels[wheel.index()].tire.sinkage_m;
-    let (t, res) = samples
-        .iter()
-        .max_by(|a, b| sink(&a.1).total_cmp(&sink(&b.1)))
-        .cloned()
-        .unwrap();
     let tire = m.tire_of(wheel);
     let half_w = 0.5 * boomsim::scene::build::outer_width_m(tire);
-    let s_m = sink(&res) as f32;
+    let s_m = res.wheels[wheel.index()].tire.sinkage_m as f32;
     let c = m.wheels[wheel.index()].contact_in_truck.as_vec2();
     let out = c.y.signum();
     // From 2 cm inside the tire's side out to 0.3 m beyond it (the rim ends at

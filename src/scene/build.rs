@@ -189,6 +189,30 @@ impl RouteScene {
     }
 }
 
+/// Each wheel's paint for [`RouteScene::paint_wheels`] from its record in `result`: the
+/// contact's length, the rut's width (the wider of the contact's and `rut_widths_m`, the drawn
+/// tire's), the sinkage `sinkage_m(i)` gives (`None`: the wheel is off the ground) and the
+/// colour-by value.
+fn wheel_paints(
+    color_by: crate::scenario::settings::ColorBy,
+    rut_widths_m: [f64; 4],
+    result: &PoseResult,
+    sinkage_m: impl Fn(usize) -> Option<f64>,
+) -> [Option<WheelPaint>; 4] {
+    std::array::from_fn(|i| {
+        let w = &result.wheels[i];
+        sinkage_m(i).map(|s| {
+            let t = &w.tire;
+            (
+                t.contact_length_m,
+                rut_widths_m[i].max(t.contact_width_m),
+                s,
+                wheel_value(color_by, w),
+            )
+        })
+    })
+}
+
 /// The auto-framing keeps one point of the machine per cell this size (m).
 const FRAMING_CELL_M: f32 = 0.02;
 
@@ -556,18 +580,9 @@ impl SceneBuilder {
             return;
         };
         let points = step.wheels.map(|g| g.ground_point_in_world.truncate());
-        let paint = std::array::from_fn(|i| {
+        let paint = wheel_paints(color_by, rut_widths, &step.result, |i| {
             let w = &step.result.wheels[i];
-            w.in_contact.then(|| {
-                let t = &w.tire;
-                let value = wheel_value(color_by, w);
-                (
-                    t.contact_length_m,
-                    rut_widths[i].max(t.contact_width_m),
-                    t.sinkage_m,
-                    value,
-                )
-            })
+            w.in_contact.then_some(w.tire.sinkage_m)
         });
         route.paint_wheels(points, step.heading_rad, paint);
         let target = chase_target(&framing, step);
@@ -642,18 +657,9 @@ impl SceneBuilder {
             return;
         };
         let points = sample.wheels.map(|w| w.contact_point_m.truncate());
-        let paint = std::array::from_fn(|i| {
-            let (w, s) = (&result.wheels[i], &sample.wheels[i]);
-            s.in_contact.then(|| {
-                let t = &w.tire;
-                let value = wheel_value(color_by, w);
-                (
-                    t.contact_length_m,
-                    rut_widths[i].max(t.contact_width_m),
-                    s.sinkage_m,
-                    value,
-                )
-            })
+        let paint = wheel_paints(color_by, rut_widths, result, |i| {
+            let s = &sample.wheels[i];
+            s.in_contact.then_some(s.sinkage_m)
         });
         route.paint_wheels(points, sample.yaw_rad, paint);
         let yaw = sample.yaw_rad as f32;
@@ -2140,6 +2146,19 @@ fn append_placed(dst: &mut Mesh, src: &TriangleMesh, world_from_local: Affine3A)
 mod tests {
     use super::*;
 
+    /// The scene settings of a scenario's `[render]` (colour range 0 to 4 kN, no creep).
+    fn scenario_settings(sc: &crate::scenario::Scenario) -> SceneSettings {
+        let spec = &sc.render;
+        SceneSettings {
+            color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0),
+            camera: *spec.camera(),
+            creep_speed_m_per_s: 0.0,
+            duration_s: 1.0,
+            margin_threshold_m: 0.15,
+            look: super::super::Look::from_render(spec),
+        }
+    }
+
     /// A simulated frame is drawn from the simulation alone: moving every body, wheel contact
     /// and the centre of mass of the instant by the same offset moves every solid vertex by it
     /// (nothing comes from the static placement or the forward kinematics), and a simulated
@@ -2174,18 +2193,7 @@ mod tests {
         for w in &mut b.wheels {
             w.contact_point_m += shift;
         }
-        let spec = &sc.render;
-        let builder = SceneBuilder::new(
-            &sc.machine,
-            SceneSettings {
-                color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0),
-                camera: *spec.camera(),
-                creep_speed_m_per_s: 0.0,
-                duration_s: 1.0,
-                margin_threshold_m: 0.15,
-                look: super::super::Look::from_render(spec),
-            },
-        );
+        let builder = SceneBuilder::new(&sc.machine, scenario_settings(&sc));
         let solid = |s: &MotionSample| -> Vec<Vec3> {
             let scene = builder.scene_simulated(0.0, &r, s);
             assert!(scene.meshes.iter().all(|m| m.layer != Layer::Ghost));
@@ -2310,18 +2318,7 @@ mod tests {
     fn the_rut_holds_the_drawn_tire() {
         let sc = crate::scenario::load("paper-fig4", &[]).unwrap();
         let res = crate::physics::solve_pose(&sc.machine, &sc.animation.pose_at(0.0)).unwrap();
-        let spec = &sc.render;
-        let b = SceneBuilder::new(
-            &sc.machine,
-            SceneSettings {
-                color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0),
-                camera: *spec.camera(),
-                creep_speed_m_per_s: 0.0,
-                duration_s: 1.0,
-                margin_threshold_m: 0.15,
-                look: super::super::Look::from_render(spec),
-            },
-        );
+        let b = SceneBuilder::new(&sc.machine, scenario_settings(&sc));
         for w in &res.wheels {
             let tire = sc.machine.tire_of(w.id);
             let s = w.tire.sinkage_m as f32;
@@ -2345,18 +2342,10 @@ mod tests {
     fn only_the_close_ups_wheel_gets_the_fine_grid() {
         use super::super::inset::InsetChoice;
         let sc = crate::scenario::load("paper-fig4", &[]).unwrap();
-        let spec = &sc.render;
         let settings = |inset| {
-            let mut look = super::super::Look::from_render(spec);
-            look.ground.inset = inset;
-            SceneSettings {
-                color: ColorScale::new(spec.color_by(), spec.colormap(), 0.0, 4000.0),
-                camera: *spec.camera(),
-                creep_speed_m_per_s: 0.0,
-                duration_s: 1.0,
-                margin_threshold_m: 0.15,
-                look,
-            }
+            let mut s = scenario_settings(&sc);
+            s.look.ground.inset = inset;
+            s
         };
         let counts = |b: &SceneBuilder| -> Vec<usize> {
             b.patches.iter().map(|p| p.vertex_count()).collect()
