@@ -934,11 +934,7 @@ impl PyScenario {
         use boomsim::output::job::{self, JobError, JobOptions, Progress};
         use boomsim::render::AdapterChoice;
         let sc = self.with_sets(py, &extra)?;
-        let adapter = if cpu {
-            AdapterChoice::Cpu
-        } else {
-            AdapterChoice::Auto
-        };
+        let adapter = AdapterChoice::cpu_if(cpu);
         let counter = Arc::new([AtomicU64::new(0), AtomicU64::new(0)]);
         let c2 = counter.clone();
         let dir = out.clone();
@@ -1009,11 +1005,7 @@ impl PyScenario {
         use boomsim::output::still::{render_still_with, still_renderer_options};
         use boomsim::render::{AdapterChoice, Renderer};
         let sc = self.with_sets(py, &extra)?;
-        let adapter = if cpu {
-            AdapterChoice::Cpu
-        } else {
-            AdapterChoice::Auto
-        };
+        let adapter = AdapterChoice::cpu_if(cpu);
         let counter = Arc::new([AtomicU64::new(0), AtomicU64::new(0)]);
         let img = run_interruptible(py, None, counter, move || {
             let mut o = still_renderer_options(&sc, adapter);

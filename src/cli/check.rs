@@ -71,11 +71,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("check")),
-        render: (!args.no_render).then_some(if args.cpu {
-            AdapterChoice::Cpu
-        } else {
-            AdapterChoice::Auto
-        }),
+        render: (!args.no_render).then_some(AdapterChoice::cpu_if(args.cpu)),
     };
     let bar = indicatif::ProgressBar::new_spinner().with_message("checking the pose space");
     bar.enable_steady_tick(std::time::Duration::from_millis(200));

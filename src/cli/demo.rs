@@ -44,11 +44,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let mut set: Vec<String> = DEMO_OVERRIDES.iter().map(|s| s.to_string()).collect();
     set.extend(args.set.iter().cloned());
     let sc = crate::cli::common::load_scenario("paper-fig4", &set)?;
-    let adapter = if args.cpu {
-        AdapterChoice::Cpu
-    } else {
-        AdapterChoice::Auto
-    };
+    let adapter = AdapterChoice::cpu_if(args.cpu);
     let rec = render_scenario(
         &sc,
         None,

@@ -96,14 +96,6 @@ impl RenderArgs {
     }
 }
 
-fn adapter_choice(cpu: bool) -> AdapterChoice {
-    if cpu {
-        AdapterChoice::Cpu
-    } else {
-        AdapterChoice::Auto
-    }
-}
-
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let sc = crate::cli::common::load_scenario(&args.scenario.scenario, &args.overrides())?;
     let frames = args.frames.as_deref().map(parse_frames).transpose()?;
@@ -118,7 +110,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         &sc,
         frames,
         out,
-        adapter_choice(args.cpu),
+        AdapterChoice::cpu_if(args.cpu),
         !args.no_video,
         args.max_frames,
     )?;
@@ -204,7 +196,7 @@ fn bench(
     if a >= b || b > count {
         bail!("--frames {a}..{b}: the animation has frames 0..{count}");
     }
-    let alone = job::render_alone(sc, a..b, adapter_choice(cpu))?;
+    let alone = job::render_alone(sc, a..b, AdapterChoice::cpu_if(cpu))?;
     let cpu1 = job::process_cpu_s();
     eprintln!("adapter: {}", alone.adapter);
     let (render_s, alone_s, triangles) = (alone.render_s, alone.total_s, alone.triangles);
@@ -214,7 +206,7 @@ fn bench(
         sc,
         Some((a, Some(b))),
         tmp.clone(),
-        adapter_choice(cpu),
+        AdapterChoice::cpu_if(cpu),
         true,
         max_frames,
     )?;

@@ -73,11 +73,7 @@ pub fn run(args: ReviewArgs) -> anyhow::Result<()> {
                 ext_step_m: args.check_ext_step_m,
             },
             max_check_poses: args.max_check_poses,
-            adapter: if args.cpu {
-                AdapterChoice::Cpu
-            } else {
-                AdapterChoice::Auto
-            },
+            adapter: AdapterChoice::cpu_if(args.cpu),
             max_frames: args.max_frames,
             render_progress: job::Progress::Bar(&bar),
             on_step: &on_step,

@@ -17,6 +17,17 @@ pub enum AdapterChoice {
     Cpu,
 }
 
+impl AdapterChoice {
+    /// The choice of a `--cpu` flag (or `cpu=True`): the CPU adapter when set, else `Auto`.
+    pub fn cpu_if(cpu: bool) -> Self {
+        if cpu {
+            Self::Cpu
+        } else {
+            Self::Auto
+        }
+    }
+}
+
 /// The adapter a frame was drawn on, for the log and `run.json`.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct AdapterSummary {
